@@ -1,0 +1,432 @@
+"""Validated, frozen engine configuration: TOML in, SI floats inside.
+
+The schema is the public contract of ``INTERFACE.md``. Every section is a frozen
+pydantic model that forbids unknown keys and non-finite numbers; the loader in front
+of pydantic turns every problem into one :class:`ConfigError` line that names the key,
+the offending value and what is allowed.
+
+Data flow::
+
+    preset TOML ─┐
+    user TOML ───┼─ deep merge ─> --set overrides ─> unknown-key check ─> EngineConfig
+    --set k=v ───┘
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+import tomllib
+from collections.abc import Iterable, Mapping
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+SOLVER_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
+MODELS = ("rigid", "mbs")
+
+
+class ConfigError(ValueError):
+    """A user error in a configuration: one line, naming the key and what is allowed."""
+
+
+class _Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
+
+
+class Geometry(_Section):
+    """Mechanism geometry.
+
+    Attributes
+    ----------
+    stroke : float
+        Piston stroke S [m]. Crank radius and crank-axis offset |OE| are S/4.
+    bore : float
+        Cylinder bore [m].
+    piston_com_offset : float
+        Piston-unit centre of mass from the rod stone (pin A), along +u [m].
+    """
+
+    stroke: float = Field(gt=0.0, le=10.0)
+    bore: float = Field(gt=0.0, le=10.0)
+    piston_com_offset: float = Field(ge=-10.0, le=10.0)
+
+    @property
+    def crank_radius(self) -> float:
+        """Crank radius r = |OE| = S/4 [m]."""
+        return self.stroke / 4.0
+
+
+class Mass(_Section):
+    """Masses [kg] and moments of inertia [kg m^2] of the bodies."""
+
+    block_inertia: float = Field(ge=0.0)
+    piston_mass: float = Field(ge=0.0)
+    piston_inertia: float = Field(ge=0.0)
+    aux_stone_mass: float = Field(ge=0.0)
+    aux_stone_inertia: float = Field(ge=0.0)
+    crank_inertia: float = Field(ge=0.0)
+    output1_inertia: float = Field(ge=0.0)
+    output2_inertia: float = Field(ge=0.0)
+
+
+class Transmission(_Section):
+    """Gearbox: output-1 speed / block speed [-]."""
+
+    gear_ratio: float = Field(gt=0.0, le=1000.0)
+
+
+class Damping(_Section):
+    """Viscous damping (the paper's b1..b4)."""
+
+    piston: float = Field(ge=0.0)  # [N s/m] sliding of the piston unit in the block
+    block: float = Field(ge=0.0)  # [N m s/rad] on block speed
+    crank: float = Field(ge=0.0)  # [N m s/rad] on crank speed
+    output: float = Field(ge=0.0)  # [N m s/rad] each output shaft, on its own speed
+
+
+class Environment(_Section):
+    """Gravity along -z [m/s^2]; 0 for a horizontal plane of motion."""
+
+    gravity: float = Field(ge=0.0, le=1000.0)
+
+
+class Load(_Section):
+    """Constant external torques [N m]; output torques resist forward (+phi) rotation."""
+
+    output1_torque: float
+    output2_torque: float
+    block_drive_torque: float
+
+
+class Initial(_Section):
+    """Initial state: block angle [rad] (0 = TDC of cylinder 1) and speed [rad/s]."""
+
+    phi_block: float
+    omega_block: float
+
+
+class Simulation(_Section):
+    """Integration settings."""
+
+    t_end: float = Field(gt=0.0, le=1.0e6)  # [s]
+    output_dt: float = Field(gt=0.0)  # [s]
+    rtol: float = Field(gt=0.0, lt=1.0)
+    atol: float = Field(gt=0.0)
+    model: Literal["rigid", "mbs"]
+    method: Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "DOP853"
+
+    @model_validator(mode="after")
+    def _sampling(self) -> Simulation:
+        if self.output_dt > self.t_end:
+            raise ValueError(
+                f"simulation.output_dt = {self.output_dt} is invalid: "
+                f"allowed is 0 < output_dt <= t_end = {self.t_end}"
+            )
+        if self.t_end / self.output_dt > 5.0e6:
+            raise ValueError(
+                f"simulation.output_dt = {self.output_dt} is invalid: "
+                "t_end / output_dt must not exceed 5e6 samples"
+            )
+        return self
+
+
+class EngineConfig(_Section):
+    """The full, resolved engine configuration (SI units, radians)."""
+
+    preset: str | None = None
+    geometry: Geometry
+    mass: Mass
+    transmission: Transmission
+    damping: Damping
+    environment: Environment
+    load: Load
+    initial: Initial
+    simulation: Simulation
+
+    @model_validator(mode="after")
+    def _has_inertia(self) -> EngineConfig:
+        m, g = self.mass, self.geometry
+        r, e = g.crank_radius, g.piston_com_offset
+        # smallest reduced inertia over a revolution: the piston term is m_p (2r - |e|)^2 at worst
+        j_min = (
+            m.block_inertia
+            + m.piston_inertia
+            + m.aux_stone_inertia
+            + 4.0 * m.crank_inertia
+            + self.transmission.gear_ratio**2 * m.output1_inertia
+            + m.output2_inertia
+            + 4.0 * r**2 * m.aux_stone_mass
+            + m.piston_mass * (2.0 * r - abs(e)) ** 2
+        )
+        if not j_min > 0.0:
+            raise ValueError(
+                "mass: the mechanism has no inertia at some angle; "
+                "allowed are masses and inertias >= 0 with at least one body carrying inertia"
+            )
+        return self
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain nested dict of the resolved configuration (JSON/TOML ready)."""
+        return self.model_dump(mode="python")
+
+
+SECTIONS: dict[str, type[_Section]] = {
+    name: field.annotation  # type: ignore[misc]
+    for name, field in EngineConfig.model_fields.items()
+    if name != "preset"
+}
+
+
+# --------------------------------------------------------------------------- presets
+
+
+def preset_names() -> list[str]:
+    """Names of the presets shipped with the package."""
+    folder = resources.files("rotcyl") / "presets"
+    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def preset_text(name: str) -> str:
+    """The TOML text of a shipped preset (with its comments)."""
+    names = preset_names()
+    if name not in names:
+        raise ConfigError(f"preset = {name!r} is unknown: allowed are {', '.join(names)}")
+    return (resources.files("rotcyl") / "presets" / f"{name}.toml").read_text(encoding="utf-8")
+
+
+def _parse_toml(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: not valid TOML ({exc})") from None
+
+
+def _deep_merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
+    out = dict(base)
+    for key, value in top.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = value
+    return out
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _suggest(key: str, allowed: Iterable[str]) -> str:
+    close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.5)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _check_keys(data: Mapping[str, Any]) -> None:
+    """Reject unknown sections and keys, with the closest valid name suggested."""
+    top_allowed = ["preset", *SECTIONS]
+    for key, value in data.items():
+        if key not in top_allowed:
+            raise ConfigError(
+                f"unknown key {key!r}{_suggest(key, top_allowed)} "
+                f"(allowed: {', '.join(top_allowed)})"
+            )
+        if key == "preset":
+            continue
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"[{key}] must be a table of keys, got {type(value).__name__}")
+        fields = list(SECTIONS[key].model_fields)
+        for sub in value:
+            if sub not in fields:
+                dotted = [f"{key}.{f}" for f in fields]
+                hint = _suggest(f"{key}.{sub}", dotted)
+                if not hint:
+                    everywhere = [f"{s}.{f}" for s, m in SECTIONS.items() for f in m.model_fields]
+                    hint = _suggest(sub, everywhere) or _suggest(f"{key}.{sub}", everywhere)
+                raise ConfigError(
+                    f"unknown key {key}.{sub!s}{hint} (allowed in [{key}]: {', '.join(fields)})"
+                )
+
+
+def _range_text(section: str, name: str) -> str:
+    field = SECTIONS[section].model_fields[name]
+    bounds = []
+    for meta in field.metadata:
+        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
+            value = getattr(meta, attr, None)
+            if value is not None:
+                bounds.append(f"{sym} {value}")
+    return "a finite number " + " and ".join(bounds) if bounds else "a finite number"
+
+
+def _explain(exc: ValidationError) -> str:
+    err = exc.errors()[0]
+    loc = [str(p) for p in err["loc"]]
+    key = ".".join(loc)
+    value = err.get("input")
+    kind = err["type"]
+    if kind == "missing":
+        return f"missing key {key} (give it in the config or start from a preset)"
+    if kind in ("literal_error",):
+        allowed = err.get("ctx", {}).get("expected", "")
+        return f"{key} = {value!r} is invalid: allowed are {allowed}"
+    if kind in ("value_error", "assertion_error"):
+        msg = str(err.get("msg", "")).removeprefix("Value error, ")
+        return msg
+    if len(loc) == 2 and loc[0] in SECTIONS and loc[1] in SECTIONS[loc[0]].model_fields:
+        allowed = _range_text(loc[0], loc[1])
+        if kind in ("float_type", "float_parsing", "string_type", "int_type"):
+            return f"{key} has the wrong type ({type(value).__name__} {value!r}): expected {allowed}"
+        return f"{key} = {value!r} is out of range: allowed is {allowed}"
+    return f"{key}: {err['msg']}"
+
+
+def _reject_non_numbers(data: Mapping[str, Any]) -> None:
+    """Booleans are not numbers; pydantic would coerce them silently."""
+    for section, values in data.items():
+        if section == "preset" or not isinstance(values, Mapping):
+            continue
+        for name, value in values.items():
+            field = SECTIONS[section].model_fields[name]
+            if field.annotation is float:
+                if isinstance(value, bool) or not isinstance(value, int | float):
+                    raise ConfigError(
+                        f"{section}.{name} has the wrong type ({type(value).__name__} {value!r}): "
+                        f"expected {_range_text(section, name)}"
+                    )
+                if not math.isfinite(float(value)):
+                    raise ConfigError(
+                        f"{section}.{name} = {value!r} is not finite: "
+                        f"allowed is {_range_text(section, name)}"
+                    )
+
+
+def parse_override(item: str) -> tuple[list[str], Any]:
+    """Parse one ``--set key.sub=value`` item; the value is read as TOML, else as a string."""
+    if "=" not in item:
+        raise ConfigError(f"--set {item!r} is invalid: expected key.sub=value")
+    key, raw = item.split("=", 1)
+    path = [p.strip() for p in key.strip().split(".")]
+    if len(path) not in (1, 2) or not all(path):
+        raise ConfigError(f"--set {item!r} is invalid: expected section.key=value, e.g. initial.omega_block=30")
+    raw = raw.strip()
+    try:
+        value = tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = raw
+    return path, value
+
+
+def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> EngineConfig:
+    """Resolve a config mapping (plus ``--set`` overrides) into a validated EngineConfig.
+
+    Parameters
+    ----------
+    data : mapping
+        Parsed TOML. ``preset = NAME`` starts from a shipped preset; other keys override it.
+    overrides : iterable of str
+        ``section.key=value`` items, applied last.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the offending key, its value and what is allowed.
+    """
+    data = dict(data)
+    parsed = [parse_override(item) for item in overrides]
+    for path, value in parsed:
+        if path == ["preset"]:
+            data["preset"] = value
+    _check_keys(data)
+    preset = data.get("preset")
+    if preset is not None:
+        if not isinstance(preset, str):
+            raise ConfigError(f"preset must be a string: allowed are {', '.join(preset_names())}")
+        base = _parse_toml(preset_text(preset), f"preset {preset!r}")
+        data = _deep_merge(base, data)
+    for path, value in parsed:
+        if path == ["preset"]:
+            continue
+        if len(path) != 2:
+            raise ConfigError(f"--set {'.'.join(path)}: expected section.key=value")
+        _check_keys({path[0]: {path[1]: value}})
+        data = _deep_merge(data, {path[0]: {path[1]: value}})
+    _check_keys(data)
+    _reject_non_numbers(data)
+    try:
+        return EngineConfig.model_validate(data)
+    except ValidationError as exc:
+        raise ConfigError(_explain(exc)) from None
+
+
+def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -> EngineConfig:
+    """Read a TOML config file (or none: the ``paper`` preset) and resolve it."""
+    if path is None:
+        return build_config({"preset": "paper"}, overrides)
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"CONFIG {str(path)!r} cannot be read: {exc.strerror or exc}") from None
+    return build_config(_parse_toml(text, str(path)), overrides)
+
+
+def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
+    """A shipped preset, optionally with ``--set`` style overrides."""
+    return build_config({"preset": name}, overrides)
+
+
+def to_toml(config: EngineConfig) -> str:
+    """Serialise a resolved configuration to TOML (round-trips through :func:`build_config`)."""
+    lines: list[str] = []
+    data = config.to_dict()
+    if data.get("preset") is not None:
+        lines.append(f'preset = "{data["preset"]}"')
+    for section in SECTIONS:
+        lines.append("")
+        lines.append(f"[{section}]")
+        for key, value in data[section].items():
+            lines.append(f"{key} = {_toml_value(value)}")
+    return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return repr(float(value))
+
+
+# --------------------------------------------------------------------------- model symbols
+
+#: The model parameters in the order the derived functions take them:
+#: (symbol, config section, config key, unit, meaning). Paper symbols are in MECHANISM.md.
+SYMBOL_TABLE: tuple[tuple[str, str, str, str, str], ...] = (
+    ("r", "geometry", "crank_radius", "m", "crank radius = |OE| = stroke/4"),
+    ("e", "geometry", "piston_com_offset", "m", "piston-unit centre of mass from rod stone along u"),
+    ("m_p", "mass", "piston_mass", "kg", "piston unit (pistons, rod, rod stone)"),
+    ("I_p", "mass", "piston_inertia", "kg m^2", "piston unit about its centre of mass"),
+    ("m_s", "mass", "aux_stone_mass", "kg", "auxiliary stone"),
+    ("I_s", "mass", "aux_stone_inertia", "kg m^2", "auxiliary stone about its centre of mass"),
+    ("I_b", "mass", "block_inertia", "kg m^2", "functional block about O"),
+    ("I_c", "mass", "crank_inertia", "kg m^2", "crankshaft about E"),
+    ("I_o1", "mass", "output1_inertia", "kg m^2", "gearbox-side output shaft"),
+    ("I_o2", "mass", "output2_inertia", "kg m^2", "plain output shaft"),
+    ("i_g", "transmission", "gear_ratio", "-", "output-1 speed / block speed"),
+    ("g", "environment", "gravity", "m/s^2", "gravity along -z"),
+    ("b_p", "damping", "piston", "N s/m", "piston sliding in the block"),
+    ("b_b", "damping", "block", "N m s/rad", "block bearings"),
+    ("b_c", "damping", "crank", "N m s/rad", "crank bearings"),
+    ("b_o", "damping", "output", "N m s/rad", "each output shaft"),
+    ("T_1", "load", "output1_torque", "N m", "torque resisting output 1"),
+    ("T_2", "load", "output2_torque", "N m", "torque resisting output 2"),
+    ("T_d", "load", "block_drive_torque", "N m", "torque driving the block"),
+)
+
+
+def parameter_vector(config: EngineConfig) -> tuple[float, ...]:
+    """The model parameters of ``config`` in :data:`SYMBOL_TABLE` order (SI units)."""
+    return tuple(
+        float(getattr(getattr(config, section), key)) for _, section, key, _, _ in SYMBOL_TABLE
+    )

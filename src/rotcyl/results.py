@@ -1,0 +1,288 @@
+"""Simulation results, signal metrics and the atomic writers of CSV, JSON and folders.
+
+Every output folder is assembled in a hidden temporary sibling and renamed into place
+only when complete, so a failed run leaves nothing half-written behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import io
+import json
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize_scalar
+
+from rotcyl.parameters import EngineConfig
+
+FloatArray = NDArray[np.float64]
+
+#: Columns every timeseries.csv starts with, in this order (INTERFACE.md).
+BASE_COLUMNS: tuple[str, ...] = (
+    "t",
+    "phi_block",
+    "omega_block",
+    "alpha_block",
+    "phi_crank",
+    "omega_crank",
+    "omega_out1",
+    "omega_out2",
+    "piston_s",
+    "piston_x",
+    "piston_z",
+    "piston_vx",
+    "piston_vz",
+    "energy_kinetic",
+    "energy_potential",
+    "energy_dissipated",
+    "work_external",
+)
+
+
+class OutputError(OSError):
+    """An output folder or file that cannot be written (a user error, exit code 2)."""
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """One simulation run, sampled on a uniform time grid.
+
+    Attributes
+    ----------
+    model : str
+        ``"rigid"`` or ``"mbs"``.
+    config : EngineConfig
+        The resolved configuration that produced it.
+    t : ndarray
+        Sample times [s].
+    columns : dict of str to ndarray
+        Every :data:`BASE_COLUMNS` entry (SI units, radians), then any extra columns.
+    solver : dict
+        Solver facts: method, tolerances, number of evaluations or steps, wall time [s].
+    constraint_residual : float or None
+        Largest position-level constraint violation [m] of models that carry constraints.
+    """
+
+    model: str
+    config: EngineConfig
+    t: FloatArray
+    columns: dict[str, FloatArray]
+    solver: dict[str, Any] = field(default_factory=dict)
+    constraint_residual: float | None = None
+
+    def __post_init__(self) -> None:
+        missing = [c for c in BASE_COLUMNS if c not in self.columns]
+        if missing:
+            raise ValueError(f"result is missing columns {missing}")
+        n = len(self.t)
+        bad = [k for k, v in self.columns.items() if np.shape(v) != (n,)]
+        if bad:
+            raise ValueError(f"columns {bad} do not match the time grid of {n} samples")
+
+    def __getitem__(self, name: str) -> FloatArray:
+        return self.columns[name]
+
+    @property
+    def column_names(self) -> list[str]:
+        """Base columns first, then the model's extra columns."""
+        extra = [c for c in self.columns if c not in BASE_COLUMNS]
+        return [*BASE_COLUMNS, *extra]
+
+    def energy_balance_residual(self) -> float:
+        """max |E_kin + E_pot + E_diss - W_ext - E0| over the run, relative.
+
+        E0 is the initial mechanical energy. The scale is the largest of |E0|, the
+        kinetic energy, the dissipated energy and |W_ext| over the run, so a start
+        from rest (E0 = 0) is still measured relative to the energies that flowed.
+        """
+        c = self.columns
+        total = c["energy_kinetic"] + c["energy_potential"] + c["energy_dissipated"] - c["work_external"]
+        e0 = total[0]
+        scale = max(
+            abs(e0),
+            float(np.max(np.abs(c["energy_kinetic"]))),
+            float(np.max(np.abs(c["energy_dissipated"]))),
+            float(np.max(np.abs(c["work_external"]))),
+            1e-300,
+        )
+        return float(np.max(np.abs(total - e0)) / scale)
+
+
+def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
+    """Dominant frequency of a uniformly sampled signal with its mean removed [Hz].
+
+    A Hann-windowed, zero-padded FFT finds the peak; the peak of the windowed discrete
+    Fourier transform is then refined continuously between the neighbouring bins.
+    Returns 0 for a constant signal.
+    """
+    x = np.asarray(x, dtype=float)
+    n = x.size
+    if n < 4:
+        return 0.0
+    y = x - x.mean()
+    peak = float(np.max(np.abs(x))) if np.any(x) else 0.0
+    if float(np.ptp(x)) <= 1e-9 * max(peak, 1e-300):
+        return 0.0
+    dt = float(t[1] - t[0])
+    win = np.hanning(n)
+    yw = y * win
+    nfft = 1 << int(math.ceil(math.log2(8 * n)))
+    spectrum = np.abs(np.fft.rfft(yw, nfft))
+    freqs = np.fft.rfftfreq(nfft, dt)
+    k = int(np.argmax(spectrum[1:]) + 1)
+    df = freqs[1] - freqs[0]
+    tt = np.arange(n) * dt
+
+    def neg_mag(f: float) -> float:
+        return -float(np.abs(np.dot(yw, np.exp(-2j * np.pi * f * tt))))
+
+    lo, hi = max(freqs[k] - df, 0.0), freqs[k] + df
+    best = minimize_scalar(neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)})
+    return float(best.x)
+
+
+def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
+    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz]."""
+    x = np.asarray(x, dtype=float)
+    return {
+        "mean": float(np.mean(x)),
+        "min": float(np.min(x)),
+        "max": float(np.max(x)),
+        "amplitude": float(0.5 * np.ptp(x)),
+        "frequency_hz": dominant_frequency(t, x),
+    }
+
+
+def version() -> str:
+    """The installed rotcyl version."""
+    try:
+        return metadata.version("rotcyl")
+    except metadata.PackageNotFoundError:  # pragma: no cover - source tree without install
+        return "0+unknown"
+
+
+def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """The summary.json document of one run (INTERFACE.md)."""
+    out: dict[str, Any] = {
+        "rotcyl_version": version(),
+        "model": result.model,
+        "parameters": result.config.to_dict(),
+        "signals": {
+            name: signal_metrics(result.t, result.columns[name])
+            for name in result.column_names
+            if name != "t"
+        },
+        "energy_balance_residual": result.energy_balance_residual(),
+        "constraint_residual": result.constraint_residual if result.constraint_residual is not None else 0.0,
+        "solver": result.solver,
+    }
+    if extra:
+        out.update(extra)
+    return out
+
+
+def _json_safe(obj: Any) -> Any:
+    if isinstance(obj, Mapping):
+        return {str(k): _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_json_safe(v) for v in obj]
+    if isinstance(obj, np.generic):
+        obj = obj.item()
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def write_text_atomic(path: Path, text: str) -> None:
+    """Write a text file via a temporary file in the same folder, then rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def write_json(path: Path, data: Mapping[str, Any]) -> None:
+    """Write a JSON document atomically (non-finite floats become null)."""
+    write_text_atomic(path, json.dumps(_json_safe(data), indent=2) + "\n")
+
+
+def timeseries_csv(result: SimulationResult) -> str:
+    """The timeseries.csv text: a header row, then one row per sample."""
+    names = result.column_names
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(names)
+    data = np.column_stack([result.columns[n] for n in names])
+    for row in data:
+        writer.writerow([repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
+def write_timeseries(path: Path, result: SimulationResult) -> None:
+    """Write timeseries.csv atomically."""
+    write_text_atomic(path, timeseries_csv(result))
+
+
+def read_timeseries(path: Path) -> dict[str, FloatArray]:
+    """Read a timeseries.csv back into columns."""
+    with open(path, encoding="utf-8") as fh:
+        header = fh.readline().strip().split(",")
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+@contextlib.contextmanager
+def atomic_output_dir(target: str | Path) -> Iterator[Path]:
+    """Build an output folder in a temporary sibling and move it into place on success.
+
+    An existing folder at ``target`` is replaced only once the new one is complete. On
+    any exception the temporary folder is removed and ``target`` is left as it was.
+
+    Raises
+    ------
+    OutputError
+        When the folder (or its parent) cannot be created or written.
+    """
+    target = Path(target)
+    if target.exists() and not target.is_dir():
+        raise OutputError(f"--out {str(target)!r} exists and is not a folder")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
+    except OSError as exc:
+        raise OutputError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}") from None
+    try:
+        probe = tmp / ".probe"
+        probe.write_text("", encoding="utf-8")
+        probe.unlink()
+    except OSError as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise OutputError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}") from None
+    try:
+        yield tmp
+        old = None
+        if target.exists():
+            old = target.with_name(f".{target.name}.old-{os.getpid()}")
+            os.replace(target, old)
+        os.replace(tmp, target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
