@@ -430,3 +430,13 @@ def parameter_vector(config: EngineConfig) -> tuple[float, ...]:
     return tuple(
         float(getattr(getattr(config, section), key)) for _, section, key, _, _ in SYMBOL_TABLE
     )
+
+
+def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
+    """A validated copy of ``config`` with ``{"section.key": value}`` changed."""
+    data = config.to_dict()
+    for dotted, value in values.items():
+        section, _, key = dotted.partition(".")
+        _check_keys({section: {key: value}})
+        data[section] = {**data[section], key: float(value) if isinstance(value, int | float) else value}
+    return build_config(data)

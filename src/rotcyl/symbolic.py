@@ -232,8 +232,8 @@ def derive_rigid() -> SymbolicModel:
 
 
 def equation_text(model: SymbolicModel, latex: bool = False) -> dict[str, str]:
-    """Printable forms of the derived quantities, keyed by name (pretty text or LaTeX)."""
-    show = sp.latex if latex else (lambda ex: sp.pretty(ex, use_unicode=True, wrap_line=False))
+    """Printable forms of the derived quantities, keyed by name (one-line text or LaTeX)."""
+    show = sp.latex if latex else sp.sstr
     out: dict[str, str] = {}
     for body in model.bodies:
         out[f"T_{body.name}"] = show(body.kinetic)
@@ -248,20 +248,17 @@ def equation_text(model: SymbolicModel, latex: bool = False) -> dict[str, str]:
         ("c", model.damping_coefficient),
     ):
         out[key] = show(expr)
-    j, dj, dv, c, qf = (
-        model.reduced_inertia,
-        model.reduced_inertia_derivative,
-        model.potential_derivative,
-        model.damping_coefficient,
-        model.generalized_force,
-    )
-    a, w = model.alpha, model.omega
-    eq = sp.Eq(
-        sp.UnevaluatedExpr(j) * a
-        + sp.Rational(1, 2) * sp.UnevaluatedExpr(dj) * w**2
-        + sp.UnevaluatedExpr(dv)
-        + sp.UnevaluatedExpr(c) * w,
-        qf,
-    )
-    out["equation of motion"] = show(eq)
+    if latex:
+        eq = (
+            f"\\left({out['J']}\\right) \\ddot{{\\varphi}} "
+            f"+ \\frac{{1}}{{2}} \\left({out['dJ/dphi']}\\right) \\dot{{\\varphi}}^{{2}} "
+            f"+ \\left({out['dV/dphi']}\\right) + \\left({out['c']}\\right) \\dot{{\\varphi}} "
+            f"= {out['Q']}"
+        )
+    else:
+        eq = (
+            f"({out['J']})*phi'' + 1/2*({out['dJ/dphi']})*phi'**2 + ({out['dV/dphi']}) "
+            f"+ ({out['c']})*phi' = {out['Q']}"
+        )
+    out["equation of motion"] = eq
     return out

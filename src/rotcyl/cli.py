@@ -1,0 +1,155 @@
+"""The ``rotcyl`` command line: ``main(argv) -> int``.
+
+Exit codes: 0 success; 2 user error (bad config, argument or output folder), printed
+as one line without traceback; 1 a failed computation (e.g. the solver), also one line.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from rotcyl.parameters import ConfigError, EngineConfig, load_config, preset_names, preset_text
+from rotcyl.results import OutputError, SimulationResult
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit code 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _run_model(config: EngineConfig) -> SimulationResult:
+    model = config.simulation.model
+    if model == "rigid":
+        from rotcyl.simulate import simulate_rigid
+
+        return simulate_rigid(config)
+    if model == "mbs":
+        from rotcyl.mbs import simulate_mbs
+
+        return simulate_mbs(config)
+    raise ConfigError(f"simulation.model = {model!r} is invalid")  # pragma: no cover
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from rotcyl import plotting
+    from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
+
+    config = load_config(args.config, args.set)
+    with atomic_output_dir(args.out) as tmp:
+        result = _run_model(config)
+        write_timeseries(tmp / "timeseries.csv", result)
+        write_json(tmp / "summary.json", summary(result))
+        plotting.write_run_figures(result, tmp / "figures")
+    residual = result.energy_balance_residual()
+    print(f"{result.model} run of {config.simulation.t_end:g} s written to {args.out} "
+          f"(energy balance residual {residual:.2e})")
+    return 0
+
+
+def _cmd_paper(args: argparse.Namespace) -> int:
+    from rotcyl.report import run_paper
+    from rotcyl.results import atomic_output_dir
+
+    with atomic_output_dir(args.out) as tmp:
+        run_paper(tmp)
+    print(f"paper report written to {Path(args.out) / 'report.md'}")
+    return 0
+
+
+def _cmd_derive(args: argparse.Namespace) -> int:
+    from rotcyl.numeric import load_derivation
+
+    data = load_derivation()
+    shown = data["latex"] if args.latex else data["text"]
+    sections = [
+        ("Kinetic energy of each body [J]", [k for k in shown if k.startswith("T_")]),
+        ("Energies and generalised force", ["T", "V", "D", "Q"]),
+        ("Reduced 1-DOF model", ["J", "dJ/dphi", "dV/dphi", "c"]),
+        ("Equation of motion (Lagrange, 2nd kind): J phi'' + 1/2 J' phi'^2 + V' + c phi' = Q",
+         ["equation of motion"]),
+    ]
+    print("Rigid model, generalised coordinate phi (block angle), omega = phi', alpha = phi''.")
+    print("Symbols:")
+    for name, section, key, unit, meaning in _symbols():
+        source = "geometry.stroke / 4" if key == "crank_radius" else f"{section}.{key}"
+        print(f"  {name:5s} = {source:28s} [{unit}]  {meaning}")
+    for title, keys in sections:
+        print(f"\n== {title}")
+        for key in keys:
+            body = shown[key]
+            if "\n" in body:
+                print(f"{key} =\n{body}")
+            else:
+                print(f"{key} = {body}")
+    return 0
+
+
+def _symbols() -> tuple[tuple[str, str, str, str, str], ...]:
+    from rotcyl.parameters import SYMBOL_TABLE
+
+    return SYMBOL_TABLE
+
+
+def _cmd_presets(_args: argparse.Namespace) -> int:
+    for name in preset_names():
+        first = preset_text(name).splitlines()[0].lstrip("# ").strip()
+        print(f"{name}\t{first}")
+    return 0
+
+
+def _cmd_show_config(args: argparse.Namespace) -> int:
+    sys.stdout.write(preset_text(args.preset))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``rotcyl``."""
+    parser = _Parser(prog="rotcyl", description="The engine with rotating cylinders: models and the paper case.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
+    p.add_argument("config", help="TOML configuration file")
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one config value, e.g. initial.omega_block=30 (repeatable)")
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("paper", help="the paper case end to end: report.md, summary.json, figures/")
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.set_defaults(func=_cmd_paper)
+
+    p = sub.add_parser("derive", help="print the derived energies and equation of motion")
+    p.add_argument("--latex", action="store_true", help="print LaTeX instead of text")
+    p.set_defaults(func=_cmd_derive)
+
+    p = sub.add_parser("presets", help="list the shipped presets")
+    p.set_defaults(func=_cmd_presets)
+
+    p = sub.add_parser("show-config", help="print a shipped preset as TOML")
+    p.add_argument("preset", help="preset name (see 'rotcyl presets')")
+    p.set_defaults(func=_cmd_show_config)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ConfigError, OutputError) as exc:
+        print(f"rotcyl: error: {exc}", file=sys.stderr)
+        return 2
+    except RuntimeError as exc:
+        print(f"rotcyl: failed: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""Figures of a run: ``plot_*(result, ax=None) -> Figure``.
+
+Figures are built with the object-oriented Matplotlib API (``matplotlib.figure.Figure``
+on the Agg canvas): no pyplot state, no windows, nothing global.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from rotcyl.results import SimulationResult
+
+
+def _axes(ax: Axes | None, nrows: int = 1) -> tuple[Figure, list[Axes]]:
+    if ax is not None:
+        return ax.figure, [ax]  # type: ignore[return-value]
+    fig = Figure(figsize=(7.0, 2.6 + 1.9 * nrows), layout="constrained")
+    axes = fig.subplots(nrows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, list(axes)
+
+
+def _label(result: SimulationResult) -> str:
+    return {"rigid": "rotcyl Lagrange", "mbs": "rotcyl multibody"}.get(result.model, result.model)
+
+
+def plot_block_speed(results: SimulationResult | Sequence[SimulationResult], ax: Axes | None = None) -> Figure:
+    """Angular velocity of the functional block against time (the paper's Fig. 9)."""
+    runs = [results] if isinstance(results, SimulationResult) else list(results)
+    fig, (axis,) = _axes(ax)
+    for res, style in zip(runs, ("-", "--", ":"), strict=False):
+        axis.plot(res.t, res["omega_block"], style, label=_label(res))
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("block angular velocity [rad/s]")
+    axis.set_title("Functional block")
+    axis.ticklabel_format(useOffset=False, axis="y")
+    axis.grid(True, alpha=0.3)
+    axis.legend(loc="best")
+    return fig
+
+
+def plot_piston_velocity(result: SimulationResult, ax: Axes | None = None) -> Figure:
+    """Ground-frame velocity of the piston unit's centre of mass, x and z (Figs. 10-11)."""
+    fig, (axis,) = _axes(ax)
+    axis.plot(result.t, result["piston_vx"], label="$v_x$")
+    axis.plot(result.t, result["piston_vz"], label="$v_z$")
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("piston velocity [m/s]")
+    axis.set_title(f"Piston unit ({_label(result)})")
+    axis.grid(True, alpha=0.3)
+    axis.legend(loc="upper right")
+    return fig
+
+
+def plot_output_speeds(result: SimulationResult, ax: Axes | None = None) -> Figure:
+    """Angular velocities of output 1 (gearbox) and output 2 (plain shaft) (Fig. 12)."""
+    fig, (axis,) = _axes(ax)
+    axis.plot(result.t, result["omega_out1"], label="output 1 (gearbox)")
+    axis.plot(result.t, result["omega_out2"], label="output 2 (block shaft)")
+    axis.set_xlabel("time [s]")
+    axis.set_ylabel("angular velocity [rad/s]")
+    axis.set_title(f"Outputs ({_label(result)})")
+    top = float(np.max(result["omega_out2"]))
+    axis.set_ylim(0.0, 1.15 * max(top, float(np.max(result["omega_out1"])), 1e-9))
+    axis.grid(True, alpha=0.3)
+    axis.legend(loc="lower right")
+    return fig
+
+
+def plot_switchboard(result: SimulationResult) -> Figure:
+    """Switchboard (turning block) speed: mean and swing in time, and its ripple over angle (Fig. 13)."""
+    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+    top, bottom = fig.subplots(2, 1)
+    w = result["omega_block"]
+    mean, amp = float(np.mean(w)), 0.5 * float(np.ptp(w))
+    top.plot(result.t, w, label="switchboard")
+    top.axhline(mean, color="k", lw=0.8, ls="--", label=f"mean {mean:.4f} rad/s")
+    top.axhspan(mean - amp, mean + amp, color="C0", alpha=0.12, label=f"amplitude (half pk-pk) {amp:.3g} rad/s")
+    top.set_xlabel("time [s]")
+    top.set_ylabel("angular velocity [rad/s]")
+    top.ticklabel_format(useOffset=False, axis="y")
+    top.set_title(f"Switchboard ({_label(result)})")
+    top.grid(True, alpha=0.3)
+    top.legend(loc="best", fontsize="small")
+    angle = np.degrees(np.mod(result["phi_block"], 2 * np.pi))
+    order = np.argsort(angle)
+    bottom.plot(angle[order], (w - mean)[order], ".", ms=1.5)
+    bottom.set_xlabel("block angle [deg]")
+    bottom.set_ylabel("speed - mean [rad/s]")
+    bottom.set_xlim(0, 360)
+    bottom.grid(True, alpha=0.3)
+    return fig
+
+
+def plot_energy(result: SimulationResult) -> Figure:
+    """Energy bookkeeping: the energy terms, and the balance residual over time."""
+    fig = Figure(figsize=(7.0, 6.0), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    c = result.columns
+    for key, label in (
+        ("energy_kinetic", "kinetic"),
+        ("energy_potential", "potential"),
+        ("energy_dissipated", "dissipated"),
+        ("work_external", "external work"),
+    ):
+        top.plot(result.t, c[key], label=label)
+    top.set_ylabel("energy [J]")
+    top.set_title(f"Energy ({_label(result)})")
+    top.grid(True, alpha=0.3)
+    top.legend(loc="best", fontsize="small")
+    total = c["energy_kinetic"] + c["energy_potential"] + c["energy_dissipated"] - c["work_external"]
+    bottom.plot(result.t, total - total[0], color="C3")
+    bottom.set_xlabel("time [s]")
+    bottom.set_ylabel("$E_k+E_p+E_d-W-E_0$ [J]")
+    bottom.grid(True, alpha=0.3)
+    return fig
+
+
+def save(fig: Figure, path: Path, dpi: int = 120) -> None:
+    """Save a figure (PNG) and release it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    fig.clear()
+
+
+def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
+    """The standard figures of one run into ``folder``; returns their paths."""
+    figures = {
+        "block_speed.png": plot_block_speed(result),
+        "piston_velocity.png": plot_piston_velocity(result),
+        "output_speeds.png": plot_output_speeds(result),
+        "switchboard.png": plot_switchboard(result),
+        "energy.png": plot_energy(result),
+    }
+    paths = []
+    for name, fig in figures.items():
+        save(fig, folder / name)
+        paths.append(folder / name)
+    return paths

@@ -1,0 +1,294 @@
+"""``rotcyl paper``: the paper case end to end, written as ``report.md`` + ``summary.json``.
+
+Steps: load the (cached) derivation, run the rigid model on the ``paper`` preset, put
+our numbers beside the paper's Section-5 table in the paper's own sense of each row,
+size the asymmetries that would produce the block-speed swing the paper reports and
+re-run the model with one of them, and tabulate the paper's efficiency estimate.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rotcyl import plotting
+from rotcyl.efficiency import PAPER_MATERIALS, mechanism_efficiency
+from rotcyl.numeric import RigidModel, load_derivation
+from rotcyl.paper import (
+    PAPER_PEAK_SPEED,
+    PAPER_ROWS,
+    PAPER_SPEED_AMPLITUDE,
+    SENSES,
+    energy_swing,
+    size_speed_swing_sources,
+    torque_ripple_for_swing,
+)
+from rotcyl.parameters import EngineConfig, preset_config, replace
+from rotcyl.results import SimulationResult, summary, write_json, write_text_atomic
+from rotcyl.simulate import simulate_rigid
+
+
+def _fmt(x: float | None, digits: int = 4) -> str:
+    if x is None or not np.isfinite(x):
+        return "—"
+    return f"{x:.{digits}f}"
+
+
+def _comparison_rows(results: dict[str, SimulationResult]) -> list[dict[str, Any]]:
+    rows = []
+    for row in PAPER_ROWS:
+        entry: dict[str, Any] = {
+            "quantity": row.quantity,
+            "column": row.column,
+            "sense": SENSES[row.sense][0],
+            "paper_matlab": row.matlab,
+            "paper_simpack": row.simpack,
+            "paper_deviation": row.simpack - row.matlab,
+        }
+        for name, res in results.items():
+            entry[f"rotcyl_{name}"] = row.measure(res)
+        rows.append(entry)
+    return rows
+
+
+def _table(rows: list[dict[str, Any]], models: list[str]) -> str:
+    head = ["quantity", "paper's sense", "MATLAB", "Simpack", *[f"rotcyl {m}" for m in models]]
+    head += [f"{models[0]} − MATLAB", f"{models[0]} − Simpack", "Simpack − MATLAB (paper)"]
+    if "multibody" in models and "Lagrange" in models:
+        head.append("Lagrange − multibody (rotcyl)")
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        ours = r[f"rotcyl_{models[0]}"]
+        cells = [r["quantity"], r["sense"], _fmt(r["paper_matlab"]), _fmt(r["paper_simpack"])]
+        cells += [_fmt(r[f"rotcyl_{m}"]) for m in models]
+        cells += [
+            f"{ours - r['paper_matlab']:+.4f}",
+            f"{ours - r['paper_simpack']:+.4f}",
+            f"{r['paper_deviation']:+.4f}",
+        ]
+        if "multibody" in models and "Lagrange" in models:
+            cells.append(f"{r['rotcyl_Lagrange'] - r['rotcyl_multibody']:+.2e}")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = None) -> dict[str, Any]:
+    """Run the paper case and write report.md, summary.json and figures/ into ``folder``.
+
+    Parameters
+    ----------
+    folder : Path
+        An existing, empty folder (the CLI passes its atomic temporary folder).
+    extra_models : dict, optional
+        Further results of the paper case by label (e.g. ``{"multibody": ...}``), shown
+        as extra columns beside the Lagrange model.
+
+    Returns
+    -------
+    dict
+        The summary document written to summary.json.
+    """
+    config = preset_config("paper")
+    derivation = load_derivation()
+    model = RigidModel(config, derivation)
+    result = simulate_rigid(config, model=model)
+    results = {"Lagrange": result, **(extra_models or {})}
+
+    j_terms = model.terms(np.linspace(0.0, 2.0 * np.pi, 721))
+    j_mean = float(np.mean(j_terms.J))
+    sources = size_speed_swing_sources(config)
+    swing = energy_swing(j_mean, PAPER_PEAK_SPEED, PAPER_SPEED_AMPLITUDE)
+    ripple = {k: torque_ripple_for_swing(j_mean, k) for k in (1, 2)}
+
+    oscillating = _oscillating_setup(config, sources)
+    osc_result = simulate_rigid(oscillating, model=RigidModel(oscillating, derivation)) if oscillating else None
+
+    rows = _comparison_rows(results)
+    osc_rows = _comparison_rows({"oscillating": osc_result}) if osc_result is not None else []
+    efficiency = [
+        {**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS
+    ]
+
+    figures = folder / "figures"
+    plotting.write_run_figures(result, figures)
+    if osc_result is not None:
+        osc_labeled = SimulationResult(
+            model="rigid, imbalanced set-up", config=oscillating, t=osc_result.t,
+            columns=osc_result.columns, solver=osc_result.solver,
+        )
+        plotting.save(plotting.plot_block_speed([result, osc_labeled]), figures / "block_speed_setups.png")
+    for name, res in (extra_models or {}).items():
+        plotting.save(plotting.plot_block_speed([result, res]), figures / f"block_speed_vs_{name}.png")
+
+    doc = summary(
+        result,
+        {
+            "paper_comparison": rows,
+            "reduced_inertia": {
+                "mean": j_mean,
+                "min": float(np.min(j_terms.J)),
+                "max": float(np.max(j_terms.J)),
+            },
+            "speed_swing": {
+                "paper_peak": PAPER_PEAK_SPEED,
+                "paper_amplitude": PAPER_SPEED_AMPLITUDE,
+                "energy_swing_J": swing,
+                "torque_ripple_amplitude_Nm": {f"order_{k}": v for k, v in ripple.items()},
+                "sources": [asdict(s) for s in sources],
+                "oscillating_setup": oscillating.to_dict() if oscillating else None,
+                "oscillating_comparison": osc_rows,
+            },
+            "efficiency": efficiency,
+        },
+    )
+    write_json(folder / "summary.json", doc)
+    text = _markdown(config, derivation, result, results, rows, j_terms, sources, swing, ripple,
+                     oscillating, osc_rows, efficiency)
+    write_text_atomic(folder / "report.md", text)
+    return doc
+
+
+def _oscillating_setup(config: EngineConfig, sources: list[Any]) -> EngineConfig | None:
+    for src in sources:
+        if src.key.startswith("mass.piston_mass") and src.value is not None:
+            return replace(
+                config,
+                {
+                    "mass.piston_mass": config.mass.aux_stone_mass + src.value,
+                    "initial.phi_block": src.phi0,
+                },
+            )
+    return None
+
+
+def _markdown(
+    config: EngineConfig,
+    derivation: dict[str, Any],
+    result: SimulationResult,
+    results: dict[str, SimulationResult],
+    rows: list[dict[str, Any]],
+    j_terms: Any,
+    sources: list[Any],
+    swing: float,
+    ripple: dict[int, float],
+    oscillating: EngineConfig | None,
+    osc_rows: list[dict[str, Any]],
+    efficiency: list[dict[str, Any]],
+) -> str:
+    text, latex = derivation["text"], derivation["latex"]
+    g, m = config.geometry, config.mass
+    r = g.crank_radius
+    w = result["omega_block"]
+    models = list(results)
+    out: list[str] = []
+    add = out.append
+    add("# rotcyl: the paper case\n")
+    add(
+        "Dižo, Blatnický, Sága, Šťastniak, *A Numerical Study of a Compressed Air Engine with "
+        "Rotating Cylinders*, Applied Sciences 11:7504 (2021), reproduced with the `paper` preset: "
+        f"stroke {g.stroke * 1e3:.1f} mm (r = {r * 1e3:.2f} mm), unit masses and inertias, gear ratio "
+        f"{config.transmission.gear_ratio}, gravity {config.environment.gravity} m/s², no damping, no load, "
+        f"φ(0) = {config.initial.phi_block} rad, φ̇(0) = {config.initial.omega_block} rad/s, "
+        f"{config.simulation.t_end} s with {result.solver['method']} (rtol {config.simulation.rtol:g}).\n"
+    )
+    add("## 1. Derived equation of motion\n")
+    add(
+        "Lagrange's equation of the second kind for the rigid 1-DOF mechanism, derived with sympy from the "
+        "centre-of-mass positions and angles of the six bodies (block, piston unit, auxiliary stone, "
+        "crankshaft, two outputs); nothing is typed in reduced form:\n"
+    )
+    add("$$" + latex["equation of motion"] + "$$\n")
+    add("Reduced moment of inertia and its parts:\n")
+    add("$$J(\\varphi) = " + latex["J"] + "$$\n")
+    add("$$V(\\varphi) = " + latex["V"] + ", \\qquad c(\\varphi) = " + latex["c"] + ", \\qquad Q = " + latex["Q"] + "$$\n")
+    add("The same in plain text:\n")
+    add("```text\n" + text["equation of motion"] + "\n\nJ(phi) = " + text["J"] + "\nV(phi) = " + text["V"]
+        + "\nc(phi) = " + text["c"] + "\nQ      = " + text["Q"] + "\n```\n")
+    add(
+        f"With the paper's values J = {np.mean(j_terms.J):.7f} kg·m² at every angle "
+        f"(min {np.min(j_terms.J):.7f}, max {np.max(j_terms.J):.7f}): "
+        "I_b + I_p + I_s + 4 I_c + i_g² I_o1 + I_o2 + 4 r² (m_p + m_s). The crank turns at 2φ̇ and so "
+        "counts four times; both pins run on the crank circle at speed 2 r φ̇, so a symmetric piston "
+        "unit and stone add a constant 4 r² m each. The paper's reduced inertia is therefore constant, "
+        "and V = (m_p − m_s) g r sin 2φ vanishes for equal masses.\n"
+    )
+    add("## 2. Waveforms\n")
+    add("| block speed (Fig. 9) | piston velocity (Figs. 10–11) |\n|---|---|")
+    add("| ![](figures/block_speed.png) | ![](figures/piston_velocity.png) |")
+    add("| **outputs (Fig. 12)** | **switchboard (Fig. 13)** |")
+    add("| ![](figures/output_speeds.png) | ![](figures/switchboard.png) |\n")
+    add(
+        f"Energy balance residual of the run: {result.energy_balance_residual():.2e} (relative); "
+        "see `figures/energy.png`.\n"
+    )
+    add("## 3. Section 5, side by side\n")
+    add(
+        "Each of our values is taken in the sense the paper uses for that row (second column). "
+        "Differences are ours minus the paper's.\n"
+    )
+    add(_table(rows, models) + "\n")
+    add("### What a consistent model can and cannot reproduce\n")
+    add(
+        f"* **Outputs and piston speeds are reproduced.** Output 1 turns at i_g φ̇ = {np.mean(result['omega_out1']):.4f} rad/s "
+        f"and output 2 at φ̇ = {np.mean(result['omega_out2']):.4f} rad/s. The piston unit's centre runs on the crank "
+        f"circle (radius r about E) at 2φ̇, so both velocity components are harmonic with the same peak "
+        f"2 r φ̇ = {2 * r * config.initial.omega_block:.4f} m/s. The paper's x/z difference "
+        "(0.7650 vs 0.7499 m/s in MATLAB) cannot arise at constant speed: the two components of a circular "
+        "motion have equal peaks; it would need the speed to be 2 % higher at the x-peaks than at the z-peaks.\n"
+    )
+    add(
+        f"* **The block-speed oscillation is not reproduced, and cannot be with the paper's data.** Our block "
+        f"speed stays at {np.mean(w):.6f} rad/s (half peak-to-peak {0.5 * np.ptp(w):.2e} rad/s): with e = 0 "
+        "J is constant, with m_p = m_s V is constant, and no torque acts, so ½ J φ̇² is conserved. "
+        "The paper's centroid argument (Section 4) does not hold for this mechanism: the piston unit's "
+        "centroid moves, but at constant speed on a circle, which leaves J unchanged.\n"
+    )
+    add(
+        f"* **What would make it oscillate as reported** (peak {PAPER_PEAK_SPEED} rad/s at the start, "
+        f"amplitude {PAPER_SPEED_AMPLITUDE} rad/s, so 19.2…20.0 rad/s with a mean near 19.6): the kinetic "
+        f"energy must swing by ½ J (20.0² − 19.2²) = {swing:.1f} J each cycle. Sized from the model:\n"
+    )
+    for s in sources:
+        if s.value is not None:
+            add(
+                f"  * {s.name}: `{s.key}` = {s.value:.2f} {s.unit}, starting at φ(0) = {s.phi0:.4f} rad "
+                f"(the potential-energy minimum, where the speed peaks); {s.note}."
+            )
+        else:
+            add(f"  * {s.name}: {s.note}.")
+    add(
+        f"  * a torque ripple on the block, T_a cos(kφ): T_a = {ripple[2]:.1f} N·m at k = 2 (two strokes per "
+        f"revolution) or {ripple[1]:.1f} N·m at k = 1. The paper applies no air force or drive.\n"
+    )
+    add(
+        "  The numbers are large because the unit inertias make J ≈ 8.25 kg·m² while the mass terms scale "
+        "with r² ≈ 3.5·10⁻⁴ m². The energy swing, and with it the imbalance or torque ripple needed, "
+        "scales in proportion to J: real, lighter parts need proportionally less.\n"
+    )
+    if osc_rows:
+        add(
+            "The imbalanced set-up, run through the same model, gives the paper's swing (its 'mean' is the "
+            "time average of a non-sinusoidal waveform, so it need not be exactly 19.60):\n"
+        )
+        add(_table(osc_rows, ["oscillating"]) + "\n")
+        add("![](figures/block_speed_setups.png)\n")
+    add("## 4. Mechanical efficiency (paper, Section 5)\n")
+    add(
+        "The paper's estimate: six friction couples in series, each passing 1 − f: "
+        "η = (1 − f_A)² (1 − f_B)² (1 − f_C)² (pistons in cylinders, stones in the plate, rolling bearings).\n"
+    )
+    add("| material set | f_A | f_B | f_C | η |\n|---|---|---|---|---|")
+    for e in efficiency:
+        add(
+            f"| {e['name']} | {e['piston_cylinder']:.2f} | {e['stone_plate']:.2f} | {e['bearing']:.2f} | "
+            f"{100 * e['efficiency']:.2f} % |"
+        )
+    add(
+        "\nThe steel value matches the paper's 75 %; the prototype's plastics give the 'very small' "
+        "efficiency the paper mentions without a number. The estimate ignores the normal forces that "
+        "actually set each couple's loss.\n"
+    )
+    return "\n".join(out) + "\n"
