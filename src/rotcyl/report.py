@@ -75,16 +75,16 @@ def _table(rows: list[dict[str, Any]], models: list[str]) -> str:
     return "\n".join(lines)
 
 
-def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = None) -> dict[str, Any]:
+def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     """Run the paper case and write report.md, summary.json and figures/ into ``folder``.
 
     Parameters
     ----------
     folder : Path
         An existing, empty folder (the CLI passes its atomic temporary folder).
-    extra_models : dict, optional
-        Further results of the paper case by label (e.g. ``{"multibody": ...}``), shown
-        as extra columns beside the Lagrange model.
+    with_multibody : bool
+        Also run the independent Exudyn multibody model and show it beside the Lagrange
+        model, with the Lagrange-vs-multibody deviation.
 
     Returns
     -------
@@ -95,7 +95,12 @@ def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = N
     derivation = load_derivation()
     model = RigidModel(config, derivation)
     result = simulate_rigid(config, model=model)
-    results = {"Lagrange": result, **(extra_models or {})}
+    extra_models: dict[str, SimulationResult] = {}
+    if with_multibody:
+        from rotcyl.mbs import simulate_mbs
+
+        extra_models["multibody"] = simulate_mbs(config)
+    results = {"Lagrange": result, **extra_models}
 
     j_terms = model.terms(np.linspace(0.0, 2.0 * np.pi, 721))
     j_mean = float(np.mean(j_terms.J))
@@ -107,7 +112,14 @@ def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = N
     osc_result = simulate_rigid(oscillating, model=RigidModel(oscillating, derivation)) if oscillating else None
 
     rows = _comparison_rows(results)
-    osc_rows = _comparison_rows({"oscillating": osc_result}) if osc_result is not None else []
+    osc_results: dict[str, SimulationResult] = {}
+    if osc_result is not None:
+        osc_results["Lagrange"] = osc_result
+        if with_multibody:
+            from rotcyl.mbs import simulate_mbs
+
+            osc_results["multibody"] = simulate_mbs(oscillating)
+    osc_rows = _comparison_rows(osc_results) if osc_results else []
     efficiency = [
         {**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS
     ]
@@ -115,12 +127,12 @@ def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = N
     figures = folder / "figures"
     plotting.write_run_figures(result, figures)
     if osc_result is not None:
-        osc_labeled = SimulationResult(
-            model="rigid, imbalanced set-up", config=oscillating, t=osc_result.t,
-            columns=osc_result.columns, solver=osc_result.solver,
+        fig = plotting.plot_block_speed(
+            [result, osc_result],
+            labels=["paper set-up (m_p = m_s, Lagrange)", "imbalanced set-up, started at its speed peak"],
         )
-        plotting.save(plotting.plot_block_speed([result, osc_labeled]), figures / "block_speed_setups.png")
-    for name, res in (extra_models or {}).items():
+        plotting.save(fig, figures / "block_speed_setups.png")
+    for name, res in extra_models.items():
         plotting.save(plotting.plot_block_speed([result, res]), figures / f"block_speed_vs_{name}.png")
 
     doc = summary(
@@ -146,9 +158,28 @@ def run_paper(folder: Path, extra_models: dict[str, SimulationResult] | None = N
     )
     write_json(folder / "summary.json", doc)
     text = _markdown(config, derivation, result, results, rows, j_terms, sources, swing, ripple,
-                     oscillating, osc_rows, efficiency)
+                     oscillating, osc_rows, list(osc_results), efficiency)
     write_text_atomic(folder / "report.md", text)
     return doc
+
+
+def _model_agreement(rigid: SimulationResult, mbs: SimulationResult) -> str:
+    """Paragraph on the two independent rotcyl models, over the whole waveforms."""
+    cols = ("omega_block", "omega_out1", "omega_out2", "piston_vx", "piston_vz")
+    worst = {c: float(np.max(np.abs(mbs[c] - rigid[c])) / np.max(np.abs(rigid[c]))) for c in cols}
+    listed = ", ".join(f"{c} {v:.1e}" for c, v in worst.items())
+    step = mbs.solver.get("step")
+    paper_dev = [abs(r.simpack - r.matlab) / abs(r.matlab) * 100 for r in PAPER_ROWS if r.simpack != r.matlab]
+    lo, hi = min(paper_dev), max(paper_dev)
+    return (
+        f"**Model against model.** The paper's MATLAB and Simpack models differ by {lo:.2f} % to {hi:.1f} % "
+        "on the rows where they differ at all. rotcyl's two models are independent formulations — the sympy-Lagrange equation integrated by "
+        "solve_ivp, and an Exudyn multibody model assembled from bodies and joints (index-3 DAE, fixed "
+        f"step {step:g} s) that never sees the equation — and they agree over the whole waveforms to "
+        f"(max |difference| / max |signal|): {listed}. Energy balance residuals: Lagrange "
+        f"{rigid.energy_balance_residual():.1e}, multibody {mbs.energy_balance_residual():.1e}; "
+        f"multibody constraint residual {mbs.constraint_residual or 0.0:.1e} m.\n"
+    )
 
 
 def _oscillating_setup(config: EngineConfig, sources: list[Any]) -> EngineConfig | None:
@@ -176,6 +207,7 @@ def _markdown(
     ripple: dict[int, float],
     oscillating: EngineConfig | None,
     osc_rows: list[dict[str, Any]],
+    osc_models: list[str],
     efficiency: list[dict[str, Any]],
 ) -> str:
     text, latex = derivation["text"], derivation["latex"]
@@ -230,6 +262,8 @@ def _markdown(
         "Differences are ours minus the paper's.\n"
     )
     add(_table(rows, models) + "\n")
+    if "multibody" in results:
+        add(_model_agreement(result, results["multibody"]))
     add("### What a consistent model can and cannot reproduce\n")
     add(
         f"* **Outputs and piston speeds are reproduced.** Output 1 turns at i_g φ̇ = {np.mean(result['omega_out1']):.4f} rad/s "
@@ -237,7 +271,12 @@ def _markdown(
         f"circle (radius r about E) at 2φ̇, so both velocity components are harmonic with the same peak "
         f"2 r φ̇ = {2 * r * config.initial.omega_block:.4f} m/s. The paper's x/z difference "
         "(0.7650 vs 0.7499 m/s in MATLAB) cannot arise at constant speed: the two components of a circular "
-        "motion have equal peaks; it would need the speed to be 2 % higher at the x-peaks than at the z-peaks.\n"
+        "motion have equal peaks. It needs the speed to differ between the x-peaks and the z-peaks, which "
+        "the imbalanced set-up below shows"
+        + (
+            f" (x {osc_rows[2]['rotcyl_Lagrange']:.4f}, z {osc_rows[3]['rotcyl_Lagrange']:.4f} m/s).\n"
+            if osc_rows else ".\n"
+        )
     )
     add(
         f"* **The block-speed oscillation is not reproduced, and cannot be with the paper's data.** Our block "
@@ -270,10 +309,13 @@ def _markdown(
     )
     if osc_rows:
         add(
-            "The imbalanced set-up, run through the same model, gives the paper's swing (its 'mean' is the "
-            "time average of a non-sinusoidal waveform, so it need not be exactly 19.60):\n"
+            "The imbalanced set-up, run through both models, gives the paper's swing: started at its speed "
+            "peak of 20.0 rad/s, it reaches the paper's amplitude by construction, and its time-mean "
+            f"{osc_rows[0]['rotcyl_Lagrange']:.4f} rad/s — not imposed — lands on the paper's 19.60. A free "
+            "run that starts at its speed peak is therefore the set-up the paper's numbers are consistent "
+            "with:\n"
         )
-        add(_table(osc_rows, ["oscillating"]) + "\n")
+        add(_table(osc_rows, osc_models) + "\n")
         add("![](figures/block_speed_setups.png)\n")
     add("## 4. Mechanical efficiency (paper, Section 5)\n")
     add(

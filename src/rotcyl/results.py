@@ -119,6 +119,16 @@ class SimulationResult:
         return float(np.max(np.abs(total - e0)) / scale)
 
 
+def sample_times(t_end: float, output_dt: float) -> FloatArray:
+    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s]."""
+    n = int(np.floor(t_end / output_dt + 1e-9))
+    t = output_dt * np.arange(n + 1)
+    if t_end - t[-1] > 1e-9 * output_dt:
+        t = np.append(t, t_end)
+    t[-1] = min(t[-1], t_end)
+    return t
+
+
 def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
     """Dominant frequency of a uniformly sampled signal with its mean removed [Hz].
 

@@ -8,6 +8,7 @@ integration, not an identity.
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -17,21 +18,11 @@ from scipy.integrate import solve_ivp
 from rotcyl import kinematics
 from rotcyl.numeric import FloatArray, RigidModel
 from rotcyl.parameters import EngineConfig
-from rotcyl.results import SimulationResult
+from rotcyl.results import SimulationResult, sample_times
 
 
 class SolverError(RuntimeError):
     """The time integration failed; never returned as a result."""
-
-
-def sample_times(t_end: float, output_dt: float) -> FloatArray:
-    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s]."""
-    n = int(np.floor(t_end / output_dt + 1e-9))
-    t = output_dt * np.arange(n + 1)
-    if t_end - t[-1] > 1e-9 * output_dt:
-        t = np.append(t, t_end)
-    t[-1] = min(t[-1], t_end)
-    return t
 
 
 def mechanism_columns(
@@ -94,9 +85,16 @@ def simulate_rigid(
     method = method or sim.method
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
+
+    def rhs(t: float, y: FloatArray) -> list[float]:
+        dy = rigid.rhs(t, y)
+        if not math.isfinite(dy[1]):
+            raise SolverError(f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}")
+        return dy
+
     start = time.perf_counter()
     sol = solve_ivp(
-        rigid.rhs,
+        rhs,
         (0.0, sim.t_end),
         y0,
         method=method,

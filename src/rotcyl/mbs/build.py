@@ -46,12 +46,18 @@ component along OE) of the crank bearing at E**. Why this one:
   the implication is regular at every angle and the remaining 13 equations have full
   rank everywhere (verified with Exudyn's DOF/redundancy analysis, see
   :func:`rotcyl.mbs.analysis.constraint_analysis`).
-* Leaving out a groove (normal) equation instead is singular where that pin passes
-  through O (s = 0 or a = 0, phi = pi/2 + k pi or k pi): there the loop bifurcates
-  (psi = pi branch). Leaving out the z component of the bearing at E is singular at
-  the angles where C_x = r is tangent to the circle |C| = r, i.e. everywhere that the
-  implied constraint's gradient (along OE) is parallel to the removed direction --
-  the kept x equation then carries no information about C_z.
+* The alternatives fail (same analysis, see ``tests/test_mbs.py``):
+
+  - leaving out the z component of the bearing at E instead: the kept C_x = r and the
+    implied |C| = r have parallel gradients (both along OE), so C_z = 0 follows only
+    to second order (C_z^2 = 0). The Jacobian is rank-deficient at every angle
+    (Exudyn: 2 DOF, 1 redundant constraint, everywhere);
+  - leaving out the normal equation of one groove (keeping its rotation lock): the
+    other pin then follows from its own groove line through O meeting the crank circle
+    through O. Where that line is tangent to the circle, the pin sits on O and the two
+    intersections merge (the psi = pi branch of the loop): the Jacobian is singular at
+    phi = pi/2, 3 pi/2 without the stone's groove (pin A at O) and at phi = 0, pi
+    without the piston's guide (pin B at O).
 
 Consequence: the x component of the bearing force at E is zero by construction. It is
 the one internal reaction that rigid-body mechanics leaves undetermined (a pre-load
@@ -127,7 +133,9 @@ class MbsModel:
     ae: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-def initial_placement(config: EngineConfig, phi: float, omega: float) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+def initial_placement(
+    config: EngineConfig, phi: float, omega: float
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Consistent coordinates and velocities of every body at one block state.
 
     Uses the closed-form loop closure (``rotcyl.kinematics``) only to place the bodies;
@@ -162,8 +170,12 @@ def initial_placement(config: EngineConfig, phi: float, omega: float) -> dict[st
 
     return {
         "block": rigid(0.0, 0.0, 0.0, 0.0, "block"),
-        "piston": rigid(float(piston.x), float(piston.z), float(piston.vx), float(piston.vz), "piston"),
-        "stone": rigid(float(stone.x), float(stone.z), float(stone.vx), float(stone.vz), "aux_stone"),
+        "piston": rigid(
+            float(piston.x), float(piston.z), float(piston.vx), float(piston.vz), "piston"
+        ),
+        "stone": rigid(
+            float(stone.x), float(stone.z), float(stone.vx), float(stone.vz), "aux_stone"
+        ),
         "crank": rigid(r, 0.0, 0.0, 0.0, "crank"),
         "out1": (np.array([float(rot["output1"].angle)]), np.array([float(rot["output1"].rate)])),
         "out2": (np.array([float(rot["output2"].angle)]), np.array([float(rot["output2"].rate)])),
@@ -211,7 +223,9 @@ def build_mbs(
     ground = mbs.AddObject(eii.ObjectGround())
     ground_node = mbs.AddNode(eii.NodePointGround())
     m_ground_coord = mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=ground_node, coordinate=0))
-    m_ground_o = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
+    m_ground_o = mbs.AddMarker(
+        eii.MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0])
+    )
 
     rigid_data = {
         # name: (mass [kg], inertia about the node [kg m^2])
@@ -232,21 +246,44 @@ def build_mbs(
         )
         m, inertia = rigid_data[name]
         model.nodes[name] = int(node)
-        model.bodies[name] = int(mbs.AddObject(eii.ObjectRigidBody2D(name=name, mass=m, inertia=inertia, nodeNumber=node)))
+        model.bodies[name] = int(
+            mbs.AddObject(
+                eii.ObjectRigidBody2D(name=name, mass=m, inertia=inertia, nodeNumber=node)
+            )
+        )
     inertia_shaft = {"out1": mass.output1_inertia, "out2": mass.output2_inertia}
     for name in SHAFTS:
         q0, v0 = place[name]
         node = mbs.AddNode(
-            eii.Node1D(name=name, referenceCoordinates=[0.0], initialCoordinates=list(q0), initialVelocities=list(v0))
+            eii.Node1D(
+                name=name,
+                referenceCoordinates=[0.0],
+                initialCoordinates=list(q0),
+                initialVelocities=list(v0),
+            )
         )
         model.nodes[name] = int(node)
-        model.bodies[name] = int(mbs.AddObject(eii.ObjectRotationalMass1D(name=name, inertia=inertia_shaft[name], nodeNumber=node)))
+        model.bodies[name] = int(
+            mbs.AddObject(
+                eii.ObjectRotationalMass1D(name=name, inertia=inertia_shaft[name], nodeNumber=node)
+            )
+        )
 
     def body_marker(name: str, local: tuple[float, float]) -> int:
-        return int(mbs.AddMarker(eii.MarkerBodyRigid(bodyNumber=model.bodies[name], localPosition=[local[0], local[1], 0.0])))
+        return int(
+            mbs.AddMarker(
+                eii.MarkerBodyRigid(
+                    bodyNumber=model.bodies[name], localPosition=[local[0], local[1], 0.0]
+                )
+            )
+        )
 
     def coord_marker(name: str, coordinate: int) -> int:
-        return int(mbs.AddMarker(eii.MarkerNodeCoordinate(nodeNumber=model.nodes[name], coordinate=coordinate)))
+        return int(
+            mbs.AddMarker(
+                eii.MarkerNodeCoordinate(nodeNumber=model.nodes[name], coordinate=coordinate)
+            )
+        )
 
     m_block_o = body_marker("block", (0.0, 0.0))
     m_piston_a = body_marker("piston", (-e, 0.0))  # pin A, on the piston unit's u axis
@@ -260,11 +297,19 @@ def build_mbs(
     m_out2 = coord_marker("out2", 0)
 
     joints = model.joints
-    joints["bearing_O"] = int(mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_ground_o, m_block_o])))
+    joints["bearing_O"] = int(
+        mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_ground_o, m_block_o]))
+    )
     # crank bearing: z component only; the x component is the removed redundant constraint
-    joints["bearing_E_z"] = int(mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground_coord, m_crank_z])))
-    joints["pin_A"] = int(mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_crank_1, m_piston_a])))
-    joints["pin_B"] = int(mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_crank_2, m_stone_b])))
+    joints["bearing_E_z"] = int(
+        mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_ground_coord, m_crank_z]))
+    )
+    joints["pin_A"] = int(
+        mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_crank_1, m_piston_a]))
+    )
+    joints["pin_B"] = int(
+        mbs.AddObject(eii.ObjectJointRevolute2D(markerNumbers=[m_crank_2, m_stone_b]))
+    )
     joints["guide_piston"] = int(
         mbs.AddObject(
             eii.ObjectJointPrismatic2D(
@@ -286,13 +331,28 @@ def build_mbs(
         )
     )
     # gearbox: factor1 * phi - theta_1 = 0; output 2 on the block shaft: phi - theta_2 = 0
-    joints["gearbox"] = int(mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_out1, m_block_angle], factor1=ig)))
-    joints["coupling_out2"] = int(mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_out2, m_block_angle])))
+    joints["gearbox"] = int(
+        mbs.AddObject(
+            eii.ObjectConnectorCoordinate(markerNumbers=[m_out1, m_block_angle], factor1=ig)
+        )
+    )
+    joints["coupling_out2"] = int(
+        mbs.AddObject(eii.ObjectConnectorCoordinate(markerNumbers=[m_out2, m_block_angle]))
+    )
 
     # viscous dampers (zero stiffness)
-    for marker, b in ((m_block_angle, damp.block), (m_crank_angle, damp.crank), (m_out1, damp.output), (m_out2, damp.output)):
+    for marker, b in (
+        (m_block_angle, damp.block),
+        (m_crank_angle, damp.crank),
+        (m_out1, damp.output),
+        (m_out2, damp.output),
+    ):
         if b > 0.0:
-            mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground_coord, marker], stiffness=0.0, damping=b))
+            mbs.AddObject(
+                eii.ObjectConnectorCoordinateSpringDamper(
+                    markerNumbers=[m_ground_coord, marker], stiffness=0.0, damping=b
+                )
+            )
     if damp.piston > 0.0:
         m_slide = mbs.AddMarker(
             eii.MarkerBodiesRelativeTranslationCoordinate(
@@ -302,14 +362,22 @@ def build_mbs(
                 axis0=[1.0, 0.0, 0.0],
             )
         )
-        mbs.AddObject(eii.ObjectConnectorCoordinateSpringDamper(markerNumbers=[m_ground_coord, m_slide], stiffness=0.0, damping=damp.piston))
+        mbs.AddObject(
+            eii.ObjectConnectorCoordinateSpringDamper(
+                markerNumbers=[m_ground_coord, m_slide], stiffness=0.0, damping=damp.piston
+            )
+        )
 
     # gravity on the bodies with mass
     for name in ("piston", "stone"):
         m_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=model.bodies[name]))
         mbs.AddLoad(eii.LoadMassProportional(markerNumber=m_mass, loadVector=[0.0, -g, 0.0]))
     # constant torques
-    for marker, torque in ((m_block_angle, load.block_drive_torque), (m_out1, -load.output1_torque), (m_out2, -load.output2_torque)):
+    for marker, torque in (
+        (m_block_angle, load.block_drive_torque),
+        (m_out1, -load.output1_torque),
+        (m_out2, -load.output2_torque),
+    ):
         if torque != 0.0:
             mbs.AddLoad(eii.LoadCoordinate(markerNumber=marker, load=torque))
 

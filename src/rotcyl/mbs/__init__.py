@@ -1,0 +1,33 @@
+"""Independent multibody model of the engine (``simulation.model = "mbs"``), built with Exudyn.
+
+The mechanism is assembled from bodies and joints (:mod:`rotcyl.mbs.build`) and integrated
+by Exudyn (:mod:`rotcyl.mbs.solve`); the equations of motion are never written down here,
+and neither :mod:`rotcyl.symbolic` nor :mod:`rotcyl.numeric` is used. The closed-form
+kinematics only place the bodies and give consistent initial velocities.
+
+The Tusi-couple loop is over-constrained by one planar equation; the model leaves out the
+x component of the crank bearing at E (see :mod:`rotcyl.mbs.build`), so the E-bearing
+x-force is zero by construction. :mod:`rotcyl.mbs.analysis` checks with Exudyn's DOF
+analysis that the remaining constraints give one degree of freedom and no redundancy at
+every angle.
+
+Data flow::
+
+    EngineConfig -> build_mbs -> MbsModel (Exudyn system) -> simulate_mbs -> SimulationResult
+"""
+
+from rotcyl.mbs.analysis import ConstraintAnalysis, constraint_analysis
+from rotcyl.mbs.build import MbsModel, build_mbs
+from rotcyl.mbs.outputs import REACTION_COLUMNS
+from rotcyl.mbs.solve import MbsSolverError, default_step, simulate_mbs
+
+__all__ = [
+    "REACTION_COLUMNS",
+    "ConstraintAnalysis",
+    "MbsModel",
+    "MbsSolverError",
+    "build_mbs",
+    "constraint_analysis",
+    "default_step",
+    "simulate_mbs",
+]

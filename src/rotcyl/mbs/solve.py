@@ -1,0 +1,310 @@
+"""Run the Exudyn model with a fixed step and turn its states into a SimulationResult.
+
+Integrator: Exudyn's implicit generalized-alpha method on the index-3 equations
+(position-level constraints, so the constraints hold to the Newton tolerance at every
+step and do not drift), fixed step, full Newton with tight tolerances, no adaptive step
+reduction. It is second-order accurate. The spectral radius rho_inf = 0.5 is a choice:
+
+* rho_inf = 1 (the trapezoidal rule) lets the Lagrange multipliers of index-3
+  constraints oscillate from step to step by 100 times the reactions;
+* rho_inf = 0.9 leaves a start transient in the multipliers and the accelerations that
+  decays only over ~100 steps, and step-to-step noise of ~1e-5 of the reactions;
+* rho_inf = 0.5 damps both within a few steps. The reactions and accelerations carry
+  a start transient of O(step), about 2e-6 of the largest reaction at the default step,
+  and then agree with Newton-Euler to ~1.5e-6 of it.
+
+Index-3 integration keeps the positions on the constraints, but not the velocities:
+they satisfy the velocity-level constraints only to O(step^2). The piston unit, whose
+velocity depends nonlinearly on the angles, shows this most: its velocity is off the
+loop-closure value by ~1.1e-5 (relative) at a step of 2.5e-4 s. The default step
+(:func:`default_step`, 6.25e-5 s at 20 rad/s) is chosen so that it stays below 1e-6;
+the block speed is then within ~3e-8 of the exact solution.
+
+The velocity-level (index-2) variants drift off the constraints and are not used.
+Any failed Newton step, singular system, non-finite state, constraint drift or an
+energy balance off by more than :data:`ENERGY_FAILURE` (a step far too large) raises
+``RuntimeError("mbs solve failed: ...")``. ``simulation.rtol``/``atol`` and
+``simulation.method`` do not apply to this fixed-step model, whose accuracy is set by the
+step.
+
+The columns, including the reactions and their sign conventions, are described in
+:mod:`rotcyl.mbs.outputs`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING, Any
+
+import exudyn
+import numpy as np
+
+from rotcyl.mbs.build import MbsModel, build_mbs
+from rotcyl.mbs.outputs import constraint_violation, state_columns
+from rotcyl.results import SimulationResult, sample_times
+
+if TYPE_CHECKING:
+    from rotcyl.parameters import EngineConfig
+
+#: Largest default step [s].
+DEFAULT_MAX_STEP = 6.25e-5
+#: Largest default block rotation per step [rad] (limits the step at high speed).
+DEFAULT_MAX_ANGLE_STEP = 1.25e-3
+#: Spectral radius at infinity of the generalized-alpha method [-].
+SPECTRAL_RADIUS = 0.5
+#: Newton tolerances of the implicit step (relative and absolute residual) [-].
+NEWTON_TOLERANCE = 1.0e-10
+#: Position-level constraint violation [m] above which a run counts as failed.
+CONSTRAINT_FAILURE = 1.0e-7
+#: Relative energy-balance residual above which a run counts as failed [-]: a fixed-step
+#: solve with far too large a step "succeeds" with a badly wrong answer, and this catches it.
+ENERGY_FAILURE = 1.0e-3
+
+
+class MbsSolverError(RuntimeError):
+    """The multibody solve failed; never returned as a result."""
+
+
+def default_step(config: EngineConfig) -> float:
+    """Default integration step [s]: the largest divisor of ``output_dt`` within the limits.
+
+    The limits are :data:`DEFAULT_MAX_STEP` and :data:`DEFAULT_MAX_ANGLE_STEP` divided by
+    the initial block speed (the relative errors scale with (omega * step)^2). At
+    20 rad/s and ``output_dt`` = 1 ms this is 6.25e-5 s: the piston velocity is then
+    within ~7e-7 and the block speed within ~3e-8 (relative) of the exact solution.
+    """
+    omega = abs(config.initial.omega_block)
+    h_max = (
+        DEFAULT_MAX_STEP if omega == 0.0 else min(DEFAULT_MAX_STEP, DEFAULT_MAX_ANGLE_STEP / omega)
+    )
+    return _fit_step(config.simulation.output_dt, h_max)
+
+
+def _fit_step(output_dt: float, step: float) -> float:
+    """Largest step <= ``step`` that divides ``output_dt`` into whole steps [s]."""
+    if not (math.isfinite(step) and step > 0.0):
+        raise ValueError(f"step = {step!r} is invalid: allowed is a finite number > 0")
+    n = max(1, math.ceil(output_dt / step * (1.0 - 1e-12)))
+    return output_dt / n
+
+
+def _settings(t_start: float, t_stop: float, n_steps: int) -> exudyn.SimulationSettings:
+    settings = exudyn.SimulationSettings()
+    ti = settings.timeIntegration
+    ti.startTime = t_start
+    ti.endTime = t_stop
+    ti.numberOfSteps = n_steps
+    ti.adaptiveStep = False
+    ti.automaticStepSize = False
+    ti.verboseMode = 0
+    ti.newton.useModifiedNewton = False
+    ti.newton.relativeTolerance = NEWTON_TOLERANCE
+    ti.newton.absoluteTolerance = NEWTON_TOLERANCE
+    ti.newton.maxIterations = 25
+    ga = ti.generalizedAlpha
+    ga.spectralRadius = SPECTRAL_RADIUS
+    ga.useIndex2Constraints = False
+    ga.useNewmark = False
+    ga.computeInitialAccelerations = True
+    settings.solution.file.write = False
+    settings.solution.sensors.active = False
+    settings.show.statistics = False
+    settings.show.computationTime = False
+    return settings
+
+
+class _Recorder:
+    """Post-step callback: stores the state at the sample times, integrates the damper power.
+
+    Runs after every step, so it is kept to plain float arithmetic; without dampers it
+    only checks the time.
+    """
+
+    def __init__(self, model: MbsModel, t_grid: np.ndarray, tol: float) -> None:
+        sd = model.mbs.systemData
+        n, n2, nae = t_grid.size, sd.ODE2Size(), sd.AEsize()
+        self.t_grid = t_grid.tolist()
+        self.tol = tol
+        self.q, self.v, self.a = (np.full((n, n2), np.nan) for _ in range(3))
+        self.lam = np.full((n, nae), np.nan)
+        self.e_diss = np.full(n, np.nan)
+        self.next_sample = 0
+        self.t_last: float | None = None
+        self.p_last = 0.0
+        self.energy = 0.0
+        d = model.config.damping
+        self.damped = any(b > 0.0 for b in (d.piston, d.block, d.crank, d.output))
+        self.coeff = (d.piston, d.block, d.crank, d.output)
+        self.e = model.config.geometry.piston_com_offset
+        ode2 = model.ode2
+        self.index = (
+            *(int(i) for i in ode2["block"]),
+            *(int(i) for i in ode2["piston"]),
+            int(ode2["crank"][2]),
+            int(ode2["out1"][0]),
+            int(ode2["out2"][0]),
+        )
+
+    def power(self, q: list[float], v: list[float]) -> float:
+        """Dissipated power of all dampers [W].
+
+        b_p sdot^2 + b_b phi'^2 + b_c psi'^2 + b_o (theta_1'^2 + theta_2'^2), with sdot the
+        sliding speed of pin A in the block (as :func:`rotcyl.mbs.outputs.slide_rate`).
+        """
+        bx, bz, bphi, px, pz, pphi, crank, out1, out2 = self.index
+        b_p, b_b, b_c, b_o = self.coeff
+        c, s = math.cos(q[bphi]), math.sin(q[bphi])
+        cp, sp = math.cos(q[pphi]), math.sin(q[pphi])
+        # A - O and v_A - v_O, with A = P - e u_p
+        rx, rz = q[px] - self.e * cp - q[bx], q[pz] - self.e * sp - q[bz]
+        vx = v[px] - self.e * v[pphi] * sp - v[bx]
+        vz = v[pz] + self.e * v[pphi] * cp - v[bz]
+        sdot = vx * c + vz * s + v[bphi] * (-rx * s + rz * c)
+        return (
+            b_p * sdot**2
+            + b_b * v[bphi] ** 2
+            + b_c * v[crank] ** 2
+            + b_o * (v[out1] ** 2 + v[out2] ** 2)
+        )
+
+    def __call__(self, mbs: exudyn.MainSystem, t: float) -> bool:
+        sd = mbs.systemData
+        if self.damped:
+            power = self.power(sd.GetODE2Coordinates().tolist(), sd.GetODE2Coordinates_t().tolist())
+            if self.t_last is not None and t > self.t_last:
+                self.energy += 0.5 * (power + self.p_last) * (t - self.t_last)
+            self.t_last, self.p_last = t, power
+        k = self.next_sample
+        if k < len(self.t_grid) and abs(t - self.t_grid[k]) <= self.tol:
+            self.q[k] = sd.GetODE2Coordinates()
+            self.v[k] = sd.GetODE2Coordinates_t()
+            self.a[k] = sd.GetODE2Coordinates_tt()
+            self.lam[k] = sd.GetAECoordinates()
+            self.e_diss[k] = self.energy
+            self.next_sample = k + 1
+        return True
+
+
+def _solve(
+    model: MbsModel, recorder: _Recorder, segments: list[tuple[float, float, int]]
+) -> dict[str, Any]:
+    mbs = model.mbs
+    mbs.SetPostStepUserFunction(recorder)
+    newton_steps = jacobians = 0
+    for i, (t0, t1, n_steps) in enumerate(segments):
+        settings = _settings(t0, t1, n_steps)
+        try:
+            ok = exudyn.SolveDynamic(mbs, settings, updateInitialValues=i + 1 < len(segments))
+        except Exception as exc:  # Exudyn raises its own error types from C++
+            raise MbsSolverError(
+                f"mbs solve failed: Exudyn raised {type(exc).__name__}: {exc}"
+            ) from exc
+        solver = mbs.sys.get("dynamicSolver")
+        if not ok:
+            t_fail = mbs.systemData.GetTime()
+            detail = ""
+            if solver is not None:
+                conv = solver.conv
+                flags = {
+                    "Newton did not converge": not conv.newtonConverged,
+                    "Newton diverged": conv.newtonSolutionDiverged,
+                    "singular system Jacobian": conv.linearSolverFailed,
+                    "mass matrix not invertible": conv.massMatrixNotInvertible,
+                }
+                detail = ", ".join(k for k, bad in flags.items() if bad)
+            raise MbsSolverError(
+                f"mbs solve failed: {detail or 'Exudyn reported failure'} near t = {t_fail:.6g} s "
+                f"(step {(t1 - t0) / n_steps:.3g} s)"
+            )
+        if solver is not None:
+            newton_steps += int(solver.it.newtonStepsCount)
+            jacobians += int(solver.it.newtonJacobiCount)
+    return {"newton_iterations": newton_steps, "jacobian_evaluations": jacobians}
+
+
+def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> SimulationResult:
+    """Simulate the engine with the independent Exudyn multibody model.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration; its initial state, ``t_end`` and ``output_dt`` are used.
+    step : float, optional
+        Integration step [s]. Rounded down to the nearest divisor of ``output_dt``;
+        default :func:`default_step`.
+
+    Returns
+    -------
+    SimulationResult
+        ``model = "mbs"``, sampled every ``output_dt`` from 0 to ``t_end``; the columns of
+        INTERFACE.md, then ``piston_sdot`` and the reaction columns of this module.
+        ``constraint_residual`` is the largest position-level constraint violation [m]
+        over the samples (including the removed x bearing equation at E).
+
+    Raises
+    ------
+    RuntimeError
+        ``"mbs solve failed: ..."`` when a step fails (Newton, singular system), the
+        state becomes non-finite, the constraints drift, or the energy balance is off by
+        more than :data:`ENERGY_FAILURE` (a step far too large).
+    """
+    sim = config.simulation
+    h = default_step(config) if step is None else _fit_step(sim.output_dt, step)
+    t_grid = sample_times(sim.t_end, sim.output_dt)
+    per_sample = round(sim.output_dt / h)
+    n_full = int(np.floor(sim.t_end / sim.output_dt + 1e-9))
+    segments = [(0.0, n_full * sim.output_dt, n_full * per_sample)]
+    rest = sim.t_end - segments[0][1]
+    if rest > 1e-9 * sim.output_dt:  # t_end is not a whole number of samples
+        segments.append((segments[0][1], sim.t_end, max(1, math.ceil(rest / h * (1.0 - 1e-12)))))
+
+    start = time.perf_counter()
+    model = build_mbs(config)
+    recorder = _Recorder(model, t_grid, tol=1e-6 * h)
+    stats = _solve(model, recorder, segments)
+    wall = time.perf_counter() - start
+
+    if recorder.next_sample != t_grid.size or not (
+        np.all(np.isfinite(recorder.q))
+        and np.all(np.isfinite(recorder.v))
+        and np.all(np.isfinite(recorder.a))
+        and np.all(np.isfinite(recorder.lam))
+    ):
+        raise MbsSolverError(
+            f"mbs solve failed: non-finite or incomplete states ({recorder.next_sample} of "
+            f"{t_grid.size} samples recorded)"
+        )
+    columns = state_columns(
+        model, t_grid, recorder.q, recorder.v, recorder.a, recorder.lam, recorder.e_diss
+    )
+    residual, residual_angle = constraint_violation(model, recorder.q)
+    res_max = float(np.max(residual))
+    if res_max > CONSTRAINT_FAILURE:
+        raise MbsSolverError(f"mbs solve failed: constraints drift by {res_max:.3g} m")
+    solver = {
+        "method": f"exudyn GeneralizedAlpha (index 3, rho_inf = {SPECTRAL_RADIUS})",
+        "exudyn_version": exudyn.__version__,
+        "step": h,
+        "n_steps": sum(s[2] for s in segments),
+        "newton_tolerance": NEWTON_TOLERANCE,
+        "removed_constraint": "x component (along OE) of the crank bearing at E",
+        "constraint_residual_angle": float(np.max(residual_angle)),
+        "wall_time_s": wall,
+        **stats,
+    }
+    result = SimulationResult(
+        model="mbs",
+        config=config,
+        t=t_grid,
+        columns=columns,
+        solver=solver,
+        constraint_residual=res_max,
+    )
+    balance = result.energy_balance_residual()
+    if not balance <= ENERGY_FAILURE:
+        raise MbsSolverError(
+            f"mbs solve failed: the energy balance is off by {balance:.3g} (relative); "
+            f"the step {h:.3g} s is far too large"
+        )
+    return result
