@@ -48,7 +48,9 @@ def test_trammel_view_matches_slider_view():
     for slider, crank in ((K.pin_a(phi, omega, alpha, R), ca), (K.pin_b(phi, omega, alpha, R), cb)):
         for field in ("x", "z", "vx", "vz", "ax", "az"):
             scale = np.max(np.abs(getattr(crank, field))) + 1e-300
-            np.testing.assert_allclose(getattr(slider, field), getattr(crank, field), atol=1e-12 * scale)
+            np.testing.assert_allclose(
+                getattr(slider, field), getattr(crank, field), atol=1e-12 * scale
+            )
 
 
 @pytest.mark.parametrize("point", ["pin_a", "pin_b", "piston", "stone"])
@@ -69,8 +71,12 @@ def test_finite_differences(point):
     for pos, vel, acc in (("x", "vx", "ax"), ("z", "vz", "az")):
         vel_fd = (getattr(pp, pos) - getattr(pm, pos)) / (2 * h)
         acc_fd = (getattr(pp, vel) - getattr(pm, vel)) / (2 * h)
-        np.testing.assert_allclose(vel_fd, getattr(p0, vel), atol=1e-6 * np.max(np.abs(getattr(p0, vel))))
-        np.testing.assert_allclose(acc_fd, getattr(p0, acc), atol=1e-6 * np.max(np.abs(getattr(p0, acc))))
+        np.testing.assert_allclose(
+            vel_fd, getattr(p0, vel), atol=1e-6 * np.max(np.abs(getattr(p0, vel)))
+        )
+        np.testing.assert_allclose(
+            acc_fd, getattr(p0, acc), atol=1e-6 * np.max(np.abs(getattr(p0, acc)))
+        )
 
 
 def test_stroke_and_groove_rates_by_finite_differences():

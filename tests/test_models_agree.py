@@ -37,8 +37,15 @@ def rel(a, b):
 
 @pytest.mark.parametrize(
     "overrides",
-    [EVERYTHING_ON, [*EVERYTHING_ON, "initial.omega_block=5.0", "initial.phi_block=1.3",
-                     "transmission.gear_ratio=2.5"]],
+    [
+        EVERYTHING_ON,
+        [
+            *EVERYTHING_ON,
+            "initial.omega_block=5.0",
+            "initial.phi_block=1.3",
+            "transmission.gear_ratio=2.5",
+        ],
+    ],
     ids=["loaded", "slow-geared"],
 )
 def test_mbs_agrees_with_lagrange(overrides):
@@ -49,7 +56,13 @@ def test_mbs_agrees_with_lagrange(overrides):
     assert np.ptp(rigid["omega_block"]) > 0.1 * np.mean(np.abs(rigid["omega_block"]))
     for column in ("omega_block", "omega_crank", "omega_out1", "omega_out2"):
         assert rel(mbs[column], rigid[column]) <= 1e-6, column
-    for column in ("piston_vx", "piston_vz", "energy_kinetic", "energy_dissipated", "work_external"):
+    for column in (
+        "piston_vx",
+        "piston_vz",
+        "energy_kinetic",
+        "energy_dissipated",
+        "work_external",
+    ):
         assert rel(mbs[column], rigid[column]) <= 1e-5, column
     assert rigid.energy_balance_residual() < 1e-9
     assert mbs.energy_balance_residual() < 1e-6

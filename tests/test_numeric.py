@@ -28,10 +28,16 @@ def test_numeric_terms_match_sympy_at_random_parameters():
         for phi in (0.0, 0.7, 2.9, -1.3):
             terms = rigid.terms(phi)
             expect = [
-                model.reduced_inertia, model.reduced_inertia_derivative, model.potential,
-                model.potential_derivative, model.damping_coefficient, model.generalized_force,
+                model.reduced_inertia,
+                model.reduced_inertia_derivative,
+                model.potential,
+                model.potential_derivative,
+                model.damping_coefficient,
+                model.generalized_force,
             ]
-            for got, expr in zip((terms.J, terms.dJ, terms.V, terms.dV, terms.c, terms.Q), expect, strict=True):
+            for got, expr in zip(
+                (terms.J, terms.dJ, terms.V, terms.dV, terms.c, terms.Q), expect, strict=True
+            ):
                 want = float(expr.subs(subs).subs(model.phi, phi))
                 assert float(got) == pytest.approx(want, rel=1e-12, abs=1e-12)
 
@@ -39,8 +45,14 @@ def test_numeric_terms_match_sympy_at_random_parameters():
 def test_solved_acceleration_equals_standard_form():
     config = preset_config(
         "paper",
-        ["geometry.piston_com_offset=0.01", "mass.piston_mass=2.5", "damping.piston=3.0",
-         "damping.block=0.2", "load.output1_torque=1.5", "load.block_drive_torque=4.0"],
+        [
+            "geometry.piston_com_offset=0.01",
+            "mass.piston_mass=2.5",
+            "damping.piston=3.0",
+            "damping.block=0.2",
+            "load.output1_torque=1.5",
+            "load.block_drive_torque=4.0",
+        ],
     )
     rigid = RigidModel(config)
     phi = np.linspace(0, 2 * np.pi, 50)
@@ -48,7 +60,9 @@ def test_solved_acceleration_equals_standard_form():
     t = rigid.terms(phi)
     form = (t.Q - 0.5 * t.dJ * omega**2 - t.dV - t.c * omega) / t.J
     np.testing.assert_allclose(rigid.acceleration(phi, omega), form, rtol=1e-12, atol=1e-12)
-    rhs = np.array([rigid.rhs(0.0, np.array([p, w, 0.0, 0.0])) for p, w in zip(phi, omega, strict=True)])
+    rhs = np.array(
+        [rigid.rhs(0.0, np.array([p, w, 0.0, 0.0])) for p, w in zip(phi, omega, strict=True)]
+    )
     np.testing.assert_allclose(rhs[:, 1], form, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(rhs[:, 2], t.c * omega**2, rtol=1e-12)
     np.testing.assert_allclose(rhs[:, 3], t.Q * omega, rtol=1e-12)

@@ -34,7 +34,9 @@ def test_paper_preset_values(paper_config):
 
 
 def test_config_is_frozen(paper_config):
-    with pytest.raises(Exception):
+    from pydantic import ValidationError
+
+    with pytest.raises(ValidationError, match="frozen"):
         paper_config.geometry.stroke = 1.0  # type: ignore[misc]
 
 
@@ -65,22 +67,66 @@ def test_parameter_vector_follows_symbol_table(paper_config):
 @pytest.mark.parametrize(
     ("data", "overrides", "needles"),
     [
-        ({"preset": "paper", "geometry": {"strok": 0.1}}, [], ["geometry.strok", "did you mean", "geometry.stroke"]),
+        (
+            {"preset": "paper", "geometry": {"strok": 0.1}},
+            [],
+            ["geometry.strok", "did you mean", "geometry.stroke"],
+        ),
         ({"preset": "paper", "geometri": {}}, [], ["geometri", "did you mean", "geometry"]),
-        ({"preset": "paper"}, ["initial.omega_blok=3"], ["initial.omega_blok", "initial.omega_block"]),
-        ({"preset": "paper", "geometry": {"stroke": -0.1}}, [], ["geometry.stroke", "-0.1", "> 0.0"]),
+        (
+            {"preset": "paper"},
+            ["initial.omega_blok=3"],
+            ["initial.omega_blok", "initial.omega_block"],
+        ),
+        (
+            {"preset": "paper", "geometry": {"stroke": -0.1}},
+            [],
+            ["geometry.stroke", "-0.1", "> 0.0"],
+        ),
         ({"preset": "paper", "mass": {"piston_mass": -1.0}}, [], ["mass.piston_mass", ">= 0.0"]),
-        ({"preset": "paper", "transmission": {"gear_ratio": 0.0}}, [], ["transmission.gear_ratio", "> 0.0"]),
+        (
+            {"preset": "paper", "transmission": {"gear_ratio": 0.0}},
+            [],
+            ["transmission.gear_ratio", "> 0.0"],
+        ),
         ({"preset": "paper", "simulation": {"t_end": 0.0}}, [], ["simulation.t_end", "> 0.0"]),
-        ({"preset": "paper", "damping": {"block": math.inf}}, [], ["damping.block", "inf", "finite"]),
-        ({"preset": "paper", "initial": {"omega_block": math.nan}}, [], ["initial.omega_block", "nan"]),
-        ({"preset": "paper", "geometry": {"stroke": "long"}}, [], ["geometry.stroke", "wrong type", "str"]),
-        ({"preset": "paper", "geometry": {"stroke": True}}, [], ["geometry.stroke", "wrong type", "bool"]),
-        ({"preset": "paper", "simulation": {"model": "fem"}}, [], ["simulation.model", "fem", "rigid"]),
-        ({"preset": "paper", "simulation": {"method": "Euler"}}, [], ["simulation.method", "DOP853"]),
+        (
+            {"preset": "paper", "damping": {"block": math.inf}},
+            [],
+            ["damping.block", "inf", "finite"],
+        ),
+        (
+            {"preset": "paper", "initial": {"omega_block": math.nan}},
+            [],
+            ["initial.omega_block", "nan"],
+        ),
+        (
+            {"preset": "paper", "geometry": {"stroke": "long"}},
+            [],
+            ["geometry.stroke", "wrong type", "str"],
+        ),
+        (
+            {"preset": "paper", "geometry": {"stroke": True}},
+            [],
+            ["geometry.stroke", "wrong type", "bool"],
+        ),
+        (
+            {"preset": "paper", "simulation": {"model": "fem"}},
+            [],
+            ["simulation.model", "fem", "rigid"],
+        ),
+        (
+            {"preset": "paper", "simulation": {"method": "Euler"}},
+            [],
+            ["simulation.method", "DOP853"],
+        ),
         ({"preset": "nope"}, [], ["preset", "nope", "paper"]),
         ({"geometry": {"stroke": 0.1}}, [], ["missing key"]),
-        ({"preset": "paper", "simulation": {"output_dt": 10.0}}, [], ["simulation.output_dt", "t_end"]),
+        (
+            {"preset": "paper", "simulation": {"output_dt": 10.0}},
+            [],
+            ["simulation.output_dt", "t_end"],
+        ),
         ({"preset": "paper"}, ["novalue"], ["--set", "key.sub=value"]),
     ],
 )
@@ -101,7 +147,9 @@ def test_no_inertia_anywhere_is_rejected():
     # only inertia: J = m_p (2r - |e|)^2 = 0 there
     only_piston = zero | {"piston_mass": 1.0}
     with pytest.raises(ConfigError, match="no inertia"):
-        build_config({"preset": "paper", "mass": only_piston, "geometry": {"piston_com_offset": 0.0375}})
+        build_config(
+            {"preset": "paper", "mass": only_piston, "geometry": {"piston_com_offset": 0.0375}}
+        )
     assert build_config({"preset": "paper", "mass": only_piston}).mass.piston_mass == 1.0
 
 

@@ -22,10 +22,20 @@ def hand_J_V(phi, c):
     m = c.mass
     r, e, g = c.geometry.crank_radius, c.geometry.piston_com_offset, c.environment.gravity
     ig = c.transmission.gear_ratio
-    J = (m.block_inertia + m.piston_inertia + m.aux_stone_inertia + 4 * m.crank_inertia
-         + ig**2 * m.output1_inertia + m.output2_inertia + 4 * r**2 * m.aux_stone_mass
-         + m.piston_mass * (4 * r**2 + 4 * r * e * np.cos(phi) + e**2))
-    V = g * (m.piston_mass * (r * np.sin(2 * phi) + e * np.sin(phi)) - m.aux_stone_mass * r * np.sin(2 * phi))
+    J = (
+        m.block_inertia
+        + m.piston_inertia
+        + m.aux_stone_inertia
+        + 4 * m.crank_inertia
+        + ig**2 * m.output1_inertia
+        + m.output2_inertia
+        + 4 * r**2 * m.aux_stone_mass
+        + m.piston_mass * (4 * r**2 + 4 * r * e * np.cos(phi) + e**2)
+    )
+    V = g * (
+        m.piston_mass * (r * np.sin(2 * phi) + e * np.sin(phi))
+        - m.aux_stone_mass * r * np.sin(2 * phi)
+    )
     return J, V
 
 
@@ -44,8 +54,16 @@ def revolutions(n, omega=20.0):
 )
 def test_free_run_conserves_energy_over_100_revolutions(overrides):
     t_end = revolutions(100)
-    c = preset_config("paper", [*overrides, f"simulation.t_end={t_end}", "simulation.output_dt=0.002",
-                                "simulation.rtol=1e-12", "simulation.atol=1e-12"])
+    c = preset_config(
+        "paper",
+        [
+            *overrides,
+            f"simulation.t_end={t_end}",
+            "simulation.output_dt=0.002",
+            "simulation.rtol=1e-12",
+            "simulation.atol=1e-12",
+        ],
+    )
     res = simulate_rigid(c)
     assert res.energy_balance_residual() <= 1e-9
     # the closed form of a free run: 1/2 J(phi) w^2 + V(phi) = E0
@@ -65,8 +83,15 @@ def test_symmetric_paper_case_keeps_its_speed(paper_config):
 
 def test_free_run_period_matches_quadrature():
     """Period of one revolution: T = integral of dphi / w(phi) from the energy integral."""
-    c = preset_config("paper", ["geometry.piston_com_offset=0.03", "mass.piston_mass=40",
-                                "simulation.t_end=1.0", "simulation.output_dt=0.0005"])
+    c = preset_config(
+        "paper",
+        [
+            "geometry.piston_com_offset=0.03",
+            "mass.piston_mass=40",
+            "simulation.t_end=1.0",
+            "simulation.output_dt=0.0005",
+        ],
+    )
     res = simulate_rigid(c)
     J0, V0 = hand_J_V(0.0, c)
     e0 = 0.5 * J0 * 400.0 + V0
@@ -81,14 +106,18 @@ def test_free_run_period_matches_quadrature():
     k = int(np.searchsorted(phi, 2 * np.pi))
     from scipy.interpolate import CubicHermiteSpline
 
-    t_hit = CubicHermiteSpline(phi[k - 2:k + 2], t[k - 2:k + 2], 1.0 / w[k - 2:k + 2])(2 * np.pi)
+    t_hit = CubicHermiteSpline(phi[k - 2 : k + 2], t[k - 2 : k + 2], 1.0 / w[k - 2 : k + 2])(
+        2 * np.pi
+    )
     assert float(t_hit) == pytest.approx(period, rel=1e-9)
     assert np.ptp(w) > 0.05  # this case really does oscillate
 
 
 def test_viscous_run_down_is_exponential():
     b = 0.8
-    c = preset_config("paper", [f"damping.block={b}", "simulation.t_end=10.0", "simulation.output_dt=0.01"])
+    c = preset_config(
+        "paper", [f"damping.block={b}", "simulation.t_end=10.0", "simulation.output_dt=0.01"]
+    )
     res = simulate_rigid(c)
     exact = 20.0 * np.exp(-b * res.t / J_PAPER)
     np.testing.assert_allclose(res["omega_block"], exact, rtol=1e-9)
@@ -99,27 +128,46 @@ def test_viscous_run_down_is_exponential():
 
 def test_constant_drive_spins_up_linearly():
     T = 3.0
-    c = preset_config("paper", [f"load.block_drive_torque={T}", "load.output1_torque=1.0",
-                                "load.output2_torque=0.5", "initial.omega_block=0.0"])
+    c = preset_config(
+        "paper",
+        [
+            f"load.block_drive_torque={T}",
+            "load.output1_torque=1.0",
+            "load.output2_torque=0.5",
+            "initial.omega_block=0.0",
+        ],
+    )
     res = simulate_rigid(c)
     net = T - 0.5 - 0.5 * 1.0  # T_d - T_2 - i_g T_1
     np.testing.assert_allclose(res["omega_block"], net * res.t / J_PAPER, atol=1e-10)
-    np.testing.assert_allclose(res["work_external"], 0.5 * net**2 * res.t**2 / J_PAPER, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(
+        res["work_external"], 0.5 * net**2 * res.t**2 / J_PAPER, rtol=1e-9, atol=1e-12
+    )
     assert res.energy_balance_residual() < 1e-9
 
 
 def test_start_from_rest_under_gravity_swings_like_a_pendulum():
     """m_p > m_s: V = dm g r sin 2phi. Released at rest away from the minimum, it swings
     back and forth; energy stays balanced and the speed changes sign."""
-    c = preset_config("paper", ["mass.piston_mass=200", "initial.omega_block=0.0",
-                                "initial.phi_block=0.2", "simulation.t_end=5.0"])
+    c = preset_config(
+        "paper",
+        [
+            "mass.piston_mass=200",
+            "initial.omega_block=0.0",
+            "initial.phi_block=0.2",
+            "simulation.t_end=5.0",
+        ],
+    )
     res = simulate_rigid(c)
     assert res["omega_block"].min() < 0 < res["omega_block"].max()
     assert res.energy_balance_residual() < 1e-8
 
 
 def test_kinematic_couplings_at_every_sample():
-    c = preset_config("paper", ["geometry.piston_com_offset=0.01", "damping.piston=5", "transmission.gear_ratio=0.37"])
+    c = preset_config(
+        "paper",
+        ["geometry.piston_com_offset=0.01", "damping.piston=5", "transmission.gear_ratio=0.37"],
+    )
     res = simulate_rigid(c)
     np.testing.assert_array_equal(res["omega_crank"], 2 * res["omega_block"])
     np.testing.assert_array_equal(res["phi_crank"], 2 * res["phi_block"])
@@ -128,9 +176,20 @@ def test_kinematic_couplings_at_every_sample():
 
 
 def test_energy_balance_with_everything_on():
-    c = preset_config("paper", ["geometry.piston_com_offset=0.01", "mass.piston_mass=3", "damping.piston=20",
-                                "damping.block=0.1", "damping.crank=0.05", "damping.output=0.02",
-                                "load.output1_torque=2", "load.output2_torque=1", "load.block_drive_torque=5"])
+    c = preset_config(
+        "paper",
+        [
+            "geometry.piston_com_offset=0.01",
+            "mass.piston_mass=3",
+            "damping.piston=20",
+            "damping.block=0.1",
+            "damping.crank=0.05",
+            "damping.output=0.02",
+            "load.output1_torque=2",
+            "load.output2_torque=1",
+            "load.block_drive_torque=5",
+        ],
+    )
     res = simulate_rigid(c)
     assert res.energy_balance_residual() < 1e-9
     assert res["energy_dissipated"][-1] > 0 and np.all(np.diff(res["energy_dissipated"]) >= -1e-12)
@@ -142,7 +201,9 @@ def test_alpha_column_is_the_derivative_of_omega():
     w, dt = res["omega_block"], res.t[1] - res.t[0]
     # five-point central difference: truncation ~ dt^4 |w^(5)| / 30 ~ 1e-12 * (2 w)^4 |alpha|
     fd = (w[:-4] - 8 * w[1:-3] + 8 * w[3:-1] - w[4:]) / (12 * dt)
-    np.testing.assert_allclose(fd, res["alpha_block"][2:-2], atol=1e-6 * np.max(np.abs(res["alpha_block"])))
+    np.testing.assert_allclose(
+        fd, res["alpha_block"][2:-2], atol=1e-6 * np.max(np.abs(res["alpha_block"]))
+    )
 
 
 def test_error_converges_under_tolerance_refinement():

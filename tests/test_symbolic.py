@@ -17,8 +17,25 @@ def model():
 
 def _only(model, keep):
     """Substitution zeroing every mass, inertia, damper and load not in ``keep``."""
-    zeroable = {"e", "m_p", "I_p", "m_s", "I_s", "I_b", "I_c", "I_o1", "I_o2", "g",
-                "b_p", "b_b", "b_c", "b_o", "T_1", "T_2", "T_d"}
+    zeroable = {
+        "e",
+        "m_p",
+        "I_p",
+        "m_s",
+        "I_s",
+        "I_b",
+        "I_c",
+        "I_o1",
+        "I_o2",
+        "g",
+        "b_p",
+        "b_b",
+        "b_c",
+        "b_o",
+        "T_1",
+        "T_2",
+        "T_d",
+    }
     return {p: 0 for p in model.params if p.name in zeroable - set(keep)}
 
 
@@ -53,7 +70,9 @@ def test_piston_unit_with_offset(model):
     assert sp.simplify(model.potential.subs(sub) - V) == 0
     assert sp.simplify(model.lagrange_lhs.subs(sub) - eom) == 0
     # J' = -4 m_p r e sin(phi): the centrifugal term of the reduced equation
-    assert sp.simplify(model.reduced_inertia_derivative.subs(sub) + 4 * m_p * r * e * sp.sin(phi)) == 0
+    assert (
+        sp.simplify(model.reduced_inertia_derivative.subs(sub) + 4 * m_p * r * e * sp.sin(phi)) == 0
+    )
 
 
 def test_crank_outputs_and_loads(model):
@@ -81,7 +100,12 @@ def test_piston_damper_acts_on_the_sliding_speed(model):
     sub = _only(model, {"b_p"})
     b_p, r = sym(model, "b_p"), sym(model, "r")
     # s' = -2 r sin(phi) w, D = 1/2 b_p s'^2
-    assert sp.simplify(model.dissipation.subs(sub) - b_p * (2 * r * sp.sin(model.phi) * model.omega) ** 2 / 2) == 0
+    assert (
+        sp.simplify(
+            model.dissipation.subs(sub) - b_p * (2 * r * sp.sin(model.phi) * model.omega) ** 2 / 2
+        )
+        == 0
+    )
 
 
 def test_agrees_with_sympy_mechanics_trammel_model(model):
@@ -107,7 +131,9 @@ def test_agrees_with_sympy_mechanics_trammel_model(model):
         pt.set_vel(N, pt.pos_from(O).dt(N))
     bodies = [
         me.RigidBody("block", O, block, 0, (me.inertia(block, 0, p["I_b"], 0), O)),
-        me.RigidBody("piston", piston_cm, block, p["m_p"], (me.inertia(block, 0, p["I_p"], 0), piston_cm)),
+        me.RigidBody(
+            "piston", piston_cm, block, p["m_p"], (me.inertia(block, 0, p["I_p"], 0), piston_cm)
+        ),
         me.RigidBody("stone", pin_b, block, p["m_s"], (me.inertia(block, 0, p["I_s"], 0), pin_b)),
         me.RigidBody("crank", E, crank, 0, (me.inertia(crank, 0, p["I_c"], 0), E)),
         me.RigidBody("out1", O, out1, 0, (me.inertia(out1, 0, p["I_o1"], 0), O)),

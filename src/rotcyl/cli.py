@@ -47,8 +47,25 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         write_json(tmp / "summary.json", summary(result))
         plotting.write_run_figures(result, tmp / "figures")
     residual = result.energy_balance_residual()
-    print(f"{result.model} run of {config.simulation.t_end:g} s written to {args.out} "
-          f"(energy balance residual {residual:.2e})")
+    print(
+        f"{result.model} run of {config.simulation.t_end:g} s written to {args.out} "
+        f"(energy balance residual {residual:.2e})"
+    )
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from rotcyl.compare import run_compare
+    from rotcyl.results import atomic_output_dir
+
+    config = load_config(args.config, args.set)
+    with atomic_output_dir(args.out) as tmp:
+        doc = run_compare(config, tmp)
+    worst = doc["signals"]["omega_block"]["max_relative_difference"]
+    print(
+        f"rigid vs mbs written to {Path(args.out) / 'comparison.md'} "
+        f"(block speed max relative difference {worst:.1e})"
+    )
     return 0
 
 
@@ -71,8 +88,10 @@ def _cmd_derive(args: argparse.Namespace) -> int:
         ("Kinetic energy of each body [J]", [k for k in shown if k.startswith("T_")]),
         ("Energies and generalised force", ["T", "V", "D", "Q"]),
         ("Reduced 1-DOF model", ["J", "dJ/dphi", "dV/dphi", "c"]),
-        ("Equation of motion (Lagrange, 2nd kind): J phi'' + 1/2 J' phi'^2 + V' + c phi' = Q",
-         ["equation of motion"]),
+        (
+            "Equation of motion (Lagrange, 2nd kind): J phi'' + 1/2 J' phi'^2 + V' + c phi' = Q",
+            ["equation of motion"],
+        ),
     ]
     print("Rigid model, generalised coordinate phi (block angle), omega = phi', alpha = phi''.")
     print("Symbols:")
@@ -110,15 +129,36 @@ def _cmd_show_config(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``rotcyl``."""
-    parser = _Parser(prog="rotcyl", description="The engine with rotating cylinders: models and the paper case.")
+    parser = _Parser(
+        prog="rotcyl", description="The engine with rotating cylinders: models and the paper case."
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
     p.add_argument("config", help="TOML configuration file")
     p.add_argument("--out", required=True, help="output folder (replaced atomically)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override one config value, e.g. initial.omega_block=30 (repeatable)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config value, e.g. initial.omega_block=30 (repeatable)",
+    )
     p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser(
+        "compare", help="rigid vs multibody on one config: comparison.md/.json, figures/"
+    )
+    p.add_argument("config", help="TOML configuration file")
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config value (repeatable)",
+    )
+    p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("paper", help="the paper case end to end: report.md, summary.json, figures/")
     p.add_argument("--out", required=True, help="output folder (replaced atomically)")

@@ -41,7 +41,9 @@ class FrictionCouples:
 
 #: The paper's two material sets and coefficients (its ref. [46]).
 PAPER_MATERIALS: tuple[FrictionCouples, ...] = (
-    FrictionCouples("prototype: PMMA cylinders / PTFE pistons, copper stones / PA6G", 0.40, 0.80, 0.02),
+    FrictionCouples(
+        "prototype: PMMA cylinders / PTFE pistons, copper stones / PA6G", 0.40, 0.80, 0.02
+    ),
     FrictionCouples("steel", 0.04, 0.08, 0.02),
 )
 
@@ -49,7 +51,9 @@ PAPER_MATERIALS: tuple[FrictionCouples, ...] = (
 def couple_efficiency(friction: float) -> float:
     """Efficiency of one friction couple, 1 - f [-]; f must lie in [0, 1]."""
     if not 0.0 <= friction <= 1.0:
-        raise ValueError(f"friction coefficient {friction!r} is out of range: allowed is 0 <= f <= 1")
+        raise ValueError(
+            f"friction coefficient {friction!r} is out of range: allowed is 0 <= f <= 1"
+        )
     return 1.0 - friction
 
 

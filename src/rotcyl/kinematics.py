@@ -138,13 +138,17 @@ def _slider_in_block(
 def pin_a(phi: ArrayLike, omega: ArrayLike, alpha: ArrayLike, crank_radius: float) -> PointMotion:
     """Crank pin 1 / rod stone A in the ground frame [m, m/s, m/s^2]."""
     phi, omega, alpha = _broadcast(phi, omega, alpha)
-    return _slider_in_block(phi, omega, alpha, *stroke_coordinate(phi, omega, alpha, crank_radius), "u")
+    return _slider_in_block(
+        phi, omega, alpha, *stroke_coordinate(phi, omega, alpha, crank_radius), "u"
+    )
 
 
 def pin_b(phi: ArrayLike, omega: ArrayLike, alpha: ArrayLike, crank_radius: float) -> PointMotion:
     """Crank pin 2 / auxiliary stone B in the ground frame [m, m/s, m/s^2]."""
     phi, omega, alpha = _broadcast(phi, omega, alpha)
-    return _slider_in_block(phi, omega, alpha, *groove_coordinate(phi, omega, alpha, crank_radius), "w")
+    return _slider_in_block(
+        phi, omega, alpha, *groove_coordinate(phi, omega, alpha, crank_radius), "w"
+    )
 
 
 def piston_com(
@@ -198,7 +202,9 @@ def crank_pins_from_crank(
     return a, b
 
 
-def to_block_frame(point: PointMotion, phi: ArrayLike, omega: ArrayLike, alpha: ArrayLike) -> PointMotion:
+def to_block_frame(
+    point: PointMotion, phi: ArrayLike, omega: ArrayLike, alpha: ArrayLike
+) -> PointMotion:
     """Express a ground-frame point motion in the turning block frame (u, w components).
 
     Velocity and acceleration are the relative ones, seen from the block:

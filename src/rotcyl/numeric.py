@@ -175,12 +175,16 @@ class RigidModel:
         """J, J', V, V', c and Q at the block angles ``phi`` [rad]."""
         phi = np.asarray(phi, dtype=float)
         values = self._terms(phi, *self.params)
-        return RigidTerms(*(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values))
+        return RigidTerms(
+            *(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values)
+        )
 
     def acceleration(self, phi: ArrayLike, omega: ArrayLike) -> FloatArray:
         """Block angular acceleration from the equation of motion [rad/s^2]."""
         phi, omega = np.broadcast_arrays(np.asarray(phi, float), np.asarray(omega, float))
-        return np.broadcast_to(np.asarray(self._accel(phi, omega, *self.params), float), phi.shape).copy()
+        return np.broadcast_to(
+            np.asarray(self._accel(phi, omega, *self.params), float), phi.shape
+        ).copy()
 
     def rhs(self, t: float, y: FloatArray) -> list[float]:
         """Right-hand side of the state [phi, omega, E_diss, W_ext] for ``solve_ivp``.

@@ -22,7 +22,10 @@ from rotcyl.results import SimulationResult
 SENSES: dict[str, tuple[str, Callable[[np.ndarray], float]]] = {
     "mean": ("mean value", lambda x: float(np.mean(x))),
     "peak": ("peak value (largest value of the signal)", lambda x: float(np.max(x))),
-    "peak_abs": ("peak of a zero-mean harmonic (largest absolute value)", lambda x: float(np.max(np.abs(x)))),
+    "peak_abs": (
+        "peak of a zero-mean harmonic (largest absolute value)",
+        lambda x: float(np.max(np.abs(x))),
+    ),
     "half_ptp": ("half of peak-to-peak", lambda x: float(0.5 * np.ptp(x))),
 }
 
@@ -62,7 +65,9 @@ PAPER_ROWS: tuple[PaperRow, ...] = (
     PaperRow("output 1 angular velocity [rad/s]", "omega_out1", "mean", 10.00, 10.11),
     PaperRow("output 2 angular velocity [rad/s]", "omega_out2", "mean", 20.00, 20.15),
     PaperRow("switchboard angular velocity, mean [rad/s]", "omega_block", "mean", 19.60, 19.60),
-    PaperRow("switchboard angular velocity, amplitude [rad/s]", "omega_block", "half_ptp", 0.40, 0.45),
+    PaperRow(
+        "switchboard angular velocity, amplitude [rad/s]", "omega_block", "half_ptp", 0.40, 0.45
+    ),
 )
 
 #: The block-speed swing the paper reports: peak 20.0 rad/s (its initial speed),
@@ -87,9 +92,9 @@ class SpeedSwingSource:
         Unit of ``value``.
     phi0 : float or None
         Initial block angle that puts the start at the speed peak [rad].
-    largest_swing : float
+    largest_swing : float or None
         The largest speed amplitude (half peak-to-peak) this asymmetry can give at all,
-        over the searched range [rad/s].
+        over the searched range [rad/s]; None when it grows without bound.
     note : str
         One-line physical reading.
     """
@@ -99,7 +104,7 @@ class SpeedSwingSource:
     value: float | None
     unit: str
     phi0: float | None
-    largest_swing: float
+    largest_swing: float | None
     note: str
 
 
@@ -117,7 +122,9 @@ def energy_swing(reduced_inertia: float, peak: float, amplitude: float) -> float
     return 0.5 * reduced_inertia * (peak**2 - low**2)
 
 
-def free_speed_profile(model: RigidModel, phi0: float, omega0: float, phi: np.ndarray) -> np.ndarray:
+def free_speed_profile(
+    model: RigidModel, phi0: float, omega0: float, phi: np.ndarray
+) -> np.ndarray:
     """Block speed over angle in a conservative run, from 1/2 J w^2 + V = E0 [rad/s].
 
     Returns NaN where the energy does not reach (the run would reverse there).
@@ -145,9 +152,7 @@ def _swing(config: EngineConfig, values: dict[str, float], peak: float) -> tuple
         return 0.0, 0.0
     best = (0.0, 0.0)
     for k in np.flatnonzero((acc[:-1] > 0.0) & (acc[1:] <= 0.0)):
-        phi0 = brentq(
-            lambda x: float(model.acceleration(x, peak)), phi[k], phi[k + 1], xtol=1e-14
-        )
+        phi0 = brentq(lambda x: float(model.acceleration(x, peak)), phi[k], phi[k + 1], xtol=1e-14)
         w = free_speed_profile(model, phi0, peak, phi)
         if np.any(np.isnan(w)) or float(np.max(w)) > peak * (1.0 + 1e-9):
             continue  # the run reverses, or peaks elsewhere
@@ -188,7 +193,7 @@ def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
                 dm,
                 "kg",
                 phi0,
-                amp_mass(hi),
+                None,
                 f"V = (m_p - m_s) g r sin 2phi swings by 2 (m_p - m_s) g r = {2 * dm * config.environment.gravity * config.geometry.crank_radius:.4g} J, "
                 "twice per revolution",
             )
@@ -196,7 +201,9 @@ def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
 
     # (b) piston centre-of-mass offset e: J = J0 + m_p (e^2 + 4 r e cos phi), V = m_p g e sin phi
     offsets = np.concatenate([np.linspace(0.0, 0.2, 41)[1:], np.geomspace(0.2, 10.0, 50)])
-    amps = np.array([_swing(config, {"geometry.piston_com_offset": float(e)}, peak)[0] for e in offsets])
+    amps = np.array(
+        [_swing(config, {"geometry.piston_com_offset": float(e)}, peak)[0] for e in offsets]
+    )
     k = int(np.argmax(amps >= target)) if np.any(amps >= target) else -1
     if k >= 0:
         lo_e = offsets[k - 1] if k > 0 else 0.0
@@ -209,15 +216,24 @@ def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
         phi0 = _swing(config, {"geometry.piston_com_offset": e_val}, peak)[1]
         out.append(
             SpeedSwingSource(
-                "piston centre-of-mass offset", "geometry.piston_com_offset", e_val, "m", phi0,
-                float(np.max(amps)), "J(phi) and V(phi) vary once per revolution",
+                "piston centre-of-mass offset",
+                "geometry.piston_com_offset",
+                e_val,
+                "m",
+                phi0,
+                float(np.max(amps)),
+                "J(phi) and V(phi) vary once per revolution",
             )
         )
     else:
         j = int(np.argmax(amps))
         out.append(
             SpeedSwingSource(
-                "piston centre-of-mass offset", "geometry.piston_com_offset", None, "m", None,
+                "piston centre-of-mass offset",
+                "geometry.piston_com_offset",
+                None,
+                "m",
+                None,
                 float(amps[j]),
                 f"no offset can: the swing peaks at {amps[j]:.3g} rad/s near e = {offsets[j]:.3g} m, "
                 "because the offset also adds m_p e^2 to the inertia it modulates",

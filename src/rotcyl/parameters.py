@@ -186,7 +186,9 @@ SECTIONS: dict[str, type[_Section]] = {
 def preset_names() -> list[str]:
     """Names of the presets shipped with the package."""
     folder = resources.files("rotcyl") / "presets"
-    return sorted(p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml"))
+    return sorted(
+        p.name.removesuffix(".toml") for p in folder.iterdir() if p.name.endswith(".toml")
+    )
 
 
 def preset_text(name: str) -> str:
@@ -276,7 +278,9 @@ def _explain(exc: ValidationError) -> str:
     if len(loc) == 2 and loc[0] in SECTIONS and loc[1] in SECTIONS[loc[0]].model_fields:
         allowed = _range_text(loc[0], loc[1])
         if kind in ("float_type", "float_parsing", "string_type", "int_type"):
-            return f"{key} has the wrong type ({type(value).__name__} {value!r}): expected {allowed}"
+            return (
+                f"{key} has the wrong type ({type(value).__name__} {value!r}): expected {allowed}"
+            )
         return f"{key} = {value!r} is out of range: allowed is {allowed}"
     return f"{key}: {err['msg']}"
 
@@ -308,7 +312,9 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     key, raw = item.split("=", 1)
     path = [p.strip() for p in key.strip().split(".")]
     if len(path) not in (1, 2) or not all(path):
-        raise ConfigError(f"--set {item!r} is invalid: expected section.key=value, e.g. initial.omega_block=30")
+        raise ConfigError(
+            f"--set {item!r} is invalid: expected section.key=value, e.g. initial.omega_block=30"
+        )
     raw = raw.strip()
     try:
         value = tomllib.loads(f"v = {raw}")["v"]
@@ -404,7 +410,13 @@ def _toml_value(value: Any) -> str:
 #: (symbol, config section, config key, unit, meaning). Paper symbols are in MECHANISM.md.
 SYMBOL_TABLE: tuple[tuple[str, str, str, str, str], ...] = (
     ("r", "geometry", "crank_radius", "m", "crank radius = |OE| = stroke/4"),
-    ("e", "geometry", "piston_com_offset", "m", "piston-unit centre of mass from rod stone along u"),
+    (
+        "e",
+        "geometry",
+        "piston_com_offset",
+        "m",
+        "piston-unit centre of mass from rod stone along u",
+    ),
     ("m_p", "mass", "piston_mass", "kg", "piston unit (pistons, rod, rod stone)"),
     ("I_p", "mass", "piston_inertia", "kg m^2", "piston unit about its centre of mass"),
     ("m_s", "mass", "aux_stone_mass", "kg", "auxiliary stone"),
@@ -438,5 +450,8 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
     for dotted, value in values.items():
         section, _, key = dotted.partition(".")
         _check_keys({section: {key: value}})
-        data[section] = {**data[section], key: float(value) if isinstance(value, int | float) else value}
+        data[section] = {
+            **data[section],
+            key: float(value) if isinstance(value, int | float) else value,
+        }
     return build_config(data)

@@ -28,12 +28,17 @@ def _label(result: SimulationResult) -> str:
     return {"rigid": "rotcyl Lagrange", "mbs": "rotcyl multibody"}.get(result.model, result.model)
 
 
-def plot_block_speed(results: SimulationResult | Sequence[SimulationResult], ax: Axes | None = None) -> Figure:
+def plot_block_speed(
+    results: SimulationResult | Sequence[SimulationResult],
+    ax: Axes | None = None,
+    labels: Sequence[str] | None = None,
+) -> Figure:
     """Angular velocity of the functional block against time (the paper's Fig. 9)."""
     runs = [results] if isinstance(results, SimulationResult) else list(results)
+    names = list(labels) if labels is not None else [_label(res) for res in runs]
     fig, (axis,) = _axes(ax)
-    for res, style in zip(runs, ("-", "--", ":"), strict=False):
-        axis.plot(res.t, res["omega_block"], style, label=_label(res))
+    for res, name, style in zip(runs, names, ("-", "--", ":", "-."), strict=False):
+        axis.plot(res.t, res["omega_block"], style, label=name)
     axis.set_xlabel("time [s]")
     axis.set_ylabel("block angular velocity [rad/s]")
     axis.set_title("Functional block")
@@ -79,7 +84,13 @@ def plot_switchboard(result: SimulationResult) -> Figure:
     mean, amp = float(np.mean(w)), 0.5 * float(np.ptp(w))
     top.plot(result.t, w, label="switchboard")
     top.axhline(mean, color="k", lw=0.8, ls="--", label=f"mean {mean:.4f} rad/s")
-    top.axhspan(mean - amp, mean + amp, color="C0", alpha=0.12, label=f"amplitude (half pk-pk) {amp:.3g} rad/s")
+    top.axhspan(
+        mean - amp,
+        mean + amp,
+        color="C0",
+        alpha=0.12,
+        label=f"amplitude (half pk-pk) {amp:.3g} rad/s",
+    )
     top.set_xlabel("time [s]")
     top.set_ylabel("angular velocity [rad/s]")
     top.ticklabel_format(useOffset=False, axis="y")
@@ -112,7 +123,9 @@ def plot_energy(result: SimulationResult) -> Figure:
     top.set_title(f"Energy ({_label(result)})")
     top.grid(True, alpha=0.3)
     top.legend(loc="best", fontsize="small")
-    total = c["energy_kinetic"] + c["energy_potential"] + c["energy_dissipated"] - c["work_external"]
+    total = (
+        c["energy_kinetic"] + c["energy_potential"] + c["energy_dissipated"] - c["work_external"]
+    )
     bottom.plot(result.t, total - total[0], color="C3")
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("$E_k+E_p+E_d-W-E_0$ [J]")
@@ -135,6 +148,175 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
         "output_speeds.png": plot_output_speeds(result),
         "switchboard.png": plot_switchboard(result),
         "energy.png": plot_energy(result),
+    }
+    paths = []
+    for name, fig in figures.items():
+        save(fig, folder / name)
+        paths.append(folder / name)
+    return paths
+
+
+# --------------------------------------------------------------------------- model comparison
+
+#: Legend name, axis label, quantity and unit of the columns the comparison figures show.
+_COLUMN_LABELS: dict[str, tuple[str, str, str, str]] = {
+    "omega_block": ("block", "block speed", "angular velocity", "rad/s"),
+    "omega_crank": ("crank", "crank speed", "angular velocity", "rad/s"),
+    "omega_out1": ("output 1", "output 1 speed", "angular velocity", "rad/s"),
+    "omega_out2": ("output 2", "output 2 speed", "angular velocity", "rad/s"),
+    "piston_vx": ("piston $v_x$", "piston $v_x$", "velocity", "m/s"),
+    "piston_vz": ("piston $v_z$", "piston $v_z$", "velocity", "m/s"),
+    "energy_kinetic": ("kinetic", "kinetic energy", "energy", "J"),
+    "energy_potential": ("potential", "potential energy", "energy", "J"),
+    "energy_dissipated": ("dissipated", "dissipated energy", "energy", "J"),
+    "work_external": ("external work", "external work", "energy", "J"),
+}
+
+#: Line style, width and opacity of the first, second and third run of an overlay: the
+#: reference wide and pale, the others thin on top of it, so that both stay visible.
+_STYLES: tuple[tuple[str, float, float], ...] = (
+    ("-", 3.0, 0.45),
+    ("--", 1.3, 1.0),
+    (":", 1.3, 1.0),
+)
+
+
+def _column_info(column: str) -> tuple[str, str, str, str]:
+    return _COLUMN_LABELS.get(column, (column, column, column, ""))
+
+
+def _column_name(column: str) -> str:
+    return _column_info(column)[0]
+
+
+def _panel_columns(panel: str | Sequence[str]) -> list[str]:
+    return [panel] if isinstance(panel, str) else list(panel)
+
+
+def _panel_label(columns: list[str], prefix: str = "") -> str:
+    """y label of a panel: ``name [unit]`` for one column, ``quantity [unit]`` for several."""
+    _, label, quantity, unit = _column_info(columns[0])
+    text = label if len(columns) == 1 else quantity
+    return f"{prefix}{text} [{unit}]" if unit else prefix + text
+
+
+def plot_overlay(
+    results: Sequence[SimulationResult],
+    panels: Sequence[str | Sequence[str]],
+    title: str | None = None,
+) -> Figure:
+    """Signals of several runs drawn over each other, one panel per entry of ``panels``.
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult
+        Runs on any time grids; the first (the reference) is drawn wide and pale, the next
+        dashed on top of it, then dotted.
+    panels : sequence of str or sequence of str
+        Each entry is one panel: a column name, or several columns of one unit.
+    title : str, optional
+        Figure title; default the models' names.
+
+    Returns
+    -------
+    Figure
+        One panel per entry, sharing the time axis [s].
+    """
+    runs = list(results)
+    fig, axes = _axes(None, nrows=len(panels))
+    for axis, panel in zip(axes, panels, strict=True):
+        columns = _panel_columns(panel)
+        for j, column in enumerate(columns):
+            for res, (style, width, alpha) in zip(runs, _STYLES, strict=False):
+                label = _label(res)
+                if len(columns) > 1:
+                    label = f"{_column_name(column)} ({label})"
+                axis.plot(
+                    res.t, res[column], style, lw=width, alpha=alpha, color=f"C{j}", label=label
+                )
+        axis.set_ylabel(_panel_label(columns))
+        axis.ticklabel_format(useOffset=False, axis="y")
+        axis.grid(True, alpha=0.3)
+        axis.legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title or " and ".join(_label(r) for r in runs))
+    return fig
+
+
+def plot_differences(
+    candidate: SimulationResult,
+    reference: SimulationResult,
+    panels: Sequence[str | Sequence[str]],
+    title: str | None = None,
+) -> Figure:
+    """Candidate minus reference over time, one panel per entry of ``panels``.
+
+    Parameters
+    ----------
+    candidate, reference : SimulationResult
+        Two runs on the same time grid.
+    panels : sequence of str or sequence of str
+        Each entry is one panel: a column name, or several columns of one unit.
+    title : str, optional
+        Figure title; default ``"<candidate> - <reference>"``.
+
+    Returns
+    -------
+    Figure
+        One panel per entry, the difference in the column's unit against time [s].
+
+    Raises
+    ------
+    ValueError
+        When the two time grids differ in length.
+    """
+    if candidate.t.shape != reference.t.shape:
+        raise ValueError(
+            f"time grids differ: {candidate.t.size} against {reference.t.size} samples"
+        )
+    fig, axes = _axes(None, nrows=len(panels))
+    for axis, panel in zip(axes, panels, strict=True):
+        columns = _panel_columns(panel)
+        for j, column in enumerate(columns):
+            diff = candidate[column] - reference[column]
+            axis.plot(reference.t, diff, color=f"C{j}", label=_column_name(column))
+        axis.set_ylabel(_panel_label(columns, prefix=r"$\Delta$ "))
+        axis.axhline(0.0, color="k", lw=0.6)
+        axis.ticklabel_format(style="sci", scilimits=(-2, 3), axis="y")
+        axis.grid(True, alpha=0.3)
+        if len(columns) > 1:
+            axis.legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title or f"{_label(candidate)} $-$ {_label(reference)}")
+    return fig
+
+
+def write_comparison_figures(
+    candidate: SimulationResult, reference: SimulationResult, folder: Path
+) -> list[Path]:
+    """Overlay and difference figures of two runs into ``folder``; returns their paths."""
+    both = [reference, candidate]
+    figures = {
+        "overlay_block_speed.png": plot_overlay(both, ["omega_block"], "Functional block"),
+        "overlay_piston_velocity.png": plot_overlay(
+            both, ["piston_vx", "piston_vz"], "Piston unit, centre-of-mass velocity"
+        ),
+        "overlay_output_speeds.png": plot_overlay(both, ["omega_out1", "omega_out2"], "Outputs"),
+        "overlay_energy.png": plot_overlay(
+            both,
+            ["energy_kinetic", ("energy_potential", "energy_dissipated", "work_external")],
+            "Energy",
+        ),
+        "differences.png": plot_differences(
+            candidate,
+            reference,
+            [
+                "omega_block",
+                "omega_crank",
+                ("omega_out1", "omega_out2"),
+                ("piston_vx", "piston_vz"),
+            ],
+        ),
     }
     paths = []
     for name, fig in figures.items():

@@ -109,7 +109,11 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     ripple = {k: torque_ripple_for_swing(j_mean, k) for k in (1, 2)}
 
     oscillating = _oscillating_setup(config, sources)
-    osc_result = simulate_rigid(oscillating, model=RigidModel(oscillating, derivation)) if oscillating else None
+    osc_result = (
+        simulate_rigid(oscillating, model=RigidModel(oscillating, derivation))
+        if oscillating
+        else None
+    )
 
     rows = _comparison_rows(results)
     osc_results: dict[str, SimulationResult] = {}
@@ -120,20 +124,23 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
 
             osc_results["multibody"] = simulate_mbs(oscillating)
     osc_rows = _comparison_rows(osc_results) if osc_results else []
-    efficiency = [
-        {**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS
-    ]
+    efficiency = [{**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS]
 
     figures = folder / "figures"
     plotting.write_run_figures(result, figures)
     if osc_result is not None:
         fig = plotting.plot_block_speed(
             [result, osc_result],
-            labels=["paper set-up (m_p = m_s, Lagrange)", "imbalanced set-up, started at its speed peak"],
+            labels=[
+                "paper set-up (m_p = m_s, Lagrange)",
+                "imbalanced set-up, started at its speed peak",
+            ],
         )
         plotting.save(fig, figures / "block_speed_setups.png")
     for name, res in extra_models.items():
-        plotting.save(plotting.plot_block_speed([result, res]), figures / f"block_speed_vs_{name}.png")
+        plotting.save(
+            plotting.plot_block_speed([result, res]), figures / f"block_speed_vs_{name}.png"
+        )
 
     doc = summary(
         result,
@@ -157,8 +164,21 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
         },
     )
     write_json(folder / "summary.json", doc)
-    text = _markdown(config, derivation, result, results, rows, j_terms, sources, swing, ripple,
-                     oscillating, osc_rows, list(osc_results), efficiency)
+    text = _markdown(
+        config,
+        derivation,
+        result,
+        results,
+        rows,
+        j_terms,
+        sources,
+        swing,
+        ripple,
+        oscillating,
+        osc_rows,
+        list(osc_results),
+        efficiency,
+    )
     write_text_atomic(folder / "report.md", text)
     return doc
 
@@ -169,7 +189,9 @@ def _model_agreement(rigid: SimulationResult, mbs: SimulationResult) -> str:
     worst = {c: float(np.max(np.abs(mbs[c] - rigid[c])) / np.max(np.abs(rigid[c]))) for c in cols}
     listed = ", ".join(f"{c} {v:.1e}" for c, v in worst.items())
     step = mbs.solver.get("step")
-    paper_dev = [abs(r.simpack - r.matlab) / abs(r.matlab) * 100 for r in PAPER_ROWS if r.simpack != r.matlab]
+    paper_dev = [
+        abs(r.simpack - r.matlab) / abs(r.matlab) * 100 for r in PAPER_ROWS if r.simpack != r.matlab
+    ]
     lo, hi = min(paper_dev), max(paper_dev)
     return (
         f"**Model against model.** The paper's MATLAB and Simpack models differ by {lo:.2f} % to {hi:.1f} % "
@@ -211,7 +233,7 @@ def _markdown(
     efficiency: list[dict[str, Any]],
 ) -> str:
     text, latex = derivation["text"], derivation["latex"]
-    g, m = config.geometry, config.mass
+    g = config.geometry
     r = g.crank_radius
     w = result["omega_block"]
     models = list(results)
@@ -235,10 +257,29 @@ def _markdown(
     add("$$" + latex["equation of motion"] + "$$\n")
     add("Reduced moment of inertia and its parts:\n")
     add("$$J(\\varphi) = " + latex["J"] + "$$\n")
-    add("$$V(\\varphi) = " + latex["V"] + ", \\qquad c(\\varphi) = " + latex["c"] + ", \\qquad Q = " + latex["Q"] + "$$\n")
+    add(
+        "$$V(\\varphi) = "
+        + latex["V"]
+        + ", \\qquad c(\\varphi) = "
+        + latex["c"]
+        + ", \\qquad Q = "
+        + latex["Q"]
+        + "$$\n"
+    )
     add("The same in plain text:\n")
-    add("```text\n" + text["equation of motion"] + "\n\nJ(phi) = " + text["J"] + "\nV(phi) = " + text["V"]
-        + "\nc(phi) = " + text["c"] + "\nQ      = " + text["Q"] + "\n```\n")
+    add(
+        "```text\n"
+        + text["equation of motion"]
+        + "\n\nJ(phi) = "
+        + text["J"]
+        + "\nV(phi) = "
+        + text["V"]
+        + "\nc(phi) = "
+        + text["c"]
+        + "\nQ      = "
+        + text["Q"]
+        + "\n```\n"
+    )
     add(
         f"With the paper's values J = {np.mean(j_terms.J):.7f} kg·m² at every angle "
         f"(min {np.min(j_terms.J):.7f}, max {np.max(j_terms.J):.7f}): "
@@ -275,7 +316,8 @@ def _markdown(
         "the imbalanced set-up below shows"
         + (
             f" (x {osc_rows[2]['rotcyl_Lagrange']:.4f}, z {osc_rows[3]['rotcyl_Lagrange']:.4f} m/s).\n"
-            if osc_rows else ".\n"
+            if osc_rows
+            else ".\n"
         )
     )
     add(

@@ -107,7 +107,12 @@ class SimulationResult:
         from rest (E0 = 0) is still measured relative to the energies that flowed.
         """
         c = self.columns
-        total = c["energy_kinetic"] + c["energy_potential"] + c["energy_dissipated"] - c["work_external"]
+        total = (
+            c["energy_kinetic"]
+            + c["energy_potential"]
+            + c["energy_dissipated"]
+            - c["work_external"]
+        )
         e0 = total[0]
         scale = max(
             abs(e0),
@@ -158,7 +163,9 @@ def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
         return -float(np.abs(np.dot(yw, np.exp(-2j * np.pi * f * tt))))
 
     lo, hi = max(freqs[k] - df, 0.0), freqs[k] + df
-    best = minimize_scalar(neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)})
+    best = minimize_scalar(
+        neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)}
+    )
     return float(best.x)
 
 
@@ -194,7 +201,9 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
             if name != "t"
         },
         "energy_balance_residual": result.energy_balance_residual(),
-        "constraint_residual": result.constraint_residual if result.constraint_residual is not None else 0.0,
+        "constraint_residual": result.constraint_residual
+        if result.constraint_residual is not None
+        else 0.0,
         "solver": result.solver,
     }
     if extra:
@@ -276,14 +285,18 @@ def atomic_output_dir(target: str | Path) -> Iterator[Path]:
         target.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
     except OSError as exc:
-        raise OutputError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}") from None
+        raise OutputError(
+            f"--out {str(target)!r} cannot be written: {exc.strerror or exc}"
+        ) from None
     try:
         probe = tmp / ".probe"
         probe.write_text("", encoding="utf-8")
         probe.unlink()
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
-        raise OutputError(f"--out {str(target)!r} cannot be written: {exc.strerror or exc}") from None
+        raise OutputError(
+            f"--out {str(target)!r} cannot be written: {exc.strerror or exc}"
+        ) from None
     try:
         yield tmp
         old = None

@@ -89,7 +89,9 @@ def simulate_rigid(
     def rhs(t: float, y: FloatArray) -> list[float]:
         dy = rigid.rhs(t, y)
         if not math.isfinite(dy[1]):
-            raise SolverError(f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}")
+            raise SolverError(
+                f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}"
+            )
         return dy
 
     start = time.perf_counter()
@@ -105,7 +107,9 @@ def simulate_rigid(
     )
     wall = time.perf_counter() - start
     if not sol.success:
-        raise SolverError(f"solve_ivp failed: {sol.message} (method {method}, t = {sol.t[-1] if sol.t.size else 0.0:g} s)")
+        raise SolverError(
+            f"solve_ivp failed: {sol.message} (method {method}, t = {sol.t[-1] if sol.t.size else 0.0:g} s)"
+        )
     if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
 

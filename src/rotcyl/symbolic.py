@@ -88,7 +88,22 @@ class SymbolicModel:
 
 def parameter_symbols() -> dict[str, sp.Symbol]:
     """The model parameters as positive/real sympy symbols, by name."""
-    nonneg = {"r", "m_p", "I_p", "m_s", "I_s", "I_b", "I_c", "I_o1", "I_o2", "g", "b_p", "b_b", "b_c", "b_o"}
+    nonneg = {
+        "r",
+        "m_p",
+        "I_p",
+        "m_s",
+        "I_s",
+        "I_b",
+        "I_c",
+        "I_o1",
+        "I_o2",
+        "g",
+        "b_p",
+        "b_b",
+        "b_c",
+        "b_o",
+    }
     out: dict[str, sp.Symbol] = {}
     for name, *_ in SYMBOL_TABLE:
         if name == "r" or name == "i_g":

@@ -1,0 +1,242 @@
+"""``make bench``: wall times of rotcyl's main paths, as ratios against baselines run
+in the same process on the same machine (the machine is shared and noisy, so every
+number is the best of a few repeats and only ratios are meant to be compared).
+
+1. derivation: cold (sympy, fresh cache folder) vs warm (cached source), in-process
+   and as a fresh interpreter (what a user's command pays);
+2. a rigid run of 100 revolutions vs a naive baseline (sympy -> lambdify without cse ->
+   odeint, no cache) at equal accuracy against the closed-form energy integral;
+3. ``rotcyl paper`` on a warm cache, as a subprocess;
+4. the 2 s paper case through the rigid and the multibody model, with each model's
+   error against the closed form.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bench_mbs  # noqa: E402
+
+from rotcyl.numeric import RigidModel, load_derivation  # noqa: E402
+from rotcyl.parameters import preset_config  # noqa: E402
+from rotcyl.simulate import simulate_rigid  # noqa: E402
+
+OFFSET_CASE = ["geometry.piston_com_offset=0.05", "mass.piston_mass=30"]
+
+
+def best_of(fn: Callable[[], Any], repeats: int = 3) -> tuple[float, Any]:
+    """Smallest wall time of ``repeats`` calls [s], and the last return value."""
+    best, out = float("inf"), None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - start)
+    return best, out
+
+
+def closed_form_speed(config: Any, phi: np.ndarray) -> np.ndarray:
+    """Free-run speed from the hand-derived energy integral 1/2 J w^2 + V = E0 [rad/s]."""
+    m, r = config.mass, config.geometry.crank_radius
+    e, g, ig = (
+        config.geometry.piston_com_offset,
+        config.environment.gravity,
+        config.transmission.gear_ratio,
+    )
+
+    def jv(p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        j = (
+            m.block_inertia
+            + m.piston_inertia
+            + m.aux_stone_inertia
+            + 4 * m.crank_inertia
+            + ig**2 * m.output1_inertia
+            + m.output2_inertia
+            + 4 * r**2 * m.aux_stone_mass
+            + m.piston_mass * (4 * r**2 + 4 * r * e * np.cos(p) + e**2)
+        )
+        v = g * (
+            m.piston_mass * (r * np.sin(2 * p) + e * np.sin(p))
+            - m.aux_stone_mass * r * np.sin(2 * p)
+        )
+        return j, v
+
+    j0, v0 = jv(np.asarray(config.initial.phi_block))
+    e0 = 0.5 * j0 * config.initial.omega_block**2 + v0
+    j, v = jv(phi)
+    return np.sqrt(2 * (e0 - v) / j)
+
+
+def naive_derive() -> tuple[Callable[..., float], float]:
+    """Baseline derivation: sympy, lambdify without cse, no cache. Returns (f, seconds)."""
+    start = time.perf_counter()
+    import sympy as sp
+
+    from rotcyl.symbolic import derive_rigid
+
+    model = derive_rigid()
+    accel = sp.lambdify(
+        (model.phi, model.omega, *model.params), model.acceleration, modules="numpy"
+    )
+    return accel, time.perf_counter() - start
+
+
+def naive_integrate(
+    accel: Callable[..., float], config: Any, t: np.ndarray, rtol: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Baseline integration: odeint on the no-cse lambdified acceleration."""
+    from scipy.integrate import odeint
+
+    from rotcyl.parameters import parameter_vector
+
+    params = parameter_vector(config)
+
+    def rhs(y: np.ndarray, _t: float) -> list[float]:
+        return [y[1], accel(y[0], y[1], *params)]
+
+    y = odeint(rhs, [config.initial.phi_block, config.initial.omega_block], t, rtol=rtol, atol=rtol)
+    return y[:, 0], y[:, 1]
+
+
+def subprocess_time(args: list[str], env: dict[str, str]) -> float:
+    start = time.perf_counter()
+    subprocess.run(args, check=True, env=env, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - start
+
+
+def main() -> int:
+    print(
+        "rotcyl benchmarks (best of 3 unless noted; ratios are what matter on a shared machine)\n"
+    )
+    cold_dir = tempfile.mkdtemp(prefix="rotcyl-bench-cache-")
+    env = dict(os.environ, ROTCYL_CACHE_DIR=cold_dir)
+    os.environ["ROTCYL_CACHE_DIR"] = cold_dir
+
+    # 1. derivation
+    cold_proc = subprocess_time(
+        [sys.executable, "-c", "from rotcyl.numeric import load_derivation as l; l()"], env
+    )
+    warm_proc = min(
+        subprocess_time(
+            [sys.executable, "-c", "from rotcyl.numeric import load_derivation as l; l()"], env
+        )
+        for _ in range(3)
+    )
+    cold_in, _ = best_of(lambda: load_derivation(refresh=True), 1)
+    warm_in, _ = best_of(lambda: RigidModel(preset_config("paper")))
+    print("1. derivation")
+    print(f"   cold, fresh interpreter     {cold_proc:8.3f} s")
+    print(
+        f"   warm, fresh interpreter     {warm_proc:8.3f} s   (cold/warm {cold_proc / warm_proc:6.1f}x)"
+    )
+    print(f"   cold, in process (sympy)    {cold_in:8.3f} s")
+    print(
+        f"   warm, in process (compile)  {warm_in:8.4f} s   (cold/warm {cold_in / warm_in:8.0f}x)\n"
+    )
+
+    # 2. rigid run of 100 revolutions vs the naive baseline, on a case whose speed varies
+    t_end = 100 * 2 * np.pi / 20.0
+    cfg = preset_config(
+        "paper", [*OFFSET_CASE, f"simulation.t_end={t_end}", "simulation.output_dt=0.005"]
+    )
+    ours_t, res = best_of(lambda: simulate_rigid(cfg))
+    ours_err = float(
+        np.max(np.abs(res["omega_block"] - closed_form_speed(cfg, res["phi_block"]))) / 20.0
+    )
+    warm_total = warm_in + ours_t
+    accel, naive_derive_t = naive_derive()
+    chosen = None
+    for rtol in (1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13):
+        naive_t, (phi, omega) = best_of(
+            lambda rtol=rtol: naive_integrate(accel, cfg, res.t, rtol), 1
+        )
+        err = float(np.max(np.abs(omega - closed_form_speed(cfg, phi))) / 20.0)
+        chosen = (rtol, naive_t, err)
+        if err <= ours_err:
+            break
+    rtol, naive_t, naive_err = chosen  # type: ignore[misc]
+    naive_total = naive_derive_t + naive_t
+    print(
+        f"2. rigid run, 100 revolutions ({t_end:.1f} s simulated, speed varies by "
+        f"{100 * np.ptp(res['omega_block']) / 20:.1f} %)"
+    )
+    print(
+        f"   rotcyl: warm load + DOP853  {warm_total:8.3f} s   error {ours_err:.1e}   nfev {res.solver['nfev']}"
+    )
+    print(f"   naive: sympy + lambdify     {naive_derive_t:8.3f} s")
+    print(f"   naive: odeint (rtol {rtol:g})   {naive_t:8.3f} s   error {naive_err:.1e}")
+    print(
+        f"   ratio naive / rotcyl, end to end   {naive_total / warm_total:6.1f}x"
+        f"{'' if naive_err <= ours_err else '   (naive did not reach our accuracy)'}"
+    )
+    print(f"   ratio naive / rotcyl, integration  {naive_t / ours_t:6.1f}x\n")
+
+    # 3. rotcyl paper, warm
+    with tempfile.TemporaryDirectory() as out:
+        paper_t = min(
+            subprocess_time([sys.executable, "-m", "rotcyl.cli", "paper", "--out", f"{out}/p"], env)
+            for _ in range(2)
+        )
+    print(f"3. rotcyl paper, warm cache    {paper_t:8.3f} s   (target < 10 s)\n")
+
+    # 4. rigid vs multibody, 2 s paper case
+    paper = preset_config("paper")
+    rigid_t, rigid = best_of(lambda: simulate_rigid(paper, model=RigidModel(paper)))
+    rigid_err = float(np.max(np.abs(rigid["omega_block"] - 20.0)) / 20.0)
+    r = paper.geometry.crank_radius
+    v_exact = (
+        2
+        * r
+        * 20.0
+        * np.stack([-np.sin(2 * rigid["phi_block"]), np.cos(2 * rigid["phi_block"])], axis=1)
+    )
+    v = np.stack([rigid["piston_vx"], rigid["piston_vz"]], axis=1)
+    rigid_verr = float(np.max(np.abs(v - v_exact)) / np.max(np.abs(v_exact)))
+    mbs_t, mbs = best_of(bench_mbs.run)
+    print("4. 2 s paper case, rigid vs multibody")
+    print(
+        f"   rigid (Lagrange, DOP853)    {rigid_t:8.4f} s   speed error {rigid_err:.1e}   piston velocity error {rigid_verr:.1e}"
+    )
+    print(
+        f"   multibody (Exudyn, h={mbs['step']:g}) {mbs_t:8.3f} s   speed error {mbs['omega_rel_error']:.1e}"
+        f"   piston velocity error {mbs['piston_velocity_rel_error']:.1e}"
+    )
+    print(f"   ratio multibody / rigid     {mbs_t / rigid_t:8.0f}x   (target >= 100x)")
+    cfg_off = preset_config("paper", [*OFFSET_CASE])
+    from rotcyl.mbs import simulate_mbs
+
+    m_off_t, m_off = best_of(lambda: simulate_mbs(cfg_off), 1)
+    e_m = float(
+        np.max(np.abs(m_off["omega_block"] - closed_form_speed(cfg_off, m_off["phi_block"]))) / 20.0
+    )
+    # rigid at the loosest tolerance that is still at least as accurate as the multibody run
+    for rtol in (1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
+        cfg_r = preset_config(
+            "paper", [*OFFSET_CASE, f"simulation.rtol={rtol}", f"simulation.atol={rtol * 1e-2}"]
+        )
+        r_off_t, r_off = best_of(lambda cfg_r=cfg_r: simulate_rigid(cfg_r))
+        e_r = float(
+            np.max(np.abs(r_off["omega_block"] - closed_form_speed(cfg_r, r_off["phi_block"])))
+            / 20.0
+        )
+        if e_r <= e_m:
+            break
+    print(
+        f"   offset case (speed varies), equal accuracy: multibody {m_off_t:.3f} s (error {e_m:.1e}), "
+        f"rigid at rtol {rtol:g} {r_off_t:.4f} s (error {e_r:.1e}), ratio {m_off_t / r_off_t:.0f}x"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

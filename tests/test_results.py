@@ -1,0 +1,92 @@
+"""Signal metrics against known signals; atomic writers; CSV round trip."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rotcyl.results import (
+    BASE_COLUMNS,
+    OutputError,
+    SimulationResult,
+    atomic_output_dir,
+    dominant_frequency,
+    read_timeseries,
+    signal_metrics,
+    write_timeseries,
+)
+
+
+def test_metrics_of_a_sine():
+    t = np.arange(0, 2.0, 0.001)
+    x = 3.0 + 0.5 * np.sin(2 * np.pi * 6.37 * t + 0.3)
+    m = signal_metrics(t, x)
+    # 12.74 periods in the record: the windowed, refined DFT peak finds 6.37 Hz to << 1 bin (0.5 Hz)
+    assert m["frequency_hz"] == pytest.approx(6.37, rel=2e-3)
+    # samples can straddle a peak: at most 1 - cos(pi f dt) relative below the true amplitude
+    assert m["amplitude"] == pytest.approx(0.5, rel=1 - np.cos(np.pi * 6.37 * 0.001))
+    assert m["mean"] == pytest.approx(3.0, abs=0.5 / (2 * np.pi * 6.37 * 2.0) * 2)
+    assert m["min"] < m["mean"] < m["max"]
+
+
+def test_frequency_of_a_longer_record_is_sharper():
+    t = np.arange(0, 20.0, 0.001)
+    assert dominant_frequency(t, np.cos(2 * np.pi * 3.1831 * t)) == pytest.approx(3.1831, rel=1e-4)
+
+
+def test_constant_signal_has_zero_frequency():
+    t = np.linspace(0, 1, 101)
+    m = signal_metrics(t, np.full_like(t, 20.0))
+    assert m["frequency_hz"] == 0.0 and m["amplitude"] == 0.0
+
+
+def _result(n=5, paper_config=None):
+    t = np.linspace(0, 1, n)
+    cols = {c: np.linspace(0, 1, n) * (i + 1) for i, c in enumerate(BASE_COLUMNS)}
+    cols["t"] = t
+    cols["extra"] = -t
+    return SimulationResult("rigid", paper_config, t, cols)
+
+
+def test_csv_round_trip(tmp_path, paper_config):
+    res = _result(paper_config=paper_config)
+    write_timeseries(tmp_path / "ts.csv", res)
+    back = read_timeseries(tmp_path / "ts.csv")
+    assert list(back) == [*BASE_COLUMNS, "extra"]
+    for name in back:
+        np.testing.assert_array_equal(back[name], res[name])
+
+
+def test_result_rejects_missing_columns(paper_config):
+    with pytest.raises(ValueError, match="missing"):
+        SimulationResult("rigid", paper_config, np.zeros(3), {"t": np.zeros(3)})
+
+
+def test_atomic_dir_leaves_nothing_on_failure(tmp_path):
+    target = tmp_path / "out"
+    with pytest.raises(RuntimeError), atomic_output_dir(target) as tmp:
+        (tmp / "half.csv").write_text("x")
+        raise RuntimeError("boom")
+    assert not target.exists()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_atomic_dir_replaces_existing(tmp_path):
+    target = tmp_path / "out"
+    target.mkdir()
+    (target / "old.txt").write_text("old")
+    with atomic_output_dir(target) as tmp:
+        (tmp / "new.txt").write_text("new")
+    assert sorted(p.name for p in target.iterdir()) == ["new.txt"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_unwritable_target(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    with pytest.raises(OutputError, match="cannot be written"):
+        with atomic_output_dir(blocker / "out"):
+            pass
+    with pytest.raises(OutputError, match="not a folder"):
+        with atomic_output_dir(blocker):
+            pass
