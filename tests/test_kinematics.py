@@ -137,3 +137,20 @@ def test_body_rotations():
     np.testing.assert_array_equal(rot["output1"].rate, 1.5)
     for name in ("block", "piston", "aux_stone", "output2"):
         np.testing.assert_array_equal(rot[name].angle, PHI)
+
+
+def test_body_motions_in_both_frames():
+    t = np.linspace(0.0, 0.4, 41)
+    phi, omega, alpha = motion(t)
+    ground = K.body_motions(phi, omega, alpha, R, E_OFF)
+    block = K.body_motions(phi, omega, alpha, R, E_OFF, frame="block")
+    assert set(ground) == set(block) == {"block", "piston", "aux_stone", "crank", "pin_a", "pin_b"}
+    # fixed centres: O stays at rest in both frames; E is fixed in the ground and, seen from
+    # the block, circles at radius r
+    assert np.all(ground["block"].vx == 0) and np.all(block["block"].x == 0)
+    np.testing.assert_allclose(np.hypot(block["crank"].x, block["crank"].z), R, rtol=1e-14)
+    np.testing.assert_allclose(ground["crank"].x, R)
+    # the crank centre seen from the block turns backwards at -omega: |v_rel| = r omega
+    np.testing.assert_allclose(np.hypot(block["crank"].vx, block["crank"].vz), R * np.abs(omega), rtol=1e-12)
+    with pytest.raises(ValueError, match="frame"):
+        K.body_motions(0.0, 0.0, 0.0, R, frame="crank")

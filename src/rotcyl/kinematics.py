@@ -250,3 +250,48 @@ def body_rotations(
         "output1": BodyRotation(gear_ratio * phi, gear_ratio * omega, gear_ratio * alpha),
         "output2": same,
     }
+
+
+def body_motions(
+    phi: ArrayLike,
+    omega: ArrayLike,
+    alpha: ArrayLike,
+    crank_radius: float,
+    com_offset: float = 0.0,
+    frame: str = "ground",
+) -> dict[str, PointMotion]:
+    """Centre-of-mass motion of every body, and of both pins, in one frame.
+
+    Parameters
+    ----------
+    phi, omega, alpha : array_like
+        Block angle [rad], speed [rad/s], acceleration [rad/s^2].
+    crank_radius : float
+        r [m].
+    com_offset : float
+        Piston-unit centre of mass from the rod stone along +u [m].
+    frame : {"ground", "block"}
+        ``ground``: x-z components, absolute rates. ``block``: (u, w) components and the
+        rates seen from the turning block.
+
+    Returns
+    -------
+    dict
+        ``block`` (centre O), ``piston``, ``aux_stone``, ``crank`` (centre E),
+        ``pin_a`` and ``pin_b``.
+    """
+    if frame not in ("ground", "block"):
+        raise ValueError(f"frame = {frame!r} is invalid: allowed are 'ground', 'block'")
+    phi, omega, alpha = _broadcast(phi, omega, alpha)
+    zero = np.zeros_like(phi)
+    motions = {
+        "block": PointMotion(zero, zero, zero, zero, zero, zero),
+        "piston": piston_com(phi, omega, alpha, crank_radius, com_offset),
+        "aux_stone": aux_stone_com(phi, omega, alpha, crank_radius),
+        "crank": PointMotion(zero + crank_radius, zero, zero, zero, zero, zero),
+        "pin_a": pin_a(phi, omega, alpha, crank_radius),
+        "pin_b": pin_b(phi, omega, alpha, crank_radius),
+    }
+    if frame == "block":
+        motions = {k: to_block_frame(m, phi, omega, alpha) for k, m in motions.items()}
+    return motions

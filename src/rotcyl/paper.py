@@ -10,11 +10,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
 
-from rotcyl.numeric import RigidModel
+from rotcyl.numeric import RigidModel, load_derivation
 from rotcyl.parameters import EngineConfig, replace
 from rotcyl.results import SimulationResult
 
@@ -136,7 +137,9 @@ def free_speed_profile(
     return np.where(w2 >= 0.0, np.sqrt(np.clip(w2, 0.0, None)), np.nan)
 
 
-def _swing(config: EngineConfig, values: dict[str, float], peak: float) -> tuple[float, float]:
+def _swing(
+    config: EngineConfig, values: dict[str, float], peak: float, derivation: dict[str, Any]
+) -> tuple[float, float]:
     """Speed amplitude (half pk-pk) of the free run that starts at its speed peak, and that angle.
 
     The speed of a free run peaks where its acceleration changes sign from + to -:
@@ -144,7 +147,7 @@ def _swing(config: EngineConfig, values: dict[str, float], peak: float) -> tuple
     start with w0 = ``peak``; the one whose run really peaks at its start, with the
     largest swing, is returned. (0, 0) when nothing varies with angle.
     """
-    model = RigidModel(replace(config, values))
+    model = RigidModel(replace(config, values), derivation)
     phi = np.linspace(0.0, 2.0 * np.pi, 4097)
     acc = model.acceleration(phi, np.full_like(phi, peak))
     scale = float(np.max(np.abs(acc)))
@@ -162,7 +165,9 @@ def _swing(config: EngineConfig, values: dict[str, float], peak: float) -> tuple
     return best
 
 
-def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
+def size_speed_swing_sources(
+    config: EngineConfig, derivation: dict[str, Any] | None = None
+) -> list[SpeedSwingSource]:
     """Size each asymmetry that can make the paper's block speed swing, from the model.
 
     With the paper's symmetric piston unit (e = 0) both pins run on the crank circle at
@@ -174,18 +179,19 @@ def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
     """
     peak, target = PAPER_PEAK_SPEED, PAPER_SPEED_AMPLITUDE
     mass = config.mass
+    derivation = derivation if derivation is not None else load_derivation()
     out: list[SpeedSwingSource] = []
 
     # (a) gravity acting on a piston/stone mass imbalance: V = (m_p - m_s) g r sin 2phi
     def amp_mass(dm: float) -> float:
-        return _swing(config, {"mass.piston_mass": mass.aux_stone_mass + dm}, peak)[0]
+        return _swing(config, {"mass.piston_mass": mass.aux_stone_mass + dm}, peak, derivation)[0]
 
     hi = 1.0
     while amp_mass(hi) < target and hi < 1e7:
         hi *= 4.0
     if config.environment.gravity > 0 and amp_mass(hi) >= target:
         dm = brentq(lambda d: amp_mass(d) - target, 0.0, hi, xtol=1e-10, rtol=1e-12)
-        phi0 = _swing(config, {"mass.piston_mass": mass.aux_stone_mass + dm}, peak)[1]
+        phi0 = _swing(config, {"mass.piston_mass": mass.aux_stone_mass + dm}, peak, derivation)[1]
         out.append(
             SpeedSwingSource(
                 "piston/stone mass imbalance under gravity",
@@ -202,18 +208,24 @@ def size_speed_swing_sources(config: EngineConfig) -> list[SpeedSwingSource]:
     # (b) piston centre-of-mass offset e: J = J0 + m_p (e^2 + 4 r e cos phi), V = m_p g e sin phi
     offsets = np.concatenate([np.linspace(0.0, 0.2, 41)[1:], np.geomspace(0.2, 10.0, 50)])
     amps = np.array(
-        [_swing(config, {"geometry.piston_com_offset": float(e)}, peak)[0] for e in offsets]
+        [
+            _swing(config, {"geometry.piston_com_offset": float(e)}, peak, derivation)[0]
+            for e in offsets
+        ]
     )
     k = int(np.argmax(amps >= target)) if np.any(amps >= target) else -1
     if k >= 0:
         lo_e = offsets[k - 1] if k > 0 else 0.0
         e_val = brentq(
-            lambda e: _swing(config, {"geometry.piston_com_offset": float(e)}, peak)[0] - target,
+            lambda e: (
+                _swing(config, {"geometry.piston_com_offset": float(e)}, peak, derivation)[0]
+                - target
+            ),
             lo_e,
             offsets[k],
             xtol=1e-10,
         )
-        phi0 = _swing(config, {"geometry.piston_com_offset": e_val}, peak)[1]
+        phi0 = _swing(config, {"geometry.piston_com_offset": e_val}, peak, derivation)[1]
         out.append(
             SpeedSwingSource(
                 "piston centre-of-mass offset",

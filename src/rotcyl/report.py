@@ -8,7 +8,7 @@ re-run the model with one of them, and tabulate the paper's efficiency estimate.
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -16,12 +16,13 @@ import numpy as np
 
 from rotcyl import plotting
 from rotcyl.efficiency import PAPER_MATERIALS, mechanism_efficiency
-from rotcyl.numeric import RigidModel, load_derivation
+from rotcyl.numeric import RigidModel, RigidTerms, load_derivation
 from rotcyl.paper import (
     PAPER_PEAK_SPEED,
     PAPER_ROWS,
     PAPER_SPEED_AMPLITUDE,
     SENSES,
+    SpeedSwingSource,
     energy_swing,
     size_speed_swing_sources,
     torque_ripple_for_swing,
@@ -75,6 +76,101 @@ def _table(rows: list[dict[str, Any]], models: list[str]) -> str:
     return "\n".join(lines)
 
 
+@dataclass(frozen=True)
+class PaperCase:
+    """Everything ``rotcyl paper`` computes, before anything is written.
+
+    Attributes
+    ----------
+    config : EngineConfig
+        The ``paper`` preset.
+    derivation : dict
+        The cached derivation (code and printed equations).
+    results : dict of str to SimulationResult
+        The paper case by model label: ``Lagrange`` and, if run, ``multibody``.
+    terms : RigidTerms
+        J, V, ... of the paper case over one revolution.
+    sources : list of SpeedSwingSource
+        The asymmetries sized to give the paper's block-speed swing.
+    swing : float
+        Kinetic-energy swing behind the paper's speed swing [J].
+    ripple : dict of int to float
+        Torque-ripple amplitude giving that swing, by order per revolution [N m].
+    oscillating : EngineConfig or None
+        The imbalanced set-up that gives the paper's swing.
+    osc_results : dict of str to SimulationResult
+        That set-up by model label.
+    efficiency : list of dict
+        The paper's friction-couple efficiency per material set.
+    """
+
+    config: EngineConfig
+    derivation: dict[str, Any]
+    results: dict[str, SimulationResult]
+    terms: RigidTerms
+    sources: list[SpeedSwingSource]
+    swing: float
+    ripple: dict[int, float]
+    oscillating: EngineConfig | None
+    osc_results: dict[str, SimulationResult]
+    efficiency: list[dict[str, Any]]
+
+    @property
+    def result(self) -> SimulationResult:
+        """The Lagrange run of the paper case."""
+        return self.results["Lagrange"]
+
+    @property
+    def rows(self) -> list[dict[str, Any]]:
+        """The Section-5 table of the paper case."""
+        return _comparison_rows(self.results)
+
+    @property
+    def osc_rows(self) -> list[dict[str, Any]]:
+        """The Section-5 table of the imbalanced set-up (empty if there is none)."""
+        return _comparison_rows(self.osc_results) if self.osc_results else []
+
+
+def _run_models(
+    config: EngineConfig, derivation: dict[str, Any], with_multibody: bool
+) -> dict[str, SimulationResult]:
+    runs = {"Lagrange": simulate_rigid(config, model=RigidModel(config, derivation))}
+    if with_multibody:
+        from rotcyl.mbs import simulate_mbs
+
+        runs["multibody"] = simulate_mbs(config)
+    return runs
+
+
+def compute_paper_case(with_multibody: bool = True) -> PaperCase:
+    """Run the paper case and its analysis (no files).
+
+    Parameters
+    ----------
+    with_multibody : bool
+        Also run the independent Exudyn multibody model beside the Lagrange model.
+    """
+    config = preset_config("paper")
+    derivation = load_derivation()
+    results = _run_models(config, derivation, with_multibody)
+    terms = RigidModel(config, derivation).terms(np.linspace(0.0, 2.0 * np.pi, 721))
+    j_mean = float(np.mean(terms.J))
+    sources = size_speed_swing_sources(config, derivation)
+    oscillating = _oscillating_setup(config, sources)
+    return PaperCase(
+        config=config,
+        derivation=derivation,
+        results=results,
+        terms=terms,
+        sources=sources,
+        swing=energy_swing(j_mean, PAPER_PEAK_SPEED, PAPER_SPEED_AMPLITUDE),
+        ripple={k: torque_ripple_for_swing(j_mean, k) for k in (1, 2)},
+        oscillating=oscillating,
+        osc_results=_run_models(oscillating, derivation, with_multibody) if oscillating else {},
+        efficiency=[{**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS],
+    )
+
+
 def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     """Run the paper case and write report.md, summary.json and figures/ into ``folder``.
 
@@ -91,95 +187,47 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     dict
         The summary document written to summary.json.
     """
-    config = preset_config("paper")
-    derivation = load_derivation()
-    model = RigidModel(config, derivation)
-    result = simulate_rigid(config, model=model)
-    extra_models: dict[str, SimulationResult] = {}
-    if with_multibody:
-        from rotcyl.mbs import simulate_mbs
-
-        extra_models["multibody"] = simulate_mbs(config)
-    results = {"Lagrange": result, **extra_models}
-
-    j_terms = model.terms(np.linspace(0.0, 2.0 * np.pi, 721))
-    j_mean = float(np.mean(j_terms.J))
-    sources = size_speed_swing_sources(config)
-    swing = energy_swing(j_mean, PAPER_PEAK_SPEED, PAPER_SPEED_AMPLITUDE)
-    ripple = {k: torque_ripple_for_swing(j_mean, k) for k in (1, 2)}
-
-    oscillating = _oscillating_setup(config, sources)
-    osc_result = (
-        simulate_rigid(oscillating, model=RigidModel(oscillating, derivation))
-        if oscillating
-        else None
-    )
-
-    rows = _comparison_rows(results)
-    osc_results: dict[str, SimulationResult] = {}
-    if osc_result is not None:
-        osc_results["Lagrange"] = osc_result
-        if with_multibody:
-            from rotcyl.mbs import simulate_mbs
-
-            osc_results["multibody"] = simulate_mbs(oscillating)
-    osc_rows = _comparison_rows(osc_results) if osc_results else []
-    efficiency = [{**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS]
-
+    case = compute_paper_case(with_multibody)
+    result = case.result
     figures = folder / "figures"
     plotting.write_run_figures(result, figures)
-    if osc_result is not None:
+    if case.osc_results:
         fig = plotting.plot_block_speed(
-            [result, osc_result],
+            [result, case.osc_results["Lagrange"]],
             labels=[
                 "paper set-up (m_p = m_s, Lagrange)",
                 "imbalanced set-up, started at its speed peak",
             ],
         )
         plotting.save(fig, figures / "block_speed_setups.png")
-    for name, res in extra_models.items():
-        plotting.save(
-            plotting.plot_block_speed([result, res]), figures / f"block_speed_vs_{name}.png"
-        )
+    for name, res in case.results.items():
+        if name != "Lagrange":
+            fig = plotting.plot_block_speed([result, res])
+            plotting.save(fig, figures / f"block_speed_vs_{name}.png")
 
     doc = summary(
         result,
         {
-            "paper_comparison": rows,
+            "paper_comparison": case.rows,
             "reduced_inertia": {
-                "mean": j_mean,
-                "min": float(np.min(j_terms.J)),
-                "max": float(np.max(j_terms.J)),
+                "mean": float(np.mean(case.terms.J)),
+                "min": float(np.min(case.terms.J)),
+                "max": float(np.max(case.terms.J)),
             },
             "speed_swing": {
                 "paper_peak": PAPER_PEAK_SPEED,
                 "paper_amplitude": PAPER_SPEED_AMPLITUDE,
-                "energy_swing_J": swing,
-                "torque_ripple_amplitude_Nm": {f"order_{k}": v for k, v in ripple.items()},
-                "sources": [asdict(s) for s in sources],
-                "oscillating_setup": oscillating.to_dict() if oscillating else None,
-                "oscillating_comparison": osc_rows,
+                "energy_swing_J": case.swing,
+                "torque_ripple_amplitude_Nm": {f"order_{k}": v for k, v in case.ripple.items()},
+                "sources": [asdict(s) for s in case.sources],
+                "oscillating_setup": case.oscillating.to_dict() if case.oscillating else None,
+                "oscillating_comparison": case.osc_rows,
             },
-            "efficiency": efficiency,
+            "efficiency": case.efficiency,
         },
     )
     write_json(folder / "summary.json", doc)
-    text = _markdown(
-        config,
-        derivation,
-        result,
-        results,
-        rows,
-        j_terms,
-        sources,
-        swing,
-        ripple,
-        oscillating,
-        osc_rows,
-        list(osc_results),
-        efficiency,
-    )
-    write_text_atomic(folder / "report.md", text)
+    write_text_atomic(folder / "report.md", _markdown(case))
     return doc
 
 
@@ -204,7 +252,9 @@ def _model_agreement(rigid: SimulationResult, mbs: SimulationResult) -> str:
     )
 
 
-def _oscillating_setup(config: EngineConfig, sources: list[Any]) -> EngineConfig | None:
+def _oscillating_setup(
+    config: EngineConfig, sources: list[SpeedSwingSource]
+) -> EngineConfig | None:
     for src in sources:
         if src.key.startswith("mass.piston_mass") and src.value is not None:
             return replace(
@@ -217,21 +267,12 @@ def _oscillating_setup(config: EngineConfig, sources: list[Any]) -> EngineConfig
     return None
 
 
-def _markdown(
-    config: EngineConfig,
-    derivation: dict[str, Any],
-    result: SimulationResult,
-    results: dict[str, SimulationResult],
-    rows: list[dict[str, Any]],
-    j_terms: Any,
-    sources: list[Any],
-    swing: float,
-    ripple: dict[int, float],
-    oscillating: EngineConfig | None,
-    osc_rows: list[dict[str, Any]],
-    osc_models: list[str],
-    efficiency: list[dict[str, Any]],
-) -> str:
+def _markdown(case: PaperCase) -> str:
+    """The report.md text of a computed paper case."""
+    config, result, results, rows = case.config, case.result, case.results, case.rows
+    j_terms, sources, swing, ripple = case.terms, case.sources, case.swing, case.ripple
+    osc_rows, osc_models, efficiency = case.osc_rows, list(case.osc_results), case.efficiency
+    derivation = case.derivation
     text, latex = derivation["text"], derivation["latex"]
     g = config.geometry
     r = g.crank_radius
