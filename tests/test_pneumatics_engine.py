@@ -1,0 +1,144 @@
+"""Coupled engine: mass and energy bookkeeping, stalls, dead-centre start, tank, real gas."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rotcyl.pneumatics.config import Tank
+from rotcyl.pneumatics.cycle import cycle_metrics, static_torque, tank_run
+from rotcyl.pneumatics.engine import PneumaticEngine, simulate_pneumatic
+from rotcyl.pneumatics.shop_air import shop_air
+
+
+@pytest.fixture(scope="module")
+def shop():
+    return shop_air()
+
+
+@pytest.fixture(scope="module")
+def run(shop):
+    config, pn = shop
+    return simulate_pneumatic(config, pn, t_end=0.6)
+
+
+def test_start_from_rest_runs_up(run) -> None:
+    assert not run.solver["stalled"]
+    assert 0.0 < run.solver["release_time"] < 0.01
+    assert run["omega_block"][-1] > 20.0
+    for name in (
+        "p1",
+        "p2",
+        "T1",
+        "T2",
+        "V1",
+        "V2",
+        "mdot_supply1",
+        "mdot_exhaust2",
+        "torque_pneumatic",
+    ):
+        assert np.all(np.isfinite(run[name]))
+
+
+def test_mass_conservation(run) -> None:
+    m = run["m1"] + run["m2"]
+    residual = run["mass_supply"] - run["mass_exhaust"] - (m - m[0])
+    assert np.max(np.abs(residual)) < 1e-9 * run["mass_supply"][-1]
+
+
+def test_first_law_per_chamber(run, shop) -> None:
+    """ΔU = enthalpy in + heat - ∫p dV, with ∫p dV = W_ind(gauge) + p_a ΔV."""
+    _, pn = shop
+    for i in ("1", "2"):
+        u = run[f"internal_energy{i}"]
+        p_dv = run[f"work_indicated{i}"] + pn.ambient_pressure * (run[f"V{i}"] - run[f"V{i}"][0])
+        rhs = run[f"enthalpy_in{i}"] + run[f"heat_wall{i}"] - p_dv
+        scale = np.max(np.abs(run[f"enthalpy_in{i}"]))
+        assert np.max(np.abs(u - u[0] - rhs)) < 1e-5 * scale
+
+
+def test_indicated_work_is_mechanical_gain_plus_dissipation(run, shop) -> None:
+    config, _ = shop
+    assert run.energy_balance_residual() < 1e-6
+    # W_ext = load work + pneumatic work: the load is 2 N m on output 2
+    w_ind = run["work_indicated1"] + run["work_indicated2"]
+    load = -config.load.output2_torque * (run["phi_block"] - run["phi_block"][0])
+    np.testing.assert_allclose(run["work_external"] - w_ind, load, atol=1e-6 * np.max(w_ind))
+    # the torque column is the generalised force of the pressures
+    area = math.pi * config.geometry.bore**2 / 4
+    lever = 2 * config.geometry.crank_radius * area * np.sin(run["phi_block"])
+    q = (run["p1"] - run["p2"]) * lever
+    np.testing.assert_allclose(
+        run["torque_pneumatic"], q, rtol=1e-12, atol=1e-12 * np.max(np.abs(q))
+    )
+
+
+def test_cycle_metrics_of_free_run(run, shop) -> None:
+    _, pn = shop
+    m = cycle_metrics(run, pn)
+    assert m.indicated_work > 0 and m.air_mass > 0
+    assert m.speed_fluctuation > 0
+    assert 0.0 < m.isothermal_efficiency < 1.0
+
+
+def test_dead_centre_start_stalls_honestly(shop) -> None:
+    config, pn = shop
+    for phi0 in (0.0, math.pi):
+        cfg = config.model_copy(
+            update={"initial": config.initial.model_copy(update={"phi_block": phi0})}
+        )
+        res = simulate_pneumatic(cfg, pn, t_end=0.05)
+        assert res.solver["stalled"] and res.solver["stall_time"] == 0.0
+        assert np.all(res["omega_block"] == 0.0) and np.all(res["phi_block"] == phi0)
+        # the chambers did fill: the valve works, the lever arm is zero
+        assert max(res["p1"][-1], res["p2"][-1]) >= pn.ambient_pressure
+    st = static_torque(config, pn, np.array([0.0, math.pi]))
+    assert np.all(np.abs(st["torque"]) < 1e-10)
+
+
+def test_overload_stalls_cleanly(shop) -> None:
+    config, pn = shop
+    cfg = config.model_copy(
+        update={
+            "load": config.load.model_copy(update={"output2_torque": 40.0}),
+            "initial": config.initial.model_copy(update={"omega_block": 20.0}),
+        }
+    )
+    res = simulate_pneumatic(cfg, pn, t_end=2.0)
+    assert res.solver["stalled"]
+    assert 0.0 < res.solver["stall_time"] < 2.0
+    assert abs(res["omega_block"][-1]) < 1e-6
+    assert res.t[-1] == pytest.approx(res.solver["stall_time"])
+
+
+def test_prescribed_speed_energy_balance(shop) -> None:
+    config, pn = shop
+    res = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25)
+    np.testing.assert_allclose(res["omega_block"], 30.0)
+    assert res.energy_balance_residual() < 1e-8
+
+
+def test_tank_run_to_depletion(shop) -> None:
+    config, pn = shop
+    tank = Tank(volume=2e-4, initial_pressure=1.2e6, regulator_pressure=6e5, minimum_pressure=6e5)
+    out = tank_run(config, pn, tank, t_end=5.0)
+    res = out["result"]
+    assert out["depleted"] and not out["stalled"]
+    assert res["p_tank"][-1] == pytest.approx(6e5, rel=1e-6)
+    m = res["m1"] + res["m2"] + res["m_tank"] + res["mass_exhaust"]
+    assert np.max(np.abs(m - m[0])) < 1e-9 * m[0]  # tank + chambers + exhaust
+    drawn = res["m_tank"][0] - res["m_tank"]
+    np.testing.assert_allclose(drawn, res["mass_supply"], atol=1e-10 * res["m_tank"][0])
+    assert 0.0 < out["exergy_fraction"] < 1.0
+
+
+@pytest.mark.parametrize(("p", "z_expected"), [(6.0e5, 0.998), (2.0e7, 1.026)])
+def test_real_gas_tank_mass_follows_z(shop, p: float, z_expected: float) -> None:
+    config, pn = shop
+    tank = Tank(volume=0.01, initial_pressure=p, regulator_pressure=5.9e5, minimum_pressure=5.9e5)
+    ideal = PneumaticEngine(config, pn, tank)
+    real = PneumaticEngine(config, pn.model_copy(update={"gas": "coolprop"}), tank)
+    z = ideal.tank_mass0 / real.tank_mass0
+    assert z == pytest.approx(z_expected, abs=1e-3)
