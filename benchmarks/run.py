@@ -8,7 +8,11 @@ number is the best of a few repeats and only ratios are meant to be compared).
    odeint, no cache) at equal accuracy against the closed-form energy integral;
 3. ``rotcyl paper`` on a warm cache, as a subprocess;
 4. the 2 s paper case through the rigid and the multibody model, with each model's
-   error against the closed form.
+   error against the closed form;
+5. the 2 s paper case with realistic steel compliance (preset ``steel``: rod k1 = 4.75e8 N/m,
+   shafts k2 = 1.549e4 and k3 = 8.458e3 N m/rad) through the elastic model: wall time, the
+   integrator it chose and why, its ratio to the rigid run, the same run forced onto
+   DOP853, and the modal analysis with its Campbell diagram.
 """
 
 from __future__ import annotations
@@ -235,7 +239,56 @@ def main() -> int:
         f"   offset case (speed varies), equal accuracy: multibody {m_off_t:.3f} s (error {e_m:.1e}), "
         f"rigid at rtol {rtol:g} {r_off_t:.4f} s (error {e_r:.1e}), ratio {m_off_t / r_off_t:.0f}x"
     )
+    bench_elastic()
     return 0
+
+
+def bench_elastic() -> None:
+    """Section 5: the steel paper case through the elastic model."""
+    from rotcyl.elastic.modes import campbell, modal_analysis
+    from rotcyl.elastic.numeric import ElasticModel
+    from rotcyl.elastic.simulate import simulate_elastic
+
+    print()
+    steel = preset_config("steel")
+    model = ElasticModel(steel)
+    simulate_elastic(steel, model=model)  # warm the deflection-coordinate derivation
+    el_t, el = best_of(lambda: simulate_elastic(steel, model=model))
+    rigid_cfg = preset_config("paper")
+    rig_t, rig = best_of(lambda: simulate_rigid(rigid_cfg, model=RigidModel(rigid_cfg)))
+    dop_t, dop = best_of(lambda: simulate_elastic(steel, model=model, method="DOP853"), 1)
+    diff = float(np.max(np.abs(el["omega_block"] - rig["omega_block"])) / 20.0)
+    diff_dop = float(
+        np.max(np.abs(el["rod_force"] - dop["rod_force"])) / np.max(np.abs(dop["rod_force"]))
+    )
+    solver = el.solver
+    print("5. 2 s paper case, elastic model with steel stiffness (preset steel)")
+    print(
+        f"   elastic ({solver['method']}, {solver['nfev']} evaluations)  {el_t:8.3f} s   "
+        f"energy balance {el.energy_balance_residual():.1e}"
+    )
+    print(f"   why: {solver['reason']}")
+    print(
+        f"   rigid (Lagrange, DOP853)    {rig_t:8.4f} s   ratio elastic / rigid {el_t / rig_t:8.0f}x"
+    )
+    print(
+        f"   elastic forced onto DOP853  {dop_t:8.3f} s   ({dop.solver['nfev']} evaluations; "
+        f"{dop_t / el_t:.1f}x the automatic choice; rod forces agree to {diff_dop:.1e})"
+    )
+    print(
+        f"   block speed elastic - rigid: {diff:.1e} of 20 rad/s (steel's O(1/k)); rod force "
+        f"peak {np.max(np.abs(el['rod_force'])):.2f} N, shaft twists "
+        f"{np.max(np.abs(el['twist_out1_shaft'])):.1e} / {np.max(np.abs(el['twist_out2_shaft'])):.1e} rad"
+    )
+    modes_t, analysis = best_of(lambda: modal_analysis(steel, model=model))
+    speeds = np.linspace(0.0, 150.0, 61)
+    camp_t, diagram = best_of(
+        lambda: campbell(steel, speeds, analysis.excitation_orders, model=model), 1
+    )
+    freqs = ", ".join(f"{m.frequency_hz:.4g} Hz ({m.spring})" for m in analysis.modes)
+    crit = ", ".join(f"{c.rpm:.0f} rpm ({c.spring} {c.order}x)" for c in diagram.critical)
+    print(f"   modes at 20 rad/s            {modes_t:8.3f} s   {freqs}")
+    print(f"   Campbell, 61 speeds          {camp_t:8.3f} s   critical: {crit}")
 
 
 if __name__ == "__main__":

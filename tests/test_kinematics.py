@@ -151,6 +151,8 @@ def test_body_motions_in_both_frames():
     np.testing.assert_allclose(np.hypot(block["crank"].x, block["crank"].z), R, rtol=1e-14)
     np.testing.assert_allclose(ground["crank"].x, R)
     # the crank centre seen from the block turns backwards at -omega: |v_rel| = r omega
-    np.testing.assert_allclose(np.hypot(block["crank"].vx, block["crank"].vz), R * np.abs(omega), rtol=1e-12)
+    np.testing.assert_allclose(
+        np.hypot(block["crank"].vx, block["crank"].vz), R * np.abs(omega), rtol=1e-12
+    )
     with pytest.raises(ValueError, match="frame"):
         K.body_motions(0.0, 0.0, 0.0, R, frame="crank")

@@ -33,6 +33,10 @@ def _run_model(config: EngineConfig) -> SimulationResult:
         from rotcyl.mbs import simulate_mbs
 
         return simulate_mbs(config)
+    if model == "elastic":
+        from rotcyl.elastic.simulate import simulate_elastic
+
+        return simulate_elastic(config)
     raise ConfigError(f"simulation.model = {model!r} is invalid")  # pragma: no cover
 
 
@@ -80,6 +84,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 
 
 def _cmd_derive(args: argparse.Namespace) -> int:
+    if args.model == "elastic":
+        return _derive_elastic(args)
     from rotcyl.numeric import load_derivation
 
     data = load_derivation()
@@ -106,6 +112,70 @@ def _cmd_derive(args: argparse.Namespace) -> int:
                 print(f"{key} =\n{body}")
             else:
                 print(f"{key} = {body}")
+    return 0
+
+
+def _derive_elastic(args: argparse.Namespace) -> int:
+    from rotcyl.elastic.coordinates import COORDINATES, PAPER_MAPPING
+    from rotcyl.elastic.numeric import load_derivation
+    from rotcyl.parameters import ELASTIC_SYMBOL_TABLE, SPRINGS
+
+    data = load_derivation(SPRINGS)
+    shown = data["latex"] if args.latex else data["text"]
+    print(
+        "Elastic model (the paper's full model, its Eqs. 9-11), every spring finite. "
+        "A spring set to inf (rigid) removes its coordinate."
+    )
+    print("Generalised coordinates q (rates q', accelerations q''; plain symbols name_d, name_dd):")
+    for name, column, unit, meaning, paper in COORDINATES:
+        print(f"  {name:7s} [{unit}]  column {column:11s} paper {paper:5s} {meaning}")
+    print("Paper symbols:")
+    for paper, ours in PAPER_MAPPING:
+        print(f"  {paper:7s} {ours}")
+    print("Symbols:")
+    for name, section, key, unit, meaning in (*_symbols(), *ELASTIC_SYMBOL_TABLE):
+        source = "geometry.stroke / 4" if key == "crank_radius" else f"{section}.{key}"
+        print(f"  {name:5s} = {source:28s} [{unit}]  {meaning}")
+    sections = [
+        ("Kinetic energy of each body [J]", [k for k in shown if k.startswith("T_")]),
+        (
+            "Energies: T, gravity, elastic, Rayleigh dissipation D",
+            ["T", "V_gravity", "V_elastic", "D"],
+        ),
+        ("Coordinates", ["q"]),
+        ("Mass matrix M = d2T/dq'dq'", ["M"]),
+        ("Coriolis and centrifugal terms C(q, q')", ["C"]),
+        ("Damping matrix B = d2D/dq'dq'", ["B"]),
+        ("Stiffness matrix K = J_d^T diag(k) J_d (K dq = dV_elastic/dq)", ["K"]),
+        ("Deflection from the rigid configuration dq = q - q_rigid(phi)", ["dq"]),
+        ("Gravity G = dV_gravity/dq", ["G"]),
+        ("Generalised loads F", ["F"]),
+        ("Equations of motion (Lagrange, 2nd kind)", ["equation of motion"]),
+    ]
+    for title, keys in sections:
+        print(f"\n== {title}")
+        for key in keys:
+            body = shown[key]
+            if "\n" in body:
+                print(f"{key} =\n{body}")
+            else:
+                print(f"{key} = {body}")
+    return 0
+
+
+def _cmd_modes(args: argparse.Namespace) -> int:
+    from rotcyl.elastic.modes import parse_speeds, write_modes
+    from rotcyl.results import atomic_output_dir
+
+    speeds = parse_speeds(args.speeds) if args.speeds is not None else None
+    config = load_config(args.config, args.set)
+    with atomic_output_dir(args.out) as tmp:
+        doc = write_modes(config, tmp, speeds)
+    freqs = ", ".join(f"{m['frequency_hz']:.4g} Hz ({m['spring']})" for m in doc["modes"])
+    print(
+        f"modes at {doc['speed_rad_s']:g} rad/s: {freqs}; "
+        f"{len(doc['critical_speeds'])} critical speeds; written to {args.out}"
+    )
     return 0
 
 
@@ -166,7 +236,35 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("derive", help="print the derived energies and equation of motion")
     p.add_argument("--latex", action="store_true", help="print LaTeX instead of text")
+    p.add_argument(
+        "--model",
+        choices=("rigid", "elastic"),
+        default="rigid",
+        help="rigid 1-DOF model (default) or the elastic model: M, C, B, K, G, F",
+    )
     p.set_defaults(func=_cmd_derive)
+
+    p = sub.add_parser(
+        "modes",
+        help="natural frequencies, damping, mode shapes and Campbell diagram of the elastic model",
+    )
+    p.add_argument("config", help="TOML configuration file (at least one finite [stiffness])")
+    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    p.add_argument(
+        "--speeds",
+        metavar="A:B:N",
+        default=None,
+        help="Campbell speed range: N block speeds from A to B [rad/s] "
+        "(default 0 to past the first 1x critical speed)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config value (repeatable)",
+    )
+    p.set_defaults(func=_cmd_modes)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)

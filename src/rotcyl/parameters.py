@@ -25,7 +25,9 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 SOLVER_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
-MODELS = ("rigid", "mbs")
+MODELS = ("rigid", "mbs", "elastic")
+#: Springs of the elastic model, in the order of its generalised coordinates.
+SPRINGS = ("output1_shaft", "output2_shaft", "rod")
 
 
 class ConfigError(ValueError):
@@ -79,12 +81,46 @@ class Transmission(_Section):
 
 
 class Damping(_Section):
-    """Viscous damping (the paper's b1..b4)."""
+    """Viscous damping (the paper's b1..b4), and the dampers of the elastic model's springs.
+
+    The spring dampers act on the rate of their spring's deflection and default to 0; they
+    matter only where the matching ``[stiffness]`` value is finite.
+    """
 
     piston: float = Field(ge=0.0)  # [N s/m] sliding of the piston unit in the block
     block: float = Field(ge=0.0)  # [N m s/rad] on block speed
     crank: float = Field(ge=0.0)  # [N m s/rad] on crank speed
     output: float = Field(ge=0.0)  # [N m s/rad] each output shaft, on its own speed
+    rod: float = Field(default=0.0, ge=0.0)  # [N s/m] rod spring, on d/dt (x - s)
+    output1_shaft: float = Field(default=0.0, ge=0.0)  # [N m s/rad] on d/dt (theta1 - i_g phi)
+    output2_shaft: float = Field(default=0.0, ge=0.0)  # [N m s/rad] on d/dt (theta2 - phi)
+
+
+class Stiffness(_Section):
+    """Compliance of the elastic model (the paper's k1, k2, k3); ``inf`` means rigid.
+
+    Every key defaults to ``inf``: a config without ``[stiffness]`` is the rigid engine,
+    and the elastic model keeps a coordinate only for each finite spring.
+
+    Attributes
+    ----------
+    rod : float
+        k1, connecting rod between the rod stone (pin A) and the piston unit [N/m].
+    output1_shaft : float
+        k2, torsion of the output-1 shaft between the gearbox output and output 1 [N m/rad].
+    output2_shaft : float
+        k3, torsion of the output-2 shaft between the block and output 2 [N m/rad].
+    """
+
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=True, strict=False)
+
+    rod: float = Field(default=math.inf, gt=0.0)
+    output1_shaft: float = Field(default=math.inf, gt=0.0)
+    output2_shaft: float = Field(default=math.inf, gt=0.0)
+
+    def finite(self) -> tuple[str, ...]:
+        """Names of the finite springs, in :data:`SPRINGS` order."""
+        return tuple(name for name in SPRINGS if math.isfinite(getattr(self, name)))
 
 
 class Environment(_Section):
@@ -102,10 +138,16 @@ class Load(_Section):
 
 
 class Initial(_Section):
-    """Initial state: block angle [rad] (0 = TDC of cylinder 1) and speed [rad/s]."""
+    """Initial state: block angle [rad] (0 = TDC of cylinder 1) and speed [rad/s].
+
+    ``springs`` sets the elastic model's initial deflections: ``"quasi_static"`` (the
+    deflections that carry the initial loads, with their rates, so the springs start on the
+    slow motion) or ``"unstretched"`` (zero deflection and deflection rate).
+    """
 
     phi_block: float
     omega_block: float
+    springs: Literal["quasi_static", "unstretched"] = "quasi_static"
 
 
 class Simulation(_Section):
@@ -115,8 +157,9 @@ class Simulation(_Section):
     output_dt: float = Field(gt=0.0)  # [s]
     rtol: float = Field(gt=0.0, lt=1.0)
     atol: float = Field(gt=0.0)
-    model: Literal["rigid", "mbs"]
+    model: Literal["rigid", "mbs", "elastic"]
     method: Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "DOP853"
+    elastic_method: Literal["auto", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "auto"
 
     @model_validator(mode="after")
     def _sampling(self) -> Simulation:
@@ -141,6 +184,7 @@ class EngineConfig(_Section):
     mass: Mass
     transmission: Transmission
     damping: Damping
+    stiffness: Stiffness = Field(default_factory=Stiffness)
     environment: Environment
     load: Load
     initial: Initial
@@ -166,11 +210,55 @@ class EngineConfig(_Section):
                 "mass: the mechanism has no inertia at some angle; "
                 "allowed are masses and inertias >= 0 with at least one body carrying inertia"
             )
+        self._elastic_inertia()
         return self
 
+    def _elastic_inertia(self) -> None:
+        """Each coordinate the elastic model keeps must carry inertia of its own."""
+        m, k = self.mass, self.stiffness
+        own = {
+            "rod": ("mass.piston_mass", m.piston_mass),
+            "output1_shaft": ("mass.output1_inertia", m.output1_inertia),
+            "output2_shaft": ("mass.output2_inertia", m.output2_inertia),
+        }
+        for spring in k.finite():
+            key, value = own[spring]
+            if not value > 0.0:
+                raise ValueError(
+                    f"{key} = {value} is invalid with stiffness.{spring} = {getattr(k, spring)}: "
+                    f"a finite spring needs a mass behind it; allowed are {key} > 0, "
+                    f"or stiffness.{spring} = inf (rigid)"
+                )
+        r, e = self.geometry.crank_radius, self.geometry.piston_com_offset
+        ig = self.transmission.gear_ratio
+        # the block coordinate's own inertia, without what the finite springs split off
+        j_block = (
+            m.block_inertia
+            + m.piston_inertia
+            + m.aux_stone_inertia
+            + 4.0 * m.crank_inertia
+            + 4.0 * r**2 * m.aux_stone_mass
+            + (0.0 if "output1_shaft" in k.finite() else ig**2 * m.output1_inertia)
+            + (0.0 if "output2_shaft" in k.finite() else m.output2_inertia)
+            + (0.0 if "rod" in k.finite() else m.piston_mass * (2.0 * r - abs(e)) ** 2)
+        )
+        if k.finite() and not j_block > 0.0:
+            raise ValueError(
+                "mass: with finite springs ("
+                + ", ".join(f"stiffness.{s}" for s in k.finite())
+                + ") the block coordinate has no inertia of its own; allowed are "
+                "block, piston, stone or crank inertias > 0, or those springs = inf"
+            )
+
     def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict of the resolved configuration (JSON/TOML ready)."""
-        return self.model_dump(mode="python")
+        """Plain nested dict of the resolved configuration (JSON/TOML ready).
+
+        A rigid spring (``inf`` stiffness) is written as the string ``"inf"``: JSON has no
+        infinity, and :func:`build_config` reads ``"inf"`` back as ``inf``.
+        """
+        data = self.model_dump(mode="python")
+        data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
+        return data
 
 
 SECTIONS: dict[str, type[_Section]] = {
@@ -251,6 +339,8 @@ def _check_keys(data: Mapping[str, Any]) -> None:
 
 
 def _range_text(section: str, name: str) -> str:
+    if section == "stiffness":
+        return "a number > 0.0, or inf (rigid)"
     field = SECTIONS[section].model_fields[name]
     bounds = []
     for meta in field.metadata:
@@ -285,6 +375,21 @@ def _explain(exc: ValidationError) -> str:
     return f"{key}: {err['msg']}"
 
 
+_INF_WORDS = ("inf", "+inf", "infinity", "+infinity")
+
+
+def _read_infinite_stiffness(data: Mapping[str, Any]) -> dict[str, Any]:
+    """``"inf"`` (a string, as :meth:`EngineConfig.to_dict` writes it) -> ``inf`` in [stiffness]."""
+    section = data.get("stiffness")
+    if not isinstance(section, Mapping):
+        return dict(data)
+    fixed = {
+        k: math.inf if isinstance(v, str) and v.strip().lower() in _INF_WORDS else v
+        for k, v in section.items()
+    }
+    return {**data, "stiffness": fixed}
+
+
 def _reject_non_numbers(data: Mapping[str, Any]) -> None:
     """Booleans are not numbers; pydantic would coerce them silently."""
     for section, values in data.items():
@@ -298,6 +403,8 @@ def _reject_non_numbers(data: Mapping[str, Any]) -> None:
                         f"{section}.{name} has the wrong type ({type(value).__name__} {value!r}): "
                         f"expected {_range_text(section, name)}"
                     )
+                if section == "stiffness" and float(value) == math.inf:
+                    continue  # inf is the rigid limit, the default
                 if not math.isfinite(float(value)):
                     raise ConfigError(
                         f"{section}.{name} = {value!r} is not finite: "
@@ -358,6 +465,7 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
         _check_keys({path[0]: {path[1]: value}})
         data = _deep_merge(data, {path[0]: {path[1]: value}})
     _check_keys(data)
+    data = _read_infinite_stiffness(data)
     _reject_non_numbers(data)
     try:
         return EngineConfig.model_validate(data)
@@ -397,6 +505,8 @@ def to_toml(config: EngineConfig) -> str:
 
 
 def _toml_value(value: Any) -> str:
+    if value == "inf":
+        return "inf"  # a rigid spring: TOML's own infinity
     if isinstance(value, str):
         return f'"{value}"'
     if isinstance(value, bool):
@@ -435,6 +545,27 @@ SYMBOL_TABLE: tuple[tuple[str, str, str, str, str], ...] = (
     ("T_2", "load", "output2_torque", "N m", "torque resisting output 2"),
     ("T_d", "load", "block_drive_torque", "N m", "torque driving the block"),
 )
+
+
+#: The extra parameters of the elastic model, in the order its derived functions take them
+#: after :data:`SYMBOL_TABLE`. A stiffness of ``inf`` removes its spring (and coordinate).
+ELASTIC_SYMBOL_TABLE: tuple[tuple[str, str, str, str, str], ...] = (
+    ("k_1", "stiffness", "rod", "N/m", "connecting rod, stone to piston unit (paper k1)"),
+    ("k_2", "stiffness", "output1_shaft", "N m/rad", "output-1 shaft torsion (paper k2)"),
+    ("k_3", "stiffness", "output2_shaft", "N m/rad", "output-2 shaft torsion (paper k3)"),
+    ("b_r", "damping", "rod", "N s/m", "rod spring damper, on the deflection rate"),
+    ("b_s1", "damping", "output1_shaft", "N m s/rad", "output-1 shaft damper, on the twist rate"),
+    ("b_s2", "damping", "output2_shaft", "N m s/rad", "output-2 shaft damper, on the twist rate"),
+)
+
+
+def elastic_parameter_vector(config: EngineConfig) -> tuple[float, ...]:
+    """The elastic model's parameters: :data:`SYMBOL_TABLE`, then :data:`ELASTIC_SYMBOL_TABLE`."""
+    extra = tuple(
+        float(getattr(getattr(config, section), key))
+        for _, section, key, _, _ in ELASTIC_SYMBOL_TABLE
+    )
+    return parameter_vector(config) + extra
 
 
 def parameter_vector(config: EngineConfig) -> tuple[float, ...]:

@@ -1,0 +1,687 @@
+"""Natural frequencies, damping ratios and mode shapes about steady rotation; Campbell diagram.
+
+Linearisation
+-------------
+The equations are written in the deflection coordinates p = [phi, d1, d2, dr]
+(:func:`rotcyl.elastic.derive.derive_deflection`) and linearised about steady rotation at
+the block speed Omega: phi' = Omega, every deflection and deflection rate zero, p'' = 0::
+
+    M(phi) dp'' + D(phi, Omega) dp' + K(phi, Omega) dp = -R(phi, Omega)
+
+D holds the viscous dampers and the Coriolis (gyroscopic) coupling of the piston unit
+sliding in the turning block, K the springs, the centrifugal softening -m_p Omega^2 of the
+rod coordinate and gravity; R is the residual of the reference motion, the periodic
+excitation. The coefficients are periodic in phi = Omega t (the piston unit's position
+changes the inertia the block sees, e in particular). rotcyl uses their **average over
+one revolution** (64 angles; the coefficients are trigonometric polynomials of low degree,
+so the trapezoidal average is exact): the classical mean-equivalent-inertia model of
+torsional-vibration practice. It is exact for the shafts of a symmetric unit (e = 0,
+rigid rod: M, D, K then do not depend on phi). What the averaging leaves out is reported:
+``band_hz`` is the range of each mode's frequency when the coefficients are frozen at each
+angle of the revolution, ``frozen_mean_hz`` its revolution average. A mode much faster than
+the rotation advances its phase at the frozen frequency, so it shows ``frozen_mean_hz``;
+the averaged matrices drop the second-order effect of the angle-dependent inertia coupling
+(e.g. <sin^2 phi> of the rod's coupling to the block) and differ from it by O(modulation^2):
+7e-5 relative for a 156 Hz rod at 200 rad/s (tested against the nonlinear simulation). The phi column of K, dR/dphi (a shift of the forcing's phase, not
+a restoring force), averages to zero and is set to zero, so the rigid rotation stays a
+zero-frequency motion; it is removed, and what remains is one mode per finite spring.
+
+Modes
+-----
+Eigenvalues lambda of the first-order form in (phi', d, d'). Natural frequency |lambda| /
+2 pi [Hz], damping ratio -Re(lambda) / |lambda|, damped frequency |Im(lambda)| / 2 pi.
+An overdamped mode appears as two real eigenvalues l1, l2 (paired in order); then
+|lambda| = sqrt(l1 l2) and zeta = -(l1 + l2) / (2 sqrt(l1 l2)). A mode with a positive
+real part is unstable (``stable = False``; centrifugal divergence of the rod above
+Omega^2 = k1 / m_p). Mode shapes are given in the absolute coordinates (phi, theta1,
+theta2 [rad], x [m]), scaled so that the entry with the largest mass-weighted amplitude
+sqrt(M_ii) |q_i| is 1; each mode is named by the spring holding most of its strain energy.
+
+Campbell diagram
+----------------
+Natural frequencies against block speed, with the engine-order lines f = k |Omega| / 2 pi.
+The orders drawn are 1 and 2 (2 = crank order and the two power strokes per revolution)
+and every other harmonic of the excitation R(phi) found by FFT over a revolution. A
+critical speed is a crossing of an order line with a frequency curve, found by root
+finding on f_i(Omega) - k Omega / 2 pi between grid points.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from rotcyl.elastic.numeric import ElasticModel, FloatArray
+from rotcyl.parameters import ConfigError, EngineConfig
+
+#: Angles over one revolution for the averages and the frozen-angle bands.
+N_ANGLES = 64
+#: Highest engine order searched in the excitation.
+MAX_ORDER = 12
+#: Orders always drawn: the block speed and the crank / power-stroke order.
+BASE_ORDERS = (1, 2)
+#: Absolute coordinate of each deflection coordinate, and the spring behind it.
+_DEFLECTION_SPRING = {"d1": "output1_shaft", "d2": "output2_shaft", "dr": "rod"}
+_COORDINATE_LABEL = {
+    "phi": "phi_block",
+    "theta1": "theta_out1",
+    "theta2": "theta_out2",
+    "x": "piston_x",
+}
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One elastic mode at one speed.
+
+    Attributes
+    ----------
+    number : int
+        1, 2, ... in order of frequency.
+    spring : str
+        The spring holding most of the mode's strain energy.
+    frequency_hz : float
+        Undamped natural frequency |lambda| / 2 pi [Hz].
+    damped_frequency_hz : float
+        |Im lambda| / 2 pi [Hz] (0 when overdamped).
+    damping_ratio : float
+        -Re lambda / |lambda| [-].
+    stable : bool
+        False when the mode grows (Re lambda > 0).
+    band_hz : tuple of float
+        Smallest and largest frequency with the coefficients frozen over one revolution [Hz].
+    frozen_mean_hz : float
+        Revolution average of the frozen-angle frequency [Hz]: what a mode much faster than
+        the rotation shows (its phase advances at the instantaneous frequency).
+    shape : dict of str to float
+        Mode shape in the absolute coordinates (``phi_block``, ``theta_out1``, ... [rad, m]).
+    deflection_shape : dict of str to float
+        The same mode in the spring deflections, same scale [rad, m].
+    """
+
+    number: int
+    spring: str
+    frequency_hz: float
+    damped_frequency_hz: float
+    damping_ratio: float
+    stable: bool
+    band_hz: tuple[float, float]
+    frozen_mean_hz: float
+    shape: dict[str, float]
+    deflection_shape: dict[str, float]
+
+
+@dataclass(frozen=True)
+class ModalAnalysis:
+    """Modes of the engine linearised about steady rotation at one speed.
+
+    Attributes
+    ----------
+    speed : float
+        Block speed Omega [rad/s].
+    modes : tuple of Mode
+        One per finite spring, by frequency.
+    coordinates : tuple of str
+        Names of the shape entries.
+    mass, damping, stiffness : ndarray
+        The revolution-averaged matrices in deflection coordinates [SI].
+    excitation_orders : tuple of int
+        Engine orders of the excitation (always 1 and 2).
+    harmonics : dict of int to float
+        Relative amplitude of each harmonic found in the excitation R(phi).
+    """
+
+    speed: float
+    modes: tuple[Mode, ...]
+    coordinates: tuple[str, ...]
+    mass: FloatArray
+    damping: FloatArray
+    stiffness: FloatArray
+    excitation_orders: tuple[int, ...]
+    harmonics: dict[int, float] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class CriticalSpeed:
+    """A crossing of an engine-order line with a natural-frequency curve.
+
+    ``mode`` is the curve (column of :attr:`CampbellDiagram.frequencies_hz`, 1-based),
+    ``spring`` the spring whose mode it follows.
+    """
+
+    mode: int
+    spring: str
+    order: int
+    speed: float  # [rad/s]
+    frequency_hz: float
+
+    @property
+    def rpm(self) -> float:
+        """Block speed [1/min]."""
+        return self.speed * 60.0 / (2 * math.pi)
+
+
+@dataclass(frozen=True)
+class CampbellDiagram:
+    """Natural frequencies over a speed range, and the critical speeds.
+
+    Attributes
+    ----------
+    speeds : ndarray
+        Block speeds [rad/s], shape (n,).
+    frequencies_hz : ndarray
+        Natural frequency of each spring's mode at each speed [Hz], shape (n, modes);
+        NaN where a mode diverges.
+    springs : tuple of str
+        The spring whose mode each column follows.
+    orders : tuple of int
+        Engine orders drawn.
+    critical : tuple of CriticalSpeed
+        Order-line crossings, by speed.
+    """
+
+    speeds: FloatArray
+    frequencies_hz: FloatArray
+    springs: tuple[str, ...]
+    orders: tuple[int, ...]
+    critical: tuple[CriticalSpeed, ...]
+
+
+# --------------------------------------------------------------------------- linearisation
+
+
+def _angles(n: int = N_ANGLES) -> FloatArray:
+    return 2 * np.pi * np.arange(n) / n
+
+
+def frozen_matrices(model: ElasticModel, phi: float, speed: float) -> dict[str, FloatArray]:
+    """M, D, K of the linearisation at one block angle, K's phi column set to zero."""
+    lin = model.linear(phi, speed)
+    lin["stiffness"] = lin["stiffness"].copy()
+    lin["stiffness"][:, 0] = 0.0
+    return lin
+
+
+def averaged_matrices(
+    model: ElasticModel, speed: float, n_angles: int = N_ANGLES
+) -> dict[str, FloatArray]:
+    """Revolution averages of M, D, K, H and the sampled excitation R (see module docstring).
+
+    Returns
+    -------
+    dict
+        ``mass``, ``damping``, ``stiffness``, ``transform`` (averaged), ``residual`` (each
+        angle, shape (n_angles, n)) and ``phase_column`` (the largest |dR/dphi| average,
+        relative, before it is set to zero: a check of the averaging, ~1e-16).
+    """
+    samples = [model.linear(phi, speed) for phi in _angles(n_angles)]
+    avg = {
+        k: np.mean([s[k] for s in samples], axis=0)
+        for k in ("mass", "damping", "stiffness", "transform")
+    }
+    col = np.abs(avg["stiffness"][:, 0])
+    scale = max(float(np.max(np.abs([s["stiffness"][:, 0] for s in samples]))), 1e-300)
+    avg["phase_column"] = np.asarray(float(np.max(col)) / scale)
+    avg["stiffness"] = avg["stiffness"].copy()
+    avg["stiffness"][:, 0] = 0.0
+    avg["residual"] = np.array([s["residual"] for s in samples])
+    return avg
+
+
+def _eigen(
+    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
+) -> list[tuple[float, float, float, bool, np.ndarray]]:
+    """Elastic modes of M p'' + D p' + K p = 0 with K[:, 0] = 0 (phi cyclic).
+
+    Returns (natural angular frequency, damped angular frequency, damping ratio, stable,
+    displacement eigenvector in p) for each elastic mode, by frequency.
+    """
+    n = mass.shape[0]
+    m = n - 1
+    minv = np.linalg.inv(mass)
+    a = np.zeros((2 * m + 1, 2 * m + 1))
+    # state z = (phi', d, d'); M [phi'' ; d''] = -D[:, 0] phi' - K[:, 1:] d - D[:, 1:] d'
+    rows = -minv @ np.hstack((damping[:, :1], stiffness[:, 1:], damping[:, 1:]))
+    a[0, :] = rows[0]
+    a[1 : m + 1, m + 1 :] = np.eye(m)
+    a[m + 1 :, :] = rows[1:]
+    lam, vec = np.linalg.eig(a)
+    # the rigid-rate eigenvalue: real, with its motion mostly the block's speed
+    scale = float(np.max(np.abs(lam))) or 1.0
+    real = [i for i in range(lam.size) if abs(lam[i].imag) <= 1e-9 * scale]
+
+    def block_share(i: int) -> float:
+        v = vec[:, i]
+        kin = np.concatenate(([v[0]], v[m + 1 :]))  # phi', d'
+        total = float(np.real(np.conj(kin) @ mass @ kin))
+        return float(mass[0, 0] * abs(v[0]) ** 2) / max(total, 1e-300)
+
+    rigid = max(real, key=block_share) if real else None
+    out: list[tuple[float, float, float, bool, np.ndarray]] = []
+    for i in range(lam.size):
+        if lam[i].imag > 1e-9 * scale:
+            root = lam[i]
+            wn = float(abs(root))
+            v = vec[:, i]
+            shape = np.concatenate(([v[0] / root], v[1 : m + 1]))
+            out.append(
+                (
+                    wn,
+                    float(abs(root.imag)),
+                    float(-root.real / wn),
+                    root.real <= 1e-12 * scale,
+                    shape,
+                )
+            )
+    leftover = sorted((lam[i].real, i) for i in real if i != rigid)
+    for (l1, i1), (l2, _i2) in zip(leftover[0::2], leftover[1::2], strict=False):
+        prod = l1 * l2
+        v = vec[:, i1]
+        shape = np.concatenate(([v[0] / l1 if l1 else 0.0], v[1 : m + 1]))
+        if prod > 0:
+            wn = math.sqrt(prod)
+            zeta = -(l1 + l2) / (2 * wn)
+            out.append((wn, 0.0, zeta, max(l1, l2) <= 1e-12 * scale, shape.astype(complex)))
+        else:  # divergence: one growing real root
+            out.append((math.nan, 0.0, math.nan, False, shape.astype(complex)))
+    out.sort(key=lambda item: (math.isnan(item[0]), item[0]))
+    return out
+
+
+def _harmonics(residual: FloatArray) -> dict[int, float]:
+    """Relative amplitude of each harmonic 1..MAX_ORDER of the sampled excitation."""
+    spectrum = np.abs(np.fft.rfft(residual, axis=0)) / residual.shape[0]  # (harmonics, eqs)
+    out: dict[int, float] = {}
+    for eq in range(residual.shape[1]):
+        col = spectrum[:, eq]
+        top = float(np.max(col[1 : MAX_ORDER + 1])) if col.size > 1 else 0.0
+        floor = 1e-12 * (float(col[0]) + top)
+        if top <= floor:
+            continue
+        for k in range(1, min(MAX_ORDER, col.size - 1) + 1):
+            rel = float(col[k]) / top
+            if col[k] > floor and rel > 1e-6:
+                out[k] = max(out.get(k, 0.0), rel)
+    return dict(sorted(out.items()))
+
+
+def _mass_weights(model: ElasticModel) -> FloatArray:
+    """sqrt of the revolution-averaged diagonal of the absolute mass matrix."""
+    from rotcyl.elastic.simulate import rigid_state
+
+    diag = []
+    for phi in _angles():
+        q, qd = rigid_state(model, float(phi), 0.0)
+        diag.append(np.diag(model.matrices(q, qd)["M"]))
+    return np.sqrt(np.mean(diag, axis=0))
+
+
+def _spring_stiffness(model: ElasticModel) -> dict[str, float]:
+    k = model.config.stiffness
+    return {s: float(getattr(k, s)) for s in model.variant}
+
+
+def _modes_of(
+    model: ElasticModel,
+    matrices: dict[str, FloatArray],
+    weights: FloatArray,
+    bands: Sequence[tuple[float, float, float]] | None,
+) -> tuple[Mode, ...]:
+    defl_names = model.deflection_names[1:]
+    springs = [_DEFLECTION_SPRING[d] for d in defl_names]
+    stiff = _spring_stiffness(model)
+    labels = [_COORDINATE_LABEL[c] for c in model.names]
+    out = []
+    for number, (wn, wd, zeta, stable, p_shape) in enumerate(
+        _eigen(matrices["mass"], matrices["damping"], matrices["stiffness"]), start=1
+    ):
+        q_shape = matrices["transform"] @ p_shape
+        ref = int(np.argmax(weights * np.abs(q_shape)))
+        norm = q_shape[ref] if abs(q_shape[ref]) > 0 else 1.0
+        q_real = np.real(q_shape / norm)
+        d_real = np.real(p_shape[1:] / norm)
+        energy = {
+            s: 0.5 * stiff[s] * abs(p_shape[1 + j] / norm) ** 2 for j, s in enumerate(springs)
+        }
+        band = bands[number - 1] if bands is not None and number - 1 < len(bands) else (wn,) * 3
+        out.append(
+            Mode(
+                number=number,
+                spring=max(energy, key=energy.__getitem__),
+                frequency_hz=wn / (2 * math.pi),
+                damped_frequency_hz=wd / (2 * math.pi),
+                damping_ratio=zeta,
+                stable=bool(stable),
+                band_hz=(band[0] / (2 * math.pi), band[1] / (2 * math.pi)),
+                frozen_mean_hz=band[2] / (2 * math.pi),
+                shape={lab: float(v) for lab, v in zip(labels, q_real, strict=True)},
+                deflection_shape={s: float(v) for s, v in zip(springs, d_real, strict=True)},
+            )
+        )
+    return tuple(out)
+
+
+def _require_springs(model: ElasticModel) -> None:
+    if not model.variant:
+        raise ConfigError(
+            "every [stiffness] value is inf (rigid), so the engine has no elastic mode: give "
+            "stiffness.rod, stiffness.output1_shaft or stiffness.output2_shaft a finite value"
+        )
+
+
+def modal_analysis(
+    config: EngineConfig,
+    speed: float | None = None,
+    model: ElasticModel | None = None,
+    bands: bool = True,
+) -> ModalAnalysis:
+    """Natural frequencies, damping ratios and mode shapes about steady rotation.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration with at least one finite ``[stiffness]`` value.
+    speed : float, optional
+        Block speed Omega [rad/s]; default ``initial.omega_block``.
+    model : ElasticModel, optional
+        A numeric model already bound to ``config``.
+    bands : bool
+        Also compute the frozen-angle frequency bands (64 more eigenproblems).
+
+    Raises
+    ------
+    ConfigError
+        When every spring is rigid.
+    """
+    model = model if model is not None else ElasticModel(config)
+    _require_springs(model)
+    speed = float(config.initial.omega_block if speed is None else speed)
+    avg = averaged_matrices(model, speed)
+    weights = _mass_weights(model)
+    band_list = None
+    if bands:
+        per_angle = []
+        for phi in _angles():
+            fm = frozen_matrices(model, float(phi), speed)
+            per_angle.append([w for w, *_ in _eigen(fm["mass"], fm["damping"], fm["stiffness"])])
+        width = len(model.variant)
+        per_angle_arr = np.array(
+            [(row + [math.nan] * width)[:width] for row in per_angle], dtype=float
+        )
+        band_list = [
+            (
+                float(np.nanmin(per_angle_arr[:, j])),
+                float(np.nanmax(per_angle_arr[:, j])),
+                float(np.nanmean(per_angle_arr[:, j])),
+            )
+            for j in range(per_angle_arr.shape[1])
+        ]
+    harmonics = _harmonics(avg["residual"])
+    orders = tuple(sorted(set(BASE_ORDERS) | set(harmonics)))
+    return ModalAnalysis(
+        speed=speed,
+        modes=_modes_of(model, avg, weights, band_list),
+        coordinates=tuple(_COORDINATE_LABEL[c] for c in model.names),
+        mass=avg["mass"],
+        damping=avg["damping"],
+        stiffness=avg["stiffness"],
+        excitation_orders=orders,
+        harmonics=harmonics,
+    )
+
+
+def _spring_frequencies(model: ElasticModel, speed: float) -> FloatArray:
+    """Natural frequency of each finite spring's mode [Hz], in ``model.variant`` order.
+
+    Each mode is assigned to the spring holding most of its strain energy, so that a curve
+    of the Campbell diagram follows one physical mode through crossings of the curves;
+    should two modes claim the same spring (strong coupling), they are taken by frequency.
+    """
+    avg = averaged_matrices(model, speed)
+    stiff = _spring_stiffness(model)
+    springs = [_DEFLECTION_SPRING[d] for d in model.deflection_names[1:]]
+    found = _eigen(avg["mass"], avg["damping"], avg["stiffness"])
+    freqs = np.array([wn / (2 * math.pi) for wn, *_ in found])
+    owner = []
+    for *_, shape in found:
+        energy = [stiff[s] * abs(shape[1 + j]) ** 2 for j, s in enumerate(springs)]
+        owner.append(springs[int(np.argmax(energy))])
+    if len(set(owner)) != len(owner) or len(owner) != len(model.variant):
+        return np.sort(freqs)
+    return np.array([freqs[owner.index(s)] for s in model.variant])
+
+
+def campbell(
+    config: EngineConfig,
+    speeds: Sequence[float],
+    orders: Sequence[int] | None = None,
+    model: ElasticModel | None = None,
+) -> CampbellDiagram:
+    """Natural frequencies over ``speeds`` [rad/s], engine orders and critical speeds.
+
+    Parameters
+    ----------
+    orders : sequence of int, optional
+        Engine orders; default those of :func:`modal_analysis` at ``initial.omega_block``.
+    """
+    model = model if model is not None else ElasticModel(config)
+    _require_springs(model)
+    speeds = np.asarray(speeds, dtype=float)
+    if orders is None:
+        orders = modal_analysis(config, model=model, bands=False).excitation_orders
+    freqs = np.array([_spring_frequencies(model, float(w)) for w in speeds])
+    springs = tuple(model.variant)
+    critical: list[CriticalSpeed] = []
+    for order in orders:
+        for j in range(freqs.shape[1]):
+
+            def gap(w: float, j: int = j, order: int = order) -> float:
+                return float(_spring_frequencies(model, w)[j] - order * abs(w) / (2 * math.pi))
+
+            g = freqs[:, j] - order * np.abs(speeds) / (2 * math.pi)
+            for i in range(len(speeds) - 1):
+                a, b = g[i], g[i + 1]
+                if not (np.isfinite(a) and np.isfinite(b)):
+                    continue
+                if a == 0.0:
+                    root = float(speeds[i])
+                elif a * b < 0.0:
+                    root = float(
+                        brentq(gap, speeds[i], speeds[i + 1], xtol=1e-12, rtol=1e-13, maxiter=200)
+                    )
+                else:
+                    continue
+                f = order * abs(root) / (2 * math.pi)
+                critical.append(CriticalSpeed(j + 1, springs[j], int(order), root, f))
+            if g[-1] == 0.0:
+                root = float(speeds[-1])
+                critical.append(
+                    CriticalSpeed(
+                        j + 1, springs[j], int(order), root, order * abs(root) / (2 * math.pi)
+                    )
+                )
+    critical.sort(key=lambda c: (abs(c.speed), c.order, c.mode))
+    return CampbellDiagram(
+        speeds=speeds,
+        frequencies_hz=freqs,
+        springs=springs,
+        orders=tuple(int(o) for o in orders),
+        critical=tuple(critical),
+    )
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def parse_speeds(text: str) -> FloatArray:
+    """Parse ``--speeds a:b:n`` into n block speeds from a to b [rad/s].
+
+    Raises
+    ------
+    ConfigError
+        Unless a and b are finite numbers with a < b and n is an integer 2..2000.
+    """
+    bad = ConfigError(
+        f"--speeds {text!r} is invalid: expected a:b:n block speeds in rad/s with a < b "
+        "and an integer 2 <= n <= 2000, e.g. 0:150:61"
+    )
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise bad
+    try:
+        a, b = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise bad from None
+    if not (math.isfinite(a) and math.isfinite(b) and a < b and 2 <= n <= 2000):
+        raise bad
+    return np.linspace(a, b, n)
+
+
+def default_speeds(analysis: ModalAnalysis, speed: float) -> FloatArray:
+    """0 to max(2 |speed|, 1.5 x the speed where the 1x line meets the lowest mode), 61 points."""
+    finite = [m.frequency_hz for m in analysis.modes if math.isfinite(m.frequency_hz)]
+    lowest = min(finite) if finite else 0.0
+    top = max(2 * abs(speed), 1.5 * 2 * math.pi * lowest, 1.0)
+    return np.linspace(0.0, top, 61)
+
+
+def _csv(rows: Sequence[Sequence[object]]) -> str:
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    for row in rows:
+        writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in row])
+    return buf.getvalue()
+
+
+def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[str, Any]:
+    """The modes.json document."""
+    return {
+        "speed_rad_s": analysis.speed,
+        "speed_rpm": analysis.speed * 60 / (2 * math.pi),
+        "linearisation": (
+            "deflection coordinates about steady rotation (phi' = speed, deflections 0); "
+            "coefficients averaged over one revolution; band_hz = frozen-angle range"
+        ),
+        "coordinates": list(analysis.coordinates),
+        "modes": [
+            {
+                "mode": m.number,
+                "spring": m.spring,
+                "frequency_hz": m.frequency_hz,
+                "damped_frequency_hz": m.damped_frequency_hz,
+                "damping_ratio": m.damping_ratio,
+                "stable": m.stable,
+                "band_hz": list(m.band_hz),
+                "frozen_mean_hz": m.frozen_mean_hz,
+                "shape": m.shape,
+                "deflection_shape": m.deflection_shape,
+            }
+            for m in analysis.modes
+        ],
+        "excitation_orders": list(analysis.excitation_orders),
+        "excitation_harmonics": {str(k): v for k, v in analysis.harmonics.items()},
+        "campbell": {
+            "speeds_rad_s": diagram.speeds.tolist(),
+            "frequencies_hz": diagram.frequencies_hz.tolist(),
+            "springs": list(diagram.springs),
+            "orders": list(diagram.orders),
+        },
+        "critical_speeds": [
+            {
+                "mode": c.mode,
+                "spring": c.spring,
+                "order": c.order,
+                "speed_rad_s": c.speed,
+                "speed_rpm": c.rpm,
+                "frequency_hz": c.frequency_hz,
+            }
+            for c in diagram.critical
+        ],
+    }
+
+
+def write_modes(
+    config: EngineConfig, folder: Path, speeds: Sequence[float] | None = None
+) -> dict[str, Any]:
+    """``rotcyl modes``: modes.csv, modes.json, campbell.csv, critical_speeds.csv, figures/.
+
+    Returns
+    -------
+    dict
+        The modes.json document.
+    """
+    from rotcyl import plotting
+    from rotcyl.results import write_json, write_text_atomic
+
+    model = ElasticModel(config)
+    analysis = modal_analysis(config, model=model)
+    grid = default_speeds(analysis, analysis.speed) if speeds is None else np.asarray(speeds)
+    diagram = campbell(config, grid, analysis.excitation_orders, model=model)
+    coords = list(analysis.coordinates)
+    springs = [s for s in ("output1_shaft", "output2_shaft", "rod") if s in model.variant]
+    rows: list[list[object]] = [
+        [
+            "mode",
+            "spring",
+            "frequency_hz",
+            "damped_frequency_hz",
+            "damping_ratio",
+            "stable",
+            "band_min_hz",
+            "band_max_hz",
+            "frozen_mean_hz",
+            *(f"shape_{c}" for c in coords),
+            *(f"deflection_{s}" for s in springs),
+        ]
+    ]
+    for m in analysis.modes:
+        rows.append(
+            [
+                m.number,
+                m.spring,
+                m.frequency_hz,
+                m.damped_frequency_hz,
+                m.damping_ratio,
+                m.stable,
+                m.band_hz[0],
+                m.band_hz[1],
+                m.frozen_mean_hz,
+                *(m.shape[c] for c in coords),
+                *(m.deflection_shape[s] for s in springs),
+            ]
+        )
+    write_text_atomic(folder / "modes.csv", _csv(rows))
+    head = ["speed_rad_s", "speed_rpm"]
+    head += [f"{s}_hz" for s in diagram.springs]
+    head += [f"order{k}_hz" for k in diagram.orders]
+    crows: list[list[object]] = [head]
+    for w, f in zip(diagram.speeds, diagram.frequencies_hz, strict=True):
+        crows.append(
+            [
+                float(w),
+                float(w) * 60 / (2 * math.pi),
+                *(float(v) for v in f),
+                *(k * abs(float(w)) / (2 * math.pi) for k in diagram.orders),
+            ]
+        )
+    write_text_atomic(folder / "campbell.csv", _csv(crows))
+    krows: list[list[object]] = [
+        ["mode", "spring", "order", "speed_rad_s", "speed_rpm", "frequency_hz"]
+    ]
+    for c in diagram.critical:
+        krows.append([c.mode, c.spring, c.order, c.speed, c.rpm, c.frequency_hz])
+    write_text_atomic(folder / "critical_speeds.csv", _csv(krows))
+    doc = modes_document(analysis, diagram)
+    write_json(folder / "modes.json", doc)
+    plotting.save(plotting.plot_mode_shapes(analysis), folder / "figures" / "mode_shapes.png")
+    plotting.save(plotting.plot_campbell(diagram), folder / "figures" / "campbell.png")
+    return doc
