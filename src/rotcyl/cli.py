@@ -7,12 +7,20 @@ as one line without traceback; 1 a failed computation (e.g. the solver), also on
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from rotcyl.parameters import ConfigError, EngineConfig, load_config, preset_names, preset_text
+from rotcyl.parameters import (
+    SYMBOL_TABLE,
+    ConfigError,
+    EngineConfig,
+    load_config,
+    preset_names,
+    preset_text,
+)
 from rotcyl.results import OutputError, SimulationResult
 
 
@@ -101,7 +109,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     ]
     print("Rigid model, generalised coordinate phi (block angle), omega = phi', alpha = phi''.")
     print("Symbols:")
-    for name, section, key, unit, meaning in _symbols():
+    for name, section, key, unit, meaning in SYMBOL_TABLE:
         source = "geometry.stroke / 4" if key == "crank_radius" else f"{section}.{key}"
         print(f"  {name:5s} = {source:28s} [{unit}]  {meaning}")
     for title, keys in sections:
@@ -133,7 +141,7 @@ def _derive_elastic(args: argparse.Namespace) -> int:
     for paper, ours in PAPER_MAPPING:
         print(f"  {paper:7s} {ours}")
     print("Symbols:")
-    for name, section, key, unit, meaning in (*_symbols(), *ELASTIC_SYMBOL_TABLE):
+    for name, section, key, unit, meaning in (*SYMBOL_TABLE, *ELASTIC_SYMBOL_TABLE):
         source = "geometry.stroke / 4" if key == "crank_radius" else f"{section}.{key}"
         print(f"  {name:5s} = {source:28s} [{unit}]  {meaning}")
     sections = [
@@ -179,12 +187,6 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
-def _symbols() -> tuple[tuple[str, str, str, str, str], ...]:
-    from rotcyl.parameters import SYMBOL_TABLE
-
-    return SYMBOL_TABLE
-
-
 def _cmd_presets(_args: argparse.Namespace) -> int:
     for name in preset_names():
         first = preset_text(name).splitlines()[0].lstrip("# ").strip()
@@ -197,15 +199,11 @@ def _cmd_show_config(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``rotcyl``."""
-    parser = _Parser(
-        prog="rotcyl", description="The engine with rotating cylinders: models and the paper case."
-    )
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
-    p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
-    p.add_argument("config", help="TOML configuration file")
+def _add_run_arguments(
+    p: argparse.ArgumentParser, config_help: str = "TOML configuration file"
+) -> None:
+    """CONFIG, --out and the repeatable --set of the commands that run a configuration."""
+    p.add_argument("config", help=config_help)
     p.add_argument("--out", required=True, help="output folder (replaced atomically)")
     p.add_argument(
         "--set",
@@ -214,20 +212,23 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="override one config value, e.g. initial.omega_block=30 (repeatable)",
     )
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``rotcyl``."""
+    parser = _Parser(
+        prog="rotcyl", description="The engine with rotating cylinders: models and the paper case."
+    )
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
+    _add_run_arguments(p)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser(
         "compare", help="rigid vs multibody on one config: comparison.md/.json, figures/"
     )
-    p.add_argument("config", help="TOML configuration file")
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one config value (repeatable)",
-    )
+    _add_run_arguments(p)
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("paper", help="the paper case end to end: report.md, summary.json, figures/")
@@ -248,21 +249,13 @@ def build_parser() -> argparse.ArgumentParser:
         "modes",
         help="natural frequencies, damping, mode shapes and Campbell diagram of the elastic model",
     )
-    p.add_argument("config", help="TOML configuration file (at least one finite [stiffness])")
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    _add_run_arguments(p, "TOML configuration file (at least one finite [stiffness])")
     p.add_argument(
         "--speeds",
         metavar="A:B:N",
         default=None,
         help="Campbell speed range: N block speeds from A to B [rad/s] "
         "(default 0 to past the first 1x critical speed)",
-    )
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one config value (repeatable)",
     )
     p.set_defaults(func=_cmd_modes)
 
@@ -287,6 +280,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RuntimeError as exc:
         print(f"rotcyl: failed: {exc}", file=sys.stderr)
         return 1
+    except BrokenPipeError:  # output piped into e.g. `head`, which stopped reading
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover

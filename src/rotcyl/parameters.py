@@ -24,8 +24,6 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-SOLVER_METHODS = ("DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA")
-MODELS = ("rigid", "mbs", "elastic")
 #: Springs of the elastic model, in the order of its generalised coordinates.
 SPRINGS = ("output1_shaft", "output2_shaft", "rod")
 
