@@ -597,7 +597,7 @@ def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[st
         },
         "critical_speeds": [
             {
-                "mode": c.mode,
+                "campbell_curve": c.mode,  # column of campbell.frequencies_hz, not modes.csv's number
                 "spring": c.spring,
                 "order": c.order,
                 "speed_rad_s": c.speed,
@@ -675,7 +675,7 @@ def write_modes(
         )
     write_text_atomic(folder / "campbell.csv", _csv(crows))
     krows: list[list[object]] = [
-        ["mode", "spring", "order", "speed_rad_s", "speed_rpm", "frequency_hz"]
+        ["campbell_curve", "spring", "order", "speed_rad_s", "speed_rpm", "frequency_hz"]
     ]
     for c in diagram.critical:
         krows.append([c.mode, c.spring, c.order, c.speed, c.rpm, c.frequency_hz])
