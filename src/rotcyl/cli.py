@@ -11,7 +11,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from rotcyl.parameters import (
     SYMBOL_TABLE,
@@ -53,6 +53,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
 
     config = load_config(args.config, args.set)
+    if config.pneumatics is not None:
+        return _simulate_pneumatic(config, args.out)
     with atomic_output_dir(args.out) as tmp:
         result = _run_model(config)
         write_timeseries(tmp / "timeseries.csv", result)
@@ -66,11 +68,73 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
+    """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
+    from rotcyl.pneumatics.cycle import cycle_metrics
+
+    pn, tank = config.pneumatics, config.tank
+    assert pn is not None
+    supply = tank.regulator_pressure if tank is not None else None
+    try:
+        metrics = cycle_metrics(result, pn, supply_pressure=supply)
+    except ValueError as exc:
+        return {"complete": False, "reason": f"no complete revolution in the run ({exc})"}
+    return {"complete": True, **metrics.to_dict()}
+
+
+def _simulate_pneumatic(config: EngineConfig, out: str) -> int:
+    """``rotcyl simulate`` of a config with ``[pneumatics]``: the coupled compressed-air run."""
+    from rotcyl import plotting
+    from rotcyl.pneumatics.engine import simulate_pneumatic
+    from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
+
+    assert config.pneumatics is not None
+    with atomic_output_dir(out) as tmp:
+        result = simulate_pneumatic(config, config.pneumatics, config.tank)
+        cycle = _pneumatic_cycle(result, config)
+        stalled = bool(result.solver.get("stalled"))
+        extra = {"stalled": stalled, "cycle": cycle}
+        if config.tank is not None:
+            extra["depleted"] = bool(result.solver.get("depleted"))
+        write_timeseries(tmp / "timeseries.csv", result)
+        write_json(tmp / "summary.json", summary(result, extra))
+        plotting.write_run_figures(result, tmp / "figures")
+        plotting.write_pneumatic_figures(result, tmp / "figures")
+    residual = result.energy_balance_residual()
+    t_last = float(result.t[-1])
+    print(
+        f"{result.model} run of {t_last:g} s written to {out} "
+        f"(energy balance residual {residual:.2e})"
+    )
+    if stalled:
+        reason = result.solver.get("stall_reason", "the block speed fell to zero")
+        print(f"stalled at t = {result.solver.get('stall_time'):g} s: {reason}")
+    if cycle["complete"]:
+        print(
+            f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
+            f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
+            f"air {cycle['free_air_consumption']:.4g} NL/min, "
+            f"isothermal efficiency {cycle['isothermal_efficiency']:.3g}"
+        )
+    else:
+        print("no complete revolution: no cycle metrics")
+    return 0
+
+
+def _refuse_pneumatics(config: EngineConfig, command: str) -> None:
+    if config.pneumatics is not None:
+        raise ConfigError(
+            f"[pneumatics] is not supported by 'rotcyl {command}': allowed is a config "
+            "without [pneumatics] and [tank] (run the compressed-air drive with 'rotcyl simulate')"
+        )
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from rotcyl.compare import run_compare
     from rotcyl.results import atomic_output_dir
 
     config = load_config(args.config, args.set)
+    _refuse_pneumatics(config, "compare")
     with atomic_output_dir(args.out) as tmp:
         doc = run_compare(config, tmp)
     worst = doc["signals"]["omega_block"]["max_relative_difference"]
@@ -177,6 +241,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
     speeds = parse_speeds(args.speeds) if args.speeds is not None else None
     config = load_config(args.config, args.set)
+    _refuse_pneumatics(config, "modes")
     with atomic_output_dir(args.out) as tmp:
         doc = write_modes(config, tmp, speeds)
     freqs = ", ".join(f"{m['frequency_hz']:.4g} Hz ({m['spring']})" for m in doc["modes"])

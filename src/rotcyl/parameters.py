@@ -20,9 +20,11 @@ import tomllib
 from collections.abc import Iterable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
 SPRINGS = ("output1_shaft", "output2_shaft", "rod")
@@ -187,6 +189,27 @@ class EngineConfig(_Section):
     load: Load
     initial: Initial
     simulation: Simulation
+    pneumatics: Pneumatics | None = None
+    tank: Tank | None = None
+
+    @model_validator(mode="after")
+    def _drive(self) -> EngineConfig:
+        """The compressed-air drive: rigid model only, and a tank needs its drive."""
+        if self.pneumatics is None:
+            if self.tank is not None:
+                raise ValueError(
+                    "tank: a [tank] needs a [pneumatics] section to feed; "
+                    "allowed are [pneumatics] with [tank], or neither"
+                )
+            return self
+        if self.simulation.model != "rigid":
+            raise ValueError(
+                f"simulation.model = {self.simulation.model!r} is invalid with [pneumatics]: "
+                "allowed is 'rigid' (the compressed-air drive is coupled to the rigid model)"
+            )
+        if self.tank is not None:
+            check_tank(self.pneumatics, self.tank)
+        return self
 
     @model_validator(mode="after")
     def _has_inertia(self) -> EngineConfig:
@@ -259,11 +282,21 @@ class EngineConfig(_Section):
         return data
 
 
-SECTIONS: dict[str, type[_Section]] = {
-    name: field.annotation  # type: ignore[misc]
+def _section_type(annotation: Any) -> type[BaseModel]:
+    """The section model of a field annotation (``Pneumatics | None`` -> ``Pneumatics``)."""
+    if isinstance(annotation, type):
+        return annotation
+    return next(a for a in get_args(annotation) if a is not type(None))
+
+
+SECTIONS: dict[str, type[BaseModel]] = {
+    name: _section_type(field.annotation)
     for name, field in EngineConfig.model_fields.items()
     if name != "preset"
 }
+
+#: Sections a config may leave out entirely (the compressed-air drive).
+OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank")
 
 
 # --------------------------------------------------------------------------- presets
@@ -395,6 +428,11 @@ def _reject_non_numbers(data: Mapping[str, Any]) -> None:
             continue
         for name, value in values.items():
             field = SECTIONS[section].model_fields[name]
+            if field.annotation is bool and not isinstance(value, bool):
+                raise ConfigError(
+                    f"{section}.{name} has the wrong type ({type(value).__name__} {value!r}): "
+                    "expected true or false"
+                )
             if field.annotation is float:
                 if isinstance(value, bool) or not isinstance(value, int | float):
                     raise ConfigError(
@@ -443,7 +481,9 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
     ConfigError
         One line naming the offending key, its value and what is allowed.
     """
-    data = dict(data)
+    data = {
+        k: v for k, v in data.items() if not (k in OPTIONAL_SECTIONS and v is None)
+    }  # an absent drive, as to_dict() writes it
     parsed = [parse_override(item) for item in overrides]
     for path, value in parsed:
         if path == ["preset"]:
@@ -495,6 +535,8 @@ def to_toml(config: EngineConfig) -> str:
     if data.get("preset") is not None:
         lines.append(f'preset = "{data["preset"]}"')
     for section in SECTIONS:
+        if data[section] is None:
+            continue  # an absent optional section ([pneumatics], [tank])
         lines.append("")
         lines.append(f"[{section}]")
         for key, value in data[section].items():
@@ -580,7 +622,7 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
         section, _, key = dotted.partition(".")
         _check_keys({section: {key: value}})
         data[section] = {
-            **data[section],
+            **(data[section] or {}),
             key: float(value) if isinstance(value, int | float) else value,
         }
     return build_config(data)

@@ -157,6 +157,71 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
     return paths
 
 
+# --------------------------------------------------------------------------- compressed-air drive
+
+
+def _last_revolution(result: SimulationResult) -> np.ndarray:
+    """Mask of the samples of the last full block revolution (all samples if there is none)."""
+    phi = result["phi_block"]
+    last = phi >= phi[-1] - 2.0 * np.pi
+    if phi[-1] - phi[0] < 2.0 * np.pi or np.count_nonzero(last) < 2:
+        return np.ones_like(phi, dtype=bool)
+    return last
+
+
+def plot_pv_diagram(result: SimulationResult) -> Figure:
+    """p–V diagram of each chamber: the whole run pale, its last full revolution bold."""
+    fig = Figure(figsize=(7.0, 4.8), layout="constrained")
+    axis = fig.subplots()
+    last = _last_revolution(result)
+    for i, color in ((1, "C0"), (2, "C1")):
+        v, p = 1e6 * result[f"V{i}"], 1e-5 * result[f"p{i}"]
+        axis.plot(v, p, color=color, lw=0.6, alpha=0.3)
+        axis.plot(v[last], p[last], color=color, lw=1.6, label=f"chamber {i} (last revolution)")
+    axis.set_xlabel("chamber volume [cm$^3$]")
+    axis.set_ylabel("pressure, absolute [bar]")
+    axis.set_title("p–V diagram per chamber")
+    axis.grid(True, alpha=0.3)
+    axis.legend(loc="best", fontsize="small")
+    return fig
+
+
+def plot_torque_angle(result: SimulationResult) -> Figure:
+    """Pneumatic torque on the block against block angle (the turning-moment diagram)."""
+    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
+    axis = fig.subplots()
+    angle = np.degrees(np.mod(result["phi_block"], 2.0 * np.pi))
+    torque = result["torque_pneumatic"]
+    last = _last_revolution(result)
+    axis.plot(angle, torque, ".", ms=1.0, color="0.7", label="whole run")
+    order = np.argsort(angle[last])
+    axis.plot(angle[last][order], torque[last][order], color="C3", lw=1.4, label="last revolution")
+    axis.axhline(0.0, color="k", lw=0.6)
+    axis.set_xlabel("block angle [deg] (0 = TDC of cylinder 1)")
+    axis.set_ylabel("pneumatic torque [N m]")
+    axis.set_xlim(0.0, 360.0)
+    axis.set_title("Torque against angle")
+    axis.grid(True, alpha=0.3)
+    axis.legend(loc="best", fontsize="small")
+    return fig
+
+
+def write_pneumatic_figures(result: SimulationResult, folder: Path) -> list[Path]:
+    """The figures of a compressed-air run: ``pv_diagram.png`` and ``torque_angle.png``.
+
+    Speed against time is ``block_speed.png`` of :func:`write_run_figures`.
+    """
+    figures = {
+        "pv_diagram.png": plot_pv_diagram(result),
+        "torque_angle.png": plot_torque_angle(result),
+    }
+    paths = []
+    for name, fig in figures.items():
+        save(fig, folder / name)
+        paths.append(folder / name)
+    return paths
+
+
 # --------------------------------------------------------------------------- model comparison
 
 #: Legend name, axis label, quantity and unit of the columns the comparison figures show.

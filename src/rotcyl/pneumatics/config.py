@@ -21,7 +21,7 @@ Example (the shop-air operating point, :data:`rotcyl.pneumatics.shop_air.SHOP_AI
     supply_temperature = 293.15        # [K] 100..1000
     ambient_pressure = 1.01325e5       # [Pa] absolute, 1e3..1e7
     ambient_temperature = 293.15       # [K] 100..1000
-    dead_volume = 4.0e-6               # [m^3] per chamber, 0 < V_dead <= 1
+    dead_volume = 3.0e-6               # [m^3] per chamber, 0 < V_dead <= 1
     admission_start = 0.0              # [rad] from the cylinder's TDC, 0 <= start < 2 pi
     admission_end = 2.0944             # [rad] start < end <= start + 2 pi
     exhaust_start = 2.9671             # [rad]
