@@ -176,15 +176,17 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     for name, section, key, unit, meaning in SYMBOL_TABLE:
         source = "geometry.stroke / 4" if key == "crank_radius" else f"{section}.{key}"
         print(f"  {name:5s} = {source:28s} [{unit}]  {meaning}")
+    _print_sections(shown, sections)
+    return 0
+
+
+def _print_sections(shown: dict[str, str], sections: list[tuple[str, list[str]]]) -> None:
+    """Print derived expressions under titled headings, one ``key = expression`` each."""
     for title, keys in sections:
         print(f"\n== {title}")
         for key in keys:
             body = shown[key]
-            if "\n" in body:
-                print(f"{key} =\n{body}")
-            else:
-                print(f"{key} = {body}")
-    return 0
+            print(f"{key} =\n{body}" if "\n" in body else f"{key} = {body}")
 
 
 def _derive_elastic(args: argparse.Namespace) -> int:
@@ -224,14 +226,7 @@ def _derive_elastic(args: argparse.Namespace) -> int:
         ("Generalised loads F", ["F"]),
         ("Equations of motion (Lagrange, 2nd kind)", ["equation of motion"]),
     ]
-    for title, keys in sections:
-        print(f"\n== {title}")
-        for key in keys:
-            body = shown[key]
-            if "\n" in body:
-                print(f"{key} =\n{body}")
-            else:
-                print(f"{key} = {body}")
+    _print_sections(shown, sections)
     return 0
 
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,73 @@ from rotcyl.results import SimulationResult, sample_times
 
 class SolverError(RuntimeError):
     """The time integration failed; never returned as a result."""
+
+
+def integrate(
+    rhs: Callable[[float, FloatArray], Sequence[float] | FloatArray],
+    y0: Sequence[float] | FloatArray,
+    t_eval: FloatArray,
+    method: str,
+    rtol: float,
+    atol: float,
+    **options: Any,
+) -> tuple[Any, float]:
+    """``solve_ivp`` from 0 to ``t_eval[-1]`` that raises instead of returning garbage.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y)``; a non-finite derivative stops the solve with :class:`SolverError`
+        (left alone, some methods shrink their step forever on NaN).
+    y0 : array_like
+        Initial state.
+    t_eval : ndarray
+        Sample times [s], from 0.
+    method, rtol, atol, **options
+        Passed on to ``solve_ivp``.
+
+    Returns
+    -------
+    sol : OdeResult
+        The successful, finite solution at ``t_eval``.
+    wall : float
+        Wall time of the solve [s].
+
+    Raises
+    ------
+    SolverError
+        When ``solve_ivp`` fails, or a derivative or the solution is not finite.
+    """
+
+    def checked(t: float, y: FloatArray) -> Sequence[float] | FloatArray:
+        dy = rhs(t, y)
+        # one float sum is the cheapest check on the hot path: NaN and inf propagate
+        if not math.isfinite(sum(dy)):
+            raise SolverError(
+                f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}"
+            )
+        return dy
+
+    start = time.perf_counter()
+    sol = solve_ivp(
+        checked,
+        (0.0, float(t_eval[-1])),
+        y0,
+        method=method,
+        t_eval=t_eval,
+        rtol=rtol,
+        atol=atol,
+        **options,
+    )
+    wall = time.perf_counter() - start
+    if not sol.success:
+        raise SolverError(
+            f"solve_ivp failed: {sol.message} (method {method}, "
+            f"t = {sol.t[-1] if sol.t.size else 0.0:g} s)"
+        )
+    if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
+        raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
+    return sol, wall
 
 
 def mechanism_columns(
@@ -86,33 +154,7 @@ def simulate_rigid(
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
 
-    def rhs(t: float, y: FloatArray) -> list[float]:
-        dy = rigid.rhs(t, y)
-        if not math.isfinite(dy[1]):
-            raise SolverError(
-                f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}"
-            )
-        return dy
-
-    start = time.perf_counter()
-    sol = solve_ivp(
-        rhs,
-        (0.0, sim.t_end),
-        y0,
-        method=method,
-        t_eval=t_eval,
-        rtol=sim.rtol,
-        atol=sim.atol,
-        **solver_options,
-    )
-    wall = time.perf_counter() - start
-    if not sol.success:
-        raise SolverError(
-            f"solve_ivp failed: {sol.message} (method {method}, t = {sol.t[-1] if sol.t.size else 0.0:g} s)"
-        )
-    if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
-        raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
-
+    sol, wall = integrate(rigid.rhs, y0, t_eval, method, sim.rtol, sim.atol, **solver_options)
     phi, omega, e_diss, w_ext = sol.y
     terms = rigid.terms(phi)
     alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J

@@ -63,6 +63,7 @@ import sympy as sp
 
 from rotcyl.elastic.coordinates import variant_name  # noqa: F401  (re-exported)
 from rotcyl.parameters import ELASTIC_SYMBOL_TABLE, SPRINGS, SYMBOL_TABLE
+from rotcyl.symbolic import BodyTerms
 
 #: The generalised coordinate each spring adds, and its name in outputs.
 SPRING_COORDINATE: dict[str, str] = {
@@ -76,17 +77,6 @@ SPRING_DEFLECTION: dict[str, str] = {
     "output2_shaft": "d2",
     "rod": "dr",
 }
-
-
-@dataclass(frozen=True)
-class BodyTerms:
-    """One body's contribution: centre-of-mass position (x, z), angle and energies."""
-
-    name: str
-    position: tuple[sp.Expr, sp.Expr]
-    angle: sp.Expr
-    kinetic: sp.Expr
-    potential: sp.Expr
 
 
 @dataclass(frozen=True)

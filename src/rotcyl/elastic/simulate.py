@@ -46,16 +46,14 @@ and the reason go into ``summary.json`` under ``solver``.
 from __future__ import annotations
 
 import math
-import time
 from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import EngineConfig
 from rotcyl.results import SimulationResult, sample_times
-from rotcyl.simulate import SolverError
+from rotcyl.simulate import integrate
 
 #: f_fast / f_slow above which an unresolved, unexcited mode makes the run stiff. Measured
 #: (rtol 1e-10 and 1e-8, 0.5 s runs of the paper case and of a loaded varying-speed case):
@@ -307,33 +305,7 @@ def simulate_elastic(
     if chosen in ("Radau", "BDF", "LSODA"):
         options.setdefault("jac", model_jac)
 
-    def rhs(t: float, y: FloatArray) -> FloatArray:
-        dy = model_rhs(t, y)
-        if not np.all(np.isfinite(dy)):
-            raise SolverError(
-                f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {list(y)}"
-            )
-        return dy
-
-    start = time.perf_counter()
-    sol = solve_ivp(
-        rhs,
-        (0.0, sim.t_end),
-        y0,
-        method=chosen,
-        t_eval=t_eval,
-        rtol=sim.rtol,
-        atol=sim.atol,
-        **options,
-    )
-    wall = time.perf_counter() - start
-    if not sol.success:
-        raise SolverError(
-            f"solve_ivp failed: {sol.message} (method {chosen}, "
-            f"t = {sol.t[-1] if sol.t.size else 0.0:g} s)"
-        )
-    if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
-        raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {chosen})")
+    sol, wall = integrate(model_rhs, y0, t_eval, chosen, sim.rtol, sim.atol, **options)
 
     e_diss, w_ext = sol.y[2 * n], sol.y[2 * n + 1]
     acc = np.array([model_rhs(0.0, y)[n : 2 * n] for y in sol.y.T]).T
