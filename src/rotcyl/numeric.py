@@ -107,20 +107,29 @@ def _write_atomic(path: Path, text: str) -> None:
         raise
 
 
-def load_derivation(refresh: bool = False) -> dict[str, object]:
-    """The cached derivation (code and printed equations), deriving it on a miss."""
-    path = cache_dir() / f"rigid-{derivation_key()}.json"
+def cached_json(
+    path: Path, generate: Callable[[], dict[str, object]], refresh: bool = False
+) -> dict[str, object]:
+    """The JSON document at ``path``, or ``generate()`` written there on a miss.
+
+    A damaged entry is rebuilt; a read-only cache folder costs speed, not correctness.
+    """
     if not refresh and path.is_file():
         try:
             return json.loads(path.read_text(encoding="utf-8"))
         except (OSError, json.JSONDecodeError):
             pass  # a damaged cache entry is rebuilt below
-    data = _generate()
+    data = generate()
     try:
         _write_atomic(path, json.dumps(data))
     except OSError:
-        pass  # a read-only cache folder costs speed, not correctness
+        pass
     return data
+
+
+def load_derivation(refresh: bool = False) -> dict[str, object]:
+    """The cached derivation (code and printed equations), deriving it on a miss."""
+    return cached_json(cache_dir() / f"rigid-{derivation_key()}.json", _generate, refresh)
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,6 @@ non-diagonal M (not produced by this model) would be solved numerically.
 from __future__ import annotations
 
 import hashlib
-import json
 import math
 import sys
 from collections.abc import Callable, Sequence
@@ -29,7 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rotcyl.numeric import _write_atomic, cache_dir
+from rotcyl.numeric import cache_dir, cached_json
 from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
@@ -229,17 +228,8 @@ def _load(kind: str, variant: tuple[str, ...], refresh: bool) -> dict[str, objec
     from rotcyl.elastic.coordinates import variant_name
 
     path = cache_dir() / f"{kind}-{variant_name(variant)}-{derivation_key()}.json"
-    if not refresh and path.is_file():
-        try:
-            return json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError):
-            pass  # a damaged cache entry is rebuilt below
-    data = _generate(variant) if kind == "elastic" else _generate_deflection(variant)
-    try:
-        _write_atomic(path, json.dumps(data))
-    except OSError:
-        pass  # a read-only cache folder costs speed, not correctness
-    return data
+    generate = _generate if kind == "elastic" else _generate_deflection
+    return cached_json(path, lambda: generate(variant), refresh)
 
 
 def load_derivation(variant: Sequence[str] = SPRINGS, refresh: bool = False) -> dict[str, object]:
