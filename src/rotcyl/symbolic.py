@@ -120,6 +120,41 @@ def _rot(theta: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
     return sp.cos(theta), sp.sin(theta)
 
 
+def tusi_loop(
+    phi: sp.Expr, r: sp.Expr
+) -> tuple[
+    tuple[sp.Expr, sp.Expr],
+    tuple[sp.Expr, sp.Expr],
+    tuple[sp.Expr, sp.Expr],
+    tuple[sp.Expr, sp.Expr],
+    tuple[sp.Expr, sp.Expr],
+]:
+    """Loop closure of the Tusi couple at block angle ``phi`` (MECHANISM.md), checked.
+
+    Pin A (rod stone) at 2r cos(phi) along the cylinder axis u, pin B (auxiliary stone)
+    at -2r sin(phi) along the groove axis w; both must sit on the crank at radius r on
+    opposite sides of E at crank angle 2 phi, which is verified symbolically.
+
+    Returns
+    -------
+    u, w, crank_axis, pin_a, pin_b : tuples of sympy expressions
+        (x, z) components [-, -, m, m, m].
+    """
+    u = _rot(phi)
+    w = (-u[1], u[0])
+    crank_axis = (r, sp.Integer(0))
+    s_rod, a_aux = 2 * r * sp.cos(phi), -2 * r * sp.sin(phi)
+    pin_a = (s_rod * u[0], s_rod * u[1])
+    pin_b = (a_aux * w[0], a_aux * w[1])
+    crank_dir = _rot(2 * phi)
+    for pin, sign in ((pin_a, 1), (pin_b, -1)):
+        for k in range(2):
+            gap = sp.simplify(sp.expand_trig(pin[k] - crank_axis[k] - sign * r * crank_dir[k]))
+            if gap != 0:
+                raise AssertionError(f"loop closure violated: {gap}")
+    return u, w, crank_axis, pin_a, pin_b
+
+
 def derive_rigid() -> SymbolicModel:
     """Derive T, V, D, J(phi) and the equation of motion of the rigid engine."""
     t = sp.Symbol("t", real=True)
@@ -127,23 +162,9 @@ def derive_rigid() -> SymbolicModel:
     p = parameter_symbols()
     r, e = p["r"], p["e"]
 
-    u = _rot(q)  # cylinder axis in the block
-    w = (-u[1], u[0])  # auxiliary-groove axis in the block
-    crank_axis = (r, sp.Integer(0))
-
-    # Loop closure (MECHANISM.md): pin A on the cylinder axis, pin B on the groove axis,
-    # both on the crank at radius r on opposite sides of E. Checked, not assumed, below.
-    s_rod = 2 * r * sp.cos(q)
-    a_aux = -2 * r * sp.sin(q)
+    u, w, crank_axis, pin_a, pin_b = tusi_loop(q, r)
     psi = 2 * q
-    pin_a = (s_rod * u[0], s_rod * u[1])
-    pin_b = (a_aux * w[0], a_aux * w[1])
-    crank_dir = _rot(psi)
-    for pin, sign in ((pin_a, 1), (pin_b, -1)):
-        for k in range(2):
-            gap = sp.simplify(sp.expand_trig(pin[k] - crank_axis[k] - sign * r * crank_dir[k]))
-            if gap != 0:
-                raise AssertionError(f"loop closure violated: {gap}")
+    s_rod = 2 * r * sp.cos(q)
 
     # Bodies: (name, mass, inertia about own centre of mass, centre of mass, angle).
     zero = sp.Integer(0)

@@ -63,7 +63,7 @@ import sympy as sp
 
 from rotcyl.elastic.coordinates import variant_name  # noqa: F401  (re-exported)
 from rotcyl.parameters import ELASTIC_SYMBOL_TABLE, SPRINGS, SYMBOL_TABLE
-from rotcyl.symbolic import BodyTerms
+from rotcyl.symbolic import BodyTerms, tusi_loop
 
 #: The generalised coordinate each spring adds, and its name in outputs.
 SPRING_COORDINATE: dict[str, str] = {
@@ -249,11 +249,6 @@ def _trig_reduce(expr: sp.Expr, phi: sp.Expr) -> sp.Expr:
     return sp.expand(rem).subs({s: sp.sin(phi), c: sp.cos(phi)})
 
 
-def _unit(theta: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
-    """Unit vector at angle theta from +x toward +z."""
-    return sp.cos(theta), sp.sin(theta)
-
-
 def _mechanism(
     p: dict[str, sp.Symbol],
     phys: dict[str, sp.Expr],
@@ -267,19 +262,8 @@ def _mechanism(
     """
     r, e = p["r"], p["e"]
     phi, th1, th2, x = phys["phi"], phys["theta1"], phys["theta2"], phys["x"]
-    u = _unit(phi)  # cylinder axis
-    w = (-u[1], u[0])  # auxiliary groove
-    crank_axis = (r, sp.Integer(0))
+    u, w, crank_axis, _pin_a, pin_b = tusi_loop(phi, r)  # loop closure, checked not assumed
     s_stone = 2 * r * sp.cos(phi)  # rod stone (pin A) on u
-    a_stone = -2 * r * sp.sin(phi)  # auxiliary stone (pin B) on w
-    pin_a = (s_stone * u[0], s_stone * u[1])
-    pin_b = (a_stone * w[0], a_stone * w[1])
-    crank_dir = _unit(2 * phi)
-    for pin, sign in ((pin_a, 1), (pin_b, -1)):  # loop closure, checked not assumed
-        for k in range(2):
-            gap = sp.simplify(sp.expand_trig(pin[k] - crank_axis[k] - sign * r * crank_dir[k]))
-            if gap != 0:
-                raise AssertionError(f"loop closure violated: {gap}")
 
     zero = sp.Integer(0)
     spec = (

@@ -74,6 +74,7 @@ def derivation_key() -> str:
         ("rotcyl.elastic", "derive.py"),
         ("rotcyl.elastic", "numeric.py"),
         ("rotcyl", "parameters.py"),
+        ("rotcyl", "symbolic.py"),  # the elastic derivation uses its loop closure
     ):
         digest.update((resources.files(package) / module).read_bytes())
     digest.update(metadata.version("sympy").encode())
