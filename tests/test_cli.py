@@ -10,21 +10,10 @@ import tomllib
 import numpy as np
 import pytest
 
+from helpers import run, write_config
 from rotcyl.cli import main
 from rotcyl.parameters import build_config
 from rotcyl.results import BASE_COLUMNS, read_timeseries
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def write_config(tmp_path, text):
-    path = tmp_path / "c.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 def test_simulate_writes_the_contract(tmp_path, capsys):

@@ -9,21 +9,10 @@ import tomllib
 
 import pytest
 
-from rotcyl.cli import main
+from helpers import run
+from helpers import write_config as write
 from rotcyl.parameters import ConfigError, build_config, preset_config, preset_text, to_toml
 from rotcyl.results import BASE_COLUMNS, read_timeseries
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def write(tmp_path, text):
-    path = tmp_path / "c.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 def test_stiffness_defaults_inf_and_round_trips():

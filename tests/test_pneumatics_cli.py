@@ -8,6 +8,7 @@ import tomllib
 
 import pytest
 
+from helpers import run, write_config
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, build_config, preset_config, to_toml
 from rotcyl.results import BASE_COLUMNS, read_timeseries
@@ -30,18 +31,6 @@ TANK = (
     "[tank]\nvolume = 0.01\ninitial_pressure = 2.0e7\n"
     "regulator_pressure = 6.0e5\nminimum_pressure = 6.0e5\n"
 )
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def write_config(tmp_path, text):
-    path = tmp_path / "c.toml"
-    path.write_text(text, encoding="utf-8")
-    return path
 
 
 @pytest.fixture(scope="module")
