@@ -22,8 +22,9 @@ import pytest
 
 from rotcyl.pneumatics.chamber import ChamberGeometry
 from rotcyl.pneumatics.config import Pneumatics
-from rotcyl.pneumatics.cycle import cycle_metrics, static_torque, steady_cycle
+from rotcyl.pneumatics.cycle import cycle_metrics, steady_cycle
 from rotcyl.pneumatics.gas import GAMMA_AIR
+from rotcyl.pneumatics.starting import static_torque
 
 PS, PA = 6.0e5, 101325.0
 TOL = 1e-3

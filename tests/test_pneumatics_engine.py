@@ -8,9 +8,12 @@ import numpy as np
 import pytest
 
 from rotcyl.pneumatics.config import Tank
-from rotcyl.pneumatics.cycle import cycle_metrics, static_torque, tank_run
-from rotcyl.pneumatics.engine import PneumaticEngine, simulate_pneumatic
+from rotcyl.pneumatics.cycle import cycle_metrics
+from rotcyl.pneumatics.engine import PneumaticEngine
+from rotcyl.pneumatics.run import simulate_pneumatic
 from rotcyl.pneumatics.shop_air import shop_air
+from rotcyl.pneumatics.starting import static_torque
+from rotcyl.pneumatics.tank_run import tank_run
 
 
 @pytest.fixture(scope="module")
@@ -115,9 +118,13 @@ def test_overload_stalls_cleanly(shop) -> None:
 
 def test_prescribed_speed_energy_balance(shop) -> None:
     config, pn = shop
-    res = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25)
-    np.testing.assert_allclose(res["omega_block"], 30.0)
-    assert res.energy_balance_residual() < 1e-8
+    # The energy counters are integrated with the state, so the residual is an
+    # integration error: below rtol, and shrinking with it.
+    coarse = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25)
+    fine = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25, rtol=1e-9, atol=1e-11)
+    np.testing.assert_allclose(coarse["omega_block"], 30.0)
+    assert coarse.energy_balance_residual() < config.simulation.rtol
+    assert fine.energy_balance_residual() < 1e-9
 
 
 def test_tank_run_to_depletion(shop) -> None:

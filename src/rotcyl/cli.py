@@ -85,7 +85,7 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
 def _simulate_pneumatic(config: EngineConfig, out: str) -> int:
     """``rotcyl simulate`` of a config with ``[pneumatics]``: the coupled compressed-air run."""
     from rotcyl import plotting
-    from rotcyl.pneumatics.engine import simulate_pneumatic
+    from rotcyl.pneumatics.run import simulate_pneumatic
     from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
 
     assert config.pneumatics is not None

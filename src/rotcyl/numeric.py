@@ -188,6 +188,15 @@ class RigidModel:
             *(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values)
         )
 
+    def terms_at(self, phi: float) -> tuple[float, float, float, float, float, float]:
+        """J, J', V, V', c and Q at one block angle ``phi`` [rad], as floats.
+
+        The scalar path of :meth:`terms` for right-hand sides called once per step:
+        the same compiled function, without broadcasting and copying six arrays.
+        """
+        j, dj, v, dv, c, q = self._terms(float(phi), *self.params)
+        return float(j), float(dj), float(v), float(dv), float(c), float(q)
+
     def acceleration(self, phi: ArrayLike, omega: ArrayLike) -> FloatArray:
         """Block angular acceleration from the equation of motion [rad/s^2]."""
         phi, omega = np.broadcast_arrays(np.asarray(phi, float), np.asarray(omega, float))

@@ -1,4 +1,4 @@
-"""Cycle metrics, cyclic steady state at a prescribed speed, and the static starting torque.
+"""Cycle metrics of a run, and the cyclic steady state at a prescribed speed.
 
 One engine cycle is one block revolution: each chamber expands from its TDC to its BDC
 and exhausts back once per revolution (both cylinders work every revolution, half a
@@ -26,18 +26,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
-from scipy.optimize import brentq
 
-from rotcyl.numeric import FloatArray
 from rotcyl.parameters import EngineConfig
-from rotcyl.pneumatics import chamber, flow, valve
-from rotcyl.pneumatics.config import Pneumatics, Tank
-from rotcyl.pneumatics.engine import M_SUPPLY, WORK, PneumaticEngine, SolverError, _tolerances
+from rotcyl.pneumatics import flow
+from rotcyl.pneumatics.config import Pneumatics
+from rotcyl.pneumatics.engine import M_SUPPLY, WORK, PneumaticEngine
 from rotcyl.pneumatics.gas import R_AIR
+from rotcyl.pneumatics.run import assemble_result, solver_settings
 from rotcyl.results import SimulationResult
 
 
@@ -104,7 +102,7 @@ def cycle_metrics(
     Parameters
     ----------
     result : SimulationResult
-        A pneumatic run (from :func:`rotcyl.pneumatics.engine.simulate_pneumatic`).
+        A pneumatic run (from :func:`rotcyl.pneumatics.run.simulate_pneumatic`).
     pneumatics : Pneumatics
         Its drive (ambient and supply state for the efficiency).
     t_start : float, optional
@@ -233,7 +231,7 @@ def steady_cycle(
     engine : PneumaticEngine, optional
         A prepared engine for ``config`` and ``pneumatics``.
     method, rtol, atol, **solver_options
-        As :func:`rotcyl.pneumatics.engine.simulate_pneumatic`.
+        As :func:`rotcyl.pneumatics.run.simulate_pneumatic`.
 
     Returns
     -------
@@ -242,7 +240,7 @@ def steady_cycle(
     if not omega > 0.0:
         raise ValueError(f"omega = {omega!r} is invalid: allowed is a speed > 0 [rad/s]")
     eng = engine if engine is not None else PneumaticEngine(config, pneumatics)
-    method, rtol, atol = _tolerances(config, method, rtol, atol)
+    method, rtol, atol = solver_settings(config, method, rtol, atol)
     # a step may not jump over a whole valve window
     shortest = min(
         pneumatics.admission_end - pneumatics.admission_start,
@@ -289,7 +287,7 @@ def steady_cycle(
         "cyclic_change": change,
         "cyclic_tolerance": tol,
     }
-    result = eng.result([seg], solver)
+    result = assemble_result(eng, [seg], solver)
     metrics = cycle_metrics(result, pneumatics, t_start=float(seg.t[0]))
     return SteadyCycle(
         metrics=metrics,
@@ -299,153 +297,3 @@ def steady_cycle(
         change=change,
         tolerance=tol,
     )
-
-
-def _steady_pressure(pn: Pneumatics, p_supply: float, f_s: float, f_e: float) -> float:
-    """Chamber pressure at rest for given open fractions (flows balance) [Pa]."""
-    p_a = pn.ambient_pressure
-    if f_s > 0.0 and f_e == 0.0:
-        return p_supply
-    if f_e > 0.0 and f_s == 0.0:
-        return p_a
-    t_s = pn.supply_temperature
-
-    def balance(p: float) -> float:
-        inflow = flow.mass_flow(
-            p_supply, t_s, p, t_s, f_s * pn.supply_conductance, pn.supply_critical_ratio
-        )
-        outflow = flow.mass_flow(
-            p,
-            t_s,
-            p_a,
-            pn.ambient_temperature,
-            f_e * pn.exhaust_conductance,
-            pn.exhaust_critical_ratio,
-        )
-        return float(inflow - outflow)
-
-    return float(brentq(balance, p_a, p_supply, xtol=1e-9 * p_supply))
-
-
-def static_torque(
-    config: EngineConfig,
-    pneumatics: Pneumatics,
-    phi: ArrayLike,
-    supply_pressure: float | None = None,
-    closed: Literal["ambient", "isothermal"] = "ambient",
-) -> dict[str, FloatArray]:
-    """Static starting torque of the air against block angle.
-
-    Each chamber is at the pressure its open ports give at rest: the supply pressure
-    if only the supply port is open, ambient if only the exhaust is open, the pressure
-    where the two ISO 6358 flows balance if both are (overlapping windows). A chamber
-    with both ports shut holds
-
-    * ``closed="ambient"``: ambient pressure (a stopped engine's trapped air has leaked
-      away; the conservative choice), or
-    * ``closed="isothermal"``: the pressure it had when its last port shut, changed
-      isothermally with the volume since (the engine creeping forward by hand).
-
-    The torque is Q_pneu = (p1 - p2) 2 r A sin φ; it vanishes at both dead centres
-    φ = 0, π whatever the pressures, and wherever p1 = p2.
-
-    Parameters
-    ----------
-    config : EngineConfig
-        Geometry.
-    pneumatics : Pneumatics
-        Valve and supply.
-    phi : array_like
-        Block angles [rad].
-    supply_pressure : float, optional
-        Supply pressure [Pa]; default ``pneumatics.supply_pressure``.
-    closed : {"ambient", "isothermal"}
-        Pressure of a chamber with both ports shut (see above).
-
-    Returns
-    -------
-    dict of ndarray
-        ``phi`` [rad], ``torque`` [N m], ``p1``, ``p2`` [Pa].
-    """
-    pn = pneumatics
-    p_s = pn.supply_pressure if supply_pressure is None else supply_pressure
-    if not p_s > pn.ambient_pressure:
-        raise ValueError(f"supply_pressure = {p_s!r} is invalid: allowed is > ambient_pressure")
-    phi = np.atleast_1d(np.asarray(phi, dtype=float))
-    geo = chamber.ChamberGeometry(
-        config.geometry.bore, config.geometry.crank_radius, pn.dead_volume
-    )
-    volume, dvolume = geo.volumes(phi)
-    f_s, f_e = valve.open_fractions(phi, pn)
-    pressure = np.empty_like(volume)
-    for i, tdc in enumerate(valve.TDC_ANGLES):
-        for k in range(phi.size):
-            if f_s[i, k] > 0.0 or f_e[i, k] > 0.0:
-                pressure[i, k] = _steady_pressure(pn, p_s, float(f_s[i, k]), float(f_e[i, k]))
-            elif closed == "ambient":
-                pressure[i, k] = pn.ambient_pressure
-            else:
-                theta = phi[k] - tdc
-                since_adm = (theta - pn.admission_end + 1e-9) % (2.0 * math.pi)
-                since_exh = (theta - pn.exhaust_end + 1e-9) % (2.0 * math.pi)
-                shut_at, p_shut = (
-                    (pn.admission_end, p_s)
-                    if since_adm < since_exh
-                    else (pn.exhaust_end, pn.ambient_pressure)
-                )
-                v_shut = geo.volumes(float(shut_at + tdc))[0][i]
-                pressure[i, k] = p_shut * v_shut / volume[i, k]
-    torque = chamber.pneumatic_torque(pressure, dvolume, pn.ambient_pressure)
-    return {"phi": phi, "torque": torque, "p1": pressure[0], "p2": pressure[1]}
-
-
-def tank_run(
-    config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank,
-    **options: Any,
-) -> dict[str, Any]:
-    """Run on the tank to depletion (or to ``tank.minimum_pressure``) under the load.
-
-    The tank's isothermal exergy (ideal gas, at the ambient temperature T_a)::
-
-        X = p_a V [ (p0/p_a) ln(p0/p_a) - p0/p_a + 1 ]   with p0 the initial pressure
-
-    Parameters
-    ----------
-    config : EngineConfig
-        Mechanism, loads, initial state; ``simulation.t_end`` bounds the run.
-    pneumatics : Pneumatics
-        The drive (its supply pressure is replaced by the regulator's).
-    tank : Tank
-        The tank.
-    **options
-        Passed to :func:`rotcyl.pneumatics.engine.simulate_pneumatic`.
-
-    Returns
-    -------
-    dict
-        ``result``, ``run_time`` [s], ``shaft_work`` [J], ``exergy`` [J],
-        ``exergy_fraction`` [-], ``depleted``, ``stalled``.
-    """
-    from rotcyl.pneumatics.engine import simulate_pneumatic
-
-    result = simulate_pneumatic(config, pneumatics, tank, **options)
-    c = result.columns
-    load_work = -(c["work_external"][-1] - c["work_indicated1"][-1] - c["work_indicated2"][-1])
-    ratio = tank.initial_pressure / pneumatics.ambient_pressure
-    exergy = pneumatics.ambient_pressure * tank.volume * (ratio * math.log(ratio) - ratio + 1.0)
-    if not (result.solver["depleted"] or result.solver["stalled"]):
-        raise SolverError(
-            "tank run did not end: raise simulation.t_end (the tank was not depleted "
-            f"by t = {result.t[-1]:g} s)"
-        )
-    return {
-        "result": result,
-        "run_time": float(result.t[-1]),
-        "shaft_work": float(load_work),
-        "exergy": exergy,
-        "exergy_fraction": float(load_work / exergy),
-        "depleted": bool(result.solver["depleted"]),
-        "stalled": bool(result.solver["stalled"]),
-    }

@@ -38,7 +38,6 @@ work.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -50,8 +49,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics import chamber, flow, valve
 from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
 from rotcyl.pneumatics.gas import make_gas
-from rotcyl.results import SimulationResult, sample_times
-from rotcyl.simulate import SolverError, mechanism_columns
+from rotcyl.simulate import SolverError
 
 Mode = Literal["free", "held", "prescribed"]
 
@@ -138,21 +136,6 @@ class PneumaticEngine:
         self.flow_coefficients = flow.laminar_coefficients(self.critical_ratios)
         self.release_threshold = 1e-9 * (p_s - self.p_amb) * 2.0 * self.geometry.crank_radius
         self.release_threshold *= self.geometry.piston_area
-
-    def _rigid_terms(self, phi: float) -> tuple[float, float, float, float, float, float]:
-        """J, J', V, V', c, Q_mech at one angle, as floats.
-
-        ``RigidModel.terms`` broadcasts and copies six arrays per call, a third of the
-        right-hand side's time; for one angle the compiled function it wraps is called
-        directly (same code, same numbers). TODO(lead): a public scalar accessor on
-        ``RigidModel`` would remove the private access.
-        """
-        compiled = getattr(self.rigid, "_terms", None)
-        if compiled is None:
-            t = self.rigid.terms(phi)
-            return float(t.J), float(t.dJ), float(t.V), float(t.dV), float(t.c), float(t.Q)
-        j, dj, v, dv, c, q = compiled(phi, *self.rigid.params)
-        return float(j), float(dj), float(v), float(dv), float(c), float(q)
 
     # ------------------------------------------------------------------ states
 
@@ -243,7 +226,7 @@ class PneumaticEngine:
         )
         q_pneu = float(chamber.pneumatic_torque(state.p, dvolume, self.p_amb))
 
-        j, dj, v_pot, dv, c, q_mech = self._rigid_terms(phi)
+        j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
         hold = 0.0
         if mode == "free":
             alpha = (q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega) / j
@@ -427,232 +410,3 @@ class PneumaticEngine:
                 f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
             )
         return Segment(t=t, y=y, mode=mode), event, t_stop
-
-    # ------------------------------------------------------------------ results
-
-    def result(self, segments: list[Segment], solver: dict[str, Any]) -> SimulationResult:
-        """Assemble the SimulationResult of one run from its segments."""
-        ts, ys, diags = [], [], []
-        for seg in segments:
-            for k in range(seg.t.size):
-                if ts and seg.t[k] <= ts[-1]:
-                    continue  # the first sample of a segment repeats the last of the one before
-                ts.append(float(seg.t[k]))
-                ys.append(seg.y[:, k])
-                try:
-                    diags.append(self.evaluate(seg.y[:, k], seg.mode, strict=True)[1])
-                except ValueError as exc:
-                    raise SolverError(f"solve_ivp failed: sampled state invalid ({exc})") from exc
-        t = np.asarray(ts)
-        y = np.column_stack(ys)
-
-        def col(key: str, idx: int | None = None) -> FloatArray:
-            if idx is None:
-                return np.array([float(d[key]) for d in diags])
-            return np.array([float(d[key][idx]) for d in diags])
-
-        phi, omega, alpha, j = y[PHI], y[OMEGA], col("alpha"), col("J")
-        columns = mechanism_columns(self.config, t, phi, omega, alpha)
-        columns.update(
-            energy_kinetic=0.5 * j * omega**2,
-            energy_potential=col("V_pot"),
-            energy_dissipated=y[E_DISS],
-            work_external=y[W_EXT],
-            reduced_inertia=j,
-        )
-        for key in ("p", "T", "V"):
-            for i in (0, 1):
-                columns[f"{key}{i + 1}"] = col(key, i)
-        for i in (0, 1):
-            columns[f"m{i + 1}"] = y[MASS][i]
-        for i in (0, 1):
-            columns[f"mdot_supply{i + 1}"] = col("mdot_supply", i)
-            columns[f"mdot_exhaust{i + 1}"] = col("mdot_exhaust", i)
-        for i in (0, 1):
-            columns[f"valve_supply{i + 1}"] = col("f_supply", i)
-            columns[f"valve_exhaust{i + 1}"] = col("f_exhaust", i)
-        columns["torque_pneumatic"] = col("torque_pneumatic")
-        columns["torque_hold"] = col("torque_hold")
-        columns["p_supply"] = col("p_supply")
-        columns["mass_supply"] = y[M_SUPPLY].sum(axis=0)
-        columns["mass_exhaust"] = y[M_EXHAUST].sum(axis=0)
-        for i in (0, 1):
-            columns[f"work_indicated{i + 1}"] = y[WORK][i]
-            columns[f"enthalpy_in{i + 1}"] = y[ENTHALPY][i]
-            columns[f"heat_wall{i + 1}"] = y[HEAT][i]
-            columns[f"internal_energy{i + 1}"] = y[MASS][i] * col("u", i)
-        if self.tank is not None:
-            columns["p_tank"] = col("p_tank")
-            columns["T_tank"] = col("T_tank")
-            columns["m_tank"] = y[M_TANK]
-            columns["internal_energy_tank"] = y[M_TANK] * col("u_tank")
-        return SimulationResult(
-            model="rigid-pneumatic", config=self.config, t=t, columns=columns, solver=solver
-        )
-
-
-def _tolerances(config: EngineConfig, method: str | None, rtol: float | None, atol: float | None):
-    sim = config.simulation
-    if method is None:
-        method = sim.method if sim.method in IMPLICIT_METHODS else "LSODA"
-    return (
-        method,
-        (rtol if rtol is not None else sim.rtol),
-        (atol if atol is not None else sim.atol),
-    )
-
-
-def simulate_pneumatic(
-    config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank | None = None,
-    *,
-    prescribed_speed: float | None = None,
-    t_end: float | None = None,
-    output_dt: float | None = None,
-    method: str | None = None,
-    rtol: float | None = None,
-    atol: float | None = None,
-    engine: PneumaticEngine | None = None,
-    **solver_options: Any,
-) -> SimulationResult:
-    """Run the compressed-air engine from ``config.initial``.
-
-    A start from rest (``initial.omega_block == 0``) first holds the shaft while the
-    chambers fill, and releases it when the drive torque exceeds the load (the net
-    torque on the shaft at rest, Q_mech + Q_pneu - V', passes a threshold of 1e-9 of
-    the peak pneumatic torque). If it never does, e.g. at a dead centre where
-    Q_pneu = 0 whatever the pressures, the run ends stalled at t = 0. A running engine
-    whose speed falls to zero (a stall under load) ends the run there. Neither is an
-    error: ``solver["stalled"]`` is True and ``solver["stall_time"]`` says when.
-
-    Parameters
-    ----------
-    config : EngineConfig
-        Mechanism, loads, initial state and simulation settings.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; the run also ends when it is depleted
-        (``solver["depleted"]``).
-    prescribed_speed : float, optional
-        Hold the block at this constant speed [rad/s] instead (cycle analysis).
-    t_end, output_dt : float, optional
-        Duration and sampling interval [s]; default from ``config.simulation``.
-    method : str, optional
-        ``solve_ivp`` method; default ``config.simulation.method`` if it is implicit
-        (LSODA, Radau, BDF), else LSODA: the chamber equations are stiff.
-    rtol, atol : float, optional
-        Tolerances; default ``config.simulation``. ``atol`` applies to the scaled state.
-    engine : PneumaticEngine, optional
-        A prepared engine (saves compiling the rigid model again).
-    **solver_options
-        Passed to ``solve_ivp``.
-
-    Returns
-    -------
-    SimulationResult
-        The base columns and p1, p2, T1, T2, V1, V2, m1, m2, mdot_supply1/2,
-        mdot_exhaust1/2, valve_supply1/2, valve_exhaust1/2, torque_pneumatic,
-        torque_hold, p_supply, mass_supply, mass_exhaust, work_indicated1/2,
-        enthalpy_in1/2, heat_wall1/2, internal_energy1/2 (and the tank columns).
-
-    Raises
-    ------
-    SolverError
-        ``RuntimeError("solve_ivp failed: ...")`` when the integration fails.
-    """
-    eng = engine if engine is not None else PneumaticEngine(config, pneumatics, tank)
-    sim = config.simulation
-    t_end = sim.t_end if t_end is None else t_end
-    output_dt = sim.output_dt if output_dt is None else output_dt
-    method, rtol, atol = _tolerances(config, method, rtol, atol)
-    t_eval = sample_times(t_end, output_dt)
-    tank_events = ("depleted",) if tank is not None else ()
-
-    start = time.perf_counter()
-    segments: list[Segment] = []
-    info: dict[str, Any] = {"stalled": False, "stall_time": None, "depleted": False}
-    if prescribed_speed is not None:
-        y0 = eng.initial_state(config.initial.phi_block, prescribed_speed)
-        seg, event, t_stop = eng.integrate(
-            y0,
-            (0.0, t_end),
-            t_eval,
-            "prescribed",
-            method=method,
-            rtol=rtol,
-            atol=atol,
-            events=tank_events,
-            **solver_options,
-        )
-        segments.append(seg)
-        info["depleted"] = event == "depleted"
-        mode_text = "prescribed"
-    else:
-        y0 = eng.initial_state(config.initial.phi_block, config.initial.omega_block)
-        t0 = 0.0
-        event = None
-        mode_text = "free"
-        if config.initial.omega_block == 0.0:
-            _, d0 = eng.evaluate(y0, "held")
-            if d0["net_torque_at_rest"] <= eng.release_threshold:
-                seg, event, t0 = eng.integrate(
-                    y0,
-                    (0.0, t_end),
-                    t_eval,
-                    "held",
-                    method=method,
-                    rtol=rtol,
-                    atol=atol,
-                    events=("release", *tank_events),
-                    **solver_options,
-                )
-                segments.append(seg)
-                y0 = seg.y[:, -1].copy()
-                y0[OMEGA] = 0.0
-                if event is None:
-                    info.update(
-                        stalled=True,
-                        stall_time=0.0,
-                        stall_reason=(
-                            "the drive torque never exceeded the load at the start angle "
-                            f"phi = {config.initial.phi_block:g} rad"
-                        ),
-                    )
-                elif event == "depleted":
-                    info["depleted"] = True
-        if not info["stalled"] and event != "depleted" and t0 < t_end:
-            rest = t_eval[t_eval > t0]
-            seg, event, t_stop = eng.integrate(
-                y0,
-                (t0, t_end),
-                rest,
-                "free",
-                method=method,
-                rtol=rtol,
-                atol=atol,
-                events=("stall", *tank_events),
-                **solver_options,
-            )
-            segments.append(seg)
-            if event == "stall":
-                info.update(
-                    stalled=True,
-                    stall_time=t_stop,
-                    stall_reason="the block speed fell to zero under load",
-                )
-            info["depleted"] = event == "depleted"
-        if config.initial.omega_block == 0.0 and segments and segments[0].mode == "held":
-            info["release_time"] = None if info["stall_time"] == 0.0 else t0
-    wall = time.perf_counter() - start
-    solver = {
-        "method": method,
-        "rtol": rtol,
-        "atol": atol,
-        "mode": mode_text,
-        "prescribed_speed": prescribed_speed,
-        "wall_time_s": wall,
-        **info,
-    }
-    return eng.result(segments, solver)

@@ -13,8 +13,11 @@ and their reasons:
   part of the expansion work at a moderate air use), exhaust 170° → 350° (opens 10°
   before BDC for blow-down; closes 10° before TDC, recompressing the residual air a
   little to cushion the dead volume), 10° cosine ramps. Windows do not overlap.
-* ISO 6358 paths: supply C = 1.0 dm^3/(s bar) (a 1/4" valve path), exhaust
-  C = 1.5 dm^3/(s bar), b = 0.3 for both (typical catalogue values).
+* ISO 6358 paths: supply C = 4 dm^3/(s bar) (a 3/8" line and an 8 mm port through
+  the turning plate, effective area S ≈ 5 C = 20 mm^2), exhaust C = 6 dm^3/(s bar) (a
+  wider slot, no line), b = 0.3 for both (typical catalogue values). A 1/4" path of
+  C = 1 dm^3/(s bar) chokes the engine: its mean torque falls from 6.2 N m at 30 rad/s to
+  0.3 N m at 100 rad/s; with these values it is 8.7 and 6.9 N m.
 * wall heat transfer h = 50 W/(m^2 K) to a wall at 20 °C: between the adiabatic and
   isothermal limits, as in small pneumatic cylinders.
 * masses: estimates for a 32 mm engine (aluminium block 3e-3 kg m^2, piston unit
