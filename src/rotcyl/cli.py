@@ -129,6 +129,89 @@ def _refuse_pneumatics(config: EngineConfig, command: str) -> None:
         )
 
 
+def _require_pneumatics(config: EngineConfig, command: str, tank: bool = False) -> None:
+    if config.pneumatics is None:
+        raise ConfigError(
+            f"'rotcyl {command}' needs a [pneumatics] section: allowed is a compressed-air "
+            "config (see 'rotcyl show-config shop-air')"
+        )
+    if tank and config.tank is None:
+        raise ConfigError(
+            f"'rotcyl {command}' needs a [tank] section: allowed is a config with [pneumatics] "
+            "and [tank] (see 'rotcyl show-config pneumobil')"
+        )
+
+
+def _cmd_map(args: argparse.Namespace) -> int:
+    from rotcyl.pneumatics.opmap import write_map
+    from rotcyl.ranges import parse_range
+    from rotcyl.results import atomic_output_dir
+
+    speeds = parse_range(
+        args.speeds, "--speeds", "block speeds in rad/s", "20:150:10", minimum_count=1, above=0.0
+    )
+    pressures = parse_range(
+        args.pressures,
+        "--pressures",
+        "absolute supply pressures in Pa",
+        "4e5:1e6:10",
+        minimum_count=1,
+        above=0.0,
+    )
+    config = load_config(args.config, args.set)
+    _require_pneumatics(config, "map")
+    with atomic_output_dir(args.out) as tmp:
+        doc = write_map(
+            config,
+            tmp,
+            speeds,
+            pressures,
+            workers=args.workers,
+            tol=args.tol,
+            progress=not args.no_progress,
+        )
+    print(doc["message"])
+    return 0
+
+
+def _cmd_flywheel(args: argparse.Namespace) -> int:
+    from rotcyl.pneumatics.flywheel import write_flywheel
+    from rotcyl.results import atomic_output_dir
+
+    config = load_config(args.config, args.set)
+    _require_pneumatics(config, "flywheel")
+    with atomic_output_dir(args.out) as tmp:
+        doc = write_flywheel(config, tmp, cs=args.cs, speed=args.speed)
+    print(doc["message"])
+    return 0
+
+
+def _cmd_tank(args: argparse.Namespace) -> int:
+    from rotcyl.pneumatics.tank_run import write_tank
+    from rotcyl.results import atomic_output_dir
+
+    config = load_config(args.config, args.set)
+    _require_pneumatics(config, "tank", tank=True)
+    with atomic_output_dir(args.out) as tmp:
+        doc = write_tank(config, tmp, method=args.method)
+    print(doc["message"])
+    return 0
+
+
+def _cmd_starting_torque(args: argparse.Namespace) -> int:
+    from rotcyl.pneumatics.starting import write_starting_torque
+    from rotcyl.results import atomic_output_dir
+
+    config = load_config(args.config, args.set)
+    _require_pneumatics(config, "starting-torque")
+    with atomic_output_dir(args.out) as tmp:
+        doc = write_starting_torque(
+            config, tmp, pressure=args.pressure, points=args.points, closed=args.closed
+        )
+    print(doc["message"])
+    return 0
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from rotcyl.compare import run_compare
     from rotcyl.results import atomic_output_dir
@@ -274,6 +357,36 @@ def _add_run_arguments(
     )
 
 
+def _positive_int(option: str, low: int = 1, high: int = 4096) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            value = low - 1
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"{option} {text!r} is invalid: allowed is an integer {low} <= n <= {high}"
+            )
+        return value
+
+    return parse
+
+
+def _bounded_float(option: str, low: float, high: float) -> Any:
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            value = float("nan")
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(
+                f"{option} {text!r} is invalid: allowed is a number {low:g} <= x <= {high:g}"
+            )
+        return value
+
+    return parse
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``rotcyl``."""
     parser = _Parser(
@@ -318,6 +431,91 @@ def build_parser() -> argparse.ArgumentParser:
         "(default 0 to past the first 1x critical speed)",
     )
     p.set_defaults(func=_cmd_modes)
+
+    p = sub.add_parser(
+        "map",
+        help="operating map at constant speeds and supply pressures: map.csv, summary.json, figures/",
+    )
+    _add_run_arguments(p, "TOML configuration file with [pneumatics]")
+    p.add_argument(
+        "--speeds", required=True, metavar="A:B:N", help="N block speeds from A to B [rad/s], A > 0"
+    )
+    p.add_argument(
+        "--pressures",
+        required=True,
+        metavar="A:B:N",
+        help="N absolute supply pressures from A to B [Pa], each above ambient",
+    )
+    p.add_argument(
+        "--workers",
+        type=_positive_int("--workers"),
+        default=None,
+        help="parallel processes (default: one per CPU core)",
+    )
+    p.add_argument(
+        "--tol",
+        type=_bounded_float("--tol", 1e-9, 1e-1),
+        default=1e-4,
+        help="cyclic steady state: relative change between revolutions (default 1e-4)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    p.set_defaults(func=_cmd_map)
+
+    p = sub.add_parser(
+        "flywheel",
+        help="flywheel for a speed-fluctuation coefficient Cs, verified by simulation",
+    )
+    _add_run_arguments(p, "TOML configuration file with [pneumatics]")
+    p.add_argument(
+        "--cs",
+        required=True,
+        type=_bounded_float("--cs", 1e-4, 0.5),
+        help="target speed-fluctuation coefficient (w_max - w_min) / w_mean [-]",
+    )
+    p.add_argument(
+        "--speed",
+        type=_bounded_float("--speed", 1e-3, 1e4),
+        default=None,
+        help="operating block speed [rad/s] (default: the steady running speed under the load)",
+    )
+    p.set_defaults(func=_cmd_flywheel)
+
+    p = sub.add_parser(
+        "tank", help="run on the [tank] to depletion: run time, shaft work, exergy fraction"
+    )
+    _add_run_arguments(p, "TOML configuration file with [pneumatics] and [tank]")
+    p.add_argument(
+        "--method",
+        choices=("averaged", "full"),
+        default="averaged",
+        help="cycle-averaged tank run (default, fast) or the full coupled simulation",
+    )
+    p.set_defaults(func=_cmd_tank)
+
+    p = sub.add_parser(
+        "starting-torque",
+        help="static starting torque of the air against block angle: CSV, summary.json, figure",
+    )
+    _add_run_arguments(p, "TOML configuration file with [pneumatics]")
+    p.add_argument(
+        "--pressure",
+        type=_bounded_float("--pressure", 1.0, 1e8),
+        default=None,
+        help="absolute supply pressure [Pa] (default pneumatics.supply_pressure)",
+    )
+    p.add_argument(
+        "--points",
+        type=_positive_int("--points", 8, 100000),
+        default=721,
+        help="block angles over one revolution (default 721)",
+    )
+    p.add_argument(
+        "--closed",
+        choices=("ambient", "isothermal"),
+        default="ambient",
+        help="pressure of a chamber with both ports shut (default ambient)",
+    )
+    p.set_defaults(func=_cmd_starting_torque)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)

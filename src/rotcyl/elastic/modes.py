@@ -61,6 +61,7 @@ from scipy.optimize import brentq
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import ConfigError, EngineConfig
+from rotcyl.ranges import parse_range
 
 #: Angles over one revolution for the averages and the frozen-angle bands.
 N_ANGLES = 64
@@ -529,21 +530,7 @@ def parse_speeds(text: str) -> FloatArray:
     ConfigError
         Unless a and b are finite numbers with a < b and n is an integer 2..2000.
     """
-    bad = ConfigError(
-        f"--speeds {text!r} is invalid: expected a:b:n block speeds in rad/s with a < b "
-        "and an integer 2 <= n <= 2000, e.g. 0:150:61"
-    )
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise bad
-    try:
-        a, b = float(parts[0]), float(parts[1])
-        n = int(parts[2])
-    except ValueError:
-        raise bad from None
-    if not (math.isfinite(a) and math.isfinite(b) and a < b and 2 <= n <= 2000):
-        raise bad
-    return np.linspace(a, b, n)
+    return parse_range(text, "--speeds", "block speeds in rad/s", "0:150:61")
 
 
 def default_speeds(analysis: ModalAnalysis, speed: float) -> FloatArray:
