@@ -48,7 +48,7 @@ def _free_mean_speed(inertia: float, t_end: float) -> tuple[float, float, float]
     return op.speed, last.omega_mean, last.speed_fluctuation
 
 
-def test_free_run_settles_at_the_running_speed_to_second_order() -> None:
+def test_free_run_settles_at_the_running_speed_in_proportion_to_cs() -> None:
     """|mean free speed - w*| / w* shrinks in proportion to Cs (a 4x flywheel halves Cs).
 
     First order: the drive torque depends on the speed, and the speed ripple is
