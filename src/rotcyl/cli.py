@@ -241,6 +241,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
 def _cmd_derive(args: argparse.Namespace) -> int:
     if args.model == "elastic":
         return _derive_elastic(args)
+    if args.model == "pneumatic":
+        return _derive_pneumatic(args)
     from rotcyl.numeric import load_derivation
 
     data = load_derivation()
@@ -310,6 +312,43 @@ def _derive_elastic(args: argparse.Namespace) -> int:
         ("Equations of motion (Lagrange, 2nd kind)", ["equation of motion"]),
     ]
     _print_sections(shown, sections)
+    return 0
+
+
+def _derive_pneumatic(args: argparse.Namespace) -> int:
+    from rotcyl.pneumatics.derive import (
+        CONSTITUTIVE,
+        PNEUMATIC_SYMBOLS,
+        derive_pneumatic,
+        pneumatic_text,
+    )
+
+    shown = pneumatic_text(derive_pneumatic(), latex=args.latex)
+    print(
+        "Compressed-air drive: two chambers on the rigid model; states phi, omega and per "
+        "chamber the air mass m and temperature T."
+    )
+    print("Symbols:")
+    for name, key, unit, meaning in PNEUMATIC_SYMBOLS:
+        print(f"  {name:9s} = {key:40s} [{unit}]  {meaning}")
+    sections = [
+        (
+            "Chamber volumes from the rod pin's stroke coordinate",
+            ["s (rod pin along u)", "V1", "V2"],
+        ),
+        ("Their derivatives", ["dV1/dphi", "dV2/dphi"]),
+        ("Generalised force by virtual work (= sum (p_i - p_a) dV_i/dphi)", ["Q_pneu"]),
+        ("Mass balance of a chamber", ["dm/dt"]),
+        ("Energy balance of a chamber, ideal gas (U = m c_v T)", ["dT/dt", "Vdot", "p"]),
+    ]
+    _print_sections(shown, sections)
+    print(
+        "\n== Coupled equation of motion\n"
+        "J phi'' + 1/2 J' phi'^2 + V' + c phi' = Q + Q_pneu   (J, V, c, Q: 'rotcyl derive')"
+    )
+    print("\n== Constitutive laws")
+    for title, text in CONSTITUTIVE:
+        print(f"{title}: {text}")
     return 0
 
 
@@ -412,9 +451,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--latex", action="store_true", help="print LaTeX instead of text")
     p.add_argument(
         "--model",
-        choices=("rigid", "elastic"),
+        choices=("rigid", "elastic", "pneumatic"),
         default="rigid",
-        help="rigid 1-DOF model (default) or the elastic model: M, C, B, K, G, F",
+        help="rigid 1-DOF model (default), the elastic model (M, C, B, K, G, F) or the "
+        "compressed-air drive (volumes, torque, chamber balances)",
     )
     p.set_defaults(func=_cmd_derive)
 
