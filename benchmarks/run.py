@@ -12,7 +12,11 @@ number is the best of a few repeats and only ratios are meant to be compared).
 5. the 2 s paper case with realistic steel compliance (preset ``steel``: rod k1 = 4.75e8 N/m,
    shafts k2 = 1.549e4 and k3 = 8.458e3 N m/rad) through the elastic model: wall time, the
    integrator it chose and why, its ratio to the rigid run, the same run forced onto
-   DOP853, and the modal analysis with its Campbell diagram.
+   DOP853, and the modal analysis with its Campbell diagram;
+6. the compressed-air drive (preset ``shop-air``): one steady cycle at 100 rad/s (with
+   the revolutions it took to converge), and the 10 x 10 operating map (speeds 20..200
+   rad/s, pressures 0.4..1 MPa) on one worker and in parallel, with the speed-up
+   (target: under 60 s on 2 cores); over the target, a profile of one steady cycle.
 """
 
 from __future__ import annotations
@@ -240,6 +244,7 @@ def main() -> int:
         f"rigid at rtol {rtol:g} {r_off_t:.4f} s (error {e_r:.1e}), ratio {m_off_t / r_off_t:.0f}x"
     )
     bench_elastic()
+    bench_pneumatics()
     return 0
 
 
@@ -289,6 +294,54 @@ def bench_elastic() -> None:
     crit = ", ".join(f"{c.rpm:.0f} rpm ({c.spring} {c.order}x)" for c in diagram.critical)
     print(f"   modes at 20 rad/s            {modes_t:8.3f} s   {freqs}")
     print(f"   Campbell, 61 speeds          {camp_t:8.3f} s   critical: {crit}")
+
+
+def bench_pneumatics() -> None:
+    """Section 6: the shop-air compressed-air drive, one steady cycle and the operating map."""
+    from rotcyl.pneumatics.cycle import steady_cycle
+    from rotcyl.pneumatics.engine import PneumaticEngine
+    from rotcyl.pneumatics.opmap import operating_map
+    from rotcyl.pneumatics.shop_air import shop_air
+
+    print()
+    config, pn = shop_air()
+    engine = PneumaticEngine(config, pn)
+    cycle_t, sc = best_of(lambda: steady_cycle(config, pn, 100.0, engine=engine))
+    m = sc.metrics
+    print("6. compressed-air drive (preset shop-air)")
+    print(
+        f"   steady cycle at 100 rad/s   {cycle_t:8.3f} s   {sc.cycles} revolutions to a change "
+        f"of {sc.change:.1e} (tol {sc.tolerance:g}); {m.mean_torque:.3f} N m, "
+        f"{m.shaft_power:.1f} W, efficiency {m.isothermal_efficiency:.3f}"
+    )
+    speeds, pressures = np.linspace(20.0, 200.0, 10), np.linspace(4.0e5, 1.0e6, 10)
+    workers = max(2, os.cpu_count() or 1)
+    seq_t, seq = best_of(lambda: operating_map(config, speeds, pressures, workers=1), 1)
+    par_t, par = best_of(lambda: operating_map(config, speeds, pressures, workers=workers), 1)
+    same = par.points == seq.points
+    counts = ", ".join(f"{par.count(s)} {s}" for s in ("ok", "not_converged", "failed"))
+    power = par.values("shaft_power")
+    k = np.unravel_index(np.nanargmax(power), power.shape)
+    print(f"   10 x 10 map, 1 worker       {seq_t:8.3f} s   ({seq_t / 100:.3f} s per point)")
+    print(
+        f"   10 x 10 map, {workers} workers      {par_t:8.3f} s   speed-up {seq_t / par_t:.2f}x "
+        f"on {os.cpu_count()} cores (target < 60 s on 2 cores); identical to 1 worker: {same}"
+    )
+    print(
+        f"   points: {counts}; peak power {np.nanmax(power):.0f} W at {speeds[k[1]]:g} rad/s, "
+        f"{pressures[k[0]] / 1e5:.3g} bar"
+    )
+    if par_t > 60.0:
+        import cProfile
+        import io
+        import pstats
+
+        profiler = cProfile.Profile()
+        profiler.runcall(steady_cycle, config, pn, 100.0, engine=engine)
+        text = io.StringIO()
+        pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(8)
+        print("   over the target: where one steady cycle spends its time (tottime)")
+        print("\n".join("   " + line for line in text.getvalue().splitlines() if line.strip()))
 
 
 if __name__ == "__main__":

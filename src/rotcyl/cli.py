@@ -143,7 +143,7 @@ def _require_pneumatics(config: EngineConfig, command: str, tank: bool = False) 
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.opmap import write_map
+    from rotcyl.pneumatics.opmap_output import write_map
     from rotcyl.ranges import parse_range
     from rotcyl.results import atomic_output_dir
 

@@ -1,0 +1,442 @@
+"""Operating map: the cyclic steady state over a grid of block speed × supply pressure.
+
+Each grid point (ω, p_s) holds the engine at the constant block speed ω, as on a
+speed-controlled dynamometer, until cyclic steady state
+(:func:`rotcyl.pneumatics.cycle.steady_cycle`) and keeps the metrics of the last
+revolution: mean torque, shaft power, air use, isothermal efficiency. The supply pressure
+of a point replaces ``pneumatics.supply_pressure``; everything else (valve, paths, heat
+transfer, loads) is the config's. A ``[tank]`` is ignored: every point is fed at its
+constant supply pressure.
+
+Each point is one of::
+
+    status          numbers                          meaning
+    ok              the last revolution's            converged within ``tol``
+    not_converged   the last revolution's (flagged)  ``max_cycles`` ran out first
+    failed          NaN, with the solver's reason    the integration failed
+
+The points are independent and run in a process pool, one process per CPU core by
+default. Each process compiles the rigid model once (in the pool's initializer) and builds
+a :class:`~rotcyl.pneumatics.engine.PneumaticEngine` per point (its state scales depend
+on the supply pressure; CoolProp states do not pickle, so engines never cross processes).
+Processes are forked where the platform can (Linux): a forked worker starts in ~0.3 s
+against ~1.5 s for a spawned one (a fresh interpreter importing NumPy and SciPy), and it
+does not re-import the caller's ``__main__``, so a script without an
+``if __name__ == "__main__":`` guard works too. A worker uses nothing of the parent but
+the config it is handed. Elsewhere they are spawned. The points are computed by the same
+code in whichever process, so a parallel map equals the sequential one (``workers=1``:
+in this process, no pool) to the last bit.
+
+:func:`rotcyl.pneumatics.opmap_output.write_map` writes ``map.csv``, ``summary.json``
+and ``figures/`` (see :mod:`rotcyl.pneumatics.opmap_figures`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import multiprocessing
+import os
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from typing import Literal, TextIO
+
+import numpy as np
+from numpy.typing import ArrayLike
+from pydantic import ValidationError
+
+from rotcyl.numeric import FloatArray, RigidModel
+from rotcyl.parameters import ConfigError, EngineConfig
+from rotcyl.pneumatics.config import Pneumatics
+from rotcyl.pneumatics.cycle import CycleMetrics, steady_cycle
+from rotcyl.pneumatics.engine import PneumaticEngine
+from rotcyl.progress import Progress
+from rotcyl.simulate import SolverError
+
+Status = Literal["ok", "not_converged", "failed"]
+
+#: Start method of the worker processes (see the module docstring).
+START_METHOD = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+
+#: ``map.csv`` column of each :class:`~rotcyl.pneumatics.cycle.CycleMetrics` field shown
+#: (per revolution). The speed fluctuation is left out: it is 0 at a prescribed speed.
+METRIC_COLUMNS: dict[str, str] = {
+    "mean_torque_nm": "mean_torque",
+    "shaft_power_w": "shaft_power",
+    "indicated_work_j": "indicated_work",
+    "shaft_work_j": "shaft_work",
+    "air_mass_per_cycle_kg": "air_mass",
+    "free_air_consumption_nl_min": "free_air_consumption",
+    "isothermal_efficiency": "isothermal_efficiency",
+}
+
+#: Columns of ``map.csv``, in order: the grid point, its status, the cycle metrics, and
+#: the reason of a failed or not converged point.
+CSV_COLUMNS: tuple[str, ...] = (
+    *("speed_rad_s", "speed_rpm", "supply_pressure_pa", "status", "cycles", "cyclic_change"),
+    *METRIC_COLUMNS,
+    "reason",
+)
+
+
+@dataclass(frozen=True)
+class MapPoint:
+    """The cyclic steady state at one grid point.
+
+    Attributes
+    ----------
+    speed : float
+        Prescribed block speed [rad/s].
+    supply_pressure : float
+        Absolute supply pressure [Pa].
+    status : {"ok", "not_converged", "failed"}
+        See the module docstring.
+    cycles : int
+        Revolutions integrated (0 when failed).
+    cyclic_change : float
+        Relative change of indicated work and air mass over the last revolution [-]
+        (NaN when failed).
+    metrics : CycleMetrics or None
+        Metrics of the last revolution; None when failed.
+    reason : str
+        Why the point failed or did not converge; empty when ok.
+    """
+
+    speed: float
+    supply_pressure: float
+    status: Status
+    cycles: int
+    cyclic_change: float
+    metrics: CycleMetrics | None
+    reason: str = ""
+
+    def value(self, name: str) -> float:
+        """A :class:`CycleMetrics` field by name (NaN when the point failed)."""
+        return float("nan") if self.metrics is None else float(getattr(self.metrics, name))
+
+
+@dataclass(frozen=True)
+class OperatingMap:
+    """Cyclic steady states over speed × supply pressure.
+
+    Attributes
+    ----------
+    speeds : ndarray
+        Block speeds, shape (n_speeds,) [rad/s].
+    pressures : ndarray
+        Absolute supply pressures, shape (n_pressures,) [Pa].
+    points : tuple of MapPoint
+        Pressure-major: ``points[i * n_speeds + j]`` is at ``pressures[i]``, ``speeds[j]``.
+    tolerance : float
+        Cyclic steady-state tolerance [-].
+    max_cycles : int
+        Revolutions allowed per point.
+    workers : int
+        Processes used (1: in-process, no pool).
+    wall_time : float
+        Wall time of the computation [s].
+    """
+
+    speeds: FloatArray
+    pressures: FloatArray
+    points: tuple[MapPoint, ...]
+    tolerance: float
+    max_cycles: int
+    workers: int
+    wall_time: float
+
+    def point(self, i_pressure: int, i_speed: int) -> MapPoint:
+        """The point at ``pressures[i_pressure]`` and ``speeds[i_speed]``."""
+        return self.points[i_pressure * self.speeds.size + i_speed]
+
+    def values(self, name: str) -> FloatArray:
+        """A :class:`CycleMetrics` field over the grid, shape (n_pressures, n_speeds), NaN where failed."""
+        return np.array([p.value(name) for p in self.points]).reshape(
+            self.pressures.size, self.speeds.size
+        )
+
+    def count(self, status: Status) -> int:
+        """Number of points with ``status``."""
+        return sum(p.status == status for p in self.points)
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _supply_pressure_limit() -> float:
+    """Upper bound of ``pneumatics.supply_pressure`` as its field declares it [Pa]."""
+    for item in Pneumatics.model_fields["supply_pressure"].metadata:
+        bound = getattr(item, "le", None)
+        if bound is not None:
+            return float(bound)
+    return math.inf
+
+
+def check_pressures(pneumatics: Pneumatics, pressures: ArrayLike) -> FloatArray:
+    """Check supply pressures against what ``[pneumatics]`` allows.
+
+    Each pressure must exceed ``ambient_pressure`` and stay within the field's bound;
+    each is then re-validated as a whole section (``model_copy`` would skip the
+    validators).
+
+    Parameters
+    ----------
+    pneumatics : Pneumatics
+        The drive.
+    pressures : array_like
+        Absolute supply pressures [Pa].
+
+    Returns
+    -------
+    ndarray
+        The pressures as floats [Pa].
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``--pressures``, the first bad value and what is allowed.
+    """
+    values = np.atleast_1d(np.asarray(pressures, dtype=float))
+    ambient, limit = pneumatics.ambient_pressure, _supply_pressure_limit()
+    allowed = (
+        f"allowed are absolute supply pressures with pneumatics.ambient_pressure = "
+        f"{ambient:g} Pa < p <= {limit:g} Pa"
+    )
+    if values.ndim != 1 or values.size == 0:
+        raise ConfigError(f"--pressures is invalid: no pressures given; {allowed}")
+    data = pneumatics.model_dump()
+    for p in values:
+        if not (math.isfinite(p) and ambient < p <= limit):
+            raise ConfigError(f"--pressures {p:g} Pa is invalid: {allowed}")
+        try:
+            Pneumatics.model_validate({**data, "supply_pressure": float(p)})
+        except ValidationError as exc:
+            reason = str(exc.errors()[0]["msg"]).removeprefix("Value error, ")
+            raise ConfigError(f"--pressures {p:g} Pa is invalid: {reason}") from None
+    return values
+
+
+def check_speeds(speeds: ArrayLike) -> FloatArray:
+    """Check block speeds: finite and > 0 [rad/s].
+
+    Raises
+    ------
+    ConfigError
+        One line naming ``--speeds``, the first bad value and what is allowed.
+    """
+    values = np.atleast_1d(np.asarray(speeds, dtype=float))
+    allowed = "allowed are block speeds > 0 rad/s"
+    if values.ndim != 1 or values.size == 0:
+        raise ConfigError(f"--speeds is invalid: no speeds given; {allowed}")
+    for w in values:
+        if not (math.isfinite(w) and w > 0.0):
+            raise ConfigError(f"--speeds {w:g} rad/s is invalid: {allowed}")
+    return values
+
+
+# --------------------------------------------------------------------------- one point
+
+
+class PointSolver:
+    """Solves grid points of one config, reusing its compiled rigid model.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Mechanism, loads, solver settings and ``[pneumatics]``.
+    rigid : RigidModel, optional
+        The compiled rigid model of ``config`` (compiled here if omitted).
+    """
+
+    def __init__(self, config: EngineConfig, rigid: RigidModel | None = None) -> None:
+        if config.pneumatics is None:
+            raise ConfigError("the operating map needs a [pneumatics] section")
+        self.config = config
+        self.pneumatics: Pneumatics = config.pneumatics
+        self.rigid = rigid if rigid is not None else RigidModel(config)
+
+    def solve(self, speed: float, supply_pressure: float, tol: float, max_cycles: int) -> MapPoint:
+        """The cyclic steady state at one point (a failed solve becomes a failed point).
+
+        Parameters
+        ----------
+        speed : float
+            Block speed [rad/s].
+        supply_pressure : float
+            Absolute supply pressure [Pa], already checked (:func:`check_pressures`).
+        tol : float
+            Cyclic steady-state tolerance [-].
+        max_cycles : int
+            Revolutions at most.
+
+        Returns
+        -------
+        MapPoint
+        """
+        pn = self.pneumatics.model_copy(update={"supply_pressure": float(supply_pressure)})
+        try:
+            engine = PneumaticEngine(self.config, pn, rigid=self.rigid)
+            sc = steady_cycle(
+                self.config, pn, float(speed), tol=tol, max_cycles=max_cycles, engine=engine
+            )
+        except RuntimeError as exc:
+            return MapPoint(
+                speed=float(speed),
+                supply_pressure=float(supply_pressure),
+                status="failed",
+                cycles=0,
+                cyclic_change=float("nan"),
+                metrics=None,
+                reason=" ".join(str(exc).split()) or type(exc).__name__,
+            )
+        reason = ""
+        if not sc.converged:
+            reason = (
+                f"no cyclic steady state in {sc.cycles} revolutions: change {sc.change:.2e} "
+                f"> tolerance {tol:g}"
+            )
+        return MapPoint(
+            speed=float(speed),
+            supply_pressure=float(supply_pressure),
+            status="ok" if sc.converged else "not_converged",
+            cycles=sc.cycles,
+            cyclic_change=float(sc.change),
+            metrics=sc.metrics,
+            reason=reason,
+        )
+
+
+@functools.lru_cache(maxsize=1)
+def _worker_solver(config: EngineConfig) -> PointSolver:
+    """The PointSolver of a pool process (a memo of the frozen config: built once)."""
+    return PointSolver(config)
+
+
+def _start_worker(config: EngineConfig) -> None:
+    """Pool initializer: compile the rigid model once per process."""
+    _worker_solver(config)
+
+
+def _solve_in_worker(
+    config: EngineConfig, speed: float, supply_pressure: float, tol: float, max_cycles: int
+) -> MapPoint:
+    return _worker_solver(config).solve(speed, supply_pressure, tol, max_cycles)
+
+
+# --------------------------------------------------------------------------- the map
+
+
+def operating_map(
+    config: EngineConfig,
+    speeds: ArrayLike,
+    pressures: ArrayLike,
+    *,
+    workers: int | None = None,
+    tol: float = 1e-4,
+    max_cycles: int = 40,
+    progress: bool = False,
+    stream: TextIO | None = None,
+) -> OperatingMap:
+    """Cyclic steady states over every pair of speed and supply pressure.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]``; solver method and tolerances from ``[simulation]``.
+    speeds : array_like
+        Block speeds, all > 0 [rad/s].
+    pressures : array_like
+        Absolute supply pressures, all > ``pneumatics.ambient_pressure`` [Pa].
+    workers : int, optional
+        Processes; default ``os.cpu_count()``, at most one per point. 1 runs in this
+        process (no pool).
+    tol : float
+        Cyclic steady state: relative change between revolutions [-].
+    max_cycles : int
+        Revolutions per point at most; a point that runs out is ``not_converged``.
+    progress : bool
+        Draw a progress line on ``stream``.
+    stream : text stream, optional
+        Where the progress goes; default ``sys.stderr``.
+
+    Returns
+    -------
+    OperatingMap
+
+    Raises
+    ------
+    ConfigError
+        For a config without ``[pneumatics]``, a bad speed, pressure, tolerance or
+        worker count (one line).
+    SolverError
+        When every point failed (the reason of the first).
+    """
+    if config.pneumatics is None:
+        raise ConfigError("the operating map needs a [pneumatics] section")
+    speed_values = check_speeds(speeds)
+    pressure_values = check_pressures(config.pneumatics, pressures)
+    if not (math.isfinite(tol) and tol > 0.0):
+        raise ConfigError(f"--tol {tol!r} is invalid: allowed is a relative change > 0")
+    if max_cycles < 1:
+        raise ConfigError(f"max_cycles = {max_cycles!r} is invalid: allowed is >= 1")
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers {workers!r} is invalid: allowed is an integer >= 1")
+    tasks = [(float(w), float(p)) for p in pressure_values for w in speed_values]
+    used = min(workers or os.cpu_count() or 1, len(tasks))
+    bar = Progress(len(tasks), stream, enabled=progress)
+    start = time.perf_counter()
+    if used == 1:
+        solver = PointSolver(config)
+        points = []
+        for w, p in tasks:
+            points.append(solver.solve(w, p, tol, max_cycles))
+            bar.update(len(points))
+    else:
+        points = _run_pool(config, tasks, used, tol, max_cycles, bar)
+    wall = time.perf_counter() - start
+    if all(p.status == "failed" for p in points):
+        raise SolverError(
+            f"operating map failed: all {len(points)} points failed; first: {points[0].reason}"
+        )
+    return OperatingMap(
+        speeds=speed_values,
+        pressures=pressure_values,
+        points=tuple(points),
+        tolerance=tol,
+        max_cycles=max_cycles,
+        workers=used,
+        wall_time=wall,
+    )
+
+
+def _run_pool(
+    config: EngineConfig,
+    tasks: Sequence[tuple[float, float]],
+    workers: int,
+    tol: float,
+    max_cycles: int,
+    bar: Progress,
+) -> list[MapPoint]:
+    """The points of ``tasks`` in a process pool, in the order of ``tasks``."""
+    results: list[MapPoint | None] = [None] * len(tasks)
+    pool = ProcessPoolExecutor(
+        max_workers=workers,
+        mp_context=multiprocessing.get_context(START_METHOD),
+        initializer=_start_worker,
+        initargs=(config,),
+    )
+    try:
+        futures = {
+            pool.submit(_solve_in_worker, config, w, p, tol, max_cycles): k
+            for k, (w, p) in enumerate(tasks)
+        }
+        for done, future in enumerate(as_completed(futures), start=1):
+            results[futures[future]] = future.result()
+            bar.update(done)
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+    return [r for r in results if r is not None]

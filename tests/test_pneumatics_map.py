@@ -1,0 +1,251 @@
+"""The operating map: grid points against direct steady cycles, the closed form, the CLI.
+
+Oracles: a direct :func:`steady_cycle` call at the same point (a second path, without the
+pool and with its own rigid model), the sequential map against the parallel one, the
+quasi-static isothermal cut-off cycle in closed form (set-up and error budget of
+``tests/test_pneumatics_cycle.py``), and the physics that more supply pressure gives more
+torque at a fixed speed.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+
+import numpy as np
+import pytest
+
+from helpers import run, write_config
+from rotcyl.parameters import ConfigError, build_config
+from rotcyl.pneumatics import opmap
+from rotcyl.pneumatics.chamber import ChamberGeometry
+from rotcyl.pneumatics.config import Pneumatics
+from rotcyl.pneumatics.cycle import steady_cycle
+from rotcyl.pneumatics.opmap import CSV_COLUMNS, check_pressures, operating_map
+from rotcyl.pneumatics.opmap_figures import write_map_figures
+from rotcyl.pneumatics.opmap_output import map_csv, write_map
+from rotcyl.pneumatics.shop_air import shop_air
+from rotcyl.progress import Progress
+from rotcyl.simulate import SolverError
+
+SPEEDS = np.array([60.0, 150.0])  # [rad/s]
+PRESSURES = np.array([3.0e5, 8.0e5])  # [Pa]
+PA = 101325.0  # [Pa]
+
+
+@pytest.fixture(scope="module")
+def shop():
+    return shop_air()
+
+
+@pytest.fixture(scope="module")
+def parallel_map(shop):
+    config, _ = shop
+    return operating_map(config, SPEEDS, PRESSURES, workers=2)
+
+
+@pytest.fixture(scope="module")
+def sequential_map(shop):
+    config, _ = shop
+    return operating_map(config, SPEEDS, PRESSURES, workers=1)
+
+
+def test_map_point_equals_direct_steady_cycle(shop, parallel_map):
+    """Pool worker (shared rigid model, engine per point) vs a fresh direct call."""
+    config, pn = shop
+    assert parallel_map.workers == 2
+    for i_p, i_w in ((0, 0), (1, 1)):
+        point = parallel_map.point(i_p, i_w)
+        assert point.supply_pressure == PRESSURES[i_p] and point.speed == SPEEDS[i_w]
+        direct = steady_cycle(
+            config, pn.model_copy(update={"supply_pressure": PRESSURES[i_p]}), SPEEDS[i_w]
+        )
+        assert point.status == "ok" and direct.converged
+        assert point.cycles == direct.cycles
+        for name, value in direct.metrics.to_dict().items():
+            assert point.value(name) == pytest.approx(value, rel=1e-12, abs=1e-15), name
+
+
+def test_parallel_and_sequential_maps_are_identical(parallel_map, sequential_map):
+    assert sequential_map.workers == 1
+    assert parallel_map.points == sequential_map.points  # every float to the last bit
+    assert map_csv(parallel_map) == map_csv(sequential_map)
+
+
+def test_torque_rises_with_supply_pressure(parallel_map):
+    torque = parallel_map.values("mean_torque")
+    assert torque.shape == (PRESSURES.size, SPEEDS.size)
+    assert np.all(np.diff(torque, axis=0) > 0.0)
+    power = parallel_map.values("shaft_power")
+    np.testing.assert_allclose(power, torque * SPEEDS[None, :], rtol=1e-12)
+
+
+def test_isothermal_cut_off_closed_form_through_the_map(paper_config):
+    """T_mean = 2 W / 2π per revolution, W = p_s V_c (1 + ln(V_s/V_c)) - p_a V_s per chamber.
+
+    Set-up of ``test_cut_off_isothermal`` (slow speed 1 rad/s, C = 1e-7 m^3/(s Pa),
+    V_dead = 1e-4 V_s, h = 1e5 W/(m^2 K), rtol 1e-7), at two supply pressures; that
+    module's error budget (≈1e-4) justifies the 1e-3 bound.
+    """
+    g = paper_config.geometry
+    swept = ChamberGeometry(g.bore, g.crank_radius, 1.0).swept_volume
+    theta = 2.0 * math.pi / 3.0
+    pn = Pneumatics(
+        supply_pressure=6.0e5,
+        ambient_pressure=PA,
+        dead_volume=1e-4 * swept,
+        admission_start=0.0,
+        admission_end=theta,
+        exhaust_start=math.pi,
+        exhaust_end=2.0 * math.pi,
+        port_ramp=1e-3,
+        supply_conductance=1e-7,
+        exhaust_conductance=1e-7,
+        wall_heat_coefficient=1.0e5,
+    )
+    data = {**paper_config.to_dict(), "pneumatics": pn.model_dump()}
+    config = build_config(data, ["simulation.rtol=1e-7", "simulation.atol=1e-10"])
+    pressures = np.array([4.0e5, 8.0e5])
+    result = operating_map(config, [1.0], pressures, workers=2)
+    vc = 0.5 * swept * (1.0 - math.cos(theta))
+    for i, p_s in enumerate(pressures):
+        point = result.point(i, 0)
+        assert point.status == "ok"
+        work = p_s * vc * (1.0 + math.log(swept / vc)) - PA * swept
+        assert abs(point.value("mean_torque") / (2.0 * work / (2.0 * math.pi)) - 1.0) < 1e-3
+
+
+def test_check_pressures_names_the_option_and_the_bound(shop):
+    _, pn = shop
+    with pytest.raises(ConfigError, match=r"^--pressures 101325 Pa is invalid: allowed .*101325"):
+        check_pressures(pn, [4e5, PA])
+    with pytest.raises(ConfigError, match=r"--pressures 2e\+08 Pa is invalid: .*<= 1e\+08 Pa"):
+        check_pressures(pn, [2e8])
+    np.testing.assert_array_equal(check_pressures(pn, [2e5, 1e8]), [2e5, 1e8])
+
+
+def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch):
+    config, _ = shop
+    real = opmap.steady_cycle
+
+    def flaky(cfg, pn, omega, **kw):
+        if pn.supply_pressure > 7e5:
+            raise SolverError("solve_ivp failed: step size too small (method LSODA)")
+        return real(cfg, pn, omega, **kw)
+
+    monkeypatch.setattr(opmap, "steady_cycle", flaky)
+    doc = write_map(
+        config, tmp_path, [100.0], [5e5, 8e5], workers=1, tol=1e-9, max_cycles=2, progress=False
+    )
+    rows = list(csv.DictReader(io.StringIO((tmp_path / "map.csv").read_text())))
+    assert [r["status"] for r in rows] == ["not_converged", "failed"]
+    assert float(rows[0]["mean_torque_nm"]) > 0.0 and rows[0]["cycles"] == "2"
+    assert math.isnan(float(rows[1]["mean_torque_nm"])) and "step size" in rows[1]["reason"]
+    assert doc["counts"] == {"ok": 0, "not_converged": 1, "failed": 1}
+    assert doc["failed"][0]["supply_pressure_pa"] == 8e5
+    assert "1 not converged, 1 failed" in doc["message"]
+
+    with pytest.raises(SolverError, match="all 2 points failed; first: solve_ivp failed"):
+        operating_map(config, [100.0, 120.0], [8e5], workers=1)
+
+
+def test_progress_line_on_a_terminal_and_in_a_log():
+    class Tty(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    tty = Tty()
+    bar = Progress(4, tty, width=8)
+    for done in range(1, 5):
+        bar.update(done)
+    text = tty.getvalue()
+    assert text.count("\r") == 4 and text.endswith("\n") and text.count("\n") == 1
+    assert "map [########] 4/4 points, " in text
+    log = io.StringIO()
+    bar = Progress(100, log)
+    for done in range(1, 101):
+        bar.update(done)
+    lines = log.getvalue().splitlines()  # the first point, then every 10 %
+    assert (
+        len(lines) == 11
+        and "10/100 points" in lines[1]
+        and lines[0].startswith("map [")
+        and "100/100 points" in lines[-1]
+    )
+
+
+def test_contour_figures_from_a_grid(parallel_map, tmp_path):
+    paths = write_map_figures(parallel_map, tmp_path)
+    assert [p.name for p in paths] == ["torque_speed.png", "power_speed.png", "efficiency_map.png"]
+    assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
+    cfg = write_config(tmp_path, 'preset = "shop-air"\n')
+    out = tmp_path / "map"
+    code, stdout, stderr = run(
+        capsys,
+        "map",
+        str(cfg),
+        "--out",
+        str(out),
+        "--speeds",
+        "60:120:2",
+        "--pressures",
+        "6e5:6e5:1",
+        "--workers",
+        "2",
+    )
+    assert code == 0, stderr
+    assert stdout.startswith("map of 2 points (2 speeds x 1 pressure) in ")
+    assert " on 2 workers written; peak power " in stdout and stdout.count("\n") == 1
+    assert "2/2 points" in stderr  # progress lines (stderr is not a terminal here)
+    rows = list(csv.DictReader(io.StringIO((out / "map.csv").read_text())))
+    assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 2
+    assert {r["status"] for r in rows} == {"ok"}
+    assert float(rows[0]["speed_rpm"]) == pytest.approx(60.0 * 60.0 / (2.0 * math.pi))
+    doc = json.loads((out / "summary.json").read_text())
+    assert doc["grid"]["speeds_rad_s"] == [60.0, 120.0]
+    assert doc["grid"]["supply_pressures_pa"] == [6e5]
+    assert doc["workers"] == 2 and doc["tolerance"] == 1e-4 and doc["wall_time_s"] > 0.0
+    assert doc["counts"] == {"ok": 2, "not_converged": 0, "failed": 0}
+    peak = doc["peak_power"][0]["peak"]
+    assert peak["shaft_power_w"] == max(float(r["shaft_power_w"]) for r in rows)
+    assert doc["message"] == stdout.strip()
+    for name in ("torque_speed.png", "power_speed.png", "efficiency_map.png"):
+        assert (out / "figures" / name).stat().st_size > 0, name
+
+
+@pytest.mark.parametrize(
+    ("toml", "options", "needle"),
+    [
+        ('preset = "shop-air"\n', ["--pressures", "1e5:6e5:3"], "--pressures 100000 Pa"),
+        ('preset = "shop-air"\n', ["--pressures", "4e5:2e8:2"], "--pressures 2e+08 Pa"),
+        ('preset = "shop-air"\n', ["--speeds", "0:10:3"], "--speeds '0:10:3' is invalid"),
+        ('preset = "paper"\n', [], "needs a [pneumatics] section"),
+    ],
+)
+def test_cli_map_bad_input_exits_2_writing_nothing(tmp_path, capsys, toml, options, needle):
+    cfg = write_config(tmp_path, toml)
+    defaults = {"--speeds": "60:120:2", "--pressures": "4e5:6e5:2"}
+    defaults.update(dict(zip(options[::2], options[1::2], strict=True)))
+    args = [item for pair in defaults.items() for item in pair]
+    code, stdout, stderr = run(capsys, "map", str(cfg), "--out", str(tmp_path / "m"), *args)
+    assert code == 2
+    assert stdout == "" and stderr.count("\n") == 1 and needle in stderr, stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
+def test_cli_map_all_points_failed_exits_1_writing_nothing(tmp_path, capsys, monkeypatch):
+    def broken(*args, **kwargs):
+        raise SolverError("solve_ivp failed: non-finite solution (method LSODA)")
+
+    monkeypatch.setattr(opmap, "steady_cycle", broken)
+    cfg = write_config(tmp_path, 'preset = "shop-air"\n')
+    options = ["--speeds", "50:60:2", "--pressures", "5e5:5e5:1", "--workers", "1"]
+    out = ["--out", str(tmp_path / "m"), "--no-progress"]
+    code, _, stderr = run(capsys, "map", str(cfg), *out, *options)
+    assert code == 1 and "all 2 points failed" in stderr and stderr.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
