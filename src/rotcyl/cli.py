@@ -175,7 +175,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
 
 
 def _cmd_flywheel(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.flywheel import write_flywheel
+    from rotcyl.pneumatics.flywheel_output import write_flywheel
     from rotcyl.results import atomic_output_dir
 
     config = load_config(args.config, args.set)

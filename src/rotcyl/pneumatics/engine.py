@@ -42,6 +42,7 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from rotcyl.numeric import FloatArray, RigidModel
@@ -84,6 +85,9 @@ class PneumaticEngine:
         A finite tank behind a regulator; constant supply if omitted.
     rigid : RigidModel, optional
         The compiled rigid model of ``config`` (compiled here if omitted).
+    start_chambers : (array_like, array_like), optional
+        Air mass [kg] and temperature [K] of both chambers at the start of a run
+        (default: ambient air at the start angle's volumes), e.g. a cyclic state.
     """
 
     def __init__(
@@ -92,6 +96,7 @@ class PneumaticEngine:
         pneumatics: Pneumatics,
         tank: Tank | None = None,
         rigid: RigidModel | None = None,
+        start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
         if tank is not None:
             check_tank(pneumatics, tank)
@@ -99,6 +104,11 @@ class PneumaticEngine:
         self.pn = pneumatics
         self.tank = tank
         self.rigid = rigid if rigid is not None else RigidModel(config)
+        self.start_chambers = (
+            None
+            if start_chambers is None
+            else tuple(np.array(v, dtype=float).reshape(2) for v in start_chambers)
+        )
         self.gas = make_gas(pneumatics.gas)
         self.geometry = chamber.ChamberGeometry(
             bore=config.geometry.bore,
@@ -140,7 +150,7 @@ class PneumaticEngine:
     # ------------------------------------------------------------------ states
 
     def initial_state(self, phi0: float, omega0: float) -> FloatArray:
-        """Unscaled initial state: chambers at ambient pressure and temperature.
+        """Unscaled initial state: chambers at ambient air (or ``start_chambers``).
 
         Parameters
         ----------
@@ -155,6 +165,8 @@ class PneumaticEngine:
         t_a = self.pn.ambient_temperature
         y[MASS] = self.gas.density(self.p_amb, t_a) * volume
         y[TEMP] = t_a
+        if self.start_chambers is not None:
+            y[MASS], y[TEMP] = self.start_chambers
         if self.tank is not None:
             y[M_TANK] = self.tank_mass0
             y[T_TANK] = self.tank.initial_temperature

@@ -1,0 +1,145 @@
+"""Outputs of ``rotcyl flywheel``: summary.json, turning_moment.csv, figures, the message."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from rotcyl.parameters import EngineConfig
+from rotcyl.pneumatics.flywheel import FlywheelDesign, design_flywheel
+from rotcyl.pneumatics.turning_moment import TurningMoment
+from rotcyl.results import version, write_json, write_text_atomic
+
+
+def _message(d: FlywheelDesign) -> str:
+    m = d.moment
+    head = (
+        f"flywheel at {m.speed:.4g} rad/s: dE = {m.energy_swing:.4g} J, "
+        f"I = {d.required_inertia:.4g} kg m^2"
+    )
+    if d.added_inertia > 0.0:
+        return (
+            f"{head} (mechanism {m.mean_inertia:.4g}): add {d.flywheel['output2']:.4g} kg m^2 "
+            f"on output 2 -> Cs {d.run.speed_fluctuation:.4g} (target {d.cs_target:g}, "
+            f"{d.cs_without:.4g} without)"
+        )
+    return (
+        f"{head} <= mechanism {m.mean_inertia:.4g}: the existing inertia suffices, add 0 kg m^2 "
+        f"on output 2 -> Cs {d.run.speed_fluctuation:.4g} as it is (target {d.cs_target:g})"
+    )
+
+
+def turning_moment_csv(moment: TurningMoment) -> str:
+    """The turning_moment.csv text: phi [rad], net_torque [N m], fluctuation_energy [J],
+    pneumatic_torque [N m], one row per uniform angle of the revolution."""
+    rows = ["phi,net_torque,fluctuation_energy,pneumatic_torque"]
+    for row in zip(
+        moment.phi, moment.net_torque, moment.energy, moment.pneumatic_torque, strict=True
+    ):
+        rows.append(",".join(repr(float(v)) for v in row))
+    return "\n".join(rows) + "\n"
+
+
+def flywheel_summary(design: FlywheelDesign, wall_time: float) -> dict[str, Any]:
+    """The summary.json document of a flywheel design (SI units, see ``units``)."""
+    d, m = design, design.moment
+    run = d.run
+    return {
+        "rotcyl_version": version(),
+        "parameters": m.steady.result.config.to_dict(),
+        "operating_speed": m.speed,
+        "speed_source": d.speed_source,
+        "cs_target": d.cs_target,
+        "energy_swing": m.energy_swing,
+        "mean_net_torque": m.mean_torque,
+        "phi_energy_max": m.phi_energy_max,
+        "phi_energy_min": m.phi_energy_min,
+        "inertia_required": d.required_inertia,
+        "inertia_mean": m.mean_inertia,
+        "inertia_added": d.added_inertia,
+        "flywheel": d.flywheel,
+        "speed_ratios": d.ratios,
+        "cs_achieved": run.speed_fluctuation,
+        "cs_relative_error": run.speed_fluctuation / d.cs_target - 1.0,
+        "cs_without": d.cs_without,
+        "cs_without_predicted": d.cs_predicted_without,
+        "cs_previous_revolution": run.previous_fluctuation,
+        "cs_last_change": run.last_change,
+        "existing_inertia_suffices": d.added_inertia == 0.0,
+        "free_run": {
+            "revolutions": run.revolutions,
+            "revolutions_without": d.without.revolutions if d.without else None,
+            "mean_speed": run.omega_mean,
+            "start_angle": run.start_angle,
+            "start_speed": run.start_speed,
+            "kinetic_energy_swing": run.kinetic_energy_swing,
+            "load_trim_torque": d.load_trim,
+            "output2_inertia": run.result.config.mass.output2_inertia,
+            "block_drive_torque": run.result.config.load.block_drive_torque,
+            "torque_speed_slope": d.torque_slope,
+            "time_constant": d.time_constant,
+            "time_constant_without": d.time_constant_without,
+            "cs_last_change_without": d.without.last_change if d.without else None,
+        },
+        "checks": {
+            "hold_torque": m.hold_check,
+            "quadrature": m.quadrature_check,
+            "cyclic_change": m.steady.change,
+            "cyclic_converged": m.steady.converged,
+        },
+        "units": {
+            "operating_speed": "rad/s",
+            "energy_swing": "J",
+            "mean_net_torque": "N m",
+            "phi_energy_max": "rad",
+            "inertia_*, flywheel.*": "kg m^2",
+            "cs_*, speed_ratios.*, checks.*": "-",
+            "free_run.mean_speed, free_run.start_speed": "rad/s",
+            "free_run.output2_inertia": "kg m^2",
+            "free_run.load_trim_torque, free_run.block_drive_torque": "N m",
+            "free_run.torque_speed_slope": "N m s/rad",
+            "free_run.time_constant*": "s",
+            "wall_time_s": "s",
+        },
+        "wall_time_s": wall_time,
+        "message": _message(d),
+    }
+
+
+def write_flywheel(
+    config: EngineConfig, folder: Path, cs: float, speed: float | None = None
+) -> dict[str, Any]:
+    """``rotcyl flywheel``: design, verify, and write the outputs into ``folder``.
+
+    Writes ``summary.json``, ``turning_moment.csv``, ``figures/turning_moment.png`` and
+    ``figures/flywheel_speed.png``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        A config with ``[pneumatics]``.
+    folder : Path
+        Output folder (exists).
+    cs : float
+        Target speed-fluctuation coefficient [-].
+    speed : float, optional
+        Operating block speed [rad/s]; default the running speed under the load.
+
+    Returns
+    -------
+    dict
+        The summary document; ``doc["message"]`` is its one-line result.
+    """
+    from rotcyl.parameters import ConfigError
+    from rotcyl.pneumatics.flywheel_figures import write_flywheel_figures
+
+    if config.pneumatics is None:
+        raise ConfigError("flywheel: the config needs a [pneumatics] section")
+    start = time.perf_counter()
+    design = design_flywheel(config, config.pneumatics, cs, speed)
+    write_text_atomic(folder / "turning_moment.csv", turning_moment_csv(design.moment))
+    write_flywheel_figures(design, folder / "figures")
+    doc = flywheel_summary(design, time.perf_counter() - start)
+    write_json(folder / "summary.json", doc)
+    return doc
