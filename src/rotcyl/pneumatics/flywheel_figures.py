@@ -58,10 +58,12 @@ def plot_turning_moment(moment: TurningMoment) -> Figure:
 
 
 def _last_revolutions(run: FreeRun, count: int) -> tuple[np.ndarray, np.ndarray]:
-    """Angle since the start of the last ``count`` revolutions [deg] and the speed [rad/s]."""
+    """Block angle [deg] (0 = TDC of cylinder 1) over the last ``count`` whole turns that
+    the run covers, from 0 to 360·count, and the speed there [rad/s]."""
     phi, omega = run.result["phi_block"], run.result["omega_block"]
-    start = phi[-1] - 2.0 * math.pi * count
-    keep = phi >= start
+    start = 2.0 * math.pi * (math.floor(phi[-1] / (2.0 * math.pi)) - count)
+    start = max(start, 2.0 * math.pi * math.ceil(phi[0] / (2.0 * math.pi)))
+    keep = (phi >= start) & (phi <= start + 2.0 * math.pi * count)
     return np.degrees(phi[keep] - start), omega[keep]
 
 
@@ -90,7 +92,7 @@ def plot_flywheel_speed(design: FlywheelDesign) -> Figure:
     )
     axis.plot(x, w, color="C0", lw=1.4, label=f"{label} (Cs {run.speed_fluctuation:.4g})")
     axis.axhline(mean, color="k", ls="--", lw=0.8)
-    axis.set_xlabel(f"block angle over the last {count} revolutions [deg]")
+    axis.set_xlabel(f"block angle over {count} revolutions [deg] (0 = TDC of cylinder 1)")
     axis.set_ylabel("block speed [rad/s]")
     axis.set_xlim(0.0, 360.0 * count)
     axis.ticklabel_format(useOffset=False, axis="y")
