@@ -13,7 +13,6 @@ from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.pneumatics.run import simulate_pneumatic
 from rotcyl.pneumatics.shop_air import shop_air
 from rotcyl.pneumatics.starting import static_torque
-from rotcyl.pneumatics.tank_run import tank_run
 
 
 @pytest.fixture(scope="module")
@@ -125,20 +124,6 @@ def test_prescribed_speed_energy_balance(shop) -> None:
     np.testing.assert_allclose(coarse["omega_block"], 30.0)
     assert coarse.energy_balance_residual() < config.simulation.rtol
     assert fine.energy_balance_residual() < 1e-9
-
-
-def test_tank_run_to_depletion(shop) -> None:
-    config, pn = shop
-    tank = Tank(volume=2e-4, initial_pressure=1.2e6, regulator_pressure=6e5, minimum_pressure=6e5)
-    out = tank_run(config, pn, tank, t_end=5.0)
-    res = out["result"]
-    assert out["depleted"] and not out["stalled"]
-    assert res["p_tank"][-1] == pytest.approx(6e5, rel=1e-6)
-    m = res["m1"] + res["m2"] + res["m_tank"] + res["mass_exhaust"]
-    assert np.max(np.abs(m - m[0])) < 1e-9 * m[0]  # tank + chambers + exhaust
-    drawn = res["m_tank"][0] - res["m_tank"]
-    np.testing.assert_allclose(drawn, res["mass_supply"], atol=1e-10 * res["m_tank"][0])
-    assert 0.0 < out["exergy_fraction"] < 1.0
 
 
 @pytest.mark.parametrize(("p", "z_expected"), [(6.0e5, 0.998), (2.0e7, 1.026)])

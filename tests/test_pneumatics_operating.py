@@ -14,10 +14,9 @@ import pytest
 from rotcyl.kinematics import body_rotations
 from rotcyl.pneumatics.cycle import cycle_metrics
 from rotcyl.pneumatics.engine import PneumaticEngine
-from rotcyl.pneumatics.operating import mechanical_work, running_speed
+from rotcyl.pneumatics.operating import StallError, mechanical_work, running_speed
 from rotcyl.pneumatics.run import simulate_pneumatic
 from rotcyl.pneumatics.shop_air import shop_air
-from rotcyl.simulate import SolverError
 
 # A light flywheel and heavy block damping: the free run settles in a few tenths of a
 # second (time constant J / (damping + torque-speed slope) ~ 0.1 s).
@@ -67,5 +66,5 @@ def test_free_run_settles_at_the_running_speed_in_proportion_to_cs() -> None:
 
 def test_stall_under_an_impossible_load_is_an_error() -> None:
     config, pn = shop_air(["load.output2_torque=40.0"])
-    with pytest.raises(SolverError, match="stalls under this load"):
+    with pytest.raises(StallError, match="stalls under this load"):
         running_speed(config, pn, guess=20.0)

@@ -35,6 +35,11 @@ from rotcyl.pneumatics.cycle import SteadyCycle, steady_cycle
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.simulate import SolverError
 
+
+class StallError(SolverError):
+    """The drive cannot carry the load even at low speed: no running speed exists."""
+
+
 #: Uniform angles of the mechanical revolution integral (spectrally accurate).
 QUADRATURE_POINTS = 720
 
@@ -115,9 +120,10 @@ def running_speed(
 
     Raises
     ------
+    StallError
+        When the drive cannot carry the load even at low speed (the engine stalls).
     SolverError
-        When the drive cannot carry the load even at low speed (the engine stalls),
-        or when no speed up to ``max_speed`` balances it.
+        When no speed up to ``max_speed`` balances it, or a steady cycle fails.
     """
     eng = engine if engine is not None else PneumaticEngine(config, pneumatics)
     cache: dict[float, tuple[float, SteadyCycle]] = {}
@@ -143,7 +149,7 @@ def running_speed(
             hi, lo = lo, lo / 4.0
             if lo < floor:
                 work = cache[hi][1].metrics.indicated_work
-                raise SolverError(
+                raise StallError(
                     f"the engine stalls under this load: even at {hi:g} rad/s the indicated "
                     f"work of a revolution ({work:.4g} J) does not pay the damping and loads "
                     f"({mechanical_work(eng, hi):.4g} J)"

@@ -253,7 +253,8 @@ def simulate_pneumatic(
                 elif event == "depleted":
                     info["depleted"] = True
         if not info["stalled"] and event != "depleted" and t0 < t_end:
-            rest = t_eval[t_eval > t0]
+            # after a held segment its last sample is t0; a run started at speed keeps t = 0
+            rest = t_eval[t_eval > t0] if segments else t_eval[t_eval >= t0]
             seg, event, t_stop = eng.integrate(
                 y0,
                 (t0, t_end),

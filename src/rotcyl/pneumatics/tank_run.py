@@ -1,14 +1,42 @@
-"""Running on a finite tank behind a regulator, to depletion or the minimum pressure."""
+"""Running on a finite tank behind a regulator, to depletion or a stall: ``rotcyl tank``.
+
+Two methods give the same :class:`~rotcyl.pneumatics.tank_balance.TankRun`:
+
+* ``"full"`` (:func:`tank_run`): the coupled simulation of engine and tank
+  (:func:`rotcyl.pneumatics.run.simulate_pneumatic`), every revolution resolved
+  (0.2–0.4 s of computing per revolution): for short runs and to check the other.
+* ``"averaged"`` (:func:`rotcyl.pneumatics.tank_averaged.tank_averaged`, default): the
+  tank's balance with the engine's cycle-averaged response; the pneumobil preset's
+  4,600 revolutions cost 33 steady cycles, 15 s on two cores.
+
+:func:`write_tank` writes ``summary.json``, ``tank.csv`` (see
+:data:`~rotcyl.pneumatics.tank_balance.SERIES_COLUMNS`; ``full`` adds the whole
+``timeseries.csv``) and ``figures/tank_run.png``.
+"""
 
 from __future__ import annotations
 
-import math
-from typing import Any
+import csv
+import io
+import time
+from pathlib import Path
+from typing import Any, Literal
 
-from rotcyl.parameters import EngineConfig
+import numpy as np
+from matplotlib.figure import Figure
+
+from rotcyl import plotting, results
+from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.pneumatics.config import Pneumatics, Tank
+from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.pneumatics.run import simulate_pneumatic
-from rotcyl.simulate import SolverError
+from rotcyl.pneumatics.tank_averaged import tank_averaged
+from rotcyl.pneumatics.tank_balance import (
+    SERIES_COLUMNS,
+    TankRun,
+    TankSeries,
+    isothermal_exergy,
+)
 
 
 def tank_run(
@@ -16,12 +44,12 @@ def tank_run(
     pneumatics: Pneumatics,
     tank: Tank,
     **options: Any,
-) -> dict[str, Any]:
-    """Run on the tank to depletion (or to ``tank.minimum_pressure``) under the load.
+) -> TankRun:
+    """Run the full coupled simulation on the tank to depletion or a stall under the load.
 
-    The tank's isothermal exergy (ideal gas, at the ambient temperature T_a)::
-
-        X = p_a V [ (p0/p_a) ln(p0/p_a) - p0/p_a + 1 ]   with p0 the initial pressure
+    The exergy is :func:`~rotcyl.pneumatics.tank_balance.isothermal_exergy` of the full
+    tank: X = p_a V [(p0/p_a) ln(p0/p_a) - p0/p_a + 1], p0 the initial pressure. The
+    shaft work is the work on the load, -∫Q_mech ω dt (bearing damping excluded).
 
     Parameters
     ----------
@@ -32,30 +60,195 @@ def tank_run(
     tank : Tank
         The tank.
     **options
-        Passed to :func:`rotcyl.pneumatics.run.simulate_pneumatic`.
+        Passed to :func:`rotcyl.pneumatics.run.simulate_pneumatic` (e.g. ``t_end``).
+
+    Returns
+    -------
+    TankRun
+        With ``result``, the coupled run (its samples start at ``output_dt`` when the
+        engine starts at speed, at 0 from rest).
+
+    Raises
+    ------
+    ConfigError
+        When the run reaches ``simulation.t_end`` (or ``t_end``) before the tank is
+        depleted or the engine stalls.
+    """
+    engine = PneumaticEngine(config, pneumatics, tank)
+    result = simulate_pneumatic(config, pneumatics, tank, engine=engine, **options)
+    c = result.columns
+    load_work = -(c["work_external"][-1] - c["work_indicated1"][-1] - c["work_indicated2"][-1])
+    m0 = engine.tank_mass0
+    if not (result.solver["depleted"] or result.solver["stalled"]):
+        t_end = float(result.t[-1])
+        rho_min = float(engine.gas.density(tank.minimum_pressure, float(c["T_tank"][-1])))
+        left = float(c["m_tank"][-1]) - rho_min * tank.volume
+        estimate = t_end * (1.0 + left / max(m0 - float(c["m_tank"][-1]), 1e-300))
+        raise ConfigError(
+            f"simulation.t_end = {t_end:g} s is too short: the tank (now at "
+            f"{float(c['p_tank'][-1]):.4g} Pa, minimum {tank.minimum_pressure:.4g} Pa) was not "
+            f"depleted and the engine did not stall; allowed is a t_end beyond the run time, "
+            f"about {estimate:.3g} s at the air use so far (or use --method averaged)"
+        )
+    phi, omega = c["phi_block"], c["omega_block"]
+    p_s = c["p_supply"]
+    h_tank = engine.gas.state(c["m_tank"] / tank.volume, c["T_tank"]).h
+    series = TankSeries(
+        t=result.t.copy(),
+        p_tank=c["p_tank"],
+        T_tank=c["T_tank"],
+        m_tank=c["m_tank"],
+        p_supply=p_s,
+        T_supply=np.asarray(engine.gas.temperature_ph(p_s, h_tank), dtype=float),
+        speed=omega,
+        power=-engine.rigid.terms(phi).Q * omega,
+        mass_flow=c["mdot_supply1"] + c["mdot_supply2"],
+    )
+    solver = {k: v for k, v in result.solver.items() if k != "stall_reason"}
+    return TankRun(
+        method="full",
+        series=series,
+        run_time=float(result.t[-1]),
+        shaft_work=float(load_work),
+        air_used=float(m0 - c["m_tank"][-1]),
+        initial_mass=m0,
+        exergy=isothermal_exergy(tank.volume, tank.initial_pressure, pneumatics.ambient_pressure),
+        depleted=bool(result.solver["depleted"]),
+        stalled=bool(result.solver["stalled"]),
+        details={"solver": solver, "air_drawn_counter": float(c["mass_supply"][-1])},
+        result=result,
+    )
+
+
+def tank_csv(series: TankSeries) -> str:
+    """The ``tank.csv`` text: a header row (:data:`SERIES_COLUMNS`), then one row per sample."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(list(SERIES_COLUMNS))
+    data = np.column_stack(list(series.columns().values()))
+    for row in data:
+        writer.writerow([repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
+def plot_tank_run(run: TankRun) -> Figure:
+    """Tank pressure and temperature, speed and power against time."""
+    s = run.series
+    fig = Figure(figsize=(7.0, 7.6), layout="constrained")
+    ax_p, ax_w, ax_pow = fig.subplots(3, 1, sharex=True)
+    ax_p.plot(s.t, 1e-6 * s.p_tank, color="C0", label="tank pressure")
+    ax_p.set_ylabel("tank pressure [MPa]", color="C0")
+    ax_t = ax_p.twinx()
+    ax_t.plot(s.t, s.T_tank, color="C3", label="tank temperature")
+    ax_t.plot(s.t, s.T_supply, color="C3", ls="--", label="supply temperature")
+    ax_t.set_ylabel("temperature [K]", color="C3")
+    ax_t.legend(loc="upper right", fontsize="small")
+    ending = "the stall" if run.stalled else "depletion"
+    ax_p.set_title(f"Tank run ({run.method}): {run.run_time:.4g} s to {ending}")
+    ax_w.plot(s.t, s.speed, color="C2", lw=0.8)
+    ax_w.set_ylabel("block speed [rad/s]")
+    ax_pow.plot(s.t, s.power, color="C1", lw=0.8)
+    ax_pow.axhline(run.mean_power, color="k", lw=0.6, ls=":", label="mean")
+    ax_pow.set_ylabel("power to the load [W]")
+    ax_pow.set_xlabel("time [s]")
+    ax_pow.legend(loc="best", fontsize="small")
+    for ax in (ax_p, ax_w, ax_pow):
+        ax.grid(True, alpha=0.3)
+    for ax in (ax_t, ax_w, ax_pow):
+        ax.ticklabel_format(useOffset=False, axis="y")
+    return fig
+
+
+def tank_message(run: TankRun) -> str:
+    """The one-line result: run time, shaft work, exergy fraction, how it ended."""
+    s = run.series
+    ending = (
+        f"stalled at a supply of {s.p_supply[-1] / 1e6:.3g} MPa"
+        if run.stalled
+        else f"depleted at {s.p_tank[-1] / 1e6:.3g} MPa"
+    )
+    return (
+        f"tank run ({run.method}): {run.run_time:.4g} s until {ending}; shaft work "
+        f"{run.shaft_work / 1e3:.4g} kJ = {100.0 * run.exergy_fraction:.3g} % of the tank's "
+        f"isothermal exergy ({run.exergy / 1e3:.4g} kJ); air {run.air_used:.4g} kg "
+        f"({run.air_used_normal_litres:.4g} NL), mean power {run.mean_power:.4g} W"
+    )
+
+
+def tank_summary(run: TankRun, config: EngineConfig, wall_time: float) -> dict[str, Any]:
+    """The ``summary.json`` document of a tank run."""
+    s = run.series
+    return {
+        "rotcyl_version": results.version(),
+        "method": run.method,
+        "run_time_s": run.run_time,
+        "shaft_work_J": run.shaft_work,
+        "exergy_J": run.exergy,
+        "exergy_fraction": run.exergy_fraction,
+        "air_used_kg": run.air_used,
+        "air_used_NL": run.air_used_normal_litres,
+        "initial_tank_mass_kg": run.initial_mass,
+        "mean_power_W": run.mean_power,
+        "depleted": run.depleted,
+        "stalled": run.stalled,
+        "final_tank_pressure_Pa": float(s.p_tank[-1]),
+        "final_tank_temperature_K": float(s.T_tank[-1]),
+        "final_supply_pressure_Pa": float(s.p_supply[-1]),
+        "final_supply_temperature_K": float(s.T_supply[-1]),
+        "wall_time_s": wall_time,
+        "message": tank_message(run),
+        "details": run.details,
+        "parameters": config.to_dict(),
+    }
+
+
+def write_tank(
+    config: EngineConfig,
+    folder: Path,
+    method: Literal["averaged", "full"] = "averaged",
+    **options: Any,
+) -> dict[str, Any]:
+    """Run on the config's tank and write its outputs into ``folder``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` and ``[tank]``.
+    folder : Path
+        Output folder (``summary.json``, ``tank.csv``, ``figures/tank_run.png``, and for
+        ``full`` ``timeseries.csv``).
+    method : {"averaged", "full"}
+        Cycle-averaged tank balance, or the full coupled simulation.
+    **options
+        Passed to :func:`~rotcyl.pneumatics.tank_averaged.tank_averaged` or
+        :func:`tank_run`.
 
     Returns
     -------
     dict
-        ``result``, ``run_time`` [s], ``shaft_work`` [J], ``exergy`` [J],
-        ``exergy_fraction`` [-], ``depleted``, ``stalled``.
+        The summary document; ``message`` is the one-line result.
+
+    Raises
+    ------
+    ConfigError
+        Without ``[pneumatics]`` and ``[tank]``, or (full) a ``simulation.t_end`` that
+        ends before the run does.
     """
-    result = simulate_pneumatic(config, pneumatics, tank, **options)
-    c = result.columns
-    load_work = -(c["work_external"][-1] - c["work_indicated1"][-1] - c["work_indicated2"][-1])
-    ratio = tank.initial_pressure / pneumatics.ambient_pressure
-    exergy = pneumatics.ambient_pressure * tank.volume * (ratio * math.log(ratio) - ratio + 1.0)
-    if not (result.solver["depleted"] or result.solver["stalled"]):
-        raise SolverError(
-            "tank run did not end: raise simulation.t_end (the tank was not depleted "
-            f"by t = {result.t[-1]:g} s)"
-        )
-    return {
-        "result": result,
-        "run_time": float(result.t[-1]),
-        "shaft_work": float(load_work),
-        "exergy": exergy,
-        "exergy_fraction": float(load_work / exergy),
-        "depleted": bool(result.solver["depleted"]),
-        "stalled": bool(result.solver["stalled"]),
-    }
+    if config.pneumatics is None or config.tank is None:
+        raise ConfigError("tank: a tank run needs [pneumatics] and [tank] sections")
+    start = time.perf_counter()
+    if method == "averaged":
+        run = tank_averaged(config, config.pneumatics, config.tank, **options)
+    elif method == "full":
+        run = tank_run(config, config.pneumatics, config.tank, **options)
+    else:
+        raise ConfigError(f"--method {method!r} is invalid: allowed are 'averaged', 'full'")
+    wall = time.perf_counter() - start
+    folder = Path(folder)
+    results.write_text_atomic(folder / "tank.csv", tank_csv(run.series))
+    if run.result is not None:
+        results.write_timeseries(folder / "timeseries.csv", run.result)
+    plotting.save(plot_tank_run(run), folder / "figures" / "tank_run.png")
+    doc = tank_summary(run, config, wall)
+    results.write_json(folder / "summary.json", doc)
+    return doc

@@ -1,0 +1,399 @@
+"""The tank side of a tank run: its mass and energy balance, its exergy, the run's result.
+
+A rigid tank of volume V holds air of mass m at temperature T (density ρ = m/V, the
+config's equation of state gives p, u, h, c_v and (∂u/∂ρ)_T, see
+:mod:`rotcyl.pneumatics.gas`). It feeds the engine through an isenthalpic regulator
+(as :mod:`rotcyl.pneumatics.engine`)::
+
+    p_s = min(p_reg, p),   T_s = T(p_s, h)                    supply state
+    dm/dt     = -ṁ                                            mass balance
+    d(m u)/dt = -ṁ h + G (T_a - T)                            energy balance
+    dT/dt     = [-ṁ h + G (T_a - T) + ṁ u + m (∂u/∂ρ)_T ṁ/V] / (m c_v)
+
+with ṁ the air the engine draws and G = ``tank.heat_conductance`` the wall's h·A to the
+ambient temperature T_a. :func:`integrate_tank` integrates this balance for an engine
+given as its response ω*(p_s, T_s), ṁ(p_s, T_s) (:class:`EngineResponse`); the
+cycle-averaged method of :mod:`rotcyl.pneumatics.tank_averaged` supplies one.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal, Protocol
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from rotcyl.numeric import FloatArray
+from rotcyl.pneumatics import flow
+from rotcyl.pneumatics.config import Tank
+from rotcyl.pneumatics.gas import CoolPropAir, IdealGas
+from rotcyl.results import SimulationResult
+from rotcyl.simulate import SolverError
+
+Gas = IdealGas | CoolPropAir
+
+#: Columns of ``tank.csv``, in order, with their units.
+SERIES_COLUMNS: dict[str, str] = {
+    "t": "s",
+    "p_tank": "Pa",
+    "T_tank": "K",
+    "m_tank": "kg",
+    "p_supply": "Pa",
+    "T_supply": "K",
+    "speed": "rad/s",
+    "power": "W",
+    "mass_flow": "kg/s",
+}
+
+
+def isothermal_exergy(volume: float, pressure: float, ambient_pressure: float) -> float:
+    """Isothermal exergy of an ideal-gas tank at the ambient temperature [J].
+
+    The work of expanding the tank's air reversibly and isothermally at T_a from
+    ``pressure`` down to the ambient pressure p_a, less the work on the atmosphere::
+
+        X = p_a V [ r ln r - r + 1 ],   r = p0 / p_a
+
+    Parameters
+    ----------
+    volume : float
+        Tank volume V [m^3].
+    pressure : float
+        Tank pressure p0, absolute [Pa].
+    ambient_pressure : float
+        Ambient pressure p_a [Pa].
+
+    Returns
+    -------
+    float
+        X [J]; 0 at p0 = p_a. (Real gas and a tank away from T_a are not included.)
+    """
+    r = pressure / ambient_pressure
+    return ambient_pressure * volume * (r * math.log(r) - r + 1.0)
+
+
+@dataclass(frozen=True)
+class TankSeries:
+    """Time series of a tank run (the columns of ``tank.csv``).
+
+    Attributes
+    ----------
+    t : ndarray
+        Time [s].
+    p_tank, T_tank, m_tank : ndarray
+        Tank pressure [Pa], temperature [K], air mass [kg].
+    p_supply, T_supply : ndarray
+        Supply state behind the regulator [Pa], [K].
+    speed : ndarray
+        Block speed [rad/s] (cycle-averaged: the running speed ω*).
+    power : ndarray
+        Power delivered to the load [W].
+    mass_flow : ndarray
+        Air drawn from the tank [kg/s].
+    """
+
+    t: FloatArray
+    p_tank: FloatArray
+    T_tank: FloatArray
+    m_tank: FloatArray
+    p_supply: FloatArray
+    T_supply: FloatArray
+    speed: FloatArray
+    power: FloatArray
+    mass_flow: FloatArray
+
+    def columns(self) -> dict[str, FloatArray]:
+        """The series as ``{name: array}`` in the order of :data:`SERIES_COLUMNS`."""
+        return {name: getattr(self, name) for name in SERIES_COLUMNS}
+
+
+@dataclass(frozen=True)
+class TankRun:
+    """Outcome of a run on a tank (either method).
+
+    Attributes
+    ----------
+    method : {"averaged", "full"}
+        How it was computed.
+    series : TankSeries
+        The time series.
+    run_time : float
+        Time to depletion or stall [s].
+    shaft_work : float
+        Work delivered to the load [J].
+    air_used : float
+        Air drawn from the tank [kg].
+    initial_mass : float
+        Air in the tank at the start [kg].
+    exergy : float
+        Isothermal exergy of the full tank, :func:`isothermal_exergy` [J].
+    depleted, stalled : bool
+        How the run ended: tank at ``tank.minimum_pressure``, or the engine stalled.
+    details : dict
+        Method-specific facts for ``summary.json`` (response table, solver settings).
+    result : SimulationResult or None
+        The full coupled run (``method="full"`` only).
+    """
+
+    method: Literal["averaged", "full"]
+    series: TankSeries
+    run_time: float
+    shaft_work: float
+    air_used: float
+    initial_mass: float
+    exergy: float
+    depleted: bool
+    stalled: bool
+    details: dict[str, Any] = field(default_factory=dict)
+    result: SimulationResult | None = None
+
+    @property
+    def exergy_fraction(self) -> float:
+        """Shaft work / isothermal exergy of the tank [-]."""
+        return self.shaft_work / self.exergy
+
+    @property
+    def mean_power(self) -> float:
+        """Shaft work / run time [W] (0 for a run that stalled at once)."""
+        return self.shaft_work / self.run_time if self.run_time > 0.0 else 0.0
+
+    @property
+    def air_used_normal_litres(self) -> float:
+        """Air used in normal litres at the ISO 8778 reference (1.185 g per NL) [NL]."""
+        return self.air_used / flow.RHO_REF * 1.0e3
+
+
+class EngineResponse(Protocol):
+    """The engine as the tank sees it: a steady response to the supply state."""
+
+    def __call__(self, supply_pressure: float, supply_temperature: float) -> tuple[float, float]:
+        """Running speed ω* [rad/s] and air mass flow ṁ [kg/s] at (p_s [Pa], T_s [K])."""
+        ...
+
+    def stall_pressure(self, supply_temperature: float) -> float:
+        """Supply pressure [Pa] at which the engine stalls at T_s [K]; <= 0 if it never does."""
+        ...
+
+
+@dataclass(frozen=True)
+class ConstantResponse:
+    """An engine that runs at one speed and draws one mass flow whatever the supply.
+
+    Parameters
+    ----------
+    speed : float
+        Running speed [rad/s].
+    mass_flow : float
+        Air mass flow [kg/s].
+    """
+
+    speed: float
+    mass_flow: float
+
+    def __call__(self, supply_pressure: float, supply_temperature: float) -> tuple[float, float]:
+        """``(speed, mass_flow)`` at any supply state."""
+        return self.speed, self.mass_flow
+
+    def stall_pressure(self, supply_temperature: float) -> float:
+        """0: it never stalls."""
+        return 0.0
+
+
+def supply_state(gas: Gas, tank: Tank, mass: float, temperature: float) -> dict[str, float]:
+    """Tank and supply state at tank air mass [kg] and temperature [K].
+
+    Returns
+    -------
+    dict
+        ``p``, ``u``, ``h``, ``cv``, ``dudrho`` of the tank air (SI, see
+        :class:`rotcyl.pneumatics.gas.GasState`), ``p_supply`` [Pa], ``T_supply`` [K].
+    """
+    st = gas.state(mass / tank.volume, temperature)
+    p, h = float(st.p), float(st.h)
+    if p > tank.regulator_pressure:
+        p_s = tank.regulator_pressure
+        t_s = float(gas.temperature_ph(p_s, h))
+    else:  # the regulator is wide open: the tank air itself
+        p_s, t_s = p, temperature
+    return {
+        "p": p,
+        "u": float(st.u),
+        "h": h,
+        "cv": float(st.cv),
+        "dudrho": float(st.dudrho),
+        "p_supply": p_s,
+        "T_supply": t_s,
+    }
+
+
+def integrate_tank(
+    gas: Gas,
+    tank: Tank,
+    ambient_temperature: float,
+    response: EngineResponse,
+    load_torque: float,
+    *,
+    samples: int = 401,
+    rtol: float = 1e-9,
+    max_time: float | None = None,
+) -> tuple[TankSeries, dict[str, Any]]:
+    """Integrate the tank's balance with the engine's response until depletion or stall.
+
+    The state is [m, T, ∫ṁ dt, ∫ω dt, ∫ṁ h dt, ∫G (T_a - T) dt]; the counters give the
+    air used, the shaft work T_load ∫ω dt and the first-law residual of the tank. LSODA
+    (it switches to BDF when a large ``heat_conductance`` makes T stiff) with dense
+    output. The run ends at the first of the terminal events
+
+    * ``depleted``: p = ``tank.minimum_pressure``;
+    * ``stalled``: p_s = ``response.stall_pressure(T_s)``.
+
+    Parameters
+    ----------
+    gas : IdealGas or CoolPropAir
+        Equation of state of the tank air.
+    tank : Tank
+        The tank and its regulator.
+    ambient_temperature : float
+        Temperature of the tank's surroundings T_a [K].
+    response : EngineResponse
+        The engine's speed and air flow at the supply state.
+    load_torque : float
+        Load torque on the block, T_load = -⟨Q_mech⟩ [N m]: power = T_load ω.
+    samples : int
+        Samples of the returned series, uniform in time (the end state is the last).
+    rtol : float
+        Relative tolerance of ``solve_ivp`` (absolute: ``rtol`` on the scaled state).
+    max_time : float, optional
+        Give up after this time [s]; default 1000 times the initial emptying time m0/ṁ0.
+
+    Returns
+    -------
+    series : TankSeries
+    end : dict
+        ``event`` ("depleted", "stalled"), ``run_time`` [s], ``air_used`` [kg],
+        ``shaft_work`` [J], ``heat_in`` [J], ``energy_residual`` (first law of the tank,
+        relative to the enthalpy that left) [-], ``regulator_time`` (when p fell to the
+        regulator pressure, or None) [s], ``initial_mass`` [kg].
+
+    Raises
+    ------
+    SolverError
+        When the integration fails, a state leaves the equation of state, or no event
+        ends the run by ``max_time``.
+    """
+    m0 = float(gas.density(tank.initial_pressure, tank.initial_temperature)) * tank.volume
+    t0 = tank.initial_temperature
+    s0 = supply_state(gas, tank, m0, t0)
+    speed0, mdot0 = response(s0["p_supply"], s0["T_supply"])
+    u0 = s0["u"]
+    stall0 = response.stall_pressure(s0["T_supply"])
+    base = {"initial_mass": m0, "regulator_time": None, "heat_in": 0.0, "energy_residual": 0.0}
+    if not (mdot0 > 0.0 and speed0 > 0.0) or s0["p_supply"] <= stall0:
+        series = _series(gas, tank, response, load_torque, np.array([0.0]), np.array([[m0], [t0]]))
+        end = {"event": "stalled", "run_time": 0.0, "air_used": 0.0, "shaft_work": 0.0}
+        return series, {**base, **end}
+    t_scale = m0 / mdot0
+    e_scale = m0 * max(abs(s0["h"]), abs(u0), 1.0)
+    scale = np.array([m0, t0, m0, speed0 * t_scale, e_scale, e_scale])
+    g, t_amb = tank.heat_conductance, ambient_temperature
+
+    def state(z: FloatArray) -> dict[str, float]:
+        return supply_state(gas, tank, float(z[0] * m0), float(z[1] * t0))
+
+    def rhs(t: float, z: FloatArray) -> FloatArray:
+        m, temp = float(z[0] * m0), float(z[1] * t0)
+        s = state(z)
+        speed, mdot = response(s["p_supply"], s["T_supply"])
+        q = g * (t_amb - temp)
+        dtemp = (-mdot * s["h"] + q + mdot * s["u"] + m * s["dudrho"] * mdot / tank.volume) / (
+            m * s["cv"]
+        )
+        dy = np.array([-mdot, dtemp, mdot, speed, mdot * s["h"], q])
+        return dy / scale
+
+    def depleted(t: float, z: FloatArray) -> float:
+        return state(z)["p"] - tank.minimum_pressure
+
+    def stalled(t: float, z: FloatArray) -> float:
+        s = state(z)
+        return s["p_supply"] - response.stall_pressure(s["T_supply"])
+
+    def regulator(t: float, z: FloatArray) -> float:
+        return state(z)["p"] - tank.regulator_pressure
+
+    for ev, terminal in ((depleted, True), (stalled, True), (regulator, False)):
+        ev.terminal, ev.direction = terminal, -1.0  # type: ignore[attr-defined]
+    t_max = 1.0e3 * t_scale if max_time is None else max_time
+    z0 = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+    try:
+        sol = solve_ivp(
+            rhs,
+            (0.0, t_max),
+            z0,
+            method="LSODA",
+            rtol=rtol,
+            atol=rtol,
+            events=(depleted, stalled, regulator),
+            dense_output=True,
+        )
+    except ValueError as exc:  # CoolProp outside its range, or a bad step
+        raise SolverError(f"solve_ivp failed: {exc} (tank balance, method LSODA)") from exc
+    if not sol.success:
+        raise SolverError(f"solve_ivp failed: {sol.message} (tank balance, method LSODA)")
+    if sol.status != 1:
+        raise SolverError(
+            f"tank run did not end: the tank was neither depleted nor the engine stalled by "
+            f"t = {t_max:g} s (tank pressure {state(sol.y[:, -1])['p']:.4g} Pa)"
+        )
+    event = "depleted" if sol.t_events[0].size else "stalled"
+    t_end = float(sol.t_events[0][0] if event == "depleted" else sol.t_events[1][0])
+    z_end = sol.y_events[0][0] if event == "depleted" else sol.y_events[1][0]
+    t = np.linspace(0.0, t_end, max(samples, 2))
+    z = sol.sol(t)
+    z[:, -1] = z_end
+    series = _series(gas, tank, response, load_torque, t, z[:2] * scale[:2, None])
+    y_end = z_end * scale
+    u_end = supply_state(gas, tank, float(y_end[0]), float(y_end[1]))["u"]
+    # first law of the tank: U_end - U0 = -∫ṁ h dt + Q
+    residual = (y_end[0] * u_end - m0 * u0 + y_end[4] - y_end[5]) / max(y_end[4], 1e-300)
+    reg = sol.t_events[2]
+    return series, {
+        **base,
+        "event": event,
+        "run_time": t_end,
+        "air_used": float(y_end[2]),
+        "shaft_work": float(load_torque * y_end[3]),
+        "heat_in": float(y_end[5]),
+        "energy_residual": float(residual),
+        "regulator_time": float(reg[0]) if reg.size else None,
+    }
+
+
+def _series(
+    gas: Gas,
+    tank: Tank,
+    response: EngineResponse,
+    load_torque: float,
+    t: FloatArray,
+    mass_temperature: FloatArray,
+) -> TankSeries:
+    """The sampled series from tank masses and temperatures (rows of ``mass_temperature``)."""
+    rows = []
+    for m, temp in mass_temperature.T:
+        s = supply_state(gas, tank, float(m), float(temp))
+        speed, mdot = response(s["p_supply"], s["T_supply"])
+        rows.append((s["p"], temp, m, s["p_supply"], s["T_supply"], speed, mdot))
+    p, temp, m, p_s, t_s, speed, mdot = (np.array(c, dtype=float) for c in zip(*rows, strict=True))
+    return TankSeries(
+        t=np.asarray(t, dtype=float),
+        p_tank=p,
+        T_tank=temp,
+        m_tank=m,
+        p_supply=p_s,
+        T_supply=t_s,
+        speed=speed,
+        power=load_torque * speed,
+        mass_flow=mdot,
+    )
