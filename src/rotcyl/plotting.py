@@ -141,6 +141,15 @@ def save(fig: Figure, path: Path, dpi: int = 120) -> None:
     fig.clear()
 
 
+def save_all(figures: dict[str, Figure], folder: Path) -> list[Path]:
+    """Save each figure as ``folder / name`` (see :func:`save`); returns the paths."""
+    paths = []
+    for name, fig in figures.items():
+        save(fig, folder / name)
+        paths.append(folder / name)
+    return paths
+
+
 def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
     """The standard figures of one run into ``folder``; returns their paths."""
     figures = {
@@ -150,11 +159,7 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
         "switchboard.png": plot_switchboard(result),
         "energy.png": plot_energy(result),
     }
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return save_all(figures, folder)
 
 
 # --------------------------------------------------------------------------- compressed-air drive
@@ -245,11 +250,7 @@ def write_pneumatic_figures(result: SimulationResult, folder: Path) -> list[Path
         "pv_diagram.png": plot_pv_diagram(result),
         "torque_angle.png": plot_torque_angle(result),
     }
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return save_all(figures, folder)
 
 
 # --------------------------------------------------------------------------- model comparison
@@ -414,11 +415,7 @@ def write_comparison_figures(
             ],
         ),
     }
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return save_all(figures, folder)
 
 
 # --------------------------------------------------------------------------- elastic modes

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.figure import Figure
 
-from rotcyl.plotting import save
+from rotcyl.plotting import save_all
 
 if TYPE_CHECKING:
     from rotcyl.pneumatics.flywheel import FlywheelDesign, FreeRun
@@ -108,8 +108,4 @@ def write_flywheel_figures(design: FlywheelDesign, folder: Path) -> list[Path]:
         "turning_moment.png": plot_turning_moment(design.moment),
         "flywheel_speed.png": plot_flywheel_speed(design),
     }
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return save_all(figures, folder)

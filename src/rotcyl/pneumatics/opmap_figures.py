@@ -15,7 +15,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from rotcyl.plotting import save
+from rotcyl.plotting import save_all
 
 if TYPE_CHECKING:
     from rotcyl.pneumatics.opmap import OperatingMap
@@ -127,8 +127,4 @@ def write_map_figures(opmap: OperatingMap, folder: Path) -> list[Path]:
         "power_speed.png": plot_power_speed(opmap),
         "efficiency_map.png": plot_efficiency_map(opmap),
     }
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return save_all(figures, folder)
