@@ -142,10 +142,26 @@ def _require_pneumatics(config: EngineConfig, command: str, tank: bool = False) 
         )
 
 
+def _run_drive_command(
+    args: argparse.Namespace, command: str, write: Any, *, tank: bool = False, **options: Any
+) -> int:
+    """Load the config of a compressed-air command, write its outputs atomically, print its line.
+
+    ``write(config, folder, **options)`` returns the command's summary with its ``message``.
+    """
+    from rotcyl.results import atomic_output_dir
+
+    config = load_config(args.config, args.set)
+    _require_pneumatics(config, command, tank=tank)
+    with atomic_output_dir(args.out) as tmp:
+        doc = write(config, tmp, **options)
+    print(doc["message"])
+    return 0
+
+
 def _cmd_map(args: argparse.Namespace) -> int:
     from rotcyl.pneumatics.opmap_output import write_map
     from rotcyl.ranges import parse_range
-    from rotcyl.results import atomic_output_dir
 
     speeds = parse_range(
         args.speeds, "--speeds", "block speeds in rad/s", "20:150:10", minimum_count=1, above=0.0
@@ -158,58 +174,41 @@ def _cmd_map(args: argparse.Namespace) -> int:
         minimum_count=1,
         above=0.0,
     )
-    config = load_config(args.config, args.set)
-    _require_pneumatics(config, "map")
-    with atomic_output_dir(args.out) as tmp:
-        doc = write_map(
-            config,
-            tmp,
-            speeds,
-            pressures,
-            workers=args.workers,
-            tol=args.tol,
-            progress=not args.no_progress,
-        )
-    print(doc["message"])
-    return 0
+    return _run_drive_command(
+        args,
+        "map",
+        write_map,
+        speeds=speeds,
+        pressures=pressures,
+        workers=args.workers,
+        tol=args.tol,
+        progress=not args.no_progress,
+    )
 
 
 def _cmd_flywheel(args: argparse.Namespace) -> int:
     from rotcyl.pneumatics.flywheel_output import write_flywheel
-    from rotcyl.results import atomic_output_dir
 
-    config = load_config(args.config, args.set)
-    _require_pneumatics(config, "flywheel")
-    with atomic_output_dir(args.out) as tmp:
-        doc = write_flywheel(config, tmp, cs=args.cs, speed=args.speed)
-    print(doc["message"])
-    return 0
+    return _run_drive_command(args, "flywheel", write_flywheel, cs=args.cs, speed=args.speed)
 
 
 def _cmd_tank(args: argparse.Namespace) -> int:
     from rotcyl.pneumatics.tank_run import write_tank
-    from rotcyl.results import atomic_output_dir
 
-    config = load_config(args.config, args.set)
-    _require_pneumatics(config, "tank", tank=True)
-    with atomic_output_dir(args.out) as tmp:
-        doc = write_tank(config, tmp, method=args.method)
-    print(doc["message"])
-    return 0
+    return _run_drive_command(args, "tank", write_tank, tank=True, method=args.method)
 
 
 def _cmd_starting_torque(args: argparse.Namespace) -> int:
     from rotcyl.pneumatics.starting import write_starting_torque
-    from rotcyl.results import atomic_output_dir
 
-    config = load_config(args.config, args.set)
-    _require_pneumatics(config, "starting-torque")
-    with atomic_output_dir(args.out) as tmp:
-        doc = write_starting_torque(
-            config, tmp, pressure=args.pressure, points=args.points, closed=args.closed
-        )
-    print(doc["message"])
-    return 0
+    return _run_drive_command(
+        args,
+        "starting-torque",
+        write_starting_torque,
+        pressure=args.pressure,
+        points=args.points,
+        closed=args.closed,
+    )
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
