@@ -98,3 +98,24 @@ def test_cli_needs_pneumatics(capsys, tmp_path) -> None:
         capsys, "starting-torque", "src/rotcyl/presets/paper.toml", "--out", str(out)
     )
     assert code == 2 and "[pneumatics]" in err and not out.exists()
+
+
+def test_cycle_commands_refuse_a_non_rigid_model(capsys, tmp_path) -> None:
+    """map, flywheel and tank analyse the cycle on the rigid model: an elastic config is
+    refused naming simulation.model, not silently run rigid."""
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(
+        'preset = "shop-air"\n[simulation]\nmodel = "elastic"\n[stiffness]\nrod = 4.75e8\n',
+        encoding="utf-8",
+    )
+    for argv in (
+        ["map", "--speeds", "50:60:2", "--pressures", "6e5:6e5:1"],
+        ["flywheel", "--cs", "0.01"],
+    ):
+        out = tmp_path / argv[0]
+        code, _, err = run(capsys, argv[0], str(cfg), "--out", str(out), *argv[1:])
+        assert code == 2 and "simulation.model" in err and err.count("\n") == 1
+        assert not out.exists()
+    # the static torque has no dynamics: any model
+    code, _, _ = run(capsys, "starting-torque", str(cfg), "--out", str(tmp_path / "st"))
+    assert code == 0

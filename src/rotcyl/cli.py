@@ -85,13 +85,13 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
 def _simulate_pneumatic(config: EngineConfig, out: str) -> int:
     """``rotcyl simulate`` of a config with ``[pneumatics]``: the coupled compressed-air run."""
     from rotcyl import plotting
-    from rotcyl.pneumatics.run import simulate_pneumatic
+    from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
     from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
 
     assert config.pneumatics is not None
     with atomic_output_dir(out) as tmp:
         result = simulate_pneumatic(config, config.pneumatics, config.tank)
-        cycle = _pneumatic_cycle(result, config)
+        cycle = _pneumatic_cycle(forward_part(result), config)
         stalled = bool(result.solver.get("stalled"))
         extra = {"stalled": stalled, "cycle": cycle}
         if config.tank is not None:
@@ -143,16 +143,30 @@ def _require_pneumatics(config: EngineConfig, command: str, tank: bool = False) 
 
 
 def _run_drive_command(
-    args: argparse.Namespace, command: str, write: Any, *, tank: bool = False, **options: Any
+    args: argparse.Namespace,
+    command: str,
+    write: Any,
+    *,
+    tank: bool = False,
+    rigid: bool = True,
+    **options: Any,
 ) -> int:
     """Load the config of a compressed-air command, write its outputs atomically, print its line.
 
     ``write(config, folder, **options)`` returns the command's summary with its ``message``.
+    ``rigid``: the command's cycle analysis runs on the rigid model, so another
+    ``simulation.model`` is refused rather than silently replaced.
     """
     from rotcyl.results import atomic_output_dir
 
     config = load_config(args.config, args.set)
     _require_pneumatics(config, command, tank=tank)
+    if rigid and config.simulation.model != "rigid":
+        raise ConfigError(
+            f"simulation.model = {config.simulation.model!r} is invalid for 'rotcyl {command}': "
+            "allowed is 'rigid' (its cycle analysis runs on the rigid model; "
+            "'rotcyl simulate' runs the drive on the elastic model)"
+        )
     with atomic_output_dir(args.out) as tmp:
         doc = write(config, tmp, **options)
     print(doc["message"])
@@ -205,6 +219,7 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
         args,
         "starting-torque",
         write_starting_torque,
+        rigid=False,
         pressure=args.pressure,
         points=args.points,
         closed=args.closed,

@@ -194,7 +194,7 @@ class EngineConfig(_Section):
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:
-        """The compressed-air drive: rigid model only, and a tank needs its drive."""
+        """The compressed-air drive: rigid or elastic model, and a tank needs its drive."""
         if self.pneumatics is None:
             if self.tank is not None:
                 raise ValueError(
@@ -202,10 +202,10 @@ class EngineConfig(_Section):
                     "allowed are [pneumatics] with [tank], or neither"
                 )
             return self
-        if self.simulation.model != "rigid":
+        if self.simulation.model not in ("rigid", "elastic"):
             raise ValueError(
                 f"simulation.model = {self.simulation.model!r} is invalid with [pneumatics]: "
-                "allowed is 'rigid' (the compressed-air drive is coupled to the rigid model)"
+                "allowed are 'rigid' and 'elastic' (the drive is not coupled to the mbs model)"
             )
         if self.tank is not None:
             check_tank(self.pneumatics, self.tank)

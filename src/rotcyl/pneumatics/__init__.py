@@ -8,7 +8,9 @@ Modules, in the order the data flows:
 * ``valve``          — open fraction of each port against block angle
 * ``chamber``        — volumes, pneumatic torque, mass and energy balance of a chamber
 * ``derive``         — the same equations with sympy (``rotcyl derive --model pneumatic``)
-* ``engine``         — the coupled right-hand side and its integration (one segment)
+* ``drive``          — the air side shared by both engines: valve, flows, chambers, tank
+* ``engine``         — the rigid engine's right-hand side and its integration (one segment)
+* ``elastic_engine`` — the same drive on the elastic model (gas force on the piston unit)
 * ``run``            — ``simulate_pneumatic``: start-up, stall, the result columns
 * ``cycle``          — cycle metrics, cyclic steady state at a prescribed speed
 * ``operating``      — the steady running speed under the load

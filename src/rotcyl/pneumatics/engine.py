@@ -20,6 +20,11 @@ State vector (internally scaled so that one ``atol`` suits every entry)::
     17     W_ext = ∫(Q_mech + Q_pneu + T_hold) ω dt J      E_ref
     18, 19 m_tank, T_tank (with a tank only)        kg, K  initial values
 
+Entries 2.. are the *air block* of :mod:`rotcyl.pneumatics.drive`, whose ``AirDrive``
+(valves, flows, chamber balances, tank) is shared with the elastic engine
+(:mod:`rotcyl.pneumatics.elastic_engine`, the same block after its 2n mechanical states).
+:class:`CoupledEngine` integrates either engine; :class:`PneumaticEngine` is the rigid one.
+
 Modes:
 
 * ``"free"``: the engine runs under its loads (the rigid model's Q_mech).
@@ -47,10 +52,10 @@ from scipy.integrate import solve_ivp
 
 from rotcyl.numeric import FloatArray, RigidModel
 from rotcyl.parameters import EngineConfig
-from rotcyl.pneumatics import chamber, flow, valve
-from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
-from rotcyl.pneumatics.gas import make_gas
-from rotcyl.simulate import SolverError
+from rotcyl.pneumatics import chamber
+from rotcyl.pneumatics.config import Pneumatics, Tank
+from rotcyl.pneumatics.drive import AirDrive, AirLayout
+from rotcyl.simulate import SolverError, mechanism_columns
 
 Mode = Literal["free", "held", "prescribed"]
 
@@ -72,223 +77,66 @@ class Segment:
     mode: Mode
 
 
-class PneumaticEngine:
-    """Right-hand side and bookkeeping of the coupled engine.
+class CoupledEngine:
+    """A mechanism driven by an :class:`AirDrive`: the integration shared by the engines.
 
-    Parameters
-    ----------
-    config : EngineConfig
-        Mechanism, loads and simulation settings.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; constant supply if omitted.
-    rigid : RigidModel, optional
-        The compiled rigid model of ``config`` (compiled here if omitted).
-    start_chambers : (array_like, array_like), optional
-        Air mass [kg] and temperature [K] of both chambers at the start of a run
-        (default: ambient air at the start angle's volumes), e.g. a cyclic state.
+    A subclass sets :attr:`model_name` and :attr:`omega_index` and provides ``evaluate``
+    (the right-hand side and its diagnostics, which include ``net_torque_at_rest`` in
+    held mode, ``p_tank`` with a tank), ``dynamic_indices`` and ``mechanical_columns``.
     """
+
+    model_name = "coupled"
+    omega_index = OMEGA
 
     def __init__(
         self,
         config: EngineConfig,
         pneumatics: Pneumatics,
-        tank: Tank | None = None,
-        rigid: RigidModel | None = None,
-        start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
+        tank: Tank | None,
+        layout: AirLayout,
+        mechanical_scale: ArrayLike,
+        start_chambers: tuple[ArrayLike, ArrayLike] | None,
     ) -> None:
-        if tank is not None:
-            check_tank(pneumatics, tank)
-        self.config = config
-        self.pn = pneumatics
-        self.tank = tank
-        self.rigid = rigid if rigid is not None else RigidModel(config)
+        self.config, self.pn, self.tank, self.layout = config, pneumatics, tank, layout
+        self.drive = AirDrive(config, pneumatics, tank)
         self.start_chambers = (
             None
             if start_chambers is None
             else tuple(np.array(v, dtype=float).reshape(2) for v in start_chambers)
         )
-        self.gas = make_gas(pneumatics.gas)
-        self.geometry = chamber.ChamberGeometry(
-            bore=config.geometry.bore,
-            crank_radius=config.geometry.crank_radius,
-            dead_volume=pneumatics.dead_volume,
-        )
-        pn = pneumatics
-        self.p_amb = pn.ambient_pressure
-        self.h_amb = float(self.gas.enthalpy(pn.ambient_pressure, pn.ambient_temperature))
-        p_s = tank.regulator_pressure if tank is not None else pn.supply_pressure
-        t_s = tank.initial_temperature if tank is not None else pn.supply_temperature
-        self.p_supply_nominal = p_s
-        self.h_supply = float(self.gas.enthalpy(pn.supply_pressure, pn.supply_temperature))
-        v_max = self.geometry.swept_volume + pn.dead_volume
-        m_ref = float(self.gas.density(p_s, t_s)) * v_max
-        e_ref = p_s * self.geometry.swept_volume
-        n = 20 if tank is not None else 18
-        scale = np.ones(n)
-        scale[MASS] = scale[M_SUPPLY] = scale[M_EXHAUST] = m_ref
-        scale[TEMP] = t_s
-        scale[ENTHALPY] = scale[HEAT] = scale[WORK] = e_ref
-        scale[E_DISS] = scale[W_EXT] = e_ref
+        d = self.drive
+        self.gas, self.geometry, self.p_amb, self.h_amb = d.gas, d.geometry, d.p_amb, d.h_amb
+        self.p_supply_nominal, self.h_supply = d.p_supply_nominal, d.h_supply
+        self.critical_ratios, self.flow_coefficients = d.critical_ratios, d.flow_coefficients
+        self.release_threshold = d.release_threshold
         if tank is not None:
-            self.tank_mass0 = float(
-                self.gas.density(tank.initial_pressure, tank.initial_temperature)
-            )
-            self.tank_mass0 *= tank.volume
-            scale[M_TANK] = self.tank_mass0
-            scale[T_TANK] = tank.initial_temperature
-        self.scale = scale
-        self.n_states = n
-        self.critical_ratios = np.array(
-            [pn.supply_critical_ratio] * 2 + [pn.exhaust_critical_ratio] * 2
-        )
-        self.flow_coefficients = flow.laminar_coefficients(self.critical_ratios)
-        self.release_threshold = 1e-9 * (p_s - self.p_amb) * 2.0 * self.geometry.crank_radius
-        self.release_threshold *= self.geometry.piston_area
-
-    # ------------------------------------------------------------------ states
-
-    def initial_state(self, phi0: float, omega0: float) -> FloatArray:
-        """Unscaled initial state: chambers at ambient air (or ``start_chambers``).
-
-        Parameters
-        ----------
-        phi0 : float
-            Block angle [rad].
-        omega0 : float
-            Block speed [rad/s].
-        """
-        y = np.zeros(self.n_states)
-        y[PHI], y[OMEGA] = phi0, omega0
-        volume, _ = self.geometry.volumes(phi0)
-        t_a = self.pn.ambient_temperature
-        y[MASS] = self.gas.density(self.p_amb, t_a) * volume
-        y[TEMP] = t_a
-        if self.start_chambers is not None:
-            y[MASS], y[TEMP] = self.start_chambers
-        if self.tank is not None:
-            y[M_TANK] = self.tank_mass0
-            y[T_TANK] = self.tank.initial_temperature
-        return y
+            self.tank_mass0 = d.tank_mass0
+        self.scale = d.scale(layout, mechanical_scale)
+        self.n_states = self.scale.size
 
     def evaluate(
         self, y: FloatArray, mode: Mode, strict: bool = False
     ) -> tuple[FloatArray, dict[str, Any]]:
-        """Time derivative of the unscaled state and the diagnostic quantities.
+        """Time derivative of the unscaled state and the diagnostic quantities."""
+        raise NotImplementedError
 
-        Parameters
-        ----------
-        y : ndarray
-            Unscaled state (see the module docstring).
-        mode : {"free", "held", "prescribed"}
-            How the shaft moves.
-        strict : bool
-            Raise when a real-gas state lies outside the equation of state (always for
-            sampled states); otherwise solver trial iterates get ideal-gas values.
+    def dynamic_indices(self, mode: Mode) -> list[int]:
+        """States whose Jacobian columns are not zero in ``mode`` (the rest never feed back)."""
+        raise NotImplementedError
 
-        Returns
-        -------
-        dy : ndarray
-            dy/dt, unscaled.
-        diag : dict
-            Pressures, temperatures, flows, torques at this state (SI).
-        """
-        pn, geo = self.pn, self.geometry
-        phi = float(y[PHI])
-        omega = 0.0 if mode == "held" else float(y[OMEGA])
-        m_floor = 1e-12 * self.scale[2]
-        mass = np.maximum(y[MASS], m_floor)
-        temp = np.maximum(y[TEMP], 1.0)
-        volume, dvolume = geo.volumes(phi)
-        state = self.gas.state(mass / volume, temp, strict)
+    def mechanical_columns(
+        self, t: FloatArray, y: FloatArray, diags: list[dict[str, Any]]
+    ) -> dict[str, FloatArray]:
+        """Result columns of the mechanism (base columns, energies) from sampled states."""
+        raise NotImplementedError
 
-        dy = np.zeros_like(y)
-        if self.tank is not None:
-            m_t = max(float(y[M_TANK]), m_floor)
-            t_t = max(float(y[T_TANK]), 1.0)
-            tank_state = self.gas.state(m_t / self.tank.volume, t_t, strict)
-            p_tank = float(tank_state.p)
-            p_s = min(self.tank.regulator_pressure, p_tank)
-            h_s = float(tank_state.h)
-            try:
-                t_s = float(self.gas.temperature_ph(p_s, h_s))
-            except ValueError:
-                if strict:
-                    raise
-                t_s = t_t  # a trial iterate outside the real-gas range (see gas.state)
-        else:
-            p_s, h_s, t_s = pn.supply_pressure, self.h_supply, pn.supply_temperature
+    def stall_speed(self, y: FloatArray) -> float:
+        """The speed whose fall through 0 is a stall [rad/s]: the block's, ω."""
+        return float(y[self.omega_index])
 
-        f_supply, f_exhaust = valve.open_fractions(phi, pn)
-        mdot = flow.mass_flow(
-            np.array([p_s, p_s, state.p[0], state.p[1]]),
-            np.array([t_s, t_s, temp[0], temp[1]]),
-            np.array([state.p[0], state.p[1], self.p_amb, self.p_amb]),
-            np.array([temp[0], temp[1], pn.ambient_temperature, pn.ambient_temperature]),
-            np.concatenate([pn.supply_conductance * f_supply, pn.exhaust_conductance * f_exhaust]),
-            self.critical_ratios,
-            coefficients=self.flow_coefficients,
-        )
-        mdot_s, mdot_e = mdot[:2], mdot[2:]
-        volume_rate = dvolume * omega
-        heat = pn.wall_heat_coefficient * geo.wall_area(volume) * (pn.wall_temperature - temp)
-        rates = chamber.chamber_rates(
-            mass, volume, volume_rate, state, mdot_s, h_s, mdot_e, self.h_amb, heat
-        )
-        q_pneu = float(chamber.pneumatic_torque(state.p, dvolume, self.p_amb))
-
-        j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
-        hold = 0.0
-        if mode == "free":
-            alpha = (q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega) / j
-            dy[PHI], dy[OMEGA] = omega, alpha
-        else:
-            alpha = 0.0
-            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu
-            dy[PHI] = omega
-        dy[MASS], dy[TEMP] = rates.dm, rates.dT
-        dy[M_SUPPLY], dy[M_EXHAUST] = mdot_s, mdot_e
-        dy[ENTHALPY], dy[HEAT] = rates.enthalpy_flow, rates.heat_flow
-        dy[WORK] = (state.p - self.p_amb) * volume_rate
-        dy[E_DISS] = c * omega**2
-        dy[W_EXT] = (q_mech + q_pneu + hold) * omega
-        if self.tank is not None:
-            out = float(np.sum(mdot_s))
-            h_out = float(np.sum(np.where(mdot_s > 0.0, h_s, state.h) * mdot_s))
-            q_tank = self.tank.heat_conductance * (pn.ambient_temperature - t_t)
-            du = -h_out + q_tank
-            dm = -out
-            drho = dm / self.tank.volume
-            dy[M_TANK] = dm
-            dy[T_TANK] = (du - dm * float(tank_state.u) - m_t * float(tank_state.dudrho) * drho) / (
-                m_t * float(tank_state.cv)
-            )
-        diag = {
-            "p": state.p,
-            "T": temp,
-            "m": mass,
-            "u": state.u,
-            "V": volume,
-            "dV": dvolume,
-            "f_supply": f_supply,
-            "f_exhaust": f_exhaust,
-            "mdot_supply": mdot_s,
-            "mdot_exhaust": mdot_e,
-            "torque_pneumatic": q_pneu,
-            "torque_hold": hold,
-            "net_torque_at_rest": q_mech + q_pneu - dv,
-            "alpha": alpha,
-            "J": j,
-            "V_pot": v_pot,
-            "p_supply": p_s,
-            "T_supply": t_s,
-        }
-        if self.tank is not None:
-            diag.update(p_tank=p_tank, T_tank=t_t, m_tank=m_t, u_tank=float(tank_state.u))
-        return dy, diag
-
-    # ------------------------------------------------------------------ integration
+    def solver_facts(self) -> dict[str, Any]:
+        """Facts about the mechanism for ``result.solver`` (none for the rigid engine)."""
+        return {}
 
     def integrate(
         self,
@@ -318,7 +166,7 @@ class PneumaticEngine:
         method, rtol, atol
             ``solve_ivp`` settings; ``atol`` applies to the scaled state.
         events : tuple of str
-            Any of ``"stall"`` (ω falls through 0), ``"release"`` (the net torque on the
+            Any of ``"stall"`` (:meth:`stall_speed` falls through 0), ``"release"`` (the net torque on the
             held shaft exceeds the threshold), ``"depleted"`` (tank pressure reaches
             ``tank.minimum_pressure``).
         **options
@@ -344,11 +192,7 @@ class PneumaticEngine:
             dy, _ = self.evaluate(z * scale, mode)
             return dy / scale
 
-        # The counters (mass, enthalpy, heat, work, energy integrals) never feed back, so
-        # their Jacobian columns are exactly zero: difference only the dynamic states.
-        dynamic = [PHI, OMEGA, 2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
-        if mode == "held":
-            dynamic = dynamic[2:]
+        dynamic = self.dynamic_indices(mode)
 
         def jac(t: float, z: FloatArray) -> FloatArray:
             f0 = rhs(t, z)
@@ -360,33 +204,7 @@ class PneumaticEngine:
                 out[:, j] = (rhs(t, zj) - f0) / step
             return out
 
-        funcs = []
-        for name in events:
-            if name == "stall":
-
-                def ev(t: float, z: FloatArray) -> float:
-                    return float(z[OMEGA])
-
-                ev.direction = -1.0  # type: ignore[attr-defined]
-            elif name == "release":
-
-                def ev(t: float, z: FloatArray) -> float:
-                    _, d = self.evaluate(z * scale, "held")
-                    return d["net_torque_at_rest"] - self.release_threshold
-
-                ev.direction = 1.0  # type: ignore[attr-defined]
-            elif name == "depleted":
-
-                def ev(t: float, z: FloatArray) -> float:
-                    _, d = self.evaluate(z * scale, mode)
-                    return d["p_tank"] - self.tank.minimum_pressure  # type: ignore[union-attr]
-
-                ev.direction = -1.0  # type: ignore[attr-defined]
-            else:
-                raise ValueError(f"unknown event {name!r}")
-            ev.terminal = True  # type: ignore[attr-defined]
-            funcs.append(ev)
-
+        funcs = [self._event(name, mode) for name in events]
         try:
             sol = solve_ivp(
                 rhs,
@@ -400,7 +218,7 @@ class PneumaticEngine:
                 jac=jac,
                 **options,
             )
-        except (ValueError, ZeroDivisionError, FloatingPointError) as exc:
+        except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as exc:
             raise SolverError(f"solve_ivp failed: {exc} (method {method})") from exc
         if sol.status == -1 or not sol.success:
             raise SolverError(f"solve_ivp failed: {sol.message} (method {method})")
@@ -417,8 +235,169 @@ class PneumaticEngine:
         y = z * scale[:, None]
         if not np.all(np.isfinite(y)):
             raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
-        if t.size and (np.any(y[MASS] <= 0.0) or np.any(y[TEMP] <= 0.0)):
+        lay = self.layout
+        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
             raise SolverError(
                 f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
             )
         return Segment(t=t, y=y, mode=mode), event, t_stop
+
+    def _event(self, name: str, mode: Mode) -> Any:
+        """The terminal event function ``name`` on the scaled state (see :meth:`integrate`)."""
+        scale = self.scale
+        if name == "stall":
+
+            def ev(t: float, z: FloatArray) -> float:
+                return self.stall_speed(z * scale)
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        elif name == "release":
+
+            def ev(t: float, z: FloatArray) -> float:
+                _, d = self.evaluate(z * scale, "held")
+                return d["net_torque_at_rest"] - self.release_threshold
+
+            ev.direction = 1.0  # type: ignore[attr-defined]
+        elif name == "depleted":
+
+            def ev(t: float, z: FloatArray) -> float:
+                _, d = self.evaluate(z * scale, mode)
+                return d["p_tank"] - self.tank.minimum_pressure  # type: ignore[union-attr]
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        else:
+            raise ValueError(f"unknown event {name!r}")
+        ev.terminal = True  # type: ignore[attr-defined]
+        return ev
+
+
+class PneumaticEngine(CoupledEngine):
+    """Right-hand side and bookkeeping of the coupled rigid engine.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Mechanism, loads and simulation settings.
+    pneumatics : Pneumatics
+        The drive.
+    tank : Tank, optional
+        A finite tank behind a regulator; constant supply if omitted.
+    rigid : RigidModel, optional
+        The compiled rigid model of ``config`` (compiled here if omitted).
+    start_chambers : (array_like, array_like), optional
+        Air mass [kg] and temperature [K] of both chambers at the start of a run
+        (default: ambient air at the start angle's volumes), e.g. a cyclic state.
+    """
+
+    model_name = "rigid-pneumatic"
+    omega_index = OMEGA
+
+    def __init__(
+        self,
+        config: EngineConfig,
+        pneumatics: Pneumatics,
+        tank: Tank | None = None,
+        rigid: RigidModel | None = None,
+        start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
+    ) -> None:
+        super().__init__(config, pneumatics, tank, AirLayout(2), [1.0, 1.0], start_chambers)
+        self.rigid = rigid if rigid is not None else RigidModel(config)
+
+    def initial_state(self, phi0: float, omega0: float) -> FloatArray:
+        """Unscaled initial state: chambers at ambient air (or ``start_chambers``).
+
+        Parameters
+        ----------
+        phi0 : float
+            Block angle [rad].
+        omega0 : float
+            Block speed [rad/s].
+        """
+        y = np.zeros(self.n_states)
+        y[PHI], y[OMEGA] = phi0, omega0
+        volume, _ = self.geometry.volumes(phi0)
+        self.drive.initial_air(y, self.layout, volume, self.start_chambers)
+        return y
+
+    def dynamic_indices(self, mode: Mode) -> list[int]:
+        """φ, ω (not when held), the chambers' m and T, and the tank's."""
+        air = [2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
+        return air if mode == "held" else [PHI, OMEGA, *air]
+
+    def evaluate(
+        self, y: FloatArray, mode: Mode, strict: bool = False
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        """Time derivative of the unscaled state and the diagnostic quantities.
+
+        Parameters
+        ----------
+        y : ndarray
+            Unscaled state (see the module docstring).
+        mode : {"free", "held", "prescribed"}
+            How the shaft moves.
+        strict : bool
+            Raise when a real-gas state lies outside the equation of state (always for
+            sampled states); otherwise solver trial iterates get ideal-gas values.
+
+        Returns
+        -------
+        dy : ndarray
+            dy/dt, unscaled.
+        diag : dict
+            Pressures, temperatures, flows, torques at this state (SI).
+        """
+        phi = float(y[PHI])
+        omega = 0.0 if mode == "held" else float(y[OMEGA])
+        volume, dvolume = self.geometry.volumes(phi)
+        dy = np.zeros_like(y)
+        diag = self.drive.rates(y, dy, self.layout, phi, volume, dvolume * omega, strict)
+        q_pneu = float(chamber.pneumatic_torque(diag["p"], dvolume, self.p_amb))
+
+        j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
+        hold = 0.0
+        if mode == "free":
+            alpha = (q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega) / j
+            dy[PHI], dy[OMEGA] = omega, alpha
+        else:
+            alpha = 0.0
+            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu
+            dy[PHI] = omega
+        dy[E_DISS] = c * omega**2
+        dy[W_EXT] = (q_mech + q_pneu + hold) * omega
+        diag.update(
+            dV=dvolume,
+            torque_pneumatic=q_pneu,
+            torque_hold=hold,
+            net_torque_at_rest=q_mech + q_pneu - dv,
+            alpha=alpha,
+            J=j,
+            V_pot=v_pot,
+        )
+        return dy, diag
+
+    def mechanical_columns(
+        self, t: FloatArray, y: FloatArray, diags: list[dict[str, Any]]
+    ) -> dict[str, FloatArray]:
+        """The rigid mechanism's columns: kinematics, energies and ``reduced_inertia``.
+
+        Parameters
+        ----------
+        t : ndarray
+            Sample times [s].
+        y : ndarray
+            Unscaled states, shape (n_states, samples).
+        diags : list of dict
+            ``evaluate`` diagnostics of each sample.
+        """
+        alpha = np.array([d["alpha"] for d in diags])
+        j = np.array([d["J"] for d in diags])
+        phi, omega = y[PHI], y[OMEGA]
+        columns = mechanism_columns(self.config, t, phi, omega, alpha)
+        columns.update(
+            energy_kinetic=0.5 * j * omega**2,
+            energy_potential=np.array([d["V_pot"] for d in diags]),
+            energy_dissipated=y[E_DISS],
+            work_external=y[W_EXT],
+            reduced_inertia=j,
+        )
+        return columns

@@ -2,7 +2,9 @@
 
 ``simulate_pneumatic`` chains the integrated segments of one run (the shaft held while
 the chambers fill, then free, or one prescribed-speed segment) and
-``assemble_result`` turns their states into the timeseries columns.
+``assemble_result`` turns their states into the timeseries columns. The mechanism is
+``simulation.model``'s: the rigid engine (:class:`~rotcyl.pneumatics.engine.PneumaticEngine`)
+or the elastic one (:class:`~rotcyl.pneumatics.elastic_engine.ElasticPneumaticEngine`).
 """
 
 from __future__ import annotations
@@ -16,43 +18,19 @@ from rotcyl.numeric import FloatArray
 from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics.config import Pneumatics, Tank
 from rotcyl.pneumatics.engine import (
-    E_DISS,
-    ENTHALPY,
-    HEAT,
     IMPLICIT_METHODS,
-    M_EXHAUST,
-    M_SUPPLY,
-    M_TANK,
-    MASS,
-    OMEGA,
-    PHI,
-    W_EXT,
-    WORK,
+    CoupledEngine,
     PneumaticEngine,
     Segment,
 )
 from rotcyl.results import SimulationResult, sample_times
-from rotcyl.simulate import SolverError, mechanism_columns
+from rotcyl.simulate import SolverError
 
 
-def assemble_result(
-    engine: PneumaticEngine, segments: list[Segment], solver: dict[str, Any]
-) -> SimulationResult:
-    """Assemble the SimulationResult of one run from its integrated segments.
-
-    Parameters
-    ----------
-    engine : PneumaticEngine
-        The engine that integrated them.
-    segments : list of Segment
-        The pieces of the run, in order.
-    solver : dict
-        Solver settings and events, stored with the result.
-
-    Returns
-    -------
-    SimulationResult
-        Every sampled state re-evaluated (strict real-gas checks) into the columns.
+def sampled_states(
+    engine: CoupledEngine, segments: list[Segment]
+) -> tuple[FloatArray, FloatArray, list[dict[str, Any]]]:
+    """Sample times, unscaled states and strict ``evaluate`` diagnostics of a run's segments.
 
     Raises
     ------
@@ -70,28 +48,36 @@ def assemble_result(
                 diags.append(engine.evaluate(seg.y[:, k], seg.mode, strict=True)[1])
             except ValueError as exc:
                 raise SolverError(f"solve_ivp failed: sampled state invalid ({exc})") from exc
-    t = np.asarray(ts)
-    y = np.column_stack(ys)
+    return np.asarray(ts), np.column_stack(ys), diags
+
+
+def pneumatic_columns(
+    engine: CoupledEngine, y: FloatArray, diags: list[dict[str, Any]]
+) -> dict[str, FloatArray]:
+    """The drive's columns, the same for every mechanism (see :func:`simulate_pneumatic`).
+
+    Parameters
+    ----------
+    engine : CoupledEngine
+        The engine that integrated the states.
+    y : ndarray
+        Unscaled states, shape (n_states, samples).
+    diags : list of dict
+        ``evaluate`` diagnostics of each sample.
+    """
+    lay = engine.layout
 
     def col(key: str, idx: int | None = None) -> FloatArray:
         if idx is None:
             return np.array([float(d[key]) for d in diags])
         return np.array([float(d[key][idx]) for d in diags])
 
-    phi, omega, alpha, j = y[PHI], y[OMEGA], col("alpha"), col("J")
-    columns = mechanism_columns(engine.config, t, phi, omega, alpha)
-    columns.update(
-        energy_kinetic=0.5 * j * omega**2,
-        energy_potential=col("V_pot"),
-        energy_dissipated=y[E_DISS],
-        work_external=y[W_EXT],
-        reduced_inertia=j,
-    )
+    columns: dict[str, FloatArray] = {}
     for key in ("p", "T", "V"):
         for i in (0, 1):
             columns[f"{key}{i + 1}"] = col(key, i)
     for i in (0, 1):
-        columns[f"m{i + 1}"] = y[MASS][i]
+        columns[f"m{i + 1}"] = y[lay.mass][i]
     for i in (0, 1):
         columns[f"mdot_supply{i + 1}"] = col("mdot_supply", i)
         columns[f"mdot_exhaust{i + 1}"] = col("mdot_exhaust", i)
@@ -101,20 +87,93 @@ def assemble_result(
     columns["torque_pneumatic"] = col("torque_pneumatic")
     columns["torque_hold"] = col("torque_hold")
     columns["p_supply"] = col("p_supply")
-    columns["mass_supply"] = y[M_SUPPLY].sum(axis=0)
-    columns["mass_exhaust"] = y[M_EXHAUST].sum(axis=0)
+    columns["mass_supply"] = y[lay.m_supply].sum(axis=0)
+    columns["mass_exhaust"] = y[lay.m_exhaust].sum(axis=0)
     for i in (0, 1):
-        columns[f"work_indicated{i + 1}"] = y[WORK][i]
-        columns[f"enthalpy_in{i + 1}"] = y[ENTHALPY][i]
-        columns[f"heat_wall{i + 1}"] = y[HEAT][i]
-        columns[f"internal_energy{i + 1}"] = y[MASS][i] * col("u", i)
+        columns[f"work_indicated{i + 1}"] = y[lay.work][i]
+        columns[f"enthalpy_in{i + 1}"] = y[lay.enthalpy][i]
+        columns[f"heat_wall{i + 1}"] = y[lay.heat][i]
+        columns[f"internal_energy{i + 1}"] = y[lay.mass][i] * col("u", i)
     if engine.tank is not None:
         columns["p_tank"] = col("p_tank")
         columns["T_tank"] = col("T_tank")
-        columns["m_tank"] = y[M_TANK]
-        columns["internal_energy_tank"] = y[M_TANK] * col("u_tank")
+        columns["m_tank"] = y[lay.m_tank]
+        columns["internal_energy_tank"] = y[lay.m_tank] * col("u_tank")
+    return columns
+
+
+def assemble_result(
+    engine: CoupledEngine, segments: list[Segment], solver: dict[str, Any]
+) -> SimulationResult:
+    """Assemble the SimulationResult of one run from its integrated segments.
+
+    Parameters
+    ----------
+    engine : CoupledEngine
+        The engine that integrated them (rigid or elastic).
+    segments : list of Segment
+        The pieces of the run, in order.
+    solver : dict
+        Solver settings and events, stored with the result.
+
+    Returns
+    -------
+    SimulationResult
+        Model ``engine.model_name``; every sampled state re-evaluated (strict real-gas
+        checks) into the mechanism's columns, then the drive's.
+
+    Raises
+    ------
+    SolverError
+        When a sampled state lies outside the equation of state.
+    """
+    t, y, diags = sampled_states(engine, segments)
+    columns = engine.mechanical_columns(t, y, diags)
+    columns.update(pneumatic_columns(engine, y, diags))
     return SimulationResult(
-        model="rigid-pneumatic", config=engine.config, t=t, columns=columns, solver=solver
+        model=engine.model_name, config=engine.config, t=t, columns=columns, solver=solver
+    )
+
+
+def forward_part(result: SimulationResult) -> SimulationResult:
+    """The run after the block last turned backwards (all of it if it never did).
+
+    :func:`rotcyl.pneumatics.cycle.cycle_metrics` finds the last revolution in a block angle
+    that only increases. With finite shaft springs the block swings against the outputs and
+    may turn back for a moment just after a start from rest, while the engine runs up.
+    """
+    back = np.flatnonzero(np.diff(result["phi_block"]) < 0.0)
+    if back.size == 0:
+        return result
+    keep = slice(int(back[-1]) + 1, None)
+    return SimulationResult(
+        model=result.model,
+        config=result.config,
+        t=result.t[keep],
+        columns={name: values[keep] for name, values in result.columns.items()},
+        solver=result.solver,
+    )
+
+
+def make_engine(
+    config: EngineConfig, pneumatics: Pneumatics, tank: Tank | None = None
+) -> CoupledEngine:
+    """The coupled engine of ``config.simulation.model`` (``"rigid"`` or ``"elastic"``).
+
+    Raises
+    ------
+    ValueError
+        For another model (``"mbs"``, which the config validation already refuses).
+    """
+    model = config.simulation.model
+    if model == "rigid":
+        return PneumaticEngine(config, pneumatics, tank)
+    if model == "elastic":
+        from rotcyl.pneumatics.elastic_engine import ElasticPneumaticEngine
+
+        return ElasticPneumaticEngine(config, pneumatics, tank)
+    raise ValueError(
+        f"simulation.model = {model!r} is invalid with [pneumatics]: allowed are 'rigid' and 'elastic'"
     )
 
 
@@ -143,10 +202,10 @@ def simulate_pneumatic(
     method: str | None = None,
     rtol: float | None = None,
     atol: float | None = None,
-    engine: PneumaticEngine | None = None,
+    engine: CoupledEngine | None = None,
     **solver_options: Any,
 ) -> SimulationResult:
-    """Run the compressed-air engine from ``config.initial``.
+    """Run the compressed-air engine from ``config.initial``, on ``simulation.model``'s mechanism.
 
     A start from rest (``initial.omega_block == 0``) first holds the shaft while the
     chambers fill, and releases it when the drive torque exceeds the load (the net
@@ -155,6 +214,11 @@ def simulate_pneumatic(
     Q_pneu = 0 whatever the pressures, the run ends stalled at t = 0. A running engine
     whose speed falls to zero (a stall under load) ends the run there. Neither is an
     error: ``solver["stalled"]`` is True and ``solver["stall_time"]`` says when.
+
+    With ``simulation.model = "elastic"`` only the block is held (the piston unit and the
+    outputs ride on their springs, which start at their static deflection), and the net
+    torque is the one a brake on the block resists (see
+    :mod:`rotcyl.pneumatics.elastic_engine`).
 
     Parameters
     ----------
@@ -171,11 +235,12 @@ def simulate_pneumatic(
         Duration and sampling interval [s]; default from ``config.simulation``.
     method : str, optional
         ``solve_ivp`` method; default ``config.simulation.method`` if it is implicit
-        (LSODA, Radau, BDF), else LSODA: the chamber equations are stiff.
+        (LSODA, Radau, BDF), else LSODA: the chamber equations are stiff. The elastic
+        model takes ``simulation.elastic_method`` first when that one is implicit.
     rtol, atol : float, optional
         Tolerances; default ``config.simulation``. ``atol`` applies to the scaled state.
-    engine : PneumaticEngine, optional
-        A prepared engine (saves compiling the rigid model again).
+    engine : CoupledEngine, optional
+        A prepared engine (saves compiling the model again); default :func:`make_engine`.
     **solver_options
         Passed to ``solve_ivp``.
 
@@ -185,15 +250,20 @@ def simulate_pneumatic(
         The base columns and p1, p2, T1, T2, V1, V2, m1, m2, mdot_supply1/2,
         mdot_exhaust1/2, valve_supply1/2, valve_exhaust1/2, torque_pneumatic,
         torque_hold, p_supply, mass_supply, mass_exhaust, work_indicated1/2,
-        enthalpy_in1/2, heat_wall1/2, internal_energy1/2 (and the tank columns).
+        enthalpy_in1/2, heat_wall1/2, internal_energy1/2 (and the tank columns). Model
+        ``"rigid-pneumatic"`` (with ``reduced_inertia``) or ``"elastic-pneumatic"`` (with
+        the spring columns of :func:`rotcyl.elastic.simulate.simulate_elastic` and
+        ``force_pneumatic`` = (p2 - p1) A [N] on the piston unit).
 
     Raises
     ------
     SolverError
         ``RuntimeError("solve_ivp failed: ...")`` when the integration fails.
     """
-    eng = engine if engine is not None else PneumaticEngine(config, pneumatics, tank)
+    eng = engine if engine is not None else make_engine(config, pneumatics, tank)
     sim = config.simulation
+    if method is None and eng.model_name == "elastic-pneumatic":
+        method = sim.elastic_method if sim.elastic_method in IMPLICIT_METHODS else None
     t_end = sim.t_end if t_end is None else t_end
     output_dt = sim.output_dt if output_dt is None else output_dt
     method, rtol, atol = solver_settings(config, method, rtol, atol)
@@ -240,7 +310,7 @@ def simulate_pneumatic(
                 )
                 segments.append(seg)
                 y0 = seg.y[:, -1].copy()
-                y0[OMEGA] = 0.0
+                y0[eng.omega_index] = 0.0
                 if event is None:
                     info.update(
                         stalled=True,
@@ -285,5 +355,6 @@ def simulate_pneumatic(
         "prescribed_speed": prescribed_speed,
         "wall_time_s": wall,
         **info,
+        **eng.solver_facts(),
     }
     return assemble_result(eng, segments, solver)
