@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import pytest
 
 from rotcyl.cli import main
+from rotcyl.pneumatics.config import Pneumatics
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -21,3 +23,33 @@ def write_config(tmp_path: Path, text: str) -> Path:
     path = tmp_path / "c.toml"
     path.write_text(text, encoding="utf-8")
     return path
+
+
+def quasi_static_drive(
+    swept: float,
+    cut_off: float,
+    wall_heat: float,
+    *,
+    supply_pressure: float = 6.0e5,
+    ambient_pressure: float = 101325.0,
+    gas: str = "ideal",
+) -> Pneumatics:
+    """The drive of the closed-form cycle checks: admission 0 to ``cut_off`` [rad],
+    exhaust π to 2π, a huge conductance (1e-7 m^3/(s Pa)), 1e-3 rad port ramps, a dead
+    volume of 1e-4 of ``swept`` [m^3], wall heat ``wall_heat`` [W/(m^2 K)]: run slowly,
+    its cycles approach the ideal ones (isothermal for a large ``wall_heat``, adiabatic
+    for 0)."""
+    return Pneumatics(
+        supply_pressure=supply_pressure,
+        ambient_pressure=ambient_pressure,
+        dead_volume=1e-4 * swept,
+        admission_start=0.0,
+        admission_end=cut_off,
+        exhaust_start=math.pi,
+        exhaust_end=2.0 * math.pi,
+        port_ramp=1e-3,
+        supply_conductance=1e-7,
+        exhaust_conductance=1e-7,
+        wall_heat_coefficient=wall_heat,
+        gas=gas,
+    )

@@ -20,6 +20,7 @@ import math
 import numpy as np
 import pytest
 
+from helpers import quasi_static_drive
 from rotcyl.pneumatics.chamber import ChamberGeometry
 from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.cycle import cycle_metrics, steady_cycle
@@ -39,20 +40,7 @@ def swept(paper_config) -> float:
 def _drive(
     swept: float, cut_off: float, h: float, gas: str = "ideal", ps: float = PS
 ) -> Pneumatics:
-    return Pneumatics(
-        supply_pressure=ps,
-        ambient_pressure=PA,
-        dead_volume=1e-4 * swept,
-        admission_start=0.0,
-        admission_end=cut_off,
-        exhaust_start=math.pi,
-        exhaust_end=2.0 * math.pi,
-        port_ramp=1e-3,
-        supply_conductance=1e-7,
-        exhaust_conductance=1e-7,
-        wall_heat_coefficient=h,
-        gas=gas,
-    )
+    return quasi_static_drive(swept, cut_off, h, supply_pressure=ps, ambient_pressure=PA, gas=gas)
 
 
 def _cycle(paper_config, pn: Pneumatics):

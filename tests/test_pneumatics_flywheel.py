@@ -23,11 +23,10 @@ import math
 import numpy as np
 import pytest
 
-from helpers import run, write_config
+from helpers import quasi_static_drive, run, write_config
 from rotcyl.numeric import RigidModel
 from rotcyl.parameters import preset_config, replace
 from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.flywheel import design_flywheel, speed_ratios
 from rotcyl.pneumatics.flywheel_output import flywheel_summary
 from rotcyl.pneumatics.shop_air import shop_air
@@ -87,19 +86,7 @@ def test_full_admission_diagram_by_hand() -> None:
     g = config.geometry
     swept = ChamberGeometry(g.bore, g.crank_radius, 1.0).swept_volume
     ps, pa = 6.0e5, 101325.0
-    pn = Pneumatics(
-        supply_pressure=ps,
-        ambient_pressure=pa,
-        dead_volume=1e-4 * swept,
-        admission_start=0.0,
-        admission_end=math.pi,
-        exhaust_start=math.pi,
-        exhaust_end=2.0 * math.pi,
-        port_ramp=1e-3,
-        supply_conductance=1e-7,
-        exhaust_conductance=1e-7,
-        wall_heat_coefficient=1e5,
-    )
+    pn = quasi_static_drive(swept, math.pi, 1e5, supply_pressure=ps, ambient_pressure=pa)
     moment = turning_moment(config, pn, 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
     k = (ps - pa) * 2.0 * g.crank_radius * (0.25 * math.pi * g.bore**2)
     phi1 = math.asin(2.0 / math.pi)

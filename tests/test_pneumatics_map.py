@@ -17,11 +17,10 @@ import math
 import numpy as np
 import pytest
 
-from helpers import run, write_config
+from helpers import quasi_static_drive, run, write_config
 from rotcyl.parameters import ConfigError, build_config
 from rotcyl.pneumatics import opmap
 from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.cycle import steady_cycle
 from rotcyl.pneumatics.opmap import CSV_COLUMNS, check_pressures, operating_map
 from rotcyl.pneumatics.opmap_figures import write_map_figures
@@ -92,19 +91,7 @@ def test_isothermal_cut_off_closed_form_through_the_map(paper_config):
     g = paper_config.geometry
     swept = ChamberGeometry(g.bore, g.crank_radius, 1.0).swept_volume
     theta = 2.0 * math.pi / 3.0
-    pn = Pneumatics(
-        supply_pressure=6.0e5,
-        ambient_pressure=PA,
-        dead_volume=1e-4 * swept,
-        admission_start=0.0,
-        admission_end=theta,
-        exhaust_start=math.pi,
-        exhaust_end=2.0 * math.pi,
-        port_ramp=1e-3,
-        supply_conductance=1e-7,
-        exhaust_conductance=1e-7,
-        wall_heat_coefficient=1.0e5,
-    )
+    pn = quasi_static_drive(swept, theta, 1.0e5, ambient_pressure=PA)
     data = {**paper_config.to_dict(), "pneumatics": pn.model_dump()}
     config = build_config(data, ["simulation.rtol=1e-7", "simulation.atol=1e-10"])
     pressures = np.array([4.0e5, 8.0e5])
