@@ -33,13 +33,15 @@ and ``figures/`` (see :mod:`rotcyl.pneumatics.opmap_figures`).
 
 from __future__ import annotations
 
+import ctypes
 import functools
 import math
 import multiprocessing
 import os
+import signal
+import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from typing import Literal, TextIO
 
@@ -315,14 +317,38 @@ def _worker_solver(config: EngineConfig) -> PointSolver:
 
 
 def _start_worker(config: EngineConfig) -> None:
-    """Pool initializer: compile the rigid model once per process."""
+    """Pool initializer: signals as a worker needs them, then compile the rigid model once.
+
+    A worker ignores Ctrl-C (the terminal sends SIGINT to the whole process group; the
+    parent decides and terminates the pool), dies on SIGTERM and SIGHUP (what
+    ``Pool.terminate`` sends; a forked worker would otherwise inherit the parent's
+    handlers) and, on Linux, is sent SIGTERM when its parent dies, so no worker is left
+    orphaned even if the parent is killed outright.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, signal.SIG_DFL)
+    _die_with_parent()
     _worker_solver(config)
 
 
-def _solve_in_worker(
-    config: EngineConfig, speed: float, supply_pressure: float, tol: float, max_cycles: int
-) -> MapPoint:
-    return _worker_solver(config).solve(speed, supply_pressure, tol, max_cycles)
+def _die_with_parent() -> None:
+    """Ask Linux to send this process SIGTERM when its parent exits (a no-op elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # pragma: no cover - no prctl
+        return
+    if os.getppid() == 1:  # the parent died before the request took hold
+        os._exit(1)
+
+
+def _solve_task(task: tuple[EngineConfig, int, float, float, float, int]) -> tuple[int, MapPoint]:
+    """One point in a pool process: ``(index, point)``."""
+    config, k, speed, supply_pressure, tol, max_cycles = task
+    return k, _worker_solver(config).solve(speed, supply_pressure, tol, max_cycles)
 
 
 # --------------------------------------------------------------------------- the map
@@ -419,24 +445,24 @@ def _run_pool(
     max_cycles: int,
     bar: Progress,
 ) -> list[MapPoint]:
-    """The points of ``tasks`` in a process pool, in the order of ``tasks``."""
+    """The points of ``tasks`` in a process pool, in the order of ``tasks``.
+
+    Any exception here, an interruption included, terminates the workers at once (they
+    hold no state worth keeping) and waits for them, so none is left behind.
+    """
     results: list[MapPoint | None] = [None] * len(tasks)
-    pool = ProcessPoolExecutor(
-        max_workers=workers,
-        mp_context=multiprocessing.get_context(START_METHOD),
-        initializer=_start_worker,
-        initargs=(config,),
+    pool = multiprocessing.get_context(START_METHOD).Pool(
+        processes=workers, initializer=_start_worker, initargs=(config,)
     )
     try:
-        futures = {
-            pool.submit(_solve_in_worker, config, w, p, tol, max_cycles): k
-            for k, (w, p) in enumerate(tasks)
-        }
-        for done, future in enumerate(as_completed(futures), start=1):
-            results[futures[future]] = future.result()
+        jobs = [(config, k, w, p, tol, max_cycles) for k, (w, p) in enumerate(tasks)]
+        for done, (k, point) in enumerate(pool.imap_unordered(_solve_task, jobs), start=1):
+            results[k] = point
             bar.update(done)
+        pool.close()
     except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
+        pool.terminate()
         raise
-    pool.shutdown(wait=True)
+    finally:
+        pool.join()
     return [r for r in results if r is not None]
