@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from rotcyl.outdir import output_folder, plan_output
 from rotcyl.results import (
     BASE_COLUMNS,
     OutputError,
     SimulationResult,
-    atomic_output_dir,
     dominant_frequency,
     read_timeseries,
     signal_metrics,
@@ -62,31 +62,41 @@ def test_result_rejects_missing_columns(paper_config):
         SimulationResult("rigid", paper_config, np.zeros(3), {"t": np.zeros(3)})
 
 
-def test_atomic_dir_leaves_nothing_on_failure(tmp_path):
+def test_output_folder_leaves_nothing_on_failure(tmp_path):
     target = tmp_path / "out"
-    with pytest.raises(RuntimeError), atomic_output_dir(target) as tmp:
+    with pytest.raises(RuntimeError), output_folder(plan_output(target)) as tmp:
         (tmp / "half.csv").write_text("x")
         raise RuntimeError("boom")
     assert not target.exists()
     assert list(tmp_path.iterdir()) == []
 
 
-def test_atomic_dir_replaces_existing(tmp_path):
+def test_output_folder_refuses_a_folder_with_other_files(tmp_path):
     target = tmp_path / "out"
     target.mkdir()
     (target / "old.txt").write_text("old")
-    with atomic_output_dir(target) as tmp:
+    for overwrite in (False, True):
+        with pytest.raises(OutputError, match="not a rotcyl output"):
+            plan_output(target, overwrite=overwrite)
+    assert [p.name for p in target.iterdir()] == ["old.txt"]
+
+
+def test_output_folder_replaces_its_own_output_when_asked(tmp_path):
+    target = tmp_path / "out"
+    with output_folder(plan_output(target)) as tmp:
+        (tmp / "old.txt").write_text("old")
+    with pytest.raises(OutputError, match="--overwrite"):
+        plan_output(target)
+    with output_folder(plan_output(target, overwrite=True)) as tmp:
         (tmp / "new.txt").write_text("new")
-    assert sorted(p.name for p in target.iterdir()) == ["new.txt"]
+    assert sorted(p.name for p in target.iterdir()) == ["new.txt", "rotcyl.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_unwritable_target(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("")
-    with pytest.raises(OutputError, match="cannot be written"):
-        with atomic_output_dir(blocker / "out"):
-            pass
     with pytest.raises(OutputError, match="not a folder"):
-        with atomic_output_dir(blocker):
-            pass
+        plan_output(blocker / "out")
+    with pytest.raises(OutputError, match="not a folder"):
+        plan_output(blocker)

@@ -7,9 +7,11 @@ as one line without traceback; 1 a failed computation (e.g. the solver), also on
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -22,6 +24,62 @@ from rotcyl.parameters import (
     preset_text,
 )
 from rotcyl.results import OutputError, SimulationResult
+
+
+class Interrupted(KeyboardInterrupt):
+    """A catchable termination signal (SIGTERM, SIGHUP) turned into an exception.
+
+    Raised in the main thread by the handlers :func:`main` installs, so every output
+    folder under construction is removed on the way out, as for Ctrl-C.
+    """
+
+    def __init__(self, signum: int) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = signum
+
+
+def _raise_interrupted(signum: int, _frame: Any) -> None:
+    raise Interrupted(signum)
+
+
+@contextlib.contextmanager
+def _signals_raise() -> Iterator[None]:
+    """SIGTERM and SIGHUP raise :class:`Interrupted` while the block runs (main thread only)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = {sig: signal.signal(sig, _raise_interrupted) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def _output(
+    args: argparse.Namespace, config: EngineConfig | None, inputs: Sequence[str] = ()
+) -> Iterator[Path]:
+    """The checked output folder of a command (refused before any computation).
+
+    Yields the temporary folder to write into; on success ``config.toml`` (the resolved
+    ``config``) and the manifest are added and the folder is moved into place.
+    """
+    from rotcyl.outdir import output_folder, plan_output, write_config_toml
+
+    plan = plan_output(
+        args.out,
+        overwrite=args.overwrite,
+        inputs=inputs,
+        argv=["rotcyl", *args.argv],
+        config_source=getattr(args, "config", None),
+    )
+    with output_folder(plan) as tmp:
+        yield tmp
+        if config is not None:
+            write_config_toml(tmp, config)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -50,12 +108,12 @@ def _run_model(config: EngineConfig) -> SimulationResult:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from rotcyl import plotting
-    from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
+    from rotcyl.results import summary, write_json, write_timeseries
 
     config = load_config(args.config, args.set)
     if config.pneumatics is not None:
-        return _simulate_pneumatic(config, args.out)
-    with atomic_output_dir(args.out) as tmp:
+        return _simulate_pneumatic(config, args)
+    with _output(args, config, [args.config]) as tmp:
         result = _run_model(config)
         write_timeseries(tmp / "timeseries.csv", result)
         write_json(tmp / "summary.json", summary(result))
@@ -82,14 +140,15 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
     return {"complete": True, **metrics.to_dict()}
 
 
-def _simulate_pneumatic(config: EngineConfig, out: str) -> int:
+def _simulate_pneumatic(config: EngineConfig, args: argparse.Namespace) -> int:
     """``rotcyl simulate`` of a config with ``[pneumatics]``: the coupled compressed-air run."""
     from rotcyl import plotting
     from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
-    from rotcyl.results import atomic_output_dir, summary, write_json, write_timeseries
+    from rotcyl.results import summary, write_json, write_timeseries
 
     assert config.pneumatics is not None
-    with atomic_output_dir(out) as tmp:
+    out = args.out
+    with _output(args, config, [args.config]) as tmp:
         result = simulate_pneumatic(config, config.pneumatics, config.tank)
         cycle = _pneumatic_cycle(forward_part(result), config)
         stalled = bool(result.solver.get("stalled"))
@@ -157,8 +216,6 @@ def _run_drive_command(
     ``rigid``: the command's cycle analysis runs on the rigid model, so another
     ``simulation.model`` is refused rather than silently replaced.
     """
-    from rotcyl.results import atomic_output_dir
-
     config = load_config(args.config, args.set)
     _require_pneumatics(config, command, tank=tank)
     if rigid and config.simulation.model != "rigid":
@@ -167,7 +224,7 @@ def _run_drive_command(
             "allowed is 'rigid' (its cycle analysis runs on the rigid model; "
             "'rotcyl simulate' runs the drive on the elastic model)"
         )
-    with atomic_output_dir(args.out) as tmp:
+    with _output(args, config, [args.config]) as tmp:
         doc = write(config, tmp, **options)
     print(doc["message"])
     return 0
@@ -188,6 +245,12 @@ def _cmd_map(args: argparse.Namespace) -> int:
         minimum_count=1,
         above=0.0,
     )
+    if speeds.size * pressures.size > args.max_points:
+        raise ConfigError(
+            f"--speeds x --pressures is {speeds.size} x {pressures.size} = "
+            f"{speeds.size * pressures.size} points: allowed are at most --max-points "
+            f"{args.max_points} (raise it to run a larger map)"
+        )
     return _run_drive_command(
         args,
         "map",
@@ -228,11 +291,10 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from rotcyl.compare import run_compare
-    from rotcyl.results import atomic_output_dir
 
     config = load_config(args.config, args.set)
     _refuse_pneumatics(config, "compare")
-    with atomic_output_dir(args.out) as tmp:
+    with _output(args, config, [args.config]) as tmp:
         doc = run_compare(config, tmp)
     worst = doc["signals"]["omega_block"]["max_relative_difference"]
     print(
@@ -243,10 +305,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
+    from rotcyl.parameters import preset_config
     from rotcyl.report import run_paper
-    from rotcyl.results import atomic_output_dir
 
-    with atomic_output_dir(args.out) as tmp:
+    with _output(args, preset_config("paper")) as tmp:
         run_paper(tmp)
     print(f"paper report written to {Path(args.out) / 'report.md'}")
     return 0
@@ -368,12 +430,11 @@ def _derive_pneumatic(args: argparse.Namespace) -> int:
 
 def _cmd_modes(args: argparse.Namespace) -> int:
     from rotcyl.elastic.modes import parse_speeds, write_modes
-    from rotcyl.results import atomic_output_dir
 
     speeds = parse_speeds(args.speeds) if args.speeds is not None else None
     config = load_config(args.config, args.set)
     _refuse_pneumatics(config, "modes")
-    with atomic_output_dir(args.out) as tmp:
+    with _output(args, config, [args.config]) as tmp:
         doc = write_modes(config, tmp, speeds)
     freqs = ", ".join(f"{m['frequency_hz']:.4g} Hz ({m['spring']})" for m in doc["modes"])
     print(
@@ -400,7 +461,7 @@ def _add_run_arguments(
 ) -> None:
     """CONFIG, --out and the repeatable --set of the commands that run a configuration."""
     p.add_argument("config", help=config_help)
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    _add_out_arguments(p)
     p.add_argument(
         "--set",
         action="append",
@@ -408,6 +469,32 @@ def _add_run_arguments(
         metavar="KEY=VALUE",
         help="override one config value, e.g. initial.omega_block=30 (repeatable)",
     )
+
+
+def _add_out_arguments(p: argparse.ArgumentParser) -> None:
+    """--out and --overwrite (see the README's rules for output folders)."""
+    p.add_argument(
+        "--out",
+        required=True,
+        help="output folder: new, empty, or (with --overwrite) an earlier rotcyl output",
+    )
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace an earlier rotcyl output in --out (never a folder with other files)",
+    )
+
+
+#: Default cap on the points of ``rotcyl map`` (``--max-points``): about 15 min on 2 cores.
+MAX_MAP_POINTS = 2500
+
+
+def _cpu_count() -> int:
+    """CPU cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
 
 
 def _positive_int(option: str, low: int = 1, high: int = 4096) -> Any:
@@ -458,7 +545,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("paper", help="the paper case end to end: report.md, summary.json, figures/")
-    p.add_argument("--out", required=True, help="output folder (replaced atomically)")
+    _add_out_arguments(p)
     p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("derive", help="print the derived energies and equation of motion")
@@ -502,9 +589,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int("--workers"),
+        type=_positive_int("--workers", 1, _cpu_count()),
         default=None,
-        help="parallel processes (default: one per CPU core)",
+        help=f"parallel processes, at most the {_cpu_count()} CPU cores usable here "
+        "(default: all of them)",
+    )
+    p.add_argument(
+        "--max-points",
+        type=_positive_int("--max-points", 1, 1_000_000),
+        default=MAX_MAP_POINTS,
+        help=f"refuse a map of more points than this (default {MAX_MAP_POINTS}, about "
+        "0.3-0.7 s of CPU each)",
     )
     p.add_argument(
         "--tol",
@@ -583,9 +678,16 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
-        return int(args.func(args))
+        with _signals_raise():
+            args = parser.parse_args(argv)
+            args.argv = argv
+            return int(args.func(args))
+    except KeyboardInterrupt as exc:
+        signum = getattr(exc, "signum", signal.SIGINT)
+        print(f"rotcyl: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
+        return 128 + int(signum)
     except (ConfigError, OutputError) as exc:
         print(f"rotcyl: error: {exc}", file=sys.stderr)
         return 2

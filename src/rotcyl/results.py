@@ -1,20 +1,19 @@
-"""Simulation results, signal metrics and the atomic writers of CSV, JSON and folders.
+"""Simulation results, signal metrics and the atomic writers of CSV and JSON files.
 
-Every output folder is assembled in a hidden temporary sibling and renamed into place
-only when complete, so a failed run leaves nothing half-written behind.
+Each file is written to a temporary file in its folder and renamed into place, so a
+failed write leaves nothing half-written; output folders as a whole are built by
+:mod:`rotcyl.outdir`.
 """
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import io
 import json
 import math
 import os
-import shutil
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -264,48 +263,3 @@ def read_timeseries(path: Path) -> dict[str, FloatArray]:
         header = fh.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {name: data[:, i] for i, name in enumerate(header)}
-
-
-@contextlib.contextmanager
-def atomic_output_dir(target: str | Path) -> Iterator[Path]:
-    """Build an output folder in a temporary sibling and move it into place on success.
-
-    An existing folder at ``target`` is replaced only once the new one is complete. On
-    any exception the temporary folder is removed and ``target`` is left as it was.
-
-    Raises
-    ------
-    OutputError
-        When the folder (or its parent) cannot be created or written.
-    """
-    target = Path(target)
-    if target.exists() and not target.is_dir():
-        raise OutputError(f"--out {str(target)!r} exists and is not a folder")
-    try:
-        target.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent))
-    except OSError as exc:
-        raise OutputError(
-            f"--out {str(target)!r} cannot be written: {exc.strerror or exc}"
-        ) from None
-    try:
-        probe = tmp / ".probe"
-        probe.write_text("", encoding="utf-8")
-        probe.unlink()
-    except OSError as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise OutputError(
-            f"--out {str(target)!r} cannot be written: {exc.strerror or exc}"
-        ) from None
-    try:
-        yield tmp
-        old = None
-        if target.exists():
-            old = target.with_name(f".{target.name}.old-{os.getpid()}")
-            os.replace(target, old)
-        os.replace(tmp, target)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
