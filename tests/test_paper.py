@@ -72,9 +72,16 @@ def test_efficiencies_by_hand():
         couple_efficiency(1.5)
 
 
-def test_paper_report_key_numbers(tmp_path):
-    doc = run_paper(tmp_path)
-    report = (tmp_path / "report.md").read_text()
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    """One ``rotcyl paper`` run (both models): its folder, summary document and report text."""
+    folder = tmp_path_factory.mktemp("paper")
+    doc = run_paper(folder)
+    return folder, doc, (folder / "report.md").read_text()
+
+
+def test_paper_report_key_numbers(paper_run):
+    tmp_path, doc, report = paper_run
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     assert on_disk["paper_comparison"] == json.loads(json.dumps(doc["paper_comparison"]))
     rows = {r["quantity"]: r for r in doc["paper_comparison"]}
@@ -122,3 +129,33 @@ def test_paper_report_key_numbers(tmp_path):
         "block_speed_setups",
     ):
         assert (tmp_path / "figures" / f"{fig}.png").stat().st_size > 1000
+
+
+def test_report_says_what_is_by_construction_and_what_no_set_up_fits(paper_run):
+    _, doc, report = paper_run
+    # the stroke is chosen for the paper's piston speed: 2 r omega0 = 0.75 m/s exactly
+    assert 2 * R * 20.0 == pytest.approx(0.75, rel=1e-15)
+    assert doc["consistency"]["piston_velocity_by_construction"] == pytest.approx(0.75, rel=1e-15)
+    assert "matched by construction" in report
+    assert "2 r φ̇(0) = 0.7500 m/s is the paper's 0.75 m/s" in report
+    assert "ω_out1 = i_g φ̇ = 0.5 φ̇ and ω_out2 = φ̇" in report
+    # the imbalanced set-up: outputs are i_g and 1 times its block speed at every instant
+    osc = {r["quantity"]: r for r in doc["speed_swing"]["oscillating_comparison"]}
+    mean = osc["block angular velocity, mean [rad/s]"]["rotcyl_Lagrange"]
+    out1 = osc["output 1 angular velocity [rad/s]"]["rotcyl_Lagrange"]
+    out2 = osc["output 2 angular velocity [rad/s]"]["rotcyl_Lagrange"]
+    assert out1 == pytest.approx(0.5 * mean, rel=1e-12)
+    assert out2 == pytest.approx(mean, rel=1e-12)
+    assert f"{out1:.4f} / {out2:.4f} rad/s against the paper's 10.00 / 20.00" in report
+    assert round(out1, 2) == 9.80 and round(out2, 2) == 19.60  # the brief's 9.80 / 19.60
+    assert "implies 9.80 / 19.60" in report  # i_g x the paper's own mean 19.60
+    # the x-peak bound: |v_x| <= |v_A| = 2 r phi', at the paper's largest block speed 20.01
+    bound = 2 * R * 20.01
+    assert doc["consistency"]["piston_velocity_bound"] == pytest.approx(bound, rel=1e-15)
+    assert f"{bound:.4f}" == "0.7504"
+    assert "2 r · 20.01 = 0.7504 m/s" in report
+    x_peak = osc["piston velocity amplitude, x [m/s]"]["rotcyl_Lagrange"]
+    assert x_peak <= bound and f"x {x_peak:.4f}" in report
+    assert "No single set-up fits all of the paper's Section-5 numbers" in report
+    assert "consistent with" not in report
+    assert "the set-up the paper's numbers are consistent" not in report

@@ -77,6 +77,41 @@ PAPER_PEAK_SPEED = 20.0
 PAPER_SPEED_AMPLITUDE = 0.40
 
 
+def paper_value(column: str, sense: str, pick: Callable[[float, float], float] = max) -> float:
+    """The paper's value of the row measured on ``column`` in ``sense``, over its two models.
+
+    Parameters
+    ----------
+    column, sense : str
+        The row's timeseries column and :data:`SENSES` key.
+    pick : callable
+        How to combine the MATLAB and Simpack values (default: the larger).
+    """
+    for row in PAPER_ROWS:
+        if row.column == column and row.sense == sense:
+            return float(pick(row.matlab, row.simpack))
+    raise KeyError(f"no paper row on {column!r} in the sense {sense!r}")
+
+
+def piston_velocity_bound(crank_radius: float, peak_block_speed: float) -> float:
+    """Largest piston velocity component any run with a block speed up to ``peak_block_speed`` has [m/s].
+
+    With a symmetric piston unit (e = 0) its centre is pin A, which runs on the crank circle
+    (radius r about E) at the angle 2 phi: A = E + r (cos 2phi, sin 2phi), so its speed is
+    |v_A| = 2 r |phi'| at every instant, whatever makes the block speed vary (imbalance,
+    torque ripple, anything). Each component is bounded by the speed: |v_x|, |v_z| <= 2 r
+    max |phi'|; it is reached only where the speed peak meets the component's peak.
+
+    Parameters
+    ----------
+    crank_radius : float
+        r [m].
+    peak_block_speed : float
+        Largest block speed of the run [rad/s].
+    """
+    return 2.0 * crank_radius * abs(peak_block_speed)
+
+
 @dataclass(frozen=True)
 class SpeedSwingSource:
     """A mechanism asymmetry that makes the block speed swing, sized from the model.

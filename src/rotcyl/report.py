@@ -24,6 +24,8 @@ from rotcyl.paper import (
     SENSES,
     SpeedSwingSource,
     energy_swing,
+    paper_value,
+    piston_velocity_bound,
     size_speed_swing_sources,
     torque_ripple_for_swing,
 )
@@ -130,6 +132,22 @@ class PaperCase:
         """The Section-5 table of the imbalanced set-up (empty if there is none)."""
         return _comparison_rows(self.osc_results) if self.osc_results else []
 
+    @property
+    def paper_peak_speed(self) -> float:
+        """The largest block speed the paper reports (its peak row, either model) [rad/s]."""
+        return paper_value("omega_block", "peak")
+
+    @property
+    def piston_bound(self) -> float:
+        """The largest piston velocity component any set-up can give [m/s].
+
+        With the preset's stroke and a symmetric piston unit, the piston centre's speed is
+        2 r phi' at every instant, so no run whose block speed stays at or below the
+        paper's peak block speed has a larger x- (or z-) peak; see
+        :func:`rotcyl.paper.piston_velocity_bound`.
+        """
+        return piston_velocity_bound(self.config.geometry.crank_radius, self.paper_peak_speed)
+
 
 def _run_models(
     config: EngineConfig, derivation: dict[str, Any], with_multibody: bool
@@ -222,6 +240,13 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
                 "sources": [asdict(s) for s in case.sources],
                 "oscillating_setup": case.oscillating.to_dict() if case.oscillating else None,
                 "oscillating_comparison": case.osc_rows,
+            },
+            "consistency": {
+                "piston_velocity_by_construction": 2.0
+                * case.config.geometry.crank_radius
+                * case.config.initial.omega_block,
+                "paper_peak_block_speed": case.paper_peak_speed,
+                "piston_velocity_bound": case.piston_bound,
             },
             "efficiency": case.efficiency,
         },
@@ -347,14 +372,23 @@ def _markdown(case: PaperCase) -> str:
     if "multibody" in results:
         add(_model_agreement(result, results["multibody"]))
     add("### What a consistent model can and cannot reproduce\n")
+    ig, w0 = config.transmission.gear_ratio, config.initial.omega_block
+    paper = {(row.column, row.sense): row for row in PAPER_ROWS}
+    px, pz = paper[("piston_vx", "peak_abs")], paper[("piston_vz", "peak_abs")]
+    po1, po2 = paper[("omega_out1", "mean")], paper[("omega_out2", "mean")]
     add(
-        f"* **Outputs and piston speeds are reproduced.** Output 1 turns at i_g φ̇ = {np.mean(result['omega_out1']):.4f} rad/s "
-        f"and output 2 at φ̇ = {np.mean(result['omega_out2']):.4f} rad/s. The piston unit's centre runs on the crank "
-        f"circle (radius r about E) at 2φ̇, so both velocity components are harmonic with the same peak "
-        f"2 r φ̇ = {2 * r * config.initial.omega_block:.4f} m/s. The paper's x/z difference "
-        "(0.7650 vs 0.7499 m/s in MATLAB) cannot arise at constant speed: the two components of a circular "
-        "motion have equal peaks. It needs the speed to differ between the x-peaks and the z-peaks, which "
-        "the imbalanced set-up below shows"
+        "* **The piston z-peak and the output rows are matched by construction, not by the dynamics.** "
+        f"The paper gives no stroke; the `paper` preset chooses S = {g.stroke * 1e3:.1f} mm so that the "
+        f"piston speed 2 r φ̇(0) = {2 * r * w0:.4f} m/s is the paper's 0.75 m/s at {w0:g} rad/s, so the "
+        f"z-peak row (paper {pz.matlab:.4f} / {pz.simpack:.4f}) is matched by construction. The output "
+        f"speeds are kinematic identities of the gear train, ω_out1 = i_g φ̇ = {ig:g} φ̇ and ω_out2 = φ̇ "
+        f"at every instant: ours, {np.mean(result['omega_out1']):.4f} and "
+        f"{np.mean(result['omega_out2']):.4f} rad/s, follow from the block speed and check only the gear "
+        "ratio. The piston unit's centre runs on the crank circle (radius r about E) at 2φ̇, so both "
+        "velocity components are harmonic with the same peak 2 r φ̇. The paper's x/z difference "
+        f"({px.matlab:.4f} vs {pz.matlab:.4f} m/s in MATLAB) cannot arise at constant speed: the two "
+        "components of a circular motion have equal peaks. It needs the speed to differ between the "
+        "x-peaks and the z-peaks, which the imbalanced set-up below shows"
         + (
             f" (x {osc_rows[2]['rotcyl_Lagrange']:.4f}, z {osc_rows[3]['rotcyl_Lagrange']:.4f} m/s).\n"
             if osc_rows
@@ -391,12 +425,43 @@ def _markdown(case: PaperCase) -> str:
         "scales in proportion to J: real, lighter parts need proportionally less.\n"
     )
     if osc_rows:
+        osc = {
+            (row.column, row.sense): entry for row, entry in zip(PAPER_ROWS, osc_rows, strict=True)
+        }
+        pmean = paper[("omega_block", "mean")].matlab
+        o1, o2 = (
+            osc[("omega_out1", "mean")]["rotcyl_Lagrange"],
+            osc[("omega_out2", "mean")]["rotcyl_Lagrange"],
+        )
+        peak, bound = case.paper_peak_speed, case.piston_bound
         add(
-            "The imbalanced set-up, run through both models, gives the paper's swing: started at its speed "
-            "peak of 20.0 rad/s, it reaches the paper's amplitude by construction, and its time-mean "
-            f"{osc_rows[0]['rotcyl_Lagrange']:.4f} rad/s — not imposed — lands on the paper's 19.60. A free "
-            "run that starts at its speed peak is therefore the set-up the paper's numbers are consistent "
-            "with:\n"
+            "The imbalanced set-up, run through both models, reproduces the paper's block-speed rows: "
+            f"started at its speed peak of {PAPER_PEAK_SPEED} rad/s, with the imbalance sized for the "
+            f"paper's amplitude {PAPER_SPEED_AMPLITUDE} rad/s, it has the peak and the amplitude by "
+            f"construction, and its time-mean {osc[('omega_block', 'mean')]['rotcyl_Lagrange']:.4f} rad/s "
+            f"— not imposed — lands on the paper's {pmean:.2f}. It does not reproduce the other rows, and "
+            "no set-up can:\n"
+        )
+        add(
+            f"* **Outputs.** ω_out1 = i_g φ̇ and ω_out2 = φ̇ at every instant, so the set-up's outputs are "
+            f"{o1:.4f} / {o2:.4f} rad/s against the paper's {po1.matlab:.2f} / {po2.matlab:.2f}: the "
+            f"paper's own mean block speed {pmean:.2f} rad/s implies {ig * pmean:.2f} / {pmean:.2f}, and "
+            f"its output rows need a mean block speed of {po2.matlab:.2f} rad/s. (Simpack's output 2, "
+            f"{po2.simpack:.2f} rad/s, even exceeds the largest block speed the paper reports, {peak:.2f}.)"
+        )
+        add(
+            f"* **Piston x-peak.** The set-up gives x {osc[('piston_vx', 'peak_abs')]['rotcyl_Lagrange']:.4f} "
+            f"and z {osc[('piston_vz', 'peak_abs')]['rotcyl_Lagrange']:.4f} m/s against the paper's "
+            f"{px.matlab:.4f} / {pz.matlab:.4f} (MATLAB). With the chosen stroke and the paper's symmetric "
+            "piston unit the piston centre's speed is 2 r φ̇ at every instant, so no run whose block speed stays at or below the paper's peak "
+            f"{peak:.2f} rad/s has an x-peak above 2 r · {peak:.2f} = {bound:.4f} m/s; the paper's "
+            f"{px.matlab:.4f} (MATLAB) and {px.simpack:.4f} (Simpack) exceed it ({px.matlab:.4f} m/s would "
+            f"need φ̇ = {px.matlab / (2 * r):.2f} rad/s).\n"
+        )
+        add(
+            "**No single set-up fits all of the paper's Section-5 numbers**: its block-speed rows, its "
+            "output rows and its x-peak contradict one another through the kinematic identities above. "
+            "The imbalanced set-up reproduces the block-speed rows, nothing more:\n"
         )
         add(_table(osc_rows, osc_models) + "\n")
         add("![](figures/block_speed_setups.png)\n")
