@@ -20,7 +20,7 @@ $(TSTAMP): pyproject.toml | $(PY)
 	touch $(STAMP) $@
 
 paper: $(STAMP)
-	$(VENV)/bin/rotcyl paper --out results/paper
+	$(VENV)/bin/rotcyl paper --out results/paper --overwrite
 
 test: $(TSTAMP)
 	$(PY) -m pytest

@@ -291,6 +291,25 @@ def test_failed_run_leaves_no_folders(tmp_path: Path, capsys, monkeypatch) -> No
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
 
 
+def test_full_disk_is_one_line_and_leaves_nothing(tmp_path: Path, capsys, monkeypatch) -> None:
+    import errno
+
+    import rotcyl.results
+
+    def full(*_a: object, **_k: object) -> None:
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(rotcyl.results, "write_text_atomic", full)
+    cfg = write_config(tmp_path, SHORT)
+    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(tmp_path / "new" / "run"))
+    assert code == 2
+    assert err.strip().splitlines() == [
+        f"rotcyl: error: --out {str(tmp_path / 'new' / 'run')!r} cannot be written: "
+        "No space left on device"
+    ]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
 def test_modes_follow_the_umask(mask: int, tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import hashlib
 import json
 import os
@@ -50,6 +51,12 @@ MANIFEST_FORMAT = 1
 PARTIAL_MARKER = ".rotcyl-partial"
 _TMP_PREFIX = ".rotcyl-tmp-"
 _OLD_PREFIX = ".rotcyl-old-"
+#: Errors of writing the folder (a full disk, a quota, a read-only mount, permissions):
+#: user errors. Any other OSError of the computation inside propagates unchanged.
+_WRITE_ERRORS = frozenset(
+    {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.ENAMETOOLONG,
+     errno.EIO, errno.EFBIG, errno.EMLINK, errno.ENOTEMPTY, errno.EEXIST}
+)
 
 
 @dataclass(frozen=True)
@@ -444,7 +451,7 @@ def output_folder(plan: OutputPlan) -> Iterator[Path]:
     except OSError as exc:
         shutil.rmtree(tmp, ignore_errors=True)
         _remove_made(made)
-        if isinstance(exc, OutputError):
+        if isinstance(exc, OutputError) or exc.errno not in _WRITE_ERRORS:
             raise
         raise OutputError(
             f"{plan.option} {_quote(target)} cannot be written: {exc.strerror or exc}"
