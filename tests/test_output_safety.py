@@ -180,6 +180,24 @@ def test_earlier_output_needs_overwrite(tmp_path: Path, capsys) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "run"]
 
 
+def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monkeypatch) -> None:
+    import rotcyl.simulate
+
+    cfg = write_config(tmp_path, SHORT)
+    out = tmp_path / "run"
+    assert run(capsys, "simulate", str(cfg), "--out", str(out))[0] == 0
+    before = snapshot(out)
+
+    def boom(*_a: object, **_k: object) -> None:
+        raise RuntimeError("solver failed on purpose")
+
+    monkeypatch.setattr(rotcyl.simulate, "simulate_rigid", boom)
+    code, _, _ = run(capsys, "simulate", str(cfg), "--out", str(out), "--overwrite")
+    assert code == 1
+    assert snapshot(out) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "run"]
+
+
 def test_earlier_output_with_a_users_file_is_refused_whatever_the_flags(
     tmp_path: Path, capsys
 ) -> None:
