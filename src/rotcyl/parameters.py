@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import sys
 import tomllib
 from collections.abc import Iterable, Mapping
 from importlib import resources
@@ -24,14 +25,29 @@ from typing import Any, Literal, get_args
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from rotcyl.config_text import (
+    ConfigError,
+    config_label,
+    escape_controls,
+    key_text,
+    parse_toml,
+    quote,
+    read_config_text,
+)
 from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
 SPRINGS = ("output1_shaft", "output2_shaft", "rod")
 
-
-class ConfigError(ValueError):
-    """A user error in a configuration: one line, naming the key and what is allowed."""
+#: Smallest ``simulation.rtol`` [-]: scipy's solve_ivp raises any smaller rtol to 100
+#: machine epsilons (with a warning), so a smaller value would not be applied.
+RTOL_MIN = 100.0 * sys.float_info.epsilon
+#: Default and largest ``simulation.max_samples``: output samples t_end / output_dt + 1 that
+#: a run may keep. Measured peak memory of a rigid run (18 columns): 0.56 kB per sample
+#: (2e5 samples: +110 MB), so the default bounds it near 1.1 GB; the air drive and the
+#: elastic model keep more columns per sample.
+MAX_SAMPLES_DEFAULT = 2_000_000
+MAX_SAMPLES_LIMIT = 50_000_000
 
 
 class _Section(BaseModel):
@@ -155,11 +171,19 @@ class Simulation(_Section):
 
     t_end: float = Field(gt=0.0, le=1.0e6)  # [s]
     output_dt: float = Field(gt=0.0)  # [s]
-    rtol: float = Field(gt=0.0, lt=1.0)
+    rtol: float = Field(ge=RTOL_MIN, lt=1.0)
     atol: float = Field(gt=0.0)
     model: Literal["rigid", "mbs", "elastic"]
     method: Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "DOP853"
     elastic_method: Literal["auto", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "auto"
+    max_samples: int = Field(default=MAX_SAMPLES_DEFAULT, ge=2, le=MAX_SAMPLES_LIMIT)
+
+    def samples(self) -> float:
+        """Output samples of a run, t = 0, output_dt, ... and t_end [-] (inf if uncountable)."""
+        ratio = self.t_end / self.output_dt
+        if not math.isfinite(ratio):
+            return math.inf
+        return float(math.ceil(ratio - 1e-9) + 1)  # as rotcyl.results.sample_times
 
     @model_validator(mode="after")
     def _sampling(self) -> Simulation:
@@ -168,10 +192,13 @@ class Simulation(_Section):
                 f"simulation.output_dt = {self.output_dt} is invalid: "
                 f"allowed is 0 < output_dt <= t_end = {self.t_end}"
             )
-        if self.t_end / self.output_dt > 5.0e6:
+        samples = self.samples()
+        if samples > self.max_samples:
             raise ValueError(
-                f"simulation.output_dt = {self.output_dt} is invalid: "
-                "t_end / output_dt must not exceed 5e6 samples"
+                f"simulation.output_dt = {self.output_dt} with simulation.t_end = {self.t_end} "
+                f"gives {samples:.0f} output samples: allowed are at most simulation.max_samples"
+                f" = {self.max_samples} (raise it up to {MAX_SAMPLES_LIMIT}; ~0.6 kB of memory "
+                "each), or a larger output_dt"
             )
         return self
 
@@ -314,15 +341,8 @@ def preset_text(name: str) -> str:
     """The TOML text of a shipped preset (with its comments)."""
     names = preset_names()
     if name not in names:
-        raise ConfigError(f"preset = {name!r} is unknown: allowed are {', '.join(names)}")
+        raise ConfigError(f"preset = {quote(name)} is unknown: allowed are {', '.join(names)}")
     return (resources.files("rotcyl") / "presets" / f"{name}.toml").read_text(encoding="utf-8")
-
-
-def _parse_toml(text: str, source: str) -> dict[str, Any]:
-    try:
-        return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{source}: not valid TOML ({exc})") from None
 
 
 def _deep_merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, Any]:
@@ -339,6 +359,8 @@ def _deep_merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, An
 
 
 def _suggest(key: str, allowed: Iterable[str]) -> str:
+    if len(key) > 200:  # no valid name is that long; spare difflib a long string
+        return ""
     close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.5)
     return f"; did you mean {close[0]!r}?" if close else ""
 
@@ -349,7 +371,7 @@ def _check_keys(data: Mapping[str, Any]) -> None:
     for key, value in data.items():
         if key not in top_allowed:
             raise ConfigError(
-                f"unknown key {key!r}{_suggest(key, top_allowed)} "
+                f"unknown key {quote(key)}{_suggest(key, top_allowed)} "
                 f"(allowed: {', '.join(top_allowed)})"
             )
         if key == "preset":
@@ -365,8 +387,15 @@ def _check_keys(data: Mapping[str, Any]) -> None:
                     everywhere = [f"{s}.{f}" for s, m in SECTIONS.items() for f in m.model_fields]
                     hint = _suggest(sub, everywhere) or _suggest(f"{key}.{sub}", everywhere)
                 raise ConfigError(
-                    f"unknown key {key}.{sub!s}{hint} (allowed in [{key}]: {', '.join(fields)})"
+                    f"unknown key {key_text(key, sub)}{hint} "
+                    f"(allowed in [{key}]: {', '.join(fields)})"
                 )
+
+
+#: Why a bound is where it is, added to the range of a key in a message.
+_RANGE_NOTES: dict[tuple[str, str], str] = {
+    ("simulation", "rtol"): " (scipy's solve_ivp raises a smaller rtol to 100 machine epsilons)",
+}
 
 
 def _range_text(section: str, name: str) -> str:
@@ -379,31 +408,46 @@ def _range_text(section: str, name: str) -> str:
             value = getattr(meta, attr, None)
             if value is not None:
                 bounds.append(f"{sym} {value}")
-    return "a finite number " + " and ".join(bounds) if bounds else "a finite number"
+    kind = "an integer" if field.annotation is int else "a finite number"
+    text = f"{kind} " + " and ".join(bounds) if bounds else kind
+    return text + _RANGE_NOTES.get((section, name), "")
+
+
+_WRONG_TYPE = (
+    "float_type",
+    "float_parsing",
+    "string_type",
+    "int_type",
+    "int_parsing",
+    "int_from_float",
+    "bool_type",
+    "bool_parsing",
+)
 
 
 def _explain(exc: ValidationError) -> str:
-    err = exc.errors()[0]
+    err = exc.errors(include_url=False)[0]
     loc = [str(p) for p in err["loc"]]
-    key = ".".join(loc)
+    key = key_text(*loc)
     value = err.get("input")
     kind = err["type"]
     if kind == "missing":
         return f"missing key {key} (give it in the config or start from a preset)"
     if kind in ("literal_error",):
         allowed = err.get("ctx", {}).get("expected", "")
-        return f"{key} = {value!r} is invalid: allowed are {allowed}"
+        return f"{key} = {quote(value)} is invalid: allowed are {allowed}"
     if kind in ("value_error", "assertion_error"):
         msg = str(err.get("msg", "")).removeprefix("Value error, ")
         return msg
     if len(loc) == 2 and loc[0] in SECTIONS and loc[1] in SECTIONS[loc[0]].model_fields:
         allowed = _range_text(loc[0], loc[1])
-        if kind in ("float_type", "float_parsing", "string_type", "int_type"):
+        if kind in _WRONG_TYPE:
             return (
-                f"{key} has the wrong type ({type(value).__name__} {value!r}): expected {allowed}"
+                f"{key} has the wrong type ({type(value).__name__} {quote(value)}): "
+                f"expected {allowed}"
             )
-        return f"{key} = {value!r} is out of range: allowed is {allowed}"
-    return f"{key}: {err['msg']}"
+        return f"{key} = {quote(value)} is out of range: allowed is {allowed}"
+    return f"{key}: {escape_controls(str(err['msg']))[:200]}"
 
 
 _INF_WORDS = ("inf", "+inf", "infinity", "+infinity")
@@ -421,49 +465,85 @@ def _read_infinite_stiffness(data: Mapping[str, Any]) -> dict[str, Any]:
     return {**data, "stiffness": fixed}
 
 
+def _wrong_type(section: str, name: str, value: Any) -> str:
+    return f"{section}.{name} has the wrong type ({type(value).__name__} {quote(value)})"
+
+
 def _reject_non_numbers(data: Mapping[str, Any]) -> None:
-    """Booleans are not numbers; pydantic would coerce them silently."""
+    """Booleans are not numbers, nor numbers booleans; pydantic would coerce them silently."""
     for section, values in data.items():
         if section == "preset" or not isinstance(values, Mapping):
             continue
         for name, value in values.items():
             field = SECTIONS[section].model_fields[name]
             if field.annotation is bool and not isinstance(value, bool):
+                raise ConfigError(f"{_wrong_type(section, name, value)}: expected true or false")
+            is_number = isinstance(value, int | float) and not isinstance(value, bool)
+            if field.annotation in (int, float) and not is_number:
                 raise ConfigError(
-                    f"{section}.{name} has the wrong type ({type(value).__name__} {value!r}): "
-                    "expected true or false"
+                    f"{_wrong_type(section, name, value)}: expected {_range_text(section, name)}"
                 )
             if field.annotation is float:
-                if isinstance(value, bool) or not isinstance(value, int | float):
+                try:
+                    number = float(value)
+                except OverflowError:  # an integer beyond the largest float
                     raise ConfigError(
-                        f"{section}.{name} has the wrong type ({type(value).__name__} {value!r}): "
-                        f"expected {_range_text(section, name)}"
-                    )
-                if section == "stiffness" and float(value) == math.inf:
+                        f"{section}.{name} = {quote(value)} is out of range: "
+                        f"allowed is {_range_text(section, name)}"
+                    ) from None
+                if section == "stiffness" and number == math.inf:
                     continue  # inf is the rigid limit, the default
-                if not math.isfinite(float(value)):
+                if not math.isfinite(number):
                     raise ConfigError(
-                        f"{section}.{name} = {value!r} is not finite: "
+                        f"{section}.{name} = {quote(value)} is not finite: "
                         f"allowed is {_range_text(section, name)}"
                     )
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:
-    """Parse one ``--set key.sub=value`` item; the value is read as TOML, else as a string."""
+    """Parse one ``--set key.sub=value`` item; the value is read as TOML, else as a string.
+
+    Raises
+    ------
+    ConfigError
+        When the item has no ``=``, its key is not ``section.key``, it holds a newline or
+        another control character (the TOML reader would take what follows a newline as a
+        second, silently dropped statement), or its value is nested too deeply to read.
+    """
+    if not isinstance(item, str):
+        raise ConfigError(f"--set {quote(item)} is invalid: expected a string key.sub=value")
+    bad = next((i for i, ch in enumerate(item) if not ch.isprintable() and ch != " "), None)
+    if bad is not None:
+        raise ConfigError(
+            f"--set {quote(item)} is invalid: control character {quote(item[bad])} at "
+            f"position {bad}; allowed is one line of printable text, key.sub=value "
+            "(give one --set per value)"
+        )
     if "=" not in item:
-        raise ConfigError(f"--set {item!r} is invalid: expected key.sub=value")
+        raise ConfigError(f"--set {quote(item)} is invalid: expected key.sub=value")
     key, raw = item.split("=", 1)
     path = [p.strip() for p in key.strip().split(".")]
     if len(path) not in (1, 2) or not all(path):
         raise ConfigError(
-            f"--set {item!r} is invalid: expected section.key=value, e.g. initial.omega_block=30"
+            f"--set {quote(item)} is invalid: expected section.key=value, "
+            "e.g. initial.omega_block=30"
         )
     raw = raw.strip()
     try:
-        value = tomllib.loads(f"v = {raw}")["v"]
+        document = tomllib.loads(f"v = {raw}")
     except tomllib.TOMLDecodeError:
-        value = raw
-    return path, value
+        return path, raw
+    except RecursionError:
+        raise ConfigError(
+            f"--set {quote(item)} is invalid: the value is nested too deeply to read"
+        ) from None
+    except ValueError:  # int() refuses an integer of more than 4300 digits
+        raise ConfigError(
+            f"--set {quote(item)} is invalid: an integer of more than 4300 digits"
+        ) from None
+    if set(document) != {"v"}:  # pragma: no cover - one line of TOML is one statement
+        raise ConfigError(f"--set {quote(item)} is invalid: expected one key.sub=value")
+    return path, document["v"]
 
 
 def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> EngineConfig:
@@ -493,13 +573,13 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
     if preset is not None:
         if not isinstance(preset, str):
             raise ConfigError(f"preset must be a string: allowed are {', '.join(preset_names())}")
-        base = _parse_toml(preset_text(preset), f"preset {preset!r}")
+        base = parse_toml(preset_text(preset), f"preset {quote(preset)}")
         data = _deep_merge(base, data)
     for path, value in parsed:
         if path == ["preset"]:
             continue
         if len(path) != 2:
-            raise ConfigError(f"--set {'.'.join(path)}: expected section.key=value")
+            raise ConfigError(f"--set {key_text(*path)}: expected section.key=value")
         _check_keys({path[0]: {path[1]: value}})
         data = _deep_merge(data, {path[0]: {path[1]: value}})
     _check_keys(data)
@@ -512,15 +592,27 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
 
 
 def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -> EngineConfig:
-    """Read a TOML config file (or none: the ``paper`` preset) and resolve it."""
+    """Read a TOML config file (or none: the ``paper`` preset) and resolve it.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        The config file: a regular, UTF-8 encoded TOML file of at most 1 MiB
+        (:data:`rotcyl.config_text.MAX_CONFIG_BYTES`). None starts from the ``paper`` preset.
+    overrides : iterable of str
+        ``section.key=value`` items (``--set``), applied last.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file or key and what is allowed, for every problem of the
+        input: unreadable, too large or not a regular file, not UTF-8, not TOML, unknown
+        keys, wrong types, values out of range.
+    """
     if path is None:
         return build_config({"preset": "paper"}, overrides)
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ConfigError(f"CONFIG {str(path)!r} cannot be read: {exc.strerror or exc}") from None
-    return build_config(_parse_toml(text, str(path)), overrides)
+    text = read_config_text(path)
+    return build_config(parse_toml(text, config_label(path)), overrides)
 
 
 def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
@@ -551,6 +643,8 @@ def _toml_value(value: Any) -> str:
         return f'"{value}"'
     if isinstance(value, bool):
         return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
     return repr(float(value))
 
 

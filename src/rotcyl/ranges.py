@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from rotcyl.config_text import quote
 from rotcyl.numeric import FloatArray
 from rotcyl.parameters import ConfigError
 
@@ -40,17 +41,18 @@ def parse_range(
     Returns
     -------
     ndarray
-        The n values; n = 1 (when allowed) needs a == b.
+        The n values; n = 1 (when allowed) needs a == b, the one value.
 
     Raises
     ------
     ConfigError
-        Naming the option and what is allowed.
+        Naming the option and what is allowed; ``a:b:1`` with a != b is refused (one value
+        cannot span a to b) rather than silently dropping b.
     """
     order = "a <= b" if minimum_count == 1 else "a < b"
     bound = f", every value > {above:g}" if above is not None else ""
     bad = ConfigError(
-        f"{option} {text!r} is invalid: expected a:b:n {what} with {order}{bound} and an "
+        f"{option} {quote(text)} is invalid: expected a:b:n {what} with {order}{bound} and an "
         f"integer {minimum_count} <= n <= {maximum_count}, e.g. {example}"
     )
     parts = text.split(":")
@@ -63,6 +65,11 @@ def parse_range(
         raise bad from None
     if not (math.isfinite(a) and math.isfinite(b) and minimum_count <= n <= maximum_count):
         raise bad
+    if n == 1 and a != b:
+        raise ConfigError(
+            f"{option} {quote(text)} is invalid: a:b:1 needs a = b (one value); "
+            f"use {a:g}:{a:g}:1 for that one value, or n >= 2"
+        )
     if not (a < b or (a == b and n == 1)):
         raise bad
     if above is not None and not a > above:
