@@ -161,3 +161,20 @@ def test_compare_command(tmp_path, capsys):
         capsys, "compare", str(cfg), "--out", str(tmp_path / "c2"), "--set", "mass.crank_inertia=-1"
     )
     assert code == 2 and "mass.crank_inertia" in err and not (tmp_path / "c2").exists()
+
+
+def test_version_flag(capsys):
+    from rotcyl.results import version
+
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    assert capsys.readouterr().out.strip() == f"rotcyl {version()}"
+
+
+def test_simulate_takes_a_preset_name(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = main(["simulate", "paper", "--out", "run", "--set", "simulation.t_end=0.05"])
+    assert code == 0, capsys.readouterr().err
+    text = (tmp_path / "run" / "config.toml").read_text(encoding="utf-8")
+    assert "from preset 'paper'" in text and "t_end = 0.05" in text

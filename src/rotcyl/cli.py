@@ -20,6 +20,7 @@ from rotcyl.parameters import (
     ConfigError,
     EngineConfig,
     load_config,
+    preset_config,
     preset_names,
     preset_text,
 )
@@ -82,6 +83,14 @@ def _output(
             write_config_toml(tmp, config)
 
 
+def _load(args: argparse.Namespace) -> EngineConfig:
+    """The command's config: CONFIG as a TOML file, or a shipped preset's name."""
+    path = Path(args.config)
+    if not path.exists() and args.config in preset_names():
+        return preset_config(args.config, args.set)
+    return load_config(path, args.set)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (exit code 2)."""
 
@@ -110,7 +119,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from rotcyl import plotting
     from rotcyl.results import summary, write_json, write_timeseries
 
-    config = load_config(args.config, args.set)
+    config = _load(args)
     if config.pneumatics is not None:
         return _simulate_pneumatic(config, args)
     with _output(args, config, [args.config]) as tmp:
@@ -216,7 +225,7 @@ def _run_drive_command(
     ``rigid``: the command's cycle analysis runs on the rigid model, so another
     ``simulation.model`` is refused rather than silently replaced.
     """
-    config = load_config(args.config, args.set)
+    config = _load(args)
     _require_pneumatics(config, command, tank=tank)
     if rigid and config.simulation.model != "rigid":
         raise ConfigError(
@@ -292,7 +301,7 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from rotcyl.compare import run_compare
 
-    config = load_config(args.config, args.set)
+    config = _load(args)
     _refuse_pneumatics(config, "compare")
     with _output(args, config, [args.config]) as tmp:
         doc = run_compare(config, tmp)
@@ -305,7 +314,6 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from rotcyl.parameters import preset_config
     from rotcyl.report import run_paper
 
     with _output(args, preset_config("paper")) as tmp:
@@ -432,7 +440,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     from rotcyl.elastic.modes import parse_speeds, write_modes
 
     speeds = parse_speeds(args.speeds) if args.speeds is not None else None
-    config = load_config(args.config, args.set)
+    config = _load(args)
     _refuse_pneumatics(config, "modes")
     with _output(args, config, [args.config]) as tmp:
         doc = write_modes(config, tmp, speeds)
@@ -460,7 +468,7 @@ def _add_run_arguments(
     p: argparse.ArgumentParser, config_help: str = "TOML configuration file"
 ) -> None:
     """CONFIG, --out and the repeatable --set of the commands that run a configuration."""
-    p.add_argument("config", help=config_help)
+    p.add_argument("config", help=f"{config_help}, or a preset name (see 'rotcyl presets')")
     _add_out_arguments(p)
     p.add_argument(
         "--set",
@@ -487,6 +495,12 @@ def _add_out_arguments(p: argparse.ArgumentParser) -> None:
 
 #: Default cap on the points of ``rotcyl map`` (``--max-points``): about 15 min on 2 cores.
 MAX_MAP_POINTS = 2500
+
+
+def _version() -> str:
+    from rotcyl.results import version
+
+    return version()
 
 
 def _cpu_count() -> int:
@@ -532,6 +546,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="rotcyl", description="The engine with rotating cylinders: models and the paper case."
     )
+    parser.add_argument("--version", action="version", version=f"rotcyl {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
