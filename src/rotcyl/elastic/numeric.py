@@ -7,7 +7,9 @@ printed equations, in ``elastic-<variant>-<key>.json`` in the cache folder of
 :func:`rotcyl.numeric.cache_dir`. The key hashes this package's derivation sources,
 ``parameters.py``, the sympy and the Python version. The deflection-coordinate
 formulation (integrated by the simulation, linearised by the modal analysis) is cached as
-``deflection-<variant>-<key>.json``. A warm start never imports sympy.
+``deflection-<variant>-<key>.json``. A warm start never imports sympy. Entries are
+validated when read (:func:`validate_elastic`, :func:`validate_deflection`) and a damaged
+one is rebuilt, as described in :mod:`rotcyl.numeric`.
 
 The mass matrix is never inverted symbolically. In the absolute coordinates it comes out
 diagonal (the piston unit's sliding and the block's rotation are orthogonal in T, every
@@ -22,13 +24,21 @@ import hashlib
 import math
 import sys
 from collections.abc import Callable, Sequence
+from functools import partial
 from importlib import metadata, resources
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from rotcyl.numeric import cache_dir, cached_json
+from rotcyl.numeric import (
+    CacheEntryError,
+    cache_dir,
+    cached_json,
+    compile_code,
+    entry_field,
+    require_text,
+)
 from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
@@ -214,23 +224,133 @@ def _generate_deflection(variant: tuple[str, ...]) -> dict[str, object]:
 _MATH = {"sin": math.sin, "cos": math.cos, "sqrt": math.sqrt, "pi": math.pi}
 
 
-def _compile(entry: dict[str, object], scalar: bool = False) -> Callable[..., Any]:
-    namespace: dict[str, object] = {}
-    for name in entry["names"]:  # type: ignore[union-attr]
+def _compile(
+    entry: object, scalar: bool = False, where: str = "code", arity: int | None = None
+) -> Callable[..., Any]:
+    """One generated function (see :func:`rotcyl.numeric.compile_code`).
+
+    With ``scalar`` the generated code runs on the math module (Python floats).
+    """
+
+    def bind(name: str) -> object | None:
         if scalar and name in _MATH:
-            namespace[name] = _MATH[name]
-        elif hasattr(np, name):
-            namespace[name] = getattr(np, name)
-    exec(compile(str(entry["source"]), "<rotcyl-elastic-derived>", "exec"), namespace)  # noqa: S102
-    return namespace[str(entry["function"])]  # type: ignore[return-value]
+            return _MATH[name]
+        return getattr(np, name) if hasattr(np, name) else None
+
+    return compile_code(entry, "names", bind, "<rotcyl-elastic-derived>", where, arity)
+
+
+#: Printed equations the consumers of an elastic derivation show (``rotcyl derive``).
+ELASTIC_TEXT: tuple[str, ...] = (
+    "q",
+    "T",
+    "V_gravity",
+    "V_elastic",
+    "D",
+    "M",
+    "C",
+    "B",
+    "K",
+    "dq",
+    "G",
+    "F",
+    "equation of motion",
+)
+
+
+def _check_code(
+    payload: dict[str, object], variant: tuple[str, ...], arities: dict[str, tuple[int, int]]
+) -> None:
+    """Shared checks of an elastic or deflection payload: variant, coordinate names, code.
+
+    ``arities`` maps each generated function to (a, b): it takes a n + b arguments for n
+    coordinates; the parameters of both symbol tables count into b.
+    """
+    got = entry_field(payload, "variant", list, "entry")
+    if got != list(variant):
+        raise CacheEntryError(f"variant is {got}, not {list(variant)}")
+    names = entry_field(payload, "names", list, "entry")
+    if not names or not all(isinstance(n, str) for n in names) or len(names) != 1 + len(variant):
+        raise CacheEntryError(f"names {names} do not fit the variant {list(variant)}")
+    code = entry_field(payload, "code", dict, "entry")
+    n = len(names)
+    for name, (per_coordinate, extra) in arities.items():
+        entry = entry_field(code, name, dict, "code")
+        _compile(entry, where=f"code.{name}", arity=per_coordinate * n + extra)
+
+
+def validate_elastic(variant: tuple[str, ...], payload: dict[str, object]) -> None:
+    """Check that ``payload`` is a usable elastic derivation of ``variant``.
+
+    Raises
+    ------
+    CacheEntryError
+        If it is of another variant, lacks a field :class:`ElasticModel` or ``rotcyl
+        derive`` needs, lists other parameters, or a generated function does not compile or
+        takes the wrong number of arguments.
+    """
+    table = [row[0] for row in (*SYMBOL_TABLE, *ELASTIC_SYMBOL_TABLE)]
+    if entry_field(payload, "parameters", list, "entry") != table:
+        raise CacheEntryError("parameters differ from the parameter tables")
+    require_text(payload, ELASTIC_TEXT)
+    p = len(table)
+    state, full = (2, p), (3, p)
+    _check_code(
+        payload,
+        variant,
+        {
+            "rates": state,
+            "jacobian": state,
+            "matrices": state,
+            "force": state,
+            "energies": state,
+            "observables": full,
+            "lagrange": full,
+        },
+    )
+
+
+def validate_deflection(variant: tuple[str, ...], payload: dict[str, object]) -> None:
+    """Check that ``payload`` is a usable deflection-coordinate derivation of ``variant``.
+
+    Raises
+    ------
+    CacheEntryError
+        As :func:`validate_elastic`, for the functions ``dynamics``, ``jacobian``,
+        ``absolute``, ``linear`` and ``lagrange``.
+    """
+    p = len(SYMBOL_TABLE) + len(ELASTIC_SYMBOL_TABLE)
+    _check_code(
+        payload,
+        variant,
+        {
+            "dynamics": (2, p),
+            "jacobian": (3, p),
+            "absolute": (3, p),
+            "linear": (0, 2 + p),
+            "lagrange": (3, p),
+        },
+    )
 
 
 def _load(kind: str, variant: tuple[str, ...], refresh: bool) -> dict[str, object]:
     from rotcyl.elastic.coordinates import variant_name
 
-    path = cache_dir() / f"{kind}-{variant_name(variant)}-{derivation_key()}.json"
-    generate = _generate if kind == "elastic" else _generate_deflection
-    return cached_json(path, lambda: generate(variant), refresh)
+    key = derivation_key()
+    model = f"{kind}-{variant_name(variant)}"
+    path = cache_dir() / f"{model}-{key}.json"
+    if kind == "elastic":
+        generate, validate = _generate, validate_elastic
+    else:
+        generate, validate = _generate_deflection, validate_deflection
+    return cached_json(
+        path,
+        partial(generate, variant),
+        refresh,
+        model=model,
+        key=key,
+        validate=partial(validate, variant),
+    )
 
 
 def load_derivation(variant: Sequence[str] = SPRINGS, refresh: bool = False) -> dict[str, object]:
