@@ -255,6 +255,16 @@ def test_folder_is_created_private_and_entries_0600(cache, good_rigid, monkeypat
     assert [p.name for p in numeric.cache_dir().iterdir()] == [rigid_path().name]  # no temp
 
 
+def test_default_folder_under_xdg_cache_home(tmp_path, good_rigid, monkeypatch):
+    monkeypatch.delenv("ROTCYL_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    monkeypatch.setattr(numeric, "_generate", Counter(good_rigid))
+    numeric.load_derivation()
+    folder = tmp_path / "xdg" / "rotcyl"
+    assert numeric.cache_dir() == folder and rigid_path().is_file()
+    assert stat.S_IMODE(folder.stat().st_mode) == 0o700
+
+
 def test_existing_0755_folder_of_the_user_is_accepted(cache, good_rigid, monkeypatch, capsys):
     """Like a folder an earlier rotcyl made under the umask: not writable by others."""
     cache.mkdir()
