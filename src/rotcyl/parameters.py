@@ -3,7 +3,10 @@
 The schema is the public contract of ``INTERFACE.md``. Every section is a frozen
 pydantic model that forbids unknown keys and non-finite numbers; the loader in front
 of pydantic turns every problem into one :class:`ConfigError` line that names the key,
-the offending value and what is allowed.
+the offending value and what is allowed. User text in a message is shown by
+:func:`rotcyl.config_text.quote` (control characters escaped, cut at 60 characters), and
+a config file is read by :func:`rotcyl.config_text.read_config_text` (a regular UTF-8
+file of at most 1 MiB).
 
 Data flow::
 
