@@ -1,20 +1,102 @@
 """Figures of a run: ``plot_*(result, ax=None) -> Figure``.
 
 Figures are built with the object-oriented Matplotlib API (``matplotlib.figure.Figure``
-on the Agg canvas): no pyplot state, no windows, nothing global.
+on the Agg canvas): no pyplot state, no windows, nothing global. Before Matplotlib is
+imported, :func:`matplotlib_config_dir` points ``MPLCONFIGDIR`` at a private folder when
+the default one cannot be written (a read-only HOME), so that no run prints Matplotlib's
+warnings about it.
 """
 
 from __future__ import annotations
 
+import os
+import stat
+import sys
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
 
-from rotcyl.results import SimulationResult
+def _writable_folder(folder: Path) -> bool:
+    """Whether ``folder`` exists or can be made, and can be written (Matplotlib's test)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return folder.is_dir() and os.access(folder, os.W_OK)
+
+
+def _private_folder() -> str:
+    """A folder of this user's own for Matplotlib: ``<tmp>/rotcyl-matplotlib-<uid>``.
+
+    Reused from run to run (Matplotlib keeps its font cache there), if it is a real
+    folder owned by this user and closed to others; else a fresh ``mkdtemp`` folder.
+    """
+    getuid = getattr(os, "getuid", None)
+    if getuid is not None:
+        folder = Path(tempfile.gettempdir()) / f"rotcyl-matplotlib-{getuid()}"
+        try:
+            folder.mkdir(mode=0o700, exist_ok=True)
+            info = folder.lstat()
+            if (
+                stat.S_ISDIR(info.st_mode)
+                and info.st_uid == getuid()
+                and not info.st_mode & 0o077
+                and os.access(folder, os.W_OK)
+            ):
+                return str(folder)
+        except OSError:
+            pass
+    return tempfile.mkdtemp(prefix="rotcyl-matplotlib-")
+
+
+def matplotlib_config_dir() -> str | None:
+    """Point ``MPLCONFIGDIR`` at a private folder when Matplotlib's default is not writable.
+
+    Matplotlib keeps its configuration and font cache in ``$XDG_CONFIG_HOME/matplotlib``
+    and ``$XDG_CACHE_HOME/matplotlib`` (default ``~/.config``, ``~/.cache``; elsewhere
+    than Linux ``~/.matplotlib``) unless ``MPLCONFIGDIR`` is set. Where these cannot be
+    written it makes a temporary folder on every import and warns about it on stderr.
+    Called before this module imports Matplotlib; it changes nothing when
+    ``MPLCONFIGDIR`` is set, Matplotlib is already imported, or the defaults are writable.
+
+    Returns
+    -------
+    str or None
+        The folder ``MPLCONFIGDIR`` was set to, or None when it was left alone.
+    """
+    if os.environ.get("MPLCONFIGDIR") or "matplotlib" in sys.modules:
+        return None
+    try:
+        home = Path.home()
+    except (RuntimeError, KeyError):  # no HOME and no password entry
+        home = None
+    if sys.platform.startswith(("linux", "freebsd")):
+        bases = [
+            os.environ.get("XDG_CONFIG_HOME") or (home and home / ".config"),
+            os.environ.get("XDG_CACHE_HOME") or (home and home / ".cache"),
+        ]
+        folders = [Path(base) / "matplotlib" if base else None for base in bases]
+    else:
+        folders = [home / ".matplotlib" if home else None]
+    if all(f is not None and _writable_folder(f) for f in folders):
+        return None
+    try:
+        folder = _private_folder()
+    except OSError:  # no writable temporary folder either: leave it to Matplotlib
+        return None
+    os.environ["MPLCONFIGDIR"] = folder
+    return folder
+
+
+matplotlib_config_dir()
+
+import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from rotcyl.results import SimulationResult  # noqa: E402
 
 
 def _axes(ax: Axes | None, nrows: int = 1) -> tuple[Figure, list[Axes]]:
@@ -27,6 +109,63 @@ def _axes(ax: Axes | None, nrows: int = 1) -> tuple[Figure, list[Axes]]:
 
 def _label(result: SimulationResult) -> str:
     return {"rigid": "rotcyl Lagrange", "mbs": "rotcyl multibody"}.get(result.model, result.model)
+
+
+#: A signal whose peak-to-peak range is at most this fraction of its scale (the larger of
+#: its own largest |value| and the scale of its quantity) is drawn as constant [-]: 1e-9 is
+#: above the round-off of the integrations (rtol 1e-10, 1e-16 per operation) and below
+#: every physical variation the figures are for (the paper case's mbs speed ripple of
+#: ~1e-9 rad/s at 20 rad/s is round-off and index-3 noise, not a motion).
+FLAT_TOLERANCE = 1.0e-9
+#: Half-height of the y range a constant signal is drawn on, as a fraction of the larger
+#: of its level and its quantity's scale [-].
+FLAT_HALF_RANGE = 0.01
+
+
+def _flat_range(
+    axis: Axes, values: Sequence[np.ndarray], scale: float = 0.0, unit: str = ""
+) -> str:
+    """Draw constant signals on a sensible range instead of magnifying their round-off.
+
+    When every finite value of ``values`` lies within a peak-to-peak range of at most
+    :data:`FLAT_TOLERANCE` times max(largest |value|, ``scale``), the y range is set to
+    the signals' level +- :data:`FLAT_HALF_RANGE` x max(|level|, ``scale``) (+-1 in the
+    unit when both are zero).
+
+    Parameters
+    ----------
+    axis : Axes
+        The panel the signals are drawn on.
+    values : sequence of ndarray
+        The signals of the panel [any unit].
+    scale : float
+        Scale of the quantity [same unit], e.g. the largest reference value of a difference.
+    unit : str
+        Unit, for the note.
+
+    Returns
+    -------
+    str
+        ``"constant to 1e-09 of <ref> <unit>"`` when the signals are constant, else ``""``.
+    """
+    finite = [np.asarray(v, dtype=float) for v in values]
+    finite = [v[np.isfinite(v)] for v in finite]
+    finite = [v for v in finite if v.size]
+    if not finite:
+        return ""
+    lo = min(float(v.min()) for v in finite)
+    hi = max(float(v.max()) for v in finite)
+    ref = max(abs(lo), abs(hi), abs(scale))
+    if not hi - lo <= FLAT_TOLERANCE * ref:
+        return ""
+    level = 0.5 * (lo + hi)
+    half = FLAT_HALF_RANGE * max(abs(level), abs(scale)) or 1.0
+    axis.set_ylim(level - half, level + half)
+    return f"constant to {FLAT_TOLERANCE:.0e} of {ref:.4g} {unit}".rstrip()
+
+
+def _with_note(title: str, note: str) -> str:
+    return f"{title} ({note})" if note else title
 
 
 def plot_block_speed(
@@ -42,21 +181,53 @@ def plot_block_speed(
         axis.plot(res.t, res["omega_block"], style, label=name)
     axis.set_xlabel("time [s]")
     axis.set_ylabel("block angular velocity [rad/s]")
-    axis.set_title("Functional block")
     axis.ticklabel_format(useOffset=False, axis="y")
+    note = _flat_range(axis, [res["omega_block"] for res in runs], unit="rad/s")
+    axis.set_title(_with_note("Functional block", note))
     axis.grid(True, alpha=0.3)
     axis.legend(loc="best")
     return fig
 
 
+#: A run of more than this many block revolutions draws its piston velocity over the last
+#: :data:`SHOWN_REVOLUTIONS` only: drawn whole, thousands of cycles fill the panel solid.
+MAX_DRAWN_REVOLUTIONS = 10
+#: Revolutions at the end of a long run that the piston-velocity figure shows.
+SHOWN_REVOLUTIONS = 3
+
+
+def _last_revolutions(result: SimulationResult, count: float) -> tuple[np.ndarray, float]:
+    """Mask of the samples within ``count`` revolutions of the end, and the run's revolutions.
+
+    The mask starts after the last sample whose block angle is more than ``count`` x 2 pi
+    from the final one, so it holds for either direction of rotation.
+    """
+    phi = np.asarray(result["phi_block"], dtype=float)
+    revolutions = float(np.max(np.abs(phi - phi[0]))) / (2.0 * np.pi)
+    far = np.flatnonzero(np.abs(phi - phi[-1]) > count * 2.0 * np.pi)
+    mask = np.zeros(phi.size, dtype=bool)
+    mask[(far[-1] + 1 if far.size else 0) :] = True
+    return mask, revolutions
+
+
 def plot_piston_velocity(result: SimulationResult, ax: Axes | None = None) -> Figure:
-    """Ground-frame velocity of the piston unit's centre of mass, x and z (Figs. 10-11)."""
+    """Ground-frame velocity of the piston unit's centre of mass, x and z (Figs. 10-11).
+
+    A run of more than :data:`MAX_DRAWN_REVOLUTIONS` block revolutions (a run-up, a long
+    run) is drawn over its last :data:`SHOWN_REVOLUTIONS` revolutions, as the title says.
+    """
     fig, (axis,) = _axes(ax)
-    axis.plot(result.t, result["piston_vx"], label="$v_x$")
-    axis.plot(result.t, result["piston_vz"], label="$v_z$")
+    shown, revolutions = _last_revolutions(result, SHOWN_REVOLUTIONS)
+    title = f"Piston unit ({_label(result)})"
+    if revolutions <= MAX_DRAWN_REVOLUTIONS:
+        shown[:] = True
+    else:
+        title += f", last {SHOWN_REVOLUTIONS} of {revolutions:.4g} revolutions"
+    axis.plot(result.t[shown], result["piston_vx"][shown], label="$v_x$")
+    axis.plot(result.t[shown], result["piston_vz"][shown], label="$v_z$")
     axis.set_xlabel("time [s]")
     axis.set_ylabel("piston velocity [m/s]")
-    axis.set_title(f"Piston unit ({_label(result)})")
+    axis.set_title(title)
     axis.grid(True, alpha=0.3)
     axis.legend(loc="upper right")
     return fig
@@ -95,7 +266,8 @@ def plot_switchboard(result: SimulationResult) -> Figure:
     top.set_xlabel("time [s]")
     top.set_ylabel("angular velocity [rad/s]")
     top.ticklabel_format(useOffset=False, axis="y")
-    top.set_title(f"Switchboard ({_label(result)})")
+    note = _flat_range(top, [w], unit="rad/s")
+    top.set_title(_with_note(f"Switchboard ({_label(result)})", note))
     top.grid(True, alpha=0.3)
     top.legend(loc="best", fontsize="small")
     angle = np.degrees(np.mod(result["phi_block"], 2 * np.pi))
@@ -103,9 +275,14 @@ def plot_switchboard(result: SimulationResult) -> Figure:
     bottom.plot(angle[order], (w - mean)[order], ".", ms=1.5)
     bottom.set_xlabel("block angle [deg]")
     bottom.set_ylabel("speed - mean [rad/s]")
+    bottom.set_title(_flat_range(bottom, [w - mean], abs(mean), "rad/s"), fontsize="medium")
     bottom.set_xlim(0, 360)
     bottom.grid(True, alpha=0.3)
     return fig
+
+
+#: The energy columns of the energy figure and of the balance E_k + E_p + E_d - W.
+ENERGY_COLUMNS = ("energy_kinetic", "energy_potential", "energy_dissipated", "work_external")
 
 
 def plot_energy(result: SimulationResult) -> Figure:
@@ -121,7 +298,9 @@ def plot_energy(result: SimulationResult) -> Figure:
     ):
         top.plot(result.t, c[key], label=label)
     top.set_ylabel("energy [J]")
-    top.set_title(f"Energy ({_label(result)})")
+    terms = [c[k] for k in ENERGY_COLUMNS]
+    note = _flat_range(top, terms, unit="J")
+    top.set_title(_with_note(f"Energy ({_label(result)})", note))
     top.grid(True, alpha=0.3)
     top.legend(loc="best", fontsize="small")
     total = (
@@ -130,6 +309,10 @@ def plot_energy(result: SimulationResult) -> Figure:
     bottom.plot(result.t, total - total[0], color="C3")
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("$E_k+E_p+E_d-W-E_0$ [J]")
+    # the balance residual is round-off on the scale of the energies that flowed
+    scale = max(float(np.max(np.abs(v))) for v in terms)
+    note = _flat_range(bottom, [total - total[0]], scale, "J")
+    bottom.set_title(_with_note("Energy balance residual", note), fontsize="medium")
     bottom.grid(True, alpha=0.3)
     return fig
 
@@ -282,6 +465,25 @@ def _column_info(column: str) -> tuple[str, str, str, str]:
     return _COLUMN_LABELS.get(column, (column, column, column, ""))
 
 
+def _quantity_scale(runs: Sequence[SimulationResult], column: str) -> float:
+    """Largest |value| over the runs of every known column of ``column``'s quantity and unit.
+
+    The scale a constant or a difference is measured against: e.g. the largest of all
+    energies for an energy, so that zero dissipated energy beside a kinetic energy of 1.6 kJ
+    is drawn on the kJ scale.
+    """
+    _, _, quantity, unit = _column_info(column)
+    same = [c for c, info in _COLUMN_LABELS.items() if info[2:] == (quantity, unit)]
+    same = same or [column]
+    values = [
+        float(np.max(np.abs(res[c])))
+        for res in runs
+        for c in same
+        if c in res.columns and np.size(res[c]) and np.all(np.isfinite(res[c]))
+    ]
+    return max(values, default=0.0)
+
+
 def _column_name(column: str) -> str:
     return _column_info(column)[0]
 
@@ -333,6 +535,14 @@ def plot_overlay(
                 )
         axis.set_ylabel(_panel_label(columns))
         axis.ticklabel_format(useOffset=False, axis="y")
+        note = _flat_range(
+            axis,
+            [res[column] for res in runs for column in columns],
+            _quantity_scale(runs, columns[0]),
+            _column_info(columns[0])[3],
+        )
+        if note:
+            axis.set_title(f"{_panel_label(columns).split(' [')[0]}: {note}", fontsize="medium")
         axis.grid(True, alpha=0.3)
         axis.legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("time [s]")
@@ -380,6 +590,17 @@ def plot_differences(
         axis.set_ylabel(_panel_label(columns, prefix=r"$\Delta$ "))
         axis.axhline(0.0, color="k", lw=0.6)
         axis.ticklabel_format(style="sci", scilimits=(-2, 3), axis="y")
+        note = _flat_range(
+            axis,
+            [candidate[column] - reference[column] for column in columns],
+            _quantity_scale([reference], columns[0]),
+            _column_info(columns[0])[3],
+        )
+        if note:
+            axis.set_title(
+                f"{_panel_label(columns, prefix='difference of ').split(' [')[0]}: {note}",
+                fontsize="medium",
+            )
         axis.grid(True, alpha=0.3)
         if len(columns) > 1:
             axis.legend(loc="best", fontsize="small")

@@ -53,7 +53,13 @@ import numpy as np
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import EngineConfig
 from rotcyl.results import SimulationResult, sample_times
-from rotcyl.simulate import integrate
+from rotcyl.simulate import (
+    MAX_RHS_CALLS,
+    SolverError,
+    check_revolutions,
+    integrate,
+    require_finite,
+)
 
 #: f_fast / f_slow above which an unresolved, unexcited mode makes the run stiff. Measured
 #: (rtol 1e-10 and 1e-8, 0.5 s runs of the paper case and of a loaded varying-speed case):
@@ -253,6 +259,7 @@ def simulate_elastic(
     method: str | None = None,
     model: ElasticModel | None = None,
     formulation: str = "deflection",
+    max_rhs_calls: int = MAX_RHS_CALLS,
     **solver_options: Any,
 ) -> SimulationResult:
     """Integrate the elastic engine over ``simulation.t_end``.
@@ -270,6 +277,9 @@ def simulate_elastic(
         Coordinates the integrator carries: the deflection coordinates p (default; each
         spring's deflection is a state, so its force k d has no cancellation error) or the
         absolute coordinates q of the printed equations (a second formulation, for checks).
+    max_rhs_calls : int
+        Budget of right-hand-side evaluations [-] (see :func:`rotcyl.simulate.integrate`);
+        a run that cannot finish within it is refused before it starts.
     **solver_options
         Passed on to ``solve_ivp``.
 
@@ -284,41 +294,62 @@ def simulate_elastic(
     Raises
     ------
     SolverError
-        When ``solve_ivp`` fails or returns non-finite values.
+        When ``solve_ivp`` fails, its budget is spent, or a state or energy column is not
+        finite (overflow).
     """
+    if formulation not in ("deflection", "absolute"):
+        raise ValueError(f"formulation {formulation!r}: allowed are 'deflection', 'absolute'")
     sim = config.simulation
+    check_revolutions(config.initial.omega_block, sim.t_end, max_rhs_calls, "elastic run")
     elastic = model if model is not None else ElasticModel(config)
     n = elastic.n
     t_eval = sample_times(sim.t_end, sim.output_dt)
-    q0, qd0 = initial_state(elastic)
-    if formulation == "deflection":
-        p0, pd0 = elastic.to_deflection(q0, qd0)
-        y0 = np.concatenate((p0, pd0, [0.0, 0.0]))
-        model_rhs, model_jac = elastic.rhs_deflection, elastic.jacobian_deflection
-    elif formulation == "absolute":
-        y0 = np.concatenate((q0, qd0, [0.0, 0.0]))
-        model_rhs, model_jac = elastic.rhs, elastic.jacobian
-    else:
-        raise ValueError(f"formulation {formulation!r}: allowed are 'deflection', 'absolute'")
-    chosen, facts = choose_method(elastic, y0, method, model_jac)
+    try:
+        q0, qd0 = initial_state(elastic)
+        if formulation == "deflection":
+            p0, pd0 = elastic.to_deflection(q0, qd0)
+            y0 = np.concatenate((p0, pd0, [0.0, 0.0]))
+            model_rhs, model_jac = elastic.rhs_deflection, elastic.jacobian_deflection
+        else:
+            y0 = np.concatenate((q0, qd0, [0.0, 0.0]))
+            model_rhs, model_jac = elastic.rhs, elastic.jacobian
+        if not np.all(np.isfinite(y0)):
+            raise FloatingPointError("non-finite initial state")
+        chosen, facts = choose_method(elastic, y0, method, model_jac)
+    except (OverflowError, FloatingPointError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
+        raise SolverError(
+            f"elastic run failed: the initial state or its Jacobian is not finite ({exc}); "
+            "the masses, inertias, loads or speeds are beyond double precision: "
+            "check the mass.*, load.* and initial.* values"
+        ) from None
     options = dict(solver_options)
     if chosen in ("Radau", "BDF", "LSODA"):
         options.setdefault("jac", model_jac)
 
-    sol, wall = integrate(model_rhs, y0, t_eval, chosen, sim.rtol, sim.atol, **options)
+    sol, wall = integrate(
+        model_rhs, y0, t_eval, chosen, sim.rtol, sim.atol, max_rhs_calls, **options
+    )
 
     e_diss, w_ext = sol.y[2 * n], sol.y[2 * n + 1]
-    acc = np.array([model_rhs(0.0, y)[n : 2 * n] for y in sol.y.T]).T
-    if formulation == "deflection":
-        q, qd, qdd = elastic.to_absolute(sol.y[:n], sol.y[n : 2 * n], acc)
-    else:
-        q, qd, qdd = sol.y[:n], sol.y[n : 2 * n], acc
-    obs = elastic.observables(q, qd, qdd)
-    energy = elastic.energies(q, qd)
-    if formulation == "deflection":
-        # the deflections are states: take them, not differences of absolute coordinates
-        obs.update(_spring_columns(elastic, sol.y[:n], sol.y[n : 2 * n]))
-        energy["elastic"] = obs.pop("energy_elastic")
+    try:
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
+            acc = np.array([model_rhs(0.0, y)[n : 2 * n] for y in sol.y.T]).T
+            if formulation == "deflection":
+                q, qd, qdd = elastic.to_absolute(sol.y[:n], sol.y[n : 2 * n], acc)
+            else:
+                q, qd, qdd = sol.y[:n], sol.y[n : 2 * n], acc
+            obs = elastic.observables(q, qd, qdd)
+            energy = elastic.energies(q, qd)
+            if formulation == "deflection":
+                # the deflections are states: take them, not differences of absolute coordinates
+                obs.update(_spring_columns(elastic, sol.y[:n], sol.y[n : 2 * n]))
+                energy["elastic"] = obs.pop("energy_elastic")
+    except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
+        raise SolverError(
+            f"elastic run failed: {type(exc).__name__} in the result columns; the masses, "
+            "inertias, loads or speeds are beyond double precision: check the mass.*, "
+            "load.* and initial.* values"
+        ) from None
     phi, omega, alpha = q[0], qd[0], qdd[0]
     columns = {
         "t": t_eval,
@@ -350,6 +381,7 @@ def simulate_elastic(
         "torque_out2_shaft": obs["torque_out2_shaft"],
         "energy_elastic": energy["elastic"],
     }
+    require_finite(columns, "elastic")
     solver = {
         "method": chosen,
         **facts,

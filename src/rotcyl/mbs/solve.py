@@ -21,9 +21,13 @@ loop-closure value by ~1.1e-5 (relative) at a step of 2.5e-4 s. The default step
 the block speed is then within ~3e-8 of the exact solution.
 
 The velocity-level (index-2) variants drift off the constraints and are not used.
-Any failed Newton step, singular system, non-finite state, constraint drift or an
-energy balance off by more than :data:`ENERGY_FAILURE` (a step far too large) raises
-``RuntimeError("mbs solve failed: ...")``. ``simulation.rtol``/``atol`` and
+Any failed Newton step, singular system, non-finite state or column, constraint drift or
+an energy balance off by more than :data:`ENERGY_FAILURE` (a step far too large; the
+scale of the balance is at least the energy gravity can exchange, so a run from rest is
+not measured against zero) raises ``RuntimeError("mbs solve failed: ...")``. A run whose
+peak speed outgrows its step (a run-up) is repeated at the step of that speed (see
+:func:`simulate_mbs`); a run needing more than :data:`MAX_STEPS` steps is refused before
+it starts. ``simulation.rtol``/``atol`` and
 ``simulation.method`` do not apply to this fixed-step model, whose accuracy is set by the
 step.
 
@@ -51,6 +55,17 @@ if TYPE_CHECKING:
 DEFAULT_MAX_STEP = 6.25e-5
 #: Largest default block rotation per step [rad] (limits the step at high speed).
 DEFAULT_MAX_ANGLE_STEP = 1.25e-3
+#: A default-step run whose peak block speed turns the block by more than this multiple
+#: of :data:`DEFAULT_MAX_ANGLE_STEP` per step is repeated at a step set by that peak [-].
+#: The errors scale with (omega * step)^2, so a run that is not repeated is within
+#: 1.25^2 = 1.6x of the errors at the nominal angle step; the speed ripple of the test
+#: cases (up to 1.15x of the initial speed) does not trigger a repeat.
+REFINE_FACTOR = 1.25
+#: Most solves of one default-step run (the first, and the refinements) [-].
+MAX_ATTEMPTS = 4
+#: Most steps one solve may take [-]: ~100 us per step, a few minutes of work (the paper
+#: case takes 32 000).
+MAX_STEPS = 2_000_000
 #: Spectral radius at infinity of the generalized-alpha method [-].
 SPECTRAL_RADIUS = 0.5
 #: Newton tolerances of the implicit step (relative and absolute residual) [-].
@@ -72,7 +87,9 @@ def default_step(config: EngineConfig) -> float:
     The limits are :data:`DEFAULT_MAX_STEP` and :data:`DEFAULT_MAX_ANGLE_STEP` divided by
     the initial block speed (the relative errors scale with (omega * step)^2). At
     20 rad/s and ``output_dt`` = 1 ms this is 6.25e-5 s: the piston velocity is then
-    within ~7e-7 and the block speed within ~3e-8 (relative) of the exact solution.
+    within ~7e-7 and the block speed within ~3e-8 (relative) of the exact solution. From
+    rest it is :data:`DEFAULT_MAX_STEP`; :func:`simulate_mbs` refines it when the run
+    reaches a higher speed.
     """
     omega = abs(config.initial.omega_block)
     h_max = (
@@ -223,34 +240,54 @@ def _solve(
     return {"newton_iterations": newton_steps, "jacobian_evaluations": jacobians}
 
 
-def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> SimulationResult:
-    """Simulate the engine with the independent Exudyn multibody model.
+def _energy_scale(config: EngineConfig) -> float:
+    """Energy the gravity loads can exchange over a revolution [J], g (m_p + m_s)(2r + |e|).
 
-    Parameters
-    ----------
-    config : EngineConfig
-        Resolved configuration; its initial state, ``t_end`` and ``output_dt`` are used.
-    step : float, optional
-        Integration step [s]. Rounded down to the nearest divisor of ``output_dt``;
-        default :func:`default_step`.
-
-    Returns
-    -------
-    SimulationResult
-        ``model = "mbs"``, sampled every ``output_dt`` from 0 to ``t_end``; the columns of
-        INTERFACE.md, then ``piston_sdot`` and the reaction columns of this module.
-        ``constraint_residual`` is the largest position-level constraint violation [m]
-        over the samples (including the removed x bearing equation at E).
-
-    Raises
-    ------
-    RuntimeError
-        ``"mbs solve failed: ..."`` when a step fails (Newton, singular system), the
-        state becomes non-finite, the constraints drift, or the energy balance is off by
-        more than :data:`ENERGY_FAILURE` (a step far too large).
+    A floor for the scale of the energy-balance check: a run from rest without loads moves
+    by round-off only, so its kinetic energy and work are no scale for a residual.
     """
+    m, geo = config.mass, config.geometry
+    reach = 2.0 * geo.crank_radius + abs(geo.piston_com_offset)
+    return config.environment.gravity * (m.piston_mass + m.aux_stone_mass) * reach
+
+
+def _energy_residual(result: SimulationResult) -> float:
+    """Relative energy-balance residual, the potential-energy swing as the scale's floor."""
+    c = result.columns
+    with np.errstate(over="ignore", invalid="ignore"):
+        total = (
+            c["energy_kinetic"]
+            + c["energy_potential"]
+            + c["energy_dissipated"]
+            - c["work_external"]
+        )
+        scale = max(
+            abs(float(total[0])),
+            float(np.max(np.abs(c["energy_kinetic"]))),
+            float(np.max(np.abs(c["energy_dissipated"]))),
+            float(np.max(np.abs(c["work_external"]))),
+            _energy_scale(result.config),
+            1e-300,
+        )
+        return float(np.max(np.abs(total - total[0])) / scale)
+
+
+def _check_budget(config: EngineConfig, h: float, why: str) -> int:
+    """Number of steps of size ``h`` over the run; raises when above :data:`MAX_STEPS`."""
     sim = config.simulation
-    h = default_step(config) if step is None else _fit_step(sim.output_dt, step)
+    n_steps = math.ceil(sim.t_end / h * (1.0 - 1e-12))
+    if n_steps > MAX_STEPS:
+        raise MbsSolverError(
+            f"mbs run refused: {why} needs a step of {h:.3g} s, {n_steps:.3g} steps over "
+            f"simulation.t_end = {sim.t_end:.4g} s, more than the {MAX_STEPS:.3g} a run may "
+            "take; lower simulation.t_end or the speed (initial.omega_block, load.*)"
+        )
+    return n_steps
+
+
+def _run(config: EngineConfig, h: float) -> SimulationResult:
+    """One fixed-step solve at step ``h`` (a divisor of ``output_dt``), checked."""
+    sim = config.simulation
     t_grid = sample_times(sim.t_end, sim.output_dt)
     per_sample = round(sim.output_dt / h)
     n_full = int(np.floor(sim.t_end / sim.output_dt + 1e-9))
@@ -275,9 +312,18 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
             f"mbs solve failed: non-finite or incomplete states ({recorder.next_sample} of "
             f"{t_grid.size} samples recorded)"
         )
-    columns = state_columns(
-        model, t_grid, recorder.q, recorder.v, recorder.a, recorder.lam, recorder.e_diss
-    )
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
+        columns = state_columns(
+            model, t_grid, recorder.q, recorder.v, recorder.a, recorder.lam, recorder.e_diss
+        )
+    for name, values in columns.items():
+        bad = ~np.isfinite(values)
+        if np.any(bad):
+            raise MbsSolverError(
+                f"mbs solve failed: {name} is not finite from t = {t_grid[np.argmax(bad)]:g} s "
+                "(overflow: the masses, inertias, loads or speeds are beyond double precision; "
+                "check the mass.*, load.* and initial.* values)"
+            )
     residual, residual_angle = constraint_violation(model, recorder.q)
     res_max = float(np.max(residual))
     if res_max > CONSTRAINT_FAILURE:
@@ -301,10 +347,77 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
         solver=solver,
         constraint_residual=res_max,
     )
-    balance = result.energy_balance_residual()
+    balance = _energy_residual(result)
     if not balance <= ENERGY_FAILURE:
         raise MbsSolverError(
             f"mbs solve failed: the energy balance is off by {balance:.3g} (relative); "
             f"the step {h:.3g} s is far too large"
         )
+    return result
+
+
+def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> SimulationResult:
+    """Simulate the engine with the independent Exudyn multibody model.
+
+    The default step follows the speed the run reaches: a first solve at
+    :func:`default_step` (set by the initial speed); when the largest block speed of its
+    samples, |omega|_max, turns the block by more than :data:`REFINE_FACTOR` x
+    :data:`DEFAULT_MAX_ANGLE_STEP` per step (a run-up, e.g. from rest under a drive
+    torque), the run is repeated at the step :data:`DEFAULT_MAX_ANGLE_STEP` / |omega|_max,
+    up to :data:`MAX_ATTEMPTS` solves in all. Runs whose speed stays near its initial value
+    are solved once, at the step of :func:`default_step`.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration; its initial state, ``t_end`` and ``output_dt`` are used.
+    step : float, optional
+        Integration step [s]. Rounded down to the nearest divisor of ``output_dt`` and
+        used as given (no refinement); default: the rule above.
+
+    Returns
+    -------
+    SimulationResult
+        ``model = "mbs"``, sampled every ``output_dt`` from 0 to ``t_end``; the columns of
+        INTERFACE.md, then ``piston_sdot`` and the reaction columns of this module.
+        ``constraint_residual`` is the largest position-level constraint violation [m]
+        over the samples (including the removed x bearing equation at E).
+        ``solver["attempts"]`` lists the steps tried [s].
+
+    Raises
+    ------
+    RuntimeError
+        ``"mbs solve failed: ..."`` when a step fails (Newton, singular system), the
+        state or a column becomes non-finite, the constraints drift, or the energy balance
+        is off by more than :data:`ENERGY_FAILURE` (a step far too large);
+        ``"mbs run refused: ..."`` when the run needs more than :data:`MAX_STEPS` steps.
+    """
+    sim = config.simulation
+    if step is not None:
+        h = _fit_step(sim.output_dt, step)
+        _check_budget(config, h, f"the given step {step:.3g} s")
+        result = _run(config, h)
+        result.solver["attempts"] = [h]
+        return result
+    omega0 = abs(config.initial.omega_block)
+    h = default_step(config)
+    _check_budget(config, h, f"initial.omega_block = {omega0:.4g} rad/s")
+    tried: list[float] = []
+    for _ in range(MAX_ATTEMPTS):
+        tried.append(h)
+        result = _run(config, h)
+        peak = float(np.max(np.abs(result["omega_block"])))
+        if peak * h <= REFINE_FACTOR * DEFAULT_MAX_ANGLE_STEP:
+            break
+        h_new = _fit_step(sim.output_dt, DEFAULT_MAX_ANGLE_STEP / peak)
+        if h_new >= h:
+            break
+        _check_budget(config, h_new, f"the block speed the run reaches, {peak:.4g} rad/s,")
+        h = h_new
+    else:
+        raise MbsSolverError(
+            f"mbs solve failed: the step did not settle in {MAX_ATTEMPTS} solves "
+            f"(steps {', '.join(f'{x:.3g}' for x in tried)} s); pass a step"
+        )
+    result.solver["attempts"] = tried
     return result
