@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rotcyl.parameters import EngineConfig
+from rotcyl.parameters import EngineConfig, to_toml
 from rotcyl.results import OutputError, version, write_text_atomic
 
 #: The manifest every output folder carries.
@@ -484,27 +484,16 @@ def _move_into_place(tmp: Path, plan: OutputPlan) -> None:
     os.replace(tmp, target)
 
 
-def _drop_none(data: Any) -> Any:
-    if isinstance(data, dict):
-        return {k: _drop_none(v) for k, v in data.items() if v is not None}
-    return data
-
-
 def config_toml(config: EngineConfig) -> str:
     """The fully resolved configuration as TOML, which :func:`rotcyl.load_config` reads back.
 
-    Every value is written (no ``preset``), so the file reproduces the run whatever the
-    shipped presets become. Absent optional sections (``[pneumatics]``, ``[tank]``) are
-    left out; a rigid spring is written as ``"inf"``.
+    Every value is written and no ``preset`` line, so the file reproduces the run whatever
+    the shipped presets become.
     """
-    import tomli_w
-
-    data = config.to_dict()
-    preset = data.pop("preset", None)
     head = "# The resolved configuration of this run, written by rotcyl"
-    if preset:
-        head += f" (from preset {preset!r}, with every value resolved)"
-    return head + ".\n" + tomli_w.dumps(_drop_none(data))
+    if config.preset:
+        head += f" (from preset {config.preset!r}, with every value resolved)"
+    return head + ".\n" + to_toml(config, with_preset=False)
 
 
 def write_config_toml(folder: Path, config: EngineConfig) -> None:

@@ -623,11 +623,15 @@ def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
     return build_config({"preset": name}, overrides)
 
 
-def to_toml(config: EngineConfig) -> str:
-    """Serialise a resolved configuration to TOML (round-trips through :func:`build_config`)."""
+def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
+    """Serialise a resolved configuration to TOML (round-trips through :func:`build_config`).
+
+    Every value is written. ``with_preset`` False leaves out the ``preset`` line, so the
+    text stands alone whatever the shipped presets become.
+    """
     lines: list[str] = []
     data = config.to_dict()
-    if data.get("preset") is not None:
+    if with_preset and data.get("preset") is not None:
         lines.append(f'preset = "{data["preset"]}"')
     for section in SECTIONS:
         if data[section] is None:
