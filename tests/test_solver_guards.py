@@ -211,3 +211,31 @@ def test_mbs_steady_run_is_solved_once() -> None:
     res = simulate_mbs(cfg)
     assert res.solver["attempts"] == [default_step(cfg)] == [pytest.approx(6.25e-5)]
     assert math.isclose(res.solver["step"], 6.25e-5)
+
+
+def test_mbs_failed_first_solve_is_refined(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A default-step solve that fails after reaching a high speed is repeated at its step;
+    one that fails without outgrowing its step is reported as it is."""
+    from rotcyl.mbs import solve
+
+    real, calls = solve._run, []
+
+    def first_fails(config, h):
+        calls.append(h)
+        if len(calls) == 1:
+            exc = solve.MbsSolverError("mbs solve failed: Newton did not converge")
+            exc.peak_speed = 200.0
+            raise exc
+        return real(config, h)
+
+    monkeypatch.setattr(solve, "_run", first_fails)
+    cfg = preset_config("paper", ['simulation.model="mbs"', "simulation.t_end=0.01"])
+    res = simulate_mbs(cfg)
+    assert res.solver["attempts"] == calls == [6.25e-5, pytest.approx(1e-3 / 160)]
+
+    def always_fails(config, h):
+        raise solve.MbsSolverError("mbs solve failed: singular system Jacobian")
+
+    monkeypatch.setattr(solve, "_run", always_fails)
+    with pytest.raises(RuntimeError, match="singular"):
+        simulate_mbs(cfg)

@@ -78,7 +78,13 @@ ENERGY_FAILURE = 1.0e-3
 
 
 class MbsSolverError(RuntimeError):
-    """The multibody solve failed; never returned as a result."""
+    """The multibody solve failed; never returned as a result.
+
+    ``peak_speed`` is the largest block speed [rad/s] among the samples recorded before the
+    failure (0 when none were), which lets :func:`simulate_mbs` refine a default step.
+    """
+
+    peak_speed: float = 0.0
 
 
 def default_step(config: EngineConfig) -> float:
@@ -299,6 +305,25 @@ def _run(config: EngineConfig, h: float) -> SimulationResult:
     start = time.perf_counter()
     model = build_mbs(config)
     recorder = _Recorder(model, t_grid, tol=1e-6 * h)
+    try:
+        return _result(config, model, recorder, segments, h, start)
+    except MbsSolverError as exc:
+        speeds = np.abs(recorder.v[: recorder.next_sample, int(model.ode2["block"][2])])
+        speeds = speeds[np.isfinite(speeds)]
+        exc.peak_speed = float(speeds.max()) if speeds.size else 0.0
+        raise
+
+
+def _result(
+    config: EngineConfig,
+    model: MbsModel,
+    recorder: _Recorder,
+    segments: list[tuple[float, float, int]],
+    h: float,
+    start: float,
+) -> SimulationResult:
+    """Solve the segments with ``recorder`` attached, check the states, build the result."""
+    t_grid = np.asarray(recorder.t_grid)
     stats = _solve(model, recorder, segments)
     wall = time.perf_counter() - start
 
@@ -405,13 +430,18 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
     tried: list[float] = []
     for _ in range(MAX_ATTEMPTS):
         tried.append(h)
-        result = _run(config, h)
-        peak = float(np.max(np.abs(result["omega_block"])))
-        if peak * h <= REFINE_FACTOR * DEFAULT_MAX_ANGLE_STEP:
-            break
-        h_new = _fit_step(sim.output_dt, DEFAULT_MAX_ANGLE_STEP / peak)
-        if h_new >= h:
-            break
+        try:
+            result = _run(config, h)
+        except MbsSolverError as exc:
+            # a run-up can fail at a step made for its start: refine on the speed it reached
+            peak = exc.peak_speed
+            if not peak * h > REFINE_FACTOR * DEFAULT_MAX_ANGLE_STEP:
+                raise
+        else:
+            peak = float(np.max(np.abs(result["omega_block"])))
+            if peak * h <= REFINE_FACTOR * DEFAULT_MAX_ANGLE_STEP:
+                break
+        h_new = _fit_step(sim.output_dt, DEFAULT_MAX_ANGLE_STEP / peak)  # < h / 1.25
         _check_budget(config, h_new, f"the block speed the run reaches, {peak:.4g} rad/s,")
         h = h_new
     else:
