@@ -91,10 +91,14 @@ def test_rod_mode_centrifugal_softening_and_divergence():
     c = preset_config("paper", [f"stiffness.rod={k1}"])
     for speed in (0.0, 20.0, 600.0):
         (mode,) = modal_analysis(c, speed=speed).modes
-        assert mode.frequency_hz == pytest.approx(hz(math.sqrt(k1 - speed**2)), rel=1e-9)
-        assert mode.spring == "rod" and mode.stable
+        f_avg = hz(math.sqrt(k1 - speed**2))
+        assert mode.averaged_frequency_hz == pytest.approx(f_avg, rel=1e-9)
+        assert mode.spring == "rod" and mode.stable and mode.averaged_stable
+        if speed == 20.0:  # a rod 50x faster than the rotation: Floquet inside the band
+            lo, hi = mode.band_hz
+            assert lo <= mode.frequency_hz <= hi
     (mode,) = modal_analysis(c, speed=1.01 * math.sqrt(k1), bands=False).modes
-    assert not mode.stable
+    assert not mode.stable and not mode.averaged_stable
 
 
 def test_rod_frequency_against_the_nonlinear_simulation():
@@ -134,7 +138,7 @@ def test_campbell_critical_speeds_closed_form():
     Omega = sqrt(k1 / (m_p (k^2 + 1)))."""
     k1, k3 = 2e4, 3e3
     c = preset_config("paper", [f"stiffness.rod={k1}", f"stiffness.output2_shaft={k3}"])
-    shaft_hz = modal_analysis(c, bands=False).modes[0].frequency_hz
+    shaft_hz = modal_analysis(c, bands=False, floquet=False).modes[0].averaged_frequency_hz
     diagram = campbell(c, np.linspace(0.0, 160.0, 41), orders=(1, 2))
     found = {(cs.spring, cs.order): cs for cs in diagram.critical}
     for order in (1, 2):

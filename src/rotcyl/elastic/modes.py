@@ -26,6 +26,21 @@ the averaged matrices drop the second-order effect of the angle-dependent inerti
 a restoring force), averages to zero and is set to zero, so the rigid rotation stays a
 zero-frequency motion; it is removed, and what remains is one mode per finite spring.
 
+Frequencies: Floquet, with the averaged model as the approximation
+--------------------------------------------------------------------
+The reported ``frequency_hz``, ``damped_frequency_hz``, ``damping_ratio`` and ``stable``
+come from the Floquet analysis of :mod:`rotcyl.elastic.floquet`: the linearisation about
+the steady periodic motion at constant speed (the springs in their steady periodic
+deflection, the block angle kept in the state), the monodromy matrix over one revolution,
+its multipliers and the characteristic exponents on the branch continuous with the
+averaged eigenvalues. The averaged values stay as ``averaged_frequency_hz``,
+``averaged_damped_frequency_hz``, ``averaged_damping_ratio`` and ``averaged_stable``; the
+mode shapes, the numbering and the Campbell diagram are those of the averaged model. The
+averaging misses the parametric coupling of the deflections to the block angle: small
+for a heavy block (5e-5 for the steel preset's rod), 5.7e-3 low for a 156 Hz rod at
+200 rad/s with a block inertia of 0.1 kg m^2 and no other (the Floquet value is 1.1e-4
+from the nonlinear simulation's ringing there).
+
 Modes
 -----
 Eigenvalues lambda of the first-order form in (phi', d, d'). Natural frequency |lambda| /
@@ -48,6 +63,7 @@ finding on f_i(Omega) - k Omega / 2 pi between grid points.
 
 from __future__ import annotations
 
+import cmath
 import csv
 import io
 import math
@@ -57,8 +73,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, linear_sum_assignment
 
+from rotcyl.elastic.floquet import RTOL as FLOQUET_RTOL
+from rotcyl.elastic.floquet import (
+    FloquetResult,
+    first_order_matrix,
+    floquet_exponents,
+)
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.ranges import parse_range
@@ -90,13 +112,15 @@ class Mode:
     spring : str
         The spring holding most of the mode's strain energy.
     frequency_hz : float
-        Undamped natural frequency |lambda| / 2 pi [Hz].
+        Undamped natural frequency |lambda| / 2 pi [Hz], lambda the Floquet exponent of the
+        periodic linearisation (:mod:`rotcyl.elastic.floquet`); the averaged value when
+        the analysis was run without Floquet (``floquet=False``).
     damped_frequency_hz : float
         |Im lambda| / 2 pi [Hz] (0 when overdamped).
     damping_ratio : float
         -Re lambda / |lambda| [-].
     stable : bool
-        False when the mode grows (Re lambda > 0).
+        False when the mode grows: Floquet, Re lambda > rtol max(|lambda|, |Omega|).
     band_hz : tuple of float
         Smallest and largest frequency with the coefficients frozen over one revolution [Hz].
     frozen_mean_hz : float
@@ -106,6 +130,13 @@ class Mode:
         Mode shape in the absolute coordinates (``phi_block``, ``theta_out1``, ... [rad, m]).
     deflection_shape : dict of str to float
         The same mode in the spring deflections, same scale [rad, m].
+    averaged_frequency_hz, averaged_damped_frequency_hz, averaged_damping_ratio : float
+        The same from the revolution-averaged coefficients: the approximation [Hz, Hz, -].
+    averaged_stable : bool
+        Stability of the averaged model (Re lambda <= 0 to round-off).
+    multiplier : complex
+        Floquet multiplier exp(lambda T) of the mode (its Im >= 0 root; 1 when averaged
+        only) [-].
     """
 
     number: int
@@ -118,6 +149,11 @@ class Mode:
     frozen_mean_hz: float
     shape: dict[str, float]
     deflection_shape: dict[str, float]
+    averaged_frequency_hz: float = math.nan
+    averaged_damped_frequency_hz: float = math.nan
+    averaged_damping_ratio: float = math.nan
+    averaged_stable: bool = True
+    multiplier: complex = 1.0 + 0.0j
 
 
 @dataclass(frozen=True)
@@ -138,6 +174,9 @@ class ModalAnalysis:
         Engine orders of the excitation (always 1 and 2).
     harmonics : dict of int to float
         Relative amplitude of each harmonic found in the excitation R(phi).
+    floquet : FloquetResult or None
+        The periodic (Floquet) analysis behind the modes' frequencies; None when run
+        without it (``floquet=False``: the frequencies are then the averaged ones).
     """
 
     speed: float
@@ -148,6 +187,7 @@ class ModalAnalysis:
     stiffness: FloatArray
     excitation_orders: tuple[int, ...]
     harmonics: dict[int, float] = field(default_factory=dict)
+    floquet: FloquetResult | None = None
 
 
 @dataclass(frozen=True)
@@ -237,24 +277,17 @@ def averaged_matrices(
     return avg
 
 
-def _eigen(
+def _roots(
     mass: FloatArray, damping: FloatArray, stiffness: FloatArray
-) -> list[tuple[float, float, float, bool, np.ndarray]]:
-    """Elastic modes of M p'' + D p' + K p = 0 with K[:, 0] = 0 (phi cyclic).
+) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
+    """Eigenvalues, eigenvectors and elastic-mode groups of M p'' + D p' + K p = 0.
 
-    Returns (natural angular frequency, damped angular frequency, damping ratio, stable,
-    displacement eigenvector in p) for each elastic mode, by frequency.
+    K[:, 0] = 0 (phi cyclic). Each group is ``(i,)`` for an oscillating mode (the root with
+    Im > 0) or ``(i1, i2)`` for two real roots paired in order; the rigid-rate root is left
+    out. Groups come in no particular order.
     """
-    n = mass.shape[0]
-    m = n - 1
-    minv = np.linalg.inv(mass)
-    a = np.zeros((2 * m + 1, 2 * m + 1))
-    # state z = (phi', d, d'); M [phi'' ; d''] = -D[:, 0] phi' - K[:, 1:] d - D[:, 1:] d'
-    rows = -minv @ np.hstack((damping[:, :1], stiffness[:, 1:], damping[:, 1:]))
-    a[0, :] = rows[0]
-    a[1 : m + 1, m + 1 :] = np.eye(m)
-    a[m + 1 :, :] = rows[1:]
-    lam, vec = np.linalg.eig(a)
+    m = mass.shape[0] - 1
+    lam, vec = np.linalg.eig(first_order_matrix(mass, damping, stiffness))
     # the rigid-rate eigenvalue: real, with its motion mostly the block's speed
     scale = float(np.max(np.abs(lam))) or 1.0
     real = [i for i in range(lam.size) if abs(lam[i].imag) <= 1e-9 * scale]
@@ -266,33 +299,58 @@ def _eigen(
         return float(mass[0, 0] * abs(v[0]) ** 2) / max(total, 1e-300)
 
     rigid = max(real, key=block_share) if real else None
-    out: list[tuple[float, float, float, bool, np.ndarray]] = []
-    for i in range(lam.size):
-        if lam[i].imag > 1e-9 * scale:
-            root = lam[i]
-            wn = float(abs(root))
-            v = vec[:, i]
-            shape = np.concatenate(([v[0] / root], v[1 : m + 1]))
-            out.append(
-                (
-                    wn,
-                    float(abs(root.imag)),
-                    float(-root.real / wn),
-                    root.real <= 1e-12 * scale,
-                    shape,
-                )
-            )
+    groups: list[tuple[int, ...]] = [(i,) for i in range(lam.size) if lam[i].imag > 1e-9 * scale]
     leftover = sorted((lam[i].real, i) for i in real if i != rigid)
-    for (l1, i1), (l2, _i2) in zip(leftover[0::2], leftover[1::2], strict=False):
+    groups += [(i1, i2) for (_, i1), (_, i2) in zip(leftover[0::2], leftover[1::2], strict=False)]
+    return lam, vec, groups
+
+
+def _root_values(roots: Sequence[complex], scale: float) -> tuple[float, float, float, bool]:
+    """(natural angular frequency, damped angular frequency, damping ratio, stable) of a group.
+
+    One root: |lambda|, |Im lambda|, -Re lambda / |lambda|. Two roots: a complex pair
+    (taken as its Im >= 0 member) or two real roots l1, l2: sqrt(l1 l2), 0,
+    -(l1 + l2) / (2 sqrt(l1 l2)); NaN when l1 l2 <= 0 (divergence).
+    """
+    if len(roots) == 2 and all(abs(r.imag) <= 1e-9 * scale for r in roots):
+        l1, l2 = (float(r.real) for r in roots)
         prod = l1 * l2
-        v = vec[:, i1]
-        shape = np.concatenate(([v[0] / l1 if l1 else 0.0], v[1 : m + 1]))
         if prod > 0:
             wn = math.sqrt(prod)
-            zeta = -(l1 + l2) / (2 * wn)
-            out.append((wn, 0.0, zeta, max(l1, l2) <= 1e-12 * scale, shape.astype(complex)))
-        else:  # divergence: one growing real root
-            out.append((math.nan, 0.0, math.nan, False, shape.astype(complex)))
+            return wn, 0.0, -(l1 + l2) / (2 * wn), max(l1, l2) <= 1e-12 * scale
+        return math.nan, 0.0, math.nan, False
+    root = max(roots, key=lambda r: r.imag)
+    wn = float(abs(root))
+    return wn, float(abs(root.imag)), float(-root.real / wn), bool(root.real <= 1e-12 * scale)
+
+
+def _eigen(
+    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
+) -> list[tuple[float, float, float, bool, np.ndarray]]:
+    """Elastic modes of M p'' + D p' + K p = 0 with K[:, 0] = 0 (phi cyclic).
+
+    Returns (natural angular frequency, damped angular frequency, damping ratio, stable,
+    displacement eigenvector in p) for each elastic mode, by frequency.
+    """
+    return [item[:5] for item in _eigen_groups(mass, damping, stiffness)]
+
+
+def _eigen_groups(
+    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
+) -> list[tuple[float, float, float, bool, np.ndarray, tuple[int, ...], np.ndarray]]:
+    """:func:`_eigen`, each mode also with its root group and all the eigenvalues."""
+    m = mass.shape[0] - 1
+    lam, vec, groups = _roots(mass, damping, stiffness)
+    scale = float(np.max(np.abs(lam))) or 1.0
+    out = []
+    for group in groups:
+        wn, wd, zeta, stable = _root_values([complex(lam[i]) for i in group], scale)
+        first = group[0]
+        v = vec[:, first]
+        root = lam[first]
+        head = v[0] / root if root else 0.0
+        shape = np.concatenate(([head], v[1 : m + 1])).astype(complex)
+        out.append((wn, wd, zeta, stable, shape, group, lam))
     out.sort(key=lambda item: (math.isnan(item[0]), item[0]))
     return out
 
@@ -330,20 +388,45 @@ def _spring_stiffness(model: ElasticModel) -> dict[str, float]:
     return {s: float(getattr(k, s)) for s in model.variant}
 
 
+def _floquet_values(
+    floquet: FloquetResult, lam: np.ndarray, groups: list[tuple[int, ...]], group: tuple[int, ...]
+) -> tuple[float, float, float, bool, complex]:
+    """Floquet (wn, wd, zeta, stable, multiplier) of the averaged root group ``group``.
+
+    ``lam`` are the averaged eigenvalues the ``groups`` index (rigid rotation left out); they
+    are matched one to one to the non-rigid roots the Floquet exponents were followed from.
+    """
+    old = sorted(i for g in groups for i in g)
+    new = [i for i in range(floquet.exponents.size) if i not in floquet.rigid]
+    rows, cols = linear_sum_assignment(np.abs(lam[old][:, None] - floquet.averaged[new][None, :]))
+    match = {old[r]: new[c] for r, c in zip(rows, cols, strict=True)}
+    roots = [complex(floquet.exponents[match[i]]) for i in group]
+    scale = max(float(np.max(np.abs(floquet.exponents))), abs(floquet.speed), 1e-300)
+    wn, wd, zeta, _ = _root_values(roots, scale)
+    margin = [floquet.rtol * max(abs(r), abs(floquet.speed)) for r in roots]
+    stable = all(r.real <= tol for r, tol in zip(roots, margin, strict=True))
+    if math.isnan(wn):
+        stable = False
+    top = max(roots, key=lambda r: r.imag)
+    mult = complex(np.exp(top * floquet.period)) if math.isfinite(floquet.period) else 1.0 + 0j
+    return wn, wd, zeta, stable, mult
+
+
 def _modes_of(
     model: ElasticModel,
     matrices: dict[str, FloatArray],
     weights: FloatArray,
     bands: Sequence[tuple[float, float, float]] | None,
+    floquet: FloquetResult | None = None,
 ) -> tuple[Mode, ...]:
     defl_names = model.deflection_names[1:]
     springs = [_DEFLECTION_SPRING[d] for d in defl_names]
     stiff = _spring_stiffness(model)
     labels = [_COORDINATE_LABEL[c] for c in model.names]
     out = []
-    for number, (wn, wd, zeta, stable, p_shape) in enumerate(
-        _eigen(matrices["mass"], matrices["damping"], matrices["stiffness"]), start=1
-    ):
+    found = _eigen_groups(matrices["mass"], matrices["damping"], matrices["stiffness"])
+    groups = [item[5] for item in found]
+    for number, (wn, wd, zeta, stable, p_shape, group, lam) in enumerate(found, start=1):
         q_shape = matrices["transform"] @ p_shape
         ref = int(np.argmax(weights * np.abs(q_shape)))
         norm = q_shape[ref] if abs(q_shape[ref]) > 0 else 1.0
@@ -353,18 +436,27 @@ def _modes_of(
             s: 0.5 * stiff[s] * abs(p_shape[1 + j] / norm) ** 2 for j, s in enumerate(springs)
         }
         band = bands[number - 1] if bands is not None and number - 1 < len(bands) else (wn,) * 3
+        if floquet is not None:
+            f_wn, f_wd, f_zeta, f_stable, mult = _floquet_values(floquet, lam, groups, group)
+        else:
+            f_wn, f_wd, f_zeta, f_stable, mult = wn, wd, zeta, bool(stable), 1.0 + 0j
         out.append(
             Mode(
                 number=number,
                 spring=max(energy, key=energy.__getitem__),
-                frequency_hz=wn / (2 * math.pi),
-                damped_frequency_hz=wd / (2 * math.pi),
-                damping_ratio=zeta,
-                stable=bool(stable),
+                frequency_hz=f_wn / (2 * math.pi),
+                damped_frequency_hz=f_wd / (2 * math.pi),
+                damping_ratio=f_zeta,
+                stable=bool(f_stable),
                 band_hz=(band[0] / (2 * math.pi), band[1] / (2 * math.pi)),
                 frozen_mean_hz=band[2] / (2 * math.pi),
                 shape={lab: float(v) for lab, v in zip(labels, q_real, strict=True)},
                 deflection_shape={s: float(v) for s, v in zip(springs, d_real, strict=True)},
+                averaged_frequency_hz=wn / (2 * math.pi),
+                averaged_damped_frequency_hz=wd / (2 * math.pi),
+                averaged_damping_ratio=zeta,
+                averaged_stable=bool(stable),
+                multiplier=mult,
             )
         )
     return tuple(out)
@@ -383,6 +475,8 @@ def modal_analysis(
     speed: float | None = None,
     model: ElasticModel | None = None,
     bands: bool = True,
+    floquet: bool = True,
+    rtol: float = FLOQUET_RTOL,
 ) -> ModalAnalysis:
     """Natural frequencies, damping ratios and mode shapes about steady rotation.
 
@@ -396,11 +490,18 @@ def modal_analysis(
         A numeric model already bound to ``config``.
     bands : bool
         Also compute the frozen-angle frequency bands (64 more eigenproblems).
+    floquet : bool
+        Compute the frequencies from the monodromy matrix of the periodic linearisation
+        (:mod:`rotcyl.elastic.floquet`); False: the averaged values only.
+    rtol : float
+        Tolerance of the Floquet exponents, relative to max(|lambda|, |speed|) [-].
 
     Raises
     ------
     ConfigError
         When every spring is rigid.
+    RuntimeError
+        When the monodromy matrix does not converge or its multipliers cannot be followed.
     """
     model = model if model is not None else ElasticModel(config)
     _require_springs(model)
@@ -427,15 +528,21 @@ def modal_analysis(
         ]
     harmonics = _harmonics(avg["residual"])
     orders = tuple(sorted(set(BASE_ORDERS) | set(harmonics)))
+    periodic = (
+        floquet_exponents(model, speed, rtol=rtol, phi0=float(config.initial.phi_block))
+        if floquet
+        else None
+    )
     return ModalAnalysis(
         speed=speed,
-        modes=_modes_of(model, avg, weights, band_list),
+        modes=_modes_of(model, avg, weights, band_list, periodic),
         coordinates=tuple(_COORDINATE_LABEL[c] for c in model.names),
         mass=avg["mass"],
         damping=avg["damping"],
         stiffness=avg["stiffness"],
         excitation_orders=orders,
         harmonics=harmonics,
+        floquet=periodic,
     )
 
 
@@ -477,7 +584,7 @@ def campbell(
     _require_springs(model)
     speeds = np.asarray(speeds, dtype=float)
     if orders is None:
-        orders = modal_analysis(config, model=model, bands=False).excitation_orders
+        orders = modal_analysis(config, model=model, bands=False, floquet=False).excitation_orders
     freqs = np.array([_spring_frequencies(model, float(w)) for w in speeds])
     springs = tuple(model.variant)
     critical: list[CriticalSpeed] = []
@@ -549,6 +656,27 @@ def _csv(rows: Sequence[Sequence[object]]) -> str:
     return buf.getvalue()
 
 
+def _floquet_document(floquet: FloquetResult | None) -> dict[str, Any] | None:
+    """modes.json's ``floquet``: the reference motion and the numerics of the monodromy."""
+    if floquet is None:
+        return None
+    return {
+        "reference": (
+            "phi = phi0 + speed t exactly, springs in their steady periodic deflection at "
+            "that speed, block carried by the angle-dependent torque this motion needs"
+            if math.isfinite(floquet.period)
+            else "rest at initial.phi_block, zero deflections (speed 0: no period)"
+        ),
+        "period_s": floquet.period if math.isfinite(floquet.period) else None,
+        "magnus_steps_per_revolution": floquet.steps,
+        "exponent_change_last_refinement_per_s": floquet.error,
+        "rtol": floquet.rtol,
+        "homotopy_steps": floquet.homotopy_steps,
+        "reference_angles": floquet.reference_angles,
+        "reference_residual": floquet.reference_residual,
+    }
+
+
 def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[str, Any]:
     """The modes.json document."""
     return {
@@ -558,6 +686,15 @@ def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[st
             "deflection coordinates about steady rotation (phi' = speed, deflections 0); "
             "coefficients averaged over one revolution; band_hz = frozen-angle range"
         ),
+        "frequencies": (
+            "frequency_hz, damped_frequency_hz, damping_ratio, stable: Floquet analysis of "
+            "the periodic linearisation about the steady periodic motion at constant speed "
+            "(monodromy matrix over one revolution; see floquet); averaged_*: the "
+            "revolution-averaged approximation; campbell: averaged"
+            if analysis.floquet is not None
+            else "averaged only (floquet=False): frequency_hz = averaged_frequency_hz"
+        ),
+        "floquet": _floquet_document(analysis.floquet),
         "coordinates": list(analysis.coordinates),
         "modes": [
             {
@@ -569,6 +706,12 @@ def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[st
                 "stable": m.stable,
                 "band_hz": list(m.band_hz),
                 "frozen_mean_hz": m.frozen_mean_hz,
+                "averaged_frequency_hz": m.averaged_frequency_hz,
+                "averaged_damped_frequency_hz": m.averaged_damped_frequency_hz,
+                "averaged_damping_ratio": m.averaged_damping_ratio,
+                "averaged_stable": m.averaged_stable,
+                "floquet_multiplier_abs": abs(m.multiplier),
+                "floquet_multiplier_phase_rad": cmath.phase(m.multiplier),
                 "shape": m.shape,
                 "deflection_shape": m.deflection_shape,
             }
@@ -628,6 +771,12 @@ def write_modes(
             "frozen_mean_hz",
             *(f"shape_{c}" for c in coords),
             *(f"deflection_{s}" for s in springs),
+            "averaged_frequency_hz",
+            "averaged_damped_frequency_hz",
+            "averaged_damping_ratio",
+            "averaged_stable",
+            "floquet_multiplier_abs",
+            "floquet_multiplier_phase_rad",
         ]
     ]
     for m in analysis.modes:
@@ -644,6 +793,12 @@ def write_modes(
                 m.frozen_mean_hz,
                 *(m.shape[c] for c in coords),
                 *(m.deflection_shape[s] for s in springs),
+                m.averaged_frequency_hz,
+                m.averaged_damped_frequency_hz,
+                m.averaged_damping_ratio,
+                m.averaged_stable,
+                abs(m.multiplier),
+                cmath.phase(m.multiplier),
             ]
         )
     write_text_atomic(folder / "modes.csv", _csv(rows))
