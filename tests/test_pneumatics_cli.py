@@ -68,11 +68,15 @@ def test_summary_has_cycle_metrics_and_small_residual(shop_run):
         "shaft_power",
         "air_mass",
         "free_air_consumption",
-        "isothermal_efficiency",
         "speed_fluctuation",
+        "supply_exergy",
     ):
         assert math.isfinite(cycle[key]), key
-    assert cycle["indicated_work"] > 0 and 0 < cycle["isothermal_efficiency"] < 1
+    assert cycle["indicated_work"] > 0
+    # 0.4 s after a start from rest the engine still runs up: no efficiency (issue 9)
+    assert cycle["steady"] is False
+    assert cycle["exergy_efficiency"] is None and cycle["isothermal_efficiency"] is None
+    assert cycle["efficiency_reason"].startswith("not steady")
     assert doc["parameters"]["pneumatics"]["supply_pressure"] == 6.0e5
     assert doc["parameters"]["tank"] is None
 

@@ -82,7 +82,12 @@ def test_cycle_metrics_of_free_run(run, shop) -> None:
     m = cycle_metrics(run, pn)
     assert m.indicated_work > 0 and m.air_mass > 0
     assert m.speed_fluctuation > 0
-    assert 0.0 < m.isothermal_efficiency < 1.0
+    # 0.6 s from rest the engine is still running up: most of the indicated work goes into
+    # the flywheel, so no efficiency is reported for this revolution (issue 9)
+    assert not m.steady
+    assert m.mechanical_energy_change > 1e-3 * m.indicated_work
+    assert m.exergy_efficiency is None and m.isothermal_efficiency is None
+    assert "not steady" in m.efficiency_reason
 
 
 def test_dead_centre_start_stalls_honestly(shop) -> None:

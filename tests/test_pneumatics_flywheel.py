@@ -202,6 +202,20 @@ def test_cli_writes_the_outputs(capsys, tmp_path) -> None:
     assert doc["cs_last_change"] < 1e-4
     assert doc["cs_without"] > 5.0 * cs
     assert doc["free_run"]["revolutions"] >= 5 and doc["wall_time_s"] > 0.0
+    # issue 9: the balance residuals of the runs behind the design, and the efficiencies
+    residuals = doc["residuals"]
+    for key in ("energy_balance_residual", "mass_balance_residual", "air_energy_residual"):
+        assert 0.0 <= residuals["worst"][key] < 1e-5, key
+        for run_name in ("steady_cycle", "free_run", "free_run_without"):
+            assert residuals[run_name][key] <= residuals["worst"][key]
+    efficiency = doc["efficiency"]
+    cycle = efficiency["steady_cycle"]
+    # < 0 here: the heavy block damping (47 J a revolution at 150 rad/s) exceeds the
+    # indicated work, the trim torque on the block pays the rest
+    assert cycle["steady"] and cycle["exergy_efficiency"] < 1.0
+    assert cycle["isothermal_efficiency"] == pytest.approx(cycle["exergy_efficiency"], rel=1e-12)
+    # the free run starts on its periodic state: steady to the 1e-3 of the definition
+    assert efficiency["free_run"]["steady"], efficiency["free_run"]
     with open(out / "turning_moment.csv", encoding="utf-8") as fh:
         rows = list(csv.reader(fh))
     assert rows[0] == ["phi", "net_torque", "fluctuation_energy", "pneumatic_torque"]

@@ -64,7 +64,10 @@ def test_map_point_equals_direct_steady_cycle(shop, parallel_map):
         assert point.status == "ok" and direct.converged
         assert point.cycles == direct.cycles
         for name, value in direct.metrics.to_dict().items():
-            assert point.value(name) == pytest.approx(value, rel=1e-12, abs=1e-15), name
+            if isinstance(value, float):
+                assert point.value(name) == pytest.approx(value, rel=1e-12, abs=1e-15), name
+            else:  # steady, efficiency_reason
+                assert getattr(point.metrics, name) == value, name
 
 
 def test_parallel_and_sequential_maps_are_identical(parallel_map, sequential_map):

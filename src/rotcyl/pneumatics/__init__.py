@@ -4,7 +4,8 @@ Modules, in the order the data flows:
 
 * ``config``         — the ``[pneumatics]`` and ``[tank]`` sections (validated, frozen)
 * ``flow``           — ISO 6358 mass flow with a C¹ laminar region, reverse flow
-* ``gas``            — ideal-gas and CoolProp real-gas air
+* ``gas``            — ideal-gas and CoolProp real-gas air (and CoolProp's gas region)
+* ``exergy``         — flow and closed-system exergy of air relative to the ambient
 * ``valve``          — open fraction of each port against block angle
 * ``chamber``        — volumes, pneumatic torque, mass and energy balance of a chamber
 * ``derive``         — the same equations with sympy (``rotcyl derive --model pneumatic``)

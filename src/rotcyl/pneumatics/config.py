@@ -155,6 +155,14 @@ class Pneumatics(_Section):
                     f"pneumatics.port_ramp = {self.port_ramp!r} is invalid: allowed is "
                     f"0 < port_ramp <= half the {name} window = {0.5 * length!r} [rad]"
                 )
+        if self.gas == "coolprop":
+            _check_gaseous(
+                "pneumatics",
+                (
+                    ("supply_temperature", self.supply_pressure, self.supply_temperature),
+                    ("ambient_temperature", self.ambient_pressure, self.ambient_temperature),
+                ),
+            )
         if not self.allow_overlap and arcs_overlap(*windows["admission"], *windows["exhaust"]):
             raise ValueError(
                 "pneumatics.exhaust_start/exhaust_end: the exhaust window "
@@ -223,13 +231,39 @@ class Tank(_Section):
         return self
 
 
-def check_tank(pneumatics: Pneumatics, tank: Tank) -> None:
-    """Cross-check a tank against the ambient of the drive.
+def _check_gaseous(section: str, states: tuple[tuple[str, float, float], ...]) -> None:
+    """Refuse (key, p [Pa], T [K]) states where CoolProp air is not a single-phase gas.
 
     Raises
     ------
     ValueError
-        When the regulator or minimum pressure is at or below the ambient pressure.
+        One line naming ``section.key``, the state and why.
+    """
+    from rotcyl.pneumatics.gas import CoolPropAir  # CoolProp only for a CoolProp drive
+
+    try:
+        gas = CoolPropAir()
+    except ImportError:  # pragma: no cover - depends on the environment
+        return
+    for key, pressure, temperature in states:
+        reason = gas.pt_outside_gas(pressure, temperature)
+        if reason:
+            raise ValueError(
+                f"{section}.{key} = {temperature!r} is invalid with pneumatics.gas = 'coolprop' "
+                f"at {pressure:g} Pa: the air is not a single-phase gas there ({reason}); "
+                "allowed is a temperature above the dew point of air at that pressure [K]"
+            )
+
+
+def check_tank(pneumatics: Pneumatics, tank: Tank) -> None:
+    """Cross-check a tank against the ambient of the drive (and CoolProp air's gas region).
+
+    Raises
+    ------
+    ValueError
+        When the regulator or minimum pressure is at or below the ambient pressure, or
+        (``pneumatics.gas = "coolprop"``) the tank air at its initial state, or that air
+        throttled to the regulator pressure, is not a single-phase gas.
     """
     for key in ("regulator_pressure", "minimum_pressure"):
         value = getattr(tank, key)
@@ -237,4 +271,24 @@ def check_tank(pneumatics: Pneumatics, tank: Tank) -> None:
             raise ValueError(
                 f"tank.{key} = {value!r} is invalid: allowed is > pneumatics.ambient_pressure "
                 f"= {pneumatics.ambient_pressure!r} [Pa]"
+            )
+    if pneumatics.gas == "coolprop":
+        _check_gaseous(
+            "tank", (("initial_temperature", tank.initial_pressure, tank.initial_temperature),)
+        )
+        from rotcyl.pneumatics.gas import CoolPropAir
+
+        gas = CoolPropAir()
+        h0 = float(gas.enthalpy(tank.initial_pressure, tank.initial_temperature))
+        try:
+            t_out = float(gas.temperature_ph(tank.regulator_pressure, h0))
+            reason = gas.pt_outside_gas(tank.regulator_pressure, t_out)
+        except ValueError as exc:
+            t_out, reason = float("nan"), " ".join(str(exc).split())
+        if reason:
+            raise ValueError(
+                f"tank.initial_temperature = {tank.initial_temperature!r} is invalid with "
+                "pneumatics.gas = 'coolprop': the tank air throttled to regulator_pressure = "
+                f"{tank.regulator_pressure:g} Pa leaves the regulator at {t_out:.4g} K, not a "
+                f"single-phase gas ({reason}); allowed is a warmer tank [K]"
             )

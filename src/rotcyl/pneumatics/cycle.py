@@ -5,21 +5,50 @@ and exhausts back once per revolution (both cylinders work every revolution, hal
 turn apart). Over one revolution starting at block angle φ_a::
 
     W_ind   = Σ_i ∮ (p_i - p_a) dV_i                       indicated work [J]
-    W_shaft = W_ind - ΔE_diss - ΔE_kin - ΔE_pot            work delivered to the load [J]
+    ΔE_mech = ΔE_kin + ΔE_pot                              mechanical energy gained [J]
+    W_shaft = W_ind - ΔE_diss - ΔE_mech                    work delivered to the load [J]
     T_mean  = W_shaft / 2π                                  mean shaft torque [N m]
     P       = W_shaft / t_cycle                             shaft power [W]
     m_air   = mass drawn from the supply                    [kg]
     FAC     = m_air / ρ0 / t_cycle · 60 000                 free-air consumption [NL/min]
-    η_iso   = W_shaft / (m_air R T_s ln(p_s / p_a))         isothermal efficiency [-]
+    ψ_s     = h(p_s, T_s) - h0 - T_a (s(p_s, T_s) - s0)     flow exergy of the supply [J/kg]
+    η_ex    = W_shaft / (m_air ψ_s)                          exergy efficiency [-]
+    η_iso   = W_shaft / (m_air R T_a ln(p_s / p_a))          isothermal efficiency [-]
     C_s     = (ω_max - ω_min) / ω_mean                      speed-fluctuation coefficient [-]
 
 ρ0 = 1.185 kg/m^3 is the ISO 8778 reference (20 °C, 100 kPa, 65 % RH): one normal litre
-(ANR) is 1.185 g. R is the ideal-gas constant of air in the efficiency, for either gas
-model (the denominator is the ideal-gas isothermal exergy of the air used).
+(ANR) is 1.185 g.
+
+Efficiencies. The dead state is the ambient (p_a, T_a); h, s come from the run's gas
+model (:func:`rotcyl.pneumatics.exergy.flow_exergy`); for the ideal gas
+ψ_s = R T_a ln(p_s/p_a) + c_p [(T_s - T_a) - T_a ln(T_s/T_a)]. The walls exchange heat
+at their temperature, the exhaust leaves to the ambient, so by the second law
+η_ex <= 1 whatever the supply temperature (wall heat from a wall hotter than T_a aside,
+which brings exergy of its own). η_iso is the classical figure: its denominator is the
+ideal-gas isothermal work of the air at the ambient temperature, so it equals η_ex for
+ideal-gas air supplied at T_s = T_a and is no second-law bound otherwise (air supplied
+colder than T_a and warmed by the walls gives η_iso > 1).
+
+Both are reported only for a cycle that means something (otherwise None, with
+``efficiency_reason``):
+
+* steady: the revolution is steady when |ΔE_mech| <= ``STEADY_TOLERANCE`` (1e-3) ×
+  |W_ind|. A run speeding up or slowing down (a stall) converts kinetic energy, which
+  no efficiency of the air should count (a run decelerating into a stall gave
+  η_iso = 2.81). ``steady`` and ``mechanical_energy_change`` say how it was judged.
+* air used: m_air > ``AIR_MASS_FLOOR`` (1e-6) × ρ(p_s, T_s) V_swept (a millionth of the
+  supply air of one chamber fill); with less, the ratio is 0/0 (a run without air flow
+  gave 1.2e12).
 
 Cyclic steady state (prescribed speed): the run continues revolution by revolution until
 the indicated work and the air mass of a revolution both change by at most ``tol``
 (relative, default 1e-4) from the revolution before.
+
+Balance residuals of a run (:func:`balance_residuals`): the mechanical energy balance of
+the result (``energy_balance_residual``), the air mass balance of the chambers
+(m_1 + m_2 - m(0) = ∫ṁ_s - ∫ṁ_e) and the first law of the chambers
+(U - U(0) = H_in + Q - W_ind - p_a ΔV), each the largest deviation over the run,
+relative to the mass or energy that flowed.
 """
 
 from __future__ import annotations
@@ -32,11 +61,18 @@ import numpy as np
 
 from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics import flow
+from rotcyl.pneumatics.chamber import ChamberGeometry
 from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.engine import M_SUPPLY, WORK, PneumaticEngine
-from rotcyl.pneumatics.gas import R_AIR
+from rotcyl.pneumatics.exergy import Gas, flow_exergy
+from rotcyl.pneumatics.gas import R_AIR, make_gas
 from rotcyl.pneumatics.run import assemble_result, solver_settings
 from rotcyl.results import SimulationResult
+
+#: A revolution is steady when |ΔE_kin + ΔE_pot| <= this × |W_ind| [-].
+STEADY_TOLERANCE = 1e-3
+#: Air mass below this × ρ(p_s, T_s) V_swept counts as no air used [-].
+AIR_MASS_FLOOR = 1e-6
 
 
 @dataclass(frozen=True)
@@ -61,10 +97,21 @@ class CycleMetrics:
         Air drawn from the supply [kg].
     free_air_consumption : float
         [NL/min] at the ISO 8778 reference.
-    isothermal_efficiency : float
-        Shaft work / isothermal exergy of the air used [-].
+    exergy_efficiency : float or None
+        Shaft work / flow exergy of the air used, m_air ψ_s [-]; None when not steady
+        or without air (see ``efficiency_reason``).
+    isothermal_efficiency : float or None
+        Shaft work / (m_air R T_a ln(p_s/p_a)) [-]; None as ``exergy_efficiency``.
     speed_fluctuation : float
         (ω_max - ω_min) / ω_mean [-].
+    supply_exergy : float
+        Specific flow exergy ψ_s of the supply air [J/kg].
+    mechanical_energy_change : float
+        ΔE_kin + ΔE_pot over the revolution [J].
+    steady : bool
+        |ΔE_mech| <= STEADY_TOLERANCE |W_ind|.
+    efficiency_reason : str or None
+        Why the efficiencies are None (None when they are numbers).
     """
 
     t_start: float
@@ -78,10 +125,15 @@ class CycleMetrics:
     shaft_power: float
     air_mass: float
     free_air_consumption: float
-    isothermal_efficiency: float
+    exergy_efficiency: float | None
+    isothermal_efficiency: float | None
     speed_fluctuation: float
+    supply_exergy: float = float("nan")
+    mechanical_energy_change: float = 0.0
+    steady: bool = True
+    efficiency_reason: str | None = None
 
-    def to_dict(self) -> dict[str, float]:
+    def to_dict(self) -> dict[str, Any]:
         """Plain dict (for summary.json)."""
         return asdict(self)
 
@@ -96,6 +148,7 @@ def cycle_metrics(
     t_start: float | None = None,
     supply_pressure: float | None = None,
     supply_temperature: float | None = None,
+    gas: Gas | None = None,
 ) -> CycleMetrics:
     """Metrics of the revolution that starts at ``t_start`` (default: the last full one).
 
@@ -108,7 +161,11 @@ def cycle_metrics(
     t_start : float, optional
         Start of the revolution [s]; default the start of the last full revolution.
     supply_pressure, supply_temperature : float, optional
-        Supply state of the efficiency's exergy [Pa], [K]; default the section's.
+        Supply state of the efficiency's exergy [Pa], [K]; default the section's, or for
+        a run on a tank the regulator outlet (columns ``p_supply``, ``T_supply``) at the
+        middle of the revolution.
+    gas : IdealGas or CoolPropAir, optional
+        Equation of state of the exergy; default ``make_gas(pneumatics.gas)``.
 
     Returns
     -------
@@ -135,12 +192,42 @@ def cycle_metrics(
 
     w1, w2 = delta("work_indicated1"), delta("work_indicated2")
     w_ind = w1 + w2
-    shaft = w_ind - delta("energy_dissipated") - delta("energy_kinetic") - delta("energy_potential")
+    d_mech = delta("energy_kinetic") + delta("energy_potential")
+    shaft = w_ind - delta("energy_dissipated") - d_mech
     t_cycle = t_end - t_start
     m_air = delta("mass_supply")
-    p_s = pneumatics.supply_pressure if supply_pressure is None else supply_pressure
-    t_s = pneumatics.supply_temperature if supply_temperature is None else supply_temperature
-    exergy = m_air * R_AIR * t_s * math.log(p_s / pneumatics.ambient_pressure)
+    p_s, t_s = pneumatics.supply_pressure, pneumatics.supply_temperature
+    if "p_tank" in result.columns and "T_supply" in result.columns:
+        # a tank: the regulator's outlet, at the middle of the revolution (it changes little)
+        t_mid = 0.5 * (t_start + t_end)
+        p_s, t_s = _at(result, "p_supply", t_mid), _at(result, "T_supply", t_mid)
+    p_s = p_s if supply_pressure is None else supply_pressure
+    t_s = t_s if supply_temperature is None else supply_temperature
+    p_a, t_a = pneumatics.ambient_pressure, pneumatics.ambient_temperature
+    gas = gas if gas is not None else make_gas(pneumatics.gas)
+    psi = flow_exergy(gas, p_s, t_s, p_a, t_a)
+    geo = result.config.geometry
+    swept = ChamberGeometry(geo.bore, geo.crank_radius, pneumatics.dead_volume).swept_volume
+    m_floor = AIR_MASS_FLOOR * float(gas.density(p_s, t_s)) * swept
+    steady = abs(d_mech) <= STEADY_TOLERANCE * abs(w_ind)
+    reason: str | None = None
+    if not m_air > m_floor:
+        reason = (
+            f"no air used: {m_air:.3g} kg drawn in the revolution, at most {m_floor:.3g} kg "
+            f"({AIR_MASS_FLOOR:g} of one chamber fill at the supply state)"
+        )
+    elif not steady:
+        reason = (
+            f"not steady: the mechanical energy changed by {d_mech:.4g} J over the revolution, "
+            f"more than {STEADY_TOLERANCE:g} of the indicated work {w_ind:.4g} J "
+            "(the engine is speeding up or slowing down)"
+        )
+    elif not psi > 0.0:
+        reason = f"the supply air has no exergy (psi_s = {psi:.3g} J/kg)"
+    eta_ex = eta_iso = None
+    if reason is None:
+        eta_ex = shaft / (m_air * psi)
+        eta_iso = shaft / (m_air * R_AIR * t_a * math.log(p_s / p_a))
     inside = (t >= t_start) & (t <= t_end)
     omega = np.concatenate(
         [
@@ -162,9 +249,66 @@ def cycle_metrics(
         shaft_power=shaft / t_cycle,
         air_mass=m_air,
         free_air_consumption=m_air / flow.RHO_REF / t_cycle * 60.0e3,
-        isothermal_efficiency=shaft / exergy if exergy > 0.0 else float("nan"),
+        exergy_efficiency=eta_ex,
+        isothermal_efficiency=eta_iso,
         speed_fluctuation=float((omega.max() - omega.min()) / omega_mean),
+        supply_exergy=psi,
+        mechanical_energy_change=d_mech,
+        steady=bool(steady),
+        efficiency_reason=reason,
     )
+
+
+def balance_residuals(result: SimulationResult) -> dict[str, float]:
+    """The balance residuals of a pneumatic run (see the module docstring).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A pneumatic run (or one revolution of a steady cycle).
+
+    Returns
+    -------
+    dict
+        ``energy_balance_residual`` (mechanical, :meth:`SimulationResult.energy_balance_residual`),
+        ``mass_balance_residual`` (air in the chambers against the mass that flowed) and
+        ``air_energy_residual`` (first law of the chambers against the energy that
+        flowed), all relative [-].
+    """
+    c = result.columns
+
+    def drift(x: np.ndarray) -> np.ndarray:
+        return x - x[0]
+
+    mass = c["m1"] + c["m2"]
+    flows = c["mass_supply"] - c["mass_exhaust"]
+    mass_scale = max(
+        float(np.max(np.abs(drift(c["mass_supply"])))),
+        float(np.max(np.abs(drift(c["mass_exhaust"])))),
+        float(np.max(mass)),
+        1e-300,
+    )
+    mass_res = float(np.max(np.abs(drift(mass) - drift(flows))) / mass_scale)
+    p_a = result.config.pneumatics.ambient_pressure if result.config.pneumatics else 0.0
+    energy_res, energy_scale = np.zeros(result.t.size), 1e-300
+    for i in (1, 2):
+        terms = [
+            drift(c[f"enthalpy_in{i}"]),
+            drift(c[f"heat_wall{i}"]),
+            drift(c[f"work_indicated{i}"]),
+            p_a * drift(c[f"V{i}"]),
+        ]
+        energy_res = (
+            energy_res
+            + drift(c[f"internal_energy{i}"])
+            - (terms[0] + terms[1] - terms[2] - terms[3])
+        )
+        energy_scale = max(energy_scale, *(float(np.max(np.abs(x))) for x in terms))
+    return {
+        "energy_balance_residual": result.energy_balance_residual(),
+        "mass_balance_residual": mass_res,
+        "air_energy_residual": float(np.max(np.abs(energy_res)) / energy_scale),
+    }
 
 
 @dataclass(frozen=True)
@@ -288,7 +432,7 @@ def steady_cycle(
         "cyclic_tolerance": tol,
     }
     result = assemble_result(eng, [seg], solver)
-    metrics = cycle_metrics(result, pneumatics, t_start=float(seg.t[0]))
+    metrics = cycle_metrics(result, pneumatics, t_start=float(seg.t[0]), gas=eng.gas)
     return SteadyCycle(
         metrics=metrics,
         result=result,

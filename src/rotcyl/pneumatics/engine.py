@@ -55,6 +55,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics import chamber
 from rotcyl.pneumatics.config import Pneumatics, Tank
 from rotcyl.pneumatics.drive import AirDrive, AirLayout
+from rotcyl.pneumatics.gas import CoolPropAir
 from rotcyl.simulate import SolverError, mechanism_columns
 
 Mode = Literal["free", "held", "prescribed"]
@@ -130,6 +131,44 @@ class CoupledEngine:
         """Result columns of the mechanism (base columns, energies) from sampled states."""
         raise NotImplementedError
 
+    def outside_gas(self, y: FloatArray, mode: Mode) -> tuple[str, float, float, str]:
+        """The first chamber (or the tank) whose air is not a single-phase gas state.
+
+        Parameters
+        ----------
+        y : ndarray
+            Unscaled state.
+        mode : {"free", "held", "prescribed"}
+            Shaft mode (sets the volumes of the elastic engine's chambers).
+
+        Returns
+        -------
+        where, p, T, reason : str, float, float, str
+            ``"chamber 1"``, ``"chamber 2"``, ``"tank"`` or the supply line behind the
+            tank's regulator, its pressure [Pa] and
+            temperature [K], and why (see :meth:`rotcyl.pneumatics.gas.CoolPropAir.outside_gas`);
+            ``("", nan, nan, "")`` when every state is a gas.
+        """
+        _, d = self.evaluate(y, mode)
+        places = [
+            (f"chamber {i + 1}", float(d["m"][i] / d["V"][i]), float(d["T"][i]), float(d["p"][i]))
+            for i in (0, 1)
+        ]
+        if self.tank is not None:
+            places.append(
+                ("tank", d["m_tank"] / self.tank.volume, float(d["T_tank"]), float(d["p_tank"]))
+            )
+        for where, rho, temp, p in places:
+            reason = self.gas.outside_gas(rho, temp)
+            if reason:
+                return where, p, temp, reason
+        if self.tank is not None:  # the air behind the regulator (isenthalpic throttling)
+            p_s, t_s = float(d["p_supply"]), float(d["T_supply"])
+            reason = self.gas.pt_outside_gas(p_s, t_s)
+            if reason:
+                return "the supply line behind the regulator", p_s, t_s, reason
+        return "", float("nan"), float("nan"), ""
+
     def stall_speed(self, y: FloatArray) -> float:
         """The speed whose fall through 0 is a stall [rad/s]: the block's, ω."""
         return float(y[self.omega_index])
@@ -168,7 +207,10 @@ class CoupledEngine:
         events : tuple of str
             Any of ``"stall"`` (:meth:`stall_speed` falls through 0), ``"release"`` (the net torque on the
             held shaft exceeds the threshold), ``"depleted"`` (tank pressure reaches
-            ``tank.minimum_pressure``).
+            ``tank.minimum_pressure``). With CoolProp air a ``"gas_range"`` event is
+            always added: a chamber or tank state leaving the single-phase gas region
+            (two-phase, liquid, below the equation's lowest temperature, p <= 0) ends
+            the run with a SolverError naming it, the time, p and T.
         **options
             Passed to ``solve_ivp`` (e.g. ``max_step``).
 
@@ -184,7 +226,8 @@ class CoupledEngine:
         Raises
         ------
         SolverError
-            When ``solve_ivp`` fails or the solution is non-finite or unphysical.
+            When ``solve_ivp`` fails, the solution is non-finite or unphysical, or a
+            CoolProp state leaves the gas region.
         """
         scale = self.scale
 
@@ -204,7 +247,10 @@ class CoupledEngine:
                 out[:, j] = (rhs(t, zj) - f0) / step
             return out
 
-        funcs = [self._event(name, mode) for name in events]
+        # CoolProp air: stop where a state leaves the single-phase gas region (an event
+        # checked at every accepted step; CoolProp would go on with two-phase states)
+        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
+        funcs = [self._event(name, mode) for name in names]
         try:
             sol = solve_ivp(
                 rhs,
@@ -225,8 +271,10 @@ class CoupledEngine:
         t, z = sol.t, sol.y
         event, t_stop = None, float(t_span[1])
         if sol.status == 1:
-            for name, te, ye in zip(events, sol.t_events, sol.y_events, strict=True):
+            for name, te, ye in zip(names, sol.t_events, sol.y_events, strict=True):
                 if te.size:
+                    if name == "gas_range":
+                        self._refuse_state(float(te[0]), ye[0] * scale, mode, z[:, -1] * scale)
                     event, t_stop = name, float(te[0])
                     if t.size == 0 or t[-1] < t_stop:
                         t = np.append(t, t_stop)
@@ -242,10 +290,29 @@ class CoupledEngine:
             )
         return Segment(t=t, y=y, mode=mode), event, t_stop
 
+    def _refuse_state(self, t: float, y: FloatArray, mode: Mode, after: FloatArray) -> None:
+        """Raise the one-line error of a state that left the gas region at time ``t`` [s]."""
+        where, p, temp, reason = self.outside_gas(y, mode)
+        if not where:  # the root sits on the boundary: name the state just past it
+            where, p, temp, reason = self.outside_gas(after, mode)
+        if not where:
+            where, reason = "a chamber", "at the edge of the single-phase gas region"
+        raise SolverError(
+            f"the air in {where} left the single-phase gas region of CoolProp air at "
+            f"t = {t:.6g} s: p = {p:.4g} Pa, T = {temp:.4g} K ({reason}); the model holds "
+            "for gaseous air only"
+        )
+
     def _event(self, name: str, mode: Mode) -> Any:
         """The terminal event function ``name`` on the scaled state (see :meth:`integrate`)."""
         scale = self.scale
-        if name == "stall":
+        if name == "gas_range":
+
+            def ev(t: float, z: FloatArray) -> float:
+                return -1.0 if self.outside_gas(z * scale, mode)[0] else 1.0
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        elif name == "stall":
 
             def ev(t: float, z: FloatArray) -> float:
                 return self.stall_speed(z * scale)

@@ -52,14 +52,14 @@ flywheel on output 2. Two choices keep it short and its answer the steady one:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from rotcyl.kinematics import body_rotations
 from rotcyl.parameters import EngineConfig, replace
 from rotcyl.pneumatics.config import Pneumatics
-from rotcyl.pneumatics.cycle import cycle_metrics, steady_cycle
+from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals, cycle_metrics, steady_cycle
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.pneumatics.operating import mean_hold_torque, running_speed
 from rotcyl.pneumatics.run import simulate_pneumatic
@@ -108,6 +108,10 @@ class FreeRun:
         Revolutions the run was asked for.
     start_angle, start_speed : float
         Initial block angle [rad] and speed [rad/s].
+    metrics : CycleMetrics or None
+        Metrics of the last revolution (its efficiencies, steadiness).
+    residuals : dict
+        Balance residuals of the whole run [-] (:func:`rotcyl.pneumatics.cycle.balance_residuals`).
     """
 
     result: SimulationResult
@@ -118,6 +122,8 @@ class FreeRun:
     revolutions: int
     start_angle: float
     start_speed: float
+    metrics: CycleMetrics | None = None
+    residuals: dict[str, float] = field(default_factory=dict)
 
     @property
     def last_change(self) -> float:
@@ -202,6 +208,7 @@ def free_run(
         output_dt=period / SAMPLES,
         engine=engine,
         max_step=shortest / (8.0 * omega),  # as steady_cycle: no step over a valve window
+        last_revolution_samples=0,  # sampled densely already
     )
     if result.solver["stalled"]:
         raise SolverError(
@@ -222,6 +229,8 @@ def free_run(
         revolutions=revolutions,
         start_angle=start_angle,
         start_speed=start_speed,
+        metrics=last,
+        residuals=balance_residuals(result),
     )
 
 

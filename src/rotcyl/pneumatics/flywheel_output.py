@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from rotcyl.parameters import EngineConfig
+from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals
 from rotcyl.pneumatics.flywheel import FlywheelDesign, design_flywheel
 from rotcyl.pneumatics.turning_moment import TurningMoment
 from rotcyl.results import version, write_json, write_text_atomic
@@ -41,10 +42,36 @@ def turning_moment_csv(moment: TurningMoment) -> str:
     return "\n".join(rows) + "\n"
 
 
+def _efficiency(metrics: CycleMetrics | None) -> dict[str, Any] | None:
+    """Efficiencies of a revolution (None when it is not steady or uses no air, with why)."""
+    if metrics is None:
+        return None
+    return {
+        "exergy_efficiency": metrics.exergy_efficiency,
+        "isothermal_efficiency": metrics.isothermal_efficiency,
+        "steady": metrics.steady,
+        "mechanical_energy_change": metrics.mechanical_energy_change,
+        "efficiency_reason": metrics.efficiency_reason,
+    }
+
+
 def flywheel_summary(design: FlywheelDesign, wall_time: float) -> dict[str, Any]:
-    """The summary.json document of a flywheel design (SI units, see ``units``)."""
+    """The summary.json document of a flywheel design (SI units, see ``units``).
+
+    ``efficiency`` holds the exergy and isothermal efficiencies of the steady cycle at
+    the operating speed (``steady_cycle``) and of the last revolution of the free run
+    (``free_run``); ``residuals`` the balance residuals of the steady cycle, the free
+    run and the run without the flywheel, with ``worst`` the largest of each.
+    """
     d, m = design, design.moment
     run = d.run
+    residuals: dict[str, Any] = {
+        "steady_cycle": balance_residuals(m.steady.result),
+        "free_run": run.residuals,
+        "free_run_without": d.without.residuals if d.without else None,
+    }
+    runs = [r for r in residuals.values() if r]
+    residuals["worst"] = {key: max(r[key] for r in runs) for key in runs[0]}
     return {
         "rotcyl_version": version(),
         "parameters": m.steady.result.config.to_dict(),
@@ -82,6 +109,11 @@ def flywheel_summary(design: FlywheelDesign, wall_time: float) -> dict[str, Any]
             "time_constant_without": d.time_constant_without,
             "cs_last_change_without": d.without.last_change if d.without else None,
         },
+        "efficiency": {
+            "steady_cycle": _efficiency(m.steady.metrics),
+            "free_run": _efficiency(run.metrics),
+        },
+        "residuals": residuals,
         "checks": {
             "hold_torque": m.hold_check,
             "quadrature": m.quadrature_check,
@@ -94,7 +126,8 @@ def flywheel_summary(design: FlywheelDesign, wall_time: float) -> dict[str, Any]
             "mean_net_torque": "N m",
             "phi_energy_max": "rad",
             "inertia_*, flywheel.*": "kg m^2",
-            "cs_*, speed_ratios.*, checks.*": "-",
+            "cs_*, speed_ratios.*, checks.*, efficiency.*, residuals.*": "-",
+            "efficiency.*.mechanical_energy_change": "J",
             "free_run.mean_speed, free_run.start_speed": "rad/s",
             "free_run.output2_inertia": "kg m^2",
             "free_run.load_trim_torque, free_run.block_drive_torque": "N m",

@@ -13,8 +13,14 @@ c_v and (∂u/∂ρ)_T. Both models here give exactly those, from (ρ, T):
   the flow), through h of the air flowing in and out, and through u(ρ, T) in the energy
   balance, including the (∂u/∂ρ)_T term that an ideal gas lacks.
 
-Each model has its own reference for u and h; a simulation uses one model throughout,
-so only differences of u and h enter. Instances hold no global state; a CoolProp
+Each model has its own reference for u, h and s; a simulation uses one model throughout,
+so only differences of u, h and s enter (the exergies of :mod:`rotcyl.pneumatics.exergy`).
+
+Range. CoolProp's equation returns a state for any (ρ, T), also inside the two-phase
+dome, where p collapses to the saturation pressure of the mixture. The balances here
+hold for a single-phase gas only, so :meth:`CoolPropAir.outside_gas` names a state that
+is two-phase, liquid, at the critical point, below the equation's lowest temperature
+(59.75 K for air) or at p <= 0; :meth:`IdealGas.outside_gas` only T <= 0, ρ <= 0. Instances hold no global state; a CoolProp
 model opens its own ``AbstractState`` (which cannot be pickled: build one per process).
 """
 
@@ -108,6 +114,26 @@ class IdealGas:
         """Temperature [K] at pressure [Pa] and specific enthalpy [J/kg]."""
         return np.broadcast_to(np.asarray(enthalpy, float) / self.cp, np.shape(pressure)) * 1.0
 
+    def entropy(self, density: ArrayLike, temperature: ArrayLike) -> FloatArray:
+        """Specific entropy s = c_v ln T - R ln ρ at density [kg/m^3] and temperature [K] [J/(kg K)].
+
+        The reference (s = 0 at 1 K and 1 kg/m^3) is arbitrary; only differences enter.
+        """
+        rho, t = np.broadcast_arrays(np.asarray(density, float), np.asarray(temperature, float))
+        return self.cv * np.log(t) - self.gas_constant * np.log(rho)
+
+    def outside_gas(self, density: float, temperature: float) -> str:
+        """Why (ρ [kg/m^3], T [K]) is not a gas state of the model ("" when it is)."""
+        if not (temperature > 0.0 and density > 0.0):
+            return f"non-positive density or temperature (rho = {density:.4g} kg/m^3, T = {temperature:.4g} K)"
+        return ""
+
+    def pt_outside_gas(self, pressure: float, temperature: float) -> str:
+        """Why (p [Pa], T [K]) is not a gas state of the model ("" when it is)."""
+        if not (pressure > 0.0 and temperature > 0.0):
+            return "non-positive pressure or temperature"
+        return ""
+
 
 class CoolPropAir:
     """Real-gas air from CoolProp (``HEOS`` backend, fluid ``"Air"``).
@@ -191,6 +217,69 @@ class CoolPropAir:
             st.update(cp.HmassP_INPUTS, float(h[idx]), float(p[idx]))
             out[idx] = st.T()
         return out
+
+    def entropy(self, density: ArrayLike, temperature: ArrayLike) -> FloatArray:
+        """Specific entropy at density [kg/m^3] and temperature [K] [J/(kg K)] (CoolProp's reference)."""
+        rho, t = np.broadcast_arrays(np.asarray(density, float), np.asarray(temperature, float))
+        out = np.empty(rho.shape)
+        st, cp = self._as, self._cp
+        for idx in np.ndindex(rho.shape):
+            st.update(cp.DmassT_INPUTS, float(rho[idx]), float(t[idx]))
+            out[idx] = st.smass()
+        return out
+
+    def dew_temperature(self, pressure: float) -> float | None:
+        """Dew temperature at ``pressure`` [Pa] [K]; None above the dew line's top (no dew point)."""
+        st, cp = self._as, self._cp
+        if not 0.0 < pressure < st.p_critical():
+            return None
+        try:
+            st.update(cp.PQ_INPUTS, float(pressure), 1.0)
+        except ValueError:  # the last kPa below the critical pressure: no converged flash
+            return None
+        return float(st.T())
+
+    def outside_gas(self, density: float, temperature: float) -> str:
+        """Why (ρ [kg/m^3], T [K]) is not a single-phase gas state ("" when it is).
+
+        Refused: T below the equation's lowest temperature, a state CoolProp cannot
+        evaluate, p <= 0, and the phases two-phase, liquid and critical point.
+        """
+        st, cp = self._as, self._cp
+        t_min = float(st.Tmin())
+        if not temperature >= t_min:
+            return f"below the lowest temperature of the equation of state ({t_min:g} K)"
+        try:
+            st.update(cp.DmassT_INPUTS, float(density), float(temperature))
+            p, phase = float(st.p()), st.phase()
+        except ValueError as exc:
+            return f"outside the equation of state ({' '.join(str(exc).split())})"
+        if not p > 0.0:
+            return "non-positive pressure"
+        if phase in (cp.iphase_twophase, cp.iphase_liquid, cp.iphase_critical_point):
+            name = {cp.iphase_twophase: "two-phase", cp.iphase_liquid: "liquid"}.get(
+                phase, "critical point"
+            )
+            dew = self.dew_temperature(p)
+            where = f", dew temperature {dew:.4g} K at that pressure" if dew is not None else ""
+            return f"{name} (condensing{where})"
+        return ""
+
+    def pt_outside_gas(self, pressure: float, temperature: float) -> str:
+        """Why (p [Pa], T [K]) is not a single-phase gas state ("" when it is).
+
+        Below the critical pressure the temperature must exceed the dew temperature;
+        at any pressure it must reach the equation's lowest temperature.
+        """
+        t_min = float(self._as.Tmin())
+        if not pressure > 0.0:
+            return "non-positive pressure"
+        if not temperature >= t_min:
+            return f"below the lowest temperature of the equation of state ({t_min:g} K)"
+        dew = self.dew_temperature(pressure)
+        if dew is not None and not temperature > dew:
+            return f"at or below the dew temperature {dew:.4g} K at {pressure:g} Pa (air condenses)"
+        return ""
 
     def compressibility(self, pressure: ArrayLike, temperature: ArrayLike) -> FloatArray:
         """Compressibility factor Z = p/(ρ R T) [-]."""

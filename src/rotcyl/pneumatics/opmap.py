@@ -3,7 +3,9 @@
 Each grid point (ω, p_s) holds the engine at the constant block speed ω, as on a
 speed-controlled dynamometer, until cyclic steady state
 (:func:`rotcyl.pneumatics.cycle.steady_cycle`) and keeps the metrics of the last
-revolution: mean torque, shaft power, air use, isothermal efficiency. The supply pressure
+revolution: mean torque, shaft power, air use, exergy efficiency (and the isothermal
+one, see :mod:`rotcyl.pneumatics.cycle`), with the balance residuals of that revolution
+(mechanical energy, air mass, first law of the chambers). The supply pressure
 of a point replaces ``pneumatics.supply_pressure``; everything else (valve, paths, heat
 transfer, loads) is the config's. A ``[tank]`` is ignored: every point is fed at its
 constant supply pressure.
@@ -42,7 +44,7 @@ import signal
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal, TextIO
 
 import numpy as np
@@ -52,7 +54,7 @@ from pydantic import ValidationError
 from rotcyl.numeric import FloatArray, RigidModel
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.pneumatics.config import Pneumatics
-from rotcyl.pneumatics.cycle import CycleMetrics, steady_cycle
+from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals, steady_cycle
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.progress import Progress
 from rotcyl.simulate import SolverError
@@ -71,14 +73,24 @@ METRIC_COLUMNS: dict[str, str] = {
     "shaft_work_j": "shaft_work",
     "air_mass_per_cycle_kg": "air_mass",
     "free_air_consumption_nl_min": "free_air_consumption",
+    "exergy_efficiency": "exergy_efficiency",
     "isothermal_efficiency": "isothermal_efficiency",
 }
+
+#: ``map.csv`` column of each balance residual of a point's last revolution (see
+#: :func:`rotcyl.pneumatics.cycle.balance_residuals`).
+RESIDUAL_COLUMNS: tuple[str, ...] = (
+    "energy_balance_residual",
+    "mass_balance_residual",
+    "air_energy_residual",
+)
 
 #: Columns of ``map.csv``, in order: the grid point, its status, the cycle metrics, and
 #: the reason of a failed or not converged point.
 CSV_COLUMNS: tuple[str, ...] = (
     *("speed_rad_s", "speed_rpm", "supply_pressure_pa", "status", "cycles", "cyclic_change"),
     *METRIC_COLUMNS,
+    *RESIDUAL_COLUMNS,
     "reason",
 )
 
@@ -104,6 +116,9 @@ class MapPoint:
         Metrics of the last revolution; None when failed.
     reason : str
         Why the point failed or did not converge; empty when ok.
+    residuals : dict
+        Balance residuals of the last revolution [-] (:data:`RESIDUAL_COLUMNS`; empty
+        when failed).
     """
 
     speed: float
@@ -113,10 +128,14 @@ class MapPoint:
     cyclic_change: float
     metrics: CycleMetrics | None
     reason: str = ""
+    residuals: dict[str, float] = field(default_factory=dict)
 
     def value(self, name: str) -> float:
-        """A :class:`CycleMetrics` field by name (NaN when the point failed)."""
-        return float("nan") if self.metrics is None else float(getattr(self.metrics, name))
+        """A :class:`CycleMetrics` field or a residual by name (NaN when failed or None)."""
+        if name in RESIDUAL_COLUMNS:
+            return float(self.residuals.get(name, float("nan")))
+        value = None if self.metrics is None else getattr(self.metrics, name)
+        return float("nan") if value is None else float(value)
 
 
 @dataclass(frozen=True)
@@ -162,6 +181,14 @@ class OperatingMap:
     def count(self, status: Status) -> int:
         """Number of points with ``status``."""
         return sum(p.status == status for p in self.points)
+
+    def worst_residuals(self) -> dict[str, float | None]:
+        """The largest of each balance residual over the points that did not fail [-]."""
+        out: dict[str, float | None] = {}
+        for name in RESIDUAL_COLUMNS:
+            values = [p.residuals[name] for p in self.points if name in p.residuals]
+            out[name] = max(values) if values else None
+        return out
 
 
 # --------------------------------------------------------------------------- validation
@@ -307,6 +334,7 @@ class PointSolver:
             cyclic_change=float(sc.change),
             metrics=sc.metrics,
             reason=reason,
+            residuals=balance_residuals(sc.result),
         )
 
 

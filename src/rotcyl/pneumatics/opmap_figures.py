@@ -73,7 +73,7 @@ def plot_power_speed(opmap: OperatingMap) -> Figure:
 
 
 def plot_efficiency_map(opmap: OperatingMap) -> Figure:
-    """Isothermal efficiency [-] over block speed [rad/s] × supply pressure [bar abs].
+    """Exergy efficiency [-] over block speed [rad/s] × supply pressure [bar abs].
 
     With at least two speeds and two pressures: a filled contour plot (failed points
     masked, the grid points dotted). With a single speed or a single pressure there is no
@@ -82,7 +82,7 @@ def plot_efficiency_map(opmap: OperatingMap) -> Figure:
     pressure at the single speed. A grid without any finite efficiency also gets the
     line plot (empty).
     """
-    eta = opmap.values("isothermal_efficiency")
+    eta = opmap.values("exergy_efficiency")
     bar = opmap.pressures / 1e5
     fig = Figure(figsize=(7.0, 4.8), layout="constrained")
     axis = fig.subplots()
@@ -98,25 +98,25 @@ def plot_efficiency_map(opmap: OperatingMap) -> Figure:
         axis.clabel(lines, fmt="%.3g", fontsize="x-small")
         grid_w, grid_p = np.meshgrid(opmap.speeds, bar)
         axis.plot(grid_w.ravel(), grid_p.ravel(), ".", color="w", ms=2.5, alpha=0.7)
-        fig.colorbar(filled, ax=axis, label="isothermal efficiency [-]")
+        fig.colorbar(filled, ax=axis, label="exergy efficiency [-]")
         axis.set_xlabel("block speed [rad/s]")
         axis.set_ylabel("supply pressure [bar abs]")
         _rpm_axis(axis)
     elif opmap.speeds.size == 1 and opmap.pressures.size >= 2:
         axis.plot(bar, eta[:, 0], "o-", ms=3.5, label=f"{opmap.speeds[0]:.4g} rad/s")
         axis.set_xlabel("supply pressure [bar abs]")
-        axis.set_ylabel("isothermal efficiency [-]")
+        axis.set_ylabel("exergy efficiency [-]")
         axis.legend(title="block speed", loc="best", fontsize="small")
         axis.grid(True, alpha=0.3)
     else:
         for i, p in enumerate(bar):
             axis.plot(opmap.speeds, eta[i], "o-", ms=3.5, label=f"{p:.4g} bar (abs)")
         axis.set_xlabel("block speed [rad/s]")
-        axis.set_ylabel("isothermal efficiency [-]")
+        axis.set_ylabel("exergy efficiency [-]")
         axis.legend(title="supply pressure", loc="best", fontsize="small")
         axis.grid(True, alpha=0.3)
         _rpm_axis(axis)
-    axis.set_title("Isothermal efficiency at steady speed")
+    axis.set_title("Exergy efficiency at steady speed")
     return fig
 
 

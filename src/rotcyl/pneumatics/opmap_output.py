@@ -15,6 +15,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics.opmap import (
     CSV_COLUMNS,
     METRIC_COLUMNS,
+    RESIDUAL_COLUMNS,
     START_METHOD,
     MapPoint,
     OperatingMap,
@@ -43,6 +44,7 @@ def map_csv(opmap: OperatingMap) -> str:
             "reason": pt.reason,
         }
         row.update({col: repr(pt.value(field)) for col, field in METRIC_COLUMNS.items()})
+        row.update({col: repr(pt.value(col)) for col in RESIDUAL_COLUMNS})
         writer.writerow([row[c] for c in CSV_COLUMNS])
     return buf.getvalue()
 
@@ -67,8 +69,10 @@ def _point_doc(pt: MapPoint | None) -> dict[str, Any] | None:
         "status": pt.status,
         "mean_torque_nm": pt.value("mean_torque"),
         "shaft_power_w": pt.value("shaft_power"),
+        "exergy_efficiency": pt.value("exergy_efficiency"),
         "isothermal_efficiency": pt.value("isothermal_efficiency"),
         "free_air_consumption_nl_min": pt.value("free_air_consumption"),
+        "efficiency_reason": pt.metrics.efficiency_reason if pt.metrics else None,
     }
 
 
@@ -105,8 +109,10 @@ def map_summary(opmap: OperatingMap, config: EngineConfig) -> dict[str, Any]:
 
     Keys: ``grid``, ``tolerance``, ``max_cycles``, ``workers``, ``wall_time_s``,
     ``counts``, ``peak_power`` (per pressure: the speed of the largest shaft power),
-    ``peak_efficiency``, ``failed`` and ``not_converged`` (the points with their
-    reasons), ``message``, ``parameters`` (the resolved config) and ``rotcyl_version``.
+    ``peak_efficiency`` (the point of the largest exergy efficiency), ``residuals``
+    (the worst balance residuals over the points), ``failed`` and ``not_converged``
+    (the points with their reasons), ``message``, ``parameters`` (the resolved config)
+    and ``rotcyl_version``.
     """
     n_w = opmap.speeds.size
     per_pressure = []
@@ -145,7 +151,8 @@ def map_summary(opmap: OperatingMap, config: EngineConfig) -> dict[str, Any]:
         "wall_time_s": opmap.wall_time,
         "counts": {s: opmap.count(s) for s in ("ok", "not_converged", "failed")},
         "peak_power": per_pressure,
-        "peak_efficiency": _point_doc(_best(opmap.points, "isothermal_efficiency")),
+        "peak_efficiency": _point_doc(_best(opmap.points, "exergy_efficiency")),
+        "residuals": opmap.worst_residuals(),
         "failed": listed("failed"),
         "not_converged": listed("not_converged"),
         "message": map_message(opmap),

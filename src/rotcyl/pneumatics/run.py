@@ -9,10 +9,13 @@ or the elastic one (:class:`~rotcyl.pneumatics.elastic_engine.ElasticPneumaticEn
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
 from typing import Any
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.numeric import FloatArray
 from rotcyl.parameters import EngineConfig
@@ -25,6 +28,36 @@ from rotcyl.pneumatics.engine import (
 )
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.simulate import SolverError
+
+#: Columns of :attr:`PneumaticResult.last_revolution`.
+DENSE_COLUMNS: tuple[str, ...] = (
+    "phi_block",
+    "omega_block",
+    "V1",
+    "V2",
+    "p1",
+    "p2",
+    "T1",
+    "T2",
+    "torque_pneumatic",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class PneumaticResult(SimulationResult):
+    """A compressed-air run: a :class:`SimulationResult` with the last revolution sampled densely.
+
+    Attributes
+    ----------
+    last_revolution : dict of str to ndarray, or None
+        The last full forward revolution of the block, ``"t"`` [s] and the
+        :data:`DENSE_COLUMNS` (SI), at ``last_revolution_samples + 1`` instants uniform in
+        time from its start to the end of the run, from the solver's continuous
+        solution (see :func:`simulate_pneumatic`); None when the run holds no full
+        revolution in its last segment. Not written to ``timeseries.csv``.
+    """
+
+    last_revolution: dict[str, FloatArray] | None = None
 
 
 def sampled_states(
@@ -87,6 +120,7 @@ def pneumatic_columns(
     columns["torque_pneumatic"] = col("torque_pneumatic")
     columns["torque_hold"] = col("torque_hold")
     columns["p_supply"] = col("p_supply")
+    columns["T_supply"] = col("T_supply")
     columns["mass_supply"] = y[lay.m_supply].sum(axis=0)
     columns["mass_exhaust"] = y[lay.m_exhaust].sum(axis=0)
     for i in (0, 1):
@@ -104,7 +138,7 @@ def pneumatic_columns(
 
 def assemble_result(
     engine: CoupledEngine, segments: list[Segment], solver: dict[str, Any]
-) -> SimulationResult:
+) -> PneumaticResult:
     """Assemble the SimulationResult of one run from its integrated segments.
 
     Parameters
@@ -118,8 +152,8 @@ def assemble_result(
 
     Returns
     -------
-    SimulationResult
-        Model ``engine.model_name``; every sampled state re-evaluated (strict real-gas
+    PneumaticResult
+        Model ``engine.model_name`` (no dense last revolution); every sampled state re-evaluated (strict real-gas
         checks) into the mechanism's columns, then the drive's.
 
     Raises
@@ -130,9 +164,78 @@ def assemble_result(
     t, y, diags = sampled_states(engine, segments)
     columns = engine.mechanical_columns(t, y, diags)
     columns.update(pneumatic_columns(engine, y, diags))
-    return SimulationResult(
+    return PneumaticResult(
         model=engine.model_name, config=engine.config, t=t, columns=columns, solver=solver
     )
+
+
+def dense_last_revolution(
+    engine: CoupledEngine,
+    segment: Segment,
+    result: SimulationResult,
+    samples: int,
+    **integrate_options: Any,
+) -> dict[str, FloatArray] | None:
+    """The last full revolution of ``segment``, sampled densely from the solver's solution.
+
+    The run is integrated again from its last sample at or before the start of the last
+    revolution (a state of the run, so the two agree to the solver tolerance) to its end,
+    with ``samples`` + 1 output instants over the revolution. ``solve_ivp`` evaluates its
+    continuous (dense) solution there: the steps are the solver's, not shortened, so
+    this costs one revolution of integration.
+
+    Parameters
+    ----------
+    engine : CoupledEngine
+        The engine of the run.
+    segment : Segment
+        The run's last segment (``"free"`` or ``"prescribed"``).
+    result : SimulationResult
+        The run assembled from its segments (its block angle).
+    samples : int
+        Intervals over the revolution (>= 1).
+    **integrate_options
+        ``method``, ``rtol``, ``atol`` and solver options, as the run's.
+
+    Returns
+    -------
+    dict or None
+        ``"t"`` and :data:`DENSE_COLUMNS`; None when the segment holds no full forward
+        revolution.
+    """
+    if segment.mode == "held" or segment.t.size < 2:
+        return None
+    # the block angle of the segment's samples, from the assembled run
+    phi = np.interp(segment.t, result.t, result["phi_block"])
+    target = float(phi[-1]) - 2.0 * math.pi
+    before = np.flatnonzero(phi <= target)
+    if before.size == 0:
+        return None
+    k = int(before[-1])
+    if np.any(np.diff(phi[k:]) < 0.0):
+        return None  # the block turned back within the revolution
+    # the start of the revolution on the cubic Hermite interpolant of φ(t), φ' = ω
+    # (linear interpolation would miss it by ~1e-5 rad at a 1 ms grid while speeding up)
+    j = k + 1
+    omega = np.interp(segment.t[k : j + 1], result.t, result["omega_block"])
+    hermite = CubicHermiteSpline(segment.t[k : j + 1], phi[k : j + 1], omega)
+    roots = [r for r in hermite.solve(target) if segment.t[k] <= r <= segment.t[j]]
+    t_a = float(roots[0]) if roots else float(np.interp(target, phi[k:], segment.t[k:]))
+    t_end = float(segment.t[-1])
+    t_eval = np.linspace(t_a, t_end, samples + 1)
+    t_eval[-1] = t_end
+    t_eval = t_eval[t_eval > segment.t[k]]
+    seg, _, _ = engine.integrate(
+        segment.y[:, k].copy(),
+        (float(segment.t[k]), t_end),
+        t_eval,
+        segment.mode,
+        **integrate_options,
+    )
+    t, y, diags = sampled_states(engine, [seg])
+    columns = engine.mechanical_columns(t, y, diags)
+    columns.update(pneumatic_columns(engine, y, diags))
+    return {"t": t, **{name: columns[name] for name in DENSE_COLUMNS}}
 
 
 def forward_part(result: SimulationResult) -> SimulationResult:
@@ -146,12 +249,10 @@ def forward_part(result: SimulationResult) -> SimulationResult:
     if back.size == 0:
         return result
     keep = slice(int(back[-1]) + 1, None)
-    return SimulationResult(
-        model=result.model,
-        config=result.config,
+    return dataclasses.replace(
+        result,
         t=result.t[keep],
         columns={name: values[keep] for name, values in result.columns.items()},
-        solver=result.solver,
     )
 
 
@@ -203,8 +304,9 @@ def simulate_pneumatic(
     rtol: float | None = None,
     atol: float | None = None,
     engine: CoupledEngine | None = None,
+    last_revolution_samples: int = 720,
     **solver_options: Any,
-) -> SimulationResult:
+) -> PneumaticResult:
     """Run the compressed-air engine from ``config.initial``, on ``simulation.model``'s mechanism.
 
     A start from rest (``initial.omega_block == 0``) first holds the shaft while the
@@ -241,15 +343,19 @@ def simulate_pneumatic(
         Tolerances; default ``config.simulation``. ``atol`` applies to the scaled state.
     engine : CoupledEngine, optional
         A prepared engine (saves compiling the model again); default :func:`make_engine`.
+    last_revolution_samples : int
+        Intervals of the dense samples of the last revolution
+        (:attr:`PneumaticResult.last_revolution`, :func:`dense_last_revolution`); 0
+        skips them.
     **solver_options
         Passed to ``solve_ivp``.
 
     Returns
     -------
-    SimulationResult
+    PneumaticResult
         The base columns and p1, p2, T1, T2, V1, V2, m1, m2, mdot_supply1/2,
         mdot_exhaust1/2, valve_supply1/2, valve_exhaust1/2, torque_pneumatic,
-        torque_hold, p_supply, mass_supply, mass_exhaust, work_indicated1/2,
+        torque_hold, p_supply, T_supply (behind the regulator with a tank), mass_supply, mass_exhaust, work_indicated1/2,
         enthalpy_in1/2, heat_wall1/2, internal_energy1/2 (and the tank columns). Model
         ``"rigid-pneumatic"`` (with ``reduced_inertia``) or ``"elastic-pneumatic"`` (with
         the spring columns of :func:`rotcyl.elastic.simulate.simulate_elastic` and
@@ -357,4 +463,17 @@ def simulate_pneumatic(
         **info,
         **eng.solver_facts(),
     }
-    return assemble_result(eng, segments, solver)
+    result = assemble_result(eng, segments, solver)
+    if last_revolution_samples > 0 and segments:
+        dense = dense_last_revolution(
+            eng,
+            segments[-1],
+            result,
+            last_revolution_samples,
+            method=method,
+            rtol=rtol,
+            atol=atol,
+            **solver_options,
+        )
+        result = dataclasses.replace(result, last_revolution=dense)
+    return result

@@ -48,6 +48,7 @@ from rotcyl.pneumatics.tank_balance import (
     integrate_tank,
     isothermal_exergy,
     supply_state,
+    tank_exergy,
 )
 from rotcyl.pneumatics.tank_response import (
     PILOT_SAMPLES,
@@ -135,7 +136,10 @@ def tank_averaged(
     m0 = float(gas.density(tank.initial_pressure, tank.initial_temperature)) * tank.volume
     s0 = supply_state(gas, tank, m0, tank.initial_temperature)
     p_s0, t_s0 = s0["p_supply"], s0["T_supply"]
-    exergy = isothermal_exergy(tank.volume, tank.initial_pressure, pneumatics.ambient_pressure)
+    exergy = (
+        tank_exergy(gas, tank, pneumatics.ambient_pressure, pneumatics.ambient_temperature),
+        isothermal_exergy(tank.volume, tank.initial_pressure, pneumatics.ambient_pressure),
+    )
     pilot, eng = operating_point(
         config, pneumatics, p_s0, t_s0, rigid=rigid, samples_per_cycle=PILOT_SAMPLES
     )
@@ -198,8 +202,12 @@ def tank_averaged(
 
 
 def _outcome(
-    series: TankSeries, end: dict[str, Any], exergy: float, details: dict[str, Any]
+    series: TankSeries,
+    end: dict[str, Any],
+    exergy: tuple[float, float],
+    details: dict[str, Any],
 ) -> TankRun:
+    """The averaged run's TankRun; ``exergy`` is (tank exergy, isothermal exergy) [J]."""
     return TankRun(
         method="averaged",
         series=series,
@@ -207,8 +215,9 @@ def _outcome(
         shaft_work=end["shaft_work"],
         air_used=end["air_used"],
         initial_mass=end["initial_mass"],
-        exergy=exergy,
+        exergy=exergy[0],
         depleted=end["event"] == "depleted",
         stalled=end["event"] == "stalled",
+        isothermal_exergy=exergy[1],
         details=details,
     )

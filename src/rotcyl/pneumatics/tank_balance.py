@@ -1,5 +1,14 @@
 """The tank side of a tank run: its mass and energy balance, its exergy, the run's result.
 
+The exergy of the full tank (:func:`tank_exergy`) is the closed-system exergy of its
+air relative to the ambient (p_a, T_a), from the gas model in use (ideal or CoolProp)::
+
+    X = m0 [(u - u0) + p_a (v - v0) - T_a (s - s0)]     (see rotcyl.pneumatics.exergy)
+
+For ideal-gas air at T_a it is the isothermal exergy p_a V [r ln r - r + 1]
+(:func:`isothermal_exergy`, kept for comparison); for real-gas air at 20 MPa it is
+3.7 % lower (Z = 1.026: less air in the tank than the ideal gas law says).
+
 A rigid tank of volume V holds air of mass m at temperature T (density ρ = m/V, the
 config's equation of state gives p, u, h, c_v and (∂u/∂ρ)_T, see
 :mod:`rotcyl.pneumatics.gas`). It feeds the engine through an isenthalpic regulator
@@ -28,6 +37,7 @@ from scipy.integrate import solve_ivp
 from rotcyl.numeric import FloatArray
 from rotcyl.pneumatics import flow
 from rotcyl.pneumatics.config import Tank
+from rotcyl.pneumatics.exergy import closed_exergy
 from rotcyl.pneumatics.gas import CoolPropAir, IdealGas
 from rotcyl.results import SimulationResult
 from rotcyl.simulate import SolverError
@@ -72,6 +82,28 @@ def isothermal_exergy(volume: float, pressure: float, ambient_pressure: float) -
     """
     r = pressure / ambient_pressure
     return ambient_pressure * volume * (r * math.log(r) - r + 1.0)
+
+
+def tank_exergy(gas: Gas, tank: Tank, ambient_pressure: float, ambient_temperature: float) -> float:
+    """Closed-system exergy of the full tank relative to the ambient [J].
+
+    Parameters
+    ----------
+    gas : IdealGas or CoolPropAir
+        Equation of state of the tank air.
+    tank : Tank
+        The tank (volume, initial pressure and temperature).
+    ambient_pressure, ambient_temperature : float
+        Dead state p_a [Pa], T_a [K].
+
+    Returns
+    -------
+    float
+        X = m0 [(u - u0) + p_a (v - v0) - T_a (s - s0)] [J], m0 = ρ(p0, T0) V.
+    """
+    rho = float(gas.density(tank.initial_pressure, tank.initial_temperature))
+    phi = closed_exergy(gas, rho, tank.initial_temperature, ambient_pressure, ambient_temperature)
+    return rho * tank.volume * phi
 
 
 @dataclass(frozen=True)
@@ -128,9 +160,12 @@ class TankRun:
     initial_mass : float
         Air in the tank at the start [kg].
     exergy : float
-        Isothermal exergy of the full tank, :func:`isothermal_exergy` [J].
+        Exergy of the full tank, :func:`tank_exergy` (the gas model's) [J].
     depleted, stalled : bool
         How the run ended: tank at ``tank.minimum_pressure``, or the engine stalled.
+    isothermal_exergy : float
+        The ideal-gas isothermal exergy of the full tank, :func:`isothermal_exergy` [J]
+        (for comparison; equal to ``exergy`` for ideal-gas air at T_a).
     details : dict
         Method-specific facts for ``summary.json`` (response table, solver settings).
     result : SimulationResult or None
@@ -146,12 +181,13 @@ class TankRun:
     exergy: float
     depleted: bool
     stalled: bool
+    isothermal_exergy: float = float("nan")
     details: dict[str, Any] = field(default_factory=dict)
     result: SimulationResult | None = None
 
     @property
     def exergy_fraction(self) -> float:
-        """Shaft work / isothermal exergy of the tank [-]."""
+        """Shaft work / exergy of the full tank [-] (the run's exergy efficiency)."""
         return self.shaft_work / self.exergy
 
     @property
@@ -247,7 +283,10 @@ def integrate_tank(
     output. The run ends at the first of the terminal events
 
     * ``depleted``: p = ``tank.minimum_pressure``;
-    * ``stalled``: p_s = ``response.stall_pressure(T_s)``.
+    * ``stalled``: p_s = ``response.stall_pressure(T_s)``;
+    * the tank air, or the air behind the regulator, leaving the single-phase gas region
+      (``gas.outside_gas``, ``gas.pt_outside_gas``): a SolverError naming it, the time,
+      p and T.
 
     Parameters
     ----------
@@ -323,7 +362,25 @@ def integrate_tank(
     def regulator(t: float, z: FloatArray) -> float:
         return state(z)["p"] - tank.regulator_pressure
 
-    for ev, terminal in ((depleted, True), (stalled, True), (regulator, False)):
+    def tank_air(z: FloatArray) -> tuple[str, float, float, str]:
+        """Where the air leaves the single-phase gas region: (where, p, T, reason) or ''."""
+        m, temp = float(z[0] * m0), float(z[1] * t0)
+        reason = gas.outside_gas(m / tank.volume, temp)
+        if reason:
+            return "the tank", float(gas.state(m / tank.volume, temp, strict=False).p), temp, reason
+        try:
+            s = state(z)
+        except ValueError as exc:  # CoolProp's flash of the regulator outlet failed
+            return "the supply line behind the regulator", math.nan, math.nan, str(exc)
+        reason = gas.pt_outside_gas(s["p_supply"], s["T_supply"])
+        if reason:
+            return "the supply line behind the regulator", s["p_supply"], s["T_supply"], reason
+        return "", float("nan"), float("nan"), ""
+
+    def gas_range(t: float, z: FloatArray) -> float:
+        return -1.0 if tank_air(z)[0] else 1.0
+
+    for ev, terminal in ((depleted, True), (stalled, True), (regulator, False), (gas_range, True)):
         ev.terminal, ev.direction = terminal, -1.0  # type: ignore[attr-defined]
     t_max = 1.0e3 * t_scale if max_time is None else max_time
     z0 = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
@@ -335,13 +392,20 @@ def integrate_tank(
             method="LSODA",
             rtol=rtol,
             atol=rtol,
-            events=(depleted, stalled, regulator),
+            events=(depleted, stalled, regulator, gas_range),
             dense_output=True,
         )
     except ValueError as exc:  # CoolProp outside its range, or a bad step
         raise SolverError(f"solve_ivp failed: {exc} (tank balance, method LSODA)") from exc
     if not sol.success:
         raise SolverError(f"solve_ivp failed: {sol.message} (tank balance, method LSODA)")
+    if sol.t_events[3].size:
+        where, p, temp, reason = tank_air(sol.y_events[3][0])
+        raise SolverError(
+            f"the air in {where or 'the tank'} left the single-phase gas region at "
+            f"t = {float(sol.t_events[3][0]):.6g} s: p = {p:.4g} Pa, T = {temp:.4g} K "
+            f"({reason or 'at its edge'}); the model holds for gaseous air only"
+        )
     if sol.status != 1:
         raise SolverError(
             f"tank run did not end: the tank was neither depleted nor the engine stalled by "

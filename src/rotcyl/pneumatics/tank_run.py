@@ -36,6 +36,7 @@ from rotcyl.pneumatics.tank_balance import (
     TankRun,
     TankSeries,
     isothermal_exergy,
+    tank_exergy,
 )
 
 
@@ -47,8 +48,9 @@ def tank_run(
 ) -> TankRun:
     """Run the full coupled simulation on the tank to depletion or a stall under the load.
 
-    The exergy is :func:`~rotcyl.pneumatics.tank_balance.isothermal_exergy` of the full
-    tank: X = p_a V [(p0/p_a) ln(p0/p_a) - p0/p_a + 1], p0 the initial pressure. The
+    The exergy is :func:`~rotcyl.pneumatics.tank_balance.tank_exergy` of the full tank,
+    the closed-system exergy of its air from the gas model in use;
+    ``isothermal_exergy`` is the ideal-gas p_a V [r ln r - r + 1], r = p0/p_a. The
     shaft work is the work on the load, -∫Q_mech ω dt (bearing damping excluded).
 
     Parameters
@@ -112,9 +114,14 @@ def tank_run(
         shaft_work=float(load_work),
         air_used=float(m0 - c["m_tank"][-1]),
         initial_mass=m0,
-        exergy=isothermal_exergy(tank.volume, tank.initial_pressure, pneumatics.ambient_pressure),
+        exergy=tank_exergy(
+            engine.gas, tank, pneumatics.ambient_pressure, pneumatics.ambient_temperature
+        ),
         depleted=bool(result.solver["depleted"]),
         stalled=bool(result.solver["stalled"]),
+        isothermal_exergy=isothermal_exergy(
+            tank.volume, tank.initial_pressure, pneumatics.ambient_pressure
+        ),
         details={"solver": solver, "air_drawn_counter": float(c["mass_supply"][-1])},
         result=result,
     )
@@ -170,13 +177,19 @@ def tank_message(run: TankRun) -> str:
     return (
         f"tank run ({run.method}): {run.run_time:.4g} s until {ending}; shaft work "
         f"{run.shaft_work / 1e3:.4g} kJ = {100.0 * run.exergy_fraction:.3g} % of the tank's "
-        f"isothermal exergy ({run.exergy / 1e3:.4g} kJ); air {run.air_used:.4g} kg "
+        f"exergy ({run.exergy / 1e3:.4g} kJ); air {run.air_used:.4g} kg "
         f"({run.air_used_normal_litres:.4g} NL), mean power {run.mean_power:.4g} W"
     )
 
 
 def tank_summary(run: TankRun, config: EngineConfig, wall_time: float) -> dict[str, Any]:
-    """The ``summary.json`` document of a tank run."""
+    """The ``summary.json`` document of a tank run.
+
+    ``exergy_J`` is the closed-system exergy of the full tank from the gas model in use,
+    ``exergy_fraction`` = ``exergy_efficiency`` the shaft work over it;
+    ``isothermal_exergy_J`` and ``isothermal_exergy_fraction`` the ideal-gas isothermal
+    figures (equal to those for ideal-gas air at the ambient temperature).
+    """
     s = run.series
     return {
         "rotcyl_version": results.version(),
@@ -185,6 +198,9 @@ def tank_summary(run: TankRun, config: EngineConfig, wall_time: float) -> dict[s
         "shaft_work_J": run.shaft_work,
         "exergy_J": run.exergy,
         "exergy_fraction": run.exergy_fraction,
+        "exergy_efficiency": run.exergy_fraction,
+        "isothermal_exergy_J": run.isothermal_exergy,
+        "isothermal_exergy_fraction": run.shaft_work / run.isothermal_exergy,
         "air_used_kg": run.air_used,
         "air_used_NL": run.air_used_normal_litres,
         "initial_tank_mass_kg": run.initial_mass,
