@@ -4,6 +4,12 @@ State ``y = [phi, omega, E_diss, W_ext]``: the block angle [rad] and speed [rad/
 plus the dissipated energy and the external work [J] integrated alongside, so that the
 energy balance E_kin + E_pot + E_diss - W_ext = E0 is an independent check of the
 integration, not an identity.
+
+Guards (shared with the elastic model through :func:`integrate`): a run is refused before it
+starts when its revolutions |omega0| t_end / 2 pi cannot fit in its budget of
+:data:`MAX_RHS_CALLS` right-hand-side evaluations, stopped when it spends them, and fails
+when a derivative, a state or a result column (the energies included) is not finite;
+each with one :class:`SolverError` line naming the keys to change.
 """
 
 from __future__ import annotations
