@@ -105,10 +105,11 @@ def test_rod_frequency_against_the_nonlinear_simulation():
     """Second formulation: ring the rod in the full nonlinear model (unstretched start minus
     quasi-static start isolates the free vibration) at a speed where the centrifugal
     softening is 2 %, and read its frequency off the deflection. The rod (156 Hz) is much
-    faster than the rotation (32 Hz), so it runs at the revolution average of its
-    frozen-angle frequency: matched to the spectral estimate's resolution (40 cycles give
-    ~1e-5); the averaged-matrix frequency is within the O(modulation^2) = 1e-4 the
-    averaging leaves out; and the non-rotating value is missed by the softening."""
+    faster than the rotation (32 Hz), so it runs near the revolution average of its
+    frozen-angle frequency (3e-5); the Floquet frequency matches to the spectral estimate's
+    resolution (40 cycles give ~1e-5; measured 1.6e-6); the averaged-matrix frequency is
+    within the O(modulation^2) = 1e-4 the averaging leaves out (7e-5, so outside 1e-5);
+    and the non-rotating value is missed by the softening."""
     k1, speed = 1e6, 200.0
     common = [
         f"stiffness.rod={k1}",
@@ -127,9 +128,10 @@ def test_rod_frequency_against_the_nonlinear_simulation():
     lo, hi = mode.band_hz
     assert lo <= measured <= hi
     assert measured == pytest.approx(mode.frozen_mean_hz, rel=3e-5)
-    assert measured == pytest.approx(mode.frequency_hz, rel=1e-4)
+    assert measured == pytest.approx(mode.frequency_hz, rel=1e-5)
+    assert measured == pytest.approx(mode.averaged_frequency_hz, rel=1e-4)
     assert abs(measured / hz(math.sqrt(k1)) - 1) > 0.01  # the softening is really seen
-    print("rod", measured, mode.frozen_mean_hz, mode.frequency_hz, mode.band_hz)
+    print("rod", measured, mode.frozen_mean_hz, mode.frequency_hz, mode.averaged_frequency_hz)
 
 
 def test_campbell_critical_speeds_closed_form():
