@@ -142,8 +142,8 @@ def test_exergy_efficiency_is_at_most_one_at_cold_ambient_and_hot_supply(
 ) -> None:
     """Isothermal walls at T_a, complete expansion: W/m = R T_a ln(p_s/p_a) for any T_s.
 
-    Before issue 9 the only figure was W/(m R T_s ln r): 1.47 at 200 K supply, beyond the
-    second law. Tolerance 3e-3: the quasi-static set-up's errors (≈ 1e-4 each, see
+    Before issue 9 the only figure was W/(m R T_s ln r): 1.465 at 200 K supply, beyond the
+    second law; η_ex is 0.887 there (0.9997 at T_a, 0.904 at 400 K). Tolerance 3e-3: the quasi-static set-up's errors (≈ 1e-4 each, see
     test_pneumatics_cycle) and the port ramps at the cut-off of this shorter admission.
     """
     pn = _complete_expansion_drive(swept, t_s)
@@ -160,9 +160,11 @@ def test_exergy_efficiency_is_at_most_one_at_cold_ambient_and_hot_supply(
     assert m.isothermal_efficiency == pytest.approx(iso, rel=1e-12)
     if t_s == TA:
         assert m.isothermal_efficiency == pytest.approx(m.exergy_efficiency, rel=1e-12)
-    # ... and is no second-law bound elsewhere: cold air warmed by the walls exceeds 1
-    if t_s == 200.0:
-        assert m.isothermal_efficiency > 1.0 / 1.003
+    # ... and here stays at its quasi-static limit 1 for any T_s (the walls bring the air
+    # to T_a), while η_ex < 1 off T_a: the walls destroy the supply's thermal exergy
+    assert m.isothermal_efficiency == pytest.approx(1.0, abs=3e-3)
+    if t_s != TA:
+        assert m.exergy_efficiency < 0.91
 
 
 def test_exergy_efficiency_of_shop_air_is_below_one_with_cold_supply() -> None:
@@ -229,6 +231,7 @@ def test_map_csv_and_summary_carry_residuals_and_exergy_efficiency() -> None:
     values = dict(zip(header.split(","), row.split(","), strict=True))
     assert float(values["exergy_efficiency"]) == pytest.approx(point.metrics.exergy_efficiency)
     assert float(values["energy_balance_residual"]) == point.residuals["energy_balance_residual"]
+    assert values["efficiency_reason"] == ""
 
 
 def test_balance_residuals_shrink_with_the_tolerance() -> None:

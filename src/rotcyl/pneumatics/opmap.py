@@ -85,12 +85,14 @@ RESIDUAL_COLUMNS: tuple[str, ...] = (
     "air_energy_residual",
 )
 
-#: Columns of ``map.csv``, in order: the grid point, its status, the cycle metrics, and
-#: the reason of a failed or not converged point.
+#: Columns of ``map.csv``, in order: the grid point, its status, the cycle metrics, the
+#: balance residuals, why the efficiencies are empty (``nan``) if they are, and the reason
+#: of a failed or not converged point.
 CSV_COLUMNS: tuple[str, ...] = (
     *("speed_rad_s", "speed_rpm", "supply_pressure_pa", "status", "cycles", "cyclic_change"),
     *METRIC_COLUMNS,
     *RESIDUAL_COLUMNS,
+    "efficiency_reason",
     "reason",
 )
 

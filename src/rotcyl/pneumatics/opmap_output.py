@@ -28,7 +28,8 @@ from rotcyl.results import version, write_json, write_text_atomic
 def map_csv(opmap: OperatingMap) -> str:
     """The ``map.csv`` text: a header of :data:`CSV_COLUMNS`, one row per point.
 
-    Numbers are written with full precision (``repr``); a failed point has ``nan``.
+    Numbers are written with full precision (``repr``); a failed point has ``nan``, and
+    so have the efficiencies of a revolution without air (``efficiency_reason`` says so).
     """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -45,6 +46,7 @@ def map_csv(opmap: OperatingMap) -> str:
         }
         row.update({col: repr(pt.value(field)) for col, field in METRIC_COLUMNS.items()})
         row.update({col: repr(pt.value(col)) for col in RESIDUAL_COLUMNS})
+        row["efficiency_reason"] = (pt.metrics.efficiency_reason if pt.metrics else None) or ""
         writer.writerow([row[c] for c in CSV_COLUMNS])
     return buf.getvalue()
 
