@@ -88,6 +88,33 @@ def test_read_only_home_prints_no_matplotlib_warning(tmp_path: Path) -> None:
     assert folder.parent == tmp and folder.is_dir()
 
 
+def test_read_only_home_no_warning_from_any_command_figures(tmp_path: Path) -> None:
+    """The map, flywheel and tank figure modules import Matplotlib themselves: the command
+    line sets the folder before any command, so their import is quiet too."""
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / ".config").write_text("")
+    (home / ".cache").write_text("")
+    env = {
+        k: v
+        for k, v in os.environ.items()
+        if k not in ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME", "PYTHONWARNINGS")
+    }
+    env.update(HOME=str(home), TMPDIR=str(tmp_path))
+    code = (
+        "import contextlib, io, rotcyl.cli\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    rotcyl.cli.main(['presets'])\n"
+        "import rotcyl.pneumatics.opmap_figures, rotcyl.pneumatics.flywheel_figures\n"
+        "import rotcyl.pneumatics.tank_run\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stderr == ""
+
+
 def test_config_dir_left_alone_when_set_or_writable(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
     code = "import os, rotcyl.plotting; print(os.environ.get('MPLCONFIGDIR', '-'))"

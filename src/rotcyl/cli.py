@@ -692,6 +692,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
+    from rotcyl.mplconfig import matplotlib_config_dir
+
+    matplotlib_config_dir()  # before any command's figures import Matplotlib
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
     try:
