@@ -100,3 +100,17 @@ def test_unwritable_target(tmp_path):
         plan_output(blocker / "out")
     with pytest.raises(OutputError, match="not a folder"):
         plan_output(blocker)
+
+
+def test_energy_residual_of_a_run_at_rest_is_measured_against_gravity(paper_config):
+    """A run in which nothing moves (mbs from rest, no load) holds only round-off in its
+    energies: 4e-24 J against a zero scale printed a residual of 1e13 before."""
+    n = 5
+    t = np.linspace(0.0, 1.0, n)
+    cols = {c: np.zeros(n) for c in BASE_COLUMNS}
+    cols["t"] = t
+    cols["energy_kinetic"] = np.array([0.0, 4e-24, 1e-24, 0.0, 2e-24])
+    res = SimulationResult("mbs", paper_config, t, cols)
+    m, r = paper_config.mass, paper_config.geometry.crank_radius
+    scale = 9.81 * (m.piston_mass + m.aux_stone_mass) * 2.0 * r
+    assert res.energy_balance_residual() == pytest.approx(4e-24 / scale, rel=1e-12)

@@ -98,12 +98,17 @@ class SimulationResult:
         extra = [c for c in self.columns if c not in BASE_COLUMNS]
         return [*BASE_COLUMNS, *extra]
 
+    def _gravity_scale(self) -> float:
+        return _gravity_energy(self.config)
+
     def energy_balance_residual(self) -> float:
         """max |E_kin + E_pot + E_diss - W_ext - E0| over the run, relative.
 
         E0 is the initial mechanical energy. The scale is the largest of |E0|, the
         kinetic energy, the dissipated energy and |W_ext| over the run, so a start
-        from rest (E0 = 0) is still measured relative to the energies that flowed.
+        from rest (E0 = 0) is still measured relative to the energies that flowed, and
+        at least the gravity energy of the sliders over a stroke, g (m_p + m_s)(2r + |e|),
+        so that a run in which nearly nothing moves is not measured against round-off.
         """
         c = self.columns
         total = (
@@ -118,9 +123,19 @@ class SimulationResult:
             float(np.max(np.abs(c["energy_kinetic"]))),
             float(np.max(np.abs(c["energy_dissipated"]))),
             float(np.max(np.abs(c["work_external"]))),
+            self._gravity_scale(),
             1e-300,
         )
         return float(np.max(np.abs(total - e0)) / scale)
+
+
+def _gravity_energy(config: EngineConfig | None) -> float:
+    """g (m_p + m_s)(2r + |e|) [J]: the gravity energy the sliders exchange over a stroke."""
+    if config is None:
+        return 0.0
+    g, m, geo = config.environment, config.mass, config.geometry
+    reach = 2.0 * geo.crank_radius + abs(geo.piston_com_offset)
+    return abs(g.gravity) * (m.piston_mass + m.aux_stone_mass) * reach
 
 
 def sample_times(t_end: float, output_dt: float) -> FloatArray:
