@@ -26,6 +26,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal, get_args
 
+import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from rotcyl.config_text import (
@@ -208,6 +209,22 @@ class Simulation(_Section):
 
 class EngineConfig(_Section):
     """The full, resolved engine configuration (SI units, radians)."""
+
+    def with_values(self, values: Mapping[str, Any]) -> EngineConfig:
+        """A validated copy with ``{"section.key": value}`` changed, checked like ``--set``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown key (the closest one suggested) or a value out of range.
+
+        Examples
+        --------
+        >>> from rotcyl import preset
+        >>> preset("paper").with_values({"geometry.bore": 0.029}).geometry.bore
+        0.029
+        """
+        return replace(self, values)
 
     preset: str | None = None
     geometry: Geometry
@@ -722,8 +739,14 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
     for dotted, value in values.items():
         section, _, key = dotted.partition(".")
         _check_keys({section: {key: value}})
-        data[section] = {
-            **(data[section] or {}),
-            key: float(value) if isinstance(value, int | float) else value,
-        }
+        if isinstance(value, np.generic):
+            value = value.item()
+        field = SECTIONS[section].model_fields.get(key)
+        as_float = (
+            isinstance(value, int)
+            and not isinstance(value, bool)
+            and field is not None
+            and field.annotation is float
+        )
+        data[section] = {**(data[section] or {}), key: float(value) if as_float else value}
     return build_config(data)

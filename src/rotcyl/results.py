@@ -17,13 +17,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import minimize_scalar
 
+from rotcyl.columns import unit_of
 from rotcyl.parameters import EngineConfig
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from matplotlib.figure import Figure
 
 FloatArray = NDArray[np.float64]
 
@@ -176,6 +180,8 @@ def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
     def neg_mag(f: float) -> float:
         return -float(np.abs(np.dot(yw, np.exp(-2j * np.pi * f * tt))))
 
+    from scipy.optimize import minimize_scalar  # lazy: keeps `import rotcyl` light
+
     lo, hi = max(freqs[k] - df, 0.0), freqs[k] + df
     best = minimize_scalar(
         neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)}
@@ -278,3 +284,157 @@ def read_timeseries(path: Path) -> dict[str, FloatArray]:
         header = fh.readline().strip().split(",")
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     return {name: data[:, i] for i, name in enumerate(header)}
+
+
+class Saveable:
+    """What every result object shares: ``save(folder)`` under the output-folder rules.
+
+    A subclass has a ``config`` (the resolved :class:`EngineConfig`) and a
+    ``write_into(folder)`` that writes its files into an existing folder without
+    computing anything again.
+    """
+
+    config: EngineConfig
+
+    def write_into(self, folder: Path) -> None:  # pragma: no cover - abstract
+        """Write the result's files into the existing ``folder``."""
+        raise NotImplementedError
+
+    def save(self, folder: str | os.PathLike[str], overwrite: bool = False) -> Path:
+        """Write the files the command line writes for this result into ``folder``.
+
+        The folder must be new or empty, or an earlier rotcyl output with ``overwrite``
+        (the rules of :mod:`rotcyl.outdir`); it also gets ``rotcyl.json`` and the resolved
+        ``config.toml``.
+
+        Returns
+        -------
+        Path
+            The folder, absolute.
+
+        Raises
+        ------
+        OutputError
+            A folder rotcyl may not write (one line).
+        """
+        from rotcyl.outdir import output_folder, plan_output, write_config_toml
+
+        plan = plan_output(
+            folder, overwrite=overwrite, option="folder", argv=("rotcyl.api", type(self).__name__)
+        )
+        with output_folder(plan) as tmp:
+            self.write_into(tmp)
+            write_config_toml(tmp, self.config)
+        return plan.target
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How a run ended.
+
+    Attributes
+    ----------
+    stalled : bool
+        The engine stopped (or never started) under its load.
+    stall_time : float or None
+        When it stalled [s].
+    stall_reason : str or None
+        Why, in one line.
+    depleted : bool
+        The tank ran down to the regulator pressure (runs with ``[tank]``).
+    """
+
+    stalled: bool = False
+    stall_time: float | None = None
+    stall_reason: str | None = None
+    depleted: bool = False
+
+
+@dataclass(frozen=True)
+class Run(Saveable):
+    """One simulation run.
+
+    Attributes
+    ----------
+    result : SimulationResult
+        The sampled columns and solver facts.
+    summary : dict
+        The ``summary.json`` document.
+    outcome : Outcome
+        Stall and depletion.
+    """
+
+    result: SimulationResult
+    summary: dict[str, Any] = field(repr=False)
+    outcome: Outcome = Outcome()
+
+    # ------------------------------------------------------------------ the data
+
+    @property
+    def model(self) -> str:
+        """``rigid``, ``mbs``, ``elastic``, ``rigid-pneumatic`` or ``elastic-pneumatic``."""
+        return self.result.model
+
+    @property
+    def config(self) -> EngineConfig:
+        """The resolved configuration of the run."""
+        return self.result.config
+
+    @property
+    def t(self) -> FloatArray:
+        """Sample times [s]."""
+        return self.result.t
+
+    @property
+    def column_names(self) -> list[str]:
+        """The columns, in ``timeseries.csv`` order."""
+        return self.result.column_names
+
+    @property
+    def units(self) -> dict[str, str]:
+        """The SI unit of every column (``"-"`` for a fraction)."""
+        return {name: unit_of(name) for name in self.column_names}
+
+    def __getitem__(self, name: str) -> FloatArray:
+        try:
+            return self.result.columns[name]
+        except KeyError:
+            raise KeyError(
+                f"column {name!r} is not in this {self.model} run: allowed are "
+                + ", ".join(self.column_names)
+            ) from None
+
+    def energy_balance_residual(self) -> float:
+        """See :meth:`SimulationResult.energy_balance_residual`."""
+        return self.result.energy_balance_residual()
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The columns as a DataFrame indexed by ``t`` [s] (units in :attr:`units`)."""
+        import pandas as pd
+
+        data = {n: np.asarray(self.result.columns[n]) for n in self.column_names if n != "t"}
+        frame = pd.DataFrame(data, index=pd.Index(np.asarray(self.t), name="t"))
+        frame.attrs["units"] = self.units
+        frame.attrs["model"] = self.model
+        return frame
+
+    # ------------------------------------------------------------------ the views
+
+    def plot(self, *columns: str) -> Figure:
+        """A figure of ``columns`` against time (default: the block speed); no pyplot state."""
+        from rotcyl.plotting import plot_columns
+
+        names = list(columns) or ["omega_block"]
+        for name in names:
+            self[name]  # noqa: B018 - a clear KeyError for an unknown column
+        return plot_columns(self.result, names)
+
+    def write_into(self, folder: Path) -> None:
+        """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
+        ``rotcyl simulate``) into an existing folder."""
+        from rotcyl import plotting
+        write_timeseries(folder / "timeseries.csv", self.result)
+        write_json(folder / "summary.json", self.summary)
+        plotting.write_run_figures(self.result, folder / "figures")
+        if self.config.pneumatics is not None:
+            plotting.write_pneumatic_figures(self.result, folder / "figures")
