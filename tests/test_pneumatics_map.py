@@ -107,11 +107,15 @@ def test_isothermal_cut_off_closed_form_through_the_map(paper_config):
         assert abs(point.value("mean_torque") / (2.0 * work / (2.0 * math.pi)) - 1.0) < 1e-3
 
 
-def test_check_pressures_names_the_option_and_the_bound(shop):
+def test_check_pressures_names_the_parameter_and_the_bound(shop):
     _, pn = shop
-    with pytest.raises(ConfigError, match=r"^--pressures 101325 Pa is invalid: allowed .*101325"):
+    with pytest.raises(
+        ConfigError, match=r"^pressures\[1\] = 101325 Pa is invalid: allowed .*101325"
+    ):
         check_pressures(pn, [4e5, PA])
-    with pytest.raises(ConfigError, match=r"--pressures 2e\+08 Pa is invalid: .*<= 1e\+08 Pa"):
+    with pytest.raises(
+        ConfigError, match=r"^pressures\[0\] = 2e\+08 Pa is invalid: .*<= 1e\+08 Pa"
+    ):
         check_pressures(pn, [2e8])
     np.testing.assert_array_equal(check_pressures(pn, [2e5, 1e8]), [2e5, 1e8])
 
@@ -211,8 +215,9 @@ def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("toml", "options", "needle"),
     [
-        ('preset = "shop-air"\n', ["--pressures", "1e5:6e5:3"], "--pressures 100000 Pa"),
-        ('preset = "shop-air"\n', ["--pressures", "4e5:2e8:2"], "--pressures 2e+08 Pa"),
+        # the library names its parameter, pressures[i] (the CLI may map it to the flag)
+        ('preset = "shop-air"\n', ["--pressures", "1e5:6e5:3"], "100000 Pa is invalid"),
+        ('preset = "shop-air"\n', ["--pressures", "4e5:2e8:2"], "2e+08 Pa is invalid"),
         ('preset = "shop-air"\n', ["--speeds", "0:10:3"], "--speeds '0:10:3' is invalid"),
         ('preset = "paper"\n', [], "needs a [pneumatics] section"),
     ],

@@ -47,25 +47,38 @@ flywheel on output 2. Two choices keep it short and its answer the steady one:
   (what is left to settle is already of second order, so a heavier flywheel needs no
   longer run); the relative change of C_s between its last two revolutions is reported
   as ``cs_last_change`` (~1e-6 for the shop-air engine).
+
+:func:`flywheel_study` is the entry point of ``rotcyl flywheel``: it returns a
+:class:`FlywheelStudy`, the result object (the design, its config and wall time) whose
+``to_pandas()`` is the ``turning_moment.csv`` table, ``plot()`` the turning-moment
+diagram, ``summary`` and ``message`` the ``summary.json`` document and the printed line,
+and ``save(folder)`` / ``write_into(folder)`` write the command's files.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rotcyl.kinematics import body_rotations
-from rotcyl.parameters import EngineConfig, replace
+from rotcyl.parameters import ConfigError, EngineConfig, replace
 from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals, cycle_metrics, steady_cycle
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.pneumatics.operating import mean_hold_torque, running_speed
 from rotcyl.pneumatics.run import simulate_pneumatic
 from rotcyl.pneumatics.turning_moment import SAMPLES, TurningMoment, turning_moment
-from rotcyl.results import SimulationResult
+from rotcyl.results import Saveable, SimulationResult
 from rotcyl.simulate import SolverError
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from matplotlib.figure import Figure
 
 #: Relative speed step of the torque-speed slope (central difference).
 SLOPE_STEP = 0.02
@@ -73,6 +86,8 @@ SLOPE_STEP = 0.02
 MIN_REVOLUTIONS, MAX_REVOLUTIONS = 5, 60
 #: Shafts a flywheel can sit on, with their names in ``body_rotations``.
 SHAFTS = ("output2", "block", "output1")
+#: Figures :meth:`FlywheelStudy.plot` draws, by ``kind``.
+PLOT_KINDS: tuple[str, ...] = ("turning_moment", "speed")
 
 
 def speed_ratios(config: EngineConfig) -> dict[str, float]:
@@ -251,6 +266,13 @@ def torque_speed_slope(
     return (holds[1] - holds[0]) / (2.0 * SLOPE_STEP * speed)
 
 
+def _is_real(value: object) -> bool:
+    """A real number that is not a bool."""
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+        value, bool | np.bool_
+    )
+
+
 def _revolutions(time_constant: float, speed: float) -> int:
     """One settling time constant of revolutions, within the bounds."""
     turns = math.ceil(time_constant * speed / (2.0 * math.pi))
@@ -346,14 +368,28 @@ def design_flywheel(
 
     Raises
     ------
+    ConfigError
+        A bad ``cs``, ``speed`` or ``revolutions`` (one line naming it).
     SolverError
         When the engine stalls under its load, the operating point is unstable, or a
         solve fails.
     """
-    if not 0.0 < cs < 1.0:
-        raise ValueError(f"cs = {cs!r} is invalid: allowed is 0 < cs < 1")
-    if speed is not None and not speed > 0.0:
-        raise ValueError(f"speed = {speed!r} is invalid: allowed is a speed > 0 [rad/s]")
+    if not (_is_real(cs) and 0.0 < cs < 1.0):
+        raise ConfigError(f"cs = {cs!r} is invalid: allowed is a number with 0 < cs < 1")
+    if speed is not None and not (_is_real(speed) and math.isfinite(speed) and speed > 0.0):
+        raise ConfigError(
+            f"speed = {speed!r} is invalid: allowed is a block speed > 0 [rad/s] or None "
+            "(the running speed under the load)"
+        )
+    if revolutions is not None and not (
+        isinstance(revolutions, int | np.integer)
+        and not isinstance(revolutions, bool)
+        and revolutions >= 2
+    ):
+        raise ConfigError(
+            f"revolutions = {revolutions!r} is invalid: allowed is an integer >= 2 or None "
+            "(from the settling time constant)"
+        )
     engine = PneumaticEngine(config, pneumatics)
     if speed is None:
         op = running_speed(config, pneumatics, engine=engine)
@@ -399,3 +435,131 @@ def design_flywheel(
         run=run,
         without=without,
     )
+
+
+@dataclass(frozen=True)
+class FlywheelStudy(Saveable):
+    """The result of :func:`flywheel_study` (``rotcyl flywheel``): a design and its views.
+
+    Attributes
+    ----------
+    config : EngineConfig
+        The resolved configuration the study ran on (with ``[pneumatics]``).
+    design : FlywheelDesign
+        The flywheel, its turning-moment diagram and the verification runs.
+    wall_time : float
+        Wall time of the computation [s].
+    """
+
+    config: EngineConfig
+    design: FlywheelDesign
+    wall_time: float
+
+    @property
+    def moment(self) -> TurningMoment:
+        """The turning-moment diagram at the operating speed."""
+        return self.design.moment
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document (:func:`rotcyl.pneumatics.flywheel_output.flywheel_summary`)."""
+        from rotcyl.pneumatics.flywheel_output import flywheel_summary
+
+        return flywheel_summary(self.design, self.wall_time)
+
+    @property
+    def message(self) -> str:
+        """The one line ``rotcyl flywheel`` prints."""
+        from rotcyl.pneumatics.flywheel_output import flywheel_message
+
+        return flywheel_message(self.design)
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The ``turning_moment.csv`` table indexed by the block angle ``phi`` [rad].
+
+        Columns ``net_torque`` [N m], ``fluctuation_energy`` [J] and ``pneumatic_torque``
+        [N m], one row per uniform angle of the revolution (units in ``df.attrs["units"]``).
+        """
+        from rotcyl.pneumatics.flywheel_output import turning_moment_frame
+
+        return turning_moment_frame(self.design.moment)
+
+    def plot(self, kind: str = "turning_moment") -> Figure:
+        """A figure of the study; no pyplot state.
+
+        Parameters
+        ----------
+        kind : {"turning_moment", "speed"}
+            The turning-moment diagram with the fluctuation energy
+            (``turning_moment.png``), or the free runs' block speed with and without the
+            flywheel (``flywheel_speed.png``).
+
+        Raises
+        ------
+        ConfigError
+            An unknown ``kind`` (one line).
+        """
+        if kind not in PLOT_KINDS:
+            raise ConfigError(
+                f"kind = {kind!r} is invalid: allowed are " + ", ".join(map(repr, PLOT_KINDS))
+            )
+        from rotcyl.pneumatics import flywheel_figures
+
+        if kind == "speed":
+            return flywheel_figures.plot_flywheel_speed(self.design)
+        return flywheel_figures.plot_turning_moment(self.design.moment)
+
+    def write_into(self, folder: Path) -> None:
+        """Write ``turning_moment.csv``, ``figures/`` and ``summary.json`` (the files of
+        ``rotcyl flywheel``) into the existing ``folder``."""
+        from rotcyl.pneumatics.flywheel_figures import write_flywheel_figures
+        from rotcyl.pneumatics.flywheel_output import turning_moment_csv
+        from rotcyl.results import write_json, write_text_atomic
+
+        folder = Path(folder)
+        write_text_atomic(folder / "turning_moment.csv", turning_moment_csv(self.design.moment))
+        write_flywheel_figures(self.design, folder / "figures")
+        write_json(folder / "summary.json", self.summary)
+
+
+def flywheel_study(
+    config: EngineConfig,
+    cs: float,
+    speed: float | None = None,
+    *,
+    revolutions: int | None = None,
+    compare: bool = True,
+) -> FlywheelStudy:
+    """Size a flywheel for ``cs`` on the drive of ``config`` and verify it (``rotcyl flywheel``).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` (constant supply; a ``[tank]`` is not used).
+    cs : float
+        Target speed-fluctuation coefficient (ω_max - ω_min) / ω_mean, 0 < cs < 1 [-].
+    speed : float, optional
+        Operating block speed [rad/s]; default the running speed under the load.
+    revolutions : int, optional
+        Revolutions of each free run, >= 2; default from the settling time constant.
+    compare : bool
+        Also run without the added flywheel.
+
+    Returns
+    -------
+    FlywheelStudy
+
+    Raises
+    ------
+    ConfigError
+        No ``[pneumatics]``, or a bad ``cs``, ``speed`` or ``revolutions`` (one line).
+    SolverError
+        As :func:`design_flywheel`.
+    """
+    if config.pneumatics is None:
+        raise ConfigError("flywheel: the config needs a [pneumatics] section")
+    start = time.perf_counter()
+    design = design_flywheel(
+        config, config.pneumatics, cs, speed, revolutions=revolutions, compare=compare
+    )
+    return FlywheelStudy(config=config, design=design, wall_time=time.perf_counter() - start)

@@ -9,10 +9,14 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-from matplotlib.figure import Figure
+from rotcyl.mplconfig import matplotlib_config_dir
 
-from rotcyl.plotting import save_all
+matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.plotting
+
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from rotcyl.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.pneumatics.flywheel import FlywheelDesign, FreeRun

@@ -2,18 +2,29 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals
-from rotcyl.pneumatics.flywheel import FlywheelDesign, design_flywheel
+from rotcyl.pneumatics.flywheel import FlywheelDesign, flywheel_study
 from rotcyl.pneumatics.turning_moment import TurningMoment
-from rotcyl.results import version, write_json, write_text_atomic
+from rotcyl.results import version
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+#: Columns of ``turning_moment.csv`` with their units.
+TURNING_MOMENT_UNITS: dict[str, str] = {
+    "phi": "rad",
+    "net_torque": "N m",
+    "fluctuation_energy": "J",
+    "pneumatic_torque": "N m",
+}
 
 
-def _message(d: FlywheelDesign) -> str:
+def flywheel_message(d: FlywheelDesign) -> str:
+    """The one-line result of a flywheel design (what ``rotcyl flywheel`` prints)."""
     m = d.moment
     head = (
         f"flywheel at {m.speed:.4g} rad/s: dE = {m.energy_swing:.4g} J, "
@@ -40,6 +51,26 @@ def turning_moment_csv(moment: TurningMoment) -> str:
     ):
         rows.append(",".join(repr(float(v)) for v in row))
     return "\n".join(rows) + "\n"
+
+
+def turning_moment_frame(moment: TurningMoment) -> pandas.DataFrame:
+    """The ``turning_moment.csv`` table as a DataFrame indexed by ``phi`` [rad].
+
+    Columns ``net_torque`` [N m], ``fluctuation_energy`` [J], ``pneumatic_torque`` [N m];
+    ``attrs["units"]`` has the unit of each column and of the index.
+    """
+    import pandas as pd
+
+    frame = pd.DataFrame(
+        {
+            "net_torque": [float(v) for v in moment.net_torque],
+            "fluctuation_energy": [float(v) for v in moment.energy],
+            "pneumatic_torque": [float(v) for v in moment.pneumatic_torque],
+        },
+        index=pd.Index([float(v) for v in moment.phi], name="phi"),
+    )
+    frame.attrs["units"] = dict(TURNING_MOMENT_UNITS)
+    return frame
 
 
 def _efficiency(metrics: CycleMetrics | None) -> dict[str, Any] | None:
@@ -136,7 +167,7 @@ def flywheel_summary(design: FlywheelDesign, wall_time: float) -> dict[str, Any]
             "wall_time_s": "s",
         },
         "wall_time_s": wall_time,
-        "message": _message(d),
+        "message": flywheel_message(d),
     }
 
 
@@ -146,7 +177,8 @@ def write_flywheel(
     """``rotcyl flywheel``: design, verify, and write the outputs into ``folder``.
 
     Writes ``summary.json``, ``turning_moment.csv``, ``figures/turning_moment.png`` and
-    ``figures/flywheel_speed.png``.
+    ``figures/flywheel_speed.png``: :func:`rotcyl.pneumatics.flywheel.flywheel_study`,
+    then :meth:`~rotcyl.pneumatics.flywheel.FlywheelStudy.write_into`.
 
     Parameters
     ----------
@@ -164,15 +196,6 @@ def write_flywheel(
     dict
         The summary document; ``doc["message"]`` is its one-line result.
     """
-    from rotcyl.parameters import ConfigError
-    from rotcyl.pneumatics.flywheel_figures import write_flywheel_figures
-
-    if config.pneumatics is None:
-        raise ConfigError("flywheel: the config needs a [pneumatics] section")
-    start = time.perf_counter()
-    design = design_flywheel(config, config.pneumatics, cs, speed)
-    write_text_atomic(folder / "turning_moment.csv", turning_moment_csv(design.moment))
-    write_flywheel_figures(design, folder / "figures")
-    doc = flywheel_summary(design, time.perf_counter() - start)
-    write_json(folder / "summary.json", doc)
-    return doc
+    study = flywheel_study(config, cs, speed)
+    study.write_into(Path(folder))
+    return {**study.summary, "message": study.message}

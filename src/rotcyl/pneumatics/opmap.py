@@ -29,8 +29,12 @@ the config it is handed. Elsewhere they are spawned. The points are computed by 
 code in whichever process, so a parallel map equals the sequential one (``workers=1``:
 in this process, no pool) to the last bit.
 
-:func:`rotcyl.pneumatics.opmap_output.write_map` writes ``map.csv``, ``summary.json``
-and ``figures/`` (see :mod:`rotcyl.pneumatics.opmap_figures`).
+:func:`operating_map` returns an :class:`OperatingMap`, the result object: its
+``to_pandas()`` is the ``map.csv`` table, ``plot()`` a figure of it, ``summary`` and
+``message`` the ``summary.json`` document and the line ``rotcyl map`` prints, and
+``save(folder)`` / ``write_into(folder)`` write ``map.csv``, ``summary.json`` and
+``figures/`` (see :mod:`rotcyl.pneumatics.opmap_output` and
+:mod:`rotcyl.pneumatics.opmap_figures`) without computing anything again.
 """
 
 from __future__ import annotations
@@ -45,7 +49,8 @@ import sys
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, TextIO
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, TextIO
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -57,9 +62,17 @@ from rotcyl.pneumatics.config import Pneumatics
 from rotcyl.pneumatics.cycle import CycleMetrics, balance_residuals, steady_cycle
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.progress import Progress
+from rotcyl.results import Saveable
 from rotcyl.simulate import SolverError
 
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from matplotlib.figure import Figure
+
 Status = Literal["ok", "not_converged", "failed"]
+
+#: Figures :meth:`OperatingMap.plot` draws, by ``kind``.
+PLOT_KINDS: tuple[str, ...] = ("torque", "power", "efficiency")
 
 #: Start method of the worker processes (see the module docstring).
 START_METHOD = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
@@ -141,11 +154,14 @@ class MapPoint:
 
 
 @dataclass(frozen=True)
-class OperatingMap:
-    """Cyclic steady states over speed × supply pressure.
+class OperatingMap(Saveable):
+    """Cyclic steady states over speed × supply pressure: the result of :func:`operating_map`.
 
     Attributes
     ----------
+    config : EngineConfig
+        The resolved configuration of the map (its ``pneumatics.supply_pressure`` is
+        replaced point by point by ``pressures``).
     speeds : ndarray
         Block speeds, shape (n_speeds,) [rad/s].
     pressures : ndarray
@@ -162,6 +178,7 @@ class OperatingMap:
         Wall time of the computation [s].
     """
 
+    config: EngineConfig
     speeds: FloatArray
     pressures: FloatArray
     points: tuple[MapPoint, ...]
@@ -192,8 +209,99 @@ class OperatingMap:
             out[name] = max(values) if values else None
         return out
 
+    # ------------------------------------------------------------------ the views
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document (:func:`rotcyl.pneumatics.opmap_output.map_summary`)."""
+        from rotcyl.pneumatics.opmap_output import map_summary
+
+        return map_summary(self)
+
+    @property
+    def message(self) -> str:
+        """The one line ``rotcyl map`` prints (:func:`rotcyl.pneumatics.opmap_output.map_message`)."""
+        from rotcyl.pneumatics.opmap_output import map_message
+
+        return map_message(self)
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The ``map.csv`` table: one row per point, indexed by (supply pressure, speed).
+
+        The index levels are ``supply_pressure_pa`` [Pa] and ``speed_rad_s`` [rad/s]
+        (pressure-major, as the points); the columns are the other ``map.csv`` columns
+        (:data:`CSV_COLUMNS`) with the same values (NaN where the CSV has ``nan``, empty
+        text where it has an empty field). Units are in ``df.attrs["units"]``.
+        """
+        from rotcyl.pneumatics.opmap_output import map_frame
+
+        return map_frame(self)
+
+    def plot(self, kind: str = "torque") -> Figure:
+        """A figure of the map; no pyplot state.
+
+        Parameters
+        ----------
+        kind : {"torque", "power", "efficiency"}
+            Mean shaft torque [N m] or shaft power [W] against block speed [rad/s], one
+            curve per supply pressure (``torque_speed.png``, ``power_speed.png``), or the
+            exergy efficiency over speed × pressure (``efficiency_map.png``).
+
+        Raises
+        ------
+        ConfigError
+            An unknown ``kind`` (one line).
+        """
+        if kind not in PLOT_KINDS:
+            raise ConfigError(
+                f"kind = {kind!r} is invalid: allowed are " + ", ".join(map(repr, PLOT_KINDS))
+            )
+        from rotcyl.pneumatics import opmap_figures
+
+        draw = {
+            "torque": opmap_figures.plot_torque_speed,
+            "power": opmap_figures.plot_power_speed,
+            "efficiency": opmap_figures.plot_efficiency_map,
+        }[kind]
+        return draw(self)
+
+    def write_into(self, folder: Path) -> None:
+        """Write ``map.csv``, ``figures/`` and ``summary.json`` (the files of ``rotcyl map``)
+        into the existing ``folder``."""
+        from rotcyl.pneumatics.opmap_figures import write_map_figures
+        from rotcyl.pneumatics.opmap_output import map_csv
+        from rotcyl.results import write_json, write_text_atomic
+
+        folder = Path(folder)
+        write_text_atomic(folder / "map.csv", map_csv(self))
+        write_map_figures(self, folder / "figures")
+        write_json(folder / "summary.json", self.summary)
+
 
 # --------------------------------------------------------------------------- validation
+
+
+def _is_real(value: object) -> bool:
+    """A real number that is not a bool."""
+    return isinstance(value, int | float | np.integer | np.floating) and not isinstance(
+        value, bool | np.bool_
+    )
+
+
+def _is_integer(value: object) -> bool:
+    """An integer that is not a bool."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+
+
+def _floats(name: str, values: ArrayLike, allowed: str) -> FloatArray:
+    """``values`` as a 1-d float array, or a ConfigError naming ``name``."""
+    try:
+        out = np.atleast_1d(np.asarray(values, dtype=float))
+    except (TypeError, ValueError):
+        raise ConfigError(f"{name} = {values!r} is invalid: {allowed}") from None
+    if out.ndim != 1 or out.size == 0:
+        raise ConfigError(f"{name} = {values!r} is invalid: {allowed}")
+    return out
 
 
 def _supply_pressure_limit() -> float:
@@ -227,25 +335,24 @@ def check_pressures(pneumatics: Pneumatics, pressures: ArrayLike) -> FloatArray:
     Raises
     ------
     ConfigError
-        One line naming ``--pressures``, the first bad value and what is allowed.
+        One line naming ``pressures`` (and the index of the first bad value), the value
+        and what is allowed.
     """
-    values = np.atleast_1d(np.asarray(pressures, dtype=float))
     ambient, limit = pneumatics.ambient_pressure, _supply_pressure_limit()
     allowed = (
         f"allowed are absolute supply pressures with pneumatics.ambient_pressure = "
         f"{ambient:g} Pa < p <= {limit:g} Pa"
     )
-    if values.ndim != 1 or values.size == 0:
-        raise ConfigError(f"--pressures is invalid: no pressures given; {allowed}")
+    values = _floats("pressures", pressures, f"{allowed}, at least one, in a sequence")
     data = pneumatics.model_dump()
-    for p in values:
+    for i, p in enumerate(values):
         if not (math.isfinite(p) and ambient < p <= limit):
-            raise ConfigError(f"--pressures {p:g} Pa is invalid: {allowed}")
+            raise ConfigError(f"pressures[{i}] = {p:g} Pa is invalid: {allowed}")
         try:
             Pneumatics.model_validate({**data, "supply_pressure": float(p)})
         except ValidationError as exc:
             reason = str(exc.errors()[0]["msg"]).removeprefix("Value error, ")
-            raise ConfigError(f"--pressures {p:g} Pa is invalid: {reason}") from None
+            raise ConfigError(f"pressures[{i}] = {p:g} Pa is invalid: {reason}") from None
     return values
 
 
@@ -255,15 +362,14 @@ def check_speeds(speeds: ArrayLike) -> FloatArray:
     Raises
     ------
     ConfigError
-        One line naming ``--speeds``, the first bad value and what is allowed.
+        One line naming ``speeds`` (and the index of the first bad value), the value and
+        what is allowed.
     """
-    values = np.atleast_1d(np.asarray(speeds, dtype=float))
     allowed = "allowed are block speeds > 0 rad/s"
-    if values.ndim != 1 or values.size == 0:
-        raise ConfigError(f"--speeds is invalid: no speeds given; {allowed}")
-    for w in values:
+    values = _floats("speeds", speeds, f"{allowed}, at least one, in a sequence")
+    for i, w in enumerate(values):
         if not (math.isfinite(w) and w > 0.0):
-            raise ConfigError(f"--speeds {w:g} rad/s is invalid: {allowed}")
+            raise ConfigError(f"speeds[{i}] = {w:g} rad/s is invalid: {allowed}")
     return values
 
 
@@ -433,12 +539,14 @@ def operating_map(
         raise ConfigError("the operating map needs a [pneumatics] section")
     speed_values = check_speeds(speeds)
     pressure_values = check_pressures(config.pneumatics, pressures)
-    if not (math.isfinite(tol) and tol > 0.0):
-        raise ConfigError(f"--tol {tol!r} is invalid: allowed is a relative change > 0")
-    if max_cycles < 1:
-        raise ConfigError(f"max_cycles = {max_cycles!r} is invalid: allowed is >= 1")
-    if workers is not None and workers < 1:
-        raise ConfigError(f"--workers {workers!r} is invalid: allowed is an integer >= 1")
+    if not (_is_real(tol) and math.isfinite(tol) and tol > 0.0):
+        raise ConfigError(f"tol = {tol!r} is invalid: allowed is a relative change > 0")
+    if not (_is_integer(max_cycles) and max_cycles >= 1):
+        raise ConfigError(f"max_cycles = {max_cycles!r} is invalid: allowed is an integer >= 1")
+    if workers is not None and not (_is_integer(workers) and workers >= 1):
+        raise ConfigError(f"workers = {workers!r} is invalid: allowed is an integer >= 1")
+    tol, max_cycles = float(tol), int(max_cycles)
+    workers = None if workers is None else int(workers)
     tasks = [(float(w), float(p)) for p in pressure_values for w in speed_values]
     used = min(workers or os.cpu_count() or 1, len(tasks))
     bar = Progress(len(tasks), stream, enabled=progress)
@@ -457,6 +565,7 @@ def operating_map(
             f"operating map failed: all {len(points)} points failed; first: {points[0].reason}"
         )
     return OperatingMap(
+        config=config,
         speeds=speed_values,
         pressures=pressure_values,
         points=tuple(points),

@@ -10,12 +10,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-from matplotlib.axes import Axes
-from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from rotcyl.mplconfig import matplotlib_config_dir
 
-from rotcyl.plotting import save_all
+matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.plotting
+
+import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import MaxNLocator  # noqa: E402
+
+from rotcyl.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.pneumatics.opmap import OperatingMap

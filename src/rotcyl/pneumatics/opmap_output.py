@@ -1,4 +1,9 @@
-"""Outputs of an operating map: ``map.csv``, ``summary.json``, the message, and ``write_map``."""
+"""Outputs of an operating map: ``map.csv``, its DataFrame, ``summary.json``, the message,
+and ``write_map`` (compute and write, as ``rotcyl map``).
+
+The views of :class:`rotcyl.pneumatics.opmap.OperatingMap` (``to_pandas``, ``summary``,
+``message``, ``write_into``) call the functions here.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +12,7 @@ import io
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from numpy.typing import ArrayLike
 
@@ -22,7 +27,31 @@ from rotcyl.pneumatics.opmap import (
     Status,
     operating_map,
 )
-from rotcyl.results import version, write_json, write_text_atomic
+from rotcyl.results import version
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+#: Unit of each numeric ``map.csv`` column (``"-"``: a ratio or a count).
+CSV_UNITS: dict[str, str] = {
+    "speed_rad_s": "rad/s",
+    "speed_rpm": "1/min",
+    "supply_pressure_pa": "Pa",
+    "cycles": "-",
+    "cyclic_change": "-",
+    "mean_torque_nm": "N m",
+    "shaft_power_w": "W",
+    "indicated_work_j": "J",
+    "shaft_work_j": "J",
+    "air_mass_per_cycle_kg": "kg",
+    "free_air_consumption_nl_min": "NL/min",
+    "exergy_efficiency": "-",
+    "isothermal_efficiency": "-",
+    **{name: "-" for name in RESIDUAL_COLUMNS},
+}
+
+#: Index levels of :func:`map_frame`, in order.
+INDEX_COLUMNS: tuple[str, str] = ("supply_pressure_pa", "speed_rad_s")
 
 
 def map_csv(opmap: OperatingMap) -> str:
@@ -35,20 +64,56 @@ def map_csv(opmap: OperatingMap) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     for pt in opmap.points:
-        row: dict[str, str] = {
-            "speed_rad_s": repr(pt.speed),
-            "speed_rpm": repr(pt.speed * 60.0 / (2.0 * math.pi)),
-            "supply_pressure_pa": repr(pt.supply_pressure),
-            "status": pt.status,
-            "cycles": str(pt.cycles),
-            "cyclic_change": repr(pt.cyclic_change),
-            "reason": pt.reason,
-        }
-        row.update({col: repr(pt.value(field)) for col, field in METRIC_COLUMNS.items()})
-        row.update({col: repr(pt.value(col)) for col in RESIDUAL_COLUMNS})
-        row["efficiency_reason"] = (pt.metrics.efficiency_reason if pt.metrics else None) or ""
-        writer.writerow([row[c] for c in CSV_COLUMNS])
+        row = _row(pt)
+        writer.writerow([_text(row[c]) for c in CSV_COLUMNS])
     return buf.getvalue()
+
+
+def _text(value: Any) -> str:
+    """A CSV field: text as it is, an integer in decimal, a float with full precision."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, int):
+        return str(value)
+    return repr(float(value))
+
+
+def _row(pt: MapPoint) -> dict[str, Any]:
+    """The ``map.csv`` row of a point as Python values (floats, int, text)."""
+    row: dict[str, Any] = {
+        "speed_rad_s": pt.speed,
+        "speed_rpm": pt.speed * 60.0 / (2.0 * math.pi),
+        "supply_pressure_pa": pt.supply_pressure,
+        "status": pt.status,
+        "cycles": pt.cycles,
+        "cyclic_change": pt.cyclic_change,
+        "reason": pt.reason,
+    }
+    row.update({col: pt.value(field) for col, field in METRIC_COLUMNS.items()})
+    row.update({col: pt.value(col) for col in RESIDUAL_COLUMNS})
+    row["efficiency_reason"] = (pt.metrics.efficiency_reason if pt.metrics else None) or ""
+    return row
+
+
+def map_frame(opmap: OperatingMap) -> pandas.DataFrame:
+    """The ``map.csv`` table as a DataFrame indexed by (supply pressure, speed).
+
+    Index levels :data:`INDEX_COLUMNS` (``supply_pressure_pa`` [Pa], ``speed_rad_s``
+    [rad/s]), pressure-major; columns the rest of :data:`CSV_COLUMNS` in order, with the
+    values the CSV holds (NaN for ``nan``, empty text for an empty field).
+    ``attrs["units"]`` has the unit of every numeric column and index level.
+    """
+    import pandas as pd
+
+    rows = [_row(pt) for pt in opmap.points]
+    columns = [c for c in CSV_COLUMNS if c not in INDEX_COLUMNS]
+    index = pd.MultiIndex.from_tuples(
+        [tuple(r[c] for c in INDEX_COLUMNS) for r in rows], names=list(INDEX_COLUMNS)
+    )
+    frame = pd.DataFrame({c: [r[c] for r in rows] for c in columns}, index=index)
+    frame["cycles"] = frame["cycles"].astype("int64")
+    frame.attrs["units"] = dict(CSV_UNITS)
+    return frame
 
 
 def _bar(pressure: float) -> str:
@@ -106,8 +171,8 @@ def map_message(opmap: OperatingMap) -> str:
     return text
 
 
-def map_summary(opmap: OperatingMap, config: EngineConfig) -> dict[str, Any]:
-    """The ``summary.json`` document of a map.
+def map_summary(opmap: OperatingMap, config: EngineConfig | None = None) -> dict[str, Any]:
+    """The ``summary.json`` document of a map (``config``: default the map's own).
 
     Keys: ``grid``, ``tolerance``, ``max_cycles``, ``workers``, ``wall_time_s``,
     ``counts``, ``peak_power`` (per pressure: the speed of the largest shaft power),
@@ -158,7 +223,7 @@ def map_summary(opmap: OperatingMap, config: EngineConfig) -> dict[str, Any]:
         "failed": listed("failed"),
         "not_converged": listed("not_converged"),
         "message": map_message(opmap),
-        "parameters": config.to_dict(),
+        "parameters": (opmap.config if config is None else config).to_dict(),
     }
 
 
@@ -174,6 +239,9 @@ def write_map(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Compute the operating map and write ``map.csv``, ``summary.json`` and ``figures/``.
+
+    What ``rotcyl map`` calls: :func:`operating_map`, then
+    :meth:`~rotcyl.pneumatics.opmap.OperatingMap.write_into`.
 
     Figures: ``torque_speed.png`` and ``power_speed.png`` (one curve per pressure) and
     ``efficiency_map.png`` (see :func:`rotcyl.pneumatics.opmap_figures.plot_efficiency_map`).
@@ -199,8 +267,6 @@ def write_map(
     ConfigError, SolverError
         As :func:`operating_map`.
     """
-    from rotcyl.pneumatics.opmap_figures import write_map_figures
-
     opmap = operating_map(
         config,
         speeds,
@@ -210,9 +276,5 @@ def write_map(
         max_cycles=max_cycles,
         progress=progress,
     )
-    folder = Path(folder)
-    doc = map_summary(opmap, config)
-    write_text_atomic(folder / "map.csv", map_csv(opmap))
-    write_map_figures(opmap, folder / "figures")
-    write_json(folder / "summary.json", doc)
-    return doc
+    opmap.write_into(Path(folder))
+    return {**opmap.summary, "message": opmap.message}
