@@ -41,7 +41,7 @@ from rotcyl.pneumatics.tank_response import (
     lobatto_nodes,
     supply_pneumatics,
 )
-from rotcyl.pneumatics.tank_run import tank_run
+from rotcyl.pneumatics.tank_run import tank_full
 from rotcyl.results import read_timeseries
 from rotcyl.simulate import SolverError
 
@@ -250,7 +250,7 @@ def test_supply_state_outside_the_engine_model_is_one_line() -> None:
 def test_tank_run_to_depletion() -> None:
     config, pn = shop_air()
     tank = Tank(volume=2e-4, initial_pressure=1.2e6, regulator_pressure=6e5, minimum_pressure=6e5)
-    out = tank_run(config, pn, tank, t_end=5.0)
+    out = tank_full(config, pn, tank, t_end=5.0)
     res = out.result
     assert res is not None
     assert out.depleted and not out.stalled

@@ -8,8 +8,9 @@ centres φ = 0, π whatever the pressures, which is why a start from there stall
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -19,6 +20,26 @@ from rotcyl.numeric import FloatArray
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.pneumatics import chamber, flow, valve
 from rotcyl.pneumatics.config import Pneumatics
+from rotcyl.results import Saveable
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.figure import Figure
+
+#: Columns of ``starting_torque.csv``, in order, with their units.
+CSV_COLUMNS: dict[str, str] = {
+    "phi_deg": "deg",
+    "phi_rad": "rad",
+    "torque_nm": "N m",
+    "load_at_rest_nm": "N m",
+    "net_torque_nm": "N m",
+    "starts": "-",
+    "p1_pa": "Pa",
+    "p2_pa": "Pa",
+}
+
+#: What a chamber with both ports shut holds (see :func:`static_torque`).
+CLOSED_CHOICES = ("ambient", "isothermal")
 
 
 def _steady_pressure(pn: Pneumatics, p_supply: float, f_s: float, f_e: float) -> float:
@@ -144,14 +165,162 @@ def start_bands(phi: FloatArray, starts: FloatArray) -> list[tuple[float, float]
     return [(float(a), float(b)) for a, b in bands]
 
 
-def write_starting_torque(
+@dataclass(frozen=True)
+class StartingTorque(Saveable):
+    """The static starting torque over one revolution: the result of ``rotcyl starting-torque``.
+
+    Attributes
+    ----------
+    config : EngineConfig
+        The resolved configuration (with ``[pneumatics]``).
+    supply_pressure : float
+        Absolute supply pressure [Pa].
+    closed : {"ambient", "isothermal"}
+        Pressure of a chamber with both ports shut (see :func:`static_torque`).
+    phi : ndarray
+        Block angles, uniform over [0, 2π), endpoint excluded [rad].
+    torque : ndarray
+        Static torque of the air on the block [N m].
+    load_at_rest : ndarray
+        Torque the air must beat at rest, V'(φ) - Q_mech(φ) [N m].
+    p1, p2 : ndarray
+        Chamber pressures at rest [Pa].
+    bands : list of (float, float)
+        Angle ranges of no start [rad] (:func:`start_bands`; a band through 2π ends
+        beyond 2π).
+    """
+
+    config: EngineConfig = field(repr=False)
+    supply_pressure: float
+    closed: Literal["ambient", "isothermal"]
+    phi: FloatArray = field(repr=False)
+    torque: FloatArray = field(repr=False)
+    load_at_rest: FloatArray = field(repr=False)
+    p1: FloatArray = field(repr=False)
+    p2: FloatArray = field(repr=False)
+    bands: list[tuple[float, float]]
+
+    # ------------------------------------------------------------------ the data
+
+    @property
+    def points(self) -> int:
+        """Angles over the revolution."""
+        return int(self.phi.size)
+
+    @property
+    def net_torque(self) -> FloatArray:
+        """Air torque less the load at rest [N m]."""
+        return self.torque - self.load_at_rest
+
+    @property
+    def starts(self) -> np.ndarray:
+        """Whether the engine starts from rest at each angle (net torque > 0)."""
+        return self.net_torque > 0.0
+
+    @property
+    def start_fraction(self) -> float:
+        """Fraction of the angles the engine starts from [-]."""
+        return float(np.mean(self.starts))
+
+    @property
+    def message(self) -> str:
+        """The one line ``rotcyl starting-torque`` prints."""
+        k_max = int(np.argmax(self.torque))
+        band_text = ", ".join(f"{math.degrees(a):.1f}-{math.degrees(b):.1f}" for a, b in self.bands)
+        return (
+            f"static starting torque at {self.supply_pressure / 1e5:g} bar: "
+            f"{self.torque[k_max]:.4g} N m peak at {math.degrees(self.phi[k_max]):.1f} deg; "
+            f"starts under the load from {100 * self.start_fraction:.1f} % of the angles"
+            + (f"; no start in [deg] {band_text}" if self.bands else "")
+        )
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document."""
+        pn = self.config.pneumatics
+        assert pn is not None
+        k_max, k_min = int(np.argmax(self.torque)), int(np.argmin(self.torque))
+        return {
+            "supply_pressure": self.supply_pressure,
+            "ambient_pressure": pn.ambient_pressure,
+            "closed_chamber": self.closed,
+            "points": self.points,
+            "dead_centres_deg": [0.0, 180.0],
+            "max_torque": float(self.torque[k_max]),
+            "max_torque_angle_deg": math.degrees(self.phi[k_max]),
+            "min_torque": float(self.torque[k_min]),
+            "min_torque_angle_deg": math.degrees(self.phi[k_min]),
+            "mean_load_at_rest": float(np.mean(self.load_at_rest)),
+            "start_fraction": self.start_fraction,
+            "no_start_bands_deg": [[math.degrees(a), math.degrees(b)] for a, b in self.bands],
+            "message": self.message,
+        }
+
+    # ------------------------------------------------------------------ the views
+
+    def csv_text(self) -> str:
+        """The ``starting_torque.csv`` text (:data:`CSV_COLUMNS`, one row per angle)."""
+        net, starts = self.net_torque, self.starts
+        rows = [",".join(CSV_COLUMNS)]
+        for k in range(self.points):
+            rows.append(
+                f"{math.degrees(self.phi[k]):.6g},{self.phi[k]:.17g},{self.torque[k]:.17g},"
+                f"{self.load_at_rest[k]:.17g},{net[k]:.17g},{int(starts[k])},"
+                f"{self.p1[k]:.17g},{self.p2[k]:.17g}"
+            )
+        return "\n".join(rows) + "\n"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The ``starting_torque.csv`` table as a DataFrame indexed by ``phi`` [rad].
+
+        Columns: the CSV's others (``phi_deg`` [deg], ``torque_nm``, ...; ``starts`` as
+        0/1); units in ``frame.attrs["units"]``. The values are the unrounded ones
+        (the CSV rounds ``phi_deg`` to 6 digits).
+        """
+        import pandas as pd
+
+        data = {
+            "phi_deg": np.degrees(self.phi),
+            "torque_nm": self.torque,
+            "load_at_rest_nm": self.load_at_rest,
+            "net_torque_nm": self.net_torque,
+            "starts": self.starts.astype(int),
+            "p1_pa": self.p1,
+            "p2_pa": self.p2,
+        }
+        frame = pd.DataFrame(data, index=pd.Index(np.asarray(self.phi), name="phi"))
+        units = {"phi": "rad", **{k: v for k, v in CSV_COLUMNS.items() if k != "phi_rad"}}
+        frame.attrs["units"] = units
+        return frame
+
+    def plot(self) -> Figure:
+        """The figure ``figures/starting_torque.png``: torque, load at rest, no-start zones."""
+        from rotcyl import plotting
+
+        return plotting.plot_starting_torque(
+            self.phi, self.torque, self.load_at_rest, self.starts, self.supply_pressure
+        )
+
+    def write_into(self, folder: Path) -> None:
+        """Write ``starting_torque.csv``, ``summary.json`` and ``figures/starting_torque.png``
+        into the existing ``folder``."""
+        from rotcyl import plotting
+        from rotcyl.results import write_json, write_text_atomic
+
+        folder = Path(folder)
+        write_text_atomic(folder / "starting_torque.csv", self.csv_text())
+        write_json(folder / "summary.json", self.summary)
+        plotting.save(self.plot(), folder / "figures" / "starting_torque.png")
+
+
+def starting_torque(
     config: EngineConfig,
-    folder: Path,
+    *,
     pressure: float | None = None,
     points: int = 721,
     closed: Literal["ambient", "isothermal"] = "ambient",
-) -> dict[str, Any]:
-    """``rotcyl starting-torque``: the static torque against angle and where a start fails.
+) -> StartingTorque:
+    """The static starting torque against block angle, and where a start fails.
 
     The engine starts from rest at angle φ when the air's static torque beats the load
     there: Q_pneu(φ) + Q_mech(φ) - V'(φ) > 0 (at rest the damping is zero; Q_mech holds
@@ -160,16 +329,81 @@ def write_starting_torque(
     Parameters
     ----------
     config : EngineConfig
+        A config with ``[pneumatics]`` (any ``simulation.model``: no dynamics).
+    pressure : float, optional
+        Absolute supply pressure [Pa]; default ``pneumatics.supply_pressure``.
+    points : int
+        Angles over one revolution (uniform, endpoint excluded), 8 to 100000.
+    closed : {"ambient", "isothermal"}
+        Pressure of a chamber with both ports shut (see :func:`static_torque`).
+
+    Returns
+    -------
+    StartingTorque
+        The torque, the load at rest and the no-start bands.
+
+    Raises
+    ------
+    ConfigError
+        Without ``[pneumatics]``, or ``pressure`` not above the ambient pressure,
+        ``points`` out of range, ``closed`` not one of the choices.
+    """
+    from rotcyl.numeric import RigidModel
+
+    pn = config.pneumatics
+    if pn is None:
+        raise ConfigError(
+            "starting torque: the config has no [pneumatics] section; allowed is a config "
+            "with [pneumatics]"
+        )
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)):
+        raise ConfigError(f"points = {points!r} is invalid: allowed is an integer 8 to 100000")
+    if not 8 <= points <= 100000:
+        raise ConfigError(f"points = {points!r} is invalid: allowed is 8 to 100000")
+    if closed not in CLOSED_CHOICES:
+        raise ConfigError(f"closed = {closed!r} is invalid: allowed are 'ambient', 'isothermal'")
+    p_s = pn.supply_pressure if pressure is None else float(pressure)
+    if not p_s > pn.ambient_pressure:
+        raise ConfigError(
+            f"pressure = {p_s:g} is invalid: allowed is an absolute supply pressure above "
+            f"pneumatics.ambient_pressure = {pn.ambient_pressure:g} Pa"
+        )
+    phi = np.linspace(0.0, 2.0 * math.pi, int(points), endpoint=False)
+    st = static_torque(config, pn, phi, supply_pressure=p_s, closed=closed)
+    terms = RigidModel(config).terms(phi)
+    resisting = terms.dV - terms.Q  # torque the air must beat at rest [N m]
+    bands = start_bands(phi, st["torque"] - resisting > 0.0)
+    return StartingTorque(
+        config=config,
+        supply_pressure=p_s,
+        closed=closed,
+        phi=phi,
+        torque=st["torque"],
+        load_at_rest=resisting,
+        p1=st["p1"],
+        p2=st["p2"],
+        bands=bands,
+    )
+
+
+def write_starting_torque(
+    config: EngineConfig,
+    folder: Path,
+    pressure: float | None = None,
+    points: int = 721,
+    closed: Literal["ambient", "isothermal"] = "ambient",
+) -> dict[str, Any]:
+    """``rotcyl starting-torque``: compute (:func:`starting_torque`) and write its files.
+
+    Parameters
+    ----------
+    config : EngineConfig
         A config with ``[pneumatics]``.
     folder : Path
         Output folder: ``starting_torque.csv``, ``summary.json``,
         ``figures/starting_torque.png``.
-    pressure : float, optional
-        Absolute supply pressure [Pa]; default ``pneumatics.supply_pressure``.
-    points : int
-        Angles over one revolution (uniform, endpoint excluded).
-    closed : {"ambient", "isothermal"}
-        Pressure of a chamber with both ports shut (see :func:`static_torque`).
+    pressure, points, closed
+        See :func:`starting_torque`.
 
     Returns
     -------
@@ -179,60 +413,8 @@ def write_starting_torque(
     Raises
     ------
     ConfigError
-        When ``pressure`` is not above the ambient pressure.
+        See :func:`starting_torque`.
     """
-    from rotcyl import plotting
-    from rotcyl.numeric import RigidModel
-    from rotcyl.results import write_json, write_text_atomic
-
-    pn = config.pneumatics
-    assert pn is not None
-    p_s = pn.supply_pressure if pressure is None else float(pressure)
-    if not p_s > pn.ambient_pressure:
-        raise ConfigError(
-            f"--pressure {p_s:g} is invalid: allowed is an absolute supply pressure above "
-            f"pneumatics.ambient_pressure = {pn.ambient_pressure:g} Pa"
-        )
-    phi = np.linspace(0.0, 2.0 * math.pi, points, endpoint=False)
-    st = static_torque(config, pn, phi, supply_pressure=p_s, closed=closed)
-    terms = RigidModel(config).terms(phi)
-    resisting = terms.dV - terms.Q  # torque the air must beat at rest [N m]
-    net = st["torque"] - resisting
-    starts = net > 0.0
-    bands = start_bands(phi, starts)
-    rows = ["phi_deg,phi_rad,torque_nm,load_at_rest_nm,net_torque_nm,starts,p1_pa,p2_pa"]
-    for k in range(phi.size):
-        rows.append(
-            f"{math.degrees(phi[k]):.6g},{phi[k]:.17g},{st['torque'][k]:.17g},"
-            f"{resisting[k]:.17g},{net[k]:.17g},{int(starts[k])},"
-            f"{st['p1'][k]:.17g},{st['p2'][k]:.17g}"
-        )
-    write_text_atomic(folder / "starting_torque.csv", "\n".join(rows) + "\n")
-    k_max, k_min = int(np.argmax(st["torque"])), int(np.argmin(st["torque"]))
-    fraction = float(np.mean(starts))
-    band_text = ", ".join(f"{math.degrees(a):.1f}-{math.degrees(b):.1f}" for a, b in bands)
-    message = (
-        f"static starting torque at {p_s / 1e5:g} bar: {st['torque'][k_max]:.4g} N m peak at "
-        f"{math.degrees(phi[k_max]):.1f} deg; starts under the load from "
-        f"{100 * fraction:.1f} % of the angles"
-        + (f"; no start in [deg] {band_text}" if bands else "")
-    )
-    doc = {
-        "supply_pressure": p_s,
-        "ambient_pressure": pn.ambient_pressure,
-        "closed_chamber": closed,
-        "points": points,
-        "dead_centres_deg": [0.0, 180.0],
-        "max_torque": float(st["torque"][k_max]),
-        "max_torque_angle_deg": math.degrees(phi[k_max]),
-        "min_torque": float(st["torque"][k_min]),
-        "min_torque_angle_deg": math.degrees(phi[k_min]),
-        "mean_load_at_rest": float(np.mean(resisting)),
-        "start_fraction": fraction,
-        "no_start_bands_deg": [[math.degrees(a), math.degrees(b)] for a, b in bands],
-        "message": message,
-    }
-    write_json(folder / "summary.json", doc)
-    fig = plotting.plot_starting_torque(phi, st["torque"], resisting, starts, p_s)
-    plotting.save(fig, folder / "figures" / "starting_torque.png")
-    return doc
+    result = starting_torque(config, pressure=pressure, points=points, closed=closed)
+    result.write_into(Path(folder))
+    return result.summary

@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from rotcyl.numeric import FloatArray, RigidModel
-from rotcyl.parameters import EngineConfig
+from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
 from rotcyl.pneumatics.gas import make_gas
 from rotcyl.pneumatics.tank_balance import (
@@ -47,6 +47,7 @@ from rotcyl.pneumatics.tank_balance import (
     TankSeries,
     integrate_tank,
     isothermal_exergy,
+    run_config,
     supply_state,
     tank_exergy,
 )
@@ -123,13 +124,26 @@ def tank_averaged(
 
     Raises
     ------
+    ConfigError
+        A parameter out of its range (one line naming it).
     SolverError
         When an integration fails, or the response cannot be computed.
     """
     start = time.perf_counter()
     check_tank(pneumatics, tank)
-    if temperature_nodes < 1 or pressure_nodes < 2:
-        raise ValueError("temperature_nodes >= 1 and pressure_nodes >= 2 are required")
+    if temperature_nodes < 1:
+        raise ConfigError(f"temperature_nodes = {temperature_nodes!r} is invalid: allowed is >= 1")
+    if pressure_nodes < 2:
+        raise ConfigError(f"pressure_nodes = {pressure_nodes!r} is invalid: allowed is >= 2")
+    if samples < 2:
+        raise ConfigError(f"samples = {samples!r} is invalid: allowed is >= 2")
+    if max_rebuilds < 0:
+        raise ConfigError(f"max_rebuilds = {max_rebuilds!r} is invalid: allowed is >= 0")
+    if stall_speed is not None and not stall_speed > 0.0:
+        raise ConfigError(f"stall_speed = {stall_speed!r} is invalid: allowed is > 0 [rad/s]")
+    if workers is not None and workers < 1:
+        raise ConfigError(f"workers = {workers!r} is invalid: allowed is >= 1")
+    run_cfg = run_config(config, pneumatics, tank)
     gas = make_gas(pneumatics.gas)
     rigid = RigidModel(config)
     torque = load_torque(rigid)
@@ -154,7 +168,7 @@ def tank_averaged(
             "carry the load",
             wall_time_s=time.perf_counter() - start,
         )
-        return _outcome(series, end, exergy, details)
+        return _outcome(run_cfg, series, end, exergy, details)
     m_rev = pilot.cycle.metrics.air_mass
     omega_stall = stall_speed if stall_speed is not None else flywheel_stall_speed(eng, pilot)
     details["pilot"] = {
@@ -198,10 +212,11 @@ def tank_averaged(
         regulator_time=end["regulator_time"],
         wall_time_s=time.perf_counter() - start,
     )
-    return _outcome(series, end, exergy, details)
+    return _outcome(run_cfg, series, end, exergy, details)
 
 
 def _outcome(
+    config: EngineConfig,
     series: TankSeries,
     end: dict[str, Any],
     exergy: tuple[float, float],
@@ -218,6 +233,7 @@ def _outcome(
         exergy=exergy[0],
         depleted=end["event"] == "depleted",
         stalled=end["event"] == "stalled",
+        config=config,
         isothermal_exergy=exergy[1],
         details=details,
     )

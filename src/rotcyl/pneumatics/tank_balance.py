@@ -27,20 +27,29 @@ cycle-averaged method of :mod:`rotcyl.pneumatics.tank_averaged` supplies one.
 
 from __future__ import annotations
 
+import csv
+import io
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, Protocol
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from rotcyl import results
 from rotcyl.numeric import FloatArray
+from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics import flow
-from rotcyl.pneumatics.config import Tank
+from rotcyl.pneumatics.config import Pneumatics, Tank
 from rotcyl.pneumatics.exergy import closed_exergy
 from rotcyl.pneumatics.gas import CoolPropAir, IdealGas
-from rotcyl.results import SimulationResult
+from rotcyl.results import Saveable, SimulationResult
 from rotcyl.simulate import SolverError
+
+if TYPE_CHECKING:
+    import pandas
+    from matplotlib.figure import Figure
 
 Gas = IdealGas | CoolPropAir
 
@@ -141,9 +150,16 @@ class TankSeries:
         return {name: getattr(self, name) for name in SERIES_COLUMNS}
 
 
+def run_config(config: EngineConfig, pneumatics: Pneumatics, tank: Tank) -> EngineConfig:
+    """``config`` with the drive and tank a run used (``config`` itself when they are its own)."""
+    if config.pneumatics is pneumatics and config.tank is tank:
+        return config
+    return config.model_copy(update={"pneumatics": pneumatics, "tank": tank})
+
+
 @dataclass(frozen=True)
-class TankRun:
-    """Outcome of a run on a tank (either method).
+class TankRun(Saveable):
+    """Outcome of a run on a tank (either method), the result of ``rotcyl tank``.
 
     Attributes
     ----------
@@ -163,6 +179,8 @@ class TankRun:
         Exergy of the full tank, :func:`tank_exergy` (the gas model's) [J].
     depleted, stalled : bool
         How the run ended: tank at ``tank.minimum_pressure``, or the engine stalled.
+    config : EngineConfig
+        The resolved configuration of the run (with the drive and the tank it ran on).
     isothermal_exergy : float
         The ideal-gas isothermal exergy of the full tank, :func:`isothermal_exergy` [J]
         (for comparison; equal to ``exergy`` for ideal-gas air at T_a).
@@ -170,6 +188,8 @@ class TankRun:
         Method-specific facts for ``summary.json`` (response table, solver settings).
     result : SimulationResult or None
         The full coupled run (``method="full"`` only).
+    wall_time : float
+        Computing time of the run [s] (NaN when it was not measured).
     """
 
     method: Literal["averaged", "full"]
@@ -181,9 +201,11 @@ class TankRun:
     exergy: float
     depleted: bool
     stalled: bool
+    config: EngineConfig = field(repr=False)
     isothermal_exergy: float = float("nan")
-    details: dict[str, Any] = field(default_factory=dict)
-    result: SimulationResult | None = None
+    details: dict[str, Any] = field(default_factory=dict, repr=False)
+    result: SimulationResult | None = field(default=None, repr=False)
+    wall_time: float = float("nan")
 
     @property
     def exergy_fraction(self) -> float:
@@ -199,6 +221,117 @@ class TankRun:
     def air_used_normal_litres(self) -> float:
         """Air used in normal litres at the ISO 8778 reference (1.185 g per NL) [NL]."""
         return self.air_used / flow.RHO_REF * 1.0e3
+
+    # ------------------------------------------------------------------ the views
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document (:func:`tank_summary`)."""
+        return tank_summary(self, self.config, self.wall_time)
+
+    @property
+    def message(self) -> str:
+        """The one line ``rotcyl tank`` prints (:func:`tank_message`)."""
+        return tank_message(self)
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The ``tank.csv`` table as a DataFrame indexed by ``t`` [s].
+
+        Columns in the order of :data:`SERIES_COLUMNS`; their units in
+        ``frame.attrs["units"]``.
+        """
+        import pandas as pd
+
+        cols = self.series.columns()
+        data = {name: np.asarray(cols[name], dtype=float) for name in SERIES_COLUMNS if name != "t"}
+        frame = pd.DataFrame(data, index=pd.Index(np.asarray(self.series.t, dtype=float), name="t"))
+        frame.attrs["units"] = dict(SERIES_COLUMNS)
+        frame.attrs["method"] = self.method
+        return frame
+
+    def plot(self) -> Figure:
+        """The tank-run figure (``figures/tank_run.png``): pressure, temperature, speed, power."""
+        from rotcyl.pneumatics.tank_run import plot_tank_run
+
+        return plot_tank_run(self)
+
+    def write_into(self, folder: Path) -> None:
+        """Write the files of ``rotcyl tank`` into the existing ``folder``.
+
+        ``tank.csv``, for ``method="full"`` ``timeseries.csv``, ``figures/tank_run.png``
+        and ``summary.json``.
+        """
+        from rotcyl import plotting
+
+        folder = Path(folder)
+        results.write_text_atomic(folder / "tank.csv", tank_csv(self.series))
+        if self.result is not None:
+            results.write_timeseries(folder / "timeseries.csv", self.result)
+        plotting.save(self.plot(), folder / "figures" / "tank_run.png")
+        results.write_json(folder / "summary.json", self.summary)
+
+
+def tank_csv(series: TankSeries) -> str:
+    """The ``tank.csv`` text: a header row (:data:`SERIES_COLUMNS`), then one row per sample."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(list(SERIES_COLUMNS))
+    data = np.column_stack(list(series.columns().values()))
+    for row in data:
+        writer.writerow([repr(float(v)) for v in row])
+    return buf.getvalue()
+
+
+def tank_message(run: TankRun) -> str:
+    """The one-line result: run time, shaft work, exergy fraction, how it ended."""
+    s = run.series
+    ending = (
+        f"stalled at a supply of {s.p_supply[-1] / 1e6:.3g} MPa"
+        if run.stalled
+        else f"depleted at {s.p_tank[-1] / 1e6:.3g} MPa"
+    )
+    return (
+        f"tank run ({run.method}): {run.run_time:.4g} s until {ending}; shaft work "
+        f"{run.shaft_work / 1e3:.4g} kJ = {100.0 * run.exergy_fraction:.3g} % of the tank's "
+        f"exergy ({run.exergy / 1e3:.4g} kJ); air {run.air_used:.4g} kg "
+        f"({run.air_used_normal_litres:.4g} NL), mean power {run.mean_power:.4g} W"
+    )
+
+
+def tank_summary(run: TankRun, config: EngineConfig, wall_time: float) -> dict[str, Any]:
+    """The ``summary.json`` document of a tank run.
+
+    ``exergy_J`` is the closed-system exergy of the full tank from the gas model in use,
+    ``exergy_fraction`` = ``exergy_efficiency`` the shaft work over it;
+    ``isothermal_exergy_J`` and ``isothermal_exergy_fraction`` the ideal-gas isothermal
+    figures (equal to those for ideal-gas air at the ambient temperature).
+    """
+    s = run.series
+    return {
+        "rotcyl_version": results.version(),
+        "method": run.method,
+        "run_time_s": run.run_time,
+        "shaft_work_J": run.shaft_work,
+        "exergy_J": run.exergy,
+        "exergy_fraction": run.exergy_fraction,
+        "exergy_efficiency": run.exergy_fraction,
+        "isothermal_exergy_J": run.isothermal_exergy,
+        "isothermal_exergy_fraction": run.shaft_work / run.isothermal_exergy,
+        "air_used_kg": run.air_used,
+        "air_used_NL": run.air_used_normal_litres,
+        "initial_tank_mass_kg": run.initial_mass,
+        "mean_power_W": run.mean_power,
+        "depleted": run.depleted,
+        "stalled": run.stalled,
+        "final_tank_pressure_Pa": float(s.p_tank[-1]),
+        "final_tank_temperature_K": float(s.T_tank[-1]),
+        "final_supply_pressure_Pa": float(s.p_supply[-1]),
+        "final_supply_temperature_K": float(s.T_supply[-1]),
+        "wall_time_s": wall_time,
+        "message": tank_message(run),
+        "details": run.details,
+        "parameters": config.to_dict(),
+    }
 
 
 class EngineResponse(Protocol):

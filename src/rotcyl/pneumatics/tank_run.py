@@ -1,46 +1,109 @@
 """Running on a finite tank behind a regulator, to depletion or a stall: ``rotcyl tank``.
 
-Two methods give the same :class:`~rotcyl.pneumatics.tank_balance.TankRun`:
+:func:`tank_run` is the study: ``tank_run(config, method=...)`` returns a
+:class:`~rotcyl.pneumatics.tank_balance.TankRun` (``to_pandas()``, ``plot()``,
+``summary``, ``message``, ``save(folder)``). Two methods:
 
-* ``"full"`` (:func:`tank_run`): the coupled simulation of engine and tank
+* ``"full"`` (:func:`tank_full`): the coupled simulation of engine and tank
   (:func:`rotcyl.pneumatics.run.simulate_pneumatic`), every revolution resolved
   (0.2–0.4 s of computing per revolution): for short runs and to check the other.
 * ``"averaged"`` (:func:`rotcyl.pneumatics.tank_averaged.tank_averaged`, default): the
   tank's balance with the engine's cycle-averaged response; the pneumobil preset's
   4,600 revolutions cost 33 steady cycles, 15 s on two cores.
 
-:func:`write_tank` writes ``summary.json``, ``tank.csv`` (see
-:data:`~rotcyl.pneumatics.tank_balance.SERIES_COLUMNS`; ``full`` adds the whole
-``timeseries.csv``) and ``figures/tank_run.png``.
+A saved run (:func:`write_tank`, ``TankRun.write_into``) holds ``summary.json``,
+``tank.csv`` (see :data:`~rotcyl.pneumatics.tank_balance.SERIES_COLUMNS`; ``full`` adds
+the whole ``timeseries.csv``) and ``figures/tank_run.png``. Matplotlib is imported only
+by the figure.
 """
 
 from __future__ import annotations
 
-import csv
-import io
+import dataclasses
 import time
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
-from matplotlib.figure import Figure
 
-from rotcyl import plotting, results
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.pneumatics.config import Pneumatics, Tank
 from rotcyl.pneumatics.engine import PneumaticEngine
 from rotcyl.pneumatics.run import simulate_pneumatic
 from rotcyl.pneumatics.tank_averaged import tank_averaged
 from rotcyl.pneumatics.tank_balance import (
-    SERIES_COLUMNS,
     TankRun,
     TankSeries,
     isothermal_exergy,
+    run_config,
+    tank_csv,
     tank_exergy,
+    tank_message,
+    tank_summary,
 )
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = [
+    "TankRun",
+    "plot_tank_run",
+    "tank_csv",
+    "tank_full",
+    "tank_message",
+    "tank_run",
+    "tank_summary",
+    "write_tank",
+]
+
+#: The methods of :func:`tank_run`.
+METHODS = ("averaged", "full")
 
 
 def tank_run(
+    config: EngineConfig,
+    *,
+    method: Literal["averaged", "full"] = "averaged",
+    **options: Any,
+) -> TankRun:
+    """Run on the config's tank to depletion or a stall under the load.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` and ``[tank]``; for ``"full"`` ``simulation.t_end`` bounds
+        the run.
+    method : {"averaged", "full"}
+        Cycle-averaged tank balance
+        (:func:`~rotcyl.pneumatics.tank_averaged.tank_averaged`), or the full coupled
+        simulation (:func:`tank_full`).
+    **options
+        Passed to that function (e.g. ``workers``, ``pressure_nodes`` for ``"averaged"``;
+        ``t_end`` for ``"full"``).
+
+    Returns
+    -------
+    TankRun
+        The run, with ``config`` and its computing time ``wall_time`` [s].
+
+    Raises
+    ------
+    ConfigError
+        Without ``[pneumatics]`` and ``[tank]``, an unknown ``method``, an option out of
+        range, or (full) a ``simulation.t_end`` that ends before the run does.
+    """
+    if config.pneumatics is None or config.tank is None:
+        raise ConfigError("tank: a tank run needs [pneumatics] and [tank] sections")
+    if method not in METHODS:
+        raise ConfigError(f"method = {method!r} is invalid: allowed are 'averaged', 'full'")
+    compute = tank_averaged if method == "averaged" else tank_full
+    start = time.perf_counter()
+    run = compute(config, config.pneumatics, config.tank, **options)
+    wall = time.perf_counter() - start
+    return dataclasses.replace(run, wall_time=wall)
+
+
+def tank_full(
     config: EngineConfig,
     pneumatics: Pneumatics,
     tank: Tank,
@@ -67,7 +130,7 @@ def tank_run(
     Returns
     -------
     TankRun
-        With ``result``, the coupled run (its samples start at ``output_dt`` when the
+        ``wall_time`` not measured (NaN; :func:`tank_run` measures it); with ``result``, the coupled run (its samples start at ``output_dt`` when the
         engine starts at speed, at 0 from rest).
 
     Raises
@@ -90,7 +153,7 @@ def tank_run(
             f"simulation.t_end = {t_end:g} s is too short: the tank (now at "
             f"{float(c['p_tank'][-1]):.4g} Pa, minimum {tank.minimum_pressure:.4g} Pa) was not "
             f"depleted and the engine did not stall; allowed is a t_end beyond the run time, "
-            f"about {estimate:.3g} s at the air use so far (or use --method averaged)"
+            f"about {estimate:.3g} s at the air use so far (or method='averaged')"
         )
     phi, omega = c["phi_block"], c["omega_block"]
     p_s = c["p_supply"]
@@ -122,24 +185,16 @@ def tank_run(
         isothermal_exergy=isothermal_exergy(
             tank.volume, tank.initial_pressure, pneumatics.ambient_pressure
         ),
+        config=run_config(config, pneumatics, tank),
         details={"solver": solver, "air_drawn_counter": float(c["mass_supply"][-1])},
         result=result,
     )
 
 
-def tank_csv(series: TankSeries) -> str:
-    """The ``tank.csv`` text: a header row (:data:`SERIES_COLUMNS`), then one row per sample."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(list(SERIES_COLUMNS))
-    data = np.column_stack(list(series.columns().values()))
-    for row in data:
-        writer.writerow([repr(float(v)) for v in row])
-    return buf.getvalue()
-
-
 def plot_tank_run(run: TankRun) -> Figure:
-    """Tank pressure and temperature, speed and power against time."""
+    """Tank pressure and temperature, speed and power against time (``figures/tank_run.png``)."""
+    from rotcyl.plotting import Figure  # sets Matplotlib's config folder first
+
     s = run.series
     fig = Figure(figsize=(7.0, 7.6), layout="constrained")
     ax_p, ax_w, ax_pow = fig.subplots(3, 1, sharex=True)
@@ -166,65 +221,15 @@ def plot_tank_run(run: TankRun) -> Figure:
     return fig
 
 
-def tank_message(run: TankRun) -> str:
-    """The one-line result: run time, shaft work, exergy fraction, how it ended."""
-    s = run.series
-    ending = (
-        f"stalled at a supply of {s.p_supply[-1] / 1e6:.3g} MPa"
-        if run.stalled
-        else f"depleted at {s.p_tank[-1] / 1e6:.3g} MPa"
-    )
-    return (
-        f"tank run ({run.method}): {run.run_time:.4g} s until {ending}; shaft work "
-        f"{run.shaft_work / 1e3:.4g} kJ = {100.0 * run.exergy_fraction:.3g} % of the tank's "
-        f"exergy ({run.exergy / 1e3:.4g} kJ); air {run.air_used:.4g} kg "
-        f"({run.air_used_normal_litres:.4g} NL), mean power {run.mean_power:.4g} W"
-    )
-
-
-def tank_summary(run: TankRun, config: EngineConfig, wall_time: float) -> dict[str, Any]:
-    """The ``summary.json`` document of a tank run.
-
-    ``exergy_J`` is the closed-system exergy of the full tank from the gas model in use,
-    ``exergy_fraction`` = ``exergy_efficiency`` the shaft work over it;
-    ``isothermal_exergy_J`` and ``isothermal_exergy_fraction`` the ideal-gas isothermal
-    figures (equal to those for ideal-gas air at the ambient temperature).
-    """
-    s = run.series
-    return {
-        "rotcyl_version": results.version(),
-        "method": run.method,
-        "run_time_s": run.run_time,
-        "shaft_work_J": run.shaft_work,
-        "exergy_J": run.exergy,
-        "exergy_fraction": run.exergy_fraction,
-        "exergy_efficiency": run.exergy_fraction,
-        "isothermal_exergy_J": run.isothermal_exergy,
-        "isothermal_exergy_fraction": run.shaft_work / run.isothermal_exergy,
-        "air_used_kg": run.air_used,
-        "air_used_NL": run.air_used_normal_litres,
-        "initial_tank_mass_kg": run.initial_mass,
-        "mean_power_W": run.mean_power,
-        "depleted": run.depleted,
-        "stalled": run.stalled,
-        "final_tank_pressure_Pa": float(s.p_tank[-1]),
-        "final_tank_temperature_K": float(s.T_tank[-1]),
-        "final_supply_pressure_Pa": float(s.p_supply[-1]),
-        "final_supply_temperature_K": float(s.T_supply[-1]),
-        "wall_time_s": wall_time,
-        "message": tank_message(run),
-        "details": run.details,
-        "parameters": config.to_dict(),
-    }
-
-
 def write_tank(
     config: EngineConfig,
     folder: Path,
     method: Literal["averaged", "full"] = "averaged",
     **options: Any,
 ) -> dict[str, Any]:
-    """Run on the config's tank and write its outputs into ``folder``.
+    """Run on the config's tank and write its outputs into ``folder`` (``rotcyl tank``).
+
+    ``tank_run(config, method=method, **options).write_into(folder)``.
 
     Parameters
     ----------
@@ -236,8 +241,7 @@ def write_tank(
     method : {"averaged", "full"}
         Cycle-averaged tank balance, or the full coupled simulation.
     **options
-        Passed to :func:`~rotcyl.pneumatics.tank_averaged.tank_averaged` or
-        :func:`tank_run`.
+        Passed to :func:`tank_run`.
 
     Returns
     -------
@@ -247,24 +251,8 @@ def write_tank(
     Raises
     ------
     ConfigError
-        Without ``[pneumatics]`` and ``[tank]``, or (full) a ``simulation.t_end`` that
-        ends before the run does.
+        See :func:`tank_run`.
     """
-    if config.pneumatics is None or config.tank is None:
-        raise ConfigError("tank: a tank run needs [pneumatics] and [tank] sections")
-    start = time.perf_counter()
-    if method == "averaged":
-        run = tank_averaged(config, config.pneumatics, config.tank, **options)
-    elif method == "full":
-        run = tank_run(config, config.pneumatics, config.tank, **options)
-    else:
-        raise ConfigError(f"--method {method!r} is invalid: allowed are 'averaged', 'full'")
-    wall = time.perf_counter() - start
-    folder = Path(folder)
-    results.write_text_atomic(folder / "tank.csv", tank_csv(run.series))
-    if run.result is not None:
-        results.write_timeseries(folder / "timeseries.csv", run.result)
-    plotting.save(plot_tank_run(run), folder / "figures" / "tank_run.png")
-    doc = tank_summary(run, config, wall)
-    results.write_json(folder / "summary.json", doc)
-    return doc
+    run = tank_run(config, method=method, **options)
+    run.write_into(Path(folder))
+    return run.summary
