@@ -12,7 +12,10 @@ import contextlib
 import io
 import json
 import math
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -194,3 +197,20 @@ def test_bad_plot_kind_names_the_parameter(cli_and_api) -> None:
     _, result, _, _ = cli_and_api
     with pytest.raises(ConfigError, match=r"^kind = 'heat' is invalid: allowed are 'torque'"):
         result.plot("heat")
+
+
+def test_figure_modules_quiet_without_the_command_line(tmp_path: Path) -> None:
+    """plot() imports the figure modules without the CLI having set MPLCONFIGDIR: they set
+    it themselves before importing Matplotlib (before: two warnings on a read-only HOME)."""
+    home = tmp_path / "home"
+    home.mkdir()
+    (home / ".config").write_text("")
+    (home / ".cache").write_text("")
+    drop = ("MPLCONFIGDIR", "XDG_CONFIG_HOME", "XDG_CACHE_HOME", "PYTHONWARNINGS")
+    env = {k: v for k, v in os.environ.items() if k not in drop}
+    env.update(HOME=str(home), TMPDIR=str(tmp_path))
+    code = "import rotcyl.pneumatics.opmap_figures, rotcyl.pneumatics.flywheel_figures\n"
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
+    )
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
