@@ -1,6 +1,6 @@
 """Closed-form kinematics of the Tusi-couple crank, vectorised over the block angle.
 
-Conventions (``MECHANISM.md``): plane x-z, O = (0, 0), crank axis E = (r, 0),
+Conventions (``docs/conventions.md``): plane x-z, O = (0, 0), crank axis E = (r, 0),
 block angle phi from +x toward +z, cylinder axis u = (cos phi, sin phi), groove axis
 w = (-sin phi, cos phi). Loop closure gives, exactly,
 

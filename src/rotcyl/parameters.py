@@ -1,6 +1,6 @@
 """Validated, frozen engine configuration: TOML in, SI floats inside.
 
-The schema is the public contract of ``INTERFACE.md``. Every section is a frozen
+The schema is public (``docs/conventions.md``, section 7). Every section is a frozen
 pydantic model that forbids unknown keys and non-finite numbers; the loader in front
 of pydantic turns every problem into one :class:`ConfigError` line that names the key,
 the offending value and what is allowed. User text in a message is shown by
@@ -675,7 +675,7 @@ def _toml_value(value: Any) -> str:
 # --------------------------------------------------------------------------- model symbols
 
 #: The model parameters in the order the derived functions take them:
-#: (symbol, config section, config key, unit, meaning). Paper symbols are in MECHANISM.md.
+#: (symbol, config section, config key, unit, meaning). Paper symbols: docs/conventions.md.
 SYMBOL_TABLE: tuple[tuple[str, str, str, str, str], ...] = (
     ("r", "geometry", "crank_radius", "m", "crank radius = |OE| = stroke/4"),
     (

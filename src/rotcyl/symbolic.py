@@ -129,7 +129,7 @@ def tusi_loop(
     tuple[sp.Expr, sp.Expr],
     tuple[sp.Expr, sp.Expr],
 ]:
-    """Loop closure of the Tusi couple at block angle ``phi`` (MECHANISM.md), checked.
+    """Loop closure of the Tusi couple at block angle ``phi`` (docs/conventions.md), checked.
 
     Pin A (rod stone) at 2r cos(phi) along the cylinder axis u, pin B (auxiliary stone)
     at -2r sin(phi) along the groove axis w; both must sit on the crank at radius r on

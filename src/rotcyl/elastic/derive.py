@@ -1,6 +1,6 @@
 """Lagrange derivation of the elastic engine with sympy, from body positions.
 
-Generalised coordinates (``MECHANISM.md`` conventions; one per finite spring, plus the
+Generalised coordinates (``docs/conventions.md``; one per finite spring, plus the
 block angle)::
 
     q = [phi, theta1, theta2, x]

@@ -286,7 +286,7 @@ def simulate_elastic(
     Returns
     -------
     SimulationResult
-        Model ``"elastic"``, sampled every ``simulation.output_dt``; the INTERFACE columns,
+        Model ``"elastic"``, sampled every ``simulation.output_dt``; the base columns,
         then ``theta_out1``, ``theta_out2``, ``piston_sdot``, ``stone_s``, ``rod_deflection``,
         ``rod_force``, ``twist_out1_shaft``, ``torque_out1_shaft``, ``twist_out2_shaft``,
         ``torque_out2_shaft`` and ``energy_elastic``.

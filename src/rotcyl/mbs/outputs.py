@@ -121,7 +121,7 @@ def state_columns(
     Returns
     -------
     dict of str to ndarray
-        The INTERFACE.md columns in order, then ``piston_sdot`` and the reactions.
+        The base columns (docs/conventions.md) in order, then ``piston_sdot`` and the reactions.
     """
     cfg = model.config
     mass, load, g = cfg.mass, cfg.load, cfg.environment.gravity

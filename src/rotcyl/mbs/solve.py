@@ -404,7 +404,7 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
     -------
     SimulationResult
         ``model = "mbs"``, sampled every ``output_dt`` from 0 to ``t_end``; the columns of
-        INTERFACE.md, then ``piston_sdot`` and the reaction columns of this module.
+        docs/conventions.md, then ``piston_sdot`` and the reaction columns of this module.
         ``constraint_residual`` is the largest position-level constraint violation [m]
         over the samples (including the removed x bearing equation at E).
         ``solver["attempts"]`` lists the steps tried [s].

@@ -1,6 +1,6 @@
 """Working chambers: volumes, pneumatic torque, and the open-system mass and energy balance.
 
-Geometry (MECHANISM.md: cylinder 1 on the +u side, stroke coordinate s = 2r cos φ of
+Geometry (docs/conventions.md: cylinder 1 on the +u side, stroke coordinate s = 2r cos φ of
 the piston unit, φ = 0 the TDC of cylinder 1). The head of cylinder 1 is at s = 2r
 plus the clearance, so with A = π bore²/4::
 

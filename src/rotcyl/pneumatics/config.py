@@ -1,4 +1,4 @@
-"""The ``[pneumatics]`` and ``[tank]`` configuration sections (INTERFACE style).
+"""The ``[pneumatics]`` and ``[tank]`` configuration sections (docs/conventions.md, section 7).
 
 Both are frozen pydantic models that forbid unknown keys and non-finite numbers, like
 the sections of :class:`rotcyl.parameters.EngineConfig`. A validator that finds a
