@@ -35,15 +35,27 @@ Output of :func:`run_compare`::
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotcyl.parameters import EngineConfig, replace
-from rotcyl.results import SimulationResult, signal_metrics, version, write_json, write_text_atomic
+from rotcyl.parameters import ConfigError, EngineConfig, replace
+from rotcyl.results import (
+    Saveable,
+    SimulationResult,
+    signal_metrics,
+    version,
+    write_json,
+    write_text_atomic,
+)
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from matplotlib.figure import Figure
 
 #: A reference below this fraction of its quantity's scale counts as zero everywhere [-].
 ZERO_FRACTION = 1e-9
@@ -314,8 +326,127 @@ def comparison_markdown(comparison: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run_compare(config: EngineConfig, folder: Path) -> dict[str, Any]:
-    """Run the rigid and the multibody model on ``config`` and write their comparison.
+#: The figures of a comparison, in the order they are written (paths under the folder).
+COMPARISON_FIGURES: tuple[str, ...] = (
+    "figures/overlay_block_speed.png",
+    "figures/overlay_piston_velocity.png",
+    "figures/overlay_output_speeds.png",
+    "figures/overlay_energy.png",
+    "figures/differences.png",
+)
+
+#: Columns of :meth:`Comparison.to_pandas` (the per-signal entries of comparison.json).
+_TABLE_COLUMNS = (
+    "quantity",
+    "unit",
+    "max_abs_difference",
+    "t_at_max_abs_difference",
+    "max_relative_difference",
+    "relative_scale",
+    "relative_scale_basis",
+)
+
+
+def _files(figures: Sequence[str]) -> dict[str, Any]:
+    return {
+        "comparison_json": "comparison.json",
+        "comparison_md": "comparison.md",
+        "timeseries": ["timeseries_rigid.csv", "timeseries_mbs.csv"],
+        "figures": list(figures),
+    }
+
+
+@dataclass(frozen=True)
+class Comparison(Saveable):
+    """The rigid and the multibody model on one configuration, and how far apart they are.
+
+    Attributes
+    ----------
+    config : EngineConfig
+        The resolved configuration (its ``simulation.model`` is not used).
+    rigid : SimulationResult
+        The Lagrange model's run (the reference).
+    mbs : SimulationResult
+        The multibody model's run (the candidate).
+    comparison : dict
+        :func:`compare_results` of ``mbs`` against ``rigid``, with ``parameters`` =
+        ``config.to_dict()``, ``total_wall_time_s`` [s] (each model's set-up and solve,
+        measured when computed) and ``total_wall_time_ratio`` (mbs / rigid) [-].
+    """
+
+    config: EngineConfig
+    rigid: SimulationResult
+    mbs: SimulationResult
+    comparison: dict[str, Any] = field(repr=False)
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``comparison.json`` document (``comparison`` with the ``files`` written)."""
+        return {**self.comparison, "files": _files(COMPARISON_FIGURES)}
+
+    @property
+    def message(self) -> str:
+        """The one-line report: the block speed's largest relative difference."""
+        worst = self.comparison["signals"]["omega_block"]["max_relative_difference"]
+        return f"rigid vs mbs (block speed max relative difference {worst:.1e})"
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """One row per compared signal (index ``signal``), the columns of comparison.json.
+
+        Columns: ``quantity``, ``unit``, ``max_abs_difference`` [unit],
+        ``t_at_max_abs_difference`` [s], ``max_relative_difference`` [-],
+        ``relative_scale`` [unit], ``relative_scale_basis``, then ``mean_rigid``,
+        ``mean_mbs``, ``amplitude_rigid``, ``amplitude_mbs`` [unit]. ``attrs["units"]``
+        gives each column's unit (``"signal"``: the row's own unit).
+        """
+        import pandas as pd
+
+        models = ("rigid", "mbs")
+        records = {}
+        for name, entry in self.comparison["signals"].items():
+            row = {k: entry[k] for k in _TABLE_COLUMNS}
+            for kind in ("mean", "amplitude"):
+                for model in models:
+                    row[f"{kind}_{model}"] = entry[kind][model]
+            records[name] = row
+        frame = pd.DataFrame.from_dict(records, orient="index")
+        frame.index.name = "signal"
+        units = {c: "signal" for c in frame.columns}
+        units.update(
+            quantity="-",
+            unit="-",
+            t_at_max_abs_difference="s",
+            max_relative_difference="-",
+            relative_scale_basis="-",
+        )
+        frame.attrs["units"] = units
+        return frame
+
+    def plot(self) -> Figure:
+        """The block speed of both models drawn over each other."""
+        from rotcyl.plotting import plot_overlay
+
+        return plot_overlay([self.rigid, self.mbs], ["omega_block"], "Functional block")
+
+    def write_into(self, folder: Path) -> None:
+        """Write the files of ``rotcyl compare`` (module docstring) into the existing ``folder``."""
+        from rotcyl import plotting
+        from rotcyl.results import write_timeseries
+
+        folder = Path(folder)
+        for result in (self.rigid, self.mbs):
+            write_timeseries(folder / f"timeseries_{result.model}.csv", result)
+        figures = plotting.write_comparison_figures(self.mbs, self.rigid, folder / "figures")
+        doc = {
+            **self.comparison,
+            "files": _files([p.relative_to(folder).as_posix() for p in figures]),
+        }
+        write_text_atomic(folder / "comparison.md", comparison_markdown(doc))
+        write_json(folder / "comparison.json", doc)
+
+
+def compare(config: EngineConfig) -> Comparison:
+    """Run the rigid and the multibody model on ``config`` and compare them (no files).
 
     ``simulation.model`` of ``config`` is ignored: both models run, each with its own
     name in ``simulation.model``.
@@ -323,30 +454,28 @@ def run_compare(config: EngineConfig, folder: Path) -> dict[str, Any]:
     Parameters
     ----------
     config : EngineConfig
-        Resolved configuration.
-    folder : Path
-        Existing (empty) folder that receives the files listed in the module docstring.
+        Resolved configuration (no ``[pneumatics]``: the multibody model has no air drive).
 
     Returns
     -------
-    dict
-        :func:`compare_results` of the multibody run (candidate) against the rigid run
-        (reference), with ``parameters`` = ``config.to_dict()``, plus
-        ``total_wall_time_s`` [s] (each model's set-up and solve, measured here),
-        ``total_wall_time_ratio`` (mbs / rigid) and ``files`` (paths relative to
-        ``folder``: ``comparison_json``, ``comparison_md``, ``timeseries``, ``figures``).
+    Comparison
+        Both runs and :func:`compare_results` of the multibody run against the rigid one.
 
     Raises
     ------
+    ConfigError
+        When ``config`` has ``[pneumatics]``.
     rotcyl.simulate.SolverError, RuntimeError
-        When either model fails to integrate (no comparison is written).
+        When either model fails to integrate.
     """
-    from rotcyl import plotting
     from rotcyl.mbs import simulate_mbs
-    from rotcyl.results import write_timeseries
     from rotcyl.simulate import simulate_rigid
 
-    folder = Path(folder)
+    if config.pneumatics is not None:
+        raise ConfigError(
+            "config has [pneumatics], which compare cannot run: the multibody model has no "
+            "compressed-air drive; allowed is a configuration without [pneumatics]"
+        )
     start = time.perf_counter()
     rigid = simulate_rigid(replace(config, {"simulation.model": "rigid"}))
     wall_rigid = time.perf_counter() - start
@@ -358,20 +487,37 @@ def run_compare(config: EngineConfig, folder: Path) -> dict[str, Any]:
     comparison["parameters"] = config.to_dict()
     comparison["total_wall_time_s"] = {"mbs": wall_mbs, "rigid": wall_rigid}
     comparison["total_wall_time_ratio"] = wall_mbs / wall_rigid if wall_rigid > 0 else None
+    return Comparison(config=config, rigid=rigid, mbs=mbs, comparison=comparison)
 
+
+def run_compare(config: EngineConfig, folder: Path) -> dict[str, Any]:
+    """Run the rigid and the multibody model on ``config`` and write their comparison.
+
+    A thin wrapper of :func:`compare` and :meth:`Comparison.write_into`.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration.
+    folder : Path
+        Existing (empty) folder that receives the files listed in the module docstring.
+
+    Returns
+    -------
+    dict
+        The comparison.json document (:attr:`Comparison.summary`): :func:`compare_results`
+        of the multibody run (candidate) against the rigid run (reference), with
+        ``parameters`` = ``config.to_dict()``, ``total_wall_time_s`` [s],
+        ``total_wall_time_ratio`` (mbs / rigid) and ``files`` (paths relative to
+        ``folder``), plus the one-line report as ``message``.
+
+    Raises
+    ------
+    rotcyl.simulate.SolverError, RuntimeError
+        When either model fails to integrate (no comparison is written).
+    """
+    result = compare(config)
+    folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    series = []
-    for result in (rigid, mbs):
-        name = f"timeseries_{result.model}.csv"
-        write_timeseries(folder / name, result)
-        series.append(name)
-    figures = plotting.write_comparison_figures(mbs, rigid, folder / "figures")
-    comparison["files"] = {
-        "comparison_json": "comparison.json",
-        "comparison_md": "comparison.md",
-        "timeseries": series,
-        "figures": [p.relative_to(folder).as_posix() for p in figures],
-    }
-    write_text_atomic(folder / "comparison.md", comparison_markdown(comparison))
-    write_json(folder / "comparison.json", comparison)
-    return comparison
+    result.write_into(folder)
+    return {**result.summary, "message": result.message}

@@ -8,13 +8,13 @@ re-run the model with one of them, and tabulate the paper's efficiency estimate.
 
 from __future__ import annotations
 
+import re
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotcyl import plotting
 from rotcyl.efficiency import PAPER_MATERIALS, mechanism_efficiency
 from rotcyl.numeric import RigidModel, RigidTerms, load_derivation
 from rotcyl.paper import (
@@ -29,9 +29,13 @@ from rotcyl.paper import (
     size_speed_swing_sources,
     torque_ripple_for_swing,
 )
-from rotcyl.parameters import EngineConfig, preset_config, replace
-from rotcyl.results import SimulationResult, summary, write_json, write_text_atomic
+from rotcyl.parameters import ConfigError, EngineConfig, preset_config, replace
+from rotcyl.results import Saveable, SimulationResult, summary, write_json, write_text_atomic
 from rotcyl.simulate import simulate_rigid
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+    from matplotlib.figure import Figure
 
 
 def _fmt(x: float | None, digits: int = 4) -> str:
@@ -79,8 +83,11 @@ def _table(rows: list[dict[str, Any]], models: list[str]) -> str:
 
 
 @dataclass(frozen=True)
-class PaperCase:
+class PaperCase(Saveable):
     """Everything ``rotcyl paper`` computes, before anything is written.
+
+    :meth:`write_into` (or ``save``) writes the files of ``rotcyl paper``: ``report.md``,
+    ``summary.json`` and ``figures/``.
 
     Attributes
     ----------
@@ -148,6 +155,107 @@ class PaperCase:
         """
         return piston_velocity_bound(self.config.geometry.crank_radius, self.paper_peak_speed)
 
+    # ------------------------------------------------------------------ the views
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document: the Lagrange run's summary and the paper analysis."""
+        return summary(
+            self.result,
+            {
+                "paper_comparison": self.rows,
+                "reduced_inertia": {
+                    "mean": float(np.mean(self.terms.J)),
+                    "min": float(np.min(self.terms.J)),
+                    "max": float(np.max(self.terms.J)),
+                },
+                "speed_swing": {
+                    "paper_peak": PAPER_PEAK_SPEED,
+                    "paper_amplitude": PAPER_SPEED_AMPLITUDE,
+                    "energy_swing_J": self.swing,
+                    "torque_ripple_amplitude_Nm": {f"order_{k}": v for k, v in self.ripple.items()},
+                    "sources": [asdict(s) for s in self.sources],
+                    "oscillating_setup": self.oscillating.to_dict() if self.oscillating else None,
+                    "oscillating_comparison": self.osc_rows,
+                },
+                "consistency": {
+                    "piston_velocity_by_construction": 2.0
+                    * self.config.geometry.crank_radius
+                    * self.config.initial.omega_block,
+                    "paper_peak_block_speed": self.paper_peak_speed,
+                    "piston_velocity_bound": self.piston_bound,
+                },
+                "efficiency": self.efficiency,
+            },
+        )
+
+    @property
+    def message(self) -> str:
+        """One line: the models run, the block speed against the paper's, the energy balance."""
+        w = self.result["omega_block"]
+        text = (
+            f"paper report: {' and '.join(self.results)} run; block speed mean "
+            f"{float(np.mean(w)):.4f} rad/s (paper {paper_value('omega_block', 'mean'):.2f}), "
+            f"half peak-to-peak {0.5 * float(np.ptp(w)):.1e} rad/s "
+            f"(paper {PAPER_SPEED_AMPLITUDE:.2f}); energy balance residual "
+            f"{self.result.energy_balance_residual():.1e}"
+        )
+        if "multibody" in self.results:
+            mbs = self.results["multibody"]["omega_block"]
+            worst = float(np.max(np.abs(mbs - w)) / np.max(np.abs(w)))
+            text += f"; Lagrange vs multibody block speed {worst:.1e}"
+        return text
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The Section-5 table: one row per quantity, the paper's and rotcyl's values.
+
+        Index ``quantity``; columns ``column`` (the timeseries column measured), ``sense``
+        (how the paper takes its number), ``paper_matlab``, ``paper_simpack``,
+        ``paper_deviation`` (Simpack - MATLAB) and ``rotcyl_Lagrange`` (and
+        ``rotcyl_multibody`` when run). ``attrs["units"]``: the unit of each row.
+        """
+        import pandas as pd
+
+        frame = pd.DataFrame(self.rows).set_index("quantity")
+        frame.attrs["units"] = {q: _row_unit(q) for q in frame.index}
+        return frame
+
+    def plot(self) -> Figure:
+        """The block speed of the paper case, each model drawn over the others."""
+        from rotcyl.plotting import plot_block_speed
+
+        return plot_block_speed(list(self.results.values()), labels=list(self.results))
+
+    def write_into(self, folder: Path) -> None:
+        """Write ``report.md``, ``summary.json`` and ``figures/`` into the existing ``folder``."""
+        from rotcyl import plotting
+
+        folder = Path(folder)
+        result = self.result
+        figures = folder / "figures"
+        plotting.write_run_figures(result, figures)
+        if self.osc_results:
+            fig = plotting.plot_block_speed(
+                [result, self.osc_results["Lagrange"]],
+                labels=[
+                    "paper set-up (m_p = m_s, Lagrange)",
+                    "imbalanced set-up, started at its speed peak",
+                ],
+            )
+            plotting.save(fig, figures / "block_speed_setups.png")
+        for name, res in self.results.items():
+            if name != "Lagrange":
+                fig = plotting.plot_block_speed([result, res])
+                plotting.save(fig, figures / f"block_speed_vs_{name}.png")
+        write_json(folder / "summary.json", self.summary)
+        write_text_atomic(folder / "report.md", _markdown(self))
+
+
+def _row_unit(quantity: str) -> str:
+    """The unit in a Section-5 row's name (``... [rad/s]`` gives ``rad/s``)."""
+    found = re.search(r"\[([^\]]*)\]\s*$", quantity)
+    return found.group(1) if found else "-"
+
 
 def _run_models(
     config: EngineConfig, derivation: dict[str, Any], with_multibody: bool
@@ -189,8 +297,38 @@ def compute_paper_case(with_multibody: bool = True) -> PaperCase:
     )
 
 
+def paper(with_multibody: bool = True) -> PaperCase:
+    """The paper case and its analysis, computed (no files): what ``rotcyl paper`` writes.
+
+    The configuration is the ``paper`` preset (:attr:`PaperCase.config`).
+
+    Parameters
+    ----------
+    with_multibody : bool
+        Also run the independent Exudyn multibody model beside the Lagrange model.
+
+    Returns
+    -------
+    PaperCase
+        The runs, the Section-5 table, the sized asymmetries and the efficiency estimate;
+        ``write_into`` / ``save`` write report.md, summary.json and figures/.
+
+    Raises
+    ------
+    ConfigError
+        When ``with_multibody`` is not a bool.
+    """
+    if not isinstance(with_multibody, bool):
+        raise ConfigError(
+            f"with_multibody = {with_multibody!r} is invalid: allowed is True or False"
+        )
+    return compute_paper_case(with_multibody)
+
+
 def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     """Run the paper case and write report.md, summary.json and figures/ into ``folder``.
+
+    A thin wrapper of :func:`paper` and :meth:`PaperCase.write_into`.
 
     Parameters
     ----------
@@ -203,57 +341,12 @@ def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:
     Returns
     -------
     dict
-        The summary document written to summary.json.
+        The summary document written to summary.json, with the one-line report as
+        ``message``.
     """
-    case = compute_paper_case(with_multibody)
-    result = case.result
-    figures = folder / "figures"
-    plotting.write_run_figures(result, figures)
-    if case.osc_results:
-        fig = plotting.plot_block_speed(
-            [result, case.osc_results["Lagrange"]],
-            labels=[
-                "paper set-up (m_p = m_s, Lagrange)",
-                "imbalanced set-up, started at its speed peak",
-            ],
-        )
-        plotting.save(fig, figures / "block_speed_setups.png")
-    for name, res in case.results.items():
-        if name != "Lagrange":
-            fig = plotting.plot_block_speed([result, res])
-            plotting.save(fig, figures / f"block_speed_vs_{name}.png")
-
-    doc = summary(
-        result,
-        {
-            "paper_comparison": case.rows,
-            "reduced_inertia": {
-                "mean": float(np.mean(case.terms.J)),
-                "min": float(np.min(case.terms.J)),
-                "max": float(np.max(case.terms.J)),
-            },
-            "speed_swing": {
-                "paper_peak": PAPER_PEAK_SPEED,
-                "paper_amplitude": PAPER_SPEED_AMPLITUDE,
-                "energy_swing_J": case.swing,
-                "torque_ripple_amplitude_Nm": {f"order_{k}": v for k, v in case.ripple.items()},
-                "sources": [asdict(s) for s in case.sources],
-                "oscillating_setup": case.oscillating.to_dict() if case.oscillating else None,
-                "oscillating_comparison": case.osc_rows,
-            },
-            "consistency": {
-                "piston_velocity_by_construction": 2.0
-                * case.config.geometry.crank_radius
-                * case.config.initial.omega_block,
-                "paper_peak_block_speed": case.paper_peak_speed,
-                "piston_velocity_bound": case.piston_bound,
-            },
-            "efficiency": case.efficiency,
-        },
-    )
-    write_json(folder / "summary.json", doc)
-    write_text_atomic(folder / "report.md", _markdown(case))
-    return doc
+    case = paper(with_multibody)
+    case.write_into(Path(folder))
+    return {**case.summary, "message": case.message}
 
 
 def _model_agreement(rigid: SimulationResult, mbs: SimulationResult) -> str:

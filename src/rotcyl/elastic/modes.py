@@ -70,7 +70,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
@@ -84,6 +84,9 @@ from rotcyl.elastic.floquet import (
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.ranges import parse_range
+
+if TYPE_CHECKING:  # pragma: no cover
+    from rotcyl.elastic.modes_output import ModesStudy
 
 #: Angles over one revolution for the averages and the frozen-angle bands.
 N_ANGLES = 64
@@ -739,91 +742,79 @@ def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[st
     }
 
 
+def _check_speeds(speeds: Sequence[float]) -> FloatArray:
+    """``speeds`` as a float array, or a ConfigError naming the parameter."""
+    try:
+        grid = np.asarray(speeds, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(
+            f"speeds = {speeds!r} is invalid: allowed is a sequence of block speeds [rad/s]"
+        ) from None
+    if grid.ndim != 1 or grid.size < 2 or grid.size > 2000:
+        raise ConfigError(
+            f"speeds = {speeds!r} is invalid: allowed is a 1-D sequence of 2 to 2000 block "
+            "speeds [rad/s]"
+        )
+    if not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0.0):
+        raise ConfigError(
+            f"speeds = {grid.tolist()!r} is invalid: allowed are finite block speeds [rad/s] "
+            "in increasing order"
+        )
+    return grid
+
+
+def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesStudy:
+    """Modes at ``initial.omega_block`` and the Campbell diagram over ``speeds`` (no files).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration with at least one finite ``[stiffness]`` value.
+    speeds : sequence of float, optional
+        Block speeds of the Campbell diagram [rad/s], 2 to 2000, finite and increasing;
+        default :func:`default_speeds` (0 to past the first 1x critical speed, 61 points).
+
+    Returns
+    -------
+    ModesStudy
+        The modal analysis and the Campbell diagram (:mod:`rotcyl.elastic.modes_output`).
+
+    Raises
+    ------
+    ConfigError
+        When every spring is rigid, ``config`` has ``[pneumatics]``, or ``speeds`` is not
+        such a sequence.
+    RuntimeError
+        When the Floquet analysis fails (see :func:`modal_analysis`).
+    """
+    from rotcyl.elastic.modes_output import ModesStudy
+
+    if config.pneumatics is not None:
+        raise ConfigError(
+            "config has [pneumatics], which modes cannot analyse: allowed is a configuration "
+            "without [pneumatics] (the linearisation has no compressed-air drive)"
+        )
+    grid = None if speeds is None else _check_speeds(speeds)
+    model = ElasticModel(config)
+    analysis = modal_analysis(config, model=model)
+    if grid is None:
+        grid = default_speeds(analysis, analysis.speed)
+    diagram = campbell(config, grid, analysis.excitation_orders, model=model)
+    return ModesStudy(config=config, analysis=analysis, diagram=diagram)
+
+
 def write_modes(
     config: EngineConfig, folder: Path, speeds: Sequence[float] | None = None
 ) -> dict[str, Any]:
     """``rotcyl modes``: modes.csv, modes.json, campbell.csv, critical_speeds.csv, figures/.
 
+    A thin wrapper of :func:`modes` and :meth:`ModesStudy.write_into`.
+
     Returns
     -------
     dict
-        The modes.json document.
+        The modes.json document, with the one-line report as ``message``.
     """
-    from rotcyl import plotting
-    from rotcyl.results import write_json, write_text_atomic
-
-    model = ElasticModel(config)
-    analysis = modal_analysis(config, model=model)
-    grid = default_speeds(analysis, analysis.speed) if speeds is None else np.asarray(speeds)
-    diagram = campbell(config, grid, analysis.excitation_orders, model=model)
-    coords = list(analysis.coordinates)
-    springs = [s for s in ("output1_shaft", "output2_shaft", "rod") if s in model.variant]
-    rows: list[list[object]] = [
-        [
-            "mode",
-            "spring",
-            "frequency_hz",
-            "damped_frequency_hz",
-            "damping_ratio",
-            "stable",
-            "band_min_hz",
-            "band_max_hz",
-            "frozen_mean_hz",
-            *(f"shape_{c}" for c in coords),
-            *(f"deflection_{s}" for s in springs),
-            "averaged_frequency_hz",
-            "averaged_damped_frequency_hz",
-            "averaged_damping_ratio",
-            "averaged_stable",
-            "floquet_multiplier_abs",
-            "floquet_multiplier_phase_rad",
-        ]
-    ]
-    for m in analysis.modes:
-        rows.append(
-            [
-                m.number,
-                m.spring,
-                m.frequency_hz,
-                m.damped_frequency_hz,
-                m.damping_ratio,
-                m.stable,
-                m.band_hz[0],
-                m.band_hz[1],
-                m.frozen_mean_hz,
-                *(m.shape[c] for c in coords),
-                *(m.deflection_shape[s] for s in springs),
-                m.averaged_frequency_hz,
-                m.averaged_damped_frequency_hz,
-                m.averaged_damping_ratio,
-                m.averaged_stable,
-                abs(m.multiplier),
-                cmath.phase(m.multiplier),
-            ]
-        )
-    write_text_atomic(folder / "modes.csv", _csv(rows))
-    head = ["speed_rad_s", "speed_rpm"]
-    head += [f"{s}_hz" for s in diagram.springs]
-    head += [f"order{k}_hz" for k in diagram.orders]
-    crows: list[list[object]] = [head]
-    for w, f in zip(diagram.speeds, diagram.frequencies_hz, strict=True):
-        crows.append(
-            [
-                float(w),
-                float(w) * 60 / (2 * math.pi),
-                *(float(v) for v in f),
-                *(k * abs(float(w)) / (2 * math.pi) for k in diagram.orders),
-            ]
-        )
-    write_text_atomic(folder / "campbell.csv", _csv(crows))
-    krows: list[list[object]] = [
-        ["campbell_curve", "spring", "order", "speed_rad_s", "speed_rpm", "frequency_hz"]
-    ]
-    for c in diagram.critical:
-        krows.append([c.mode, c.spring, c.order, c.speed, c.rpm, c.frequency_hz])
-    write_text_atomic(folder / "critical_speeds.csv", _csv(krows))
-    doc = modes_document(analysis, diagram)
-    write_json(folder / "modes.json", doc)
-    plotting.save(plotting.plot_mode_shapes(analysis), folder / "figures" / "mode_shapes.png")
-    plotting.save(plotting.plot_campbell(diagram), folder / "figures" / "campbell.png")
-    return doc
+    study = modes(config, speeds)
+    study.write_into(Path(folder))
+    return {**study.summary, "message": study.message}
