@@ -66,25 +66,19 @@ def no_compute(monkeypatch: pytest.MonkeyPatch) -> None:
     def forbidden(*_a: object, **_k: object) -> None:
         pytest.fail("the computation started before the output folder was checked")
 
-    import rotcyl.compare
-    import rotcyl.elastic.modes
-    import rotcyl.pneumatics.flywheel_output
-    import rotcyl.pneumatics.opmap_output
-    import rotcyl.pneumatics.run
-    import rotcyl.pneumatics.starting
-    import rotcyl.pneumatics.tank_run
-    import rotcyl.report
-    import rotcyl.simulate
+    import rotcyl.api
 
-    monkeypatch.setattr(rotcyl.simulate, "simulate_rigid", forbidden)
-    monkeypatch.setattr(rotcyl.pneumatics.run, "simulate_pneumatic", forbidden)
-    monkeypatch.setattr(rotcyl.compare, "run_compare", forbidden)
-    monkeypatch.setattr(rotcyl.report, "run_paper", forbidden)
-    monkeypatch.setattr(rotcyl.elastic.modes, "write_modes", forbidden)
-    monkeypatch.setattr(rotcyl.pneumatics.opmap_output, "write_map", forbidden)
-    monkeypatch.setattr(rotcyl.pneumatics.flywheel_output, "write_flywheel", forbidden)
-    monkeypatch.setattr(rotcyl.pneumatics.tank_run, "write_tank", forbidden)
-    monkeypatch.setattr(rotcyl.pneumatics.starting, "write_starting_torque", forbidden)
+    for name in (
+        "simulate",
+        "compare",
+        "paper",
+        "modes",
+        "operating_map",
+        "flywheel",
+        "tank_run",
+        "starting_torque",
+    ):
+        monkeypatch.setattr(rotcyl.api, name, forbidden)
 
 
 def config_for(command: str, tmp_path: Path) -> Path:
@@ -181,7 +175,7 @@ def test_earlier_output_needs_overwrite(tmp_path: Path, capsys) -> None:
 
 
 def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monkeypatch) -> None:
-    import rotcyl.simulate
+    import rotcyl.api
 
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
@@ -191,7 +185,7 @@ def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monke
     def boom(*_a: object, **_k: object) -> None:
         raise RuntimeError("solver failed on purpose")
 
-    monkeypatch.setattr(rotcyl.simulate, "simulate_rigid", boom)
+    monkeypatch.setattr(rotcyl.api, "simulate", boom)
     code, _, _ = run(capsys, "simulate", str(cfg), "--out", str(out), "--overwrite")
     assert code == 1
     assert snapshot(out) == before
@@ -296,12 +290,12 @@ def test_read_only_output_folder_is_refused(tmp_path: Path, capsys, monkeypatch)
 
 
 def test_failed_run_leaves_no_folders(tmp_path: Path, capsys, monkeypatch) -> None:
-    import rotcyl.simulate
+    import rotcyl.api
 
     def boom(*_a: object, **_k: object) -> None:
         raise RuntimeError("solver failed on purpose")
 
-    monkeypatch.setattr(rotcyl.simulate, "simulate_rigid", boom)
+    monkeypatch.setattr(rotcyl.api, "simulate", boom)
     cfg = write_config(tmp_path, SHORT)
     code, _, err = run(capsys, "simulate", str(cfg), "--out", str(tmp_path / "a" / "b" / "run"))
     assert code == 1

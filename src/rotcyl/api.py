@@ -15,13 +15,22 @@ the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``el
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal
 
 from rotcyl.parameters import ConfigError, EngineConfig, preset_config
 from rotcyl.parameters import load_config as _load_config
 from rotcyl.results import Outcome, Run, SimulationResult, summary
+
+if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
+    from rotcyl.compare import Comparison
+    from rotcyl.elastic.modes_output import ModesStudy
+    from rotcyl.pneumatics.flywheel import FlywheelStudy
+    from rotcyl.pneumatics.opmap import OperatingMap
+    from rotcyl.pneumatics.starting import StartingTorque
+    from rotcyl.pneumatics.tank_run import TankRun
+    from rotcyl.report import PaperCase
 
 
 def preset(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
@@ -145,3 +154,185 @@ def simulate(config: EngineConfig) -> Run:
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
     return Run(result, summary(result, extra), outcome)
+
+
+# --------------------------------------------------------------------------- the studies
+
+
+def _require_drive(config: EngineConfig, study: str, tank: bool = False) -> None:
+    """Refuse a config a compressed-air study cannot honour (one line, naming the key)."""
+    if config.pneumatics is None:
+        raise ConfigError(
+            f"{study} needs a [pneumatics] section: allowed is a compressed-air config "
+            "(e.g. rotcyl.preset('shop-air'))"
+        )
+    if tank and config.tank is None:
+        raise ConfigError(
+            f"{study} needs a [tank] section: allowed is a config with [pneumatics] and "
+            "[tank] (e.g. rotcyl.preset('pneumobil'))"
+        )
+
+
+def _require_rigid(config: EngineConfig, study: str) -> None:
+    if config.simulation.model != "rigid":
+        raise ConfigError(
+            f"simulation.model = {config.simulation.model!r} is invalid for {study}: allowed "
+            "is 'rigid' (its cycle analysis runs on the rigid model; simulate() runs the "
+            "drive on the elastic model)"
+        )
+
+
+def _refuse_drive(config: EngineConfig, study: str) -> None:
+    if config.pneumatics is not None:
+        raise ConfigError(
+            f"[pneumatics] is not supported by {study}: allowed is a config without "
+            "[pneumatics] and [tank] (simulate() runs the compressed-air drive)"
+        )
+
+
+def compare(config: EngineConfig) -> Comparison:
+    """The rigid (Lagrange) and the multibody (Exudyn) model on one config, compared.
+
+    Raises
+    ------
+    ConfigError
+        A config with ``[pneumatics]`` (the multibody model has no air drive).
+    """
+    from rotcyl.compare import compare as _compare
+
+    _refuse_drive(config, "compare()")
+    return _compare(config)
+
+
+def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesStudy:
+    """Natural frequencies (Floquet), damping, mode shapes and the Campbell diagram.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        At least one finite ``[stiffness]``; the modes at ``initial.omega_block``.
+    speeds : sequence of float, optional
+        Block speeds of the Campbell diagram [rad/s]; default 0 to past the first 1x
+        critical speed.
+    """
+    from rotcyl.elastic.modes import modes as _modes
+
+    _refuse_drive(config, "modes()")
+    return _modes(config, speeds)
+
+
+def operating_map(
+    config: EngineConfig,
+    speeds: Sequence[float],
+    pressures: Sequence[float],
+    *,
+    workers: int | None = None,
+    tol: float = 1e-4,
+    max_cycles: int = 40,
+    progress: bool = False,
+) -> OperatingMap:
+    """Cyclic steady states over every block speed [rad/s] and supply pressure [Pa abs].
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]``, ``simulation.model = "rigid"``.
+    speeds, pressures : sequence of float
+        The grid; speeds > 0, pressures above ``pneumatics.ambient_pressure``.
+    workers : int, optional
+        Processes (default one per CPU core; 1 runs in this process).
+    tol : float
+        Cyclic steady state: relative change of the indicated work and the air mass of a
+        revolution [-].
+    max_cycles : int
+        Revolutions per point at most.
+    progress : bool
+        A progress bar on stderr.
+    """
+    from rotcyl.pneumatics.opmap import operating_map as _map
+
+    _require_drive(config, "operating_map()")
+    _require_rigid(config, "operating_map()")
+    return _map(
+        config,
+        speeds,
+        pressures,
+        workers=workers,
+        tol=tol,
+        max_cycles=max_cycles,
+        progress=progress,
+    )
+
+
+def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> FlywheelStudy:
+    """The flywheel that holds the speed fluctuation to ``cs``, verified by a free run.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]``, ``simulation.model = "rigid"``.
+    cs : float
+        Target speed-fluctuation coefficient (w_max - w_min) / w_mean [-].
+    speed : float, optional
+        Operating block speed [rad/s]; default the steady running speed under the load.
+    """
+    from rotcyl.pneumatics.flywheel import flywheel_study
+
+    _require_drive(config, "flywheel()")
+    _require_rigid(config, "flywheel()")
+    return flywheel_study(config, cs, speed)
+
+
+def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averaged") -> TankRun:
+    """The run on the config's ``[tank]`` to depletion or a stall.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` and ``[tank]``, ``simulation.model = "rigid"``.
+    method : {"averaged", "full"}
+        Cycle-averaged tank balance (fast) or the full coupled simulation.
+    """
+    from rotcyl.pneumatics.tank_run import tank_run as _tank
+
+    _require_drive(config, "tank_run()", tank=True)
+    _require_rigid(config, "tank_run()")
+    return _tank(config, method=method)
+
+
+def starting_torque(
+    config: EngineConfig,
+    pressure: float | None = None,
+    points: int = 721,
+    closed: Literal["ambient", "isothermal"] = "ambient",
+) -> StartingTorque:
+    """The air's static torque against block angle, the load at rest and the no-start bands.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]``.
+    pressure : float, optional
+        Absolute supply pressure [Pa]; default ``pneumatics.supply_pressure``.
+    points : int
+        Block angles over one revolution.
+    closed : {"ambient", "isothermal"}
+        Pressure of a chamber with both ports shut.
+    """
+    from rotcyl.pneumatics.starting import starting_torque as _start
+
+    _require_drive(config, "starting_torque()")
+    return _start(config, pressure=pressure, points=points, closed=closed)
+
+
+def paper(with_multibody: bool = True) -> PaperCase:
+    """The paper case end to end (the ``paper`` preset): what ``rotcyl paper`` reports.
+
+    Parameters
+    ----------
+    with_multibody : bool
+        Also run the independent multibody model beside the Lagrange model.
+    """
+    from rotcyl.report import paper as _paper
+
+    return _paper(with_multibody)

@@ -9,12 +9,14 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import re
 import signal
 import sys
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
+from rotcyl import api
 from rotcyl.parameters import (
     SYMBOL_TABLE,
     ConfigError,
@@ -24,7 +26,7 @@ from rotcyl.parameters import (
     preset_names,
     preset_text,
 )
-from rotcyl.results import OutputError, SimulationResult
+from rotcyl.results import OutputError, Run
 
 
 class Interrupted(KeyboardInterrupt):
@@ -98,149 +100,45 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def _run_model(config: EngineConfig) -> SimulationResult:
-    model = config.simulation.model
-    if model == "rigid":
-        from rotcyl.simulate import simulate_rigid
-
-        return simulate_rigid(config)
-    if model == "mbs":
-        from rotcyl.mbs import simulate_mbs
-
-        return simulate_mbs(config)
-    if model == "elastic":
-        from rotcyl.elastic.simulate import simulate_elastic
-
-        return simulate_elastic(config)
-    raise ConfigError(f"simulation.model = {model!r} is invalid")  # pragma: no cover
+def _simulate_message(run: Run, out: str) -> str:
+    """The lines ``rotcyl simulate`` prints: the run, and for the air drive its outcome."""
+    lines = [
+        f"{run.model} run of {float(run.t[-1]):g} s written to {out} "
+        f"(energy balance residual {run.energy_balance_residual():.2e})"
+    ]
+    if run.config.pneumatics is None:
+        return lines[0]
+    if run.outcome.stalled:
+        reason = run.outcome.stall_reason or "the block speed fell to zero"
+        lines.append(f"stalled at t = {run.outcome.stall_time:g} s: {reason}")
+    cycle = run.summary["cycle"]
+    if cycle["complete"]:
+        efficiency = cycle.get("exergy_efficiency")
+        shown = (
+            f"exergy efficiency {efficiency:.3g}"
+            if efficiency is not None
+            else f"no efficiency ({cycle.get('efficiency_reason') or 'not steady'})"
+        )
+        lines.append(
+            f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
+            f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
+            f"air {cycle['free_air_consumption']:.4g} NL/min, {shown}"
+        )
+    else:
+        lines.append("no complete revolution: no cycle metrics")
+    return "\n".join(lines)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
-    from rotcyl import plotting
-    from rotcyl.results import summary, write_json, write_timeseries
-
     config = _load(args)
-    if config.pneumatics is not None:
-        return _simulate_pneumatic(config, args)
     with _output(args, config, [args.config]) as tmp:
-        result = _run_model(config)
-        write_timeseries(tmp / "timeseries.csv", result)
-        write_json(tmp / "summary.json", summary(result))
-        plotting.write_run_figures(result, tmp / "figures")
-    residual = result.energy_balance_residual()
-    print(
-        f"{result.model} run of {config.simulation.t_end:g} s written to {args.out} "
-        f"(energy balance residual {residual:.2e})"
-    )
-    return 0
-
-
-def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
-    """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
-    from rotcyl.pneumatics.cycle import cycle_metrics
-
-    pn, tank = config.pneumatics, config.tank
-    assert pn is not None
-    supply = tank.regulator_pressure if tank is not None else None
-    try:
-        metrics = cycle_metrics(result, pn, supply_pressure=supply)
-    except ValueError as exc:
-        return {"complete": False, "reason": f"no complete revolution in the run ({exc})"}
-    return {"complete": True, **metrics.to_dict()}
-
-
-def _simulate_pneumatic(config: EngineConfig, args: argparse.Namespace) -> int:
-    """``rotcyl simulate`` of a config with ``[pneumatics]``: the coupled compressed-air run."""
-    from rotcyl import plotting
-    from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
-    from rotcyl.results import summary, write_json, write_timeseries
-
-    assert config.pneumatics is not None
-    out = args.out
-    with _output(args, config, [args.config]) as tmp:
-        result = simulate_pneumatic(config, config.pneumatics, config.tank)
-        cycle = _pneumatic_cycle(forward_part(result), config)
-        stalled = bool(result.solver.get("stalled"))
-        extra = {"stalled": stalled, "cycle": cycle}
-        if config.tank is not None:
-            extra["depleted"] = bool(result.solver.get("depleted"))
-        write_timeseries(tmp / "timeseries.csv", result)
-        write_json(tmp / "summary.json", summary(result, extra))
-        plotting.write_run_figures(result, tmp / "figures")
-        plotting.write_pneumatic_figures(result, tmp / "figures")
-    residual = result.energy_balance_residual()
-    t_last = float(result.t[-1])
-    print(
-        f"{result.model} run of {t_last:g} s written to {out} "
-        f"(energy balance residual {residual:.2e})"
-    )
-    if stalled:
-        reason = result.solver.get("stall_reason", "the block speed fell to zero")
-        print(f"stalled at t = {result.solver.get('stall_time'):g} s: {reason}")
-    if cycle["complete"]:
-        print(
-            f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
-            f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
-            f"air {cycle['free_air_consumption']:.4g} NL/min, "
-            f"isothermal efficiency {cycle['isothermal_efficiency']:.3g}"
-        )
-    else:
-        print("no complete revolution: no cycle metrics")
-    return 0
-
-
-def _refuse_pneumatics(config: EngineConfig, command: str) -> None:
-    if config.pneumatics is not None:
-        raise ConfigError(
-            f"[pneumatics] is not supported by 'rotcyl {command}': allowed is a config "
-            "without [pneumatics] and [tank] (run the compressed-air drive with 'rotcyl simulate')"
-        )
-
-
-def _require_pneumatics(config: EngineConfig, command: str, tank: bool = False) -> None:
-    if config.pneumatics is None:
-        raise ConfigError(
-            f"'rotcyl {command}' needs a [pneumatics] section: allowed is a compressed-air "
-            "config (see 'rotcyl show-config shop-air')"
-        )
-    if tank and config.tank is None:
-        raise ConfigError(
-            f"'rotcyl {command}' needs a [tank] section: allowed is a config with [pneumatics] "
-            "and [tank] (see 'rotcyl show-config pneumobil')"
-        )
-
-
-def _run_drive_command(
-    args: argparse.Namespace,
-    command: str,
-    write: Any,
-    *,
-    tank: bool = False,
-    rigid: bool = True,
-    **options: Any,
-) -> int:
-    """Load the config of a compressed-air command, write its outputs atomically, print its line.
-
-    ``write(config, folder, **options)`` returns the command's summary with its ``message``.
-    ``rigid``: the command's cycle analysis runs on the rigid model, so another
-    ``simulation.model`` is refused rather than silently replaced.
-    """
-    config = _load(args)
-    _require_pneumatics(config, command, tank=tank)
-    if rigid and config.simulation.model != "rigid":
-        raise ConfigError(
-            f"simulation.model = {config.simulation.model!r} is invalid for 'rotcyl {command}': "
-            "allowed is 'rigid' (its cycle analysis runs on the rigid model; "
-            "'rotcyl simulate' runs the drive on the elastic model)"
-        )
-    with _output(args, config, [args.config]) as tmp:
-        doc = write(config, tmp, **options)
-    print(doc["message"])
+        run = api.simulate(config)
+        run.write_into(tmp)
+    print(_simulate_message(run, args.out))
     return 0
 
 
 def _cmd_map(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.opmap_output import write_map
     from rotcyl.ranges import parse_range
 
     speeds = parse_range(
@@ -260,64 +158,64 @@ def _cmd_map(args: argparse.Namespace) -> int:
             f"{speeds.size * pressures.size} points: allowed are at most --max-points "
             f"{args.max_points} (raise it to run a larger map)"
         )
-    return _run_drive_command(
-        args,
-        "map",
-        write_map,
-        speeds=speeds,
-        pressures=pressures,
-        workers=args.workers,
-        tol=args.tol,
-        progress=not args.no_progress,
-    )
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.operating_map(
+            config,
+            speeds,
+            pressures,
+            workers=args.workers,
+            tol=args.tol,
+            progress=not args.no_progress,
+        )
+        result.write_into(tmp)
+    print(result.message)
+    return 0
 
 
 def _cmd_flywheel(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.flywheel_output import write_flywheel
-
-    return _run_drive_command(args, "flywheel", write_flywheel, cs=args.cs, speed=args.speed)
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.flywheel(config, args.cs, args.speed)
+        result.write_into(tmp)
+    print(result.message)
+    return 0
 
 
 def _cmd_tank(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.tank_run import write_tank
-
-    return _run_drive_command(args, "tank", write_tank, tank=True, method=args.method)
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.tank_run(config, method=args.method)
+        result.write_into(tmp)
+    print(result.message)
+    return 0
 
 
 def _cmd_starting_torque(args: argparse.Namespace) -> int:
-    from rotcyl.pneumatics.starting import write_starting_torque
-
-    return _run_drive_command(
-        args,
-        "starting-torque",
-        write_starting_torque,
-        rigid=False,
-        pressure=args.pressure,
-        points=args.points,
-        closed=args.closed,
-    )
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.starting_torque(
+            config, pressure=args.pressure, points=args.points, closed=args.closed
+        )
+        result.write_into(tmp)
+    print(result.message)
+    return 0
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from rotcyl.compare import run_compare
-
     config = _load(args)
-    _refuse_pneumatics(config, "compare")
     with _output(args, config, [args.config]) as tmp:
-        doc = run_compare(config, tmp)
-    worst = doc["signals"]["omega_block"]["max_relative_difference"]
-    print(
-        f"rigid vs mbs written to {Path(args.out) / 'comparison.md'} "
-        f"(block speed max relative difference {worst:.1e})"
-    )
+        result = api.compare(config)
+        result.write_into(tmp)
+    head, _, tail = result.message.partition(" (")
+    print(f"{head} written to {Path(args.out) / 'comparison.md'} ({tail}")
     return 0
 
 
 def _cmd_paper(args: argparse.Namespace) -> int:
-    from rotcyl.report import run_paper
-
     with _output(args, preset_config("paper")) as tmp:
-        run_paper(tmp)
+        result = api.paper()
+        result.write_into(tmp)
     print(f"paper report written to {Path(args.out) / 'report.md'}")
     return 0
 
@@ -437,18 +335,14 @@ def _derive_pneumatic(args: argparse.Namespace) -> int:
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
-    from rotcyl.elastic.modes import parse_speeds, write_modes
+    from rotcyl.elastic.modes import parse_speeds
 
     speeds = parse_speeds(args.speeds) if args.speeds is not None else None
     config = _load(args)
-    _refuse_pneumatics(config, "modes")
     with _output(args, config, [args.config]) as tmp:
-        doc = write_modes(config, tmp, speeds)
-    freqs = ", ".join(f"{m['frequency_hz']:.4g} Hz ({m['spring']})" for m in doc["modes"])
-    print(
-        f"modes at {doc['speed_rad_s']:g} rad/s: {freqs}; "
-        f"{len(doc['critical_speeds'])} critical speeds; written to {args.out}"
-    )
+        result = api.modes(config, speeds)
+        result.write_into(tmp)
+    print(f"{result.message}; written to {args.out}")
     return 0
 
 
@@ -690,6 +584,29 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: The Python parameter of each command's option, as the library's messages name them.
+FLAGS: dict[str, tuple[str, ...]] = {
+    "map": ("speeds", "pressures", "workers", "tol"),
+    "flywheel": ("cs", "speed"),
+    "tank": ("method",),
+    "starting-torque": ("pressure", "points", "closed"),
+    "modes": ("speeds",),
+}
+
+
+def as_flags(message: str, command: str | None) -> str:
+    """A library message in the command line's words: ``tol = 0.0 ...`` -> ``--tol 0.0 ...``.
+
+    Only a message that starts with one of the command's parameters is changed (an
+    element index such as ``speeds[1]`` is kept).
+    """
+    names = FLAGS.get(command or "", ())
+    if not names:
+        return message
+    pattern = re.compile(rf"^({'|'.join(names)})(\[\d+\])? = ")
+    return pattern.sub(lambda m: f"--{m[1]}{m[2] or ''} ", message, count=1)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code."""
     from rotcyl.mplconfig import matplotlib_config_dir
@@ -697,16 +614,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     matplotlib_config_dir()  # before any command's figures import Matplotlib
     parser = build_parser()
     argv = list(sys.argv[1:] if argv is None else argv)
+    command = None
     try:
         with _signals_raise():
             args = parser.parse_args(argv)
             args.argv = argv
+            command = args.command
             return int(args.func(args))
     except KeyboardInterrupt as exc:
         signum = getattr(exc, "signum", signal.SIGINT)
         print(f"rotcyl: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + int(signum)
-    except (ConfigError, OutputError) as exc:
+    except ConfigError as exc:
+        print(f"rotcyl: error: {as_flags(str(exc), command)}", file=sys.stderr)
+        return 2
+    except OutputError as exc:
         print(f"rotcyl: error: {exc}", file=sys.stderr)
         return 2
     except RuntimeError as exc:

@@ -31,7 +31,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 FloatArray = NDArray[np.float64]
 
-#: Columns every timeseries.csv starts with, in this order (INTERFACE.md).
+#: Columns every timeseries.csv starts with, in this order (docs/conventions.md, section 7).
 BASE_COLUMNS: tuple[str, ...] = (
     "t",
     "phi_block",
@@ -210,7 +210,7 @@ def version() -> str:
 
 
 def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """The summary.json document of one run (INTERFACE.md)."""
+    """The summary.json document of one run (docs/conventions.md, section 7)."""
     out: dict[str, Any] = {
         "rotcyl_version": version(),
         "model": result.model,
