@@ -322,19 +322,21 @@ def test_last_revolution_is_sampled_densely_from_the_solver() -> None:
     res = simulate_pneumatic(config, pn, t_end=1.0, output_dt=1e-3)
     dense = res.last_revolution
     assert dense is not None
-    coarse = res.t >= dense["t"][0]
-    assert dense["t"].size == 721 > 10 * np.count_nonzero(coarse)
-    span = dense["phi_block"][-1] - dense["phi_block"][0]
+    assert dense["t"][0] in res.t  # the restart state, then the revolution
+    loop = {name: values[1:] for name, values in dense.items()}
+    coarse = res.t >= loop["t"][0]
+    assert loop["t"].size == 721 > 10 * np.count_nonzero(coarse)
+    span = loop["phi_block"][-1] - loop["phi_block"][0]
     assert span == pytest.approx(2.0 * math.pi, abs=1e-6)
-    assert dense["t"][-1] == res.t[-1]
-    assert dense["p1"][-1] == pytest.approx(res["p1"][-1], rel=1e-5)  # same run, restarted
-    t_a, t_b = dense["t"][0], dense["t"][-1]
+    assert loop["t"][-1] == res.t[-1]
+    assert loop["p1"][-1] == pytest.approx(res["p1"][-1], rel=1e-5)  # same run, restarted
+    t_a, t_b = loop["t"][0], loop["t"][-1]
     pa = pn.ambient_pressure
     work = sum(
         np.interp(t_b, res.t, res[f"work_indicated{i}"])
         - np.interp(t_a, res.t, res[f"work_indicated{i}"])
         for i in (1, 2)
     )
-    loop = sum(np.trapezoid(dense[f"p{i}"] - pa, dense[f"V{i}"]) for i in (1, 2))
-    assert loop == pytest.approx(work, rel=1e-4)
+    area = sum(np.trapezoid(loop[f"p{i}"] - pa, loop[f"V{i}"]) for i in (1, 2))
+    assert area == pytest.approx(work, rel=1e-4)
     assert forward_part(res).last_revolution is dense

@@ -36,6 +36,11 @@ Both are reported only for a cycle that means something (otherwise None, with
   |W_ind|. A run speeding up or slowing down (a stall) converts kinetic energy, which
   no efficiency of the air should count (a run decelerating into a stall gave
   η_iso = 2.81). ``steady`` and ``mechanical_energy_change`` say how it was judged.
+  With a flywheel ΔE_mech is a few parts per million of E_kin, so the ends of the
+  revolution must be sharp: the last revolution of a free run is read from its dense
+  samples (``PneumaticResult.last_revolution``, 721 over the revolution), any other
+  revolution from the output samples by cubic interpolation (on shop-air at
+  270 rad/s and a 1 ms grid that reads ΔE_mech to about ±6e-4 W_ind).
 * air used: m_air > ``AIR_MASS_FLOOR`` (1e-6) × ρ(p_s, T_s) V_swept (a millionth of the
   supply air of one chamber fill); with less, the ratio is 0/0 (a run without air flow
   gave 1.2e12).
@@ -58,6 +63,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.parameters import EngineConfig
 from rotcyl.pneumatics import flow
@@ -139,7 +145,58 @@ class CycleMetrics:
 
 
 def _at(result: SimulationResult, name: str, t: float) -> float:
-    return float(np.interp(t, result.t, result[name]))
+    """Column ``name`` at time ``t`` [s]: the cubic through the four nearest samples.
+
+    Exact at a sample. Between samples its error is O(h^4): the steadiness test compares
+    a change of the kinetic energy with 1e-3 of the indicated work, a few parts per
+    million of the kinetic energy of a flywheel engine, which linear interpolation at a
+    1 ms output grid misses by more than the tolerance.
+    """
+    times, values = result.t, result[name]
+    n = times.size
+    i = int(np.searchsorted(times, t, side="right")) - 1
+    if n < 4:
+        return float(np.interp(t, times, values))
+    if 0 <= i < n and times[i] == t:
+        return float(values[i])
+    lo = min(max(i - 1, 0), n - 4)
+    nodes, data = times[lo : lo + 4], values[lo : lo + 4]
+    total = 0.0
+    for j in range(4):
+        weight = 1.0
+        for k in range(4):
+            if k != j:
+                weight *= (t - nodes[k]) / (nodes[j] - nodes[k])
+        total += weight * float(data[j])
+    return total
+
+
+def _phi_at(result: SimulationResult, t: float) -> float:
+    """Block angle [rad] at time ``t`` [s] on the cubic Hermite interpolant (φ' = ω)."""
+    times, phi = result.t, result["phi_block"]
+    i = int(np.searchsorted(times, t, side="right")) - 1
+    if 0 <= i < times.size and times[i] == t:
+        return float(phi[i])
+    i = min(max(i, 0), times.size - 2)
+    pair = slice(i, i + 2)
+    return float(CubicHermiteSpline(times[pair], phi[pair], result["omega_block"][pair])(t))
+
+
+def _time_at_angle(result: SimulationResult, angle: float) -> float:
+    """The time [s] at which the block reaches ``angle`` [rad] (φ increasing).
+
+    The root of the cubic Hermite interpolant of φ(t) with φ' = ω on the bracketing
+    samples (O(h^4), as :func:`_at`).
+    """
+    t, phi = result.t, result["phi_block"]
+    j = int(np.searchsorted(phi, angle, side="left"))
+    if j < phi.size and phi[j] == angle:
+        return float(t[j])
+    j = min(max(j, 1), phi.size - 1)
+    omega = result["omega_block"][j - 1 : j + 1]
+    spline = CubicHermiteSpline(t[j - 1 : j + 1], phi[j - 1 : j + 1], omega)
+    roots = [r for r in spline.solve(angle, extrapolate=False) if t[j - 1] <= r <= t[j]]
+    return float(roots[0]) if roots else float(np.interp(angle, phi, t))
 
 
 def cycle_metrics(
@@ -159,7 +216,9 @@ def cycle_metrics(
     pneumatics : Pneumatics
         Its drive (ambient and supply state for the efficiency).
     t_start : float, optional
-        Start of the revolution [s]; default the start of the last full revolution.
+        Start of the revolution [s]; default the start of the last full revolution,
+        from the run's dense samples of it where it has them
+        (:attr:`rotcyl.pneumatics.run.PneumaticResult.last_revolution`).
     supply_pressure, supply_temperature : float, optional
         Supply state of the efficiency's exergy [Pa], [K]; default the section's, or for
         a run on a tank the regulator outlet (columns ``p_supply``, ``T_supply``) at the
@@ -176,16 +235,22 @@ def cycle_metrics(
     ValueError
         When the run holds no full revolution after ``t_start``.
     """
+    dense = getattr(result, "last_revolution_result", None)
+    if t_start is None and dense is not None and result.last_revolution is not None:
+        # the run's last revolution sampled densely from the solver: no interpolation
+        # between output samples at its ends (see the module docstring)
+        result = dense()
     t, phi = result.t, result["phi_block"]
     if t_start is None:
         target = phi[-1] - 2.0 * math.pi
         if target < phi[0] or not np.all(np.diff(phi) >= 0.0):
             raise ValueError("the run holds no full forward revolution")
-        t_start = float(np.interp(target, phi, t))
-    phi_a = _at(result, "phi_block", t_start)
+        t_start, phi_a = _time_at_angle(result, target), float(target)
+    else:
+        phi_a = _phi_at(result, t_start)
     if phi[-1] < phi_a + 2.0 * math.pi - 1e-9:
         raise ValueError(f"no full revolution after t = {t_start:g} s")
-    t_end = float(np.interp(phi_a + 2.0 * math.pi, phi, t))
+    t_end = _time_at_angle(result, phi_a + 2.0 * math.pi)
 
     def delta(name: str) -> float:
         return _at(result, name, t_end) - _at(result, name, t_start)

@@ -29,19 +29,6 @@ from rotcyl.pneumatics.engine import (
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.simulate import SolverError
 
-#: Columns of :attr:`PneumaticResult.last_revolution`.
-DENSE_COLUMNS: tuple[str, ...] = (
-    "phi_block",
-    "omega_block",
-    "V1",
-    "V2",
-    "p1",
-    "p2",
-    "T1",
-    "T2",
-    "torque_pneumatic",
-)
-
 
 @dataclasses.dataclass(frozen=True)
 class PneumaticResult(SimulationResult):
@@ -50,14 +37,23 @@ class PneumaticResult(SimulationResult):
     Attributes
     ----------
     last_revolution : dict of str to ndarray, or None
-        The last full forward revolution of the block, ``"t"`` [s] and the
-        :data:`DENSE_COLUMNS` (SI), at ``last_revolution_samples + 1`` instants uniform in
-        time from its start to the end of the run, from the solver's continuous
-        solution (see :func:`simulate_pneumatic`); None when the run holds no full
-        revolution in its last segment. Not written to ``timeseries.csv``.
+        The last full forward revolution of the block: ``"t"`` [s] and every column of
+        the run (SI), at the run's output sample just before the revolution and then
+        ``last_revolution_samples + 1`` instants uniform in time from its start to the
+        end of the run, from the solver's continuous solution (see
+        :func:`dense_last_revolution`); None when the run's last segment holds no full
+        revolution. Not written to ``timeseries.csv``. The p–V loop of the last
+        revolution is ``last_revolution["V1"][1:]``, ``["p1"][1:]`` (and 2).
     """
 
     last_revolution: dict[str, FloatArray] | None = None
+
+    def last_revolution_result(self) -> PneumaticResult | None:
+        """The dense last revolution as a run of its own (None without one)."""
+        dense = self.last_revolution
+        if dense is None:
+            return None
+        return dataclasses.replace(self, t=dense["t"], columns=dict(dense), last_revolution=None)
 
 
 def sampled_states(
@@ -180,7 +176,7 @@ def dense_last_revolution(
 
     The run is integrated again from its last sample at or before the start of the last
     revolution (a state of the run, so the two agree to the solver tolerance) to its end,
-    with ``samples`` + 1 output instants over the revolution. ``solve_ivp`` evaluates its
+    with that sample and ``samples`` + 1 instants over the revolution. ``solve_ivp`` evaluates its
     continuous (dense) solution there: the steps are the solver's, not shortened, so
     this costs one revolution of integration.
 
@@ -200,7 +196,7 @@ def dense_last_revolution(
     Returns
     -------
     dict or None
-        ``"t"`` and :data:`DENSE_COLUMNS`; None when the segment holds no full forward
+        ``"t"`` and every column of the run; None when the segment holds no full forward
         revolution.
     """
     if segment.mode == "held" or segment.t.size < 2:
@@ -222,9 +218,11 @@ def dense_last_revolution(
     roots = [r for r in hermite.solve(target) if segment.t[k] <= r <= segment.t[j]]
     t_a = float(roots[0]) if roots else float(np.interp(target, phi[k:], segment.t[k:]))
     t_end = float(segment.t[-1])
-    t_eval = np.linspace(t_a, t_end, samples + 1)
-    t_eval[-1] = t_end
-    t_eval = t_eval[t_eval > segment.t[k]]
+    grid = np.linspace(t_a, t_end, samples + 1)
+    grid[-1] = t_end
+    # the restart state first: the re-integrated revolution, whose end differs from the
+    # run's by the solver tolerance, then starts inside the samples
+    t_eval = np.concatenate([[segment.t[k]], grid[grid > segment.t[k]]])
     seg, _, _ = engine.integrate(
         segment.y[:, k].copy(),
         (float(segment.t[k]), t_end),
@@ -235,7 +233,7 @@ def dense_last_revolution(
     t, y, diags = sampled_states(engine, [seg])
     columns = engine.mechanical_columns(t, y, diags)
     columns.update(pneumatic_columns(engine, y, diags))
-    return {"t": t, **{name: columns[name] for name in DENSE_COLUMNS}}
+    return {"t": t, **columns}
 
 
 def forward_part(result: SimulationResult) -> SimulationResult:
