@@ -340,3 +340,22 @@ def test_last_revolution_is_sampled_densely_from_the_solver() -> None:
     area = sum(np.trapezoid(loop[f"p{i}"] - pa, loop[f"V{i}"]) for i in (1, 2))
     assert area == pytest.approx(work, rel=1e-4)
     assert forward_part(res).last_revolution is dense
+
+
+def test_cli_refuses_a_supply_in_the_two_phase_region_with_exit_2(tmp_path, capsys) -> None:
+    from helpers import run, write_config
+
+    cfg = write_config(tmp_path, 'preset = "shop-air"\n[pneumatics]\ngas = "coolprop"\n')
+    code, out, err = run(
+        capsys,
+        "simulate",
+        str(cfg),
+        "--out",
+        str(tmp_path / "out"),
+        "--set",
+        "pneumatics.supply_temperature=100",
+    )
+    assert code == 2 and out == ""
+    line = err.strip()
+    assert "\n" not in line and "pneumatics.supply_temperature" in line and "dew" in line
+    assert not (tmp_path / "out").exists()
