@@ -199,3 +199,22 @@ def test_short_run_piston_velocity_is_drawn_whole(paper_config: EngineConfig) ->
     (axis,) = plotting.plot_piston_velocity(result(paper_config)).axes  # 6.4 revolutions
     np.testing.assert_array_equal(axis.get_lines()[0].get_xdata(), T)
     assert "last" not in axis.get_title()
+
+
+def test_pv_loop_of_a_fast_run_is_drawn_from_the_dense_last_revolution() -> None:
+    """A 1 ms output grid gives ~26 points per revolution at 240 rad/s; the bold loop is
+    drawn from the run's dense samples of its last revolution (720 intervals)."""
+    from rotcyl import api
+    from rotcyl.plotting import plot_pv_diagram
+
+    run = api.simulate(api.preset("shop-air", ["simulation.t_end=0.5"]))
+    dense = run.result.last_revolution
+    assert dense is not None
+    fig = plot_pv_diagram(run.result)
+    bold = [line for line in fig.axes[0].get_lines() if line.get_linewidth() > 1.0]
+    assert len(bold) == 2
+    for i, line in enumerate(bold, start=1):
+        x, y = line.get_data()
+        assert len(x) == len(dense["t"]) - 1 >= 720
+        np.testing.assert_allclose(x, 1e6 * dense[f"V{i}"][1:], rtol=1e-15)
+        np.testing.assert_allclose(y, 1e-5 * dense[f"p{i}"][1:], rtol=1e-15)

@@ -77,7 +77,7 @@ def test_cli_writes_the_starting_torque(capsys, tmp_path) -> None:
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["--pressure", "9e4"], "pressure = 90000"),
+        (["--pressure", "9e4"], "--pressure 90000"),
         (["--points", "3"], "--points"),
         (["--closed", "vacuum"], "--closed"),
     ],

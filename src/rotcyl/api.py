@@ -91,11 +91,10 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
     """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
     from rotcyl.pneumatics.cycle import cycle_metrics
 
-    pn, tank = config.pneumatics, config.tank
+    pn = config.pneumatics
     assert pn is not None
-    supply = tank.regulator_pressure if tank is not None else None
     try:
-        metrics = cycle_metrics(result, pn, supply_pressure=supply)
+        metrics = cycle_metrics(result, pn)
     except ValueError as exc:
         return {"complete": False, "reason": f"no complete revolution in the run ({exc})"}
     return {"complete": True, **metrics.to_dict()}

@@ -282,15 +282,27 @@ def _last_revolution(result: SimulationResult) -> np.ndarray:
     return last
 
 
+def _last_revolution_columns(result: SimulationResult, names: Sequence[str]) -> list[np.ndarray]:
+    """``names`` over the last full revolution: its dense samples from the solver when the
+    run kept them (``PneumaticResult.last_revolution``, whose entry 0 is the restart sample
+    before the revolution), else the output samples of that revolution."""
+    dense = getattr(result, "last_revolution", None)
+    if dense is not None:
+        return [np.asarray(dense[n])[1:] for n in names]
+    last = _last_revolution(result)
+    return [np.asarray(result[n])[last] for n in names]
+
+
 def plot_pv_diagram(result: SimulationResult) -> Figure:
-    """p–V diagram of each chamber: the whole run pale, its last full revolution bold."""
+    """p–V diagram of each chamber: the whole run pale, its last full revolution bold (from
+    the solver's dense samples of that revolution when the run kept them)."""
     fig = Figure(figsize=(7.0, 4.8), layout="constrained")
     axis = fig.subplots()
-    last = _last_revolution(result)
     for i, color in ((1, "C0"), (2, "C1")):
         v, p = 1e6 * result[f"V{i}"], 1e-5 * result[f"p{i}"]
         axis.plot(v, p, color=color, lw=0.6, alpha=0.3)
-        axis.plot(v[last], p[last], color=color, lw=1.6, label=f"chamber {i} (last revolution)")
+        lv, lp = _last_revolution_columns(result, (f"V{i}", f"p{i}"))
+        axis.plot(1e6 * lv, 1e-5 * lp, color=color, lw=1.6, label=f"chamber {i} (last revolution)")
     axis.set_xlabel("chamber volume [cm$^3$]")
     axis.set_ylabel("pressure, absolute [bar]")
     axis.set_title("p–V diagram per chamber")
@@ -305,10 +317,11 @@ def plot_torque_angle(result: SimulationResult) -> Figure:
     axis = fig.subplots()
     angle = np.degrees(np.mod(result["phi_block"], 2.0 * np.pi))
     torque = result["torque_pneumatic"]
-    last = _last_revolution(result)
     axis.plot(angle, torque, ".", ms=1.0, color="0.7", label="whole run")
-    order = np.argsort(angle[last])
-    axis.plot(angle[last][order], torque[last][order], color="C3", lw=1.4, label="last revolution")
+    phi_last, torque_last = _last_revolution_columns(result, ("phi_block", "torque_pneumatic"))
+    angle_last = np.degrees(np.mod(phi_last, 2.0 * np.pi))
+    order = np.argsort(angle_last)
+    axis.plot(angle_last[order], torque_last[order], color="C3", lw=1.4, label="last revolution")
     axis.axhline(0.0, color="k", lw=0.6)
     axis.set_xlabel("block angle [deg] (0 = TDC of cylinder 1)")
     axis.set_ylabel("pneumatic torque [N m]")
