@@ -408,8 +408,18 @@ def _check_keys(data: Mapping[str, Any]) -> None:
                     hint = _suggest(sub, everywhere) or _suggest(f"{key}.{sub}", everywhere)
                 raise ConfigError(
                     f"unknown key {key_text(key, sub)}{hint} "
-                    f"(allowed in [{key}]: {', '.join(fields)})"
+                    f"(allowed in [{key}]: {_names(fields)})"
                 )
+
+
+def _names(names: list[str], budget: int = 200) -> str:
+    """``a, b, c`` cut after about ``budget`` characters, saying how many are left out."""
+    shown: list[str] = []
+    for i, name in enumerate(names):
+        if shown and len(", ".join([*shown, name])) > budget:
+            return f"{', '.join(shown)}, ... {len(names) - i} more (see 'rotcyl show-config')"
+        shown.append(name)
+    return ", ".join(shown)
 
 
 #: Why a bound is where it is, added to the range of a key in a message.
