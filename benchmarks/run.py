@@ -36,9 +36,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench_mbs  # noqa: E402
 
-from rotcyl.numeric import RigidModel, load_derivation  # noqa: E402
 from rotcyl.parameters import preset_config  # noqa: E402
-from rotcyl.simulate import simulate_rigid  # noqa: E402
+from rotcyl.rigid.numeric import RigidModel, load_derivation  # noqa: E402
+from rotcyl.rigid.simulate import simulate_rigid  # noqa: E402
 
 OFFSET_CASE = ["geometry.piston_com_offset=0.05", "mass.piston_mass=30"]
 
@@ -90,7 +90,7 @@ def naive_derive() -> tuple[Callable[..., float], float]:
     start = time.perf_counter()
     import sympy as sp
 
-    from rotcyl.symbolic import derive_rigid
+    from rotcyl.rigid.derive import derive_rigid
 
     model = derive_rigid()
     accel = sp.lambdify(
@@ -132,11 +132,11 @@ def main() -> int:
 
     # 1. derivation
     cold_proc = subprocess_time(
-        [sys.executable, "-c", "from rotcyl.numeric import load_derivation as l; l()"], env
+        [sys.executable, "-c", "from rotcyl.rigid.numeric import load_derivation as l; l()"], env
     )
     warm_proc = min(
         subprocess_time(
-            [sys.executable, "-c", "from rotcyl.numeric import load_derivation as l; l()"], env
+            [sys.executable, "-c", "from rotcyl.rigid.numeric import load_derivation as l; l()"], env
         )
         for _ in range(3)
     )
@@ -250,9 +250,9 @@ def main() -> int:
 
 def bench_elastic() -> None:
     """Section 5: the steel paper case through the elastic model."""
-    from rotcyl.elastic.modes import campbell, modal_analysis
     from rotcyl.elastic.numeric import ElasticModel
     from rotcyl.elastic.simulate import simulate_elastic
+    from rotcyl.studies.modes import campbell, modal_analysis
 
     print()
     steel = preset_config("steel")
@@ -298,10 +298,10 @@ def bench_elastic() -> None:
 
 def bench_pneumatics() -> None:
     """Section 6: the shop-air compressed-air drive, one steady cycle and the operating map."""
-    from rotcyl.pneumatics.cycle import steady_cycle
-    from rotcyl.pneumatics.engine import PneumaticEngine
-    from rotcyl.pneumatics.opmap import operating_map
-    from rotcyl.pneumatics.shop_air import shop_air
+    from rotcyl.air.shop_air import shop_air
+    from rotcyl.coupled.cycle import steady_cycle
+    from rotcyl.coupled.engine import PneumaticEngine
+    from rotcyl.studies.opmap import operating_map
 
     print()
     config, pn = shop_air()

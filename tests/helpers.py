@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
+from rotcyl.air.config import Pneumatics
 from rotcyl.cli import main
-from rotcyl.pneumatics.config import Pneumatics
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:

@@ -19,10 +19,10 @@ import numpy as np
 import pytest
 
 import rotcyl.elastic.numeric as elastic_numeric
-import rotcyl.numeric as numeric
+import rotcyl.rigid.numeric as numeric
 from rotcyl.elastic.numeric import ElasticModel
-from rotcyl.numeric import RigidModel
 from rotcyl.parameters import ConfigError, preset_config
+from rotcyl.rigid.numeric import RigidModel
 
 #: Block angles at which the rebuilt models are compared with the good ones [rad].
 PHI = np.linspace(-3.0, 3.0, 13)

@@ -1,4 +1,4 @@
-"""Tests of the model-against-model comparison (``rotcyl.compare``).
+"""Tests of the model-against-model comparison (``rotcyl.studies.compare``).
 
 The synthetic oracles are built on the dyadic grid t = k / 1024 on [0, 1] s, on which the
 extrema of sin(2 pi t) and cos(2 pi t) are sampled exactly (t = 0, 1/4, 1/2):
@@ -21,10 +21,16 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from rotcyl import plotting
-from rotcyl.compare import TINY, ZERO_FRACTION, compare_results, comparison_markdown, run_compare
+from rotcyl.output import plotting
 from rotcyl.parameters import EngineConfig, preset_config
 from rotcyl.results import BASE_COLUMNS, SimulationResult, read_timeseries
+from rotcyl.studies.compare import (
+    TINY,
+    ZERO_FRACTION,
+    compare_results,
+    comparison_markdown,
+    run_compare,
+)
 
 TOP_KEYS = {
     "rotcyl_version",

@@ -17,8 +17,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from rotcyl.cli import main
+from rotcyl.cli.ranges import parse_range
 from rotcyl.parameters import ConfigError, build_config, load_config, preset_config, to_toml
-from rotcyl.ranges import parse_range
 from rotcyl.results import sample_times
 
 PAPER = 'preset = "paper"\n'
@@ -184,7 +184,7 @@ def test_set_with_a_newline_is_refused_not_truncated():
     # the text after the newline used to be parsed as a second TOML statement and dropped
     message = _message(load_config, None, ["initial.omega_block=30\nsimulation.t_end=5"])
     assert _is_safe_line(message)
-    assert "control character '\\n' at position 22" in message and "one --set per value" in message
+    assert "control character '\\n' at position 22" in message and "one override per value" in message
 
 
 @pytest.mark.parametrize(

@@ -9,8 +9,8 @@ import sympy as sp
 
 from rotcyl.elastic.derive import derive_deflection, derive_elastic
 from rotcyl.elastic.numeric import ElasticModel, load_deflection, load_derivation
-from rotcyl.numeric import RigidModel
 from rotcyl.parameters import SPRINGS, preset_config
+from rotcyl.rigid.numeric import RigidModel
 
 ALL = SPRINGS
 RNG = np.random.default_rng(7)

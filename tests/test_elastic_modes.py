@@ -9,10 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from rotcyl.elastic.modes import campbell, modal_analysis, parse_speeds
+from rotcyl.cli.ranges import parse_speeds
 from rotcyl.elastic.simulate import simulate_elastic
 from rotcyl.parameters import ConfigError, preset_config
 from rotcyl.results import dominant_frequency
+from rotcyl.studies.modes import campbell, modal_analysis
 
 R = 0.075 / 4
 #: Rigid reduced inertia of the paper's unit-mass engine, by hand (README).

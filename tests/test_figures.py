@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotcyl import plotting
+from rotcyl.output import plotting
 from rotcyl.parameters import EngineConfig
 from rotcyl.results import BASE_COLUMNS, SimulationResult
 
@@ -71,7 +71,7 @@ def test_read_only_home_prints_no_matplotlib_warning(tmp_path: Path) -> None:
     }
     env.update(HOME=str(home), TMPDIR=str(tmp))
     code = (
-        "import rotcyl.plotting as p\nimport matplotlib\n"
+        "import rotcyl.output.plotting as p\nimport matplotlib\n"
         "fig = p.Figure(); fig.subplots().plot([0, 1], [0, 1]); fig.text(0.5, 0.5, 'x')\n"
         f"fig.savefig({str(tmp_path / 'f.png')!r})\n"
         "print(matplotlib.get_configdir())\n"
@@ -105,8 +105,8 @@ def test_read_only_home_no_warning_from_any_command_figures(tmp_path: Path) -> N
         "import contextlib, io, rotcyl.cli\n"
         "with contextlib.redirect_stdout(io.StringIO()):\n"
         "    rotcyl.cli.main(['presets'])\n"
-        "import rotcyl.pneumatics.opmap_figures, rotcyl.pneumatics.flywheel_figures\n"
-        "import rotcyl.pneumatics.tank_run\n"
+        "import rotcyl.output.map_figures, rotcyl.output.flywheel_figures\n"
+        "import rotcyl.studies.tank.run\n"
     )
     proc = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120
@@ -117,7 +117,7 @@ def test_read_only_home_no_warning_from_any_command_figures(tmp_path: Path) -> N
 
 def test_config_dir_left_alone_when_set_or_writable(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
-    code = "import os, rotcyl.plotting; print(os.environ.get('MPLCONFIGDIR', '-'))"
+    code = "import os, rotcyl.output.plotting; print(os.environ.get('MPLCONFIGDIR', '-'))"
     mine = tmp_path / "mine"
     env_set = {**env, "MPLCONFIGDIR": str(mine), "HOME": str(tmp_path)}
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env_set)
@@ -205,7 +205,7 @@ def test_pv_loop_of_a_fast_run_is_drawn_from_the_dense_last_revolution() -> None
     """A 1 ms output grid gives ~26 points per revolution at 240 rad/s; the bold loop is
     drawn from the run's dense samples of its last revolution (720 intervals)."""
     from rotcyl import api
-    from rotcyl.plotting import plot_pv_diagram
+    from rotcyl.output.plotting import plot_pv_diagram
 
     run = api.simulate(api.preset("shop-air", ["simulation.t_end=0.5"]))
     dense = run.result.last_revolution

@@ -2,7 +2,7 @@
 
 The oracles are derived by hand in this file: the reduced inertia J(phi), the potential
 V(phi), the loop-closure kinematics and the 1-DOF equation of motion. Nothing is taken
-from ``rotcyl.symbolic`` or ``rotcyl.numeric``.
+from ``rotcyl.rigid.derive`` or ``rotcyl.rigid.numeric``.
 
     J(phi) = I_b + I_p + I_s + 4 I_c + ig^2 I_o1 + I_o2
              + m_p (4r^2 + 4 r e cos phi + e^2) + 4 r^2 m_s
@@ -193,7 +193,7 @@ def test_uneven_end_time() -> None:
 def test_never_imports_the_lagrange_model() -> None:
     code = (
         "import sys, rotcyl.mbs; "
-        "bad = [m for m in ('rotcyl.symbolic', 'rotcyl.numeric', 'rotcyl.simulate') "
+        "bad = [m for m in ('rotcyl.rigid.derive', 'rotcyl.rigid.numeric', 'rotcyl.rigid.simulate') "
         "if m in sys.modules]; "
         "sys.exit(1 if bad else 0)"
     )

@@ -8,7 +8,7 @@ import pytest
 
 from rotcyl.mbs import simulate_mbs
 from rotcyl.parameters import preset_config
-from rotcyl.simulate import simulate_rigid
+from rotcyl.rigid.simulate import simulate_rigid
 
 EVERYTHING_ON = [
     "geometry.piston_com_offset=0.012",

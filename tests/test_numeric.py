@@ -10,12 +10,12 @@ import sys
 import numpy as np
 import pytest
 
-from rotcyl.numeric import RigidModel, cache_dir, derivation_key, load_derivation
 from rotcyl.parameters import SYMBOL_TABLE, preset_config
+from rotcyl.rigid.numeric import RigidModel, cache_dir, derivation_key, load_derivation
 
 
 def test_numeric_terms_match_sympy_at_random_parameters():
-    from rotcyl.symbolic import derive_rigid
+    from rotcyl.rigid.derive import derive_rigid
 
     model = derive_rigid()
     rng = np.random.default_rng(7)
@@ -82,7 +82,7 @@ def test_warm_start_does_not_import_sympy():
     code = (
         "import sys\n"
         "from rotcyl.parameters import preset_config\n"
-        "from rotcyl.simulate import simulate_rigid\n"
+        "from rotcyl.rigid.simulate import simulate_rigid\n"
         "simulate_rigid(preset_config('paper'))\n"
         "assert 'sympy' not in sys.modules, 'sympy was imported on a warm start'\n"
     )

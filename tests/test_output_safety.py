@@ -19,7 +19,7 @@ from pathlib import Path
 import pytest
 
 from helpers import run, write_config
-from rotcyl import outdir
+from rotcyl.output import folder as outdir
 
 SHORT = """
 preset = "paper"

@@ -7,16 +7,21 @@ import json
 import numpy as np
 import pytest
 
-from rotcyl.efficiency import (
+from rotcyl.parameters import replace
+from rotcyl.rigid.simulate import simulate_rigid
+from rotcyl.studies.efficiency import (
     PAPER_MATERIALS,
     FrictionCouples,
     couple_efficiency,
     mechanism_efficiency,
 )
-from rotcyl.paper import PAPER_ROWS, energy_swing, size_speed_swing_sources, torque_ripple_for_swing
-from rotcyl.parameters import replace
-from rotcyl.report import run_paper
-from rotcyl.simulate import simulate_rigid
+from rotcyl.studies.paper import run_paper
+from rotcyl.studies.paper_data import (
+    PAPER_ROWS,
+    energy_swing,
+    size_speed_swing_sources,
+    torque_ripple_for_swing,
+)
 
 R = 0.075 / 4
 G = 9.81

@@ -21,11 +21,11 @@ import numpy as np
 import pytest
 
 from helpers import quasi_static_drive
-from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.config import Pneumatics
-from rotcyl.pneumatics.cycle import cycle_metrics, steady_cycle
-from rotcyl.pneumatics.gas import GAMMA_AIR
-from rotcyl.pneumatics.starting import static_torque
+from rotcyl.air.chamber import ChamberGeometry
+from rotcyl.air.config import Pneumatics
+from rotcyl.air.gas import GAMMA_AIR
+from rotcyl.coupled.cycle import cycle_metrics, steady_cycle
+from rotcyl.studies.starting import static_torque
 
 PS, PA = 6.0e5, 101325.0
 TOL = 1e-3
@@ -91,7 +91,7 @@ def test_cut_off_adiabatic(paper_config, swept: float) -> None:
 
 def test_real_gas_against_ideal_at_shop_pressure(paper_config, swept: float) -> None:
     """Isothermal cycle: W depends on p-V only; the air mass scales with 1/Z(p_s, T)."""
-    from rotcyl.pneumatics.gas import CoolPropAir
+    from rotcyl.air.gas import CoolPropAir
 
     z = float(CoolPropAir().compressibility(PS, 293.15))
     assert abs(z - 0.998) < 5e-4

@@ -7,9 +7,9 @@ import pytest
 import sympy as sp
 
 from helpers import run
-from rotcyl.pneumatics.chamber import ChamberGeometry, chamber_rates, pneumatic_torque
-from rotcyl.pneumatics.derive import derive_pneumatic, pneumatic_text
-from rotcyl.pneumatics.gas import IdealGas
+from rotcyl.air.chamber import ChamberGeometry, chamber_rates, pneumatic_torque
+from rotcyl.air.gas import IdealGas
+from rotcyl.coupled.derive import derive_pneumatic, pneumatic_text
 
 
 @pytest.fixture(scope="module")

@@ -12,11 +12,11 @@ import pytest
 
 from helpers import write_config
 from rotcyl.cli import main
+from rotcyl.coupled.cycle import cycle_metrics
+from rotcyl.coupled.elastic_engine import ElasticPneumaticEngine
+from rotcyl.coupled.engine import PneumaticEngine
+from rotcyl.coupled.run import forward_part, simulate_pneumatic
 from rotcyl.parameters import preset_config
-from rotcyl.pneumatics.cycle import cycle_metrics
-from rotcyl.pneumatics.elastic_engine import ElasticPneumaticEngine
-from rotcyl.pneumatics.engine import PneumaticEngine
-from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
 from rotcyl.results import BASE_COLUMNS, SimulationResult, read_timeseries
 
 STEEL = preset_config("steel").stiffness

@@ -16,22 +16,22 @@ import numpy as np
 import pytest
 
 from helpers import quasi_static_drive
-from rotcyl.parameters import ConfigError, preset_config
-from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.config import Tank
-from rotcyl.pneumatics.cycle import balance_residuals, cycle_metrics, steady_cycle
-from rotcyl.pneumatics.exergy import (
+from rotcyl.air.chamber import ChamberGeometry
+from rotcyl.air.config import Tank
+from rotcyl.air.exergy import (
     closed_exergy,
     flow_exergy,
     ideal_closed_exergy,
     ideal_flow_exergy,
 )
-from rotcyl.pneumatics.gas import CoolPropAir, IdealGas
-from rotcyl.pneumatics.opmap import CSV_COLUMNS, operating_map
-from rotcyl.pneumatics.opmap_output import map_csv, map_summary
-from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
-from rotcyl.pneumatics.shop_air import shop_air
-from rotcyl.pneumatics.tank_balance import isothermal_exergy, tank_exergy
+from rotcyl.air.gas import CoolPropAir, IdealGas
+from rotcyl.air.shop_air import shop_air
+from rotcyl.coupled.cycle import balance_residuals, cycle_metrics, steady_cycle
+from rotcyl.coupled.run import forward_part, simulate_pneumatic
+from rotcyl.output.map import map_csv, map_summary
+from rotcyl.parameters import ConfigError, preset_config
+from rotcyl.studies.opmap import CSV_COLUMNS, operating_map
+from rotcyl.studies.tank.balance import isothermal_exergy, tank_exergy
 
 PS, PA, TA = 6.0e5, 101325.0, 293.15
 R = 8.314462618 / 0.02896546

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotcyl.pneumatics import flow, valve
-from rotcyl.pneumatics.config import Pneumatics
+from rotcyl.air import flow, valve
+from rotcyl.air.config import Pneumatics
 
 C, P1, T1 = 1.0e-8, 6.0e5, 293.15
 

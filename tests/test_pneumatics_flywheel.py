@@ -24,13 +24,13 @@ import numpy as np
 import pytest
 
 from helpers import quasi_static_drive, run, write_config
-from rotcyl.numeric import RigidModel
+from rotcyl.air.chamber import ChamberGeometry
+from rotcyl.air.shop_air import shop_air
+from rotcyl.output.flywheel import flywheel_summary
 from rotcyl.parameters import preset_config, replace
-from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.flywheel import design_flywheel, speed_ratios
-from rotcyl.pneumatics.flywheel_output import flywheel_summary
-from rotcyl.pneumatics.shop_air import shop_air
-from rotcyl.pneumatics.turning_moment import periodic_integral, turning_moment
+from rotcyl.rigid.numeric import RigidModel
+from rotcyl.studies.flywheel import design_flywheel, speed_ratios
+from rotcyl.studies.turning_moment import periodic_integral, turning_moment
 
 SHOP_AIR = "src/rotcyl/presets/shop-air.toml"
 #: Any speed will do: the free runs carry the load that makes it their running speed.

@@ -18,16 +18,16 @@ import numpy as np
 import pytest
 
 from helpers import quasi_static_drive, run, write_config
+from rotcyl.air.chamber import ChamberGeometry
+from rotcyl.air.shop_air import shop_air
+from rotcyl.coupled.cycle import steady_cycle
+from rotcyl.output.map import map_csv, write_map
+from rotcyl.output.map_figures import write_map_figures
 from rotcyl.parameters import ConfigError, build_config
-from rotcyl.pneumatics import opmap
-from rotcyl.pneumatics.chamber import ChamberGeometry
-from rotcyl.pneumatics.cycle import steady_cycle
-from rotcyl.pneumatics.opmap import CSV_COLUMNS, check_pressures, operating_map
-from rotcyl.pneumatics.opmap_figures import write_map_figures
-from rotcyl.pneumatics.opmap_output import map_csv, write_map
-from rotcyl.pneumatics.shop_air import shop_air
 from rotcyl.progress import Progress
-from rotcyl.simulate import SolverError
+from rotcyl.rigid.simulate import SolverError
+from rotcyl.studies import opmap
+from rotcyl.studies.opmap import CSV_COLUMNS, check_pressures, operating_map
 
 SPEEDS = np.array([60.0, 150.0])  # [rad/s]
 PRESSURES = np.array([3.0e5, 8.0e5])  # [Pa]

@@ -11,12 +11,12 @@ import math
 
 import pytest
 
+from rotcyl.air.shop_air import shop_air
+from rotcyl.coupled.cycle import cycle_metrics
+from rotcyl.coupled.engine import PneumaticEngine
+from rotcyl.coupled.run import simulate_pneumatic
 from rotcyl.kinematics import body_rotations
-from rotcyl.pneumatics.cycle import cycle_metrics
-from rotcyl.pneumatics.engine import PneumaticEngine
-from rotcyl.pneumatics.operating import StallError, mechanical_work, running_speed
-from rotcyl.pneumatics.run import simulate_pneumatic
-from rotcyl.pneumatics.shop_air import shop_air
+from rotcyl.studies.operating import StallError, mechanical_work, running_speed
 
 # A light flywheel and heavy block damping: the free run settles in a few tenths of a
 # second (time constant J / (damping + torque-speed slope) ~ 0.1 s).

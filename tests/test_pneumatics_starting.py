@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from helpers import run
-from rotcyl.pneumatics.run import simulate_pneumatic
-from rotcyl.pneumatics.shop_air import shop_air
-from rotcyl.pneumatics.starting import start_bands, static_torque
+from rotcyl.air.shop_air import shop_air
+from rotcyl.coupled.run import simulate_pneumatic
+from rotcyl.studies.starting import start_bands, static_torque
 
 SHOP_AIR = "src/rotcyl/presets/shop-air.toml"
 

@@ -20,30 +20,30 @@ import pytest
 from scipy.integrate import quad
 
 from helpers import run, write_config
+from rotcyl.air.config import Tank
+from rotcyl.air.gas import GAMMA_AIR, R_AIR, CoolPropAir, IdealGas
+from rotcyl.air.shop_air import shop_air
 from rotcyl.cli import main
+from rotcyl.coupled.cycle import steady_cycle
+from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.parameters import preset_config
-from rotcyl.pneumatics.config import Tank
-from rotcyl.pneumatics.cycle import steady_cycle
-from rotcyl.pneumatics.engine import PneumaticEngine
-from rotcyl.pneumatics.gas import GAMMA_AIR, R_AIR, CoolPropAir, IdealGas
-from rotcyl.pneumatics.operating import mean_hold_torque
-from rotcyl.pneumatics.shop_air import shop_air
-from rotcyl.pneumatics.tank_averaged import tank_averaged, temperature_range
-from rotcyl.pneumatics.tank_balance import (
+from rotcyl.results import read_timeseries
+from rotcyl.rigid.simulate import SolverError
+from rotcyl.studies.operating import mean_hold_torque
+from rotcyl.studies.tank.averaged import tank_averaged, temperature_range
+from rotcyl.studies.tank.balance import (
     ConstantResponse,
     integrate_tank,
     isothermal_exergy,
     supply_state,
 )
-from rotcyl.pneumatics.tank_response import (
+from rotcyl.studies.tank.response import (
     ResponseTable,
     lagrange_basis,
     lobatto_nodes,
     supply_pneumatics,
 )
-from rotcyl.pneumatics.tank_run import tank_full
-from rotcyl.results import read_timeseries
-from rotcyl.simulate import SolverError
+from rotcyl.studies.tank.run import tank_full
 
 T_A = 293.15
 P_A = 101325.0

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotcyl.outdir import output_folder, plan_output
+from rotcyl.output.folder import output_folder, plan_output
 from rotcyl.results import (
     BASE_COLUMNS,
     OutputError,

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from rotcyl.numeric import RigidModel
 from rotcyl.parameters import preset_config
 from rotcyl.results import sample_times
-from rotcyl.simulate import SolverError, simulate_rigid
+from rotcyl.rigid.numeric import RigidModel
+from rotcyl.rigid.simulate import SolverError, simulate_rigid
 
 R = 0.075 / 4
 J_PAPER = 1 + 1 + 1 + 4 * 1 + 0.25 * 1 + 1 + 4 * R**2 * (1 + 1)  # hand sum, paper values

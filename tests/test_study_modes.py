@@ -1,4 +1,4 @@
-"""``rotcyl.elastic.modes.modes`` -> ModesStudy: the same files as ``rotcyl modes``, its
+"""``rotcyl.studies.modes.modes`` -> ModesStudy: the same files as ``rotcyl modes``, its
 table, its figure and its parameter errors."""
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from rotcyl.cli import main
-from rotcyl.elastic.modes import modes
-from rotcyl.elastic.modes_output import ModesStudy
 from rotcyl.parameters import ConfigError, preset_config
+from rotcyl.studies.modes import modes
+from rotcyl.studies.modes_study import ModesStudy
 
 SPEEDS = "0:150:31"
 

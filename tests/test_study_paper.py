@@ -1,4 +1,4 @@
-"""``rotcyl.report.paper`` -> PaperCase: the same files as ``rotcyl paper``, the Section-5
+"""``rotcyl.studies.paper.paper`` -> PaperCase: the same files as ``rotcyl paper``, the Section-5
 table, the block-speed figure and the parameter errors."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ import pytest
 from matplotlib.figure import Figure
 
 from rotcyl.cli import main
-from rotcyl.paper import PAPER_ROWS
 from rotcyl.parameters import ConfigError, preset_config
-from rotcyl.report import PaperCase, paper
+from rotcyl.studies.paper import PaperCase, paper
+from rotcyl.studies.paper_data import PAPER_ROWS
 
 
 def _files(folder: Path) -> set[str]:
@@ -90,13 +90,13 @@ def test_bad_with_multibody_names_the_parameter() -> None:
 
 
 def test_compute_modules_do_not_import_matplotlib() -> None:
-    """report.py imported rotcyl.plotting (and with it Matplotlib) at module level."""
+    """report.py imported rotcyl.output.plotting (and with it Matplotlib) at module level."""
     import subprocess
     import sys
 
     code = (
-        "import sys, rotcyl.report, rotcyl.compare, rotcyl.elastic.modes, "
-        "rotcyl.elastic.modes_output; print('matplotlib' in sys.modules)"
+        "import sys, rotcyl.studies.paper, rotcyl.studies.compare, rotcyl.studies.modes, "
+        "rotcyl.studies.modes_study; print('matplotlib' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

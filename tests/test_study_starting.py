@@ -21,7 +21,7 @@ import pytest
 
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config, preset_config
-from rotcyl.pneumatics.starting import StartingTorque, starting_torque
+from rotcyl.studies.starting import StartingTorque, starting_torque
 
 SHOP_AIR = "src/rotcyl/presets/shop-air.toml"
 POINTS = 360

@@ -27,11 +27,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-import rotcyl.pneumatics.tank_run as tank_module
+import rotcyl.studies.tank.run as tank_module
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config
-from rotcyl.pneumatics.tank_balance import SERIES_COLUMNS, TankRun
-from rotcyl.pneumatics.tank_run import tank_run
+from rotcyl.studies.tank.balance import SERIES_COLUMNS, TankRun
+from rotcyl.studies.tank.run import tank_run
 
 TINY_TANK = """preset = "shop-air"
 [simulation]
@@ -133,7 +133,7 @@ def test_plot_is_the_tank_figure(runs: dict[str, Any]) -> None:
 def test_module_does_not_import_matplotlib() -> None:
     import subprocess
 
-    code = "import sys, rotcyl.pneumatics.tank_run; print('matplotlib' in sys.modules)"
+    code = "import sys, rotcyl.studies.tank.run; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
 

@@ -7,7 +7,7 @@ import pytest
 import sympy as sp
 from sympy.physics import mechanics as me
 
-from rotcyl.symbolic import derive_rigid, equation_text
+from rotcyl.rigid.derive import derive_rigid, equation_text
 
 
 @pytest.fixture(scope="module")

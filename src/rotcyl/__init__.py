@@ -1,13 +1,59 @@
 """rotcyl: dynamics of the compressed-air engine with rotating cylinders.
 
-The data flow, module by module::
+The front door is :mod:`rotcyl.api`, whose names are re-exported here::
 
-    parameters  ->  kinematics (closed form)  ->  symbolic (sympy Lagrange)  ->  numeric (cached)
-                ->  simulate (solve_ivp)  ->  results (metrics, CSV/JSON)  ->  plotting  ->  report
-    mbs (Exudyn, independent of symbolic/numeric)  ->  results
-    cli ties them together.
+    import rotcyl
+    cfg = rotcyl.preset("shop-air").with_values({"geometry.bore": 0.029})
+    run = rotcyl.simulate(cfg)
+    run.to_pandas(); run.plot("omega_block"); run.save("results/bore29")
+
+The package by role, imports running one way (top to bottom)::
+
+    cli/                  argparse -> api -> the result's files -> one line
+    api                   simulate() for every model, the studies by name
+    output/               writers and figures: the only place that writes files or imports Matplotlib
+    studies/              compare, paper, modes, map, flywheel, starting torque, tank
+    coupled/              the engines that join a mechanism model and the air drive
+    rigid/ elastic/ mbs/  the models (mbs never sees rigid)
+    air/                  air physics only: gas, flow, valve, chamber, exergy
+    results, columns      result objects, the units of every column
+    kinematics, parameters, config_text, ranges, progress
 """
 
-from rotcyl.parameters import ConfigError, EngineConfig, load_config, preset_config
+from rotcyl.api import (
+    compare,
+    flywheel,
+    load_config,
+    modes,
+    operating_map,
+    paper,
+    preset,
+    simulate,
+    starting_torque,
+    tank_run,
+)
+from rotcyl.parameters import ConfigError, EngineConfig, preset_config, preset_names
+from rotcyl.results import Outcome, OutputError, Run, SimulationResult, version
 
-__all__ = ["ConfigError", "EngineConfig", "load_config", "preset_config"]
+__version__ = version()
+
+__all__ = [
+    "ConfigError",
+    "EngineConfig",
+    "Outcome",
+    "OutputError",
+    "Run",
+    "SimulationResult",
+    "compare",
+    "flywheel",
+    "load_config",
+    "modes",
+    "operating_map",
+    "paper",
+    "preset",
+    "preset_config",
+    "preset_names",
+    "simulate",
+    "starting_torque",
+    "tank_run",
+]

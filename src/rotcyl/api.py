@@ -4,7 +4,7 @@
 
     import rotcyl
     cfg = rotcyl.preset("shop-air").with_values({"geometry.bore": 0.029})
-    run = rotcyl.simulate(cfg)      # rigid / elastic / mbs / compressed air, by the config
+    run = rotcyl.rigid.simulate(cfg)      # rigid / elastic / mbs / compressed air, by the config
     run.to_pandas()                 # DataFrame indexed by t [s]; units in run.units
     run.save("results/bore29")      # the files `rotcyl simulate` writes
 
@@ -24,13 +24,13 @@ from rotcyl.parameters import load_config as _load_config
 from rotcyl.results import Outcome, Run, SimulationResult, summary
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
-    from rotcyl.compare import Comparison
-    from rotcyl.elastic.modes_output import ModesStudy
-    from rotcyl.pneumatics.flywheel import FlywheelStudy
-    from rotcyl.pneumatics.opmap import OperatingMap
-    from rotcyl.pneumatics.starting import StartingTorque
-    from rotcyl.pneumatics.tank_run import TankRun
-    from rotcyl.report import PaperCase
+    from rotcyl.studies.compare import Comparison
+    from rotcyl.studies.flywheel import FlywheelStudy
+    from rotcyl.studies.modes_study import ModesStudy
+    from rotcyl.studies.opmap import OperatingMap
+    from rotcyl.studies.paper import PaperCase
+    from rotcyl.studies.starting import StartingTorque
+    from rotcyl.studies.tank.run import TankRun
 
 
 def preset(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
@@ -71,7 +71,7 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EngineConfig
 def _mechanism_run(config: EngineConfig) -> SimulationResult:
     model = config.simulation.model
     if model == "rigid":
-        from rotcyl.simulate import simulate_rigid
+        from rotcyl.rigid.simulate import simulate_rigid
 
         return simulate_rigid(config)
     if model == "mbs":
@@ -89,7 +89,7 @@ def _mechanism_run(config: EngineConfig) -> SimulationResult:
 
 def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
     """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
-    from rotcyl.pneumatics.cycle import cycle_metrics
+    from rotcyl.coupled.cycle import cycle_metrics
 
     pn = config.pneumatics
     assert pn is not None
@@ -125,7 +125,7 @@ def simulate(config: EngineConfig) -> Run:
     Examples
     --------
     >>> import rotcyl
-    >>> run = rotcyl.simulate(rotcyl.preset("paper", ["simulation.t_end=0.1"]))
+    >>> run = rotcyl.rigid.simulate(rotcyl.preset("paper", ["simulation.t_end=0.1"]))
     >>> run.model, round(float(run["omega_block"][-1]), 6)
     ('rigid', 20.0)
     """
@@ -139,7 +139,7 @@ def simulate(config: EngineConfig) -> Run:
             "simulation.model = 'mbs' is invalid with [pneumatics]: allowed are 'rigid' and "
             "'elastic' (the compressed-air drive is coupled to the reduced models)"
         )
-    from rotcyl.pneumatics.run import forward_part, simulate_pneumatic
+    from rotcyl.coupled.run import forward_part, simulate_pneumatic
 
     result = simulate_pneumatic(config, config.pneumatics, config.tank)
     cycle = _pneumatic_cycle(forward_part(result), config)
@@ -197,7 +197,7 @@ def compare(config: EngineConfig) -> Comparison:
     ConfigError
         A config with ``[pneumatics]`` (the multibody model has no air drive).
     """
-    from rotcyl.compare import compare as _compare
+    from rotcyl.studies.compare import compare as _compare
 
     _refuse_drive(config, "compare()")
     return _compare(config)
@@ -214,7 +214,7 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
         Block speeds of the Campbell diagram [rad/s]; default 0 to past the first 1x
         critical speed.
     """
-    from rotcyl.elastic.modes import modes as _modes
+    from rotcyl.studies.modes import modes as _modes
 
     _refuse_drive(config, "modes()")
     return _modes(config, speeds)
@@ -248,7 +248,7 @@ def operating_map(
     progress : bool
         A progress bar on stderr.
     """
-    from rotcyl.pneumatics.opmap import operating_map as _map
+    from rotcyl.studies.opmap import operating_map as _map
 
     _require_drive(config, "operating_map()")
     _require_rigid(config, "operating_map()")
@@ -275,7 +275,7 @@ def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> Fly
     speed : float, optional
         Operating block speed [rad/s]; default the steady running speed under the load.
     """
-    from rotcyl.pneumatics.flywheel import flywheel_study
+    from rotcyl.studies.flywheel import flywheel_study
 
     _require_drive(config, "flywheel()")
     _require_rigid(config, "flywheel()")
@@ -292,7 +292,7 @@ def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averag
     method : {"averaged", "full"}
         Cycle-averaged tank balance (fast) or the full coupled simulation.
     """
-    from rotcyl.pneumatics.tank_run import tank_run as _tank
+    from rotcyl.studies.tank.run import tank_run as _tank
 
     _require_drive(config, "tank_run()", tank=True)
     _require_rigid(config, "tank_run()")
@@ -318,7 +318,7 @@ def starting_torque(
     closed : {"ambient", "isothermal"}
         Pressure of a chamber with both ports shut.
     """
-    from rotcyl.pneumatics.starting import starting_torque as _start
+    from rotcyl.studies.starting import starting_torque as _start
 
     _require_drive(config, "starting_torque()")
     return _start(config, pressure=pressure, points=points, closed=closed)
@@ -332,6 +332,6 @@ def paper(with_multibody: bool = True) -> PaperCase:
     with_multibody : bool
         Also run the independent multibody model beside the Lagrange model.
     """
-    from rotcyl.report import paper as _paper
+    from rotcyl.studies.paper import paper as _paper
 
     return _paper(with_multibody)

@@ -29,6 +29,7 @@ from typing import Any, Literal, get_args
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
+from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.config_text import (
     ConfigError,
     config_label,
@@ -38,7 +39,6 @@ from rotcyl.config_text import (
     quote,
     read_config_text,
 )
-from rotcyl.pneumatics.config import Pneumatics, Tank, check_tank
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
 SPRINGS = ("output1_shaft", "output2_shaft", "rod")
@@ -541,21 +541,21 @@ def parse_override(item: str) -> tuple[list[str], Any]:
         second, silently dropped statement), or its value is nested too deeply to read.
     """
     if not isinstance(item, str):
-        raise ConfigError(f"--set {quote(item)} is invalid: expected a string key.sub=value")
+        raise ConfigError(f"override {quote(item)} is invalid: expected a string key.sub=value")
     bad = next((i for i, ch in enumerate(item) if not ch.isprintable() and ch != " "), None)
     if bad is not None:
         raise ConfigError(
-            f"--set {quote(item)} is invalid: control character {quote(item[bad])} at "
+            f"override {quote(item)} is invalid: control character {quote(item[bad])} at "
             f"position {bad}; allowed is one line of printable text, key.sub=value "
-            "(give one --set per value)"
+            "(give one override per value)"
         )
     if "=" not in item:
-        raise ConfigError(f"--set {quote(item)} is invalid: expected key.sub=value")
+        raise ConfigError(f"override {quote(item)} is invalid: expected key.sub=value")
     key, raw = item.split("=", 1)
     path = [p.strip() for p in key.strip().split(".")]
     if len(path) not in (1, 2) or not all(path):
         raise ConfigError(
-            f"--set {quote(item)} is invalid: expected section.key=value, "
+            f"override {quote(item)} is invalid: expected section.key=value, "
             "e.g. initial.omega_block=30"
         )
     raw = raw.strip()
@@ -565,14 +565,14 @@ def parse_override(item: str) -> tuple[list[str], Any]:
         return path, raw
     except RecursionError:
         raise ConfigError(
-            f"--set {quote(item)} is invalid: the value is nested too deeply to read"
+            f"override {quote(item)} is invalid: the value is nested too deeply to read"
         ) from None
     except ValueError:  # int() refuses an integer of more than 4300 digits
         raise ConfigError(
-            f"--set {quote(item)} is invalid: an integer of more than 4300 digits"
+            f"override {quote(item)} is invalid: an integer of more than 4300 digits"
         ) from None
     if set(document) != {"v"}:  # pragma: no cover - one line of TOML is one statement
-        raise ConfigError(f"--set {quote(item)} is invalid: expected one key.sub=value")
+        raise ConfigError(f"override {quote(item)} is invalid: expected one key.sub=value")
     return path, document["v"]
 
 
@@ -609,7 +609,7 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
         if path == ["preset"]:
             continue
         if len(path) != 2:
-            raise ConfigError(f"--set {key_text(*path)}: expected section.key=value")
+            raise ConfigError(f"override {key_text(*path)}: expected section.key=value")
         _check_keys({path[0]: {path[1]: value}})
         data = _deep_merge(data, {path[0]: {path[1]: value}})
     _check_keys(data)

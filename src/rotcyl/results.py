@@ -2,7 +2,7 @@
 
 Each file is written to a temporary file in its folder and renamed into place, so a
 failed write leaves nothing half-written; output folders as a whole are built by
-:mod:`rotcyl.outdir`.
+:mod:`rotcyl.output.folder`.
 """
 
 from __future__ import annotations
@@ -20,8 +20,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from numpy.typing import NDArray
 
+from rotcyl.arrays import FloatArray
 from rotcyl.columns import unit_of
 from rotcyl.parameters import EngineConfig
 
@@ -29,7 +29,6 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     from matplotlib.figure import Figure
 
-FloatArray = NDArray[np.float64]
 
 #: Columns every timeseries.csv starts with, in this order (docs/conventions.md, section 7).
 BASE_COLUMNS: tuple[str, ...] = (
@@ -304,7 +303,7 @@ class Saveable:
         """Write the files the command line writes for this result into ``folder``.
 
         The folder must be new or empty, or an earlier rotcyl output with ``overwrite``
-        (the rules of :mod:`rotcyl.outdir`); it also gets ``rotcyl.json`` and the resolved
+        (the rules of :mod:`rotcyl.output.folder`); it also gets ``rotcyl.json`` and the resolved
         ``config.toml``.
 
         Returns
@@ -317,7 +316,7 @@ class Saveable:
         OutputError
             A folder rotcyl may not write (one line).
         """
-        from rotcyl.outdir import output_folder, plan_output, write_config_toml
+        from rotcyl.output.folder import output_folder, plan_output, write_config_toml
 
         plan = plan_output(
             folder, overwrite=overwrite, option="folder", argv=("rotcyl.api", type(self).__name__)
@@ -422,7 +421,7 @@ class Run(Saveable):
 
     def plot(self, *columns: str) -> Figure:
         """A figure of ``columns`` against time (default: the block speed); no pyplot state."""
-        from rotcyl.plotting import plot_columns
+        from rotcyl.output.plotting import plot_columns
 
         names = list(columns) or ["omega_block"]
         for name in names:
@@ -432,7 +431,7 @@ class Run(Saveable):
     def write_into(self, folder: Path) -> None:
         """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
         ``rotcyl simulate``) into an existing folder."""
-        from rotcyl import plotting
+        from rotcyl.output import plotting
         write_timeseries(folder / "timeseries.csv", self.result)
         write_json(folder / "summary.json", self.summary)
         plotting.write_run_figures(self.result, folder / "figures")

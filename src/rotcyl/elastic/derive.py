@@ -15,7 +15,7 @@ block angle)::
 
 A spring of stiffness ``inf`` is rigid: its coordinate is removed and replaced by its
 constraint (theta1 = i_g phi, theta2 = phi, x = 2 r cos phi), so with every spring rigid
-the model is the rigid 1-DOF engine of :mod:`rotcyl.symbolic`. The crank stays rigidly
+the model is the rigid 1-DOF engine of :mod:`rotcyl.rigid.derive`. The crank stays rigidly
 at 2 phi and the stones on the Tusi loop (paper phi4 = 2 phi1 through the kinematics).
 
 Nothing is typed in reduced form. Each body's centre of mass and angle is written in the
@@ -46,7 +46,7 @@ kinematics, J_d = (2 r sin phi, 0, 0, 1) on the rod row.
 The same bodies are written a second time in deflection coordinates p = [phi, d1, d2, dr]
 (theta1 = i_g phi + d1, theta2 = phi + d2, x = 2 r cos phi + dr), :func:`derive_deflection`:
 the simulation integrates those (no cancellation in a stiff spring's force), the modal
-analysis linearises them about steady rotation (:mod:`rotcyl.elastic.modes`), and the two
+analysis linearises them about steady rotation (:mod:`rotcyl.studies.modes`), and the two
 formulations are checked against each other (Lagrange's equations are covariant:
 E_p = H^T E_q).
 
@@ -63,7 +63,7 @@ import sympy as sp
 
 from rotcyl.elastic.coordinates import variant_name  # noqa: F401  (re-exported)
 from rotcyl.parameters import ELASTIC_SYMBOL_TABLE, SPRINGS, SYMBOL_TABLE
-from rotcyl.symbolic import BodyTerms, tusi_loop
+from rotcyl.rigid.derive import BodyTerms, tusi_loop
 
 #: The generalised coordinate each spring adds, and its name in outputs.
 SPRING_COORDINATE: dict[str, str] = {

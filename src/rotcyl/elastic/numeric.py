@@ -4,12 +4,12 @@ A *variant* is the set of finite springs (``config.stiffness.finite()``); each o
 own coordinates and its own derivation. The derivation (:mod:`rotcyl.elastic.derive`) is
 turned into numpy source code with ``sympy.lambdify(..., cse=True)`` and stored, with the
 printed equations, in ``elastic-<variant>-<key>.json`` in the cache folder of
-:func:`rotcyl.numeric.cache_dir`. The key hashes this package's derivation sources,
+:func:`rotcyl.rigid.numeric.cache_dir`. The key hashes this package's derivation sources,
 ``parameters.py``, the sympy and the Python version. The deflection-coordinate
 formulation (integrated by the simulation, linearised by the modal analysis) is cached as
 ``deflection-<variant>-<key>.json``. A warm start never imports sympy. Entries are
 validated when read (:func:`validate_elastic`, :func:`validate_deflection`) and a damaged
-one is rebuilt, as described in :mod:`rotcyl.numeric`.
+one is rebuilt, as described in :mod:`rotcyl.rigid.numeric`.
 
 The mass matrix is never inverted symbolically. In the absolute coordinates it comes out
 diagonal (the piston unit's sliding and the block's rotation are orthogonal in T, every
@@ -29,16 +29,9 @@ from importlib import metadata, resources
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from rotcyl.numeric import (
-    CacheEntryError,
-    cache_dir,
-    cached_json,
-    compile_code,
-    entry_field,
-    require_text,
-)
+from rotcyl.arrays import FloatArray
 from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
@@ -46,8 +39,14 @@ from rotcyl.parameters import (
     EngineConfig,
     elastic_parameter_vector,
 )
-
-FloatArray = NDArray[np.float64]
+from rotcyl.rigid.numeric import (
+    CacheEntryError,
+    cache_dir,
+    cached_json,
+    compile_code,
+    entry_field,
+    require_text,
+)
 
 #: Observables the generated ``observables`` function returns, in order (SI units, rad).
 OBSERVABLES: tuple[str, ...] = (
@@ -84,7 +83,7 @@ def derivation_key() -> str:
         ("rotcyl.elastic", "derive.py"),
         ("rotcyl.elastic", "numeric.py"),
         ("rotcyl", "parameters.py"),
-        ("rotcyl", "symbolic.py"),  # the elastic derivation uses its loop closure
+        ("rotcyl.rigid", "derive.py"),  # the elastic derivation uses its loop closure
     ):
         digest.update((resources.files(package) / module).read_bytes())
     digest.update(metadata.version("sympy").encode())
@@ -227,7 +226,7 @@ _MATH = {"sin": math.sin, "cos": math.cos, "sqrt": math.sqrt, "pi": math.pi}
 def _compile(
     entry: object, scalar: bool = False, where: str = "code", arity: int | None = None
 ) -> Callable[..., Any]:
-    """One generated function (see :func:`rotcyl.numeric.compile_code`).
+    """One generated function (see :func:`rotcyl.rigid.numeric.compile_code`).
 
     With ``scalar`` the generated code runs on the math module (Python floats).
     """

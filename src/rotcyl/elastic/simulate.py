@@ -53,7 +53,7 @@ import numpy as np
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import EngineConfig
 from rotcyl.results import SimulationResult, sample_times
-from rotcyl.simulate import (
+from rotcyl.rigid.simulate import (
     MAX_RHS_CALLS,
     SolverError,
     check_revolutions,
@@ -278,7 +278,7 @@ def simulate_elastic(
         spring's deflection is a state, so its force k d has no cancellation error) or the
         absolute coordinates q of the printed equations (a second formulation, for checks).
     max_rhs_calls : int
-        Budget of right-hand-side evaluations [-] (see :func:`rotcyl.simulate.integrate`);
+        Budget of right-hand-side evaluations [-] (see :func:`rotcyl.rigid.simulate.integrate`);
         a run that cannot finish within it is refused before it starts.
     **solver_options
         Passed on to ``solve_ivp``.

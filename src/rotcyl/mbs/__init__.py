@@ -2,7 +2,7 @@
 
 The mechanism is assembled from bodies and joints (:mod:`rotcyl.mbs.build`) and integrated
 by Exudyn (:mod:`rotcyl.mbs.solve`); the equations of motion are never written down here,
-and neither :mod:`rotcyl.symbolic` nor :mod:`rotcyl.numeric` is used. The closed-form
+and neither :mod:`rotcyl.rigid.derive` nor :mod:`rotcyl.rigid.numeric` is used. The closed-form
 kinematics only place the bodies and give consistent initial velocities.
 
 The Tusi-couple loop is over-constrained by one planar equation; the model leaves out the

@@ -1,0 +1,7 @@
+"""``python -m rotcyl.cli``: the command line."""
+
+import sys
+
+from rotcyl.cli.main import main
+
+sys.exit(main())

@@ -1,0 +1,289 @@
+"""The air side of the coupled engines: valves, flows, chamber balances and tank.
+
+:class:`AirDrive` is the part of the right-hand side that does not depend on the
+mechanism. Given the block angle (which sets the rotary valve), the chamber volumes and
+their rates, it writes the derivatives of the *air block* of the state: the chambers'
+(m, T), the supply, exhaust, enthalpy, heat and indicated-work counters, and the tank's
+(m, T). :class:`AirLayout` says where that block sits: after the mechanical states,
+2 of them in the rigid engine (:mod:`rotcyl.coupled.engine`), 2n in the elastic one
+(:mod:`rotcyl.coupled.elastic_engine`)::
+
+    offset + 0, 1    m_1, m_2                       kg
+    offset + 2, 3    T_1, T_2                       K
+    offset + 4, 5    ∫ṁ_s,i dt  supply              kg
+    offset + 6, 7    ∫ṁ_e,i dt  exhaust             kg
+    offset + 8, 9    ∫(ṁ_s h_s* - ṁ_e h_e*) dt      J
+    offset + 10, 11  ∫Q̇_wall dt                     J
+    offset + 12, 13  ∫(p_i - p_a) dV_i  indicated    J
+    offset + 14      E_diss (the mechanism's)        J
+    offset + 15      W_ext (the mechanism's)         J
+    offset + 16, 17  m_tank, T_tank (with a tank)    kg, K
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from rotcyl.air import chamber, flow, valve
+from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.air.gas import make_gas
+from rotcyl.arrays import FloatArray
+from rotcyl.parameters import EngineConfig
+
+
+@dataclass(frozen=True)
+class AirLayout:
+    """Indices of the air block in a state vector that starts with ``offset`` mechanical states.
+
+    The rigid engine's ``AirLayout(2)`` gives the module constants (``MASS`` = 2:4, ...).
+    """
+
+    offset: int
+
+    def _pair(self, k: int) -> slice:
+        return slice(self.offset + k, self.offset + k + 2)
+
+    @property
+    def mass(self) -> slice:
+        """m_1, m_2 [kg]."""
+        return self._pair(0)
+
+    @property
+    def temp(self) -> slice:
+        """T_1, T_2 [K]."""
+        return self._pair(2)
+
+    @property
+    def m_supply(self) -> slice:
+        """Mass in through the supply paths [kg]."""
+        return self._pair(4)
+
+    @property
+    def m_exhaust(self) -> slice:
+        """Mass out through the exhausts [kg]."""
+        return self._pair(6)
+
+    @property
+    def enthalpy(self) -> slice:
+        """Enthalpy in [J]."""
+        return self._pair(8)
+
+    @property
+    def heat(self) -> slice:
+        """Wall heat into the gas [J]."""
+        return self._pair(10)
+
+    @property
+    def work(self) -> slice:
+        """Indicated work ∫(p_i - p_a) dV_i [J]."""
+        return self._pair(12)
+
+    @property
+    def e_diss(self) -> int:
+        """Dissipated energy [J]."""
+        return self.offset + 14
+
+    @property
+    def w_ext(self) -> int:
+        """External work [J]."""
+        return self.offset + 15
+
+    @property
+    def m_tank(self) -> int:
+        """Tank air mass [kg] (with a tank only)."""
+        return self.offset + 16
+
+    @property
+    def t_tank(self) -> int:
+        """Tank air temperature [K] (with a tank only)."""
+        return self.offset + 17
+
+
+class AirDrive:
+    """Valves, flows, chamber balances and tank: the mechanism-independent right-hand side.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Geometry (bore, crank radius) of the chambers.
+    pneumatics : Pneumatics
+        The drive.
+    tank : Tank, optional
+        A finite tank behind a regulator; constant supply if omitted.
+    """
+
+    def __init__(self, config: EngineConfig, pneumatics: Pneumatics, tank: Tank | None) -> None:
+        if tank is not None:
+            check_tank(pneumatics, tank)
+        pn = pneumatics
+        self.pn, self.tank = pn, tank
+        self.gas = make_gas(pn.gas)
+        self.geometry = chamber.ChamberGeometry(
+            bore=config.geometry.bore,
+            crank_radius=config.geometry.crank_radius,
+            dead_volume=pn.dead_volume,
+        )
+        self.p_amb = pn.ambient_pressure
+        self.h_amb = float(self.gas.enthalpy(pn.ambient_pressure, pn.ambient_temperature))
+        p_s = tank.regulator_pressure if tank is not None else pn.supply_pressure
+        t_s = tank.initial_temperature if tank is not None else pn.supply_temperature
+        self.p_supply_nominal, self.t_supply_nominal = p_s, t_s
+        self.h_supply = float(self.gas.enthalpy(pn.supply_pressure, pn.supply_temperature))
+        v_max = self.geometry.swept_volume + pn.dead_volume
+        self.m_ref = float(self.gas.density(p_s, t_s)) * v_max
+        self.e_ref = p_s * self.geometry.swept_volume
+        if tank is not None:
+            rho = float(self.gas.density(tank.initial_pressure, tank.initial_temperature))
+            self.tank_mass0 = rho * tank.volume
+        self.critical_ratios = np.array(
+            [pn.supply_critical_ratio] * 2 + [pn.exhaust_critical_ratio] * 2
+        )
+        self.flow_coefficients = flow.laminar_coefficients(self.critical_ratios)
+        #: (p_s - p_a) A: the largest gas force on the piston unit [N]
+        self.force_scale = (p_s - self.p_amb) * self.geometry.piston_area
+        self.release_threshold = 1e-9 * (p_s - self.p_amb) * 2.0 * self.geometry.crank_radius
+        self.release_threshold *= self.geometry.piston_area
+
+    def n_states(self, layout: AirLayout) -> int:
+        """Length of a state vector with this layout."""
+        return layout.offset + (18 if self.tank is not None else 16)
+
+    def scale(self, layout: AirLayout, mechanical: ArrayLike) -> FloatArray:
+        """Scale of each state: ``mechanical`` for the first ``layout.offset``, then the air's."""
+        scale = np.ones(self.n_states(layout))
+        scale[: layout.offset] = mechanical
+        scale[layout.mass] = scale[layout.m_supply] = scale[layout.m_exhaust] = self.m_ref
+        scale[layout.temp] = self.t_supply_nominal
+        scale[layout.enthalpy] = scale[layout.heat] = scale[layout.work] = self.e_ref
+        scale[layout.e_diss] = scale[layout.w_ext] = self.e_ref
+        if self.tank is not None:
+            scale[layout.m_tank] = self.tank_mass0
+            scale[layout.t_tank] = self.tank.initial_temperature
+        return scale
+
+    def initial_air(
+        self,
+        y: FloatArray,
+        layout: AirLayout,
+        volume: FloatArray,
+        start_chambers: tuple[FloatArray, FloatArray] | None,
+    ) -> None:
+        """Set the chambers (ambient air at ``volume``, or ``start_chambers``) and the tank in y."""
+        t_a = self.pn.ambient_temperature
+        y[layout.mass] = self.gas.density(self.p_amb, t_a) * volume
+        y[layout.temp] = t_a
+        if start_chambers is not None:
+            y[layout.mass], y[layout.temp] = start_chambers
+        if self.tank is not None:
+            y[layout.m_tank] = self.tank_mass0
+            y[layout.t_tank] = self.tank.initial_temperature
+
+    def rates(
+        self,
+        y: FloatArray,
+        dy: FloatArray,
+        layout: AirLayout,
+        phi: float,
+        volume: FloatArray,
+        volume_rate: FloatArray,
+        strict: bool,
+    ) -> dict[str, Any]:
+        """Write the air block's and the tank's time derivatives into ``dy``.
+
+        Parameters
+        ----------
+        y, dy : ndarray
+            Unscaled state and its derivative (filled in here, except E_diss and W_ext).
+        layout : AirLayout
+            Where the air states sit.
+        phi : float
+            Block angle, which sets the valve [rad].
+        volume, volume_rate : ndarray
+            V_1, V_2 [m^3] and dV_i/dt [m^3/s].
+        strict : bool
+            Raise when a real-gas state lies outside the equation of state; otherwise
+            solver trial iterates get ideal-gas values.
+
+        Returns
+        -------
+        dict
+            Pressures, temperatures, masses, flows, valve fractions, supply state (SI).
+        """
+        pn = self.pn
+        m_floor = 1e-12 * self.m_ref
+        mass = np.maximum(y[layout.mass], m_floor)
+        temp = np.maximum(y[layout.temp], 1.0)
+        state = self.gas.state(mass / volume, temp, strict)
+        tank_diag: dict[str, float] = {}
+        if self.tank is not None:
+            m_t = max(float(y[layout.m_tank]), m_floor)
+            t_t = max(float(y[layout.t_tank]), 1.0)
+            tank_state = self.gas.state(m_t / self.tank.volume, t_t, strict)
+            p_tank = float(tank_state.p)
+            p_s = min(self.tank.regulator_pressure, p_tank)
+            h_s = float(tank_state.h)
+            try:
+                t_s = float(self.gas.temperature_ph(p_s, h_s))
+            except ValueError:
+                if strict:
+                    raise
+                t_s = t_t  # a trial iterate outside the real-gas range (see gas.state)
+            tank_diag = {
+                "p_tank": p_tank,
+                "T_tank": t_t,
+                "m_tank": m_t,
+                "u_tank": float(tank_state.u),
+            }
+        else:
+            p_s, h_s, t_s = pn.supply_pressure, self.h_supply, pn.supply_temperature
+
+        f_supply, f_exhaust = valve.open_fractions(phi, pn)
+        mdot = flow.mass_flow(
+            np.array([p_s, p_s, state.p[0], state.p[1]]),
+            np.array([t_s, t_s, temp[0], temp[1]]),
+            np.array([state.p[0], state.p[1], self.p_amb, self.p_amb]),
+            np.array([temp[0], temp[1], pn.ambient_temperature, pn.ambient_temperature]),
+            np.concatenate([pn.supply_conductance * f_supply, pn.exhaust_conductance * f_exhaust]),
+            self.critical_ratios,
+            coefficients=self.flow_coefficients,
+        )
+        mdot_s, mdot_e = mdot[:2], mdot[2:]
+        heat = (
+            pn.wall_heat_coefficient
+            * self.geometry.wall_area(volume)
+            * (pn.wall_temperature - temp)
+        )
+        rates = chamber.chamber_rates(
+            mass, volume, volume_rate, state, mdot_s, h_s, mdot_e, self.h_amb, heat
+        )
+        dy[layout.mass], dy[layout.temp] = rates.dm, rates.dT
+        dy[layout.m_supply], dy[layout.m_exhaust] = mdot_s, mdot_e
+        dy[layout.enthalpy], dy[layout.heat] = rates.enthalpy_flow, rates.heat_flow
+        dy[layout.work] = (state.p - self.p_amb) * volume_rate
+        if self.tank is not None:
+            h_out = float(np.sum(np.where(mdot_s > 0.0, h_s, state.h) * mdot_s))
+            q_tank = self.tank.heat_conductance * (pn.ambient_temperature - t_t)
+            dm = -float(np.sum(mdot_s))
+            drho = dm / self.tank.volume
+            dy[layout.m_tank] = dm
+            dy[layout.t_tank] = (
+                -h_out + q_tank - dm * float(tank_state.u) - m_t * float(tank_state.dudrho) * drho
+            ) / (m_t * float(tank_state.cv))
+        return {
+            "p": state.p,
+            "T": temp,
+            "m": mass,
+            "u": state.u,
+            "V": volume,
+            "f_supply": f_supply,
+            "f_exhaust": f_exhaust,
+            "mdot_supply": mdot_s,
+            "mdot_exhaust": mdot_e,
+            "p_supply": p_s,
+            "T_supply": t_s,
+            **tank_diag,
+        }

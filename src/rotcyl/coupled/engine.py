@@ -1,0 +1,470 @@
+"""The coupled engine: rigid mechanism + two pneumatic chambers (+ an optional tank).
+
+Equation of motion (``rotcyl.rigid.numeric.RigidModel`` supplies J, J', V', c, Q_mech)::
+
+    J φ'' + ½ J' φ'² + V' + c φ' = Q_mech + Q_pneu,   Q_pneu = Σ (p_i - p_a) dV_i/dφ
+
+State vector (internally scaled so that one ``atol`` suits every entry)::
+
+    index  entry                                    unit   scale
+    0      φ  block angle                           rad    1
+    1      ω  block speed                           rad/s  1
+    2, 3   m_1, m_2  chamber air mass               kg     m_ref = ρ(p_s, T_s) (V_swept + V_dead)
+    4, 5   T_1, T_2  chamber air temperature        K      T_s
+    6, 7   ∫ṁ_s,i dt  mass in through supply paths  kg     m_ref
+    8, 9   ∫ṁ_e,i dt  mass out through exhausts     kg     m_ref
+    10, 11 ∫(ṁ_s h_s* - ṁ_e h_e*) dt  enthalpy in   J      E_ref = p_s V_swept
+    12, 13 ∫Q̇_wall dt  heat into the gas           J      E_ref
+    14, 15 ∫(p_i - p_a) dV_i  indicated work        J      E_ref
+    16     E_diss = ∫c ω² dt                        J      E_ref
+    17     W_ext = ∫(Q_mech + Q_pneu + T_hold) ω dt J      E_ref
+    18, 19 m_tank, T_tank (with a tank only)        kg, K  initial values
+
+Entries 2.. are the *air block* of :mod:`rotcyl.coupled.drive`, whose ``AirDrive``
+(valves, flows, chamber balances, tank) is shared with the elastic engine
+(:mod:`rotcyl.coupled.elastic_engine`, the same block after its 2n mechanical states).
+:class:`CoupledEngine` integrates either engine; :class:`PneumaticEngine` is the rigid one.
+
+Modes:
+
+* ``"free"``: the engine runs under its loads (the rigid model's Q_mech).
+* ``"held"``: φ and ω are held (ω = 0) while the chambers fill: the start from rest.
+  The shaft is released once Q_mech + Q_pneu - V' exceeds a small threshold.
+* ``"prescribed"``: φ = φ0 + ω t at constant ω, as on a speed-controlled dynamometer.
+  The holding torque T_hold = ½ J' ω² + V' + c ω - Q_mech - Q_pneu enters W_ext, so the
+  energy balance stays a real check.
+
+The chambers make the system stiff: the valve's filling time constant
+τ ≈ V / (R T ∂ṁ/∂p) falls to microseconds in the clearance volume or with a large
+conductance, far below the cycle time. An implicit method is needed; LSODA (default)
+switches between Adams and BDF by itself and is the fastest here; Radau and BDF also
+work.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.integrate import solve_ivp
+
+from rotcyl.air import chamber
+from rotcyl.air.config import Pneumatics, Tank
+from rotcyl.air.gas import CoolPropAir
+from rotcyl.coupled.drive import AirDrive, AirLayout
+from rotcyl.parameters import EngineConfig
+from rotcyl.rigid.numeric import FloatArray, RigidModel
+from rotcyl.rigid.simulate import SolverError, mechanism_columns
+
+Mode = Literal["free", "held", "prescribed"]
+
+PHI, OMEGA = 0, 1
+MASS, TEMP = slice(2, 4), slice(4, 6)
+M_SUPPLY, M_EXHAUST = slice(6, 8), slice(8, 10)
+ENTHALPY, HEAT, WORK = slice(10, 12), slice(12, 14), slice(14, 16)
+E_DISS, W_EXT = 16, 17
+M_TANK, T_TANK = 18, 19
+IMPLICIT_METHODS = ("LSODA", "Radau", "BDF")
+
+
+@dataclass
+class Segment:
+    """One integrated piece of a run (internal): sample times and unscaled states."""
+
+    t: FloatArray
+    y: FloatArray
+    mode: Mode
+
+
+class CoupledEngine:
+    """A mechanism driven by an :class:`AirDrive`: the integration shared by the engines.
+
+    A subclass sets :attr:`model_name` and :attr:`omega_index` and provides ``evaluate``
+    (the right-hand side and its diagnostics, which include ``net_torque_at_rest`` in
+    held mode, ``p_tank`` with a tank), ``dynamic_indices`` and ``mechanical_columns``.
+    """
+
+    model_name = "coupled"
+    omega_index = OMEGA
+
+    def __init__(
+        self,
+        config: EngineConfig,
+        pneumatics: Pneumatics,
+        tank: Tank | None,
+        layout: AirLayout,
+        mechanical_scale: ArrayLike,
+        start_chambers: tuple[ArrayLike, ArrayLike] | None,
+    ) -> None:
+        self.config, self.pn, self.tank, self.layout = config, pneumatics, tank, layout
+        self.drive = AirDrive(config, pneumatics, tank)
+        self.start_chambers = (
+            None
+            if start_chambers is None
+            else tuple(np.array(v, dtype=float).reshape(2) for v in start_chambers)
+        )
+        d = self.drive
+        self.gas, self.geometry, self.p_amb, self.h_amb = d.gas, d.geometry, d.p_amb, d.h_amb
+        self.p_supply_nominal, self.h_supply = d.p_supply_nominal, d.h_supply
+        self.critical_ratios, self.flow_coefficients = d.critical_ratios, d.flow_coefficients
+        self.release_threshold = d.release_threshold
+        if tank is not None:
+            self.tank_mass0 = d.tank_mass0
+        self.scale = d.scale(layout, mechanical_scale)
+        self.n_states = self.scale.size
+
+    def evaluate(
+        self, y: FloatArray, mode: Mode, strict: bool = False
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        """Time derivative of the unscaled state and the diagnostic quantities."""
+        raise NotImplementedError
+
+    def dynamic_indices(self, mode: Mode) -> list[int]:
+        """States whose Jacobian columns are not zero in ``mode`` (the rest never feed back)."""
+        raise NotImplementedError
+
+    def mechanical_columns(
+        self, t: FloatArray, y: FloatArray, diags: list[dict[str, Any]]
+    ) -> dict[str, FloatArray]:
+        """Result columns of the mechanism (base columns, energies) from sampled states."""
+        raise NotImplementedError
+
+    def outside_gas(self, y: FloatArray, mode: Mode) -> tuple[str, float, float, str]:
+        """The first chamber (or the tank) whose air is not a single-phase gas state.
+
+        Parameters
+        ----------
+        y : ndarray
+            Unscaled state.
+        mode : {"free", "held", "prescribed"}
+            Shaft mode (sets the volumes of the elastic engine's chambers).
+
+        Returns
+        -------
+        where, p, T, reason : str, float, float, str
+            ``"chamber 1"``, ``"chamber 2"``, ``"tank"`` or the supply line behind the
+            tank's regulator, its pressure [Pa] and
+            temperature [K], and why (see :meth:`rotcyl.air.gas.CoolPropAir.outside_gas`);
+            ``("", nan, nan, "")`` when every state is a gas.
+        """
+        _, d = self.evaluate(y, mode)
+        places = [
+            (f"chamber {i + 1}", float(d["m"][i] / d["V"][i]), float(d["T"][i]), float(d["p"][i]))
+            for i in (0, 1)
+        ]
+        if self.tank is not None:
+            places.append(
+                ("tank", d["m_tank"] / self.tank.volume, float(d["T_tank"]), float(d["p_tank"]))
+            )
+        for where, rho, temp, p in places:
+            reason = self.gas.outside_gas(rho, temp)
+            if reason:
+                return where, p, temp, reason
+        if self.tank is not None:  # the air behind the regulator (isenthalpic throttling)
+            p_s, t_s = float(d["p_supply"]), float(d["T_supply"])
+            reason = self.gas.pt_outside_gas(p_s, t_s)
+            if reason:
+                return "the supply line behind the regulator", p_s, t_s, reason
+        return "", float("nan"), float("nan"), ""
+
+    def stall_speed(self, y: FloatArray) -> float:
+        """The speed whose fall through 0 is a stall [rad/s]: the block's, ω."""
+        return float(y[self.omega_index])
+
+    def solver_facts(self) -> dict[str, Any]:
+        """Facts about the mechanism for ``result.solver`` (none for the rigid engine)."""
+        return {}
+
+    def integrate(
+        self,
+        y0: FloatArray,
+        t_span: tuple[float, float],
+        t_eval: FloatArray,
+        mode: Mode,
+        *,
+        method: str = "LSODA",
+        rtol: float = 1e-8,
+        atol: float = 1e-10,
+        events: tuple[str, ...] = (),
+        **options: Any,
+    ) -> tuple[Segment, str | None, float]:
+        """Integrate from an unscaled state; stop at the first terminal event.
+
+        Parameters
+        ----------
+        y0 : ndarray
+            Unscaled initial state.
+        t_span : (float, float)
+            Start and end time [s].
+        t_eval : ndarray
+            Sample times within ``t_span`` [s].
+        mode : {"free", "held", "prescribed"}
+            Shaft mode.
+        method, rtol, atol
+            ``solve_ivp`` settings; ``atol`` applies to the scaled state.
+        events : tuple of str
+            Any of ``"stall"`` (:meth:`stall_speed` falls through 0), ``"release"`` (the net torque on the
+            held shaft exceeds the threshold), ``"depleted"`` (tank pressure reaches
+            ``tank.minimum_pressure``). With CoolProp air a ``"gas_range"`` event is
+            always added: a chamber or tank state leaving the single-phase gas region
+            (two-phase, liquid, below the equation's lowest temperature, p <= 0) ends
+            the run with a SolverError naming it, the time, p and T.
+        **options
+            Passed to ``solve_ivp`` (e.g. ``max_step``).
+
+        Returns
+        -------
+        segment : Segment
+            Samples (the event state appended when an event ended it).
+        event : str or None
+            The event that ended the segment.
+        t_stop : float
+            Time the segment ended [s].
+
+        Raises
+        ------
+        SolverError
+            When ``solve_ivp`` fails, the solution is non-finite or unphysical, or a
+            CoolProp state leaves the gas region.
+        """
+        scale = self.scale
+
+        def rhs(t: float, z: FloatArray) -> FloatArray:
+            dy, _ = self.evaluate(z * scale, mode)
+            return dy / scale
+
+        dynamic = self.dynamic_indices(mode)
+
+        def jac(t: float, z: FloatArray) -> FloatArray:
+            f0 = rhs(t, z)
+            out = np.zeros((z.size, z.size))
+            for j in dynamic:
+                step = 1.5e-8 * max(abs(z[j]), 1e-6)
+                zj = z.copy()
+                zj[j] += step
+                out[:, j] = (rhs(t, zj) - f0) / step
+            return out
+
+        # CoolProp air: stop where a state leaves the single-phase gas region (an event
+        # checked at every accepted step; CoolProp would go on with two-phase states)
+        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
+        funcs = [self._event(name, mode) for name in names]
+        try:
+            sol = solve_ivp(
+                rhs,
+                t_span,
+                y0 / scale,
+                method=method,
+                t_eval=t_eval,
+                rtol=rtol,
+                atol=atol,
+                events=funcs or None,
+                jac=jac,
+                **options,
+            )
+        except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as exc:
+            raise SolverError(f"solve_ivp failed: {exc} (method {method})") from exc
+        if sol.status == -1 or not sol.success:
+            raise SolverError(f"solve_ivp failed: {sol.message} (method {method})")
+        t, z = sol.t, sol.y
+        event, t_stop = None, float(t_span[1])
+        if sol.status == 1:
+            for name, te, ye in zip(names, sol.t_events, sol.y_events, strict=True):
+                if te.size:
+                    if name == "gas_range":
+                        self._refuse_state(float(te[0]), ye[0] * scale, mode, z[:, -1] * scale)
+                    event, t_stop = name, float(te[0])
+                    if t.size == 0 or t[-1] < t_stop:
+                        t = np.append(t, t_stop)
+                        z = np.column_stack([z, ye[0]])
+                    break
+        y = z * scale[:, None]
+        if not np.all(np.isfinite(y)):
+            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
+        lay = self.layout
+        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
+            raise SolverError(
+                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
+            )
+        return Segment(t=t, y=y, mode=mode), event, t_stop
+
+    def _refuse_state(self, t: float, y: FloatArray, mode: Mode, after: FloatArray) -> None:
+        """Raise the one-line error of a state that left the gas region at time ``t`` [s]."""
+        where, p, temp, reason = self.outside_gas(y, mode)
+        if not where:  # the root sits on the boundary: name the state just past it
+            where, p, temp, reason = self.outside_gas(after, mode)
+        if not where:
+            where, reason = "a chamber", "at the edge of the single-phase gas region"
+        raise SolverError(
+            f"the air in {where} left the single-phase gas region of CoolProp air at "
+            f"t = {t:.6g} s: p = {p:.4g} Pa, T = {temp:.4g} K ({reason}); the model holds "
+            "for gaseous air only"
+        )
+
+    def _event(self, name: str, mode: Mode) -> Any:
+        """The terminal event function ``name`` on the scaled state (see :meth:`integrate`)."""
+        scale = self.scale
+        if name == "gas_range":
+
+            def ev(t: float, z: FloatArray) -> float:
+                return -1.0 if self.outside_gas(z * scale, mode)[0] else 1.0
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        elif name == "stall":
+
+            def ev(t: float, z: FloatArray) -> float:
+                return self.stall_speed(z * scale)
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        elif name == "release":
+
+            def ev(t: float, z: FloatArray) -> float:
+                _, d = self.evaluate(z * scale, "held")
+                return d["net_torque_at_rest"] - self.release_threshold
+
+            ev.direction = 1.0  # type: ignore[attr-defined]
+        elif name == "depleted":
+
+            def ev(t: float, z: FloatArray) -> float:
+                _, d = self.evaluate(z * scale, mode)
+                return d["p_tank"] - self.tank.minimum_pressure  # type: ignore[union-attr]
+
+            ev.direction = -1.0  # type: ignore[attr-defined]
+        else:
+            raise ValueError(f"unknown event {name!r}")
+        ev.terminal = True  # type: ignore[attr-defined]
+        return ev
+
+
+class PneumaticEngine(CoupledEngine):
+    """Right-hand side and bookkeeping of the coupled rigid engine.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Mechanism, loads and simulation settings.
+    pneumatics : Pneumatics
+        The drive.
+    tank : Tank, optional
+        A finite tank behind a regulator; constant supply if omitted.
+    rigid : RigidModel, optional
+        The compiled rigid model of ``config`` (compiled here if omitted).
+    start_chambers : (array_like, array_like), optional
+        Air mass [kg] and temperature [K] of both chambers at the start of a run
+        (default: ambient air at the start angle's volumes), e.g. a cyclic state.
+    """
+
+    model_name = "rigid-pneumatic"
+    omega_index = OMEGA
+
+    def __init__(
+        self,
+        config: EngineConfig,
+        pneumatics: Pneumatics,
+        tank: Tank | None = None,
+        rigid: RigidModel | None = None,
+        start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
+    ) -> None:
+        super().__init__(config, pneumatics, tank, AirLayout(2), [1.0, 1.0], start_chambers)
+        self.rigid = rigid if rigid is not None else RigidModel(config)
+
+    def initial_state(self, phi0: float, omega0: float) -> FloatArray:
+        """Unscaled initial state: chambers at ambient air (or ``start_chambers``).
+
+        Parameters
+        ----------
+        phi0 : float
+            Block angle [rad].
+        omega0 : float
+            Block speed [rad/s].
+        """
+        y = np.zeros(self.n_states)
+        y[PHI], y[OMEGA] = phi0, omega0
+        volume, _ = self.geometry.volumes(phi0)
+        self.drive.initial_air(y, self.layout, volume, self.start_chambers)
+        return y
+
+    def dynamic_indices(self, mode: Mode) -> list[int]:
+        """φ, ω (not when held), the chambers' m and T, and the tank's."""
+        air = [2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
+        return air if mode == "held" else [PHI, OMEGA, *air]
+
+    def evaluate(
+        self, y: FloatArray, mode: Mode, strict: bool = False
+    ) -> tuple[FloatArray, dict[str, Any]]:
+        """Time derivative of the unscaled state and the diagnostic quantities.
+
+        Parameters
+        ----------
+        y : ndarray
+            Unscaled state (see the module docstring).
+        mode : {"free", "held", "prescribed"}
+            How the shaft moves.
+        strict : bool
+            Raise when a real-gas state lies outside the equation of state (always for
+            sampled states); otherwise solver trial iterates get ideal-gas values.
+
+        Returns
+        -------
+        dy : ndarray
+            dy/dt, unscaled.
+        diag : dict
+            Pressures, temperatures, flows, torques at this state (SI).
+        """
+        phi = float(y[PHI])
+        omega = 0.0 if mode == "held" else float(y[OMEGA])
+        volume, dvolume = self.geometry.volumes(phi)
+        dy = np.zeros_like(y)
+        diag = self.drive.rates(y, dy, self.layout, phi, volume, dvolume * omega, strict)
+        q_pneu = float(chamber.pneumatic_torque(diag["p"], dvolume, self.p_amb))
+
+        j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
+        hold = 0.0
+        if mode == "free":
+            alpha = (q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega) / j
+            dy[PHI], dy[OMEGA] = omega, alpha
+        else:
+            alpha = 0.0
+            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu
+            dy[PHI] = omega
+        dy[E_DISS] = c * omega**2
+        dy[W_EXT] = (q_mech + q_pneu + hold) * omega
+        diag.update(
+            dV=dvolume,
+            torque_pneumatic=q_pneu,
+            torque_hold=hold,
+            net_torque_at_rest=q_mech + q_pneu - dv,
+            alpha=alpha,
+            J=j,
+            V_pot=v_pot,
+        )
+        return dy, diag
+
+    def mechanical_columns(
+        self, t: FloatArray, y: FloatArray, diags: list[dict[str, Any]]
+    ) -> dict[str, FloatArray]:
+        """The rigid mechanism's columns: kinematics, energies and ``reduced_inertia``.
+
+        Parameters
+        ----------
+        t : ndarray
+            Sample times [s].
+        y : ndarray
+            Unscaled states, shape (n_states, samples).
+        diags : list of dict
+            ``evaluate`` diagnostics of each sample.
+        """
+        alpha = np.array([d["alpha"] for d in diags])
+        j = np.array([d["J"] for d in diags])
+        phi, omega = y[PHI], y[OMEGA]
+        columns = mechanism_columns(self.config, t, phi, omega, alpha)
+        columns.update(
+            energy_kinetic=0.5 * j * omega**2,
+            energy_potential=np.array([d["V_pot"] for d in diags]),
+            energy_dissipated=y[E_DISS],
+            work_external=y[W_EXT],
+            reduced_inertia=j,
+        )
+        return columns

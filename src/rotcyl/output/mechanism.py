@@ -1,0 +1,541 @@
+"""A to-scale sketch of the mechanism at one block angle: ``plot_mechanism(config, phi)``.
+
+The sketch is the picture of ``docs/conventions.md``: the functional block turning about
+O with its two cylinders along u, the piston unit (two pistons on one rod, the rod stone
+at A in its groove along u), the auxiliary stone at B in its groove along w, the
+crankshaft about E with its pins at A and B, the block axes u and w, the angle φ from the
+ground x axis and the ground axes x, z (y out of the drawing).
+
+What is to scale. The joint points come from the closed-form kinematics of
+:mod:`rotcyl.kinematics` with the configured crank radius r = stroke/4, and the bores
+are ``geometry.bore``; the clearance at each cylinder head is ``pneumatics.dead_volume``
+over the piston area when the config has a ``[pneumatics]`` section. The config gives
+no size to the plate, the stones, the piston thickness or the rod, so these are drawn in
+fixed proportions of r and the bore (:func:`sketch_dimensions`), chosen so that the
+pistons never reach the plate. The data of every drawn point are in metres (the axes
+are labelled in millimetres).
+
+Handles for tests and readers: the joint markers carry ``gid = "joint:O"``,
+``"joint:E"``, ``"joint:A"``, ``"joint:B"`` (one point each, its ``get_xdata()`` is
+ground x and ``get_ydata()`` ground z [m]); their labels carry ``gid = "label:<name>"``;
+the bodies ``"body:piston1"``, ``"body:piston2"``, ``"body:rod_stone"``,
+``"body:aux_stone"``, ``"body:plate"`` and ``"body:crank_circle"`` (patches in metres).
+The detail panel's artists carry the same names after ``"detail:"``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from rotcyl.output.mplconfig import matplotlib_config_dir
+
+matplotlib_config_dir()
+
+import numpy as np  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.patches import Arc, Circle, FancyArrowPatch, Polygon  # noqa: E402
+from matplotlib.ticker import FuncFormatter  # noqa: E402
+
+from rotcyl import kinematics  # noqa: E402
+
+if TYPE_CHECKING:
+    from rotcyl.parameters import EngineConfig
+
+#: Colours of the bodies.
+_BLOCK = "#d9e2ec"
+_BLOCK_EDGE = "#52667a"
+_PISTON = "#e8a33d"
+_STONE = "#2f7d4f"
+_CRANK = "#b03030"
+_AXIS = "#1f4e99"
+
+
+@dataclass(frozen=True)
+class SketchDimensions:
+    """Sizes of the sketch [m]: the configured ones and the drawn proportions.
+
+    Attributes
+    ----------
+    crank_radius : float
+        r = stroke/4 = |OE| (configured).
+    bore : float
+        Cylinder bore (configured).
+    clearance : float
+        Gap between a piston at its top dead centre and its cylinder head: dead volume over
+        piston area with a ``[pneumatics]`` section, else 0.05 bore.
+    stone_length, stone_width : float
+        Stone size along / across its groove (0.6 r, 0.35 r); the groove is as wide.
+    groove_half_length : float
+        Each groove runs from -this to +this through O (2 r + stone_length / 2).
+    plate_radius : float
+        Radius of the block's plate (groove half-length + 0.25 r).
+    piston_thickness : float
+        Piston length along u (0.4 bore).
+    rod_half_length : float
+        Distance from the rod stone A to each piston's centre: the inner face of a piston
+        at its bottom dead centre stays 0.1 r clear of the plate.
+    cylinder_wall : float
+        Wall thickness of the cylinders and heads (0.12 bore).
+    """
+
+    crank_radius: float
+    bore: float
+    clearance: float
+    stone_length: float
+    stone_width: float
+    groove_half_length: float
+    plate_radius: float
+    piston_thickness: float
+    rod_half_length: float
+    cylinder_wall: float
+
+    @property
+    def head_inner(self) -> float:
+        """Distance from O to the inner face of each cylinder head along u [m]."""
+        return (
+            2.0 * self.crank_radius
+            + self.rod_half_length
+            + 0.5 * self.piston_thickness
+            + (self.clearance)
+        )
+
+    @property
+    def extent(self) -> float:
+        """Distance from O to the outer face of each cylinder head [m]."""
+        return self.head_inner + self.cylinder_wall
+
+
+def sketch_dimensions(config: EngineConfig) -> SketchDimensions:
+    """The sizes :func:`plot_mechanism` draws, from the config's geometry.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Its ``geometry.stroke``, ``geometry.bore`` and, if present, ``pneumatics.dead_volume``
+        are used.
+
+    Returns
+    -------
+    SketchDimensions
+        Every length in metres.
+    """
+    r = config.geometry.crank_radius
+    bore = config.geometry.bore
+    area = 0.25 * math.pi * bore**2
+    pneumatics = config.pneumatics
+    clearance = pneumatics.dead_volume / area if pneumatics is not None else 0.05 * bore
+    stone_length, stone_width = 0.6 * r, 0.35 * r
+    groove = 2.0 * r + 0.5 * stone_length
+    plate = groove + 0.25 * r
+    thickness = 0.4 * bore
+    rod = plate + 2.0 * r + 0.5 * thickness + 0.1 * r
+    return SketchDimensions(
+        crank_radius=r,
+        bore=bore,
+        clearance=clearance,
+        stone_length=stone_length,
+        stone_width=stone_width,
+        groove_half_length=groove,
+        plate_radius=plate,
+        piston_thickness=thickness,
+        rod_half_length=rod,
+        cylinder_wall=0.12 * bore,
+    )
+
+
+def _in_block(u: np.ndarray, w: np.ndarray, along: float, across: float) -> np.ndarray:
+    """Ground point at ``along`` u + ``across`` w [m]."""
+    return along * u + across * w
+
+
+def _box(
+    u: np.ndarray, w: np.ndarray, u0: float, u1: float, w0: float, w1: float, **style: object
+) -> Polygon:
+    """A rectangle of the block frame, u in [u0, u1], w in [w0, w1], as a ground patch."""
+    corners = [_in_block(u, w, a, b) for a, b in ((u0, w0), (u1, w0), (u1, w1), (u0, w1))]
+    return Polygon(np.array(corners), closed=True, **style)
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    ab = b - a
+    t = float(np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
+    return float(np.linalg.norm(p - (a + t * ab)))
+
+
+def _label_spot(
+    point: np.ndarray,
+    distance: float,
+    segments: list[tuple[np.ndarray, np.ndarray]],
+    points: list[np.ndarray],
+    circle: tuple[np.ndarray, float],
+) -> np.ndarray:
+    """The spot at ``distance`` from ``point`` farthest from the drawn lines and points."""
+    best, best_clearance = point, -1.0
+    for angle in np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False):
+        spot = point + distance * np.array([math.cos(angle), math.sin(angle)])
+        gaps = [_segment_distance(spot, a, b) for a, b in segments]
+        gaps += [float(np.linalg.norm(spot - q)) for q in points]
+        gaps.append(abs(float(np.linalg.norm(spot - circle[0])) - circle[1]))
+        clearance = min(gaps)
+        if clearance > best_clearance + 1e-12:
+            best, best_clearance = spot, clearance
+    return best
+
+
+def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Figure:
+    """Draw the mechanism to scale at block angle ``phi``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Geometry (``geometry.stroke``, ``geometry.bore``, and ``pneumatics.dead_volume``
+        when present); nothing else is used.
+    phi : float
+        Block angle φ [rad]: 0 = top dead centre of cylinder 1, cylinder axis u along +x;
+        positive from +x toward +z.
+    detail : bool
+        Add a second panel with the plate, grooves, stones and crank enlarged (same
+        drawing, same scale on both of its axes).
+
+    Returns
+    -------
+    Figure
+        The figure (object-oriented Matplotlib, no pyplot). In the whole-engine panel the
+        joints are markers with ``gid = "joint:O" | "joint:E" | "joint:A" | "joint:B"``
+        whose data are the ground coordinates (x, z) [m] of the closed-form kinematics;
+        in the detail panel the same markers carry ``"detail:joint:<name>"``.
+
+    Raises
+    ------
+    ValueError
+        When ``phi`` is not finite.
+    """
+    phi = float(phi)
+    if not math.isfinite(phi):
+        raise ValueError(f"phi = {phi!r} is invalid: allowed is a finite angle [rad]")
+    d = sketch_dimensions(config)
+    if detail:
+        fig = Figure(figsize=(11.5, 5.9), layout="constrained")
+        whole, zoom = fig.subplots(1, 2, width_ratios=(1.0, 0.82))
+    else:
+        fig = Figure(figsize=(6.6, 6.2), layout="constrained")
+        whole, zoom = fig.subplots(), None
+    _draw(whole, d, phi, detail=False)
+    whole.set_title("the engine, to scale", fontsize=10)
+    if zoom is not None:
+        _draw(zoom, d, phi, detail=True)
+        zoom.set_title("detail: plate, grooves, stones and crank", fontsize=10)
+    fig.suptitle(
+        f"stroke S = {1e3 * config.geometry.stroke:g} mm (r = |OE| = S/4 = "
+        f"{1e3 * d.crank_radius:g} mm), bore {1e3 * d.bore:g} mm, "
+        f"φ = {math.degrees(phi):g}°",
+        fontsize=11,
+    )
+    return fig
+
+
+def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
+    """Draw the sketch in ``ax``: the whole engine, or (``detail``) its central part."""
+    prefix = "detail:" if detail else ""
+    r = d.crank_radius
+    zero = 0.0
+    pin_a = kinematics.pin_a(phi, zero, zero, r)
+    pin_b = kinematics.pin_b(phi, zero, zero, r)
+    s = float(kinematics.stroke_coordinate(phi, zero, zero, r)[0])
+    q = float(kinematics.groove_coordinate(phi, zero, zero, r)[0])
+    u = np.array([math.cos(phi), math.sin(phi)])
+    w = np.array([-math.sin(phi), math.cos(phi)])
+    o = np.zeros(2)
+    e = np.array([r, 0.0])
+    a = np.array([float(pin_a.x), float(pin_a.z)])
+    b = np.array([float(pin_b.x), float(pin_b.z)])
+
+    # --- the block: plate, grooves, cylinders
+    ax.add_patch(
+        Circle(
+            (0.0, 0.0),
+            d.plate_radius,
+            fc=_BLOCK,
+            ec=_BLOCK_EDGE,
+            lw=1.2,
+            zorder=1,
+            gid=f"{prefix}body:plate",
+        )
+    )
+    g, half = d.groove_half_length, 0.5 * d.stone_width
+    groove_style = {"fc": "white", "ec": _BLOCK_EDGE, "lw": 0.8, "zorder": 2}
+    ax.add_patch(_box(u, w, -g, g, -half, half, **groove_style))
+    ax.add_patch(_box(w, -u, -g, g, -half, half, **groove_style))
+    bore_half, wall = 0.5 * d.bore, d.cylinder_wall
+    outer_half = bore_half + wall
+    foot = math.sqrt(max(d.plate_radius**2 - outer_half**2, 0.0))  # cylinder meets the plate
+    for side in (1.0, -1.0):
+        su = side * u
+        ax.add_patch(
+            _box(
+                su,
+                w,
+                foot,
+                d.extent,
+                -outer_half,
+                outer_half,
+                fc=_BLOCK,
+                ec=_BLOCK_EDGE,
+                lw=1.2,
+                zorder=1,
+            )
+        )
+        ax.add_patch(
+            _box(
+                su,
+                w,
+                d.plate_radius,
+                d.head_inner,
+                -bore_half,
+                bore_half,
+                fc="white",
+                ec=_BLOCK_EDGE,
+                lw=0.8,
+                zorder=2,
+            )
+        )
+    if not detail:
+        upright = math.degrees(phi) % 180.0
+        upright = upright - 180.0 if upright > 90.0 else upright
+        for side, name in ((1.0, "cylinder 1"), (-1.0, "cylinder 2")):
+            spot = side * 0.5 * (d.plate_radius + d.extent) * u + (outer_half + 0.2 * d.bore) * w
+            ax.text(
+                *spot,
+                name,
+                ha="center",
+                va="center",
+                fontsize=8,
+                color=_BLOCK_EDGE,
+                rotation=upright,
+                rotation_mode="anchor",
+                zorder=6,
+            )
+
+    # --- the piston unit: rod, two pistons, rod stone at A
+    rod = np.array([(s - d.rod_half_length) * u, (s + d.rod_half_length) * u])
+    ax.plot(*rod.T, color=_PISTON, lw=3.0, solid_capstyle="butt", zorder=3)
+    t_half = 0.5 * d.piston_thickness
+    for number, centre in ((1, s + d.rod_half_length), (2, s - d.rod_half_length)):
+        ax.add_patch(
+            _box(
+                u,
+                w,
+                centre - t_half,
+                centre + t_half,
+                -bore_half,
+                bore_half,
+                fc=_PISTON,
+                ec="#7a4f10",
+                lw=0.8,
+                zorder=3,
+                gid=f"{prefix}body:piston{number}",
+            )
+        )
+    sl = 0.5 * d.stone_length
+    ax.add_patch(
+        _box(
+            u,
+            w,
+            s - sl,
+            s + sl,
+            -half,
+            half,
+            fc=_PISTON,
+            ec="#7a4f10",
+            lw=0.8,
+            zorder=4,
+            gid=f"{prefix}body:rod_stone",
+        )
+    )
+    # --- the auxiliary stone at B, in its groove along w
+    ax.add_patch(
+        _box(
+            w,
+            -u,
+            q - sl,
+            q + sl,
+            -half,
+            half,
+            fc=_STONE,
+            ec="#173d27",
+            lw=0.8,
+            zorder=4,
+            gid=f"{prefix}body:aux_stone",
+        )
+    )
+
+    # --- the crankshaft: crank circle about E, the bar from pin A through E to pin B
+    ax.add_patch(
+        Circle(
+            tuple(e),
+            r,
+            fill=False,
+            ec=_CRANK,
+            lw=0.8,
+            ls=(0, (4, 3)),
+            zorder=5,
+            gid=f"{prefix}body:crank_circle",
+        )
+    )
+    ax.plot(*np.array([a, b]).T, color=_CRANK, lw=4.0, alpha=0.85, solid_capstyle="round", zorder=5)
+
+    # --- axes: ground x reference from O (phi = 0), block axes u and w from O
+    if detail:
+        lim = d.plate_radius + 0.3 * d.bore
+        u_len = w_len = reach = d.plate_radius + 0.05 * d.bore
+        tip_gap = 0.15 * d.bore
+    else:
+        reach = d.extent + 0.9 * d.bore
+        lim = reach + 0.7 * d.bore
+        u_len, w_len = reach, d.plate_radius + 0.9 * d.bore
+        tip_gap = 0.28 * d.bore
+    ax.plot([0.0, reach], [0.0, 0.0], color="0.45", lw=0.8, ls=(0, (6, 3)), zorder=5)
+    for vec, name, length in ((u, "u", u_len), (w, "w", w_len)):
+        ax.add_patch(
+            FancyArrowPatch(
+                (0.0, 0.0),
+                tuple(length * vec),
+                arrowstyle="-|>",
+                mutation_scale=14,
+                color=_AXIS,
+                lw=1.2,
+                zorder=6,
+            )
+        )
+        ax.text(
+            *((length + tip_gap) * vec),
+            name,
+            color=_AXIS,
+            fontsize=13,
+            fontstyle="italic",
+            ha="center",
+            va="center",
+            gid=f"{prefix}label:{name}",
+            zorder=7,
+        )
+
+    # --- the angle phi, from +x (phi = 0) in the +phi sense
+    sweep = math.degrees(phi) % 360.0
+    arc_radius = (0.8 * d.plate_radius) if detail else (d.extent + 0.45 * d.bore)
+    ax.add_patch(
+        Arc(
+            (0.0, 0.0),
+            2.0 * arc_radius,
+            2.0 * arc_radius,
+            theta1=0.0,
+            theta2=sweep,
+            color=_AXIS,
+            lw=1.0,
+            zorder=6,
+        )
+    )
+    mid = math.radians(0.5 * sweep)
+    label_radius = arc_radius + (0.12 if detail else 0.3) * d.bore
+    ax.text(
+        *(label_radius * np.array([math.cos(mid), math.sin(mid)])),
+        "φ",
+        color=_AXIS,
+        fontsize=13,
+        ha="center",
+        va="center",
+        gid=f"{prefix}label:φ",
+        zorder=7,
+    )
+
+    # --- joints, labelled clear of the drawn lines
+    segments = [
+        (-reach * u, reach * u),
+        (-reach * w, reach * w),
+        (a, b),
+        (o, np.array([reach, 0.0])),
+    ]
+    points = [o, e, a, b]
+    for name, point, colour in (
+        ("O", o, "black"),
+        ("E", e, _CRANK),
+        ("A", a, "black"),
+        ("B", b, "black"),
+    ):
+        ax.plot(
+            [point[0]],
+            [point[1]],
+            "o",
+            ms=5.5,
+            mfc="white" if name in "AB" else colour,
+            mec=colour,
+            mew=1.4,
+            gid=f"{prefix}joint:{name}",
+            zorder=8,
+        )
+        others = [p for p in points if p is not point]
+        spot = _label_spot(point, (0.32 if detail else 0.55) * r, segments, others, (e, r))
+        ax.text(
+            *spot,
+            name,
+            fontsize=12,
+            fontweight="bold",
+            ha="center",
+            va="center",
+            gid=f"{prefix}label:{name}",
+            zorder=9,
+            bbox={"boxstyle": "round,pad=0.12", "fc": "white", "ec": "none", "alpha": 0.8},
+        )
+
+    if not detail:
+        # --- ground axes x, z (y out of the drawing) in a corner
+        corner = np.array([-reach, -reach]) * 0.97
+        size = 0.55 * d.bore + r
+        for vec, name in ((np.array([1.0, 0.0]), "x"), (np.array([0.0, 1.0]), "z")):
+            ax.add_patch(
+                FancyArrowPatch(
+                    tuple(corner),
+                    tuple(corner + size * vec),
+                    arrowstyle="-|>",
+                    mutation_scale=12,
+                    color="black",
+                    lw=1.1,
+                    zorder=6,
+                )
+            )
+            ax.text(
+                *(corner + (size + 0.22 * d.bore) * vec),
+                name,
+                fontsize=12,
+                fontstyle="italic",
+                ha="center",
+                va="center",
+                gid=f"label:{name}",
+                zorder=7,
+            )
+        ax.add_patch(Circle(tuple(corner), 0.09 * d.bore, fill=False, ec="black", lw=1.0, zorder=6))
+        ax.plot([corner[0]], [corner[1]], ".", color="black", ms=3, zorder=6)
+        ax.text(
+            corner[0] + 0.2 * d.bore,
+            corner[1] - 0.45 * d.bore,
+            "y (out)",
+            fontsize=10,
+            fontstyle="italic",
+            ha="center",
+            va="center",
+            gid="label:y",
+            zorder=7,
+        )
+
+    for text in ax.texts:
+        text.set_clip_on(True)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_aspect("equal")
+    millimetres = FuncFormatter(lambda value, _pos: f"{1e3 * value:.4g}")
+    ax.xaxis.set_major_formatter(millimetres)
+    ax.yaxis.set_major_formatter(millimetres)
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("z [mm]")

@@ -1,0 +1,317 @@
+"""Rigid 1-DOF simulation: ``solve_ivp`` on the derived equation of motion.
+
+State ``y = [phi, omega, E_diss, W_ext]``: the block angle [rad] and speed [rad/s],
+plus the dissipated energy and the external work [J] integrated alongside, so that the
+energy balance E_kin + E_pot + E_diss - W_ext = E0 is an independent check of the
+integration, not an identity.
+
+Guards (shared with the elastic model through :func:`integrate`): a run is refused before it
+starts when its revolutions |omega0| t_end / 2 pi cannot fit in its budget of
+:data:`MAX_RHS_CALLS` right-hand-side evaluations, stopped when it spends them, and fails
+when a derivative, a state or a result column (the energies included) is not finite;
+each with one :class:`SolverError` line naming the keys to change.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from rotcyl import kinematics
+from rotcyl.parameters import EngineConfig
+from rotcyl.results import SimulationResult, sample_times
+from rotcyl.rigid.numeric import FloatArray, RigidModel
+
+
+class SolverError(RuntimeError):
+    """The time integration failed; never returned as a result."""
+
+
+#: Right-hand-side evaluations one ``solve_ivp`` run may spend [-]. At the ~25 us an
+#: evaluation of the rigid model costs this is a few minutes of work; the longest runs
+#: the tests and the presets make spend < 1e5 (the paper case: ~800).
+MAX_RHS_CALLS = 10_000_000
+#: Fewest right-hand-side evaluations one block revolution costs, for the check before a
+#: run starts [-]. Measured with DOP853 on a varying-speed case: 125 per revolution at
+#: rtol 1e-10 and 23 at rtol 1e-6; 10 is below every method and tolerance allowed.
+MIN_CALLS_PER_REVOLUTION = 10
+
+
+class _BudgetSpent(Exception):
+    """Raised inside the right-hand side when the run has spent its evaluations."""
+
+
+def check_revolutions(
+    omega: float, t_end: float, max_rhs_calls: int = MAX_RHS_CALLS, what: str = "run"
+) -> None:
+    """Refuse, before it starts, a run that cannot finish within its evaluation budget.
+
+    Parameters
+    ----------
+    omega : float
+        Initial block speed [rad/s] (``initial.omega_block``).
+    t_end : float
+        Simulated time [s] (``simulation.t_end``).
+    max_rhs_calls : int
+        The run's budget of right-hand-side evaluations [-].
+    what : str
+        Name of the run in the message.
+
+    Raises
+    ------
+    SolverError
+        When |omega| t_end / 2 pi revolutions at :data:`MIN_CALLS_PER_REVOLUTION`
+        evaluations each exceed ``max_rhs_calls``.
+    """
+    revolutions = abs(omega) * t_end / (2.0 * math.pi)
+    allowed = max_rhs_calls / MIN_CALLS_PER_REVOLUTION
+    if not revolutions <= allowed:
+        raise SolverError(
+            f"{what} refused: initial.omega_block = {omega:.4g} rad/s over simulation.t_end = "
+            f"{t_end:.4g} s is {revolutions:.3g} block revolutions, more than the {allowed:.3g} "
+            f"a run may integrate ({max_rhs_calls:.3g} right-hand-side evaluations); "
+            "lower initial.omega_block or simulation.t_end"
+        )
+
+
+def require_finite(columns: dict[str, FloatArray], what: str) -> None:
+    """Raise when a result column, or the energy balance built from them, is not finite.
+
+    An overflowing state or energy (e.g. 1/2 J omega^2 beyond 1.8e308 J for a huge inertia,
+    or a huge acceleration on a tiny one) would otherwise leave NaN in the energy balance
+    and ``null`` in summary.json.
+
+    Parameters
+    ----------
+    columns : dict of str to ndarray
+        The result columns.
+    what : str
+        Name of the model in the message.
+
+    Raises
+    ------
+    SolverError
+        Naming the first non-finite column and the time of its first bad sample [s].
+    """
+    t = columns["t"]
+    checked = dict(columns)
+    energy = ("energy_kinetic", "energy_potential", "energy_dissipated", "work_external")
+    if all(k in columns for k in energy):
+        with np.errstate(over="ignore", invalid="ignore"):
+            checked["energy balance E_kin + E_pot + E_diss - W_ext"] = (
+                columns[energy[0]] + columns[energy[1]] + columns[energy[2]] - columns[energy[3]]
+            )
+    for name, values in checked.items():
+        bad = ~np.isfinite(values)
+        if np.any(bad):
+            raise SolverError(
+                f"{what} run failed: {name} is not finite from t = {t[np.argmax(bad)]:g} s "
+                "(overflow: the masses, inertias, loads or speeds are beyond double precision; "
+                "check the mass.*, load.* and initial.* values)"
+            )
+
+
+def _text(y: Sequence[float] | FloatArray) -> str:
+    """A state vector in one short line."""
+    return "[" + ", ".join(f"{float(v):.6g}" for v in y) + "]"
+
+
+def integrate(
+    rhs: Callable[[float, FloatArray], Sequence[float] | FloatArray],
+    y0: Sequence[float] | FloatArray,
+    t_eval: FloatArray,
+    method: str,
+    rtol: float,
+    atol: float,
+    max_rhs_calls: int = MAX_RHS_CALLS,
+    **options: Any,
+) -> tuple[Any, float]:
+    """``solve_ivp`` from 0 to ``t_eval[-1]`` that raises instead of returning garbage.
+
+    Parameters
+    ----------
+    rhs : callable
+        ``rhs(t, y)``; a non-finite derivative (or an overflow raised while evaluating it)
+        stops the solve with :class:`SolverError` (left alone, some methods shrink their
+        step forever on NaN).
+    y0 : array_like
+        Initial state.
+    t_eval : ndarray
+        Sample times [s], from 0.
+    method, rtol, atol
+        Passed on to ``solve_ivp``.
+    max_rhs_calls : int
+        Budget of ``rhs`` evaluations [-], default :data:`MAX_RHS_CALLS`; the solve stops
+        with :class:`SolverError` when it is spent.
+    **options
+        Passed on to ``solve_ivp``.
+
+    Returns
+    -------
+    sol : OdeResult
+        The successful, finite solution at ``t_eval``.
+    wall : float
+        Wall time of the solve [s].
+
+    Raises
+    ------
+    SolverError
+        When ``solve_ivp`` fails, a derivative or the solution is not finite, or the
+        budget of evaluations is spent.
+    """
+    calls = 0
+
+    def checked(t: float, y: FloatArray) -> Sequence[float] | FloatArray:
+        nonlocal calls
+        calls += 1
+        if calls > max_rhs_calls:
+            raise _BudgetSpent(t)
+        try:
+            dy = rhs(t, y)
+            # one float sum is the cheapest check on the hot path: NaN and inf propagate
+            finite = math.isfinite(sum(dy))
+        except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
+            raise SolverError(
+                f"solve_ivp failed: {type(exc).__name__} in the equations at t = {t:g} s "
+                f"(overflow: check the mass.*, load.* and initial.* values), state {_text(y)}"
+            ) from None
+        if not finite:
+            raise SolverError(
+                f"solve_ivp failed: non-finite acceleration at t = {t:g} s, state {_text(y)}"
+            )
+        return dy
+
+    if not np.all(np.isfinite(np.asarray(y0, dtype=float))):
+        raise SolverError(f"solve_ivp failed: non-finite initial state {_text(y0)}")
+    start = time.perf_counter()
+    try:
+        # an overflow is reported as one SolverError line, not as numpy warnings on stderr
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            sol = solve_ivp(
+                checked,
+                (0.0, float(t_eval[-1])),
+                y0,
+                method=method,
+                t_eval=t_eval,
+                rtol=rtol,
+                atol=atol,
+                **options,
+            )
+    except _BudgetSpent as spent:
+        t_stop = float(spent.args[0])
+        raise SolverError(
+            f"solve_ivp stopped: {max_rhs_calls:.3g} right-hand-side evaluations spent at "
+            f"t = {t_stop:.4g} s of simulation.t_end = {float(t_eval[-1]):.4g} s (method "
+            f"{method}); the run is too long for its time scales: lower simulation.t_end, "
+            "the speeds it reaches (initial.omega_block, load.*) or raise simulation.rtol"
+        ) from None
+    wall = time.perf_counter() - start
+    if not sol.success:
+        t_fail = float(np.asarray(sol.t)[-1]) if np.size(sol.t) else 0.0
+        raise SolverError(f"solve_ivp failed: {sol.message} (method {method}, t = {t_fail:g} s)")
+    if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
+        raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
+    return sol, wall
+
+
+def mechanism_columns(
+    config: EngineConfig, t: FloatArray, phi: FloatArray, omega: FloatArray, alpha: FloatArray
+) -> dict[str, FloatArray]:
+    """Kinematic columns of timeseries.csv from the block motion (rigid mechanism)."""
+    geo = config.geometry
+    rot = kinematics.body_rotations(phi, omega, alpha, config.transmission.gear_ratio)
+    s, _, _ = kinematics.stroke_coordinate(phi, omega, alpha, geo.crank_radius)
+    com = kinematics.piston_com(phi, omega, alpha, geo.crank_radius, geo.piston_com_offset)
+    return {
+        "t": t,
+        "phi_block": phi,
+        "omega_block": omega,
+        "alpha_block": alpha,
+        "phi_crank": rot["crank"].angle,
+        "omega_crank": rot["crank"].rate,
+        "omega_out1": rot["output1"].rate,
+        "omega_out2": rot["output2"].rate,
+        "piston_s": s,
+        "piston_x": com.x,
+        "piston_z": com.z,
+        "piston_vx": com.vx,
+        "piston_vz": com.vz,
+    }
+
+
+def simulate_rigid(
+    config: EngineConfig,
+    *,
+    method: str | None = None,
+    model: RigidModel | None = None,
+    max_rhs_calls: int = MAX_RHS_CALLS,
+    **solver_options: Any,
+) -> SimulationResult:
+    """Integrate the rigid engine over ``simulation.t_end``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Resolved configuration.
+    method : str, optional
+        ``solve_ivp`` method; default ``simulation.method`` (DOP853).
+    model : RigidModel, optional
+        A numeric model already bound to ``config`` (saves compiling it again).
+    max_rhs_calls : int
+        Budget of right-hand-side evaluations [-] (see :func:`integrate`); a run that
+        cannot finish within it is refused before it starts (:func:`check_revolutions`).
+    **solver_options
+        Passed on to ``solve_ivp`` (e.g. ``max_step``).
+
+    Returns
+    -------
+    SimulationResult
+        Sampled every ``simulation.output_dt``.
+
+    Raises
+    ------
+    SolverError
+        When ``solve_ivp`` fails, its budget is spent, or a state or energy column is not
+        finite (overflow).
+    """
+    sim = config.simulation
+    check_revolutions(config.initial.omega_block, sim.t_end, max_rhs_calls, "rigid run")
+    rigid = model if model is not None else RigidModel(config)
+    method = method or sim.method
+    t_eval = sample_times(sim.t_end, sim.output_dt)
+    y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
+
+    sol, wall = integrate(
+        rigid.rhs, y0, t_eval, method, sim.rtol, sim.atol, max_rhs_calls, **solver_options
+    )
+    phi, omega, e_diss, w_ext = sol.y
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
+        terms = rigid.terms(phi)
+        alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
+        columns = mechanism_columns(config, t_eval, phi, omega, alpha)
+        columns.update(
+            energy_kinetic=0.5 * terms.J * omega**2,
+            energy_potential=terms.V,
+            energy_dissipated=e_diss,
+            work_external=w_ext,
+            reduced_inertia=terms.J,
+        )
+    require_finite(columns, "rigid")
+    return SimulationResult(
+        model="rigid",
+        config=config,
+        t=t_eval,
+        columns=columns,
+        solver={
+            "method": method,
+            "rtol": sim.rtol,
+            "atol": sim.atol,
+            "nfev": int(sol.nfev),
+            "wall_time_s": wall,
+        },
+    )
