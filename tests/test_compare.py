@@ -21,7 +21,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
-from rotcyl.output import plotting
+from rotcyl.output import compare_figures
 from rotcyl.parameters import EngineConfig, preset_config
 from rotcyl.results import BASE_COLUMNS, SimulationResult, read_timeseries
 from rotcyl.studies.compare import (
@@ -215,15 +215,15 @@ def test_markdown_and_figures(synthetic: tuple[SimulationResult, SimulationResul
     assert "| `omega_block` | rad/s | 1.000e-03 | 3.333e-04 |" in text
     assert "| `energy_potential`* | J |" in text
     assert "Wall-time ratio mbs / rigid: 4 (solve)." in text
-    fig = plotting.plot_overlay([b, a], ["omega_block", ("piston_vx", "piston_vz")])
+    fig = compare_figures.plot_overlay([b, a], ["omega_block", ("piston_vx", "piston_vz")])
     assert isinstance(fig, Figure) and len(fig.axes) == 2
     assert len(fig.axes[1].lines) == 4
-    fig = plotting.plot_differences(a, b, ["omega_block", ("omega_out1", "omega_out2")])
+    fig = compare_figures.plot_differences(a, b, ["omega_block", ("omega_out1", "omega_out2")])
     assert len(fig.axes) == 2
     drawn = fig.axes[0].lines[0].get_ydata()
     np.testing.assert_array_equal(drawn, a["omega_block"] - b["omega_block"])
     with pytest.raises(ValueError, match="time grids differ"):
-        plotting.plot_differences(
+        compare_figures.plot_differences(
             SimulationResult("mbs", a.config, a.t[:5], {k: v[:5] for k, v in a.columns.items()}),
             b,
             ["omega_block"],

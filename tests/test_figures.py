@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rotcyl.output import plotting
+from rotcyl.output import compare_figures, plotting
 from rotcyl.parameters import EngineConfig
 from rotcyl.results import BASE_COLUMNS, SimulationResult
 
@@ -142,14 +142,14 @@ def test_constant_block_speed(paper_config: EngineConfig) -> None:
 def test_constant_overlay_and_differences(paper_config: EngineConfig) -> None:
     rigid = result(paper_config)
     mbs = result(paper_config, "mbs", omega_block=20.0 - 2e-9 * NOISE[::-1])
-    fig = plotting.plot_overlay(
+    fig = compare_figures.plot_overlay(
         [rigid, mbs], ["omega_block", ("energy_potential", "work_external")]
     )
     speed, energy = fig.axes
     assert ylim_half(speed) > 0.199 and "constant to 1e-09" in speed.get_title()
     # zero energies on the scale of the kinetic energy, 1650 J: +-16.5 J, not +-1e-17 J
     assert ylim_half(energy) >= 16.0 and "constant to 1e-09" in energy.get_title()
-    fig = plotting.plot_differences(mbs, rigid, ["omega_block", ("piston_vx", "piston_vz")])
+    fig = compare_figures.plot_differences(mbs, rigid, ["omega_block", ("piston_vx", "piston_vz")])
     diff, piston = fig.axes
     # a 3e-9 rad/s difference on the 40 rad/s scale of the angular velocities
     assert ylim_half(diff) > 0.199 and "constant to 1e-09" in diff.get_title()
@@ -169,7 +169,7 @@ def test_real_ripple_keeps_its_range(paper_config: EngineConfig) -> None:
     ripple = result(paper_config, omega_block=20.0 + 1e-3 * np.sin(2 * np.pi * T))
     (axis,) = plotting.plot_block_speed(ripple).axes
     assert ylim_half(axis) < 2e-3 and "constant" not in axis.get_title()
-    fig = plotting.plot_differences(ripple, result(paper_config), ["omega_block"])
+    fig = compare_figures.plot_differences(ripple, result(paper_config), ["omega_block"])
     assert ylim_half(fig.axes[0]) < 2e-3 and not fig.axes[0].get_title()
 
 
@@ -205,7 +205,7 @@ def test_pv_loop_of_a_fast_run_is_drawn_from_the_dense_last_revolution() -> None
     """A 1 ms output grid gives ~26 points per revolution at 240 rad/s; the bold loop is
     drawn from the run's dense samples of its last revolution (720 intervals)."""
     from rotcyl import api
-    from rotcyl.output.plotting import plot_pv_diagram
+    from rotcyl.output.air_figures import plot_pv_diagram
 
     run = api.simulate(api.preset("shop-air", ["simulation.t_end=0.5"]))
     dense = run.result.last_revolution

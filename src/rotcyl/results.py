@@ -431,9 +431,10 @@ class Run(Saveable):
     def write_into(self, folder: Path) -> None:
         """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
         ``rotcyl simulate``) into an existing folder."""
-        from rotcyl.output import plotting
+        from rotcyl.output import air_figures, plotting
+
         write_timeseries(folder / "timeseries.csv", self.result)
         write_json(folder / "summary.json", self.summary)
         plotting.write_run_figures(self.result, folder / "figures")
         if self.config.pneumatics is not None:
-            plotting.write_pneumatic_figures(self.result, folder / "figures")
+            air_figures.write_pneumatic_figures(self.result, folder / "figures")

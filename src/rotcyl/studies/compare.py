@@ -424,19 +424,19 @@ class Comparison(Saveable):
 
     def plot(self) -> Figure:
         """The block speed of both models drawn over each other."""
-        from rotcyl.output.plotting import plot_overlay
+        from rotcyl.output.compare_figures import plot_overlay
 
         return plot_overlay([self.rigid, self.mbs], ["omega_block"], "Functional block")
 
     def write_into(self, folder: Path) -> None:
         """Write the files of ``rotcyl compare`` (module docstring) into the existing ``folder``."""
-        from rotcyl.output import plotting
+        from rotcyl.output.compare_figures import write_comparison_figures
         from rotcyl.results import write_timeseries
 
         folder = Path(folder)
         for result in (self.rigid, self.mbs):
             write_timeseries(folder / f"timeseries_{result.model}.csv", result)
-        figures = plotting.write_comparison_figures(self.mbs, self.rigid, folder / "figures")
+        figures = write_comparison_figures(self.mbs, self.rigid, folder / "figures")
         doc = {
             **self.comparison,
             "files": _files([p.relative_to(folder).as_posix() for p in figures]),

@@ -184,13 +184,13 @@ class ModesStudy(Saveable):
 
     def plot(self) -> Figure:
         """The Campbell diagram (natural frequencies, engine orders, critical speeds)."""
-        from rotcyl.output.plotting import plot_campbell
+        from rotcyl.output.modes_figures import plot_campbell
 
         return plot_campbell(self.diagram)
 
     def write_into(self, folder: Path) -> None:
         """Write the files of ``rotcyl modes`` into the existing ``folder``."""
-        from rotcyl.output import plotting
+        from rotcyl.output import modes_figures, plotting
 
         folder = Path(folder)
         write_text_atomic(
@@ -200,6 +200,8 @@ class ModesStudy(Saveable):
         write_text_atomic(folder / "critical_speeds.csv", _csv(critical_table(self.diagram)))
         write_json(folder / "modes.json", self.summary)
         plotting.save(
-            plotting.plot_mode_shapes(self.analysis), folder / "figures" / "mode_shapes.png"
+            modes_figures.plot_mode_shapes(self.analysis), folder / "figures" / "mode_shapes.png"
         )
-        plotting.save(plotting.plot_campbell(self.diagram), folder / "figures" / "campbell.png")
+        plotting.save(
+            modes_figures.plot_campbell(self.diagram), folder / "figures" / "campbell.png"
+        )

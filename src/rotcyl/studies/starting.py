@@ -295,9 +295,9 @@ class StartingTorque(Saveable):
 
     def plot(self) -> Figure:
         """The figure ``figures/starting_torque.png``: torque, load at rest, no-start zones."""
-        from rotcyl.output import plotting
+        from rotcyl.output.air_figures import plot_starting_torque
 
-        return plotting.plot_starting_torque(
+        return plot_starting_torque(
             self.phi, self.torque, self.load_at_rest, self.starts, self.supply_pressure
         )
 
