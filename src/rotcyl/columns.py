@@ -163,3 +163,133 @@ def columns_document(names: Iterable[str]) -> dict[str, dict[str, str]]:
             raise KeyError(f"column {name!r} has no unit and meaning in rotcyl.columns")
         out[name] = info.to_dict()
     return out
+
+
+# --------------------------------------------------------------------------- study tables
+
+_RPM = _c("rpm", "rotational speed", "block speed in revolutions per minute")
+
+#: The columns of each study's CSV file, by file name (time series files use the table
+#: above: ``timeseries.csv``, ``timeseries_rigid.csv``, ``timeseries_mbs.csv``).
+STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
+    {
+        "map.csv": {
+            "speed_rad_s": _c("rad/s", _SPEED, "prescribed block speed of the point"),
+            "speed_rpm": _RPM,
+            "supply_pressure_pa": _c("Pa", "pressure", "absolute supply pressure of the point"),
+            "status": _c("-", "status", "ok, not_converged or failed"),
+            "cycles": _c("-", "count", "revolutions integrated"),
+            "cyclic_change": _c("-", "fraction", "relative change over the last revolution"),
+            "mean_torque_nm": _c("N m", _TORQUE, "mean shaft torque over a revolution"),
+            "shaft_power_w": _c("W", "power", "mean shaft power"),
+            "indicated_work_j": _c("J", _ENERGY, "indicated work of both chambers per revolution"),
+            "shaft_work_j": _c("J", _ENERGY, "shaft work per revolution"),
+            "air_mass_per_cycle_kg": _c("kg", "mass", "air drawn per revolution"),
+            "free_air_consumption_nl_min": _c(
+                "NL/min", "volume flow", "air use in normal litres per minute"
+            ),
+            "exergy_efficiency": _c("-", "fraction", "shaft work / flow exergy of the air used"),
+            "isothermal_efficiency": _c(
+                "-", "fraction", "shaft work / (m R T_a ln(p_s/p_a)) of the air used"
+            ),
+            "energy_balance_residual": _c("-", "fraction", "mechanical energy balance, relative"),
+            "mass_balance_residual": _c("-", "fraction", "air mass balance, relative"),
+            "air_energy_residual": _c("-", "fraction", "chambers' first law, relative"),
+            "efficiency_reason": _c("-", "text", "why the efficiencies are empty, if they are"),
+            "reason": _c("-", "text", "why a point failed or did not converge"),
+        },
+        "turning_moment.csv": {
+            "phi": _c("rad", _ANGLE, "block angle over one revolution"),
+            "net_torque": _c("N m", _TORQUE, "net torque on the block at the operating point"),
+            "fluctuation_energy": _c("J", _ENERGY, "integral of the net torque from the start"),
+            "pneumatic_torque": _c("N m", _TORQUE, "air torque on the block"),
+        },
+        "tank.csv": {
+            "t": _c("s", "time", "time from the start of the tank run"),
+            "p_tank": _c("Pa", "pressure", "absolute tank pressure"),
+            "T_tank": _c("K", "temperature", "tank air temperature"),
+            "m_tank": _c("kg", "mass", "air mass in the tank"),
+            "p_supply": _c("Pa", "pressure", "regulator outlet pressure"),
+            "T_supply": _c("K", "temperature", "regulator outlet temperature"),
+            "speed": _c("rad/s", _SPEED, "running block speed"),
+            "power": _c("W", "power", "shaft power"),
+            "mass_flow": _c("kg/s", "mass flow", "air flow drawn from the tank"),
+        },
+        "starting_torque.csv": {
+            "phi_deg": _c("deg", _ANGLE, "block angle"),
+            "phi_rad": _c("rad", _ANGLE, "block angle"),
+            "torque_nm": _c("N m", _TORQUE, "static air torque on the block"),
+            "load_at_rest_nm": _c("N m", _TORQUE, "load torque at rest, reflected to the block"),
+            "net_torque_nm": _c("N m", _TORQUE, "air torque plus load at rest"),
+            "starts": _c("-", "flag", "1 where the engine starts from rest"),
+            "p1_pa": _c("Pa", "pressure", "static pressure in chamber 1"),
+            "p2_pa": _c("Pa", "pressure", "static pressure in chamber 2"),
+        },
+        "modes.csv": {
+            "mode": _c("-", "count", "mode number, by frequency"),
+            "spring": _c("-", "text", "the spring holding most of the mode's strain energy"),
+            "frequency_hz": _c("Hz", "frequency", "natural frequency (Floquet)"),
+            "damped_frequency_hz": _c("Hz", "frequency", "damped frequency (Floquet)"),
+            "damping_ratio": _c("-", "fraction", "damping ratio (Floquet)"),
+            "stable": _c("-", "flag", "the mode decays or stays bounded (Floquet)"),
+            "band_min_hz": _c("Hz", "frequency", "lowest frozen-angle frequency"),
+            "band_max_hz": _c("Hz", "frequency", "highest frozen-angle frequency"),
+            "frozen_mean_hz": _c("Hz", "frequency", "mean of the frozen-angle frequencies"),
+            "averaged_frequency_hz": _c("Hz", "frequency", "natural frequency, averaged model"),
+            "averaged_damped_frequency_hz": _c("Hz", "frequency", "damped, averaged model"),
+            "averaged_damping_ratio": _c("-", "fraction", "damping ratio, averaged model"),
+            "averaged_stable": _c("-", "flag", "stable in the averaged model"),
+            "floquet_multiplier_abs": _c("-", "fraction", "modulus of the Floquet multiplier"),
+            "floquet_multiplier_phase_rad": _c("rad", _ANGLE, "phase of the Floquet multiplier"),
+        },
+        "campbell.csv": {
+            "speed_rad_s": _c("rad/s", _SPEED, "block speed"),
+            "speed_rpm": _RPM,
+        },
+        "critical_speeds.csv": {
+            "campbell_curve": _c("-", "text", "the campbell.csv column of the crossing mode"),
+            "spring": _c("-", "text", "the mode's spring"),
+            "order": _c("-", "count", "engine order of the crossing line"),
+            "speed_rad_s": _c("rad/s", _SPEED, "critical block speed"),
+            "speed_rpm": _RPM,
+            "frequency_hz": _c("Hz", "frequency", "frequency at the crossing"),
+        },
+    }
+)
+
+#: Columns of study files named by pattern: (file, regex, unit, quantity, meaning).
+_STUDY_PATTERNS: tuple[tuple[str, str, str, str, str], ...] = (
+    ("modes.csv", r"shape_(\w+)", "-", "mode shape", "mode-shape entry of coordinate {0}"),
+    ("modes.csv", r"deflection_(\w+)", "-", "fraction", "share of strain energy in {0}"),
+    ("campbell.csv", r"order(\d+)_hz", "Hz", "frequency", "engine order {0} line"),
+    ("campbell.csv", r"(\w+)_hz", "Hz", "frequency", "natural frequency of the {0} mode"),
+)
+
+
+def file_column_info(file_name: str, column: str) -> Column | None:
+    """The :class:`Column` of ``column`` in a CSV file rotcyl writes, or None."""
+    name = file_name.rsplit("/", 1)[-1]
+    if name.startswith("timeseries"):
+        return column_info(column)
+    table = STUDY_COLUMNS.get(name, {})
+    if column in table:
+        return table[column]
+    for file, pattern, unit, quantity, meaning in _STUDY_PATTERNS:
+        match = re.fullmatch(pattern, column)
+        if file == name and match:
+            return Column(unit, quantity, meaning.format(*match.groups()))
+    return None
+
+
+def csv_columns_document(file_name: str, header: Iterable[str]) -> dict[str, dict[str, str]]:
+    """``{column: {"unit", "quantity", "meaning"}}`` of one CSV file's header.
+
+    A column without an entry is documented as unknown (a test keeps that list empty).
+    """
+    out: dict[str, dict[str, str]] = {}
+    for column in header:
+        info = file_column_info(file_name, column)
+        out[column] = (
+            info.to_dict() if info is not None else {"unit": "", "quantity": "", "meaning": "?"}
+        )
+    return out

@@ -16,8 +16,8 @@ move into place when complete). The rules, for ``--out DIR``:
   symbolic link, an existing file, or the folder that holds an input of the run: refused.
 
 Every finished folder carries the manifest (command line, rotcyl version, commit when run
-from a git checkout, time, the resolved config file and every file with its size and
-hash). A temporary folder carries a marker naming its process; a later run removes the
+from a git checkout, time, the resolved config file, every file with its size and hash,
+and the unit and meaning of every column of every CSV file). A temporary folder carries a marker naming its process; a later run removes the
 temporaries of processes that are gone, and only those (never a folder without the
 marker). Files and folders follow the user's umask.
 """
@@ -25,6 +25,7 @@ marker). Files and folders follow the user's umask.
 from __future__ import annotations
 
 import contextlib
+import csv
 import datetime as _dt
 import errno
 import hashlib
@@ -38,6 +39,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from rotcyl.columns import csv_columns_document
 from rotcyl.parameters import EngineConfig, to_toml
 from rotcyl.results import OutputError, version, write_text_atomic
 
@@ -370,6 +372,12 @@ def _apply_umask(folder: Path) -> None:
             os.chmod(Path(root) / n, 0o666 & ~mask)
 
 
+def _csv_header(path: Path) -> list[str]:
+    """The column names of a CSV file's first row."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        return next(csv.reader(fh), [])
+
+
 def write_manifest(folder: Path, plan: OutputPlan, extra: dict[str, Any] | None = None) -> None:
     """Write :data:`MANIFEST_NAME`: provenance and every file of ``folder`` with its hash."""
     files, _ = _listing(folder)
@@ -386,6 +394,11 @@ def write_manifest(folder: Path, plan: OutputPlan, extra: dict[str, Any] | None 
             rel: {"size": p.stat().st_size, "sha256": _hash_file(p)}
             for rel, p in sorted(files.items())
             if rel not in (MANIFEST_NAME, PARTIAL_MARKER)
+        },
+        "columns": {
+            rel: csv_columns_document(rel, _csv_header(p))
+            for rel, p in sorted(files.items())
+            if rel.endswith(".csv")
         },
     }
     if extra:
