@@ -6,7 +6,9 @@ of pydantic turns every problem into one :class:`ConfigError` line that names th
 the offending value and what is allowed. User text in a message is shown by
 :func:`rotcyl.config_text.quote` (control characters escaped, cut at 60 characters), and
 a config file is read by :func:`rotcyl.config_text.read_config_text` (a regular UTF-8
-file of at most 1 MiB).
+file of at most 1 MiB). The section models are in :mod:`rotcyl.config_sections`, the checks
+of a raw mapping and their messages in :mod:`rotcyl.config_checks`; this module re-exports
+their public names (``__all__``), so ``from rotcyl.parameters import ...`` keeps working.
 
 Data flow::
 
@@ -17,333 +19,79 @@ Data flow::
 
 from __future__ import annotations
 
-import difflib
-import math
-import sys
-import tomllib
 from collections.abc import Iterable, Mapping
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import ValidationError
 
-from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.config_checks import (
+    _check_keys,
+    _explain,
+    _read_infinite_stiffness,
+    _reject_non_numbers,
+    parse_override,
+)
+from rotcyl.config_sections import (
+    MAX_SAMPLES_DEFAULT,
+    MAX_SAMPLES_LIMIT,
+    OPTIONAL_SECTIONS,
+    RTOL_MIN,
+    SECTIONS,
+    SPRINGS,
+    Damping,
+    EngineConfig,
+    Environment,
+    Geometry,
+    Initial,
+    Load,
+    Mass,
+    Simulation,
+    Stiffness,
+    Transmission,
+)
 from rotcyl.config_text import (
     ConfigError,
     config_label,
-    escape_controls,
     key_text,
     parse_toml,
     quote,
     read_config_text,
 )
 
-#: Springs of the elastic model, in the order of its generalised coordinates.
-SPRINGS = ("output1_shaft", "output2_shaft", "rod")
-
-#: Smallest ``simulation.rtol`` [-]: scipy's solve_ivp raises any smaller rtol to 100
-#: machine epsilons (with a warning), so a smaller value would not be applied.
-RTOL_MIN = 100.0 * sys.float_info.epsilon
-#: Default and largest ``simulation.max_samples``: output samples t_end / output_dt + 1 that
-#: a run may keep. Measured peak memory of a rigid run (18 columns): 0.56 kB per sample
-#: (2e5 samples: +110 MB), so the default bounds it near 1.1 GB; the air drive and the
-#: elastic model keep more columns per sample.
-MAX_SAMPLES_DEFAULT = 2_000_000
-MAX_SAMPLES_LIMIT = 50_000_000
-
-
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
-
-
-class Geometry(_Section):
-    """Mechanism geometry.
-
-    Attributes
-    ----------
-    stroke : float
-        Piston stroke S [m]. Crank radius and crank-axis offset |OE| are S/4.
-    bore : float
-        Cylinder bore [m].
-    piston_com_offset : float
-        Piston-unit centre of mass from the rod stone (pin A), along +u [m].
-    """
-
-    stroke: float = Field(gt=0.0, le=10.0)
-    bore: float = Field(gt=0.0, le=10.0)
-    piston_com_offset: float = Field(ge=-10.0, le=10.0)
-
-    @property
-    def crank_radius(self) -> float:
-        """Crank radius r = |OE| = S/4 [m]."""
-        return self.stroke / 4.0
-
-
-class Mass(_Section):
-    """Masses [kg] and moments of inertia [kg m^2] of the bodies."""
-
-    block_inertia: float = Field(ge=0.0)
-    piston_mass: float = Field(ge=0.0)
-    piston_inertia: float = Field(ge=0.0)
-    aux_stone_mass: float = Field(ge=0.0)
-    aux_stone_inertia: float = Field(ge=0.0)
-    crank_inertia: float = Field(ge=0.0)
-    output1_inertia: float = Field(ge=0.0)
-    output2_inertia: float = Field(ge=0.0)
-
-
-class Transmission(_Section):
-    """Gearbox: output-1 speed / block speed [-]."""
-
-    gear_ratio: float = Field(gt=0.0, le=1000.0)
-
-
-class Damping(_Section):
-    """Viscous damping (the paper's b1..b4), and the dampers of the elastic model's springs.
-
-    The spring dampers act on the rate of their spring's deflection and default to 0; they
-    matter only where the matching ``[stiffness]`` value is finite.
-    """
-
-    piston: float = Field(ge=0.0)  # [N s/m] sliding of the piston unit in the block
-    block: float = Field(ge=0.0)  # [N m s/rad] on block speed
-    crank: float = Field(ge=0.0)  # [N m s/rad] on crank speed
-    output: float = Field(ge=0.0)  # [N m s/rad] each output shaft, on its own speed
-    rod: float = Field(default=0.0, ge=0.0)  # [N s/m] rod spring, on d/dt (x - s)
-    output1_shaft: float = Field(default=0.0, ge=0.0)  # [N m s/rad] on d/dt (theta1 - i_g phi)
-    output2_shaft: float = Field(default=0.0, ge=0.0)  # [N m s/rad] on d/dt (theta2 - phi)
-
-
-class Stiffness(_Section):
-    """Compliance of the elastic model (the paper's k1, k2, k3); ``inf`` means rigid.
-
-    Every key defaults to ``inf``: a config without ``[stiffness]`` is the rigid engine,
-    and the elastic model keeps a coordinate only for each finite spring.
-
-    Attributes
-    ----------
-    rod : float
-        k1, connecting rod between the rod stone (pin A) and the piston unit [N/m].
-    output1_shaft : float
-        k2, torsion of the output-1 shaft between the gearbox output and output 1 [N m/rad].
-    output2_shaft : float
-        k3, torsion of the output-2 shaft between the block and output 2 [N m/rad].
-    """
-
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=True, strict=False)
-
-    rod: float = Field(default=math.inf, gt=0.0)
-    output1_shaft: float = Field(default=math.inf, gt=0.0)
-    output2_shaft: float = Field(default=math.inf, gt=0.0)
-
-    def finite(self) -> tuple[str, ...]:
-        """Names of the finite springs, in :data:`SPRINGS` order."""
-        return tuple(name for name in SPRINGS if math.isfinite(getattr(self, name)))
-
-
-class Environment(_Section):
-    """Gravity along -z [m/s^2]; 0 for a horizontal plane of motion."""
-
-    gravity: float = Field(ge=0.0, le=1000.0)
-
-
-class Load(_Section):
-    """Constant external torques [N m]; output torques resist forward (+phi) rotation."""
-
-    output1_torque: float
-    output2_torque: float
-    block_drive_torque: float
-
-
-class Initial(_Section):
-    """Initial state: block angle [rad] (0 = TDC of cylinder 1) and speed [rad/s].
-
-    ``springs`` sets the elastic model's initial deflections: ``"quasi_static"`` (the
-    deflections that carry the initial loads, with their rates, so the springs start on the
-    slow motion) or ``"unstretched"`` (zero deflection and deflection rate).
-    """
-
-    phi_block: float
-    omega_block: float
-    springs: Literal["quasi_static", "unstretched"] = "quasi_static"
-
-
-class Simulation(_Section):
-    """Integration settings."""
-
-    t_end: float = Field(gt=0.0, le=1.0e6)  # [s]
-    output_dt: float = Field(gt=0.0)  # [s]
-    rtol: float = Field(ge=RTOL_MIN, lt=1.0)
-    atol: float = Field(gt=0.0)
-    model: Literal["rigid", "mbs", "elastic"]
-    method: Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "DOP853"
-    elastic_method: Literal["auto", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "auto"
-    max_samples: int = Field(default=MAX_SAMPLES_DEFAULT, ge=2, le=MAX_SAMPLES_LIMIT)
-
-    def samples(self) -> float:
-        """Output samples of a run, t = 0, output_dt, ... and t_end [-] (inf if uncountable)."""
-        ratio = self.t_end / self.output_dt
-        if not math.isfinite(ratio):
-            return math.inf
-        return float(math.ceil(ratio - 1e-9) + 1)  # as rotcyl.results.sample_times
-
-    @model_validator(mode="after")
-    def _sampling(self) -> Simulation:
-        if self.output_dt > self.t_end:
-            raise ValueError(
-                f"simulation.output_dt = {self.output_dt} is invalid: "
-                f"allowed is 0 < output_dt <= t_end = {self.t_end}"
-            )
-        samples = self.samples()
-        if samples > self.max_samples:
-            raise ValueError(
-                f"simulation.output_dt = {self.output_dt} with simulation.t_end = {self.t_end} "
-                f"gives {samples:.0f} output samples: allowed are at most simulation.max_samples"
-                f" = {self.max_samples} (raise it up to {MAX_SAMPLES_LIMIT}; ~0.6 kB of memory "
-                "each), or a larger output_dt"
-            )
-        return self
-
-
-class EngineConfig(_Section):
-    """The full, resolved engine configuration (SI units, radians)."""
-
-    def with_values(self, values: Mapping[str, Any]) -> EngineConfig:
-        """A validated copy with ``{"section.key": value}`` changed, checked like ``--set``.
-
-        Raises
-        ------
-        ConfigError
-            An unknown key (the closest one suggested) or a value out of range.
-
-        Examples
-        --------
-        >>> from rotcyl import preset
-        >>> preset("paper").with_values({"geometry.bore": 0.029}).geometry.bore
-        0.029
-        """
-        return replace(self, values)
-
-    preset: str | None = None
-    geometry: Geometry
-    mass: Mass
-    transmission: Transmission
-    damping: Damping
-    stiffness: Stiffness = Field(default_factory=Stiffness)
-    environment: Environment
-    load: Load
-    initial: Initial
-    simulation: Simulation
-    pneumatics: Pneumatics | None = None
-    tank: Tank | None = None
-
-    @model_validator(mode="after")
-    def _drive(self) -> EngineConfig:
-        """The compressed-air drive: rigid or elastic model, and a tank needs its drive."""
-        if self.pneumatics is None:
-            if self.tank is not None:
-                raise ValueError(
-                    "tank: a [tank] needs a [pneumatics] section to feed; "
-                    "allowed are [pneumatics] with [tank], or neither"
-                )
-            return self
-        if self.simulation.model not in ("rigid", "elastic"):
-            raise ValueError(
-                f"simulation.model = {self.simulation.model!r} is invalid with [pneumatics]: "
-                "allowed are 'rigid' and 'elastic' (the drive is not coupled to the mbs model)"
-            )
-        if self.tank is not None:
-            check_tank(self.pneumatics, self.tank)
-        return self
-
-    @model_validator(mode="after")
-    def _has_inertia(self) -> EngineConfig:
-        m, g = self.mass, self.geometry
-        r, e = g.crank_radius, g.piston_com_offset
-        # smallest reduced inertia over a revolution: the piston term is m_p (2r - |e|)^2 at worst
-        j_min = (
-            m.block_inertia
-            + m.piston_inertia
-            + m.aux_stone_inertia
-            + 4.0 * m.crank_inertia
-            + self.transmission.gear_ratio**2 * m.output1_inertia
-            + m.output2_inertia
-            + 4.0 * r**2 * m.aux_stone_mass
-            + m.piston_mass * (2.0 * r - abs(e)) ** 2
-        )
-        if not j_min > 0.0:
-            raise ValueError(
-                "mass: the mechanism has no inertia at some angle; "
-                "allowed are masses and inertias >= 0 with at least one body carrying inertia"
-            )
-        self._elastic_inertia()
-        return self
-
-    def _elastic_inertia(self) -> None:
-        """Each coordinate the elastic model keeps must carry inertia of its own."""
-        m, k = self.mass, self.stiffness
-        own = {
-            "rod": ("mass.piston_mass", m.piston_mass),
-            "output1_shaft": ("mass.output1_inertia", m.output1_inertia),
-            "output2_shaft": ("mass.output2_inertia", m.output2_inertia),
-        }
-        for spring in k.finite():
-            key, value = own[spring]
-            if not value > 0.0:
-                raise ValueError(
-                    f"{key} = {value} is invalid with stiffness.{spring} = {getattr(k, spring)}: "
-                    f"a finite spring needs a mass behind it; allowed are {key} > 0, "
-                    f"or stiffness.{spring} = inf (rigid)"
-                )
-        r, e = self.geometry.crank_radius, self.geometry.piston_com_offset
-        ig = self.transmission.gear_ratio
-        # the block coordinate's own inertia, without what the finite springs split off
-        j_block = (
-            m.block_inertia
-            + m.piston_inertia
-            + m.aux_stone_inertia
-            + 4.0 * m.crank_inertia
-            + 4.0 * r**2 * m.aux_stone_mass
-            + (0.0 if "output1_shaft" in k.finite() else ig**2 * m.output1_inertia)
-            + (0.0 if "output2_shaft" in k.finite() else m.output2_inertia)
-            + (0.0 if "rod" in k.finite() else m.piston_mass * (2.0 * r - abs(e)) ** 2)
-        )
-        if k.finite() and not j_block > 0.0:
-            raise ValueError(
-                "mass: with finite springs ("
-                + ", ".join(f"stiffness.{s}" for s in k.finite())
-                + ") the block coordinate has no inertia of its own; allowed are "
-                "block, piston, stone or crank inertias > 0, or those springs = inf"
-            )
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain nested dict of the resolved configuration (JSON/TOML ready).
-
-        A rigid spring (``inf`` stiffness) is written as the string ``"inf"``: JSON has no
-        infinity, and :func:`build_config` reads ``"inf"`` back as ``inf``.
-        """
-        data = self.model_dump(mode="python")
-        data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
-        return data
-
-
-def _section_type(annotation: Any) -> type[BaseModel]:
-    """The section model of a field annotation (``Pneumatics | None`` -> ``Pneumatics``)."""
-    if isinstance(annotation, type):
-        return annotation
-    return next(a for a in get_args(annotation) if a is not type(None))
-
-
-SECTIONS: dict[str, type[BaseModel]] = {
-    name: _section_type(field.annotation)
-    for name, field in EngineConfig.model_fields.items()
-    if name != "preset"
-}
-
-#: Sections a config may leave out entirely (the compressed-air drive).
-OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank")
+__all__ = [
+    "ELASTIC_SYMBOL_TABLE",
+    "MAX_SAMPLES_DEFAULT",
+    "MAX_SAMPLES_LIMIT",
+    "OPTIONAL_SECTIONS",
+    "RTOL_MIN",
+    "SECTIONS",
+    "SPRINGS",
+    "SYMBOL_TABLE",
+    "ConfigError",
+    "Damping",
+    "EngineConfig",
+    "Environment",
+    "Geometry",
+    "Initial",
+    "Load",
+    "Mass",
+    "Simulation",
+    "Stiffness",
+    "Transmission",
+    "build_config",
+    "elastic_parameter_vector",
+    "load_config",
+    "parameter_vector",
+    "parse_override",
+    "preset_config",
+    "preset_names",
+    "preset_text",
+    "replace",
+    "to_toml",
+]
 
 
 # --------------------------------------------------------------------------- presets
@@ -373,207 +121,6 @@ def _deep_merge(base: Mapping[str, Any], top: Mapping[str, Any]) -> dict[str, An
         else:
             out[key] = value
     return out
-
-
-# --------------------------------------------------------------------------- validation
-
-
-def _suggest(key: str, allowed: Iterable[str]) -> str:
-    if len(key) > 200:  # no valid name is that long; spare difflib a long string
-        return ""
-    close = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.5)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
-def _check_keys(data: Mapping[str, Any]) -> None:
-    """Reject unknown sections and keys, with the closest valid name suggested."""
-    top_allowed = ["preset", *SECTIONS]
-    for key, value in data.items():
-        if key not in top_allowed:
-            raise ConfigError(
-                f"unknown key {quote(key)}{_suggest(key, top_allowed)} "
-                f"(allowed: {', '.join(top_allowed)})"
-            )
-        if key == "preset":
-            continue
-        if not isinstance(value, Mapping):
-            raise ConfigError(f"[{key}] must be a table of keys, got {type(value).__name__}")
-        fields = list(SECTIONS[key].model_fields)
-        for sub in value:
-            if sub not in fields:
-                dotted = [f"{key}.{f}" for f in fields]
-                hint = _suggest(f"{key}.{sub}", dotted)
-                if not hint:
-                    everywhere = [f"{s}.{f}" for s, m in SECTIONS.items() for f in m.model_fields]
-                    hint = _suggest(sub, everywhere) or _suggest(f"{key}.{sub}", everywhere)
-                raise ConfigError(
-                    f"unknown key {key_text(key, sub)}{hint} "
-                    f"(allowed in [{key}]: {_names(fields)})"
-                )
-
-
-def _names(names: list[str], budget: int = 200) -> str:
-    """``a, b, c`` cut after about ``budget`` characters, saying how many are left out."""
-    shown: list[str] = []
-    for i, name in enumerate(names):
-        if shown and len(", ".join([*shown, name])) > budget:
-            return f"{', '.join(shown)}, ... {len(names) - i} more (see 'rotcyl show-config')"
-        shown.append(name)
-    return ", ".join(shown)
-
-
-#: Why a bound is where it is, added to the range of a key in a message.
-_RANGE_NOTES: dict[tuple[str, str], str] = {
-    ("simulation", "rtol"): " (scipy's solve_ivp raises a smaller rtol to 100 machine epsilons)",
-}
-
-
-def _range_text(section: str, name: str) -> str:
-    if section == "stiffness":
-        return "a number > 0.0, or inf (rigid)"
-    field = SECTIONS[section].model_fields[name]
-    bounds = []
-    for meta in field.metadata:
-        for attr, sym in (("gt", ">"), ("ge", ">="), ("lt", "<"), ("le", "<=")):
-            value = getattr(meta, attr, None)
-            if value is not None:
-                bounds.append(f"{sym} {value}")
-    kind = "an integer" if field.annotation is int else "a finite number"
-    text = f"{kind} " + " and ".join(bounds) if bounds else kind
-    return text + _RANGE_NOTES.get((section, name), "")
-
-
-_WRONG_TYPE = (
-    "float_type",
-    "float_parsing",
-    "string_type",
-    "int_type",
-    "int_parsing",
-    "int_from_float",
-    "bool_type",
-    "bool_parsing",
-)
-
-
-def _explain(exc: ValidationError) -> str:
-    err = exc.errors(include_url=False)[0]
-    loc = [str(p) for p in err["loc"]]
-    key = key_text(*loc)
-    value = err.get("input")
-    kind = err["type"]
-    if kind == "missing":
-        return f"missing key {key} (give it in the config or start from a preset)"
-    if kind in ("literal_error",):
-        allowed = err.get("ctx", {}).get("expected", "")
-        return f"{key} = {quote(value)} is invalid: allowed are {allowed}"
-    if kind in ("value_error", "assertion_error"):
-        msg = str(err.get("msg", "")).removeprefix("Value error, ")
-        return msg
-    if len(loc) == 2 and loc[0] in SECTIONS and loc[1] in SECTIONS[loc[0]].model_fields:
-        allowed = _range_text(loc[0], loc[1])
-        if kind in _WRONG_TYPE:
-            return (
-                f"{key} has the wrong type ({type(value).__name__} {quote(value)}): "
-                f"expected {allowed}"
-            )
-        return f"{key} = {quote(value)} is out of range: allowed is {allowed}"
-    return f"{key}: {escape_controls(str(err['msg']))[:200]}"
-
-
-_INF_WORDS = ("inf", "+inf", "infinity", "+infinity")
-
-
-def _read_infinite_stiffness(data: Mapping[str, Any]) -> dict[str, Any]:
-    """``"inf"`` (a string, as :meth:`EngineConfig.to_dict` writes it) -> ``inf`` in [stiffness]."""
-    section = data.get("stiffness")
-    if not isinstance(section, Mapping):
-        return dict(data)
-    fixed = {
-        k: math.inf if isinstance(v, str) and v.strip().lower() in _INF_WORDS else v
-        for k, v in section.items()
-    }
-    return {**data, "stiffness": fixed}
-
-
-def _wrong_type(section: str, name: str, value: Any) -> str:
-    return f"{section}.{name} has the wrong type ({type(value).__name__} {quote(value)})"
-
-
-def _reject_non_numbers(data: Mapping[str, Any]) -> None:
-    """Booleans are not numbers, nor numbers booleans; pydantic would coerce them silently."""
-    for section, values in data.items():
-        if section == "preset" or not isinstance(values, Mapping):
-            continue
-        for name, value in values.items():
-            field = SECTIONS[section].model_fields[name]
-            if field.annotation is bool and not isinstance(value, bool):
-                raise ConfigError(f"{_wrong_type(section, name, value)}: expected true or false")
-            is_number = isinstance(value, int | float) and not isinstance(value, bool)
-            if field.annotation in (int, float) and not is_number:
-                raise ConfigError(
-                    f"{_wrong_type(section, name, value)}: expected {_range_text(section, name)}"
-                )
-            if field.annotation is float:
-                try:
-                    number = float(value)
-                except OverflowError:  # an integer beyond the largest float
-                    raise ConfigError(
-                        f"{section}.{name} = {quote(value)} is out of range: "
-                        f"allowed is {_range_text(section, name)}"
-                    ) from None
-                if section == "stiffness" and number == math.inf:
-                    continue  # inf is the rigid limit, the default
-                if not math.isfinite(number):
-                    raise ConfigError(
-                        f"{section}.{name} = {quote(value)} is not finite: "
-                        f"allowed is {_range_text(section, name)}"
-                    )
-
-
-def parse_override(item: str) -> tuple[list[str], Any]:
-    """Parse one ``--set key.sub=value`` item; the value is read as TOML, else as a string.
-
-    Raises
-    ------
-    ConfigError
-        When the item has no ``=``, its key is not ``section.key``, it holds a newline or
-        another control character (the TOML reader would take what follows a newline as a
-        second, silently dropped statement), or its value is nested too deeply to read.
-    """
-    if not isinstance(item, str):
-        raise ConfigError(f"override {quote(item)} is invalid: expected a string key.sub=value")
-    bad = next((i for i, ch in enumerate(item) if not ch.isprintable() and ch != " "), None)
-    if bad is not None:
-        raise ConfigError(
-            f"override {quote(item)} is invalid: control character {quote(item[bad])} at "
-            f"position {bad}; allowed is one line of printable text, key.sub=value "
-            "(give one override per value)"
-        )
-    if "=" not in item:
-        raise ConfigError(f"override {quote(item)} is invalid: expected key.sub=value")
-    key, raw = item.split("=", 1)
-    path = [p.strip() for p in key.strip().split(".")]
-    if len(path) not in (1, 2) or not all(path):
-        raise ConfigError(
-            f"override {quote(item)} is invalid: expected section.key=value, "
-            "e.g. initial.omega_block=30"
-        )
-    raw = raw.strip()
-    try:
-        document = tomllib.loads(f"v = {raw}")
-    except tomllib.TOMLDecodeError:
-        return path, raw
-    except RecursionError:
-        raise ConfigError(
-            f"override {quote(item)} is invalid: the value is nested too deeply to read"
-        ) from None
-    except ValueError:  # int() refuses an integer of more than 4300 digits
-        raise ConfigError(
-            f"override {quote(item)} is invalid: an integer of more than 4300 digits"
-        ) from None
-    if set(document) != {"v"}:  # pragma: no cover - one line of TOML is one statement
-        raise ConfigError(f"override {quote(item)} is invalid: expected one key.sub=value")
-    return path, document["v"]
 
 
 def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> EngineConfig:

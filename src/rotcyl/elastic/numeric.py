@@ -83,6 +83,7 @@ def derivation_key() -> str:
         ("rotcyl.elastic", "derive.py"),
         ("rotcyl.elastic", "numeric.py"),
         ("rotcyl", "parameters.py"),
+        ("rotcyl", "config_sections.py"),  # SPRINGS: the order of the coordinates
         ("rotcyl.rigid", "derive.py"),  # the elastic derivation uses its loop closure
     ):
         digest.update((resources.files(package) / module).read_bytes())
