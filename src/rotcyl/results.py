@@ -3,6 +3,10 @@
 Each file is written to a temporary file in its folder and renamed into place, so a
 failed write leaves nothing half-written; output folders as a whole are built by
 :mod:`rotcyl.output.folder`.
+
+Longer than 400 lines: :class:`SimulationResult`, the :class:`Saveable`, :class:`Run` and
+:class:`Outcome` objects that wrap it and the atomic writers their ``write_into`` methods
+call are the one result contract every model and study returns through.
 """
 
 from __future__ import annotations

@@ -2,6 +2,11 @@
 
 Exit codes: 0 success; 2 user error (bad config, argument or output folder), printed
 as one line without traceback; 1 a failed computation (e.g. the solver), also one line.
+
+Longer than 400 lines: build_parser binds each sub-command to its ``_cmd_*`` handler
+(``set_defaults(func=...)``) and :func:`main` runs those handlers under one signal and
+exit-code policy, so a separate parser module would have to import the handlers back from
+here.
 """
 
 from __future__ import annotations

@@ -1,5 +1,10 @@
 """Cycle metrics of a run, and the cyclic steady state at a prescribed speed.
 
+Longer than 400 lines: :func:`steady_cycle` stops on the indicated work and air mass that
+:func:`cycle_metrics` measures over one revolution, and both read that revolution through
+the same interpolation helpers (``_at``, ``_time_at_angle``) and the criteria documented
+below.
+
 One engine cycle is one block revolution: each chamber expands from its TDC to its BDC
 and exhausts back once per revolution (both cylinders work every revolution, half a
 turn apart). Over one revolution starting at block angle φ_a::

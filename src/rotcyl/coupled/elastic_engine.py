@@ -1,5 +1,9 @@
 """The compressed-air drive coupled to the elastic engine (rod and shaft springs).
 
+Longer than 400 lines: it is one class, :class:`ElasticPneumaticEngine` (~300 lines), whose
+right-hand side, held and prescribed modes and stall speed all index the one state layout
+below, plus the derivation of the air force in this docstring.
+
 The mechanism is :class:`rotcyl.elastic.numeric.ElasticModel` in its deflection
 coordinates p = (phi, d1, d2, dr), each spring's deflection present only when it is
 finite (:mod:`rotcyl.elastic.simulate`). The air block of :mod:`rotcyl.coupled.drive`

@@ -39,6 +39,10 @@ The chambers make the system stiff: the valve's filling time constant
 conductance, far below the cycle time. An implicit method is needed; LSODA (default)
 switches between Adams and BDF by itself and is the fastest here; Radau and BDF also
 work.
+
+Longer than 400 lines: :class:`CoupledEngine` (the integrator of both engines, its modes and
+release) and :class:`PneumaticEngine` (its rigid mechanism) share the scaled state layout
+tabled above, which is defined once, here.
 """
 
 from __future__ import annotations

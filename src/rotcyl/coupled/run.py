@@ -5,6 +5,11 @@ the chambers fill, then free, or one prescribed-speed segment) and
 ``assemble_result`` turns their states into the timeseries columns. The mechanism is
 ``simulation.model``'s: the rigid engine (:class:`~rotcyl.coupled.engine.PneumaticEngine`)
 or the elastic one (:class:`~rotcyl.coupled.elastic_engine.ElasticPneumaticEngine`).
+
+Longer than 400 lines: :func:`simulate_pneumatic` (~200 lines) chains the held, free and
+prescribed segments with their restart states, and the column assembly beside it reads
+exactly those segments; apart, the segment list would be a private format shared by two
+modules.
 """
 
 from __future__ import annotations

@@ -1,5 +1,9 @@
 """Lagrange derivation of the elastic engine with sympy, from body positions.
 
+Longer than 400 lines: the absolute and the deflection-coordinate derivations are built from
+the same body positions (``_mechanism``) and spring loads and check each other, and the
+elastic derivation cache key hashes this one file.
+
 Generalised coordinates (``docs/conventions.md``; one per finite spring, plus the
 block angle)::
 

@@ -16,6 +16,11 @@ diagonal (the piston unit's sliding and the block's rotation are orthogonal in T
 output has its own angle); the derivation checks this and then generates the accelerations
 as f_i / M_ii directly, with an analytic Jacobian for the implicit integrators. A
 non-diagonal M (not produced by this model) would be solved numerically.
+
+Longer than 400 lines: the generated code's format (``_generate``,
+``_generate_deflection``), its validation when read (:func:`validate_elastic`,
+:func:`validate_deflection`) and :class:`ElasticModel`, which calls the functions by the
+names validated, are one cache contract, and the derivation key hashes this file.
 """
 
 from __future__ import annotations

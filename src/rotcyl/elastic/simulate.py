@@ -41,6 +41,10 @@ resolve it (so it is not what the user asks to see), and it is not excited by th
 Otherwise ``simulation.method`` is used (DOP853 by default). With every spring rigid the
 model is the rigid engine and always uses ``simulation.method``. The method, f_fast, f_slow
 and the reason go into ``summary.json`` under ``solver``.
+
+Longer than 400 lines: the initial state (``initial.springs``, documented above), the method
+choice and :func:`simulate_elastic` are one path from a config to a result, and the initial
+state's documentation is a third of the length.
 """
 
 from __future__ import annotations

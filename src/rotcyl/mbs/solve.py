@@ -33,6 +33,11 @@ step.
 
 The columns, including the reactions and their sign conventions, are described in
 :mod:`rotcyl.mbs.outputs`.
+
+Longer than 400 lines: the generalized-alpha settings, the recorder of Exudyn's states and
+their conversion into a SimulationResult are one pass over one Exudyn system: the result is
+read from the coordinates the recorder stores, and the measured accuracy of the integrator
+above is a third of the length.
 """
 
 from __future__ import annotations

@@ -20,6 +20,11 @@ from a git checkout, time, the resolved config file, every file with its size an
 and the unit and meaning of every column of every CSV file). A temporary folder carries a marker naming its process; a later run removes the
 temporaries of processes that are gone, and only those (never a folder without the
 marker). Files and folders follow the user's umask.
+
+Longer than 400 lines: the refusal rules of :func:`plan_output`, the manifest
+:func:`write_manifest` writes and the check of an earlier output
+(:func:`rotcyl_output_defect`) are one safety contract: a folder is replaced only if its
+manifest matches, so the writer and its checker stay together.
 """
 
 from __future__ import annotations

@@ -21,6 +21,10 @@ ground x and ``get_ydata()`` ground z [m]); their labels carry ``gid = "label:<n
 the bodies ``"body:piston1"``, ``"body:piston2"``, ``"body:rod_stone"``,
 ``"body:aux_stone"``, ``"body:plate"`` and ``"body:crank_circle"`` (patches in metres).
 The detail panel's artists carry the same names after ``"detail:"``.
+
+Longer than 400 lines: ``_draw`` (~300 lines) draws one figure, bodies, joints and labels in
+one frame with the ``gid`` handles listed above; split up, the handles tests and readers
+rely on would be spread over several modules.
 """
 
 from __future__ import annotations

@@ -19,6 +19,10 @@ The cached source is executed, so whoever can write the cache folder runs code a
 user. The folder is created with mode 0700; a folder owned by another user (root
 excepted) or writable by its group or by others is refused with a
 :class:`~rotcyl.parameters.ConfigError`, as ssh refuses such key folders.
+
+Longer than 400 lines: the rigid derivation's cache entry format, its validation and the
+compiled model are one contract; splitting them would scatter the checks of one file format
+(the elastic model reuses the same entry checks from here).
 """
 
 from __future__ import annotations

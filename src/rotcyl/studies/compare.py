@@ -30,6 +30,10 @@ Output of :func:`run_compare`::
     folder/comparison.md         the same as a readable report
     folder/timeseries_rigid.csv  folder/timeseries_mbs.csv
     folder/figures/*.png         overlays (rigid and mbs) and differences (mbs - rigid)
+
+Longer than 400 lines: the relative-difference rule above (a zero reference measured on its
+quantity's scale) is applied by :func:`compare_results` and explained row by row in the
+footnotes of :func:`comparison_markdown`, so the two change together.
 """
 
 from __future__ import annotations

@@ -1,5 +1,9 @@
 """Floquet analysis of the angle-periodic linearisation: frequencies without averaging.
 
+Longer than 400 lines: the steady reference, the monodromy matrix and the homotopy from the
+rigid roots are one algorithm whose steps share one coefficient object (``_Coefficients``)
+on one angle grid, and its derivation below is a third of the length.
+
 Reference motion
 ----------------
 The **steady periodic motion at constant block speed**: phi = phi0 + Omega t exactly, the

@@ -1,5 +1,9 @@
 """Flywheel sizing from the turning-moment diagram, verified by a free run.
 
+Longer than 400 lines: :func:`design_flywheel` sizes the inertia from the turning-moment
+diagram and checks it at once by :func:`free_run`, and :class:`FlywheelStudy` reports both;
+the check's tolerances are stated against the sizing's assumptions below.
+
 At the operating speed ω (the steady running speed, or a given one) the cyclic steady
 state at that prescribed speed gives the net torque on the block over one revolution::
 

@@ -4,6 +4,10 @@ Steps: load the (cached) derivation, run the rigid model on the ``paper`` preset
 our numbers beside the paper's Section-5 table in the paper's own sense of each row,
 size the asymmetries that would produce the block-speed swing the paper reports and
 re-run the model with one of them, and tabulate the paper's efficiency estimate.
+
+Longer than 400 lines: ``_markdown`` (~190 lines) writes ``report.md`` from the fields of
+:class:`PaperCase` row by row, in the paper's own sense of each row that
+``_comparison_rows`` defines; the report and the numbers it explains change together.
 """
 
 from __future__ import annotations

@@ -3,6 +3,10 @@
 At rest each chamber's pressure is set by its open ports alone (see
 :func:`static_torque`); the torque Q_pneu = (p1 - p2)·2rA·sin φ vanishes at the two dead
 centres φ = 0, π whatever the pressures, which is why a start from there stalls.
+
+Longer than 400 lines: by a few lines; the static chamber pressures, the torque they give
+and the no-start bands are one computation whose result (:class:`StartingTorque`) carries
+its CSV, summary and figure, and the rest is the ``write_starting_torque`` wrapper.
 """
 
 from __future__ import annotations

@@ -23,6 +23,10 @@ with ṁ the air the engine draws and G = ``tank.heat_conductance`` the wall's h
 ambient temperature T_a. :func:`integrate_tank` integrates this balance for an engine
 given as its response ω*(p_s, T_s), ṁ(p_s, T_s) (:class:`EngineResponse`); the
 cycle-averaged method of :mod:`rotcyl.studies.tank.averaged` supplies one.
+
+Longer than 400 lines: :func:`integrate_tank`'s balance equations above define the columns
+:class:`TankSeries` holds, :class:`TankRun` summarises and :func:`tank_csv` writes, and the
+exergy functions are the reference that summary is measured against.
 """
 
 from __future__ import annotations

@@ -34,6 +34,11 @@ Where the supply pressure can fall (below the regulator) each column checks the 
 at the minimum pressure and ω_stall: if the mean holding torque there is positive, the
 column's lower edge is the stall pressure, the root in p_s of that holding torque
 (Brent), where ω* = ω_stall. A run ends *stalled* when p_s reaches it.
+
+Longer than 400 lines: the Chebyshev-Lobatto table (nodes, barycentric basis,
+:class:`ResponseTable`) and the runs that fill it (:func:`response_column`,
+:func:`build_table`) are tuned together: the measured interpolation errors above fix the
+node counts.
 """
 
 from __future__ import annotations
