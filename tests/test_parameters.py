@@ -127,7 +127,7 @@ def test_parameter_vector_follows_symbol_table(paper_config):
             [],
             ["simulation.output_dt", "t_end"],
         ),
-        ({"preset": "paper"}, ["novalue"], ["--set", "key.sub=value"]),
+        ({"preset": "paper"}, ["novalue"], ["override", "key.sub=value"]),
     ],
 )
 def test_bad_input_is_one_clear_line(data, overrides, needles):
