@@ -4,13 +4,17 @@
 
     import rotcyl
     cfg = rotcyl.preset("shop-air").with_values({"geometry.bore": 0.029})
-    run = rotcyl.rigid.simulate(cfg)      # rigid / elastic / mbs / compressed air, by the config
+    run = rotcyl.simulate(cfg)      # rigid / elastic / mbs / compressed air, by the config
     run.to_pandas()                 # DataFrame indexed by t [s]; units in run.units
     run.save("results/bore29")      # the files `rotcyl simulate` writes
 
 Which model runs is decided here, once, from the config: ``[pneumatics]`` present gives
 the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``elastic``;
 ``mbs`` with air is refused), otherwise ``simulation.model`` itself.
+
+Longer than 400 lines: about 100 of them are the Examples of the ten public functions,
+which ``tests/test_doctests.py`` runs; without its docstrings the module holds under 200
+lines of code.
 """
 
 from __future__ import annotations
@@ -53,6 +57,8 @@ def preset(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
     >>> import rotcyl
     >>> rotcyl.preset("paper").geometry.stroke
     0.075
+    >>> rotcyl.preset("shop-air", ["geometry.bore=0.029"]).geometry.bore
+    0.029
     """
     return preset_config(name, overrides)
 
@@ -64,6 +70,21 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EngineConfig
     ------
     ConfigError
         The file cannot be read or holds a bad key or value (one line).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, rotcyl
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "engine.toml"
+    >>> _ = path.write_text('''
+    ... preset = "paper"   # start from a shipped preset
+    ... [geometry]
+    ... bore = 0.029       # [m]
+    ... ''')
+    >>> cfg = rotcyl.load_config(path, ["simulation.t_end=0.5"])
+    >>> cfg.preset, cfg.geometry.bore, cfg.simulation.t_end
+    ('paper', 0.029, 0.5)
+    >>> folder.cleanup()
     """
     return _load_config(path, overrides)
 
@@ -125,9 +146,17 @@ def simulate(config: EngineConfig) -> Run:
     Examples
     --------
     >>> import rotcyl
-    >>> run = rotcyl.rigid.simulate(rotcyl.preset("paper", ["simulation.t_end=0.1"]))
+    >>> run = rotcyl.simulate(rotcyl.preset("paper", ["simulation.t_end=0.1"]))
     >>> run.model, round(float(run["omega_block"][-1]), 6)
     ('rigid', 20.0)
+    >>> run.units["omega_block"], run.to_pandas().index.name
+    ('rad/s', 't')
+
+    With ``[pneumatics]``, the compressed-air engine (here 0.1 s of its start from rest):
+
+    >>> air = rotcyl.simulate(rotcyl.preset("shop-air", ["simulation.t_end=0.1"]))
+    >>> air.model, air.outcome.stalled, air.units["p1"]
+    ('rigid-pneumatic', False, 'Pa')
     """
     if config.pneumatics is None:
         if config.tank is not None:
@@ -196,6 +225,15 @@ def compare(config: EngineConfig) -> Comparison:
     ------
     ConfigError
         A config with ``[pneumatics]`` (the multibody model has no air drive).
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cmp = rotcyl.compare(rotcyl.preset("paper", ["simulation.t_end=0.05"]))
+    >>> cmp.comparison["signals"]["omega_block"]["max_relative_difference"] < 1e-6
+    True
+    >>> cmp.message  # doctest: +ELLIPSIS
+    'rigid vs mbs (block speed max relative difference ...)'
     """
     from rotcyl.studies.compare import compare as _compare
 
@@ -213,6 +251,15 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
     speeds : sequence of float, optional
         Block speeds of the Campbell diagram [rad/s]; default 0 to past the first 1x
         critical speed.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> study = rotcyl.modes(rotcyl.preset("steel"), speeds=[0.0, 20.0])
+    >>> study.message
+    'modes at 20 rad/s: 15.56 Hz (output2_shaft), 20.22 Hz (output1_shaft), 3469 Hz (rod); 0 critical speeds'
+    >>> study.to_pandas()["spring"].tolist()
+    ['output2_shaft', 'output1_shaft', 'rod']
     """
     from rotcyl.studies.modes import modes as _modes
 
@@ -247,6 +294,16 @@ def operating_map(
         Revolutions per point at most.
     progress : bool
         A progress bar on stderr.
+
+    Examples
+    --------
+    One point (30 rad/s on 0.6 MPa abs), in this process:
+
+    >>> import rotcyl
+    >>> grid = rotcyl.operating_map(rotcyl.preset("shop-air"), [30.0], [6.0e5], workers=1)
+    >>> point = grid.to_pandas().iloc[0]
+    >>> point["status"], round(float(point["shaft_power_w"]), -1)
+    ('ok', 260.0)
     """
     from rotcyl.studies.opmap import operating_map as _map
 
@@ -274,6 +331,15 @@ def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> Fly
         Target speed-fluctuation coefficient (w_max - w_min) / w_mean [-].
     speed : float, optional
         Operating block speed [rad/s]; default the steady running speed under the load.
+
+    Examples
+    --------
+    Not run as a doctest: the free runs that verify the design take about 15 s.
+
+    >>> import rotcyl
+    >>> study = rotcyl.flywheel(rotcyl.preset("shop-air"), 0.05, speed=100.0)  # doctest: +SKIP
+    >>> study.message  # doctest: +SKIP
+    'flywheel at 100 rad/s: dE = 5.546 J, I = 0.01109 kg m^2 <= mechanism 0.05527: ...'
     """
     from rotcyl.studies.flywheel import flywheel_study
 
@@ -291,6 +357,16 @@ def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averag
         With ``[pneumatics]`` and ``[tank]``, ``simulation.model = "rigid"``.
     method : {"averaged", "full"}
         Cycle-averaged tank balance (fast) or the full coupled simulation.
+
+    Examples
+    --------
+    Not run as a doctest: the averaged method's table of cyclic steady states takes
+    20 s or more (about a minute with the real gas of the ``pneumobil`` preset).
+
+    >>> import rotcyl
+    >>> run = rotcyl.tank_run(rotcyl.preset("pneumobil"))  # doctest: +SKIP
+    >>> run.message  # doctest: +SKIP
+    'tank run (averaged): 125.9 s until depleted at 0.8 MPa; shaft work 57.46 kJ = ...'
     """
     from rotcyl.studies.tank.run import tank_run as _tank
 
@@ -317,6 +393,15 @@ def starting_torque(
         Block angles over one revolution.
     closed : {"ambient", "isothermal"}
         Pressure of a chamber with both ports shut.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> start = rotcyl.starting_torque(rotcyl.preset("shop-air"), points=73)
+    >>> start.supply_pressure, round(float(start.torque.max()), 2)
+    (600000.0, 15.04)
+    >>> start.to_pandas()[["phi_deg", "torque_nm", "load_at_rest_nm"]].shape
+    (73, 3)
     """
     from rotcyl.studies.starting import starting_torque as _start
 
@@ -331,6 +416,13 @@ def paper(with_multibody: bool = True) -> PaperCase:
     ----------
     with_multibody : bool
         Also run the independent multibody model beside the Lagrange model.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> case = rotcyl.paper(with_multibody=False)
+    >>> case.result.model, round(float(case.result["omega_block"].mean()), 4)
+    ('rigid', 20.0)
     """
     from rotcyl.studies.paper import paper as _paper
 

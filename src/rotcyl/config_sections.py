@@ -206,6 +206,17 @@ class EngineConfig(_Section):
         >>> from rotcyl import preset
         >>> preset("paper").with_values({"geometry.bore": 0.029}).geometry.bore
         0.029
+        >>> cfg = preset("shop-air").with_values(
+        ...     {"simulation.t_end": 0.5, "pneumatics.supply_pressure": 8.0e5}
+        ... )
+        >>> cfg.simulation.t_end, cfg.pneumatics.supply_pressure
+        (0.5, 800000.0)
+        >>> from rotcyl import ConfigError
+        >>> try:
+        ...     preset("paper").with_values({"geometry.boer": 0.029})
+        ... except ConfigError as exc:
+        ...     print(exc)  # doctest: +ELLIPSIS
+        unknown key geometry.boer; did you mean 'geometry.bore'? (allowed in [geometry]: ...)
         """
         from rotcyl.parameters import replace  # the loader builds on these models
 

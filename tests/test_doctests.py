@@ -1,0 +1,76 @@
+"""The docstring examples of the front door run, and every public function has one.
+
+Each docstring with examples in :mod:`rotcyl.api`, :mod:`rotcyl.parameters` and the
+module that defines :class:`rotcyl.EngineConfig` (``with_values``) is one test, run by
+:class:`doctest.DocTestRunner` with ``ELLIPSIS``. Examples too slow for a doctest (over
+about 5 s) carry ``# doctest: +SKIP`` and say why in the docstring; they still count as
+examples.
+"""
+
+from __future__ import annotations
+
+import doctest
+import inspect
+import io
+import sys
+from types import ModuleType
+
+import pytest
+
+import rotcyl
+import rotcyl.api
+import rotcyl.parameters
+
+MODULES: tuple[ModuleType, ...] = tuple(
+    dict.fromkeys((rotcyl.api, rotcyl.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
+)
+
+#: The public functions of the front door (checked against its source below).
+API_FUNCTIONS = (
+    "preset",
+    "load_config",
+    "simulate",
+    "compare",
+    "modes",
+    "operating_map",
+    "flywheel",
+    "tank_run",
+    "starting_torque",
+    "paper",
+)
+
+
+def _with_examples(module: ModuleType) -> list[doctest.DocTest]:
+    return [t for t in doctest.DocTestFinder().find(module) if t.examples]
+
+
+DOCTESTS = [t for m in MODULES for t in _with_examples(m)]
+
+
+def test_the_public_api_is_the_listed_one() -> None:
+    defined = {
+        name
+        for name, obj in vars(rotcyl.api).items()
+        if inspect.isfunction(obj) and obj.__module__ == "rotcyl.api" and not name.startswith("_")
+    }
+    assert defined == set(API_FUNCTIONS)
+
+
+@pytest.mark.parametrize("name", API_FUNCTIONS)
+def test_every_public_api_function_has_an_example(name: str) -> None:
+    names = {t.name for t in _with_examples(rotcyl.api)}
+    assert f"rotcyl.api.{name}" in names, f"rotcyl.api.{name} has no Examples section"
+
+
+def test_with_values_has_an_example() -> None:
+    module = sys.modules[rotcyl.EngineConfig.__module__]
+    names = {t.name for t in _with_examples(module)}
+    assert f"{module.__name__}.EngineConfig.with_values" in names
+
+
+@pytest.mark.parametrize("test", DOCTESTS, ids=[t.name for t in DOCTESTS])
+def test_example_passes(test: doctest.DocTest) -> None:
+    out = io.StringIO()
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    result = runner.run(test, out=out.write, clear_globs=True)
+    assert result.failed == 0, out.getvalue()
