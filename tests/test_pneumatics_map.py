@@ -24,9 +24,8 @@ from rotcyl.coupled.cycle import steady_cycle
 from rotcyl.output.map import map_csv, write_map
 from rotcyl.output.map_figures import write_map_figures
 from rotcyl.parameters import ConfigError, build_config
-from rotcyl.progress import Progress
 from rotcyl.rigid.simulate import SolverError
-from rotcyl.studies import opmap
+from rotcyl.studies import map_point
 from rotcyl.studies.opmap import CSV_COLUMNS, check_pressures, operating_map
 
 SPEEDS = np.array([60.0, 150.0])  # [rad/s]
@@ -122,14 +121,14 @@ def test_check_pressures_names_the_parameter_and_the_bound(shop):
 
 def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch):
     config, _ = shop
-    real = opmap.steady_cycle
+    real = map_point.steady_cycle
 
     def flaky(cfg, pn, omega, **kw):
         if pn.supply_pressure > 7e5:
             raise SolverError("solve_ivp failed: step size too small (method LSODA)")
         return real(cfg, pn, omega, **kw)
 
-    monkeypatch.setattr(opmap, "steady_cycle", flaky)
+    monkeypatch.setattr(map_point, "steady_cycle", flaky)
     doc = write_map(
         config, tmp_path, [100.0], [5e5, 8e5], workers=1, tol=1e-9, max_cycles=2, progress=False
     )
@@ -143,31 +142,6 @@ def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch
 
     with pytest.raises(SolverError, match="all 2 points failed; first: solve_ivp failed"):
         operating_map(config, [100.0, 120.0], [8e5], workers=1)
-
-
-def test_progress_line_on_a_terminal_and_in_a_log():
-    class Tty(io.StringIO):
-        def isatty(self) -> bool:
-            return True
-
-    tty = Tty()
-    bar = Progress(4, tty, width=8)
-    for done in range(1, 5):
-        bar.update(done)
-    text = tty.getvalue()
-    assert text.count("\r") == 4 and text.endswith("\n") and text.count("\n") == 1
-    assert "map [########] 4/4 points, " in text
-    log = io.StringIO()
-    bar = Progress(100, log)
-    for done in range(1, 101):
-        bar.update(done)
-    lines = log.getvalue().splitlines()  # the first point, then every 10 %
-    assert (
-        len(lines) == 11
-        and "10/100 points" in lines[1]
-        and lines[0].startswith("map [")
-        and "100/100 points" in lines[-1]
-    )
 
 
 def test_contour_figures_from_a_grid(parallel_map, tmp_path):
@@ -195,7 +169,7 @@ def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
     assert code == 0, stderr
     assert stdout.startswith("map of 2 points (2 speeds x 1 pressure) in ")
     assert " on 2 workers written; peak power " in stdout and stdout.count("\n") == 1
-    assert "2/2 points" in stderr  # progress lines (stderr is not a terminal here)
+    assert stderr == ""  # no progress bar: stderr is not a terminal here
     rows = list(csv.DictReader(io.StringIO((out / "map.csv").read_text())))
     assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 2
     assert {r["status"] for r in rows} == {"ok"}
@@ -237,7 +211,7 @@ def test_cli_map_all_points_failed_exits_1_writing_nothing(tmp_path, capsys, mon
     def broken(*args, **kwargs):
         raise SolverError("solve_ivp failed: non-finite solution (method LSODA)")
 
-    monkeypatch.setattr(opmap, "steady_cycle", broken)
+    monkeypatch.setattr(map_point, "steady_cycle", broken)
     cfg = write_config(tmp_path, 'preset = "shop-air"\n')
     options = ["--speeds", "50:60:2", "--pressures", "5e5:5e5:1", "--workers", "1"]
     out = ["--out", str(tmp_path / "m"), "--no-progress"]

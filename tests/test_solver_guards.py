@@ -220,20 +220,20 @@ def test_mbs_failed_first_solve_is_refined(monkeypatch: pytest.MonkeyPatch) -> N
 
     real, calls = solve._run, []
 
-    def first_fails(config, h):
+    def first_fails(config, h, progress=None):
         calls.append(h)
         if len(calls) == 1:
             exc = solve.MbsSolverError("mbs solve failed: Newton did not converge")
             exc.peak_speed = 200.0
             raise exc
-        return real(config, h)
+        return real(config, h, progress)
 
     monkeypatch.setattr(solve, "_run", first_fails)
     cfg = preset_config("paper", ['simulation.model="mbs"', "simulation.t_end=0.01"])
     res = simulate_mbs(cfg)
     assert res.solver["attempts"] == calls == [6.25e-5, pytest.approx(1e-3 / 160)]
 
-    def always_fails(config, h):
+    def always_fails(config, h, progress=None):
         raise solve.MbsSolverError("mbs solve failed: singular system Jacobian")
 
     monkeypatch.setattr(solve, "_run", always_fails)

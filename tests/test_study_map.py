@@ -27,7 +27,7 @@ from matplotlib.figure import Figure
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config
 from rotcyl.rigid.simulate import SolverError
-from rotcyl.studies import opmap
+from rotcyl.studies import map_point
 from rotcyl.studies.opmap import CSV_COLUMNS, OperatingMap, operating_map
 
 SPEEDS = [60.0, 120.0]  # [rad/s], "60:120:2"
@@ -129,14 +129,14 @@ def test_to_pandas_of_failed_and_not_converged_points(shop_map_flagged) -> None:
 @pytest.fixture
 def shop_map_flagged(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     """A 2-point map, one point not converged (2 revolutions for 1e-9) and one failed."""
-    real = opmap.steady_cycle
+    real = map_point.steady_cycle
 
     def flaky(cfg, pn, omega, **kw):
         if pn.supply_pressure > 7e5:
             raise SolverError("solve_ivp failed: step size too small (method LSODA)")
         return real(cfg, pn, omega, **kw)
 
-    monkeypatch.setattr(opmap, "steady_cycle", flaky)
+    monkeypatch.setattr(map_point, "steady_cycle", flaky)
     config = load_config(_shop_air_file(tmp_path))
     result = operating_map(config, [100.0], [5e5, 8e5], workers=1, tol=1e-9, max_cycles=2)
     folder = tmp_path / "w"

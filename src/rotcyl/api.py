@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from rotcyl.parameters import ConfigError, EngineConfig, preset_config
 from rotcyl.parameters import load_config as _load_config
+from rotcyl.progress import ProgressFn, progress_bar
 from rotcyl.results import Outcome, Run, SimulationResult, summary
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
@@ -89,20 +90,20 @@ def load_config(path: str | Path, overrides: Iterable[str] = ()) -> EngineConfig
     return _load_config(path, overrides)
 
 
-def _mechanism_run(config: EngineConfig) -> SimulationResult:
+def _mechanism_run(config: EngineConfig, progress: ProgressFn | None = None) -> SimulationResult:
     model = config.simulation.model
     if model == "rigid":
         from rotcyl.rigid.simulate import simulate_rigid
 
-        return simulate_rigid(config)
+        return simulate_rigid(config, progress=progress)
     if model == "mbs":
         from rotcyl.mbs import simulate_mbs
 
-        return simulate_mbs(config)
+        return simulate_mbs(config, progress=progress)
     if model == "elastic":
         from rotcyl.elastic.simulate import simulate_elastic
 
-        return simulate_elastic(config)
+        return simulate_elastic(config, progress=progress)
     raise ConfigError(  # pragma: no cover - the config's own validation refuses it first
         f"simulation.model = {model!r} is invalid: allowed are 'rigid', 'mbs', 'elastic'"
     )
@@ -121,7 +122,11 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
     return {"complete": True, **metrics.to_dict()}
 
 
-def simulate(config: EngineConfig) -> Run:
+#: What a study's progress bar counts (a percentage of the work; a map counts its points).
+_PERCENT = 100.0
+
+
+def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     """One run of the model the config asks for.
 
     Parameters
@@ -130,6 +135,9 @@ def simulate(config: EngineConfig) -> Run:
         With ``[pneumatics]`` (and optionally ``[tank]``): the coupled compressed-air run
         on the rigid or elastic mechanism (``simulation.model``), with its cycle metrics.
         Without: the rigid (Lagrange), multibody (Exudyn) or elastic model.
+    progress : bool
+        A progress bar of the simulated time on stderr, drawn only when stderr is a
+        terminal; it never changes the result.
 
     Returns
     -------
@@ -161,7 +169,8 @@ def simulate(config: EngineConfig) -> Run:
     if config.pneumatics is None:
         if config.tank is not None:
             raise ConfigError("[tank] needs a [pneumatics] section: allowed is both or neither")
-        result = _mechanism_run(config)
+        with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
+            result = _mechanism_run(config, bar)
         return Run(result, summary(result), Outcome())
     if config.simulation.model == "mbs":
         raise ConfigError(
@@ -170,7 +179,8 @@ def simulate(config: EngineConfig) -> Run:
         )
     from rotcyl.coupled.run import forward_part, simulate_pneumatic
 
-    result = simulate_pneumatic(config, config.pneumatics, config.tank)
+    with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
+        result = simulate_pneumatic(config, config.pneumatics, config.tank, progress=bar)
     cycle = _pneumatic_cycle(forward_part(result), config)
     outcome = Outcome(
         stalled=bool(result.solver.get("stalled")),
@@ -218,8 +228,10 @@ def _refuse_drive(config: EngineConfig, study: str) -> None:
         )
 
 
-def compare(config: EngineConfig) -> Comparison:
+def compare(config: EngineConfig, *, progress: bool = False) -> Comparison:
     """The rigid (Lagrange) and the multibody (Exudyn) model on one config, compared.
+
+    ``progress=True`` draws a progress bar on stderr when it is a terminal.
 
     Raises
     ------
@@ -238,10 +250,13 @@ def compare(config: EngineConfig) -> Comparison:
     from rotcyl.studies.compare import compare as _compare
 
     _refuse_drive(config, "compare()")
-    return _compare(config)
+    with progress_bar("compare", _PERCENT, "%", progress) as bar:
+        return _compare(config, progress=bar)
 
 
-def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesStudy:
+def modes(
+    config: EngineConfig, speeds: Sequence[float] | None = None, *, progress: bool = False
+) -> ModesStudy:
     """Natural frequencies (Floquet), damping, mode shapes and the Campbell diagram.
 
     Parameters
@@ -251,6 +266,9 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
     speeds : sequence of float, optional
         Block speeds of the Campbell diagram [rad/s]; default 0 to past the first 1x
         critical speed.
+    progress : bool
+        A progress bar on stderr (the modal analysis, then the Campbell speeds), drawn
+        only when stderr is a terminal.
 
     Examples
     --------
@@ -264,7 +282,16 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
     from rotcyl.studies.modes import modes as _modes
 
     _refuse_drive(config, "modes()")
-    return _modes(config, speeds)
+    with progress_bar("modes", _PERCENT, "%", progress) as bar:
+        return _modes(config, speeds, progress=bar)
+
+
+def _count(values: Sequence[float]) -> int:
+    """Items of a grid axis for the progress bar (1 for a scalar; checked by the study)."""
+    try:
+        return len(values)
+    except TypeError:
+        return 1
 
 
 def operating_map(
@@ -293,7 +320,7 @@ def operating_map(
     max_cycles : int
         Revolutions per point at most.
     progress : bool
-        A progress bar on stderr.
+        A progress bar of the points on stderr, drawn only when stderr is a terminal.
 
     Examples
     --------
@@ -309,18 +336,22 @@ def operating_map(
 
     _require_drive(config, "operating_map()")
     _require_rigid(config, "operating_map()")
-    return _map(
-        config,
-        speeds,
-        pressures,
-        workers=workers,
-        tol=tol,
-        max_cycles=max_cycles,
-        progress=progress,
-    )
+    total = _count(speeds) * _count(pressures)
+    with progress_bar("map", total, "points", progress) as bar:
+        return _map(
+            config,
+            speeds,
+            pressures,
+            workers=workers,
+            tol=tol,
+            max_cycles=max_cycles,
+            progress=bar,
+        )
 
 
-def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> FlywheelStudy:
+def flywheel(
+    config: EngineConfig, cs: float, speed: float | None = None, *, progress: bool = False
+) -> FlywheelStudy:
     """The flywheel that holds the speed fluctuation to ``cs``, verified by a free run.
 
     Parameters
@@ -331,6 +362,8 @@ def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> Fly
         Target speed-fluctuation coefficient (w_max - w_min) / w_mean [-].
     speed : float, optional
         Operating block speed [rad/s]; default the steady running speed under the load.
+    progress : bool
+        A progress bar on stderr (its phases), drawn only when stderr is a terminal.
 
     Examples
     --------
@@ -345,10 +378,16 @@ def flywheel(config: EngineConfig, cs: float, speed: float | None = None) -> Fly
 
     _require_drive(config, "flywheel()")
     _require_rigid(config, "flywheel()")
-    return flywheel_study(config, cs, speed)
+    with progress_bar("flywheel", _PERCENT, "%", progress) as bar:
+        return flywheel_study(config, cs, speed, progress=bar)
 
 
-def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averaged") -> TankRun:
+def tank_run(
+    config: EngineConfig,
+    method: Literal["averaged", "full"] = "averaged",
+    *,
+    progress: bool = False,
+) -> TankRun:
     """The run on the config's ``[tank]`` to depletion or a stall.
 
     Parameters
@@ -357,6 +396,9 @@ def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averag
         With ``[pneumatics]`` and ``[tank]``, ``simulation.model = "rigid"``.
     method : {"averaged", "full"}
         Cycle-averaged tank balance (fast) or the full coupled simulation.
+    progress : bool
+        A progress bar on stderr (the response table's columns, or the simulated time),
+        drawn only when stderr is a terminal.
 
     Examples
     --------
@@ -372,7 +414,8 @@ def tank_run(config: EngineConfig, method: Literal["averaged", "full"] = "averag
 
     _require_drive(config, "tank_run()", tank=True)
     _require_rigid(config, "tank_run()")
-    return _tank(config, method=method)
+    with progress_bar("tank", _PERCENT, "%", progress) as bar:
+        return _tank(config, method=method, progress=bar)
 
 
 def starting_torque(
@@ -409,13 +452,15 @@ def starting_torque(
     return _start(config, pressure=pressure, points=points, closed=closed)
 
 
-def paper(with_multibody: bool = True) -> PaperCase:
+def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
     """The paper case end to end (the ``paper`` preset): what ``rotcyl paper`` reports.
 
     Parameters
     ----------
     with_multibody : bool
         Also run the independent multibody model beside the Lagrange model.
+    progress : bool
+        A progress bar of the model runs on stderr, drawn only when stderr is a terminal.
 
     Examples
     --------
@@ -426,4 +471,5 @@ def paper(with_multibody: bool = True) -> PaperCase:
     """
     from rotcyl.studies.paper import paper as _paper
 
-    return _paper(with_multibody)
+    with progress_bar("paper", _PERCENT, "%", progress) as bar:
+        return _paper(with_multibody, progress=bar)

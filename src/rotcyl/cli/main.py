@@ -138,7 +138,7 @@ def _simulate_message(run: Run, out: str) -> str:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        run = api.simulate(config)
+        run = api.simulate(config, progress=not args.no_progress)
         run.write_into(tmp)
     print(_simulate_message(run, args.out))
     return 0
@@ -182,7 +182,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
 def _cmd_flywheel(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        result = api.flywheel(config, args.cs, args.speed)
+        result = api.flywheel(config, args.cs, args.speed, progress=not args.no_progress)
         result.write_into(tmp)
     print(result.message)
     return 0
@@ -191,7 +191,7 @@ def _cmd_flywheel(args: argparse.Namespace) -> int:
 def _cmd_tank(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        result = api.tank_run(config, method=args.method)
+        result = api.tank_run(config, method=args.method, progress=not args.no_progress)
         result.write_into(tmp)
     print(result.message)
     return 0
@@ -211,7 +211,7 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        result = api.compare(config)
+        result = api.compare(config, progress=not args.no_progress)
         result.write_into(tmp)
     head, _, tail = result.message.partition(" (")
     print(f"{head} written to {Path(args.out) / 'comparison.md'} ({tail}")
@@ -220,7 +220,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 def _cmd_paper(args: argparse.Namespace) -> int:
     with _output(args, preset_config("paper")) as tmp:
-        result = api.paper()
+        result = api.paper(progress=not args.no_progress)
         result.write_into(tmp)
     print(f"paper report written to {Path(args.out) / 'report.md'}")
     return 0
@@ -232,7 +232,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     speeds = parse_speeds(args.speeds) if args.speeds is not None else None
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        result = api.modes(config, speeds)
+        result = api.modes(config, speeds, progress=not args.no_progress)
         result.write_into(tmp)
     print(f"{result.message}; written to {args.out}")
     return 0
@@ -262,6 +262,15 @@ def _add_run_arguments(
         default=[],
         metavar="KEY=VALUE",
         help="override one config value, e.g. initial.omega_block=30 (repeatable)",
+    )
+
+
+def _add_progress_argument(p: argparse.ArgumentParser) -> None:
+    """--no-progress of the long commands (the bar is drawn only when stderr is a terminal)."""
+    p.add_argument(
+        "--no-progress",
+        action="store_true",
+        help="no progress bar on stderr (it is drawn only when stderr is a terminal)",
     )
 
 
@@ -337,16 +346,19 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("simulate", help="one run: timeseries.csv, summary.json, figures/")
     _add_run_arguments(p)
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser(
         "compare", help="rigid vs multibody on one config: comparison.md/.json, figures/"
     )
     _add_run_arguments(p)
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_compare)
 
     p = sub.add_parser("paper", help="the paper case end to end: report.md, summary.json, figures/")
     _add_out_arguments(p)
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_paper)
 
     p = sub.add_parser("derive", help="print the derived energies and equation of motion")
@@ -372,6 +384,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="Campbell speed range: N block speeds from A to B [rad/s] "
         "(default 0 to past the first 1x critical speed)",
     )
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_modes)
 
     p = sub.add_parser(
@@ -408,7 +421,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=1e-4,
         help="cyclic steady state: relative change between revolutions (default 1e-4)",
     )
-    p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_map)
 
     p = sub.add_parser(
@@ -428,6 +441,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="operating block speed [rad/s] (default: the steady running speed under the load)",
     )
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_flywheel)
 
     p = sub.add_parser(
@@ -440,6 +454,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="averaged",
         help="cycle-averaged tank run (default, fast) or the full coupled simulation",
     )
+    _add_progress_argument(p)
     p.set_defaults(func=_cmd_tank)
 
     p = sub.add_parser(

@@ -59,6 +59,7 @@ from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
 from rotcyl.coupled.drive import AirDrive, AirLayout
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.simulate import SolverError, mechanism_columns
 
@@ -192,6 +193,7 @@ class CoupledEngine:
         rtol: float = 1e-8,
         atol: float = 1e-10,
         events: tuple[str, ...] = (),
+        progress: ProgressFn | None = None,
         **options: Any,
     ) -> tuple[Segment, str | None, float]:
         """Integrate from an unscaled state; stop at the first terminal event.
@@ -215,6 +217,9 @@ class CoupledEngine:
             always added: a chamber or tank state leaving the single-phase gas region
             (two-phase, liquid, below the equation's lowest temperature, p <= 0) ends
             the run with a SolverError naming it, the time, p and T.
+        progress : callable, optional
+            Handed t / ``t_span[1]`` [-] as the solve goes (throttled,
+            :func:`rotcyl.progress.timed_rhs`); it never changes the solve.
         **options
             Passed to ``solve_ivp`` (e.g. ``max_step``).
 
@@ -257,7 +262,7 @@ class CoupledEngine:
         funcs = [self._event(name, mode) for name in names]
         try:
             sol = solve_ivp(
-                rhs,
+                timed_rhs(rhs, float(t_span[1]), progress),
                 t_span,
                 y0 / scale,
                 method=method,

@@ -31,6 +31,7 @@ from rotcyl.coupled.engine import (
     Segment,
 )
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.simulate import SolverError
 
@@ -308,6 +309,7 @@ def simulate_pneumatic(
     atol: float | None = None,
     engine: CoupledEngine | None = None,
     last_revolution_samples: int = 720,
+    progress: ProgressFn | None = None,
     **solver_options: Any,
 ) -> PneumaticResult:
     """Run the compressed-air engine from ``config.initial``, on ``simulation.model``'s mechanism.
@@ -350,6 +352,10 @@ def simulate_pneumatic(
         Intervals of the dense samples of the last revolution
         (:attr:`PneumaticResult.last_revolution`, :func:`dense_last_revolution`); 0
         skips them.
+    progress : callable, optional
+        Handed the fraction of ``t_end`` simulated [-] (:mod:`rotcyl.progress`), 1 when
+        the run is assembled (a stall or depletion ends it early); it never changes the
+        solve.
     **solver_options
         Passed to ``solve_ivp``.
 
@@ -393,6 +399,7 @@ def simulate_pneumatic(
             rtol=rtol,
             atol=atol,
             events=tank_events,
+            progress=progress,
             **solver_options,
         )
         segments.append(seg)
@@ -415,6 +422,7 @@ def simulate_pneumatic(
                     rtol=rtol,
                     atol=atol,
                     events=("release", *tank_events),
+                    progress=progress,
                     **solver_options,
                 )
                 segments.append(seg)
@@ -443,6 +451,7 @@ def simulate_pneumatic(
                 rtol=rtol,
                 atol=atol,
                 events=("stall", *tank_events),
+                progress=progress,
                 **solver_options,
             )
             segments.append(seg)
@@ -479,4 +488,6 @@ def simulate_pneumatic(
             **solver_options,
         )
         result = dataclasses.replace(result, last_revolution=dense)
+    if progress is not None:
+        progress(1.0)
     return result

@@ -56,6 +56,7 @@ import numpy as np
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.simulate import (
     MAX_RHS_CALLS,
@@ -264,6 +265,7 @@ def simulate_elastic(
     model: ElasticModel | None = None,
     formulation: str = "deflection",
     max_rhs_calls: int = MAX_RHS_CALLS,
+    progress: ProgressFn | None = None,
     **solver_options: Any,
 ) -> SimulationResult:
     """Integrate the elastic engine over ``simulation.t_end``.
@@ -284,6 +286,8 @@ def simulate_elastic(
     max_rhs_calls : int
         Budget of right-hand-side evaluations [-] (see :func:`rotcyl.rigid.simulate.integrate`);
         a run that cannot finish within it is refused before it starts.
+    progress : callable, optional
+        Handed the fraction of ``simulation.t_end`` simulated [-] (:mod:`rotcyl.progress`).
     **solver_options
         Passed on to ``solve_ivp``.
 
@@ -331,7 +335,15 @@ def simulate_elastic(
         options.setdefault("jac", model_jac)
 
     sol, wall = integrate(
-        model_rhs, y0, t_eval, chosen, sim.rtol, sim.atol, max_rhs_calls, **options
+        model_rhs,
+        y0,
+        t_eval,
+        chosen,
+        sim.rtol,
+        sim.atol,
+        max_rhs_calls,
+        progress=progress,
+        **options,
     )
 
     e_diss, w_ext = sol.y[2 * n], sol.y[2 * n + 1]

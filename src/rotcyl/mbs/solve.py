@@ -51,6 +51,7 @@ import numpy as np
 
 from rotcyl.mbs.build import MbsModel, build_mbs
 from rotcyl.mbs.outputs import constraint_violation, state_columns
+from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 
 if TYPE_CHECKING:
@@ -149,8 +150,15 @@ class _Recorder:
     only checks the time.
     """
 
-    def __init__(self, model: MbsModel, t_grid: np.ndarray, tol: float) -> None:
+    def __init__(
+        self,
+        model: MbsModel,
+        t_grid: np.ndarray,
+        tol: float,
+        progress: ProgressFn | None = None,
+    ) -> None:
         sd = model.mbs.systemData
+        self.progress = progress
         n, n2, nae = t_grid.size, sd.ODE2Size(), sd.AEsize()
         self.t_grid = t_grid.tolist()
         self.tol = tol
@@ -211,6 +219,8 @@ class _Recorder:
             self.lam[k] = sd.GetAECoordinates()
             self.e_diss[k] = self.energy
             self.next_sample = k + 1
+            if self.progress is not None:
+                self.progress(self.next_sample / len(self.t_grid))
         return True
 
 
@@ -296,8 +306,11 @@ def _check_budget(config: EngineConfig, h: float, why: str) -> int:
     return n_steps
 
 
-def _run(config: EngineConfig, h: float) -> SimulationResult:
-    """One fixed-step solve at step ``h`` (a divisor of ``output_dt``), checked."""
+def _run(config: EngineConfig, h: float, progress: ProgressFn | None = None) -> SimulationResult:
+    """One fixed-step solve at step ``h`` (a divisor of ``output_dt``), checked.
+
+    ``progress`` is handed the fraction of the samples recorded [-].
+    """
     sim = config.simulation
     t_grid = sample_times(sim.t_end, sim.output_dt)
     per_sample = round(sim.output_dt / h)
@@ -309,7 +322,7 @@ def _run(config: EngineConfig, h: float) -> SimulationResult:
 
     start = time.perf_counter()
     model = build_mbs(config)
-    recorder = _Recorder(model, t_grid, tol=1e-6 * h)
+    recorder = _Recorder(model, t_grid, tol=1e-6 * h, progress=progress)
     try:
         return _result(config, model, recorder, segments, h, start)
     except MbsSolverError as exc:
@@ -386,7 +399,9 @@ def _result(
     return result
 
 
-def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> SimulationResult:
+def simulate_mbs(
+    config: EngineConfig, *, step: float | None = None, progress: ProgressFn | None = None
+) -> SimulationResult:
     """Simulate the engine with the independent Exudyn multibody model.
 
     The default step follows the speed the run reaches: a first solve at
@@ -404,6 +419,9 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
     step : float, optional
         Integration step [s]. Rounded down to the nearest divisor of ``output_dt`` and
         used as given (no refinement); default: the rule above.
+    progress : callable, optional
+        Handed the fraction of the samples recorded [-] (:mod:`rotcyl.progress`); a
+        repeated solve at a finer step starts its slice again (the bar holds meanwhile).
 
     Returns
     -------
@@ -426,7 +444,7 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
     if step is not None:
         h = _fit_step(sim.output_dt, step)
         _check_budget(config, h, f"the given step {step:.3g} s")
-        result = _run(config, h)
+        result = _run(config, h, progress)
         result.solver["attempts"] = [h]
         return result
     omega0 = abs(config.initial.omega_block)
@@ -436,7 +454,7 @@ def simulate_mbs(config: EngineConfig, *, step: float | None = None) -> Simulati
     for _ in range(MAX_ATTEMPTS):
         tried.append(h)
         try:
-            result = _run(config, h)
+            result = _run(config, h, progress)
         except MbsSolverError as exc:
             # a run-up can fail at a step made for its start: refine on the speed it reached
             peak = exc.peak_speed

@@ -14,9 +14,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import progress_bar
 from rotcyl.results import version
 from rotcyl.studies.opmap import (
     CSV_COLUMNS,
@@ -227,6 +229,14 @@ def map_summary(opmap: OperatingMap, config: EngineConfig | None = None) -> dict
     }
 
 
+def _points(values: ArrayLike) -> list[float]:
+    """The values of a grid axis as a list (one for a scalar; empty for no numbers)."""
+    try:
+        return [float(v) for v in np.atleast_1d(np.asarray(values, dtype=float))]
+    except (TypeError, ValueError):
+        return []
+
+
 def write_map(
     config: EngineConfig,
     folder: Path,
@@ -255,7 +265,7 @@ def write_map(
     speeds, pressures, workers, tol, max_cycles
         As :func:`operating_map`.
     progress : bool
-        Progress line on stderr.
+        A progress bar on stderr, drawn only when stderr is a terminal.
 
     Returns
     -------
@@ -267,14 +277,16 @@ def write_map(
     ConfigError, SolverError
         As :func:`operating_map`.
     """
-    opmap = operating_map(
-        config,
-        speeds,
-        pressures,
-        workers=workers,
-        tol=tol,
-        max_cycles=max_cycles,
-        progress=progress,
-    )
+    n_points = len(_points(speeds)) * len(_points(pressures))
+    with progress_bar("map", n_points, "points", enabled=progress) as bar:
+        opmap = operating_map(
+            config,
+            speeds,
+            pressures,
+            workers=workers,
+            tol=tol,
+            max_cycles=max_cycles,
+            progress=bar,
+        )
     opmap.write_into(Path(folder))
     return {**opmap.summary, "message": opmap.message}

@@ -24,6 +24,7 @@ from scipy.integrate import solve_ivp
 
 from rotcyl import kinematics
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 
@@ -129,6 +130,8 @@ def integrate(
     rtol: float,
     atol: float,
     max_rhs_calls: int = MAX_RHS_CALLS,
+    *,
+    progress: ProgressFn | None = None,
     **options: Any,
 ) -> tuple[Any, float]:
     """``solve_ivp`` from 0 to ``t_eval[-1]`` that raises instead of returning garbage.
@@ -148,6 +151,9 @@ def integrate(
     max_rhs_calls : int
         Budget of ``rhs`` evaluations [-], default :data:`MAX_RHS_CALLS`; the solve stops
         with :class:`SolverError` when it is spent.
+    progress : callable, optional
+        Handed the simulated time over ``t_eval[-1]`` [-] as the solve goes (throttled,
+        :func:`rotcyl.progress.timed_rhs`) and 1 at the end; it never changes the solve.
     **options
         Passed on to ``solve_ivp``.
 
@@ -165,6 +171,7 @@ def integrate(
         budget of evaluations is spent.
     """
     calls = 0
+    rhs = timed_rhs(rhs, float(t_eval[-1]), progress)
 
     def checked(t: float, y: FloatArray) -> Sequence[float] | FloatArray:
         nonlocal calls
@@ -216,6 +223,8 @@ def integrate(
         raise SolverError(f"solve_ivp failed: {sol.message} (method {method}, t = {t_fail:g} s)")
     if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
+    if progress is not None:
+        progress(1.0)
     return sol, wall
 
 
@@ -250,6 +259,7 @@ def simulate_rigid(
     method: str | None = None,
     model: RigidModel | None = None,
     max_rhs_calls: int = MAX_RHS_CALLS,
+    progress: ProgressFn | None = None,
     **solver_options: Any,
 ) -> SimulationResult:
     """Integrate the rigid engine over ``simulation.t_end``.
@@ -265,6 +275,8 @@ def simulate_rigid(
     max_rhs_calls : int
         Budget of right-hand-side evaluations [-] (see :func:`integrate`); a run that
         cannot finish within it is refused before it starts (:func:`check_revolutions`).
+    progress : callable, optional
+        Handed the fraction of ``simulation.t_end`` simulated [-] (:mod:`rotcyl.progress`).
     **solver_options
         Passed on to ``solve_ivp`` (e.g. ``max_step``).
 
@@ -287,7 +299,15 @@ def simulate_rigid(
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
 
     sol, wall = integrate(
-        rigid.rhs, y0, t_eval, method, sim.rtol, sim.atol, max_rhs_calls, **solver_options
+        rigid.rhs,
+        y0,
+        t_eval,
+        method,
+        sim.rtol,
+        sim.atol,
+        max_rhs_calls,
+        progress=progress,
+        **solver_options,
     )
     phi, omega, e_diss, w_ext = sol.y
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below

@@ -48,6 +48,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotcyl.parameters import ConfigError, EngineConfig, replace
+from rotcyl.progress import ProgressFn, part
 from rotcyl.results import (
     Saveable,
     SimulationResult,
@@ -449,7 +450,11 @@ class Comparison(Saveable):
         write_json(folder / "comparison.json", doc)
 
 
-def compare(config: EngineConfig) -> Comparison:
+#: Share of :func:`compare`'s progress given to the rigid run (the multibody run has the rest).
+RIGID_SHARE = 0.1
+
+
+def compare(config: EngineConfig, progress: ProgressFn | None = None) -> Comparison:
     """Run the rigid and the multibody model on ``config`` and compare them (no files).
 
     ``simulation.model`` of ``config`` is ignored: both models run, each with its own
@@ -459,6 +464,9 @@ def compare(config: EngineConfig) -> Comparison:
     ----------
     config : EngineConfig
         Resolved configuration (no ``[pneumatics]``: the multibody model has no air drive).
+    progress : callable, optional
+        Handed the fraction done [-] (:mod:`rotcyl.progress`): the rigid run to
+        :data:`RIGID_SHARE`, the multibody run (the slow one) the rest.
 
     Returns
     -------
@@ -481,10 +489,15 @@ def compare(config: EngineConfig) -> Comparison:
             "compressed-air drive; allowed is a configuration without [pneumatics]"
         )
     start = time.perf_counter()
-    rigid = simulate_rigid(replace(config, {"simulation.model": "rigid"}))
+    rigid = simulate_rigid(
+        replace(config, {"simulation.model": "rigid"}),
+        progress=part(progress, 0.0, RIGID_SHARE),
+    )
     wall_rigid = time.perf_counter() - start
     start = time.perf_counter()
-    mbs = simulate_mbs(replace(config, {"simulation.model": "mbs"}))
+    mbs = simulate_mbs(
+        replace(config, {"simulation.model": "mbs"}), progress=part(progress, RIGID_SHARE, 1.0)
+    )
     wall_mbs = time.perf_counter() - start
 
     comparison = compare_results(mbs, rigid)

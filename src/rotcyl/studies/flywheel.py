@@ -75,6 +75,7 @@ from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.coupled.run import simulate_pneumatic
 from rotcyl.kinematics import body_rotations
 from rotcyl.parameters import ConfigError, EngineConfig, replace
+from rotcyl.progress import ProgressFn, part, report
 from rotcyl.results import Saveable, SimulationResult
 from rotcyl.rigid.simulate import SolverError
 from rotcyl.studies.operating import mean_hold_torque, running_speed
@@ -159,6 +160,7 @@ def free_run(
     revolutions: int,
     *,
     load_trim: float = 0.0,
+    progress: ProgressFn | None = None,
 ) -> FreeRun:
     """Run the free engine with ``added_inertia`` on output 2, started on its periodic state.
 
@@ -176,6 +178,8 @@ def free_run(
         Revolutions to run, >= 2.
     load_trim : float
         Added to ``load.block_drive_torque`` [N m].
+    progress : callable, optional
+        Handed the fraction of the run simulated [-] (:mod:`rotcyl.progress`).
 
     Returns
     -------
@@ -228,6 +232,7 @@ def free_run(
         engine=engine,
         max_step=shortest / (8.0 * omega),  # as steady_cycle: no step over a valve window
         last_revolution_samples=0,  # sampled densely already
+        progress=progress,
     )
     if result.solver["stalled"]:
         raise SolverError(
@@ -339,6 +344,12 @@ class FlywheelDesign:
         return (self.without or self.run).speed_fluctuation
 
 
+#: Where the phases of :func:`design_flywheel` end in its progress [-]: the operating
+#: point with its turning moment, the torque-speed slope, the free run with the flywheel
+#: (the run without it has the rest).
+PHASES = (0.2, 0.3, 0.65)
+
+
 def design_flywheel(
     config: EngineConfig,
     pneumatics: Pneumatics,
@@ -347,6 +358,7 @@ def design_flywheel(
     *,
     revolutions: int | None = None,
     compare: bool = True,
+    progress: ProgressFn | None = None,
 ) -> FlywheelDesign:
     """Size a flywheel for the speed-fluctuation coefficient ``cs`` and verify it.
 
@@ -365,6 +377,10 @@ def design_flywheel(
         module docstring), which costs two more steady cycles.
     compare : bool
         Also run without the added flywheel.
+    progress : callable, optional
+        Handed the fraction done [-] (:mod:`rotcyl.progress`), by phase: the operating
+        point and its turning moment, the torque-speed slope, the free run with the
+        flywheel and the one without (:data:`PHASES`).
 
     Returns
     -------
@@ -402,6 +418,7 @@ def design_flywheel(
     else:
         moment = turning_moment(config, pneumatics, speed, engine=engine)
         source = "given"
+    report(progress, PHASES[0])
     omega = moment.speed
     trim = mean_hold_torque(engine, moment.steady)
     required = moment.energy_swing / (cs * omega**2)
@@ -417,12 +434,31 @@ def design_flywheel(
             )
         tau = (moment.mean_inertia + added) / slope
         tau_without = moment.mean_inertia / slope
+    report(progress, PHASES[1])
     turns = revolutions if tau is None else _revolutions(tau, omega)
-    run = free_run(config, pneumatics, moment, added, turns, load_trim=trim)
+    both = compare and added > 0.0
+    run = free_run(
+        config,
+        pneumatics,
+        moment,
+        added,
+        turns,
+        load_trim=trim,
+        progress=part(progress, PHASES[1], PHASES[2] if both else 1.0),
+    )
     without = None
-    if compare and added > 0.0:
+    if both:
         turns_without = revolutions if tau_without is None else _revolutions(tau_without, omega)
-        without = free_run(config, pneumatics, moment, 0.0, turns_without, load_trim=trim)
+        without = free_run(
+            config,
+            pneumatics,
+            moment,
+            0.0,
+            turns_without,
+            load_trim=trim,
+            progress=part(progress, PHASES[2], 1.0),
+        )
+    report(progress, 1.0)
     return FlywheelDesign(
         cs_target=cs,
         speed_source=source,
@@ -533,6 +569,7 @@ def flywheel_study(
     *,
     revolutions: int | None = None,
     compare: bool = True,
+    progress: ProgressFn | None = None,
 ) -> FlywheelStudy:
     """Size a flywheel for ``cs`` on the drive of ``config`` and verify it (``rotcyl flywheel``).
 
@@ -548,6 +585,8 @@ def flywheel_study(
         Revolutions of each free run, >= 2; default from the settling time constant.
     compare : bool
         Also run without the added flywheel.
+    progress : callable, optional
+        Handed the fraction done [-] (see :func:`design_flywheel`).
 
     Returns
     -------
@@ -564,6 +603,12 @@ def flywheel_study(
         raise ConfigError("flywheel: the config needs a [pneumatics] section")
     start = time.perf_counter()
     design = design_flywheel(
-        config, config.pneumatics, cs, speed, revolutions=revolutions, compare=compare
+        config,
+        config.pneumatics,
+        cs,
+        speed,
+        revolutions=revolutions,
+        compare=compare,
+        progress=progress,
     )
     return FlywheelStudy(config=config, design=design, wall_time=time.perf_counter() - start)

@@ -52,20 +52,12 @@ Omega^2 = k1 / m_p). Mode shapes are given in the absolute coordinates (phi, the
 theta2 [rad], x [m]), scaled so that the entry with the largest mass-weighted amplitude
 sqrt(M_ii) |q_i| is 1; each mode is named by the spring holding most of its strain energy.
 
-Campbell diagram
-----------------
-Natural frequencies against block speed, with the engine-order lines f = k |Omega| / 2 pi.
-The orders drawn are 1 and 2 (2 = crank order and the two power strokes per revolution)
-and every other harmonic of the excitation R(phi) found by FFT over a revolution. A
-critical speed is a crossing of an order line with a frequency curve, found by root
-finding on f_i(Omega) - k Omega / 2 pi between grid points.
+The Campbell diagram is :mod:`rotcyl.studies.campbell`; the modes.json document
+:mod:`rotcyl.studies.modes_document`. Their names are re-exported here.
 """
 
 from __future__ import annotations
 
-import cmath
-import csv
-import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -73,34 +65,39 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import brentq, linear_sum_assignment
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import ConfigError, EngineConfig
-from rotcyl.studies.floquet import RTOL as FLOQUET_RTOL
-from rotcyl.studies.floquet import (
-    FloquetResult,
-    first_order_matrix,
-    floquet_exponents,
+from rotcyl.progress import ProgressFn, part, report
+from rotcyl.studies.campbell import CampbellDiagram as CampbellDiagram  # re-exported
+from rotcyl.studies.campbell import CriticalSpeed as CriticalSpeed  # re-exported
+from rotcyl.studies.campbell import (
+    _check_speeds,
+    campbell,
+    default_speeds,
 )
+from rotcyl.studies.floquet import RTOL as FLOQUET_RTOL
+from rotcyl.studies.floquet import FloquetResult, floquet_exponents
+from rotcyl.studies.linearise import (
+    _COORDINATE_LABEL,
+    _DEFLECTION_SPRING,
+    BASE_ORDERS,
+    _angles,
+    _eigen,
+    _eigen_groups,
+    _floquet_values,
+    _harmonics,
+    _mass_weights,
+    _require_springs,
+    _spring_stiffness,
+    averaged_matrices,
+    frozen_matrices,
+)
+from rotcyl.studies.modes_document import _csv as _csv  # re-exported
+from rotcyl.studies.modes_document import modes_document as modes_document  # re-exported
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.studies.modes_study import ModesStudy
-
-#: Angles over one revolution for the averages and the frozen-angle bands.
-N_ANGLES = 64
-#: Highest engine order searched in the excitation.
-MAX_ORDER = 12
-#: Orders always drawn: the block speed and the crank / power-stroke order.
-BASE_ORDERS = (1, 2)
-#: Absolute coordinate of each deflection coordinate, and the spring behind it.
-_DEFLECTION_SPRING = {"d1": "output1_shaft", "d2": "output2_shaft", "dr": "rod"}
-_COORDINATE_LABEL = {
-    "phi": "phi_block",
-    "theta1": "theta_out1",
-    "theta2": "theta_out2",
-    "x": "piston_x",
-}
 
 
 @dataclass(frozen=True)
@@ -192,228 +189,6 @@ class ModalAnalysis:
     floquet: FloquetResult | None = None
 
 
-@dataclass(frozen=True)
-class CriticalSpeed:
-    """A crossing of an engine-order line with a natural-frequency curve.
-
-    ``mode`` is the curve (column of :attr:`CampbellDiagram.frequencies_hz`, 1-based),
-    ``spring`` the spring whose mode it follows.
-    """
-
-    mode: int
-    spring: str
-    order: int
-    speed: float  # [rad/s]
-    frequency_hz: float
-
-    @property
-    def rpm(self) -> float:
-        """Block speed [1/min]."""
-        return self.speed * 60.0 / (2 * math.pi)
-
-
-@dataclass(frozen=True)
-class CampbellDiagram:
-    """Natural frequencies over a speed range, and the critical speeds.
-
-    Attributes
-    ----------
-    speeds : ndarray
-        Block speeds [rad/s], shape (n,).
-    frequencies_hz : ndarray
-        Natural frequency of each spring's mode at each speed [Hz], shape (n, modes);
-        NaN where a mode diverges.
-    springs : tuple of str
-        The spring whose mode each column follows.
-    orders : tuple of int
-        Engine orders drawn.
-    critical : tuple of CriticalSpeed
-        Order-line crossings, by speed.
-    """
-
-    speeds: FloatArray
-    frequencies_hz: FloatArray
-    springs: tuple[str, ...]
-    orders: tuple[int, ...]
-    critical: tuple[CriticalSpeed, ...]
-
-
-# --------------------------------------------------------------------------- linearisation
-
-
-def _angles(n: int = N_ANGLES) -> FloatArray:
-    return 2 * np.pi * np.arange(n) / n
-
-
-def frozen_matrices(model: ElasticModel, phi: float, speed: float) -> dict[str, FloatArray]:
-    """M, D, K of the linearisation at one block angle, K's phi column set to zero."""
-    lin = model.linear(phi, speed)
-    lin["stiffness"] = lin["stiffness"].copy()
-    lin["stiffness"][:, 0] = 0.0
-    return lin
-
-
-def averaged_matrices(
-    model: ElasticModel, speed: float, n_angles: int = N_ANGLES
-) -> dict[str, FloatArray]:
-    """Revolution averages of M, D, K, H and the sampled excitation R (see module docstring).
-
-    Returns
-    -------
-    dict
-        ``mass``, ``damping``, ``stiffness``, ``transform`` (averaged), ``residual`` (each
-        angle, shape (n_angles, n)) and ``phase_column`` (the largest |dR/dphi| average,
-        relative, before it is set to zero: a check of the averaging, ~1e-16).
-    """
-    samples = [model.linear(phi, speed) for phi in _angles(n_angles)]
-    avg = {
-        k: np.mean([s[k] for s in samples], axis=0)
-        for k in ("mass", "damping", "stiffness", "transform")
-    }
-    col = np.abs(avg["stiffness"][:, 0])
-    scale = max(float(np.max(np.abs([s["stiffness"][:, 0] for s in samples]))), 1e-300)
-    avg["phase_column"] = np.asarray(float(np.max(col)) / scale)
-    avg["stiffness"] = avg["stiffness"].copy()
-    avg["stiffness"][:, 0] = 0.0
-    avg["residual"] = np.array([s["residual"] for s in samples])
-    return avg
-
-
-def _roots(
-    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
-) -> tuple[np.ndarray, np.ndarray, list[tuple[int, ...]]]:
-    """Eigenvalues, eigenvectors and elastic-mode groups of M p'' + D p' + K p = 0.
-
-    K[:, 0] = 0 (phi cyclic). Each group is ``(i,)`` for an oscillating mode (the root with
-    Im > 0) or ``(i1, i2)`` for two real roots paired in order; the rigid-rate root is left
-    out. Groups come in no particular order.
-    """
-    m = mass.shape[0] - 1
-    lam, vec = np.linalg.eig(first_order_matrix(mass, damping, stiffness))
-    # the rigid-rate eigenvalue: real, with its motion mostly the block's speed
-    scale = float(np.max(np.abs(lam))) or 1.0
-    real = [i for i in range(lam.size) if abs(lam[i].imag) <= 1e-9 * scale]
-
-    def block_share(i: int) -> float:
-        v = vec[:, i]
-        kin = np.concatenate(([v[0]], v[m + 1 :]))  # phi', d'
-        total = float(np.real(np.conj(kin) @ mass @ kin))
-        return float(mass[0, 0] * abs(v[0]) ** 2) / max(total, 1e-300)
-
-    rigid = max(real, key=block_share) if real else None
-    groups: list[tuple[int, ...]] = [(i,) for i in range(lam.size) if lam[i].imag > 1e-9 * scale]
-    leftover = sorted((lam[i].real, i) for i in real if i != rigid)
-    groups += [(i1, i2) for (_, i1), (_, i2) in zip(leftover[0::2], leftover[1::2], strict=False)]
-    return lam, vec, groups
-
-
-def _root_values(roots: Sequence[complex], scale: float) -> tuple[float, float, float, bool]:
-    """(natural angular frequency, damped angular frequency, damping ratio, stable) of a group.
-
-    One root: |lambda|, |Im lambda|, -Re lambda / |lambda|. Two roots: a complex pair
-    (taken as its Im >= 0 member) or two real roots l1, l2: sqrt(l1 l2), 0,
-    -(l1 + l2) / (2 sqrt(l1 l2)); NaN when l1 l2 <= 0 (divergence).
-    """
-    if len(roots) == 2 and all(abs(r.imag) <= 1e-9 * scale for r in roots):
-        l1, l2 = (float(r.real) for r in roots)
-        prod = l1 * l2
-        if prod > 0:
-            wn = math.sqrt(prod)
-            return wn, 0.0, -(l1 + l2) / (2 * wn), max(l1, l2) <= 1e-12 * scale
-        return math.nan, 0.0, math.nan, False
-    root = max(roots, key=lambda r: r.imag)
-    wn = float(abs(root))
-    return wn, float(abs(root.imag)), float(-root.real / wn), bool(root.real <= 1e-12 * scale)
-
-
-def _eigen(
-    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
-) -> list[tuple[float, float, float, bool, np.ndarray]]:
-    """Elastic modes of M p'' + D p' + K p = 0 with K[:, 0] = 0 (phi cyclic).
-
-    Returns (natural angular frequency, damped angular frequency, damping ratio, stable,
-    displacement eigenvector in p) for each elastic mode, by frequency.
-    """
-    return [item[:5] for item in _eigen_groups(mass, damping, stiffness)]
-
-
-def _eigen_groups(
-    mass: FloatArray, damping: FloatArray, stiffness: FloatArray
-) -> list[tuple[float, float, float, bool, np.ndarray, tuple[int, ...], np.ndarray]]:
-    """:func:`_eigen`, each mode also with its root group and all the eigenvalues."""
-    m = mass.shape[0] - 1
-    lam, vec, groups = _roots(mass, damping, stiffness)
-    scale = float(np.max(np.abs(lam))) or 1.0
-    out = []
-    for group in groups:
-        wn, wd, zeta, stable = _root_values([complex(lam[i]) for i in group], scale)
-        first = group[0]
-        v = vec[:, first]
-        root = lam[first]
-        head = v[0] / root if root else 0.0
-        shape = np.concatenate(([head], v[1 : m + 1])).astype(complex)
-        out.append((wn, wd, zeta, stable, shape, group, lam))
-    out.sort(key=lambda item: (math.isnan(item[0]), item[0]))
-    return out
-
-
-def _harmonics(residual: FloatArray) -> dict[int, float]:
-    """Relative amplitude of each harmonic 1..MAX_ORDER of the sampled excitation."""
-    spectrum = np.abs(np.fft.rfft(residual, axis=0)) / residual.shape[0]  # (harmonics, eqs)
-    out: dict[int, float] = {}
-    for eq in range(residual.shape[1]):
-        col = spectrum[:, eq]
-        top = float(np.max(col[1 : MAX_ORDER + 1])) if col.size > 1 else 0.0
-        floor = 1e-12 * (float(col[0]) + top)
-        if top <= floor:
-            continue
-        for k in range(1, min(MAX_ORDER, col.size - 1) + 1):
-            rel = float(col[k]) / top
-            if col[k] > floor and rel > 1e-6:
-                out[k] = max(out.get(k, 0.0), rel)
-    return dict(sorted(out.items()))
-
-
-def _mass_weights(model: ElasticModel) -> FloatArray:
-    """sqrt of the revolution-averaged diagonal of the absolute mass matrix."""
-    from rotcyl.elastic.simulate import rigid_state
-
-    diag = []
-    for phi in _angles():
-        q, qd = rigid_state(model, float(phi), 0.0)
-        diag.append(np.diag(model.matrices(q, qd)["M"]))
-    return np.sqrt(np.mean(diag, axis=0))
-
-
-def _spring_stiffness(model: ElasticModel) -> dict[str, float]:
-    k = model.config.stiffness
-    return {s: float(getattr(k, s)) for s in model.variant}
-
-
-def _floquet_values(
-    floquet: FloquetResult, lam: np.ndarray, groups: list[tuple[int, ...]], group: tuple[int, ...]
-) -> tuple[float, float, float, bool, complex]:
-    """Floquet (wn, wd, zeta, stable, multiplier) of the averaged root group ``group``.
-
-    ``lam`` are the averaged eigenvalues the ``groups`` index (rigid rotation left out); they
-    are matched one to one to the non-rigid roots the Floquet exponents were followed from.
-    """
-    old = sorted(i for g in groups for i in g)
-    new = [i for i in range(floquet.exponents.size) if i not in floquet.rigid]
-    rows, cols = linear_sum_assignment(np.abs(lam[old][:, None] - floquet.averaged[new][None, :]))
-    match = {old[r]: new[c] for r, c in zip(rows, cols, strict=True)}
-    roots = [complex(floquet.exponents[match[i]]) for i in group]
-    scale = max(float(np.max(np.abs(floquet.exponents))), abs(floquet.speed), 1e-300)
-    wn, wd, zeta, _ = _root_values(roots, scale)
-    margin = [floquet.rtol * max(abs(r), abs(floquet.speed)) for r in roots]
-    stable = all(r.real <= tol for r, tol in zip(roots, margin, strict=True))
-    if math.isnan(wn):
-        stable = False
-    top = max(roots, key=lambda r: r.imag)
-    mult = complex(np.exp(top * floquet.period)) if math.isfinite(floquet.period) else 1.0 + 0j
-    return wn, wd, zeta, stable, mult
-
-
 def _modes_of(
     model: ElasticModel,
     matrices: dict[str, FloatArray],
@@ -462,14 +237,6 @@ def _modes_of(
             )
         )
     return tuple(out)
-
-
-def _require_springs(model: ElasticModel) -> None:
-    if not model.variant:
-        raise ConfigError(
-            "every [stiffness] value is inf (rigid), so the engine has no elastic mode: give "
-            "stiffness.rod, stiffness.output1_shaft or stiffness.output2_shaft a finite value"
-        )
 
 
 def modal_analysis(
@@ -548,210 +315,16 @@ def modal_analysis(
     )
 
 
-def _spring_frequencies(model: ElasticModel, speed: float) -> FloatArray:
-    """Natural frequency of each finite spring's mode [Hz], in ``model.variant`` order.
-
-    Each mode is assigned to the spring holding most of its strain energy, so that a curve
-    of the Campbell diagram follows one physical mode through crossings of the curves;
-    should two modes claim the same spring (strong coupling), they are taken by frequency.
-    """
-    avg = averaged_matrices(model, speed)
-    stiff = _spring_stiffness(model)
-    springs = [_DEFLECTION_SPRING[d] for d in model.deflection_names[1:]]
-    found = _eigen(avg["mass"], avg["damping"], avg["stiffness"])
-    freqs = np.array([wn / (2 * math.pi) for wn, *_ in found])
-    owner = []
-    for *_, shape in found:
-        energy = [stiff[s] * abs(shape[1 + j]) ** 2 for j, s in enumerate(springs)]
-        owner.append(springs[int(np.argmax(energy))])
-    if len(set(owner)) != len(owner) or len(owner) != len(model.variant):
-        return np.sort(freqs)
-    return np.array([freqs[owner.index(s)] for s in model.variant])
+#: Share of :func:`modes`'s progress given to the modal analysis (the Campbell speeds
+#: have the rest) [-].
+ANALYSIS_SHARE = 0.3
 
 
-def campbell(
+def modes(
     config: EngineConfig,
-    speeds: Sequence[float],
-    orders: Sequence[int] | None = None,
-    model: ElasticModel | None = None,
-) -> CampbellDiagram:
-    """Natural frequencies over ``speeds`` [rad/s], engine orders and critical speeds.
-
-    Parameters
-    ----------
-    orders : sequence of int, optional
-        Engine orders; default those of :func:`modal_analysis` at ``initial.omega_block``.
-    """
-    model = model if model is not None else ElasticModel(config)
-    _require_springs(model)
-    speeds = np.asarray(speeds, dtype=float)
-    if orders is None:
-        orders = modal_analysis(config, model=model, bands=False, floquet=False).excitation_orders
-    freqs = np.array([_spring_frequencies(model, float(w)) for w in speeds])
-    springs = tuple(model.variant)
-    critical: list[CriticalSpeed] = []
-    for order in orders:
-        for j in range(freqs.shape[1]):
-
-            def gap(w: float, j: int = j, order: int = order) -> float:
-                return float(_spring_frequencies(model, w)[j] - order * abs(w) / (2 * math.pi))
-
-            g = freqs[:, j] - order * np.abs(speeds) / (2 * math.pi)
-            for i in range(len(speeds) - 1):
-                a, b = g[i], g[i + 1]
-                if not (np.isfinite(a) and np.isfinite(b)):
-                    continue
-                if a == 0.0:
-                    root = float(speeds[i])
-                elif a * b < 0.0:
-                    root = float(
-                        brentq(gap, speeds[i], speeds[i + 1], xtol=1e-12, rtol=1e-13, maxiter=200)
-                    )
-                else:
-                    continue
-                f = order * abs(root) / (2 * math.pi)
-                critical.append(CriticalSpeed(j + 1, springs[j], int(order), root, f))
-            if g[-1] == 0.0:
-                root = float(speeds[-1])
-                critical.append(
-                    CriticalSpeed(
-                        j + 1, springs[j], int(order), root, order * abs(root) / (2 * math.pi)
-                    )
-                )
-    critical.sort(key=lambda c: (abs(c.speed), c.order, c.mode))
-    return CampbellDiagram(
-        speeds=speeds,
-        frequencies_hz=freqs,
-        springs=springs,
-        orders=tuple(int(o) for o in orders),
-        critical=tuple(critical),
-    )
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def default_speeds(analysis: ModalAnalysis, speed: float) -> FloatArray:
-    """0 to max(2 |speed|, 1.5 x the speed where the 1x line meets the lowest mode), 61 points."""
-    finite = [m.frequency_hz for m in analysis.modes if math.isfinite(m.frequency_hz)]
-    lowest = min(finite) if finite else 0.0
-    top = max(2 * abs(speed), 1.5 * 2 * math.pi * lowest, 1.0)
-    return np.linspace(0.0, top, 61)
-
-
-def _csv(rows: Sequence[Sequence[object]]) -> str:
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    for row in rows:
-        writer.writerow([repr(float(v)) if isinstance(v, float) else v for v in row])
-    return buf.getvalue()
-
-
-def _floquet_document(floquet: FloquetResult | None) -> dict[str, Any] | None:
-    """modes.json's ``floquet``: the reference motion and the numerics of the monodromy."""
-    if floquet is None:
-        return None
-    return {
-        "reference": (
-            "phi = phi0 + speed t exactly, springs in their steady periodic deflection at "
-            "that speed, block carried by the angle-dependent torque this motion needs"
-            if math.isfinite(floquet.period)
-            else "rest at initial.phi_block, zero deflections (speed 0: no period)"
-        ),
-        "period_s": floquet.period if math.isfinite(floquet.period) else None,
-        "magnus_steps_per_revolution": floquet.steps,
-        "exponent_change_last_refinement_per_s": floquet.error,
-        "rtol": floquet.rtol,
-        "homotopy_steps": floquet.homotopy_steps,
-        "reference_angles": floquet.reference_angles,
-        "reference_residual": floquet.reference_residual,
-    }
-
-
-def modes_document(analysis: ModalAnalysis, diagram: CampbellDiagram) -> dict[str, Any]:
-    """The modes.json document."""
-    return {
-        "speed_rad_s": analysis.speed,
-        "speed_rpm": analysis.speed * 60 / (2 * math.pi),
-        "linearisation": (
-            "deflection coordinates about steady rotation (phi' = speed, deflections 0); "
-            "coefficients averaged over one revolution; band_hz = frozen-angle range"
-        ),
-        "frequencies": (
-            "frequency_hz, damped_frequency_hz, damping_ratio, stable: Floquet analysis of "
-            "the periodic linearisation about the steady periodic motion at constant speed "
-            "(monodromy matrix over one revolution; see floquet); averaged_*: the "
-            "revolution-averaged approximation; campbell: averaged"
-            if analysis.floquet is not None
-            else "averaged only (floquet=False): frequency_hz = averaged_frequency_hz"
-        ),
-        "floquet": _floquet_document(analysis.floquet),
-        "coordinates": list(analysis.coordinates),
-        "modes": [
-            {
-                "mode": m.number,
-                "spring": m.spring,
-                "frequency_hz": m.frequency_hz,
-                "damped_frequency_hz": m.damped_frequency_hz,
-                "damping_ratio": m.damping_ratio,
-                "stable": m.stable,
-                "band_hz": list(m.band_hz),
-                "frozen_mean_hz": m.frozen_mean_hz,
-                "averaged_frequency_hz": m.averaged_frequency_hz,
-                "averaged_damped_frequency_hz": m.averaged_damped_frequency_hz,
-                "averaged_damping_ratio": m.averaged_damping_ratio,
-                "averaged_stable": m.averaged_stable,
-                "floquet_multiplier_abs": abs(m.multiplier),
-                "floquet_multiplier_phase_rad": cmath.phase(m.multiplier),
-                "shape": m.shape,
-                "deflection_shape": m.deflection_shape,
-            }
-            for m in analysis.modes
-        ],
-        "excitation_orders": list(analysis.excitation_orders),
-        "excitation_harmonics": {str(k): v for k, v in analysis.harmonics.items()},
-        "campbell": {
-            "speeds_rad_s": diagram.speeds.tolist(),
-            "frequencies_hz": diagram.frequencies_hz.tolist(),
-            "springs": list(diagram.springs),
-            "orders": list(diagram.orders),
-        },
-        "critical_speeds": [
-            {
-                "campbell_curve": c.mode,  # column of campbell.frequencies_hz, not modes.csv's number
-                "spring": c.spring,
-                "order": c.order,
-                "speed_rad_s": c.speed,
-                "speed_rpm": c.rpm,
-                "frequency_hz": c.frequency_hz,
-            }
-            for c in diagram.critical
-        ],
-    }
-
-
-def _check_speeds(speeds: Sequence[float]) -> FloatArray:
-    """``speeds`` as a float array, or a ConfigError naming the parameter."""
-    try:
-        grid = np.asarray(speeds, dtype=float)
-    except (TypeError, ValueError):
-        raise ConfigError(
-            f"speeds = {speeds!r} is invalid: allowed is a sequence of block speeds [rad/s]"
-        ) from None
-    if grid.ndim != 1 or grid.size < 2 or grid.size > 2000:
-        raise ConfigError(
-            f"speeds = {speeds!r} is invalid: allowed is a 1-D sequence of 2 to 2000 block "
-            "speeds [rad/s]"
-        )
-    if not np.all(np.isfinite(grid)) or np.any(np.diff(grid) <= 0.0):
-        raise ConfigError(
-            f"speeds = {grid.tolist()!r} is invalid: allowed are finite block speeds [rad/s] "
-            "in increasing order"
-        )
-    return grid
-
-
-def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesStudy:
+    speeds: Sequence[float] | None = None,
+    progress: ProgressFn | None = None,
+) -> ModesStudy:
     """Modes at ``initial.omega_block`` and the Campbell diagram over ``speeds`` (no files).
 
     Parameters
@@ -761,6 +334,9 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
     speeds : sequence of float, optional
         Block speeds of the Campbell diagram [rad/s], 2 to 2000, finite and increasing;
         default :func:`default_speeds` (0 to past the first 1x critical speed, 61 points).
+    progress : callable, optional
+        Handed the fraction done [-] (:mod:`rotcyl.progress`): the modal analysis to
+        :data:`ANALYSIS_SHARE`, then the Campbell speeds one by one.
 
     Returns
     -------
@@ -785,9 +361,16 @@ def modes(config: EngineConfig, speeds: Sequence[float] | None = None) -> ModesS
     grid = None if speeds is None else _check_speeds(speeds)
     model = ElasticModel(config)
     analysis = modal_analysis(config, model=model)
+    report(progress, ANALYSIS_SHARE)
     if grid is None:
         grid = default_speeds(analysis, analysis.speed)
-    diagram = campbell(config, grid, analysis.excitation_orders, model=model)
+    diagram = campbell(
+        config,
+        grid,
+        analysis.excitation_orders,
+        model=model,
+        progress=part(progress, ANALYSIS_SHARE, 1.0),
+    )
     return ModesStudy(config=config, analysis=analysis, diagram=diagram)
 
 

@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotcyl.parameters import ConfigError, EngineConfig, preset_config, replace
+from rotcyl.progress import ProgressFn, part
 from rotcyl.results import Saveable, SimulationResult, summary, write_json, write_text_atomic
 from rotcyl.rigid.numeric import RigidModel, RigidTerms, load_derivation
 from rotcyl.rigid.simulate import simulate_rigid
@@ -261,28 +262,45 @@ def _row_unit(quantity: str) -> str:
     return found.group(1) if found else "-"
 
 
+#: Share of a pair of runs' progress given to the Lagrange run (the multibody one is slower).
+LAGRANGE_SHARE = 0.1
+
+
 def _run_models(
-    config: EngineConfig, derivation: dict[str, Any], with_multibody: bool
+    config: EngineConfig,
+    derivation: dict[str, Any],
+    with_multibody: bool,
+    progress: ProgressFn | None = None,
 ) -> dict[str, SimulationResult]:
-    runs = {"Lagrange": simulate_rigid(config, model=RigidModel(config, derivation))}
+    share = LAGRANGE_SHARE if with_multibody else 1.0
+    runs = {
+        "Lagrange": simulate_rigid(
+            config, model=RigidModel(config, derivation), progress=part(progress, 0.0, share)
+        )
+    }
     if with_multibody:
         from rotcyl.mbs import simulate_mbs
 
-        runs["multibody"] = simulate_mbs(config)
+        runs["multibody"] = simulate_mbs(config, progress=part(progress, share, 1.0))
     return runs
 
 
-def compute_paper_case(with_multibody: bool = True) -> PaperCase:
+def compute_paper_case(
+    with_multibody: bool = True, progress: ProgressFn | None = None
+) -> PaperCase:
     """Run the paper case and its analysis (no files).
 
     Parameters
     ----------
     with_multibody : bool
         Also run the independent Exudyn multibody model beside the Lagrange model.
+    progress : callable, optional
+        Handed the fraction done [-] (:mod:`rotcyl.progress`): the paper runs to one
+        half, the runs of the oscillating setup the other (all of it without them).
     """
     config = preset_config("paper")
     derivation = load_derivation()
-    results = _run_models(config, derivation, with_multibody)
+    results = _run_models(config, derivation, with_multibody, part(progress, 0.0, 0.5))
     terms = RigidModel(config, derivation).terms(np.linspace(0.0, 2.0 * np.pi, 721))
     j_mean = float(np.mean(terms.J))
     sources = size_speed_swing_sources(config, derivation)
@@ -296,12 +314,16 @@ def compute_paper_case(with_multibody: bool = True) -> PaperCase:
         swing=energy_swing(j_mean, PAPER_PEAK_SPEED, PAPER_SPEED_AMPLITUDE),
         ripple={k: torque_ripple_for_swing(j_mean, k) for k in (1, 2)},
         oscillating=oscillating,
-        osc_results=_run_models(oscillating, derivation, with_multibody) if oscillating else {},
+        osc_results=(
+            _run_models(oscillating, derivation, with_multibody, part(progress, 0.5, 1.0))
+            if oscillating
+            else {}
+        ),
         efficiency=[{**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS],
     )
 
 
-def paper(with_multibody: bool = True) -> PaperCase:
+def paper(with_multibody: bool = True, progress: ProgressFn | None = None) -> PaperCase:
     """The paper case and its analysis, computed (no files): what ``rotcyl paper`` writes.
 
     The configuration is the ``paper`` preset (:attr:`PaperCase.config`).
@@ -310,6 +332,8 @@ def paper(with_multibody: bool = True) -> PaperCase:
     ----------
     with_multibody : bool
         Also run the independent Exudyn multibody model beside the Lagrange model.
+    progress : callable, optional
+        Handed the fraction done [-] (see :func:`compute_paper_case`).
 
     Returns
     -------
@@ -326,7 +350,10 @@ def paper(with_multibody: bool = True) -> PaperCase:
         raise ConfigError(
             f"with_multibody = {with_multibody!r} is invalid: allowed is True or False"
         )
-    return compute_paper_case(with_multibody)
+    case = compute_paper_case(with_multibody, progress)
+    if progress is not None:
+        progress(1.0)
+    return case
 
 
 def run_paper(folder: Path, with_multibody: bool = True) -> dict[str, Any]:

@@ -40,6 +40,7 @@ import numpy as np
 from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.air.gas import make_gas
 from rotcyl.parameters import ConfigError, EngineConfig
+from rotcyl.progress import ProgressFn, part, report
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.studies.tank.balance import (
     ConstantResponse,
@@ -81,6 +82,11 @@ def temperature_range(path: FloatArray, start: float, margin: float) -> tuple[fl
     return lower, upper
 
 
+#: Shares of :func:`tank_averaged`'s progress: the pilot cycle ends at PILOT_SHARE, the
+#: response table at TABLE_SHARE, the tank run has the rest [-].
+PILOT_SHARE, TABLE_SHARE = 0.1, 0.95
+
+
 def tank_averaged(
     config: EngineConfig,
     pneumatics: Pneumatics,
@@ -92,6 +98,7 @@ def tank_averaged(
     workers: int | None = None,
     samples: int = 401,
     max_rebuilds: int = 2,
+    progress: ProgressFn | None = None,
 ) -> TankRun:
     """Run on the tank to depletion or stall with the cycle-averaged engine response.
 
@@ -114,6 +121,10 @@ def tank_averaged(
         Samples of the series.
     max_rebuilds : int
         Times the table may be rebuilt when the run leaves its temperature range.
+    progress : callable, optional
+        Handed the fraction done [-] (:mod:`rotcyl.progress`): the pilot cycle to
+        :data:`PILOT_SHARE`, the table's columns to :data:`TABLE_SHARE` (a rebuild runs
+        its columns again while the bar holds), then the tank run.
 
     Returns
     -------
@@ -157,6 +168,7 @@ def tank_averaged(
     pilot, eng = operating_point(
         config, pneumatics, p_s0, t_s0, rigid=rigid, samples_per_cycle=PILOT_SAMPLES
     )
+    report(progress, PILOT_SHARE)
     t_amb = pneumatics.ambient_temperature
     details: dict[str, Any] = {"load_torque": torque, "initial_supply": [p_s0, t_s0]}
     if pilot is None:
@@ -168,6 +180,7 @@ def tank_averaged(
             "carry the load",
             wall_time_s=time.perf_counter() - start,
         )
+        report(progress, 1.0)
         return _outcome(run_cfg, series, end, exergy, details)
     m_rev = pilot.cycle.metrics.air_mass
     omega_stall = stall_speed if stall_speed is not None else flywheel_stall_speed(eng, pilot)
@@ -193,6 +206,7 @@ def tank_averaged(
             guess=pilot.speed,
             known={t_s0: (pilot.speed, m_rev)},  # p_s0 is the regulator pressure
             workers=cpus,
+            progress=part(progress, PILOT_SHARE, TABLE_SHARE),
         )
         series, end = integrate_tank(gas, tank, t_amb, table, torque, samples=samples)
         lower, upper = t_range
@@ -212,6 +226,7 @@ def tank_averaged(
         regulator_time=end["regulator_time"],
         wall_time_s=time.perf_counter() - start,
     )
+    report(progress, 1.0)
     return _outcome(run_cfg, series, end, exergy, details)
 
 

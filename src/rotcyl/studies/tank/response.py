@@ -59,6 +59,7 @@ from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.coupled.cycle import steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.parameters import EngineConfig
+from rotcyl.progress import ProgressFn
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.simulate import SolverError
 from rotcyl.studies.operating import (
@@ -340,16 +341,30 @@ def response_column(
     }
 
 
-def _run_columns(tasks: list[dict[str, Any]], workers: int) -> list[dict[str, Any]]:
-    """The columns of ``tasks`` (keyword dicts), in a process pool when workers > 1."""
+def _run_columns(
+    tasks: list[dict[str, Any]], workers: int, progress: ProgressFn | None = None
+) -> list[dict[str, Any]]:
+    """The columns of ``tasks`` (keyword dicts), in a process pool when workers > 1.
+
+    ``progress`` is handed the fraction of the columns done [-] (in their order).
+    """
     if workers <= 1 or len(tasks) <= 1:
-        return [response_column(**task) for task in tasks]
+        out = []
+        for task in tasks:
+            out.append(response_column(**task))
+            if progress is not None:
+                progress(len(out) / len(tasks))
+        return out
     pool = ProcessPoolExecutor(
         max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context(START_METHOD)
     )
     try:
         futures = [pool.submit(response_column, **task) for task in tasks]
-        out = [f.result() for f in futures]
+        out = []
+        for f in futures:
+            out.append(f.result())
+            if progress is not None:
+                progress(len(out) / len(tasks))
     except BaseException:
         pool.shutdown(wait=True, cancel_futures=True)
         raise
@@ -369,11 +384,13 @@ def build_table(
     guess: float,
     known: dict[float, tuple[float, float]] | None = None,
     workers: int = 1,
+    progress: ProgressFn | None = None,
 ) -> ResponseTable:
     """Tabulate the response over ``temperature_range`` [K] and the supply pressures.
 
     ``known`` maps a supply temperature [K] to (ω* [rad/s], m_rev [kg]) already computed
     at the regulator pressure (the pilot); a node there is not computed again.
+    ``progress`` is handed the fraction of the columns computed [-].
     """
     lower, upper = temperature_range
     n_t = 1 if upper - lower < SINGLE_NODE_SPAN else temperature_nodes
@@ -397,7 +414,7 @@ def build_table(
     ]
     cheap = [k for k, task in enumerate(tasks) if xi.size == 1 and task["known"] is not None]
     work = [task for k, task in enumerate(tasks) if k not in cheap]
-    done = iter(_run_columns(work, workers))
+    done = iter(_run_columns(work, workers, progress))
     columns = []
     for k, task in enumerate(tasks):
         if k in cheap:

@@ -79,7 +79,8 @@ def tank_run(
         simulation (:func:`tank_full`).
     **options
         Passed to that function (e.g. ``workers``, ``pressure_nodes`` for ``"averaged"``;
-        ``t_end`` for ``"full"``).
+        ``t_end`` for ``"full"``; ``progress``, a :data:`rotcyl.progress.ProgressFn`, for
+        both).
 
     Returns
     -------
@@ -125,7 +126,8 @@ def tank_full(
     tank : Tank
         The tank.
     **options
-        Passed to :func:`rotcyl.coupled.run.simulate_pneumatic` (e.g. ``t_end``).
+        Passed to :func:`rotcyl.coupled.run.simulate_pneumatic` (e.g. ``t_end``,
+        ``progress``).
 
     Returns
     -------
