@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 from rotcyl.air.config import Pneumatics
 from rotcyl.cli import main
+from rotcyl.parameters import EngineConfig
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -53,3 +55,14 @@ def quasi_static_drive(
         wall_heat_coefficient=wall_heat,
         gas=gas,
     )
+
+
+def quasi_static_config(
+    config: EngineConfig,
+    swept: float,
+    cut_off: float,
+    wall_heat: float,
+    **options: Any,
+) -> EngineConfig:
+    """``config`` driven by :func:`quasi_static_drive` (no tank): ``options`` go to it."""
+    return config.with_drive(quasi_static_drive(swept, cut_off, wall_heat, **options))

@@ -44,7 +44,7 @@ def _drive(
 
 
 def _cycle(paper_config, pn: Pneumatics):
-    sc = steady_cycle(paper_config, pn, 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
+    sc = steady_cycle(paper_config.with_drive(pn), 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
     assert sc.converged
     return sc
 
@@ -117,7 +117,7 @@ def test_cycle_metrics_consistent(paper_config, swept: float) -> None:
     exergy = m.air_mass * 287.0474909 * 293.15 * math.log(PS / PA)
     assert m.isothermal_efficiency == pytest.approx(m.shaft_work / exergy, rel=1e-6)
     assert 0.0 < m.isothermal_efficiency < 1.0
-    again = cycle_metrics(sc.result, sc.result.config and _drive(swept, 2.0 * math.pi / 3.0, 0.0))
+    again = cycle_metrics(sc.result)  # the drive from the run's own config
     assert again.indicated_work == pytest.approx(m.indicated_work, rel=1e-12)
 
 
@@ -125,7 +125,7 @@ def test_static_torque_vanishes_at_dead_centres(paper_config, swept: float) -> N
     pn = _drive(swept, 2.0 * math.pi / 3.0, 0.0)
     phi = np.linspace(0.0, 2.0 * math.pi, 721)
     for closed in ("ambient", "isothermal"):
-        st = static_torque(paper_config, pn, phi, closed=closed)
+        st = static_torque(paper_config.with_drive(pn), phi, closed=closed)
         peak = np.max(np.abs(st["torque"]))
         for dc in (0.0, math.pi, 2.0 * math.pi):
             k = int(np.argmin(np.abs(phi - dc)))

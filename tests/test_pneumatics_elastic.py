@@ -80,7 +80,7 @@ def test_generalised_force_is_the_virtual_work_of_the_pressures(springs):
     Q_phi = (p1 - p2) 2 r A sin(phi) without. Truncation ~h^2 and round-off ~1e-16 s / h
     of h = 1e-7 are below 1e-8 of Q."""
     c = preset_config("shop-air", [ELASTIC, *springs])
-    eng = ElasticPneumaticEngine(c, c.pneumatics)
+    eng = ElasticPneumaticEngine(c)
     model, n, lay, pn = eng.model, eng.n, eng.layout, c.pneumatics
     y = eng.initial_state(1.1, 3.0)
     y[1:n] += 1e-4 * np.arange(1, n)  # deflections far from zero
@@ -135,9 +135,9 @@ def test_all_springs_rigid_reproduce_the_rigid_pneumatic_run():
     by 1e-7, tested to 1e-6. Cycle metrics, integrals over a revolution, to 1e-7."""
     common = ["simulation.t_end=0.4", "simulation.rtol=1e-9", "simulation.atol=1e-11"]
     rigid_c = preset_config("shop-air", common)
-    rigid = simulate_pneumatic(rigid_c, rigid_c.pneumatics)
+    rigid = simulate_pneumatic(rigid_c)
     c = preset_config("shop-air", [*common, ELASTIC])
-    elastic = simulate_pneumatic(c, c.pneumatics)
+    elastic = simulate_pneumatic(c)
     assert (rigid.model, elastic.model) == ("rigid-pneumatic", "elastic-pneumatic")
     assert elastic.solver["coordinates"] == ["phi"] and not elastic.solver["stalled"]
     assert elastic.solver["release_time"] == pytest.approx(rigid.solver["release_time"], 1e-12)
@@ -145,7 +145,7 @@ def test_all_springs_rigid_reproduce_the_rigid_pneumatic_run():
     for name in (*BASE_COLUMNS, *PNEUMATIC):
         scale = max(np.max(np.abs(rigid[name])), 1e-300)
         assert np.max(np.abs(elastic[name] - rigid[name])) <= 1e-6 * scale, name
-    m_r, m_e = cycle_metrics(rigid, c.pneumatics), cycle_metrics(elastic, c.pneumatics)
+    m_r, m_e = cycle_metrics(rigid), cycle_metrics(elastic)
     for key in ("indicated_work", "shaft_work", "air_mass", "omega_mean"):
         assert getattr(m_e, key) == pytest.approx(getattr(m_r, key), rel=1e-7), key
 
@@ -160,7 +160,7 @@ def running_start():
     before the cut-off (120 deg) of cylinder 1, at ~40 rad/s."""
     tight = ["simulation.rtol=1e-9", "simulation.atol=1e-11"]
     c = preset_config("shop-air", tight)
-    run = simulate_pneumatic(c, c.pneumatics, t_end=0.35)
+    run = simulate_pneumatic(c, t_end=0.35)
     k = int(np.argmax((run.t > 0.25) & (np.mod(run["phi_block"], 2 * math.pi) > 1.75)))
     chambers = (np.array([run["m1"][k], run["m2"][k]]), np.array([run["T1"][k], run["T2"][k]]))
     overrides = [
@@ -175,8 +175,8 @@ def running_start():
 
 def _elastic_run(overrides, chambers):
     c = preset_config("shop-air", [ELASTIC, *overrides])
-    engine = ElasticPneumaticEngine(c, c.pneumatics, start_chambers=chambers)
-    return simulate_pneumatic(c, c.pneumatics, engine=engine)
+    engine = ElasticPneumaticEngine(c, start_chambers=chambers)
+    return simulate_pneumatic(c, engine=engine)
 
 
 @pytest.mark.parametrize(
@@ -194,9 +194,7 @@ def test_rigid_limit_converges_as_one_over_k(running_start, springs):
     overrides, chambers = running_start
     reference = _elastic_run(overrides, chambers)
     c = preset_config("shop-air", overrides)
-    rigid = simulate_pneumatic(
-        c, c.pneumatics, engine=PneumaticEngine(c, c.pneumatics, start_chambers=chambers)
-    )
+    rigid = simulate_pneumatic(c, engine=PneumaticEngine(c, start_chambers=chambers))
     np.testing.assert_allclose(reference["omega_block"], rigid["omega_block"], rtol=1e-9)
     assert np.ptp(np.mod(reference["phi_block"], 2 * math.pi)) > 0.5  # through the cut-off
     kappas = np.array([10.0, 100.0])
@@ -245,7 +243,7 @@ def test_held_filled_state_is_in_static_equilibrium(springs):
             "simulation.t_end=0.03",
         ],
     )
-    res = simulate_pneumatic(c, c.pneumatics)
+    res = simulate_pneumatic(c)
     assert res.solver["stalled"] and res.solver["stall_time"] == 0.0
     np.testing.assert_array_equal(res["omega_block"], 0.0)
     p1, p2 = res["p1"][-1], res["p2"][-1]
@@ -268,7 +266,7 @@ def test_overload_at_speed_stalls():
         "shop-air",
         [ELASTIC, "stiffness.rod=1e8", "initial.omega_block=5", "load.output2_torque=60"],
     )
-    res = simulate_pneumatic(c, c.pneumatics, t_end=0.05)
+    res = simulate_pneumatic(c, t_end=0.05)
     assert res.solver["stalled"] and 0.0 < res.solver["stall_time"] < 0.02
     assert res["omega_block"][-1] == pytest.approx(0.0, abs=1e-3)
 

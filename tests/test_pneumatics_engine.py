@@ -22,8 +22,8 @@ def shop():
 
 @pytest.fixture(scope="module")
 def run(shop):
-    config, pn = shop
-    return simulate_pneumatic(config, pn, t_end=0.6)
+    config, _ = shop
+    return simulate_pneumatic(config, t_end=0.6)
 
 
 def test_start_from_rest_runs_up(run) -> None:
@@ -79,7 +79,7 @@ def test_indicated_work_is_mechanical_gain_plus_dissipation(run, shop) -> None:
 
 def test_cycle_metrics_of_free_run(run, shop) -> None:
     _, pn = shop
-    m = cycle_metrics(run, pn)
+    m = cycle_metrics(run)
     assert m.indicated_work > 0 and m.air_mass > 0
     assert m.speed_fluctuation > 0
     # 0.6 s from rest the engine is still running up: most of the indicated work goes into
@@ -96,24 +96,24 @@ def test_dead_centre_start_stalls_honestly(shop) -> None:
         cfg = config.model_copy(
             update={"initial": config.initial.model_copy(update={"phi_block": phi0})}
         )
-        res = simulate_pneumatic(cfg, pn, t_end=0.05)
+        res = simulate_pneumatic(cfg, t_end=0.05)
         assert res.solver["stalled"] and res.solver["stall_time"] == 0.0
         assert np.all(res["omega_block"] == 0.0) and np.all(res["phi_block"] == phi0)
         # the chambers did fill: the valve works, the lever arm is zero
         assert max(res["p1"][-1], res["p2"][-1]) >= pn.ambient_pressure
-    st = static_torque(config, pn, np.array([0.0, math.pi]))
+    st = static_torque(config, np.array([0.0, math.pi]))
     assert np.all(np.abs(st["torque"]) < 1e-10)
 
 
 def test_overload_stalls_cleanly(shop) -> None:
-    config, pn = shop
+    config, _ = shop
     cfg = config.model_copy(
         update={
             "load": config.load.model_copy(update={"output2_torque": 40.0}),
             "initial": config.initial.model_copy(update={"omega_block": 20.0}),
         }
     )
-    res = simulate_pneumatic(cfg, pn, t_end=2.0)
+    res = simulate_pneumatic(cfg, t_end=2.0)
     assert res.solver["stalled"]
     assert 0.0 < res.solver["stall_time"] < 2.0
     assert abs(res["omega_block"][-1]) < 1e-6
@@ -121,11 +121,11 @@ def test_overload_stalls_cleanly(shop) -> None:
 
 
 def test_prescribed_speed_energy_balance(shop) -> None:
-    config, pn = shop
+    config, _ = shop
     # The energy counters are integrated with the state, so the residual is an
     # integration error: below rtol, and shrinking with it.
-    coarse = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25)
-    fine = simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.25, rtol=1e-9, atol=1e-11)
+    coarse = simulate_pneumatic(config, prescribed_speed=30.0, t_end=0.25)
+    fine = simulate_pneumatic(config, prescribed_speed=30.0, t_end=0.25, rtol=1e-9, atol=1e-11)
     np.testing.assert_allclose(coarse["omega_block"], 30.0)
     assert coarse.energy_balance_residual() < config.simulation.rtol
     assert fine.energy_balance_residual() < 1e-9
@@ -135,7 +135,7 @@ def test_prescribed_speed_energy_balance(shop) -> None:
 def test_real_gas_tank_mass_follows_z(shop, p: float, z_expected: float) -> None:
     config, pn = shop
     tank = Tank(volume=0.01, initial_pressure=p, regulator_pressure=5.9e5, minimum_pressure=5.9e5)
-    ideal = PneumaticEngine(config, pn, tank)
-    real = PneumaticEngine(config, pn.model_copy(update={"gas": "coolprop"}), tank)
+    ideal = PneumaticEngine(config.with_drive(pn, tank))
+    real = PneumaticEngine(config.with_drive(pn.model_copy(update={"gas": "coolprop"}), tank))
     z = ideal.tank_mass0 / real.tank_mass0
     assert z == pytest.approx(z_expected, abs=1e-3)

@@ -147,7 +147,7 @@ def test_exergy_efficiency_is_at_most_one_at_cold_ambient_and_hot_supply(
     test_pneumatics_cycle) and the port ramps at the cut-off of this shorter admission.
     """
     pn = _complete_expansion_drive(swept, t_s)
-    sc = steady_cycle(paper_config, pn, 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
+    sc = steady_cycle(paper_config.with_drive(pn), 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
     assert sc.converged
     m = sc.metrics
     psi = R * TA * math.log(PS / PA) + CP * ((t_s - TA) - TA * math.log(t_s / TA))
@@ -170,7 +170,8 @@ def test_exergy_efficiency_is_at_most_one_at_cold_ambient_and_hot_supply(
 def test_exergy_efficiency_of_shop_air_is_below_one_with_cold_supply() -> None:
     config, pn = shop_air()
     for t_s in (200.0, 400.0):
-        m = steady_cycle(config, pn.model_copy(update={"supply_temperature": t_s}), 100.0).metrics
+        cold = config.with_drive(pn.model_copy(update={"supply_temperature": t_s}))
+        m = steady_cycle(cold, 100.0).metrics
         assert 0.0 < m.exergy_efficiency < 1.0
 
 
@@ -180,13 +181,12 @@ def test_no_air_reports_none_with_a_reason() -> None:
     pn = pn.model_copy(update={"supply_conductance": 1e-18})
     omega = 50.0
     res = simulate_pneumatic(
-        config,
-        pn,
+        config.with_drive(pn),
         prescribed_speed=omega,
         t_end=1.2 * 2 * math.pi / omega,
         last_revolution_samples=0,
     )
-    m = cycle_metrics(res, pn)
+    m = cycle_metrics(res)
     assert m.exergy_efficiency is None and m.isothermal_efficiency is None
     assert m.efficiency_reason.startswith("no air used")
     assert m.to_dict()["exergy_efficiency"] is None
@@ -196,16 +196,16 @@ def test_stalling_run_reports_no_efficiency() -> None:
     """12 N m on output 2 from 100 rad/s: the block decelerates and stalls at 1.49 s. Its
     last revolution's shaft work includes the kinetic energy given up (75.4 J of shaft
     work from 55.7 J of indicated work), so W/(m R T ln r) came out above 1 before."""
-    config, pn = shop_air()
+    config, _ = shop_air()
     cfg = config.model_copy(
         update={
             "load": config.load.model_copy(update={"output2_torque": 12.0}),
             "initial": config.initial.model_copy(update={"omega_block": 100.0}),
         }
     )
-    res = simulate_pneumatic(cfg, pn, t_end=3.0, last_revolution_samples=0)
+    res = simulate_pneumatic(cfg, t_end=3.0, last_revolution_samples=0)
     assert res.solver["stalled"]
-    m = cycle_metrics(forward_part(res), pn)
+    m = cycle_metrics(forward_part(res))
     assert m.shaft_work > m.indicated_work  # the kinetic energy given up
     assert not m.steady and m.mechanical_energy_change < -1e-3 * m.indicated_work
     assert m.exergy_efficiency is None and m.isothermal_efficiency is None
@@ -235,11 +235,9 @@ def test_map_csv_and_summary_carry_residuals_and_exergy_efficiency() -> None:
 
 
 def test_balance_residuals_shrink_with_the_tolerance() -> None:
-    config, pn = shop_air()
-    coarse = simulate_pneumatic(config, pn, t_end=0.2, last_revolution_samples=0)
-    fine = simulate_pneumatic(
-        config, pn, t_end=0.2, rtol=1e-10, atol=1e-12, last_revolution_samples=0
-    )
+    config, _ = shop_air()
+    coarse = simulate_pneumatic(config, t_end=0.2, last_revolution_samples=0)
+    fine = simulate_pneumatic(config, t_end=0.2, rtol=1e-10, atol=1e-12, last_revolution_samples=0)
     rc, rf = balance_residuals(coarse), balance_residuals(fine)
     assert rc["mass_balance_residual"] < 1e-12  # the mass counters are exact sums
     assert rf["air_energy_residual"] < rc["air_energy_residual"]
@@ -263,7 +261,7 @@ def test_closed_chamber_expanded_into_two_phase_stops_with_one_line() -> None:
     """1 bar, 150 K air, supply path shut (C = 1e-15), chamber 1 expanded from its clearance
     at a prescribed speed: adiabatically it cools past the gas region. Before issue 9 the
     run went on to p = 3.4e-9 Pa, T = 54 K without a word."""
-    config, pn = shop_air(
+    config, _ = shop_air(
         [
             "pneumatics.gas='coolprop'",
             "pneumatics.ambient_pressure=1e5",
@@ -276,7 +274,7 @@ def test_closed_chamber_expanded_into_two_phase_stops_with_one_line() -> None:
         ]
     )
     with pytest.raises(RuntimeError) as info:
-        simulate_pneumatic(config, pn, prescribed_speed=30.0, t_end=0.1, output_dt=1e-3)
+        simulate_pneumatic(config, prescribed_speed=30.0, t_end=0.1, output_dt=1e-3)
     text = str(info.value)
     assert "\n" not in text
     assert "chamber 1" in text and "single-phase gas region" in text
@@ -319,7 +317,7 @@ def test_last_revolution_is_sampled_densely_from_the_solver() -> None:
     matches the run's indicated-work counter over the revolution to 3e-5 (measured
     2.8e-5); the coarse loop misses by 2.4e-3."""
     config, pn = shop_air()
-    res = simulate_pneumatic(config, pn, t_end=1.0, output_dt=1e-3)
+    res = simulate_pneumatic(config, t_end=1.0, output_dt=1e-3)
     dense = res.last_revolution
     assert dense is not None
     assert dense["t"][0] in res.t  # the restart state, then the revolution

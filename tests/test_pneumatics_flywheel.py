@@ -23,7 +23,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import quasi_static_drive, run, write_config
+from helpers import quasi_static_config, run, write_config
 from rotcyl.air.chamber import ChamberGeometry
 from rotcyl.air.shop_air import shop_air
 from rotcyl.output.flywheel import flywheel_summary
@@ -86,8 +86,10 @@ def test_full_admission_diagram_by_hand() -> None:
     g = config.geometry
     swept = ChamberGeometry(g.bore, g.crank_radius, 1.0).swept_volume
     ps, pa = 6.0e5, 101325.0
-    pn = quasi_static_drive(swept, math.pi, 1e5, supply_pressure=ps, ambient_pressure=pa)
-    moment = turning_moment(config, pn, 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
+    config = quasi_static_config(
+        config, swept, math.pi, 1e5, supply_pressure=ps, ambient_pressure=pa
+    )
+    moment = turning_moment(config, 1.0, rtol=1e-7, atol=1e-10, tol=1e-4)
     k = (ps - pa) * 2.0 * g.crank_radius * (0.25 * math.pi * g.bore**2)
     phi1 = math.asin(2.0 / math.pi)
     swing = 2.0 * k * (math.cos(phi1) + 2.0 * phi1 / math.pi - 1.0)
@@ -114,10 +116,10 @@ def test_achieved_cs_approaches_the_target_in_proportion(bare) -> None:
     the settling leaves ~1e-6 (the last two revolutions agree to that), both under 3 % of
     the smaller error (~9e-4).
     """
-    config, pn = bare
+    config, _ = bare
     errors = []
     for cs in (0.006, 0.0015):
-        design = design_flywheel(config, pn, cs, SPEED, revolutions=TURNS, compare=False)
+        design = design_flywheel(config, cs, SPEED, revolutions=TURNS, compare=False)
         assert design.added_inertia > 0.0
         assert design.run.last_change < 1e-4
         errors.append(design.run.speed_fluctuation / cs - 1.0)
@@ -134,9 +136,9 @@ def test_energy_swing_is_the_kinetic_energy_swing_of_a_heavy_flywheel(bare) -> N
     speed differs from the constant-speed balance at second order (0.75 C_s² measured at
     C_s = 1e-3, 1.5e-3 and 6e-3; bound 2 C_s²).
     """
-    config, pn = bare
+    config, _ = bare
     cs = 1e-3
-    design = design_flywheel(config, pn, cs, SPEED, revolutions=TURNS, compare=False)
+    design = design_flywheel(config, cs, SPEED, revolutions=TURNS, compare=False)
     swing = design.run.kinetic_energy_swing
     assert swing == pytest.approx(design.moment.energy_swing, rel=cs)
     np.testing.assert_allclose(
@@ -153,8 +155,8 @@ def test_existing_inertia_suffices_at_the_running_speed(bare) -> None:
     ΔE / (J ω²) to first order in C_s (0.55 % measured; bound 1·C_s, as above). At the
     running speed the load needs no trim beyond the operating-point search's residual.
     """
-    config, pn = bare
-    design = design_flywheel(config, pn, 0.05, revolutions=TURNS)
+    config, _ = bare
+    design = design_flywheel(config, 0.05, revolutions=TURNS)
     assert design.speed_source == "running_speed"
     assert abs(design.load_trim) < 1e-3 * config.load.output2_torque
     assert design.added_inertia == 0.0 and design.without is None

@@ -57,9 +57,8 @@ def test_map_point_equals_direct_steady_cycle(shop, parallel_map):
     for i_p, i_w in ((0, 0), (1, 1)):
         point = parallel_map.point(i_p, i_w)
         assert point.supply_pressure == PRESSURES[i_p] and point.speed == SPEEDS[i_w]
-        direct = steady_cycle(
-            config, pn.model_copy(update={"supply_pressure": PRESSURES[i_p]}), SPEEDS[i_w]
-        )
+        drive = pn.model_copy(update={"supply_pressure": PRESSURES[i_p]})
+        direct = steady_cycle(config.with_drive(drive), SPEEDS[i_w])
         assert point.status == "ok" and direct.converged
         assert point.cycles == direct.cycles
         for name, value in direct.metrics.to_dict().items():
@@ -123,10 +122,10 @@ def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch
     config, _ = shop
     real = map_point.steady_cycle
 
-    def flaky(cfg, pn, omega, **kw):
-        if pn.supply_pressure > 7e5:
+    def flaky(cfg, omega, **kw):
+        if cfg.pneumatics.supply_pressure > 7e5:
             raise SolverError("solve_ivp failed: step size too small (method LSODA)")
-        return real(cfg, pn, omega, **kw)
+        return real(cfg, omega, **kw)
 
     monkeypatch.setattr(map_point, "steady_cycle", flaky)
     doc = write_map(

@@ -24,8 +24,8 @@ FAST = ["damping.block=0.05"]
 
 
 def test_mechanical_work_by_hand() -> None:
-    config, pn = shop_air(["mass.output2_inertia=0.002", *FAST])
-    engine = PneumaticEngine(config, pn)
+    config, _ = shop_air(["mass.output2_inertia=0.002", *FAST])
+    engine = PneumaticEngine(config)
     omega = 80.0
     # output 2 turns with the speed ratio the kinematics give (constant for this mechanism)
     ratio = float(body_rotations(0.3, 1.0, 0.0, config.transmission.gear_ratio)["output2"].rate)
@@ -34,16 +34,16 @@ def test_mechanical_work_by_hand() -> None:
 
 
 def _free_mean_speed(inertia: float, t_end: float) -> tuple[float, float, float]:
-    config, pn = shop_air([f"mass.output2_inertia={inertia}", *FAST])
-    engine = PneumaticEngine(config, pn)
-    op = running_speed(config, pn, guess=80.0, engine=engine)
+    config, _ = shop_air([f"mass.output2_inertia={inertia}", *FAST])
+    engine = PneumaticEngine(config)
+    op = running_speed(config, guess=80.0, engine=engine)
     started = config.model_copy(
         update={"initial": config.initial.model_copy(update={"omega_block": op.speed})}
     )
     run = simulate_pneumatic(
-        started, pn, t_end=t_end, engine=PneumaticEngine(started, pn, rigid=engine.rigid)
+        started, t_end=t_end, engine=PneumaticEngine(started, rigid=engine.rigid)
     )
-    last = cycle_metrics(run, pn)
+    last = cycle_metrics(run)
     return op.speed, last.omega_mean, last.speed_fluctuation
 
 
@@ -65,6 +65,6 @@ def test_free_run_settles_at_the_running_speed_in_proportion_to_cs() -> None:
 
 
 def test_stall_under_an_impossible_load_is_an_error() -> None:
-    config, pn = shop_air(["load.output2_torque=40.0"])
+    config, _ = shop_air(["load.output2_torque=40.0"])
     with pytest.raises(StallError, match="stalls under this load"):
-        running_speed(config, pn, guess=20.0)
+        running_speed(config, guess=20.0)

@@ -26,10 +26,10 @@ def test_torque_inside_the_windows_is_the_closed_form() -> None:
     area = math.pi * config.geometry.bore**2 / 4.0
     lever = 2.0 * config.geometry.crank_radius * area * np.sin(phi)
     for p_s in (3.0e5, 6.0e5, 1.0e6):
-        st = static_torque(config, pn, phi, supply_pressure=p_s)
+        st = static_torque(config, phi, supply_pressure=p_s)
         np.testing.assert_allclose(st["torque"], (p_s - pn.ambient_pressure) * lever, rtol=1e-14)
         # half a turn later the roles swap and the torque repeats (sin and p1 - p2 flip)
-        st2 = static_torque(config, pn, phi + math.pi, supply_pressure=p_s)
+        st2 = static_torque(config, phi + math.pi, supply_pressure=p_s)
         np.testing.assert_allclose(st2["torque"], st["torque"], rtol=1e-12)
 
 
@@ -48,8 +48,8 @@ def test_static_prediction_matches_a_held_start(angle_deg: float, starts: bool) 
     """The dynamic start (shaft held while the chambers fill) releases exactly where the
     static torque beats the load: at 150 deg chamber 1 is past cut-off and shut, chamber
     2 exhausting, so the air has nothing to push with."""
-    config, pn = shop_air([f"initial.phi_block={math.radians(angle_deg)}"])
-    res = simulate_pneumatic(config, pn, t_end=0.03)
+    config, _ = shop_air([f"initial.phi_block={math.radians(angle_deg)}"])
+    res = simulate_pneumatic(config, t_end=0.03)
     assert res.solver["stalled"] is (not starts)
     if starts:
         assert res["omega_block"][-1] > 0.0

@@ -250,7 +250,7 @@ def test_supply_state_outside_the_engine_model_is_one_line() -> None:
 def test_tank_run_to_depletion() -> None:
     config, pn = shop_air()
     tank = Tank(volume=2e-4, initial_pressure=1.2e6, regulator_pressure=6e5, minimum_pressure=6e5)
-    out = tank_full(config, pn, tank, t_end=5.0)
+    out = tank_full(config.with_drive(pn, tank), t_end=5.0)
     res = out.result
     assert res is not None
     assert out.depleted and not out.stalled
@@ -382,7 +382,7 @@ def test_averaged_run_below_the_regulator_ends_at_the_stall(small_runs: dict) ->
         minimum_pressure=1.5e5,
         heat_conductance=1.0e5,
     )
-    out = tank_averaged(config, config.pneumatics, tank, pressure_nodes=2, workers=1)
+    out = tank_averaged(config.with_drive(config.pneumatics, tank), pressure_nodes=2, workers=1)
     assert out.stalled and not out.depleted
     assert out.details["regulator_time"] == pytest.approx(small_runs["avg"]["run_time_s"], rel=1e-6)
     s = out.series
@@ -390,9 +390,9 @@ def test_averaged_run_below_the_regulator_ends_at_the_stall(small_runs: dict) ->
     assert 1.5e5 < p_end < 6.0e5 and s.speed[-1] == pytest.approx(omega, rel=1e-6)
     assert out.air_used == pytest.approx(out.initial_mass - s.m_tank[-1], rel=1e-9)
     for p, sign in ((0.99 * p_end, 1.0), (1.01 * p_end, -1.0)):
-        pn = supply_pneumatics(config.pneumatics, p, t_end)
-        eng = PneumaticEngine(config, pn)
-        cycle = steady_cycle(config, pn, omega, engine=eng, samples_per_cycle=24)
+        drive = config.with_drive(supply_pneumatics(config.pneumatics, p, t_end))
+        eng = PneumaticEngine(drive)
+        cycle = steady_cycle(drive, omega, engine=eng, samples_per_cycle=24)
         assert sign * mean_hold_torque(eng, cycle) > 0.0
 
 

@@ -131,10 +131,10 @@ def shop_map_flagged(tmp_path: Path, monkeypatch: pytest.MonkeyPatch):
     """A 2-point map, one point not converged (2 revolutions for 1e-9) and one failed."""
     real = map_point.steady_cycle
 
-    def flaky(cfg, pn, omega, **kw):
-        if pn.supply_pressure > 7e5:
+    def flaky(cfg, omega, **kw):
+        if cfg.pneumatics.supply_pressure > 7e5:
             raise SolverError("solve_ivp failed: step size too small (method LSODA)")
-        return real(cfg, pn, omega, **kw)
+        return real(cfg, omega, **kw)
 
     monkeypatch.setattr(map_point, "steady_cycle", flaky)
     config = load_config(_shop_air_file(tmp_path))

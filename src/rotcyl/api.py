@@ -113,10 +113,8 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
     """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
     from rotcyl.coupled.cycle import cycle_metrics
 
-    pn = config.pneumatics
-    assert pn is not None
     try:
-        metrics = cycle_metrics(result, pn)
+        metrics = cycle_metrics(result)
     except ValueError as exc:
         return {"complete": False, "reason": f"no complete revolution in the run ({exc})"}
     return {"complete": True, **metrics.to_dict()}
@@ -180,7 +178,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     from rotcyl.coupled.run import forward_part, simulate_pneumatic
 
     with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
-        result = simulate_pneumatic(config, config.pneumatics, config.tank, progress=bar)
+        result = simulate_pneumatic(config, progress=bar)
     cycle = _pneumatic_cycle(forward_part(result), config)
     outcome = Outcome(
         stalled=bool(result.solver.get("stalled")),

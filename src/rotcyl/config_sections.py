@@ -22,6 +22,7 @@ from typing import Any, Literal, get_args
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.config_text import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
 SPRINGS = ("output1_shaft", "output2_shaft", "rod")
@@ -221,6 +222,62 @@ class EngineConfig(_Section):
         from rotcyl.parameters import replace  # the loader builds on these models
 
         return replace(self, values)
+
+    def with_drive(self, pneumatics: Pneumatics, tank: Tank | None = None) -> EngineConfig:
+        """A validated copy whose drive is ``pneumatics`` and ``tank`` (none: constant supply).
+
+        For a run on another drive than the config's (a map point at another supply
+        pressure, the tank run's regulator outlet). The other sections are carried over;
+        the drive's are dumped and validated again (``model_copy(update=...)`` would skip
+        their field checks), and so are this model's own checks (``_drive``).
+
+        Raises
+        ------
+        ConfigError
+            A drive the field checks or this config refuse (one line naming the key).
+
+        Examples
+        --------
+        >>> from rotcyl import preset
+        >>> cfg = preset("pneumobil")
+        >>> pn = cfg.pneumatics.model_copy(update={"supply_pressure": 7.0e5})
+        >>> cfg.with_drive(pn).pneumatics.supply_pressure, cfg.with_drive(pn).tank
+        (700000.0, None)
+        """
+        from pydantic import ValidationError
+
+        from rotcyl.config_checks import _explain  # the loader's wording of a bad value
+
+        data: dict[str, Any] = {name: getattr(self, name) for name in type(self).model_fields}
+        data["pneumatics"] = pneumatics.model_dump()
+        data["tank"] = tank.model_dump() if tank is not None else None
+        try:
+            return type(self).model_validate(data)
+        except ValidationError as exc:
+            raise ConfigError(_explain(exc)) from None
+
+    def require_pneumatics(self, who: str) -> Pneumatics:
+        """``[pneumatics]``, or a ConfigError that ``who`` (a function's name) needs it."""
+        if self.pneumatics is None:
+            raise ConfigError(
+                f"{who} needs a [pneumatics] section: allowed is a compressed-air config "
+                "(e.g. rotcyl.preset('shop-air'))"
+            )
+        return self.pneumatics
+
+    def require_tank(self, who: str) -> Tank:
+        """``[tank]``, or a ConfigError that ``who`` needs ``[pneumatics]`` and ``[tank]``."""
+        self.require_pneumatics(who)
+        if self.tank is None:
+            raise ConfigError(
+                f"{who} needs a [tank] section: allowed is a config with [pneumatics] and "
+                "[tank] (e.g. rotcyl.preset('pneumobil'))"
+            )
+        return self.tank
+
+    def constant_supply(self) -> EngineConfig:
+        """This config without its ``[tank]`` (itself when it has none)."""
+        return self if self.tank is None else self.with_drive(self.require_pneumatics("tank"))
 
     preset: str | None = None
     geometry: Geometry

@@ -72,7 +72,6 @@ from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.air import flow
 from rotcyl.air.chamber import ChamberGeometry
-from rotcyl.air.config import Pneumatics
 from rotcyl.air.exergy import Gas, flow_exergy
 from rotcyl.air.gas import R_AIR, make_gas
 from rotcyl.coupled.engine import M_SUPPLY, WORK, PneumaticEngine
@@ -206,7 +205,7 @@ def _time_at_angle(result: SimulationResult, angle: float) -> float:
 
 def cycle_metrics(
     result: SimulationResult,
-    pneumatics: Pneumatics,
+    *,
     t_start: float | None = None,
     supply_pressure: float | None = None,
     supply_temperature: float | None = None,
@@ -217,9 +216,9 @@ def cycle_metrics(
     Parameters
     ----------
     result : SimulationResult
-        A pneumatic run (from :func:`rotcyl.coupled.run.simulate_pneumatic`).
-    pneumatics : Pneumatics
-        Its drive (ambient and supply state for the efficiency).
+        A pneumatic run (from :func:`rotcyl.coupled.run.simulate_pneumatic`); its
+        ``config.pneumatics`` is the drive it ran on (ambient and supply state of the
+        efficiency).
     t_start : float, optional
         Start of the revolution [s]; default the start of the last full revolution,
         from the run's dense samples of it where it has them
@@ -237,9 +236,12 @@ def cycle_metrics(
 
     Raises
     ------
+    ConfigError
+        When the run's config has no ``[pneumatics]`` section.
     ValueError
         When the run holds no full revolution after ``t_start``.
     """
+    pneumatics = result.config.require_pneumatics("cycle_metrics()")
     dense = getattr(result, "last_revolution_result", None)
     if t_start is None and dense is not None and result.last_revolution is not None:
         # the run's last revolution sampled densely from the solver: no interpolation
@@ -411,7 +413,6 @@ class SteadyCycle:
 
 def steady_cycle(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     omega: float,
     *,
     tol: float = 1e-4,
@@ -429,9 +430,9 @@ def steady_cycle(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism and loads (the loads only change the holding torque).
-    pneumatics : Pneumatics
-        The drive.
+        Mechanism, loads (they only change the holding torque) and the drive,
+        ``[pneumatics]``; a ``[tank]`` is not used (the supply is constant). Another
+        drive: :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     omega : float
         Prescribed block speed, > 0 [rad/s].
     tol : float
@@ -443,17 +444,24 @@ def steady_cycle(
     phi0 : float
         Block angle at which each revolution starts [rad].
     engine : PneumaticEngine, optional
-        A prepared engine for ``config`` and ``pneumatics``.
+        A prepared engine for ``config`` without its tank
+        (:meth:`~rotcyl.parameters.EngineConfig.constant_supply`).
     method, rtol, atol, **solver_options
         As :func:`rotcyl.coupled.run.simulate_pneumatic`.
 
     Returns
     -------
     SteadyCycle
+
+    Raises
+    ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
     """
+    pneumatics = config.require_pneumatics("steady_cycle()")
     if not omega > 0.0:
         raise ValueError(f"omega = {omega!r} is invalid: allowed is a speed > 0 [rad/s]")
-    eng = engine if engine is not None else PneumaticEngine(config, pneumatics)
+    eng = engine if engine is not None else PneumaticEngine(config.constant_supply())
     method, rtol, atol = solver_settings(config, method, rtol, atol)
     # a step may not jump over a whole valve window
     shortest = min(
@@ -502,7 +510,7 @@ def steady_cycle(
         "cyclic_tolerance": tol,
     }
     result = assemble_result(eng, [seg], solver)
-    metrics = cycle_metrics(result, pneumatics, t_start=float(seg.t[0]), gas=eng.gas)
+    metrics = cycle_metrics(result, t_start=float(seg.t[0]), gas=eng.gas)
     return SteadyCycle(
         metrics=metrics,
         result=result,

@@ -29,7 +29,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.air import chamber, flow, valve
-from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.air.config import check_tank
 from rotcyl.air.gas import make_gas
 from rotcyl.arrays import FloatArray
 from rotcyl.parameters import EngineConfig
@@ -109,17 +109,20 @@ class AirDrive:
     Parameters
     ----------
     config : EngineConfig
-        Geometry (bore, crank radius) of the chambers.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; constant supply if omitted.
+        Geometry (bore, crank radius) of the chambers and the drive: ``[pneumatics]``
+        and, optionally, ``[tank]`` (a finite tank behind a regulator; constant supply
+        without it).
+
+    Raises
+    ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
     """
 
-    def __init__(self, config: EngineConfig, pneumatics: Pneumatics, tank: Tank | None) -> None:
+    def __init__(self, config: EngineConfig) -> None:
+        pn, tank = config.require_pneumatics("the air drive"), config.tank
         if tank is not None:
-            check_tank(pneumatics, tank)
-        pn = pneumatics
+            check_tank(pn, tank)
         self.pn, self.tank = pn, tank
         self.gas = make_gas(pn.gas)
         self.geometry = chamber.ChamberGeometry(

@@ -65,7 +65,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.coupled.drive import AirLayout
 from rotcyl.coupled.engine import CoupledEngine, Mode
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
@@ -130,11 +129,9 @@ class ElasticPneumaticEngine(CoupledEngine):
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, springs, loads and simulation settings.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; constant supply if omitted.
+        Mechanism, springs, loads, simulation settings and the drive: ``[pneumatics]``
+        and, optionally, ``[tank]`` (a finite tank behind a regulator; constant supply
+        without it).
     model : ElasticModel, optional
         The numeric elastic model of ``config`` (built here if omitted).
     start_chambers : (array_like, array_like), optional
@@ -146,11 +143,11 @@ class ElasticPneumaticEngine(CoupledEngine):
     def __init__(
         self,
         config: EngineConfig,
-        pneumatics: Pneumatics,
-        tank: Tank | None = None,
+        *,
         model: ElasticModel | None = None,
         start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
+        pneumatics, tank = config.require_pneumatics("the elastic air engine"), config.tank
         self.model = model if model is not None else ElasticModel(config)
         n = self.n = self.model.n
         # M_p(p) and f_p(p, p') in one call: the public rhs_deflection solves M_p a = f_p
@@ -165,7 +162,7 @@ class ElasticPneumaticEngine(CoupledEngine):
         load = {"d1": 2.0 * r * force, "d2": 2.0 * r * force, "dr": force}
         ref = [1.0] + [load[c] / getattr(config.stiffness, _SPRING[c]) for c in self.names[1:]]
         self.deflection_scale = np.array(ref)
-        super().__init__(config, pneumatics, tank, AirLayout(2 * n), [*ref, *ref], start_chambers)
+        super().__init__(config, AirLayout(2 * n), [*ref, *ref], start_chambers)
         self.omega_index = n
         self.stroke = stroke_coefficients(self.model)
         self.two_r, self.area = 2.0 * r, area

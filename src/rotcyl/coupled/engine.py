@@ -97,14 +97,14 @@ class CoupledEngine:
     def __init__(
         self,
         config: EngineConfig,
-        pneumatics: Pneumatics,
-        tank: Tank | None,
         layout: AirLayout,
         mechanical_scale: ArrayLike,
         start_chambers: tuple[ArrayLike, ArrayLike] | None,
     ) -> None:
-        self.config, self.pn, self.tank, self.layout = config, pneumatics, tank, layout
-        self.drive = AirDrive(config, pneumatics, tank)
+        self.drive = AirDrive(config)  # refuses a config without [pneumatics]
+        self.config, self.layout = config, layout
+        self.pn: Pneumatics = self.drive.pn
+        self.tank: Tank | None = config.tank
         self.start_chambers = (
             None
             if start_chambers is None
@@ -115,7 +115,7 @@ class CoupledEngine:
         self.p_supply_nominal, self.h_supply = d.p_supply_nominal, d.h_supply
         self.critical_ratios, self.flow_coefficients = d.critical_ratios, d.flow_coefficients
         self.release_threshold = d.release_threshold
-        if tank is not None:
+        if self.tank is not None:
             self.tank_mass0 = d.tank_mass0
         self.scale = d.scale(layout, mechanical_scale)
         self.n_states = self.scale.size
@@ -353,11 +353,9 @@ class PneumaticEngine(CoupledEngine):
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, loads and simulation settings.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; constant supply if omitted.
+        Mechanism, loads, simulation settings and the drive: ``[pneumatics]`` and,
+        optionally, ``[tank]`` (a finite tank behind a regulator; constant supply
+        without it). Another drive: :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     rigid : RigidModel, optional
         The compiled rigid model of ``config`` (compiled here if omitted).
     start_chambers : (array_like, array_like), optional
@@ -371,12 +369,11 @@ class PneumaticEngine(CoupledEngine):
     def __init__(
         self,
         config: EngineConfig,
-        pneumatics: Pneumatics,
-        tank: Tank | None = None,
+        *,
         rigid: RigidModel | None = None,
         start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
-        super().__init__(config, pneumatics, tank, AirLayout(2), [1.0, 1.0], start_chambers)
+        super().__init__(config, AirLayout(2), [1.0, 1.0], start_chambers)
         self.rigid = rigid if rigid is not None else RigidModel(config)
 
     def initial_state(self, phi0: float, omega0: float) -> FloatArray:

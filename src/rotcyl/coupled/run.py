@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.arrays import FloatArray
 from rotcyl.coupled.engine import (
     IMPLICIT_METHODS,
@@ -260,23 +259,25 @@ def forward_part(result: SimulationResult) -> SimulationResult:
     )
 
 
-def make_engine(
-    config: EngineConfig, pneumatics: Pneumatics, tank: Tank | None = None
-) -> CoupledEngine:
+def make_engine(config: EngineConfig) -> CoupledEngine:
     """The coupled engine of ``config.simulation.model`` (``"rigid"`` or ``"elastic"``).
+
+    The drive is the config's ``[pneumatics]`` and, optionally, ``[tank]``.
 
     Raises
     ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
     ValueError
         For another model (``"mbs"``, which the config validation already refuses).
     """
     model = config.simulation.model
     if model == "rigid":
-        return PneumaticEngine(config, pneumatics, tank)
+        return PneumaticEngine(config)
     if model == "elastic":
         from rotcyl.coupled.elastic_engine import ElasticPneumaticEngine
 
-        return ElasticPneumaticEngine(config, pneumatics, tank)
+        return ElasticPneumaticEngine(config)
     raise ValueError(
         f"simulation.model = {model!r} is invalid with [pneumatics]: allowed are 'rigid' and 'elastic'"
     )
@@ -298,8 +299,6 @@ def solver_settings(
 
 def simulate_pneumatic(
     config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank | None = None,
     *,
     prescribed_speed: float | None = None,
     t_end: float | None = None,
@@ -330,12 +329,10 @@ def simulate_pneumatic(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, loads, initial state and simulation settings.
-    pneumatics : Pneumatics
-        The drive.
-    tank : Tank, optional
-        A finite tank behind a regulator; the run also ends when it is depleted
-        (``solver["depleted"]``).
+        Mechanism, loads, initial state, simulation settings and the drive:
+        ``[pneumatics]`` and, optionally, ``[tank]`` (a finite tank behind a regulator;
+        the run also ends when it is depleted, ``solver["depleted"]``). Another drive:
+        :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     prescribed_speed : float, optional
         Hold the block at this constant speed [rad/s] instead (cycle analysis).
     t_end, output_dt : float, optional
@@ -347,7 +344,8 @@ def simulate_pneumatic(
     rtol, atol : float, optional
         Tolerances; default ``config.simulation``. ``atol`` applies to the scaled state.
     engine : CoupledEngine, optional
-        A prepared engine (saves compiling the model again); default :func:`make_engine`.
+        A prepared engine for ``config`` (saves compiling the model again); default
+        :func:`make_engine`.
     last_revolution_samples : int
         Intervals of the dense samples of the last revolution
         (:attr:`PneumaticResult.last_revolution`, :func:`dense_last_revolution`); 0
@@ -372,10 +370,13 @@ def simulate_pneumatic(
 
     Raises
     ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
     SolverError
         ``RuntimeError("solve_ivp failed: ...")`` when the integration fails.
     """
-    eng = engine if engine is not None else make_engine(config, pneumatics, tank)
+    config.require_pneumatics("simulate_pneumatic()")
+    eng = engine if engine is not None else make_engine(config)
     sim = config.simulation
     if method is None and eng.model_name == "elastic-pneumatic":
         method = sim.elastic_method if sim.elastic_method in IMPLICIT_METHODS else None
@@ -383,7 +384,7 @@ def simulate_pneumatic(
     output_dt = sim.output_dt if output_dt is None else output_dt
     method, rtol, atol = solver_settings(config, method, rtol, atol)
     t_eval = sample_times(t_end, output_dt)
-    tank_events = ("depleted",) if tank is not None else ()
+    tank_events = ("depleted",) if config.tank is not None else ()
 
     start = time.perf_counter()
     segments: list[Segment] = []

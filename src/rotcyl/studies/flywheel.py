@@ -69,7 +69,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotcyl.air.config import Pneumatics
 from rotcyl.coupled.cycle import CycleMetrics, balance_residuals, cycle_metrics, steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.coupled.run import simulate_pneumatic
@@ -154,7 +153,6 @@ class FreeRun:
 
 def free_run(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     moment: TurningMoment,
     added_inertia: float,
     revolutions: int,
@@ -167,9 +165,7 @@ def free_run(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism and loads.
-    pneumatics : Pneumatics
-        The drive.
+        Mechanism, loads and the drive (``[pneumatics]``, and a ``[tank]`` if it has one).
     moment : TurningMoment
         The diagram at the operating speed (start angle, speed and chamber state).
     added_inertia : float
@@ -190,6 +186,7 @@ def free_run(
     SolverError
         When the integration fails or the engine stalls.
     """
+    pneumatics = config.require_pneumatics("free_run()")
     if not added_inertia >= 0.0:
         raise ValueError(f"added_inertia = {added_inertia!r} is invalid: allowed is >= 0 [kg m^2]")
     if revolutions < 2:
@@ -213,7 +210,6 @@ def free_run(
     res = moment.steady.result
     engine = PneumaticEngine(
         run_config,
-        pneumatics,
         start_chambers=(
             np.array([res["m1"][i], res["m2"][i]]),
             np.array([res["T1"][i], res["T2"][i]]),
@@ -226,7 +222,6 @@ def free_run(
     )
     result = simulate_pneumatic(
         run_config,
-        pneumatics,
         t_end=(revolutions + 0.5) * period,
         output_dt=period / SAMPLES,
         engine=engine,
@@ -239,10 +234,10 @@ def free_run(
             f"the free run stalled at t = {result.solver['stall_time']:.4g} s: "
             f"{result.solver.get('stall_reason', 'the block stopped')}"
         )
-    last = cycle_metrics(result, pneumatics)
+    last = cycle_metrics(result)
     phi_start = float(np.interp(last.t_start, result.t, result["phi_block"]))
     t_prev = float(np.interp(phi_start - 2.0 * math.pi, result["phi_block"], result.t))
-    previous = cycle_metrics(result, pneumatics, t_start=t_prev)
+    previous = cycle_metrics(result, t_start=t_prev)
     inside = (result.t >= last.t_start) & (result.t <= last.t_start + last.t_cycle)
     return FreeRun(
         result=result,
@@ -258,17 +253,16 @@ def free_run(
     )
 
 
-def torque_speed_slope(
-    config: EngineConfig, pneumatics: Pneumatics, speed: float, engine: PneumaticEngine
-) -> float:
+def torque_speed_slope(config: EngineConfig, speed: float, engine: PneumaticEngine) -> float:
     """d(mean holding torque)/dω at ``speed`` [N m s/rad] (> 0: a stable operating point).
 
-    Central difference over ±``SLOPE_STEP`` of the speed, each a cyclic steady state.
+    Central difference over ±``SLOPE_STEP`` of the speed, each a cyclic steady state of
+    ``engine``, prepared for ``config`` and its drive (:func:`steady_cycle`).
     """
     holds = [
         mean_hold_torque(
             engine,
-            steady_cycle(config, pneumatics, speed * f, engine=engine, samples_per_cycle=36),
+            steady_cycle(config, speed * f, engine=engine, samples_per_cycle=36),
         )
         for f in (1.0 - SLOPE_STEP, 1.0 + SLOPE_STEP)
     ]
@@ -352,7 +346,6 @@ PHASES = (0.2, 0.3, 0.65)
 
 def design_flywheel(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     cs: float,
     speed: float | None = None,
     *,
@@ -365,9 +358,8 @@ def design_flywheel(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, loads (and any existing flywheel).
-    pneumatics : Pneumatics
-        The drive (constant supply; a ``[tank]`` is not used).
+        Mechanism, loads (and any existing flywheel) and the drive, ``[pneumatics]``
+        (constant supply; a ``[tank]`` is not used).
     cs : float
         Target C_s = (ω_max - ω_min) / ω_mean, 0 < cs < 1 [-].
     speed : float, optional
@@ -389,11 +381,14 @@ def design_flywheel(
     Raises
     ------
     ConfigError
-        A bad ``cs``, ``speed`` or ``revolutions`` (one line naming it).
+        No ``[pneumatics]``, or a bad ``cs``, ``speed`` or ``revolutions`` (one line
+        naming it).
     SolverError
         When the engine stalls under its load, the operating point is unstable, or a
         solve fails.
     """
+    config.require_pneumatics("design_flywheel()")
+    config = config.constant_supply()
     if not (_is_real(cs) and 0.0 < cs < 1.0):
         raise ConfigError(f"cs = {cs!r} is invalid: allowed is a number with 0 < cs < 1")
     if speed is not None and not (_is_real(speed) and math.isfinite(speed) and speed > 0.0):
@@ -410,13 +405,13 @@ def design_flywheel(
             f"revolutions = {revolutions!r} is invalid: allowed is an integer >= 2 or None "
             "(from the settling time constant)"
         )
-    engine = PneumaticEngine(config, pneumatics)
+    engine = PneumaticEngine(config)
     if speed is None:
-        op = running_speed(config, pneumatics, engine=engine)
-        moment = turning_moment(config, pneumatics, op.speed, engine=engine, steady=op.cycle)
+        op = running_speed(config, engine=engine)
+        moment = turning_moment(config, op.speed, engine=engine, steady=op.cycle)
         source = "running_speed"
     else:
-        moment = turning_moment(config, pneumatics, speed, engine=engine)
+        moment = turning_moment(config, speed, engine=engine)
         source = "given"
     report(progress, PHASES[0])
     omega = moment.speed
@@ -426,7 +421,7 @@ def design_flywheel(
     ratios = speed_ratios(config)
     slope = tau = tau_without = None
     if revolutions is None:
-        slope = torque_speed_slope(config, pneumatics, omega, engine)
+        slope = torque_speed_slope(config, omega, engine)
         if not slope > 0.0:
             raise SolverError(
                 f"the operating point at {omega:.4g} rad/s is unstable: the mean holding torque "
@@ -439,7 +434,6 @@ def design_flywheel(
     both = compare and added > 0.0
     run = free_run(
         config,
-        pneumatics,
         moment,
         added,
         turns,
@@ -451,7 +445,6 @@ def design_flywheel(
         turns_without = revolutions if tau_without is None else _revolutions(tau_without, omega)
         without = free_run(
             config,
-            pneumatics,
             moment,
             0.0,
             turns_without,
@@ -604,7 +597,6 @@ def flywheel_study(
     start = time.perf_counter()
     design = design_flywheel(
         config,
-        config.pneumatics,
         cs,
         speed,
         revolutions=revolutions,

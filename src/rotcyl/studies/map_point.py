@@ -245,11 +245,11 @@ class PointSolver:
         MapPoint
         """
         pn = self.pneumatics.model_copy(update={"supply_pressure": float(supply_pressure)})
+        # the point's drive, validated again; a [tank] is ignored (constant supply)
+        point = self.config.with_drive(pn)
         try:
-            engine = PneumaticEngine(self.config, pn, rigid=self.rigid)
-            sc = steady_cycle(
-                self.config, pn, float(speed), tol=tol, max_cycles=max_cycles, engine=engine
-            )
+            engine = PneumaticEngine(point, rigid=self.rigid)
+            sc = steady_cycle(point, float(speed), tol=tol, max_cycles=max_cycles, engine=engine)
         except RuntimeError as exc:
             return MapPoint(
                 speed=float(speed),

@@ -29,7 +29,6 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from rotcyl.air.config import Pneumatics
 from rotcyl.coupled.cycle import SteadyCycle, steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.parameters import EngineConfig
@@ -84,7 +83,6 @@ def mean_hold_torque(engine: PneumaticEngine, steady: SteadyCycle) -> float:
 
 def running_speed(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     *,
     guess: float = 30.0,
     tol: float = 1e-4,
@@ -98,9 +96,8 @@ def running_speed(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, loads and damping.
-    pneumatics : Pneumatics
-        The drive.
+        Mechanism, loads, damping and the drive, ``[pneumatics]`` (a ``[tank]`` is not
+        used). Another drive: :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     guess : float
         First speed tried [rad/s].
     tol : float
@@ -110,7 +107,8 @@ def running_speed(
     max_speed : float
         Largest speed searched [rad/s].
     engine : PneumaticEngine, optional
-        A prepared engine for ``config`` and ``pneumatics``.
+        A prepared engine for ``config`` without its tank
+        (:meth:`~rotcyl.parameters.EngineConfig.constant_supply`).
     **cycle_options
         Passed to :func:`rotcyl.coupled.cycle.steady_cycle`.
 
@@ -125,12 +123,13 @@ def running_speed(
     SolverError
         When no speed up to ``max_speed`` balances it, or a steady cycle fails.
     """
-    eng = engine if engine is not None else PneumaticEngine(config, pneumatics)
+    config.require_pneumatics("running_speed()")
+    eng = engine if engine is not None else PneumaticEngine(config.constant_supply())
     cache: dict[float, tuple[float, SteadyCycle]] = {}
 
     def hold(omega: float) -> float:
         if omega not in cache:
-            cyc = steady_cycle(config, pneumatics, omega, tol=tol, engine=eng, **cycle_options)
+            cyc = steady_cycle(config, omega, tol=tol, engine=eng, **cycle_options)
             cache[omega] = (mean_hold_torque(eng, cyc), cyc)
         return cache[omega][0]
 

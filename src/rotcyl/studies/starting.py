@@ -74,7 +74,6 @@ def _steady_pressure(pn: Pneumatics, p_supply: float, f_s: float, f_e: float) ->
 
 def static_torque(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     phi: ArrayLike,
     supply_pressure: float | None = None,
     closed: Literal["ambient", "isothermal"] = "ambient",
@@ -97,9 +96,7 @@ def static_torque(
     Parameters
     ----------
     config : EngineConfig
-        Geometry.
-    pneumatics : Pneumatics
-        Valve and supply.
+        Geometry and the drive, ``[pneumatics]`` (valve and supply).
     phi : array_like
         Block angles [rad].
     supply_pressure : float, optional
@@ -111,8 +108,13 @@ def static_torque(
     -------
     dict of ndarray
         ``phi`` [rad], ``torque`` [N m], ``p1``, ``p2`` [Pa].
+
+    Raises
+    ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
     """
-    pn = pneumatics
+    pn = config.require_pneumatics("static_torque()")
     p_s = pn.supply_pressure if supply_pressure is None else supply_pressure
     if not p_s > pn.ambient_pressure:
         raise ValueError(f"supply_pressure = {p_s!r} is invalid: allowed is > ambient_pressure")
@@ -373,7 +375,7 @@ def starting_torque(
             f"pneumatics.ambient_pressure = {pn.ambient_pressure:g} Pa"
         )
     phi = np.linspace(0.0, 2.0 * math.pi, int(points), endpoint=False)
-    st = static_torque(config, pn, phi, supply_pressure=p_s, closed=closed)
+    st = static_torque(config, phi, supply_pressure=p_s, closed=closed)
     terms = RigidModel(config).terms(phi)
     resisting = terms.dV - terms.Q  # torque the air must beat at rest [N m]
     bands = start_bands(phi, st["torque"] - resisting > 0.0)

@@ -20,7 +20,6 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from rotcyl.air.config import Pneumatics
 from rotcyl.arrays import FloatArray
 from rotcyl.coupled.cycle import SteadyCycle, steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
@@ -109,7 +108,6 @@ class TurningMoment:
 
 def turning_moment(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     speed: float,
     *,
     engine: PneumaticEngine | None = None,
@@ -121,13 +119,12 @@ def turning_moment(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism and loads.
-    pneumatics : Pneumatics
-        The drive.
+        Mechanism, loads and the drive, ``[pneumatics]`` (a ``[tank]`` is not used).
     speed : float
         Block speed, > 0 [rad/s] (the steady cycle's own when ``steady`` is given).
     engine : PneumaticEngine, optional
-        A prepared engine for ``config`` and ``pneumatics``.
+        A prepared engine for ``config`` without its tank
+        (:meth:`~rotcyl.parameters.EngineConfig.constant_supply`).
     steady : SteadyCycle, optional
         The cyclic steady state at ``speed``, sampled uniformly (computed if omitted).
     **cycle_options
@@ -137,10 +134,11 @@ def turning_moment(
     -------
     TurningMoment
     """
-    eng = engine if engine is not None else PneumaticEngine(config, pneumatics)
+    config.require_pneumatics("turning_moment()")
+    eng = engine if engine is not None else PneumaticEngine(config.constant_supply())
     if steady is None:
         options = {"samples_per_cycle": SAMPLES, **cycle_options}
-        steady = steady_cycle(config, pneumatics, speed, engine=eng, **options)
+        steady = steady_cycle(config, speed, engine=eng, **options)
     res = steady.result
     omega = steady.metrics.omega_mean
     phi_run = res["phi_block"][:-1]  # the last sample closes the revolution

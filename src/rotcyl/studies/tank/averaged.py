@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.air.config import check_tank
 from rotcyl.air.gas import make_gas
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.progress import ProgressFn, part, report
@@ -48,7 +48,6 @@ from rotcyl.studies.tank.balance import (
     TankSeries,
     integrate_tank,
     isothermal_exergy,
-    run_config,
     supply_state,
     tank_exergy,
 )
@@ -89,8 +88,6 @@ PILOT_SHARE, TABLE_SHARE = 0.1, 0.95
 
 def tank_averaged(
     config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank,
     *,
     temperature_nodes: int = 5,
     pressure_nodes: int = 4,
@@ -105,11 +102,10 @@ def tank_averaged(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism and loads (its ``initial`` state is not used: the engine runs at ω*).
-    pneumatics : Pneumatics
-        The drive; its supply state is replaced by the regulator's output.
-    tank : Tank
-        The tank.
+        Mechanism, loads (its ``initial`` state is not used: the engine runs at ω*) and
+        the drive: ``[pneumatics]`` (its supply state is replaced by the regulator's
+        output) and ``[tank]``. Another drive:
+        :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     temperature_nodes, pressure_nodes : int
         Nodes of the response table in T_s (>= 1) and in p_s below the regulator (>= 2;
         used only when ``tank.minimum_pressure < tank.regulator_pressure``).
@@ -136,11 +132,14 @@ def tank_averaged(
     Raises
     ------
     ConfigError
-        A parameter out of its range (one line naming it).
+        Without ``[pneumatics]`` and ``[tank]``, or a parameter out of its range (one
+        line naming it).
     SolverError
         When an integration fails, or the response cannot be computed.
     """
     start = time.perf_counter()
+    tank = config.require_tank("tank_averaged()")
+    pneumatics = config.require_pneumatics("tank_averaged()")
     check_tank(pneumatics, tank)
     if temperature_nodes < 1:
         raise ConfigError(f"temperature_nodes = {temperature_nodes!r} is invalid: allowed is >= 1")
@@ -154,7 +153,6 @@ def tank_averaged(
         raise ConfigError(f"stall_speed = {stall_speed!r} is invalid: allowed is > 0 [rad/s]")
     if workers is not None and workers < 1:
         raise ConfigError(f"workers = {workers!r} is invalid: allowed is >= 1")
-    run_cfg = run_config(config, pneumatics, tank)
     gas = make_gas(pneumatics.gas)
     rigid = RigidModel(config)
     torque = load_torque(rigid)
@@ -165,9 +163,7 @@ def tank_averaged(
         tank_exergy(gas, tank, pneumatics.ambient_pressure, pneumatics.ambient_temperature),
         isothermal_exergy(tank.volume, tank.initial_pressure, pneumatics.ambient_pressure),
     )
-    pilot, eng = operating_point(
-        config, pneumatics, p_s0, t_s0, rigid=rigid, samples_per_cycle=PILOT_SAMPLES
-    )
+    pilot, eng = operating_point(config, p_s0, t_s0, rigid=rigid, samples_per_cycle=PILOT_SAMPLES)
     report(progress, PILOT_SHARE)
     t_amb = pneumatics.ambient_temperature
     details: dict[str, Any] = {"load_torque": torque, "initial_supply": [p_s0, t_s0]}
@@ -181,7 +177,7 @@ def tank_averaged(
             wall_time_s=time.perf_counter() - start,
         )
         report(progress, 1.0)
-        return _outcome(run_cfg, series, end, exergy, details)
+        return _outcome(config, series, end, exergy, details)
     m_rev = pilot.cycle.metrics.air_mass
     omega_stall = stall_speed if stall_speed is not None else flywheel_stall_speed(eng, pilot)
     details["pilot"] = {
@@ -197,8 +193,6 @@ def tank_averaged(
     for rebuild in range(max_rebuilds + 1):
         table = build_table(
             config,
-            pneumatics,
-            tank,
             t_range,
             temperature_nodes=temperature_nodes,
             pressure_nodes=pressure_nodes,
@@ -227,7 +221,7 @@ def tank_averaged(
         wall_time_s=time.perf_counter() - start,
     )
     report(progress, 1.0)
-    return _outcome(run_cfg, series, end, exergy, details)
+    return _outcome(config, series, end, exergy, details)
 
 
 def _outcome(

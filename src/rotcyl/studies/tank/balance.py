@@ -43,7 +43,7 @@ from scipy.integrate import solve_ivp
 
 from rotcyl import results
 from rotcyl.air import flow
-from rotcyl.air.config import Pneumatics, Tank
+from rotcyl.air.config import Tank
 from rotcyl.air.exergy import closed_exergy
 from rotcyl.air.gas import CoolPropAir, IdealGas
 from rotcyl.arrays import FloatArray
@@ -152,13 +152,6 @@ class TankSeries:
     def columns(self) -> dict[str, FloatArray]:
         """The series as ``{name: array}`` in the order of :data:`SERIES_COLUMNS`."""
         return {name: getattr(self, name) for name in SERIES_COLUMNS}
-
-
-def run_config(config: EngineConfig, pneumatics: Pneumatics, tank: Tank) -> EngineConfig:
-    """``config`` with the drive and tank a run used (``config`` itself when they are its own)."""
-    if config.pneumatics is pneumatics and config.tank is tank:
-        return config
-    return config.model_copy(update={"pneumatics": pneumatics, "tank": tank})
 
 
 @dataclass(frozen=True)

@@ -55,7 +55,7 @@ from scipy.integrate import cumulative_trapezoid
 from scipy.interpolate import BarycentricInterpolator
 from scipy.optimize import brentq
 
-from rotcyl.air.config import Pneumatics, Tank
+from rotcyl.air.config import Pneumatics
 from rotcyl.coupled.cycle import steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.parameters import EngineConfig
@@ -199,9 +199,23 @@ def supply_pneumatics(pneumatics: Pneumatics, pressure: float, temperature: floa
         ) from None
 
 
+def supply_config(config: EngineConfig, pressure: float, temperature: float) -> EngineConfig:
+    """``config`` with its supply at (p_s [Pa], T_s [K]) and no tank: a constant supply.
+
+    Raises
+    ------
+    ConfigError
+        When ``config`` has no ``[pneumatics]`` section.
+    SolverError
+        When the supply state lies outside what ``[pneumatics]`` allows
+        (:func:`supply_pneumatics`).
+    """
+    pneumatics = config.require_pneumatics("supply_config()")
+    return config.with_drive(supply_pneumatics(pneumatics, pressure, temperature))
+
+
 def operating_point(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     pressure: float,
     temperature: float,
     *,
@@ -211,6 +225,9 @@ def operating_point(
 ) -> tuple[OperatingPoint | None, PneumaticEngine]:
     """The running speed at one supply state, or None when the engine stalls there.
 
+    The engine runs on ``config``'s ``[pneumatics]`` with its supply at (``pressure``
+    [Pa], ``temperature`` [K]) and no tank (:func:`supply_config`).
+
     Returns
     -------
     point : OperatingPoint or None
@@ -219,10 +236,10 @@ def operating_point(
     engine : PneumaticEngine
         The engine at that supply state.
     """
-    pn = supply_pneumatics(pneumatics, pressure, temperature)
-    eng = PneumaticEngine(config, pn, rigid=rigid)
+    drive = supply_config(config, pressure, temperature)
+    eng = PneumaticEngine(drive, rigid=rigid)
     try:
-        op = running_speed(config, pn, guess=guess, engine=eng, samples_per_cycle=samples_per_cycle)
+        op = running_speed(drive, guess=guess, engine=eng, samples_per_cycle=samples_per_cycle)
     except StallError:
         return None, eng
     return op, eng
@@ -251,7 +268,6 @@ def load_torque(rigid: RigidModel) -> float:
 
 def response_column(
     config: EngineConfig,
-    pneumatics: Pneumatics,
     temperature: float,
     xi: FloatArray,
     pressure_high: float,
@@ -264,8 +280,8 @@ def response_column(
 
     Parameters
     ----------
-    config, pneumatics
-        Engine and drive.
+    config : EngineConfig
+        Engine and drive (``[pneumatics]``; its supply state is the table's).
     temperature : float
         Supply temperature of the column [K].
     xi : ndarray
@@ -295,9 +311,9 @@ def response_column(
             nonlocal evaluations
             if p in holds:
                 return holds[p][0]
-            pn = supply_pneumatics(pneumatics, p, temperature)
-            eng = PneumaticEngine(config, pn, rigid=rigid)
-            cyc = steady_cycle(config, pn, stall_speed, engine=eng, samples_per_cycle=CYCLE_SAMPLES)
+            drive = supply_config(config, p, temperature)
+            eng = PneumaticEngine(drive, rigid=rigid)
+            cyc = steady_cycle(drive, stall_speed, engine=eng, samples_per_cycle=CYCLE_SAMPLES)
             evaluations += 1
             holds[p] = (mean_hold_torque(eng, cyc), cyc.metrics.air_mass)
             return holds[p][0]
@@ -323,7 +339,7 @@ def response_column(
         elif k == 0 and edge is not None:
             speeds[k], airs[k] = edge
         else:
-            op, _ = operating_point(config, pneumatics, p, temperature, guess=guess, rigid=rigid)
+            op, _ = operating_point(config, p, temperature, guess=guess, rigid=rigid)
             if op is None:
                 raise SolverError(
                     f"the engine stalls at p_s = {p:.6g} Pa, T_s = {temperature:.6g} K, above "
@@ -374,8 +390,6 @@ def _run_columns(
 
 def build_table(
     config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank,
     temperature_range: tuple[float, float],
     *,
     temperature_nodes: int,
@@ -388,10 +402,14 @@ def build_table(
 ) -> ResponseTable:
     """Tabulate the response over ``temperature_range`` [K] and the supply pressures.
 
+    ``config`` carries the drive and the tank (``[pneumatics]``, ``[tank]``): the
+    pressures run from the regulator's down to the tank's minimum.
+
     ``known`` maps a supply temperature [K] to (ω* [rad/s], m_rev [kg]) already computed
     at the regulator pressure (the pilot); a node there is not computed again.
     ``progress`` is handed the fraction of the columns computed [-].
     """
+    tank = config.require_tank("build_table()")
     lower, upper = temperature_range
     n_t = 1 if upper - lower < SINGLE_NODE_SPAN else temperature_nodes
     temps = lobatto_nodes(lower, upper, n_t)
@@ -401,7 +419,6 @@ def build_table(
     tasks = [
         {
             "config": config,
-            "pneumatics": pneumatics,
             "temperature": float(t),
             "xi": xi,
             "pressure_high": tank.regulator_pressure,

@@ -26,7 +26,6 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.coupled.engine import PneumaticEngine
 from rotcyl.coupled.run import simulate_pneumatic
 from rotcyl.parameters import ConfigError, EngineConfig
@@ -35,7 +34,6 @@ from rotcyl.studies.tank.balance import (
     TankRun,
     TankSeries,
     isothermal_exergy,
-    run_config,
     tank_csv,
     tank_exergy,
     tank_message,
@@ -99,17 +97,12 @@ def tank_run(
         raise ConfigError(f"method = {method!r} is invalid: allowed are 'averaged', 'full'")
     compute = tank_averaged if method == "averaged" else tank_full
     start = time.perf_counter()
-    run = compute(config, config.pneumatics, config.tank, **options)
+    run = compute(config, **options)
     wall = time.perf_counter() - start
     return dataclasses.replace(run, wall_time=wall)
 
 
-def tank_full(
-    config: EngineConfig,
-    pneumatics: Pneumatics,
-    tank: Tank,
-    **options: Any,
-) -> TankRun:
+def tank_full(config: EngineConfig, **options: Any) -> TankRun:
     """Run the full coupled simulation on the tank to depletion or a stall under the load.
 
     The exergy is :func:`~rotcyl.studies.tank.balance.tank_exergy` of the full tank,
@@ -120,11 +113,9 @@ def tank_full(
     Parameters
     ----------
     config : EngineConfig
-        Mechanism, loads, initial state; ``simulation.t_end`` bounds the run.
-    pneumatics : Pneumatics
-        The drive (its supply pressure is replaced by the regulator's).
-    tank : Tank
-        The tank.
+        Mechanism, loads, initial state and the drive: ``[pneumatics]`` (its supply
+        pressure is replaced by the regulator's) and ``[tank]``; ``simulation.t_end``
+        bounds the run. Another drive: :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
     **options
         Passed to :func:`rotcyl.coupled.run.simulate_pneumatic` (e.g. ``t_end``,
         ``progress``).
@@ -138,11 +129,13 @@ def tank_full(
     Raises
     ------
     ConfigError
-        When the run reaches ``simulation.t_end`` (or ``t_end``) before the tank is
-        depleted or the engine stalls.
+        Without ``[pneumatics]`` and ``[tank]``, or when the run reaches
+        ``simulation.t_end`` (or ``t_end``) before the tank is depleted or the engine stalls.
     """
-    engine = PneumaticEngine(config, pneumatics, tank)
-    result = simulate_pneumatic(config, pneumatics, tank, engine=engine, **options)
+    tank = config.require_tank("tank_full()")
+    pneumatics = config.require_pneumatics("tank_full()")
+    engine = PneumaticEngine(config)
+    result = simulate_pneumatic(config, engine=engine, **options)
     c = result.columns
     load_work = -(c["work_external"][-1] - c["work_indicated1"][-1] - c["work_indicated2"][-1])
     m0 = engine.tank_mass0
@@ -187,7 +180,7 @@ def tank_full(
         isothermal_exergy=isothermal_exergy(
             tank.volume, tank.initial_pressure, pneumatics.ambient_pressure
         ),
-        config=run_config(config, pneumatics, tank),
+        config=config,
         details={"solver": solver, "air_drawn_counter": float(c["mass_supply"][-1])},
         result=result,
     )
