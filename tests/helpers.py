@@ -66,3 +66,19 @@ def quasi_static_config(
 ) -> EngineConfig:
     """``config`` driven by :func:`quasi_static_drive` (no tank): ``options`` go to it."""
     return config.with_drive(quasi_static_drive(swept, cut_off, wall_heat, **options))
+
+
+def files_under(folder: Path) -> set[str]:
+    """The relative paths (POSIX) of every file under ``folder``."""
+    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
+
+
+def drop_wall_times(doc: Any) -> Any:
+    """A JSON document without the keys that name a wall time (they differ run to run)."""
+    if isinstance(doc, dict):
+        return {
+            k: drop_wall_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k
+        }
+    if isinstance(doc, list):
+        return [drop_wall_times(v) for v in doc]
+    return doc

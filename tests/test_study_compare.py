@@ -7,12 +7,12 @@ import contextlib
 import io
 import json
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, preset_config
 from rotcyl.studies.compare import Comparison, compare
@@ -26,16 +26,8 @@ OVERRIDES = [
 ]
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
-def _drop_times(doc: Any) -> Any:
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    return doc
 
 
 @pytest.fixture(scope="module")
@@ -56,13 +48,13 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Comparison, Path, P
 
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved, _ = study
-    names = _files(cli_out)
-    assert names == _files(saved)
+    names = files_under(cli_out)
+    assert names == files_under(saved)
     assert {"comparison.json", "comparison.md", "figures/differences.png"} <= names
     for name in ("timeseries_rigid.csv", "timeseries_mbs.csv"):
         assert (saved / name).read_text() == (cli_out / name).read_text(), name
     doc = json.loads((saved / "comparison.json").read_text())
-    assert _drop_times(doc) == _drop_times(json.loads((cli_out / "comparison.json").read_text()))
+    assert drop_wall_times(doc) == drop_wall_times(json.loads((cli_out / "comparison.json").read_text()))
     # the wall times were measured when computed, not when written
     assert doc == json.loads(json.dumps(result.summary))
     assert doc["total_wall_time_s"] == result.comparison["total_wall_time_s"]

@@ -16,13 +16,13 @@ import contextlib
 import io
 import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config, preset_config
 from rotcyl.studies.flywheel import FlywheelStudy, flywheel_study
@@ -32,17 +32,8 @@ CS = 0.01  # [-]
 SPEED = 150.0  # [rad/s]
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
-def _drop_times(doc: Any) -> Any:
-    """The JSON document without the keys that name a wall time."""
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    return doc
 
 
 @pytest.fixture(scope="module")
@@ -65,14 +56,14 @@ def cli_and_api(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Flywhee
 def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     out, study, tmp, line = cli_and_api
     folder = study.save(tmp / "x")
-    assert _files(folder) == _files(out)
+    assert files_under(folder) == files_under(out)
     expected = {"summary.json", "turning_moment.csv", "config.toml", "rotcyl.json"}
-    assert expected | {"figures/turning_moment.png", "figures/flywheel_speed.png"} <= _files(folder)
+    assert expected | {"figures/turning_moment.png", "figures/flywheel_speed.png"} <= files_under(folder)
     for name in ("turning_moment.csv", "config.toml"):  # no wall time: equal to the byte
         assert (folder / name).read_text() == (out / name).read_text(), name
     api_doc = json.loads((folder / "summary.json").read_text())
     cli_doc = json.loads((out / "summary.json").read_text())
-    assert _drop_times(api_doc) == _drop_times(cli_doc)
+    assert drop_wall_times(api_doc) == drop_wall_times(cli_doc)
     assert study.message == line == cli_doc["message"] == study.summary["message"]
     assert study.summary["wall_time_s"] == study.wall_time > 0.0
 

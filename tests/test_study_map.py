@@ -13,17 +13,16 @@ import io
 import json
 import math
 import os
-import re
 import subprocess
 import sys
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config
 from rotcyl.rigid.simulate import SolverError
@@ -34,19 +33,8 @@ SPEEDS = [60.0, 120.0]  # [rad/s], "60:120:2"
 PRESSURES = [6.0e5]  # [Pa], "6e5:6e5:1"
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
-def _drop_times(doc: Any) -> Any:
-    """The JSON document without keys naming a wall time, and the message's time."""
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    if isinstance(doc, str):
-        return re.sub(r" in \d+(\.\d+)? s ", " in (time) s ", doc)
-    return doc
 
 
 def _read_map_csv(path: Path) -> pd.DataFrame:
@@ -76,16 +64,16 @@ def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     out, result, tmp, line = cli_and_api
     folder = result.save(tmp / "x")
     assert folder == (tmp / "x").absolute()
-    assert _files(folder) == _files(out)
-    assert {"map.csv", "summary.json", "config.toml", "rotcyl.json"} <= _files(folder)
-    assert {"figures/torque_speed.png", "figures/power_speed.png"} <= _files(folder)
+    assert files_under(folder) == files_under(out)
+    assert {"map.csv", "summary.json", "config.toml", "rotcyl.json"} <= files_under(folder)
+    assert {"figures/torque_speed.png", "figures/power_speed.png"} <= files_under(folder)
     for name in ("map.csv", "config.toml"):  # no wall time in them: equal to the byte
         assert (folder / name).read_text() == (out / name).read_text(), name
     api_doc = json.loads((folder / "summary.json").read_text())
     cli_doc = json.loads((out / "summary.json").read_text())
-    assert _drop_times(api_doc) == _drop_times(cli_doc)
+    assert drop_wall_times(api_doc) == drop_wall_times(cli_doc)
     assert cli_doc["message"] == line
-    assert _drop_times(result.message) == _drop_times(line)
+    assert drop_wall_times(result.message) == drop_wall_times(line)
     assert result.summary["message"] == result.message
     with pytest.raises(OSError, match="folder"):  # a second save: refused, not overwritten
         result.save(tmp / "x")

@@ -7,13 +7,13 @@ import contextlib
 import io
 import json
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, preset_config
 from rotcyl.studies.modes import modes
@@ -22,16 +22,8 @@ from rotcyl.studies.modes_study import ModesStudy
 SPEEDS = "0:150:31"
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
-def _drop_times(doc: Any) -> Any:
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    return doc
 
 
 @pytest.fixture(scope="module")
@@ -49,14 +41,14 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[ModesStudy, Path, P
 
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved, _ = study
-    names = _files(cli_out)
-    assert names == _files(saved)
+    names = files_under(cli_out)
+    assert names == files_under(saved)
     for name in ("modes.csv", "campbell.csv", "critical_speeds.csv", "figures/campbell.png"):
         assert name in names
     for name in ("modes.csv", "campbell.csv", "critical_speeds.csv"):
         assert (saved / name).read_text() == (cli_out / name).read_text(), name
     doc = json.loads((saved / "modes.json").read_text())
-    assert _drop_times(doc) == _drop_times(json.loads((cli_out / "modes.json").read_text()))
+    assert drop_wall_times(doc) == drop_wall_times(json.loads((cli_out / "modes.json").read_text()))
     assert doc == json.loads(json.dumps(result.summary))
     assert result.config == preset_config("steel")
 

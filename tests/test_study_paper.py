@@ -7,27 +7,15 @@ import contextlib
 import io
 import json
 from pathlib import Path
-from typing import Any
 
 import pytest
 from matplotlib.figure import Figure
 
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, preset_config
 from rotcyl.studies.paper import PaperCase, paper
 from rotcyl.studies.paper_data import PAPER_ROWS
-
-
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
-
-
-def _drop_times(doc: Any) -> Any:
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    return doc
 
 
 @pytest.fixture(scope="module")
@@ -43,12 +31,12 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[PaperCase, Path, Pa
 
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved = study
-    names = _files(cli_out)
-    assert names == _files(saved)
+    names = files_under(cli_out)
+    assert names == files_under(saved)
     assert {"report.md", "summary.json", "figures/block_speed_vs_multibody.png"} <= names
     assert (saved / "report.md").read_text() == (cli_out / "report.md").read_text()
     doc = json.loads((saved / "summary.json").read_text())
-    assert _drop_times(doc) == _drop_times(json.loads((cli_out / "summary.json").read_text()))
+    assert drop_wall_times(doc) == drop_wall_times(json.loads((cli_out / "summary.json").read_text()))
     assert doc == json.loads(json.dumps(result.summary))
     assert result.config == preset_config("paper")
 

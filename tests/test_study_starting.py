@@ -19,6 +19,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from helpers import files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config, preset_config
 from rotcyl.studies.starting import StartingTorque, starting_torque
@@ -28,8 +29,6 @@ POINTS = 360
 PRESSURE = 5.0e5  # [Pa]
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
 @pytest.fixture(scope="module", params=["ambient", "isothermal"])
@@ -60,7 +59,7 @@ def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
         "config.toml",
         "rotcyl.json",
     }
-    assert _files(folder) == _files(out) == expected
+    assert files_under(folder) == files_under(out) == expected
     for name in ("starting_torque.csv", "config.toml"):
         assert (folder / name).read_text() == (out / name).read_text(), name
     api_doc = json.loads((folder / "summary.json").read_text())

@@ -20,7 +20,6 @@ import dataclasses
 import io
 import json
 import sys
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -28,6 +27,7 @@ import pandas as pd
 import pytest
 
 import rotcyl.studies.tank.run as tank_module
+from helpers import drop_wall_times, files_under
 from rotcyl.cli import main
 from rotcyl.parameters import ConfigError, load_config
 from rotcyl.studies.tank.balance import SERIES_COLUMNS, TankRun
@@ -45,17 +45,8 @@ heat_conductance = 1.0e5
 """
 
 
-def _files(folder: Path) -> set[str]:
-    return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}
 
 
-def _drop_times(doc: Any) -> Any:
-    """The JSON document without the keys that name a wall time."""
-    if isinstance(doc, dict):
-        return {k: _drop_times(v) for k, v in doc.items() if "wall" not in k and "time_s" not in k}
-    if isinstance(doc, list):
-        return [_drop_times(v) for v in doc]
-    return doc
 
 
 def _cli(*argv: str) -> str:
@@ -90,16 +81,16 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 def test_save_writes_the_files_of_the_command(runs: dict[str, Any], method: str) -> None:
     run, cli_out, line = runs[method]
     folder = run.save(runs["tmp"] / f"api-{method}")
-    assert _files(folder) == _files(cli_out)
+    assert files_under(folder) == files_under(cli_out)
     expected = {"summary.json", "tank.csv", "config.toml", "rotcyl.json", "figures/tank_run.png"}
     if method == "full":
         expected.add("timeseries.csv")
-    assert _files(folder) == expected
+    assert files_under(folder) == expected
     for name in sorted(expected & {"tank.csv", "timeseries.csv", "config.toml"}):
         assert (folder / name).read_text() == (cli_out / name).read_text(), name
     api_doc = json.loads((folder / "summary.json").read_text())
     cli_doc = json.loads((cli_out / "summary.json").read_text())
-    assert _drop_times(api_doc) == _drop_times(cli_doc)
+    assert drop_wall_times(api_doc) == drop_wall_times(cli_doc)
     assert run.message == line == cli_doc["message"] == run.summary["message"]
     assert run.summary["wall_time_s"] == run.wall_time > 0.0
     assert run.method == method and run.depleted and not run.stalled
