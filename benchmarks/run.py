@@ -192,7 +192,7 @@ def main() -> int:
     # 3. rotcyl paper, warm
     with tempfile.TemporaryDirectory() as out:
         paper_t = min(
-            subprocess_time([sys.executable, "-m", "rotcyl.cli", "paper", "--out", f"{out}/p"], env)
+            subprocess_time([sys.executable, "-m", "rotcyl.cli", "paper", "--out", f"{out}/p", "--overwrite"], env)
             for _ in range(2)
         )
     print(f"3. rotcyl paper, warm cache    {paper_t:8.3f} s   (target < 10 s)\n")
