@@ -304,15 +304,15 @@ def bench_pneumatics() -> None:
     from rotcyl.studies.opmap import operating_map
 
     print()
-    config, pn = shop_air()
-    engine = PneumaticEngine(config, pn)
-    cycle_t, sc = best_of(lambda: steady_cycle(config, pn, 100.0, engine=engine))
+    config, _ = shop_air()
+    engine = PneumaticEngine(config)
+    cycle_t, sc = best_of(lambda: steady_cycle(config, 100.0, engine=engine))
     m = sc.metrics
     print("6. compressed-air drive (preset shop-air)")
     print(
         f"   steady cycle at 100 rad/s   {cycle_t:8.3f} s   {sc.cycles} revolutions to a change "
         f"of {sc.change:.1e} (tol {sc.tolerance:g}); {m.mean_torque:.3f} N m, "
-        f"{m.shaft_power:.1f} W, efficiency {m.isothermal_efficiency:.3f}"
+        f"{m.shaft_power:.1f} W, exergy efficiency {m.exergy_efficiency:.3f}"
     )
     speeds, pressures = np.linspace(20.0, 200.0, 10), np.linspace(4.0e5, 1.0e6, 10)
     workers = max(2, os.cpu_count() or 1)
@@ -337,7 +337,7 @@ def bench_pneumatics() -> None:
         import pstats
 
         profiler = cProfile.Profile()
-        profiler.runcall(steady_cycle, config, pn, 100.0, engine=engine)
+        profiler.runcall(steady_cycle, config, 100.0, engine=engine)
         text = io.StringIO()
         pstats.Stats(profiler, stream=text).sort_stats("tottime").print_stats(8)
         print("   over the target: where one steady cycle spends its time (tottime)")
