@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 from typing import Any
 
@@ -81,4 +82,6 @@ def drop_wall_times(doc: Any) -> Any:
         }
     if isinstance(doc, list):
         return [drop_wall_times(v) for v in doc]
+    if isinstance(doc, str):  # a message such as "map of 2 points ... in 1.4 s on 1 worker"
+        return re.sub(r"\bin [0-9.]+ (s|min)\b", "in <wall> s", doc)
     return doc
