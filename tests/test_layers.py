@@ -4,7 +4,7 @@ Layers, bottom to top (a module may import its own layer and those below, at mod
 level; a result's views may import ``rotcyl.output`` inside a method, when called)::
 
     0  arrays, config_text, columns, kinematics, progress, air (physics only)
-    1  parameters, config_sections, config_checks
+    1  parameters, config_sections, config_losses, config_checks
     2  results, air.shop_air
     3  rigid, mbs
     4  elastic
@@ -42,6 +42,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.parameters": 1,
     "rotcyl.config_sections": 1,
     "rotcyl.config_checks": 1,
+    "rotcyl.config_losses": 1,
     "rotcyl.results": 2,
     "rotcyl.air.shop_air": 2,
     "rotcyl.rigid": 3,

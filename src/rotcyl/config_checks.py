@@ -14,12 +14,29 @@ import difflib
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import Any, get_args
 
-from pydantic import ValidationError
+from pydantic import BaseModel, ValidationError
 
-from rotcyl.config_sections import SECTIONS
+from rotcyl.config_sections import EngineConfig
 from rotcyl.config_text import ConfigError, escape_controls, key_text, quote
+
+
+def _section_type(annotation: Any) -> type[BaseModel]:
+    """The section model of a field annotation (``Pneumatics | None`` -> ``Pneumatics``)."""
+    if isinstance(annotation, type):
+        return annotation
+    return next(a for a in get_args(annotation) if a is not type(None))
+
+
+SECTIONS: dict[str, type[BaseModel]] = {
+    name: _section_type(field.annotation)
+    for name, field in EngineConfig.model_fields.items()
+    if name != "preset"
+}
+
+#: Sections a config may leave out entirely (the compressed-air drive).
+OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank")
 
 
 def _suggest(key: str, allowed: Iterable[str]) -> str:

@@ -17,11 +17,12 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Mapping
-from typing import Any, Literal, get_args
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.config_losses import Bearings, Friction
 from rotcyl.config_text import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -53,11 +54,15 @@ class Geometry(_Section):
         Cylinder bore [m].
     piston_com_offset : float
         Piston-unit centre of mass from the rod stone (pin A), along +u [m].
+    guide_length : float or None
+        Length of each slider's contact in its groove [m], over which the guide's normal
+        force and moment spread (two end contacts); needed by ``friction.guide``.
     """
 
     stroke: float = Field(gt=0.0, le=10.0)
     bore: float = Field(gt=0.0, le=10.0)
     piston_com_offset: float = Field(ge=-10.0, le=10.0)
+    guide_length: float | None = Field(default=None, gt=0.0, le=10.0)
 
     @property
     def crank_radius(self) -> float:
@@ -74,6 +79,9 @@ class Mass(_Section):
     aux_stone_mass: float = Field(ge=0.0)
     aux_stone_inertia: float = Field(ge=0.0)
     crank_inertia: float = Field(ge=0.0)
+    #: [kg m] static moment of the crank (with any counterweight) about E, positive
+    #: toward pin A; 0: the crank's centre of mass is on E.
+    crank_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
 
@@ -285,6 +293,8 @@ class EngineConfig(_Section):
     transmission: Transmission
     damping: Damping
     stiffness: Stiffness = Field(default_factory=Stiffness)
+    bearings: Bearings = Field(default_factory=Bearings)
+    friction: Friction = Field(default_factory=Friction)
     environment: Environment
     load: Load
     initial: Initial
@@ -381,19 +391,3 @@ class EngineConfig(_Section):
         data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
         return data
 
-
-def _section_type(annotation: Any) -> type[BaseModel]:
-    """The section model of a field annotation (``Pneumatics | None`` -> ``Pneumatics``)."""
-    if isinstance(annotation, type):
-        return annotation
-    return next(a for a in get_args(annotation) if a is not type(None))
-
-
-SECTIONS: dict[str, type[BaseModel]] = {
-    name: _section_type(field.annotation)
-    for name, field in EngineConfig.model_fields.items()
-    if name != "preset"
-}
-
-#: Sections a config may leave out entirely (the compressed-air drive).
-OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank")

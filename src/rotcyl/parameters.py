@@ -28,6 +28,8 @@ import numpy as np
 from pydantic import ValidationError
 
 from rotcyl.config_checks import (
+    OPTIONAL_SECTIONS,
+    SECTIONS,
     _check_keys,
     _explain,
     _read_infinite_stiffness,
@@ -37,9 +39,7 @@ from rotcyl.config_checks import (
 from rotcyl.config_sections import (
     MAX_SAMPLES_DEFAULT,
     MAX_SAMPLES_LIMIT,
-    OPTIONAL_SECTIONS,
     RTOL_MIN,
-    SECTIONS,
     SPRINGS,
     Damping,
     EngineConfig,
@@ -213,6 +213,8 @@ def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
         lines.append("")
         lines.append(f"[{section}]")
         for key, value in data[section].items():
+            if value is None:
+                continue  # an optional key left unset (TOML has no null): its default
             lines.append(f"{key} = {_toml_value(value)}")
     return "\n".join(lines).lstrip("\n") + "\n"
 
