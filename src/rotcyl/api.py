@@ -19,7 +19,7 @@ lines of code.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -29,6 +29,9 @@ from rotcyl.progress import ProgressFn, progress_bar
 from rotcyl.results import Outcome, Run, SimulationResult, summary
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
+    from numpy.typing import ArrayLike
+
+    from rotcyl.rigid.batch import RigidBatch
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
     from rotcyl.studies.modes_study import ModesStudy
@@ -190,6 +193,54 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
     return Run(result, summary(result, extra), outcome)
+
+
+def simulate_many(
+    config: EngineConfig, values: Mapping[str, ArrayLike], *, progress: bool = False
+) -> RigidBatch:
+    """Many rigid designs integrated together (one vectorised solve per chunk of designs).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The base config: rigid model, no ``[pneumatics]``, rigid springs, no friction.
+    values : mapping of str to array_like
+        Dotted keys of ``[geometry]``, ``[mass]``, ``[transmission]``, ``[damping]``,
+        ``[environment]``, ``[load]`` or ``initial.phi_block`` / ``initial.omega_block``,
+        each to a 1-D array of one length N: design i is ``config`` with the i-th entries.
+    progress : bool
+        A progress bar of the designs done on stderr (only on a terminal).
+
+    Returns
+    -------
+    RigidBatch
+        ``len(batch)`` designs; ``batch[i]`` is the i-th design's run, with the columns and
+        methods of :func:`simulate`'s; ``batch.to_pandas()`` one row per design. Each
+        design's local error is bounded at least as tightly as in its own run.
+
+    Raises
+    ------
+    ConfigError
+        A config or values the kernel cannot honour, or a design out of range (its index
+        named).
+    SolverError
+        The integration failed.
+
+    Examples
+    --------
+    >>> import numpy as np, rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.2"])
+    >>> batch = rotcyl.simulate_many(cfg, {"initial.omega_block": np.array([10.0, 20.0])})
+    >>> len(batch), round(float(batch[1]["omega_block"][-1]), 6)
+    (2, 20.0)
+    >>> list(batch.to_pandas().columns[:2])
+    ['initial.omega_block', 'phi_block.final']
+    """
+    from rotcyl.rigid.batch import simulate_batch
+
+    n = len(next(iter(values.values()), ()))  # for the bar's total; checked by the kernel
+    with progress_bar("simulate_many", float(n), "designs", progress) as bar:
+        return simulate_batch(config, values, progress=bar)
 
 
 # --------------------------------------------------------------------------- the studies

@@ -27,6 +27,7 @@ compiled model are one contract; splitting them would scatter the checks of one 
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import os
@@ -551,6 +552,32 @@ class RigidModel:
         return RigidTerms(
             *(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values)
         )
+
+    def bound_to(self, config: EngineConfig) -> RigidModel:
+        """This model's compiled functions with the parameters of ``config`` (no recompiling)."""
+        other = copy.copy(self)
+        other.params = parameter_vector(config)
+        return other
+
+    def terms_with(
+        self, phi: FloatArray, params: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """J, J', V, V', c and Q of many designs at once.
+
+        Parameters
+        ----------
+        phi : ndarray
+            Block angle of each design [rad], shape (n,).
+        params : ndarray
+            Parameter vectors in :data:`~rotcyl.parameters.SYMBOL_TABLE` order, shape (P, n).
+
+        Returns
+        -------
+        tuple of ndarray
+            Each of shape (n,), in the units of :class:`RigidTerms`.
+        """
+        values = self._terms(phi, *params)
+        return tuple(np.broadcast_to(np.asarray(v, dtype=float), phi.shape) for v in values)  # type: ignore[return-value]
 
     def terms_at(self, phi: float) -> tuple[float, float, float, float, float, float]:
         """J, J', V, V', c and Q at one block angle ``phi`` [rad], as floats.

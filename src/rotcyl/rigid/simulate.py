@@ -181,7 +181,7 @@ def integrate(
         try:
             dy = rhs(t, y)
             # one float sum is the cheapest check on the hot path: NaN and inf propagate
-            finite = math.isfinite(sum(dy))
+            finite = math.isfinite(dy.sum() if isinstance(dy, np.ndarray) else sum(dy))
         except (OverflowError, FloatingPointError, ZeroDivisionError) as exc:
             raise SolverError(
                 f"solve_ivp failed: {type(exc).__name__} in the equations at t = {t:g} s "
@@ -220,7 +220,16 @@ def integrate(
     wall = time.perf_counter() - start
     if not sol.success:
         t_fail = float(np.asarray(sol.t)[-1]) if np.size(sol.t) else 0.0
-        raise SolverError(f"solve_ivp failed: {sol.message} (method {method}, t = {t_fail:g} s)")
+        hint = ""
+        if "spacing between numbers" in str(sol.message):  # scipy >= 1.17 on a huge rate
+            hint = (
+                ": the step fell below double precision's spacing, as when the rates are not "
+                "finite in double precision (overflow: check the mass.*, load.* and initial.* "
+                "values)"
+            )
+        raise SolverError(
+            f"solve_ivp failed: {sol.message} (method {method}, t = {t_fail:g} s){hint}"
+        )
     if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
     if progress is not None:
@@ -251,6 +260,50 @@ def mechanism_columns(
         "piston_vx": com.vx,
         "piston_vz": com.vz,
     }
+
+
+def rigid_columns(
+    config: EngineConfig,
+    rigid: RigidModel,
+    t: FloatArray,
+    phi: FloatArray,
+    omega: FloatArray,
+    e_diss: FloatArray,
+    w_ext: FloatArray,
+) -> dict[str, FloatArray]:
+    """The columns of a rigid run from its integrated states.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The run's config.
+    rigid : RigidModel
+        The numeric model bound to ``config``.
+    t : ndarray
+        Sample times [s].
+    phi, omega : ndarray
+        Block angle [rad] and speed [rad/s] at ``t``.
+    e_diss, w_ext : ndarray
+        Dissipated energy and external work integrated alongside [J].
+
+    Raises
+    ------
+    SolverError
+        A column or the energy balance is not finite (:func:`require_finite`).
+    """
+    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
+        terms = rigid.terms(phi)
+        alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
+        columns = mechanism_columns(config, t, phi, omega, alpha)
+        columns.update(
+            energy_kinetic=0.5 * terms.J * omega**2,
+            energy_potential=terms.V,
+            energy_dissipated=e_diss,
+            work_external=w_ext,
+            reduced_inertia=terms.J,
+        )
+    require_finite(columns, "rigid")
+    return columns
 
 
 def simulate_rigid(
@@ -310,18 +363,7 @@ def simulate_rigid(
         **solver_options,
     )
     phi, omega, e_diss, w_ext = sol.y
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
-        terms = rigid.terms(phi)
-        alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
-        columns = mechanism_columns(config, t_eval, phi, omega, alpha)
-        columns.update(
-            energy_kinetic=0.5 * terms.J * omega**2,
-            energy_potential=terms.V,
-            energy_dissipated=e_diss,
-            work_external=w_ext,
-            reduced_inertia=terms.J,
-        )
-    require_finite(columns, "rigid")
+    columns = rigid_columns(config, rigid, t_eval, phi, omega, e_diss, w_ext)
     return SimulationResult(
         model="rigid",
         config=config,
