@@ -16,7 +16,9 @@ number is the best of a few repeats and only ratios are meant to be compared).
 6. the compressed-air drive (preset ``shop-air``): one steady cycle at 100 rad/s (with
    the revolutions it took to converge), and the 10 x 10 operating map (speeds 20..200
    rad/s, pressures 0.4..1 MPa) on one worker and in parallel, with the speed-up
-   (target: under 60 s on 2 cores); over the target, a profile of one steady cycle.
+   (target: under 60 s on 2 cores); over the target, a profile of one steady cycle;
+7. ``rotcyl.simulate_many`` against a loop of single runs of the same kind of designs
+   (warm, interleaved, median and min of 5, both errors against the closed form).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import bench_batch  # noqa: E402
 import bench_mbs  # noqa: E402
 
 from rotcyl.parameters import preset_config  # noqa: E402
@@ -245,6 +248,7 @@ def main() -> int:
     )
     bench_elastic()
     bench_pneumatics()
+    bench_batch.main(closed_form_speed)
     return 0
 
 
