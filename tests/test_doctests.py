@@ -30,6 +30,7 @@ API_FUNCTIONS = (
     "preset",
     "load_config",
     "simulate",
+    "simulate_many",
     "compare",
     "modes",
     "operating_map",

@@ -11,13 +11,11 @@ call are the one result contract every model and study returns through.
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -246,13 +244,20 @@ def _json_safe(obj: Any) -> Any:
     return obj
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write a text file via a temporary file in the same folder, then rename."""
+def write_text_atomic(path: Path, text: str | Iterable[str]) -> None:
+    """Write a text file via a temporary file in the same folder, then rename.
+
+    ``text`` is the whole text, or an iterable of its pieces written as they come (a
+    long table is then never held in memory as one string).
+    """
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
-            fh.write(text)
+            if isinstance(text, str):
+                fh.write(text)
+            else:
+                fh.writelines(text)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -264,21 +269,31 @@ def write_json(path: Path, data: Mapping[str, Any]) -> None:
     write_text_atomic(path, json.dumps(_json_safe(data), indent=2) + "\n")
 
 
+#: Samples formatted per piece of a streamed timeseries.csv [-].
+CSV_ROWS_PER_PIECE = 4096
+
+
+def timeseries_pieces(result: SimulationResult) -> Iterator[str]:
+    """The timeseries.csv text in pieces: the header row, then blocks of sample rows.
+
+    Every value is ``repr(float)``: the shortest text that reads back to the same double.
+    """
+    names = result.column_names
+    yield ",".join(names) + "\n"
+    columns = [result.columns[n] for n in names]
+    for start in range(0, result.t.size, CSV_ROWS_PER_PIECE):
+        block = np.column_stack([c[start : start + CSV_ROWS_PER_PIECE] for c in columns])
+        yield "".join(",".join(map(repr, row)) + "\n" for row in block.tolist())
+
+
 def timeseries_csv(result: SimulationResult) -> str:
     """The timeseries.csv text: a header row, then one row per sample."""
-    names = result.column_names
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(names)
-    data = np.column_stack([result.columns[n] for n in names])
-    for row in data:
-        writer.writerow([repr(float(v)) for v in row])
-    return buf.getvalue()
+    return "".join(timeseries_pieces(result))
 
 
 def write_timeseries(path: Path, result: SimulationResult) -> None:
-    """Write timeseries.csv atomically."""
-    write_text_atomic(path, timeseries_csv(result))
+    """Write timeseries.csv atomically, streamed in pieces (:func:`timeseries_pieces`)."""
+    write_text_atomic(path, timeseries_pieces(result))
 
 
 def read_timeseries(path: Path) -> dict[str, FloatArray]:
