@@ -22,8 +22,6 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import Any, TextIO
 
-from tqdm import tqdm
-
 #: A progress report: called with the fraction of the work done, 0 to 1 [-].
 ProgressFn = Callable[[float], None]
 
@@ -56,6 +54,8 @@ class Progress:
         stream: TextIO | None = None,
         enabled: bool = True,
     ) -> None:
+        from tqdm import tqdm  # 85 ms of start-up: paid only when a bar is made
+
         self.total = float(total) if total > 0 else 1.0
         self.done = 0.0
         self._bar = tqdm(

@@ -17,7 +17,6 @@ import os
 import tempfile
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -204,6 +203,8 @@ def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
 
 def version() -> str:
     """The installed rotcyl version."""
+    from importlib import metadata  # 35 ms of start-up: paid when a result is summarised
+
     try:
         return metadata.version("rotcyl")
     except metadata.PackageNotFoundError:  # pragma: no cover - source tree without install
