@@ -31,6 +31,7 @@ API_FUNCTIONS = (
     "load_config",
     "simulate",
     "simulate_many",
+    "sweep",
     "compare",
     "modes",
     "operating_map",

@@ -31,6 +31,7 @@ from rotcyl.api import (
     simulate,
     simulate_many,
     starting_torque,
+    sweep,
     tank_run,
 )
 from rotcyl.parameters import ConfigError, EngineConfig, preset_config, preset_names
@@ -56,6 +57,7 @@ __all__ = [
     "preset_names",
     "simulate",
     "simulate_many",
+    "sweep",
     "starting_torque",
     "tank_run",
 ]

@@ -38,6 +38,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.paper import PaperCase
     from rotcyl.studies.starting import StartingTorque
+    from rotcyl.studies.sweep import Sweep
     from rotcyl.studies.tank.run import TankRun
 
 
@@ -394,6 +395,100 @@ def operating_map(
             workers=workers,
             tol=tol,
             max_cycles=max_cycles,
+            progress=bar,
+        )
+
+
+def sweep(
+    config: EngineConfig,
+    vary: Mapping[str, Sequence[float]] | None = None,
+    *,
+    metrics: Sequence[str],
+    sample: str | None = None,
+    n: int | None = None,
+    seed: int = 0,
+    designs: Mapping[str, ArrayLike] | str | Path | None = None,
+    pareto: Sequence[str] = (),
+    workers: int = 1,
+    journal: str | Path | None = None,
+    resume: bool = False,
+    progress: bool = False,
+) -> Sweep:
+    """Many designs of ``config``, each run by :func:`simulate` and reduced to ``metrics``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The base config.
+    vary : mapping of str to sequence of float, optional
+        Dotted keys (as ``--set``) to ``(low, high, n)`` for the full grid, or to
+        ``(low, high)`` with ``sample``.
+    metrics : sequence of str
+        Paths into each run's summary.json (``cycle.shaft_power``) or
+        ``signals.<column>.<mean|min|max|amplitude|frequency_hz>``.
+    sample : {"lhs", "sobol", "halton"}, optional
+        Draw ``n`` designs from the box of ``vary`` (scipy.stats.qmc, ``seed``).
+    n, seed : int
+        Sample size and seed.
+    designs : mapping or path, optional
+        The designs as columns ``{key: values}`` or a CSV file (a header of keys),
+        instead of ``vary``.
+    pareto : sequence of str
+        Two metrics whose Pareto front is drawn (``-M``: minimised).
+    workers : int
+        Processes for designs that run one by one [-]. Rigid configs varying only the
+        equation's parameters run through :func:`simulate_many` instead.
+    journal : path, optional
+        Append each finished row to this CSV file as it finishes; with ``resume``, read
+        it back and run only the designs it lacks.
+    progress : bool
+        A progress bar of the designs on stderr (only on a terminal).
+
+    Returns
+    -------
+    Sweep
+        ``to_pandas()`` one row per design (keys, metrics, status, reason), ``plot()``,
+        ``save(folder)``.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.2", "load.block_drive_torque=1"])
+    >>> table = rotcyl.sweep(
+    ...     cfg, {"mass.block_inertia": (1.0, 3.0, 3)}, metrics=["signals.omega_block.max"]
+    ... ).to_pandas()
+    >>> table["status"].tolist(), table["signals.omega_block.max"].round(4).tolist()
+    (['ok', 'ok', 'ok'], [20.0242, 20.0216, 20.0195])
+    """
+    from rotcyl.studies.design_space import from_table, grid, read_designs
+    from rotcyl.studies.design_space import sample as draw
+    from rotcyl.studies.sweep import run_sweep
+
+    given = [x is not None for x in (vary, designs)]
+    if sum(given) != 1:
+        raise ConfigError("sweep needs either vary or designs: allowed is exactly one of them")
+    if designs is not None:
+        if sample is not None:
+            raise ConfigError("sample is invalid with designs: allowed is one or the other")
+        space = (
+            read_designs(Path(designs)) if isinstance(designs, str | Path) else from_table(designs)
+        )
+    elif sample is not None:
+        if n is None:
+            raise ConfigError("sample needs n: allowed is an integer >= 1 designs")
+        space = draw(vary or {}, sample, n, seed)
+    else:
+        space = grid(vary or {})  # type: ignore[arg-type]
+    with progress_bar("sweep", float(len(space)), "designs", progress) as bar:
+        return run_sweep(
+            config,
+            space,
+            metrics,
+            simulate,
+            workers=workers,
+            journal=Path(journal) if journal is not None else None,
+            resume=resume,
+            pareto=pareto,
             progress=bar,
         )
 

@@ -179,6 +179,42 @@ def _cmd_map(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from rotcyl.cli.sweep_args import journal_path, parse_list, parse_vary
+
+    sampled = args.sample is not None
+    if args.designs is not None and (args.vary or sampled):
+        raise ConfigError("--designs is invalid with --vary or --sample: allowed is one of them")
+    if args.designs is None and not args.vary:
+        raise ConfigError("rotcyl sweep needs --vary KEY=LOW:HIGH[:N] (repeatable) or --designs")
+    if sampled and args.n is None:
+        raise ConfigError("--sample needs --n: allowed is an integer >= 1 designs")
+    vary = parse_vary(args.vary, sampled) if args.vary else None
+    metrics = parse_list(args.metrics, "--metrics")
+    pareto = parse_list(args.pareto, "--pareto", count=2)
+    config = _load(args)
+    journal = journal_path(args.out)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.sweep(
+            config,
+            vary,
+            metrics=metrics,
+            sample=args.sample,
+            n=args.n,
+            seed=args.seed,
+            designs=args.designs,
+            pareto=pareto,
+            workers=args.workers,
+            journal=journal,
+            resume=args.resume,
+            progress=not args.no_progress,
+        )
+        result.write_into(tmp)
+    journal.unlink(missing_ok=True)  # the sweep's own journal, now in the folder's table
+    print(f"{result.message}; written to {args.out}")
+    return 0
+
+
 def _cmd_flywheel(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
@@ -481,6 +517,42 @@ def build_parser() -> argparse.ArgumentParser:
         help="pressure of a chamber with both ports shut (default ambient)",
     )
     p.set_defaults(func=_cmd_starting_torque)
+
+    p = sub.add_parser(
+        "sweep",
+        help="many designs of a config: sweep.csv, sweep.parquet, summary.json, figures/",
+    )
+    _add_run_arguments(p)
+    p.add_argument(
+        "--vary",
+        action="append",
+        default=[],
+        metavar="KEY=LOW:HIGH[:N]",
+        help="a config key to vary: LOW:HIGH:N on the grid, LOW:HIGH with --sample (repeatable)",
+    )
+    p.add_argument("--sample", choices=["lhs", "sobol", "halton"], help="draw --n designs")
+    p.add_argument("--n", type=_positive_int("--n", 1, 10_000_000), help="designs to draw")
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample (default 0)")
+    p.add_argument("--designs", help="a CSV file of designs: a header of keys, one row each")
+    p.add_argument(
+        "--metrics",
+        required=True,
+        help="comma-separated summary.json paths, e.g. signals.omega_block.max,cycle.shaft_power",
+    )
+    p.add_argument("--pareto", help="two of the metrics for the Pareto figure (-M: minimised)")
+    p.add_argument(
+        "--workers",
+        type=_positive_int("--workers", 1, 512),
+        default=1,
+        help="processes for designs run one by one (default 1)",
+    )
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue an interrupted sweep into the same --out from its journal",
+    )
+    _add_progress_argument(p)
+    p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
