@@ -32,6 +32,8 @@ API_FUNCTIONS = (
     "simulate",
     "simulate_many",
     "sweep",
+    "sensitivity",
+    "optimize",
     "compare",
     "modes",
     "operating_map",

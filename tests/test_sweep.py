@@ -17,7 +17,7 @@ import rotcyl
 from helpers import run as run_cli
 from rotcyl.output.sweep_figures import pareto_front
 from rotcyl.studies.design_space import grid, sample
-from rotcyl.studies.sweep import read_journal
+from rotcyl.studies.sweep_journal import read_journal
 
 RIGID = ["simulation.t_end=0.5", "geometry.piston_com_offset=0.01", "load.block_drive_torque=0.3"]
 METRICS = ["signals.omega_block.max", "signals.omega_block.mean", "energy_balance_residual"]

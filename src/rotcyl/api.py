@@ -36,7 +36,9 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.flywheel import FlywheelStudy
     from rotcyl.studies.modes_study import ModesStudy
     from rotcyl.studies.opmap import OperatingMap
+    from rotcyl.studies.optimize import Optimum
     from rotcyl.studies.paper import PaperCase
+    from rotcyl.studies.sensitivity import Sensitivity
     from rotcyl.studies.starting import StartingTorque
     from rotcyl.studies.sweep import Sweep
     from rotcyl.studies.tank.run import TankRun
@@ -489,6 +491,148 @@ def sweep(
             journal=Path(journal) if journal is not None else None,
             resume=resume,
             pareto=pareto,
+            progress=bar,
+        )
+
+
+def sensitivity(
+    config: EngineConfig,
+    vary: Mapping[str, Sequence[float]],
+    metric: str,
+    *,
+    method: str = "sobol",
+    n: int = 256,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = False,
+) -> Sensitivity:
+    """Global sensitivity of one metric to config keys (SALib), each design run by :func:`simulate`.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The base config.
+    vary : mapping of str to (float, float)
+        ``{key: (low, high)}``, uniform ranges.
+    metric : str
+        A sweep metric path (see :func:`sweep`).
+    method : {"sobol", "morris"}
+        Sobol' first-order and total indices (Saltelli sampling, N (K + 2) designs, N a
+        power of 2) or Morris screening (N trajectories, N (K + 1) designs); both with
+        95 % bootstrap intervals.
+    n : int
+        N above.
+
+    Returns
+    -------
+    Sensitivity
+        ``to_pandas()`` one row per key; ``plot()``; ``save(folder)``.
+
+    Examples
+    --------
+    ``geometry.bore`` does not enter the rigid model's J, V or c: its indices are zero.
+
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.2", "load.block_drive_torque=1"])
+    >>> s = rotcyl.sensitivity(
+    ...     cfg,
+    ...     {"mass.block_inertia": (1.0, 3.0), "geometry.bore": (0.02, 0.04)},
+    ...     "signals.omega_block.mean",
+    ...     n=16,
+    ... )
+    >>> s.to_pandas().loc["geometry.bore", ["S1", "ST"]].tolist()
+    [0.0, 0.0]
+    """
+    from rotcyl.studies.sensitivity import run_sensitivity, samples
+
+    count = len(samples(vary, method, n, seed))
+    with progress_bar("sensitivity", float(count), "designs", progress) as bar:
+        return run_sensitivity(
+            config,
+            vary,
+            metric,
+            simulate,
+            method=method,
+            n=n,
+            seed=seed,
+            workers=workers,
+            progress=bar,
+        )
+
+
+def optimize(
+    config: EngineConfig,
+    vary: Mapping[str, Sequence[float]],
+    objective: str,
+    *,
+    constraints: Sequence[str] = (),
+    popsize: int = 10,
+    maxiter: int = 40,
+    tol: float = 1e-6,
+    seed: int = 0,
+    workers: int = 1,
+    progress: bool = False,
+) -> Optimum:
+    """The design within ``vary`` that optimises ``objective`` under ``constraints``.
+
+    Differential evolution (scipy), one generation per sweep, constraints as an exact
+    penalty (:mod:`rotcyl.studies.optimize`).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The base config.
+    vary : mapping of str to (float, float)
+        ``{key: (low, high)}``, the box.
+    objective : str
+        ``"max:METRIC"`` or ``"min:METRIC"`` (a sweep metric path).
+    constraints : sequence of str
+        ``"METRIC>=X"`` or ``"METRIC<=X"``.
+    popsize, maxiter, tol, seed
+        scipy's differential evolution settings (population per key, generations,
+        relative convergence tolerance, seed).
+
+    Returns
+    -------
+    Optimum
+        ``best`` and ``best_config`` (what ``best.toml`` holds), ``to_pandas()`` the
+        history, ``plot()``, ``save(folder)``.
+
+    Examples
+    --------
+    The output-2 inertia that lets a 2 N m drive torque raise the speed from 20 rad/s to
+    at most 20.2 rad/s in 1 s: J = 2 N m x 1 s / 0.2 rad/s = 10 kg m^2 in all.
+
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset(
+    ...     "paper",
+    ...     ["environment.gravity=0", "simulation.t_end=1", "load.block_drive_torque=2"],
+    ... )
+    >>> opt = rotcyl.optimize(
+    ...     cfg,
+    ...     {"mass.output2_inertia": (0.1, 20.0)},
+    ...     "max:signals.omega_block.max",
+    ...     constraints=["signals.omega_block.max<=20.2"],
+    ...     tol=1e-8,
+    ...     maxiter=100,
+    ... )
+    >>> round(opt.best["mass.output2_inertia"], 4), round(opt.best_metrics["signals.omega_block.max"], 5)
+    (2.7472, 20.2)
+    """
+    from rotcyl.studies.optimize import run_optimize
+
+    with progress_bar("optimize", float(maxiter + 1), "generations", progress) as bar:
+        return run_optimize(
+            config,
+            vary,
+            objective,
+            simulate,
+            constraints=constraints,
+            popsize=popsize,
+            maxiter=maxiter,
+            tol=tol,
+            seed=seed,
+            workers=workers,
             progress=bar,
         )
 

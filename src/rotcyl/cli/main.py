@@ -215,6 +215,54 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sensitivity(args: argparse.Namespace) -> int:
+    from rotcyl.cli.sweep_args import parse_vary
+
+    vary = parse_vary(args.vary, sampled=True)
+    if not vary:
+        raise ConfigError("rotcyl sensitivity needs --vary KEY=LOW:HIGH (repeatable)")
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.sensitivity(
+            config,
+            vary,
+            args.metric,
+            method=args.method,
+            n=args.n,
+            seed=args.seed,
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+        result.write_into(tmp)
+    print(f"{result.message}; written to {args.out}")
+    return 0
+
+
+def _cmd_optimize(args: argparse.Namespace) -> int:
+    from rotcyl.cli.sweep_args import parse_vary
+
+    vary = parse_vary(args.vary, sampled=True)
+    if not vary:
+        raise ConfigError("rotcyl optimize needs --vary KEY=LOW:HIGH (repeatable)")
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.optimize(
+            config,
+            vary,
+            args.objective,
+            constraints=args.constraint,
+            popsize=args.popsize,
+            maxiter=args.maxiter,
+            tol=args.tol,
+            seed=args.seed,
+            workers=args.workers,
+            progress=not args.no_progress,
+        )
+        result.write_into(tmp)
+    print(f"{result.message}; written to {args.out}")
+    return 0
+
+
 def _cmd_flywheel(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
@@ -553,6 +601,51 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_progress_argument(p)
     p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser(
+        "sensitivity",
+        help="Sobol' or Morris indices of one metric: sensitivity.csv, samples.csv, figures/",
+    )
+    _add_run_arguments(p)
+    p.add_argument(
+        "--vary", action="append", default=[], metavar="KEY=LOW:HIGH", help="a range (repeatable)"
+    )
+    p.add_argument("--metric", required=True, help="a summary.json path, e.g. cycle.shaft_power")
+    p.add_argument("--method", choices=["sobol", "morris"], default="sobol")
+    p.add_argument(
+        "--n",
+        type=_positive_int("--n", 2, 1_000_000),
+        default=256,
+        help="Sobol': base sample (a power of 2; N (K + 2) designs); Morris: trajectories",
+    )
+    p.add_argument("--seed", type=int, default=0, help="seed of the sample (default 0)")
+    p.add_argument("--workers", type=_positive_int("--workers", 1, 512), default=1)
+    _add_progress_argument(p)
+    p.set_defaults(func=_cmd_sensitivity)
+
+    p = sub.add_parser(
+        "optimize",
+        help="the design that optimises a metric under constraints: best.toml, history.csv",
+    )
+    _add_run_arguments(p)
+    p.add_argument(
+        "--vary", action="append", default=[], metavar="KEY=LOW:HIGH", help="a bound (repeatable)"
+    )
+    p.add_argument("--objective", required=True, help="max:METRIC or min:METRIC")
+    p.add_argument(
+        "--constraint",
+        action="append",
+        default=[],
+        metavar="METRIC>=X",
+        help="METRIC>=X or METRIC<=X (repeatable)",
+    )
+    p.add_argument("--popsize", type=_positive_int("--popsize", 2, 1000), default=10)
+    p.add_argument("--maxiter", type=_positive_int("--maxiter", 1, 100_000), default=40)
+    p.add_argument("--tol", type=_bounded_float("--tol", 1e-15, 1.0), default=1e-6)
+    p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
+    p.add_argument("--workers", type=_positive_int("--workers", 1, 512), default=1)
+    _add_progress_argument(p)
+    p.set_defaults(func=_cmd_optimize)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)

@@ -8,28 +8,24 @@ Execution (chosen here, reported in the result):
 * ``pool``: any other config runs design by design through the ``run`` callable handed in
   (``rotcyl.simulate``), in a process pool of ``workers`` (one process: in this one).
 
-Metrics are dotted paths into the run's ``summary.json`` (``cycle.shaft_power``,
-``energy_balance_residual``, ``solver.nfev``) or ``signals.<column>.<statistic>``
-(statistics ``mean``, ``min``, ``max``, ``amplitude``, ``frequency_hz``), which is computed
-from the column alone, without the whole summary. A path is checked on the first design
-that runs: one that does not name a number is refused with the paths that do.
+Metrics (:mod:`rotcyl.studies.sweep_metrics`) are dotted paths into the run's
+``summary.json`` (``cycle.shaft_power``, ``energy_balance_residual``) or
+``signals.<column>.<statistic>``. A path is checked on the first design that runs: one
+that does not name a number is refused with the paths that do.
 
-Journal. With ``journal``, every finished design's row is appended to that CSV file and
-flushed to disk as it finishes (whole rows only; the first line carries a fingerprint of
-the config, the designs and the metrics). ``resume=True`` reads it back and runs only the
-designs it lacks; the final table is the same as an uninterrupted sweep's. A design that
+Journal (:mod:`rotcyl.studies.sweep_journal`). With ``journal``, every finished design's
+row is appended to that CSV file as it finishes; ``resume=True`` reads it back and runs
+only the designs it lacks; the final table is the same as an uninterrupted sweep's. A design that
 fails gets status ``failed`` and its one-line reason; the sweep goes on.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
 import multiprocessing
 import os
 import time
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -39,98 +35,18 @@ import numpy as np
 from rotcyl.config_text import ConfigError
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
-from rotcyl.results import Run, Saveable, SimulationResult, dominant_frequency, summary
+from rotcyl.results import Run, Saveable
 from rotcyl.rigid.batch import CHUNK, VARIABLE_INITIAL, VARIABLE_SECTIONS, simulate_batch
 from rotcyl.studies.design_space import DesignSpace
+from rotcyl.studies.sweep_journal import Journal, fingerprint, read_journal, row_text
+from rotcyl.studies.sweep_metrics import metric_values
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 RunFn = Callable[[EngineConfig], Run]
-STATISTICS = ("mean", "min", "max", "amplitude", "frequency_hz")
 #: Columns after the keys and the metrics in every row.
 TAIL = ("status", "reason")
-JOURNAL_MAGIC = "# rotcyl sweep journal"
-
-
-# --------------------------------------------------------------------------- metrics
-
-
-def _signal(result: SimulationResult, column: str, stat: str) -> float:
-    x = result.columns[column]
-    if stat == "mean":
-        return float(np.mean(x))
-    if stat == "min":
-        return float(np.min(x))
-    if stat == "max":
-        return float(np.max(x))
-    if stat == "amplitude":
-        return float(0.5 * np.ptp(x))
-    return dominant_frequency(result.t, x)
-
-
-def _walk(doc: Any, path: str) -> Any:
-    node = doc
-    for part in path.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            return None
-        node = node[part]
-    return node
-
-
-def _numeric_paths(doc: Any, prefix: str = "") -> list[str]:
-    out: list[str] = []
-    if isinstance(doc, Mapping):
-        for k, v in doc.items():
-            if k == "parameters":
-                continue
-            out += _numeric_paths(v, f"{prefix}{k}.")
-    elif isinstance(doc, int | float) and not isinstance(doc, bool):
-        out.append(prefix.rstrip("."))
-    return out
-
-
-def metric_values(
-    result: SimulationResult, metrics: Sequence[str], doc: Mapping[str, Any] | None = None
-) -> list[float]:
-    """The metrics of one run, in order (see the module docstring for the paths).
-
-    Parameters
-    ----------
-    result : SimulationResult
-        The run's columns.
-    metrics : sequence of str
-        Metric paths.
-    doc : mapping, optional
-        The run's summary document; built (about 70 ms) only when a path needs it.
-
-    Raises
-    ------
-    ConfigError
-        A path that names no number of this run (the valid paths listed, shortened).
-    """
-    values: list[float] = []
-    for path in metrics:
-        parts = path.split(".")
-        if len(parts) == 3 and parts[0] == "signals" and parts[1] in result.columns:
-            if parts[2] not in STATISTICS:
-                raise ConfigError(
-                    f"metric {path!r} is invalid: allowed statistics are {', '.join(STATISTICS)}"
-                )
-            values.append(_signal(result, parts[1], parts[2]))
-            continue
-        if doc is None:
-            doc = summary(result)
-        value = _walk(doc, path)
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            known = _numeric_paths(doc)
-            shown = ", ".join(p for p in known if not p.startswith("signals."))
-            raise ConfigError(
-                f"metric {path!r} is not a number of this run: allowed are "
-                f"signals.<column>.<{'|'.join(STATISTICS)}> and {shown}"
-            )
-        values.append(float(value))
-    return values
 
 
 # --------------------------------------------------------------------------- the result
@@ -263,92 +179,11 @@ class Sweep(Saveable):
         write_sweep_figures(self, folder / "figures")
 
 
-def _row_text(
-    i: int, design: Sequence[float], metrics: Sequence[float], status: str, reason: str
-) -> str:
-    """One whole row; the reason is always quoted, CSV style (``"`` doubled)."""
-    fields = [str(i), *map(repr, map(float, design)), *map(repr, map(float, metrics)), status]
-    quoted = '"' + reason.replace("\n", " ").replace('"', '""') + '"'
-    return ",".join(fields) + "," + quoted + "\n"
-
-
 def table_pieces(sweep: Sweep) -> Iterable[str]:
     """sweep.csv in pieces: the header, then one row per design (reason quoted)."""
     yield ",".join(sweep.columns) + "\n"
     for i in range(len(sweep)):
-        yield _row_text(i, sweep.space.values[i], sweep.values[i], sweep.status[i], sweep.reason[i])
-
-
-# --------------------------------------------------------------------------- the journal
-
-
-def fingerprint(config: EngineConfig, space: DesignSpace, metrics: Sequence[str]) -> str:
-    """Hash of what decides the sweep's rows (the config, the designs, the metrics)."""
-    digest = hashlib.sha256()
-    digest.update(json.dumps(config.to_dict(), sort_keys=True, default=str).encode())
-    digest.update(json.dumps(list(space.keys)).encode())
-    digest.update(np.ascontiguousarray(space.values).tobytes())
-    digest.update(json.dumps(list(metrics)).encode())
-    return digest.hexdigest()[:32]
-
-
-def read_journal(
-    path: Path, print_: str, space: DesignSpace, metrics: Sequence[str]
-) -> dict[int, tuple[list[float], str, str]]:
-    """The finished rows of a journal: ``{design: (metrics, status, reason)}``.
-
-    Raises
-    ------
-    ConfigError
-        A file that is not this sweep's journal (another sweep, or not a journal at all).
-    """
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines(keepends=True)
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"sweep journal {path} cannot be read ({type(exc).__name__})") from None
-    if not lines or not lines[0].startswith(JOURNAL_MAGIC):
-        raise ConfigError(f"{path} is not a rotcyl sweep journal: it is left alone")
-    if lines[0].split()[-1] != print_:
-        raise ConfigError(
-            f"sweep journal {path} belongs to another sweep (config, designs or metrics "
-            "differ): allowed is resuming the same sweep"
-        )
-    done: dict[int, tuple[list[float], str, str]] = {}
-    k, m = len(space.keys), len(metrics)
-    for line in lines[2:]:
-        if not line.endswith("\n"):
-            break  # a row cut short by a kill: run that design again
-        head, _, reason = line.rstrip("\n").partition(',"')
-        parts = head.split(",")
-        if len(parts) != 1 + k + m + 1:
-            break
-        i = int(parts[0])
-        why = reason[:-1].replace('""', '"')  # the closing quote, then CSV's doubling
-        done[i] = ([float(v) for v in parts[1 + k : 1 + k + m]], parts[-1], why)
-    return done
-
-
-class _Journal:
-    """Appends whole rows to the journal and flushes each batch to disk."""
-
-    def __init__(self, path: Path | None, header: str, print_: str, fresh: bool) -> None:
-        self.fh = None
-        if path is None:
-            return
-        if fresh:
-            with open(path, "x", encoding="utf-8") as fh:  # never replaces a file
-                fh.write(f"{JOURNAL_MAGIC} {print_}\n{header}")
-        self.fh = open(path, "a", encoding="utf-8")  # noqa: SIM115 - closed in close()
-
-    def write(self, rows: Iterable[str]) -> None:
-        if self.fh is not None:
-            self.fh.writelines(rows)
-            self.fh.flush()
-            os.fsync(self.fh.fileno())
-
-    def close(self) -> None:
-        if self.fh is not None:
-            self.fh.close()
+        yield row_text(i, sweep.space.values[i], sweep.values[i], sweep.status[i], sweep.reason[i])
 
 
 # --------------------------------------------------------------------------- running
@@ -427,7 +262,7 @@ def run_sweep(
     todo = [i for i in range(n) if i not in done]
     start = time.perf_counter()
     execution = "batch" if batchable(config, space.keys) else "pool"
-    book = _Journal(journal, header, print_, fresh=not done and not (journal and journal.exists()))
+    book = Journal(journal, header, print_, fresh=not done and not (journal and journal.exists()))
     try:
         if todo:
             if execution == "batch":
@@ -465,7 +300,7 @@ def _run_batches(
     metrics: tuple[str, ...],
     todo: list[int],
     done: dict[int, tuple[list[float], str, str]],
-    book: _Journal,
+    book: Journal,
     progress: ProgressFn | None,
 ) -> None:
     for lo in range(0, len(todo), CHUNK):
@@ -476,7 +311,7 @@ def _run_batches(
         for j, i in enumerate(part):
             vals = metric_values(batch.result(j), metrics)
             done[i] = (vals, "ok", "")
-            rows.append(_row_text(i, space.values[i], vals, "ok", ""))
+            rows.append(row_text(i, space.values[i], vals, "ok", ""))
         book.write(rows)
         if progress is not None:
             progress((lo + len(part)) / len(todo))
@@ -501,7 +336,7 @@ def _run_pool(
     run: RunFn,
     todo: list[int],
     done: dict[int, tuple[list[float], str, str]],
-    book: _Journal,
+    book: Journal,
     workers: int,
     progress: ProgressFn | None,
 ) -> None:
@@ -551,9 +386,9 @@ def _record(
     row: tuple[int, list[float], str, str],
     space: DesignSpace,
     done: dict[int, tuple[list[float], str, str]],
-    book: _Journal,
+    book: Journal,
 ) -> None:
     i, vals, st, why = row
     done[i] = (vals, st, why)
-    book.write([_row_text(i, space.values[i], vals, st, why)])
+    book.write([row_text(i, space.values[i], vals, st, why)])
 
