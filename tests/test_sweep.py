@@ -184,3 +184,29 @@ def test_cli_writes_the_table_and_figures(tmp_path: Path, capsys: pytest.Capture
     np.testing.assert_array_equal(csv_table["mass.piston_mass"], parquet["mass.piston_mass"])
     for name in ("main_effects.png", "scatter_matrix.png", "pareto.png"):
         assert (folder / "figures" / name).stat().st_size > 1000
+
+
+def test_dask_cluster_gives_the_local_table() -> None:
+    """A LocalCluster of 2 worker processes, reached by its address, for both paths."""
+    distributed = pytest.importorskip("distributed")
+    rigid = rotcyl.preset("paper", RIGID)
+    elastic = rotcyl.preset("paper", ["simulation.t_end=0.1", 'simulation.model="elastic"'])
+    vary = {"load.block_drive_torque": (0.0, 1.0, 5)}
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster:
+        for cfg in (rigid, elastic):
+            local = rotcyl.sweep(cfg, vary, metrics=METRICS[:2])
+            remote = rotcyl.sweep(cfg, vary, metrics=METRICS[:2], scheduler=cluster.scheduler_address)
+            assert remote.execution == f"{local.execution} on dask"
+            pd.testing.assert_frame_equal(remote.to_pandas(), local.to_pandas())
+
+
+def test_bad_scheduler_is_refused() -> None:
+    with pytest.raises(rotcyl.ConfigError, match="allowed are 'local' or an address"):
+        rotcyl.sweep(
+            rotcyl.preset("paper", ["simulation.t_end=0.1"]),
+            {"mass.piston_mass": (1.0, 2.0, 2)},
+            metrics=METRICS[:1],
+            scheduler="nowhere",
+        )

@@ -414,6 +414,7 @@ def sweep(
     workers: int = 1,
     journal: str | Path | None = None,
     resume: bool = False,
+    scheduler: str | None = None,
     progress: bool = False,
 ) -> Sweep:
     """Many designs of ``config``, each run by :func:`simulate` and reduced to ``metrics``.
@@ -443,6 +444,9 @@ def sweep(
     journal : path, optional
         Append each finished row to this CSV file as it finishes; with ``resume``, read
         it back and run only the designs it lacks.
+    scheduler : str, optional
+        Run on a Dask distributed cluster: ``"local"`` (a LocalCluster of ``workers``
+        processes) or ``"tcp://HOST:PORT"``; the table is the same as a local run's.
     progress : bool
         A progress bar of the designs on stderr (only on a terminal).
 
@@ -491,6 +495,7 @@ def sweep(
             journal=Path(journal) if journal is not None else None,
             resume=resume,
             pareto=pareto,
+            scheduler=scheduler,
             progress=bar,
         )
 

@@ -207,6 +207,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             workers=args.workers,
             journal=journal,
             resume=args.resume,
+            scheduler=args.scheduler,
             progress=not args.no_progress,
         )
         result.write_into(tmp)
@@ -598,6 +599,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--resume",
         action="store_true",
         help="continue an interrupted sweep into the same --out from its journal",
+    )
+    p.add_argument(
+        "--scheduler",
+        "--dask",
+        dest="scheduler",
+        metavar="ADDRESS",
+        help="run on Dask: 'local' (a LocalCluster of --workers processes) or tcp://HOST:PORT",
     )
     _add_progress_argument(p)
     p.set_defaults(func=_cmd_sweep)

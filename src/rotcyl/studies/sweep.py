@@ -71,7 +71,7 @@ class Sweep(Saveable):
     reason : tuple of str
         Why a design failed ('' when it did not).
     execution : str
-        ``batch`` or ``pool``.
+        ``batch`` or ``pool`` (``... on dask`` on a Dask cluster).
     workers : int
         Processes used.
     wall_time : float
@@ -94,6 +94,7 @@ class Sweep(Saveable):
     wall_time: float
     resumed: int = 0
     pareto: tuple[str, ...] = field(default=())
+    scheduler: str | None = None
 
     def __len__(self) -> int:
         return len(self.space)
@@ -137,6 +138,7 @@ class Sweep(Saveable):
             "counts": self.counts(),
             "metric_ranges": stats,
             "execution": self.execution,
+            "scheduler": self.scheduler,
             "workers": self.workers,
             "wall_time_s": self.wall_time,
             "resumed_designs": self.resumed,
@@ -210,6 +212,7 @@ def run_sweep(
     journal: Path | None = None,
     resume: bool = False,
     pareto: Sequence[str] = (),
+    scheduler: str | None = None,
     progress: ProgressFn | None = None,
 ) -> Sweep:
     """Run every design of ``space`` on ``config`` and reduce each run to ``metrics``.
@@ -232,6 +235,10 @@ def run_sweep(
         Read ``journal`` back and run only the designs it lacks.
     pareto : sequence of str
         Two metrics for the Pareto figure (``-`` prefix: minimised).
+    scheduler : str, optional
+        Run on a Dask distributed cluster: ``"local"`` (a LocalCluster of ``workers``
+        processes) or a scheduler address ``"tcp://host:port"``
+        (:mod:`rotcyl.studies.sweep_dask`).
     progress : callable, optional
         Handed the fraction of designs done [-].
 
@@ -264,7 +271,14 @@ def run_sweep(
     execution = "batch" if batchable(config, space.keys) else "pool"
     book = Journal(journal, header, print_, fresh=not done and not (journal and journal.exists()))
     try:
-        if todo:
+        if todo and scheduler is not None:
+            from rotcyl.studies.sweep_dask import run_on_dask
+
+            tasks = [(config, space.design(i), metrics, run, i) for i in todo]
+            for row in run_on_dask(config, space, metrics, tasks, execution, scheduler, workers, progress):
+                _record(row, space, done, book)
+            execution = f"{execution} on dask"
+        elif todo:
             if execution == "batch":
                 _run_batches(config, space, metrics, todo, done, book, progress)
             else:
@@ -288,6 +302,7 @@ def run_sweep(
         reason=tuple(reason),
         execution=execution,
         workers=1 if execution == "batch" else min(workers, max(len(todo), 1)),
+        scheduler=scheduler,
         wall_time=wall,
         resumed=n - len(todo),
         pareto=tuple(pareto),
@@ -305,16 +320,30 @@ def _run_batches(
 ) -> None:
     for lo in range(0, len(todo), CHUNK):
         part = todo[lo : lo + CHUNK]
-        values = {k: space.values[part, j] for j, k in enumerate(space.keys)}
-        batch = simulate_batch(config, values, chunk=CHUNK)
-        rows = []
-        for j, i in enumerate(part):
-            vals = metric_values(batch.result(j), metrics)
-            done[i] = (vals, "ok", "")
-            rows.append(row_text(i, space.values[i], vals, "ok", ""))
-        book.write(rows)
+        for row in batch_chunk(config, space.keys, space.values[part], metrics, part):
+            done[row[0]] = row[1:]
+        book.write(row_text(i, space.values[i], *done[i]) for i in part)
         if progress is not None:
             progress((lo + len(part)) / len(todo))
+
+
+def batch_chunk(
+    config: EngineConfig,
+    keys: Sequence[str],
+    values: np.ndarray,
+    metrics: tuple[str, ...],
+    indices: Sequence[int],
+) -> list[tuple[int, list[float], str, str]]:
+    """Rows of designs ``values[j]`` (design numbers ``indices``) by the batched kernel."""
+    batch = simulate_batch(config, {k: values[:, j] for j, k in enumerate(keys)}, chunk=CHUNK)
+    return [(i, metric_values(batch.result(j), metrics), "ok", "") for j, i in enumerate(indices)]
+
+
+def design_chunk(
+    tasks: Sequence[tuple[EngineConfig, dict[str, float], tuple[str, ...], RunFn, int]],
+) -> list[tuple[int, list[float], str, str]]:
+    """Rows of designs run one by one (a Dask task holds several)."""
+    return [_design_row(task) for task in tasks]
 
 
 def _design_row(
