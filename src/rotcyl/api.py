@@ -401,6 +401,40 @@ def operating_map(
         )
 
 
+def steady_cycle_run(config: EngineConfig, speed: float) -> Run:
+    """The cyclic steady state at the block speed ``speed`` [rad/s], as a sweep's run.
+
+    ``summary["cycle"]`` holds the last revolution's metrics (as ``rotcyl simulate``'s),
+    with ``converged`` and ``cycles``; the columns are that revolution's.
+    """
+    from rotcyl.coupled.cycle import steady_cycle
+
+    _require_drive(config, "the steady-cycle study")
+    _require_rigid(config, "the steady-cycle study")
+    steady = steady_cycle(config.constant_supply(), speed)
+    cycle = {
+        **steady.metrics.to_dict(),
+        "converged": steady.converged,
+        "cycles": steady.cycles,
+    }
+    return Run(steady.result, {"cycle": cycle}, Outcome())
+
+
+def _study(study: str, speed: float | None) -> Any:
+    """The run of each design: :func:`simulate`, or the steady cycle at ``speed``."""
+    import functools
+
+    if study == "simulate":
+        if speed is not None:
+            raise ConfigError("speed is invalid with study 'simulate': allowed with 'steady-cycle'")
+        return simulate
+    if study == "steady-cycle":
+        if speed is None or not speed > 0:
+            raise ConfigError(f"study 'steady-cycle' needs speed > 0 [rad/s]: got {speed!r}")
+        return functools.partial(steady_cycle_run, speed=float(speed))
+    raise ConfigError(f"study {study!r} is invalid: allowed are 'simulate' and 'steady-cycle'")
+
+
 def sweep(
     config: EngineConfig,
     vary: Mapping[str, Sequence[float]] | None = None,
@@ -415,6 +449,8 @@ def sweep(
     journal: str | Path | None = None,
     resume: bool = False,
     scheduler: str | None = None,
+    study: str = "simulate",
+    speed: float | None = None,
     progress: bool = False,
 ) -> Sweep:
     """Many designs of ``config``, each run by :func:`simulate` and reduced to ``metrics``.
@@ -447,6 +483,10 @@ def sweep(
     scheduler : str, optional
         Run on a Dask distributed cluster: ``"local"`` (a LocalCluster of ``workers``
         processes) or ``"tcp://HOST:PORT"``; the table is the same as a local run's.
+    study : {"simulate", "steady-cycle"}
+        What runs for each design: :func:`simulate`, or (compressed air, rigid model) the
+        cyclic steady state at the block speed ``speed`` [rad/s], whose metrics are
+        ``cycle.*`` (``cycle.shaft_power``, ``cycle.exergy_efficiency``, ...).
     progress : bool
         A progress bar of the designs on stderr (only on a terminal).
 
@@ -490,7 +530,7 @@ def sweep(
             config,
             space,
             metrics,
-            simulate,
+            _study(study, speed),
             workers=workers,
             journal=Path(journal) if journal is not None else None,
             resume=resume,
@@ -509,6 +549,8 @@ def sensitivity(
     n: int = 256,
     seed: int = 0,
     workers: int = 1,
+    study: str = "simulate",
+    speed: float | None = None,
     progress: bool = False,
 ) -> Sensitivity:
     """Global sensitivity of one metric to config keys (SALib), each design run by :func:`simulate`.
@@ -527,6 +569,8 @@ def sensitivity(
         95 % bootstrap intervals.
     n : int
         N above.
+    study, speed
+        What runs for each design, as in :func:`sweep`.
 
     Returns
     -------
@@ -556,7 +600,7 @@ def sensitivity(
             config,
             vary,
             metric,
-            simulate,
+            _study(study, speed),
             method=method,
             n=n,
             seed=seed,
@@ -576,6 +620,8 @@ def optimize(
     tol: float = 1e-6,
     seed: int = 0,
     workers: int = 1,
+    study: str = "simulate",
+    speed: float | None = None,
     progress: bool = False,
 ) -> Optimum:
     """The design within ``vary`` that optimises ``objective`` under ``constraints``.
@@ -596,6 +642,8 @@ def optimize(
     popsize, maxiter, tol, seed
         scipy's differential evolution settings (population per key, generations,
         relative convergence tolerance, seed).
+    study, speed
+        What runs for each design, as in :func:`sweep`.
 
     Returns
     -------
@@ -631,7 +679,7 @@ def optimize(
             config,
             vary,
             objective,
-            simulate,
+            _study(study, speed),
             constraints=constraints,
             popsize=popsize,
             maxiter=maxiter,

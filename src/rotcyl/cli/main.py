@@ -208,6 +208,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             journal=journal,
             resume=args.resume,
             scheduler=args.scheduler,
+            study=args.study,
+            speed=args.speed,
             progress=not args.no_progress,
         )
         result.write_into(tmp)
@@ -232,6 +234,8 @@ def _cmd_sensitivity(args: argparse.Namespace) -> int:
             n=args.n,
             seed=args.seed,
             workers=args.workers,
+            study=args.study,
+            speed=args.speed,
             progress=not args.no_progress,
         )
         result.write_into(tmp)
@@ -257,6 +261,8 @@ def _cmd_optimize(args: argparse.Namespace) -> int:
             tol=args.tol,
             seed=args.seed,
             workers=args.workers,
+            study=args.study,
+            speed=args.speed,
             progress=not args.no_progress,
         )
         result.write_into(tmp)
@@ -370,6 +376,19 @@ def _add_out_arguments(p: argparse.ArgumentParser) -> None:
         "--overwrite",
         action="store_true",
         help="replace an earlier rotcyl output in --out (never a folder with other files)",
+    )
+
+
+def _add_study_arguments(p: argparse.ArgumentParser) -> None:
+    """--study and --speed of the design studies (sweep, sensitivity, optimize)."""
+    p.add_argument(
+        "--study",
+        choices=["simulate", "steady-cycle"],
+        default="simulate",
+        help="each design: a simulate run, or the steady cycle at --speed (air, rigid model)",
+    )
+    p.add_argument(
+        "--speed", type=float, help="block speed of the steady-cycle study [rad/s]"
     )
 
 
@@ -608,6 +627,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="run on Dask: 'local' (a LocalCluster of --workers processes) or tcp://HOST:PORT",
     )
     _add_progress_argument(p)
+    _add_study_arguments(p)
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser(
@@ -629,6 +649,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the sample (default 0)")
     p.add_argument("--workers", type=_positive_int("--workers", 1, 512), default=1)
     _add_progress_argument(p)
+    _add_study_arguments(p)
     p.set_defaults(func=_cmd_sensitivity)
 
     p = sub.add_parser(
@@ -653,6 +674,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="seed of the optimiser (default 0)")
     p.add_argument("--workers", type=_positive_int("--workers", 1, 512), default=1)
     _add_progress_argument(p)
+    _add_study_arguments(p)
     p.set_defaults(func=_cmd_optimize)
 
     p = sub.add_parser("presets", help="list the shipped presets")

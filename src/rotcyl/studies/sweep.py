@@ -283,6 +283,10 @@ def run_sweep(
                 _run_batches(config, space, metrics, todo, done, book, progress)
             else:
                 _run_pool(config, space, metrics, run, todo, done, book, workers, progress)
+    except ConfigError:
+        book.close()
+        book.discard_if_empty()  # nothing ran: no interrupted sweep to resume
+        raise
     finally:
         book.close()
     wall = time.perf_counter() - start

@@ -83,6 +83,7 @@ class Journal:
 
     def __init__(self, path: Path | None, header: str, print_: str, fresh: bool) -> None:
         self.fh = None
+        self.path, self.fresh, self.rows = path, fresh, 0
         if path is None:
             return
         if fresh:
@@ -92,10 +93,17 @@ class Journal:
 
     def write(self, rows: Iterable[str]) -> None:
         if self.fh is not None:
+            rows = list(rows)
             self.fh.writelines(rows)
+            self.rows += len(rows)
             self.fh.flush()
             os.fsync(self.fh.fileno())
 
     def close(self) -> None:
         if self.fh is not None:
             self.fh.close()
+
+    def discard_if_empty(self) -> None:
+        """Remove the journal this sweep created when it holds no row (a user error)."""
+        if self.path is not None and self.fresh and self.rows == 0:
+            self.path.unlink(missing_ok=True)

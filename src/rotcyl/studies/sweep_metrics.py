@@ -48,7 +48,7 @@ def _numeric_paths(doc: Any, prefix: str = "") -> list[str]:
             if k == "parameters":
                 continue
             out += _numeric_paths(v, f"{prefix}{k}.")
-    elif isinstance(doc, int | float) and not isinstance(doc, bool):
+    elif isinstance(doc, int | float):
         out.append(prefix.rstrip("."))
     return out
 
@@ -85,7 +85,7 @@ def metric_values(
         if doc is None:
             doc = summary(result)
         value = _walk(doc, path)
-        if isinstance(value, bool) or not isinstance(value, int | float):
+        if not isinstance(value, int | float):  # a bool counts: True 1, False 0
             known = _numeric_paths(doc)
             shown = ", ".join(p for p in known if not p.startswith("signals."))
             raise ConfigError(
