@@ -69,7 +69,7 @@ class Progress:
                 if unit == "%"
                 else "{desc}: {percentage:3.0f}%|{bar}| {n:.4g}/{total:.4g} "
                 + unit
-                + " [{elapsed}<{remaining}]"
+                + " [{elapsed}<{remaining}, {rate_fmt}]"
             ),
             dynamic_ncols=True,
             leave=True,
