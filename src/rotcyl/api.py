@@ -12,7 +12,7 @@ Which model runs is decided here, once, from the config: ``[pneumatics]`` presen
 the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``elastic``;
 ``mbs`` with air is refused), otherwise ``simulation.model`` itself.
 
-Longer than 400 lines: about 100 of them are the Examples of the ten public functions,
+Longer than 400 lines: about 100 of them are the Examples of the eleven public functions,
 which ``tests/test_doctests.py`` runs; without its docstrings the module holds under 200
 lines of code.
 """
@@ -29,6 +29,7 @@ from rotcyl.progress import ProgressFn, progress_bar
 from rotcyl.results import Outcome, Run, SimulationResult, summary
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
+    from rotcyl.app.page import AppPage
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
     from rotcyl.studies.modes_study import ModesStudy
@@ -471,3 +472,49 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+# --------------------------------------------------------------------------- the page
+
+
+def app_page(config: EngineConfig | str = "paper") -> AppPage:
+    """The interactive page of ``rotcyl app``: sliders in, live figures out.
+
+    Parameters
+    ----------
+    config : EngineConfig or str
+        The base config shown first: a shipped preset's name, or a config (named
+        ``config`` in the page's dropdown). The dropdown offers the shipped presets too.
+
+    Returns
+    -------
+    AppPage
+        ``.serve(host="127.0.0.1", port=8050)`` runs it until interrupted; ``.dash`` is the
+        Dash app (a WSGI app in ``.dash.server``); ``.view(base, positions)`` computes
+        what the page shows for slider positions.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset name.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> page = rotcyl.app_page("paper")
+    >>> page.names
+    ['paper', 'pneumobil', 'shop-air', 'steel']
+    >>> view = page.view("paper", {"initial.omega_block": 30.0})
+    >>> view.config.simulation.t_end == 2 * (2 * 3.141592653589793) / 30.0
+    True
+    >>> round(view.numbers["omega_mean"], 3), view.run.model
+    (30.0, 'rigid')
+    """
+    from rotcyl.app.page import AppPage as _AppPage
+    from rotcyl.parameters import preset_names
+
+    if isinstance(config, str):
+        first = {config: preset_config(config)}
+    else:
+        first = {"config": config}
+    return _AppPage(first, presets=preset_names())

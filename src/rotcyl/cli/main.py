@@ -238,6 +238,23 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_app(args: argparse.Namespace) -> int:
+    config = _load(args)
+    page = api.app_page(config if args.config not in preset_names() or args.set else args.config)
+
+    def ready(url: str) -> None:
+        print(f"rotcyl app: serving {url} (Ctrl-C stops it)", flush=True)
+
+    try:
+        page.serve(host=args.host, port=args.port, ready=ready)
+    except OSError as exc:
+        raise ConfigError(
+            f"--port {args.port} on --host {args.host} cannot be served ({exc.strerror or exc}): "
+            "allowed is a free port, or 0 for any free one"
+        ) from None
+    return 0
+
+
 def _cmd_presets(_args: argparse.Namespace) -> int:
     for name in preset_names():
         first = preset_text(name).splitlines()[0].lstrip("# ").strip()
@@ -481,6 +498,35 @@ def build_parser() -> argparse.ArgumentParser:
         help="pressure of a chamber with both ports shut (default ambient)",
     )
     p.set_defaults(func=_cmd_starting_torque)
+
+    p = sub.add_parser(
+        "app", help="the interactive page in a browser: sliders, the moving mechanism, live plots"
+    )
+    p.add_argument(
+        "config",
+        nargs="?",
+        default="paper",
+        help="TOML configuration file or shipped preset shown first (default: paper)",
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config value, e.g. --set initial.omega_block=30 (repeatable)",
+    )
+    p.add_argument(
+        "--port",
+        type=_positive_int("--port", 0, 65535),
+        default=8050,
+        help="TCP port (default 8050; 0 takes a free one)",
+    )
+    p.add_argument(
+        "--host",
+        default="127.0.0.1",
+        help="address to bind (default 127.0.0.1: this machine only)",
+    )
+    p.set_defaults(func=_cmd_app)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)

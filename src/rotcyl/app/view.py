@@ -1,0 +1,128 @@
+"""What the page shows for one config: the run and the numbers read from it.
+
+:func:`compute_view` runs :func:`rotcyl.simulate` on the config the sliders give
+(:func:`rotcyl.app.controls.run_config`) and reads the numbers of the page's table from
+the run's columns and, with ``[pneumatics]``, from its cycle metrics. Pure: no Dash,
+no files.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rotcyl import api
+from rotcyl.arrays import FloatArray
+from rotcyl.parameters import EngineConfig
+from rotcyl.results import Run
+
+#: The numbers of the page's table: (name, label, unit). Air-only ones come last.
+NUMBERS: tuple[tuple[str, str, str], ...] = (
+    ("t_end", "simulated time", "s"),
+    ("omega_mean", "mean block speed", "rad/s"),
+    ("omega_min", "lowest block speed", "rad/s"),
+    ("omega_max", "highest block speed", "rad/s"),
+    ("piston_speed_max", "highest piston-unit speed", "m/s"),
+    ("inertia_min", "reduced inertia J, least", "kg m^2"),
+    ("inertia_max", "reduced inertia J, most", "kg m^2"),
+    ("energy_balance_residual", "energy balance residual", "-"),
+    ("mean_torque", "air cycle: mean torque", "N m"),
+    ("shaft_power", "air cycle: shaft power", "W"),
+    ("indicated_work", "air cycle: indicated work", "J"),
+    ("free_air_consumption", "air cycle: free air", "NL/min"),
+)
+
+
+@dataclass(frozen=True)
+class AppView:
+    """One answer of the page.
+
+    Attributes
+    ----------
+    config : EngineConfig
+        The config that ran (with its run length ``simulation.t_end``).
+    run : Run
+        The run of :func:`rotcyl.simulate`.
+    numbers : dict
+        The table's numbers by name (:data:`NUMBERS`), in their units; the reduced
+        inertia's only for a model with one (not ``elastic``), the air cycle's only with
+        ``[pneumatics]`` and a complete revolution.
+    notes : list of str
+        Lines shown under the table: a stall, a missing revolution, an unsteady cycle.
+    """
+
+    config: EngineConfig
+    run: Run
+    numbers: dict[str, float]
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def has_air(self) -> bool:
+        """Whether the run has the compressed-air drive."""
+        return self.config.pneumatics is not None
+
+    def last_revolution(self) -> slice:
+        """Samples of the run's last block revolution (all of them if it made none)."""
+        phi = self.run["phi_block"]
+        start = np.flatnonzero(phi <= phi[-1] - 2.0 * math.pi)
+        return slice(int(start[-1]) if start.size else 0, None)
+
+    def column(self, name: str) -> FloatArray:
+        """One column of the run."""
+        return np.asarray(self.run[name], dtype=float)
+
+
+def _numbers(run: Run) -> dict[str, float]:
+    omega = np.asarray(run["omega_block"], dtype=float)
+    speed = np.hypot(run["piston_vx"], run["piston_vz"])
+    found = {
+        "t_end": float(run.t[-1]),
+        "omega_mean": float(np.mean(omega)),
+        "omega_min": float(np.min(omega)),
+        "omega_max": float(np.max(omega)),
+        "piston_speed_max": float(np.max(speed)),
+        "energy_balance_residual": float(run.energy_balance_residual()),
+    }
+    if "reduced_inertia" in run.column_names:  # the reduced (1-DOF) mechanism only
+        inertia = np.asarray(run["reduced_inertia"], dtype=float)
+        found["inertia_min"] = float(np.min(inertia))
+        found["inertia_max"] = float(np.max(inertia))
+    cycle = run.summary.get("cycle")
+    if cycle and cycle.get("complete"):
+        for name in ("mean_torque", "shaft_power", "indicated_work", "free_air_consumption"):
+            found[name] = float(cycle[name])
+    return found
+
+
+def _notes(run: Run) -> list[str]:
+    notes = []
+    if run.outcome.stalled:
+        reason = run.outcome.stall_reason or "the block speed fell to zero"
+        notes.append(f"stalled at t = {run.outcome.stall_time:.4g} s: {reason}")
+    cycle = run.summary.get("cycle")
+    if cycle is not None and not cycle.get("complete"):
+        notes.append(cycle.get("reason", "no complete revolution: no cycle metrics"))
+    elif cycle is not None and not cycle.get("steady", True):
+        notes.append("the last revolution is not a steady cycle (the engine is speeding up or slowing down)")
+    return notes
+
+
+def compute_view(config: EngineConfig) -> AppView:
+    """Run ``config`` and read the page's numbers from the run.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The config to run as it is (its ``simulation.t_end`` included).
+
+    Raises
+    ------
+    ConfigError
+        A config :func:`rotcyl.simulate` refuses.
+    RuntimeError
+        The solver failed.
+    """
+    run = api.simulate(config)
+    return AppView(config=config, run=run, numbers=_numbers(run), notes=_notes(run))
