@@ -12,7 +12,7 @@ level; a result's views may import ``rotcyl.output`` inside a method, when calle
     6  studies
     7  output
     8  api
-    9  cli, the package's face (rotcyl/__init__)
+    9  cli, app (the interactive page), the package's face (rotcyl/__init__)
 
 Also: nothing below ``output`` imports Matplotlib, argparse, ``rotcyl.output`` or
 ``rotcyl.cli`` (read from the source, and checked again by importing every module in a
@@ -53,6 +53,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.output": 7,
     "rotcyl.api": 8,
     "rotcyl.cli": 9,
+    "rotcyl.app": 9,
     "rotcyl": 9,
 }
 OUTPUT_LAYER = LAYERS["rotcyl.output"]

@@ -19,10 +19,9 @@ from rotcyl.parameters import EngineConfig
 
 #: Runs cover this many block revolutions at the initial speed [-] ...
 REVOLUTIONS = 2.0
-#: ... counted at no less than this speed, so a start from rest still runs [rad/s] ...
+#: ... counted at no less than this speed, so a start from rest still runs, and no run is
+#: longer than 1.26 s (the page answers a slider within seconds) [rad/s].
 REFERENCE_SPEED = 10.0
-#: ... and never longer than this (the page answers a slider within seconds) [s].
-LONGEST_RUN = 1.5
 
 
 @dataclass(frozen=True)
@@ -143,11 +142,10 @@ def overrides(config: EngineConfig, moved: Mapping[str, float | None]) -> dict[s
 def run_length(omega_block: float) -> float:
     """Simulated time of the page's run [s].
 
-    :data:`REVOLUTIONS` revolutions at the initial block speed ``omega_block`` [rad/s]
-    (counted at :data:`REFERENCE_SPEED` at least), at most :data:`LONGEST_RUN`.
+    :data:`REVOLUTIONS` revolutions at the initial block speed ``omega_block`` [rad/s],
+    counted at :data:`REFERENCE_SPEED` at least.
     """
-    speed = max(abs(omega_block), REFERENCE_SPEED)
-    return min(REVOLUTIONS * 2.0 * math.pi / speed, LONGEST_RUN)
+    return REVOLUTIONS * 2.0 * math.pi / max(abs(omega_block), REFERENCE_SPEED)
 
 
 def run_config(config: EngineConfig, moved: Mapping[str, float]) -> EngineConfig:

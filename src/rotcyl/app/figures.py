@@ -65,13 +65,15 @@ def _traces(parts: dict[str, np.ndarray]) -> list[dict[str, Any]]:
 def animation_samples(view: AppView) -> tuple[np.ndarray, np.ndarray]:
     """Times [s] and block angles [rad] of the animation's frames.
 
-    :data:`FRAMES` instants evenly spread over the run's first revolution (the whole run
-    if it turns less), the angle read from the run.
+    :data:`FRAMES` instants evenly spread over the run's first revolution, its end left out
+    (it is the first frame again), or over the whole run if the block does not turn a full
+    revolution forward; the angle read from the run.
     """
     t, phi = view.column("t"), view.column("phi_block")
-    ahead = np.flatnonzero(phi >= phi[0] + 2.0 * math.pi)
-    end = t[ahead[0]] if ahead.size else t[-1]
-    times = np.linspace(t[0], end, FRAMES, endpoint=not ahead.size)
+    turned = phi[-1] >= phi[0] + 2.0 * math.pi and bool(np.all(np.diff(phi) > 0.0))
+    # the revolution's end on the sampled angle (linear between samples: <= 1e-3 of a frame)
+    end = float(np.interp(phi[0] + 2.0 * math.pi, phi, t)) if turned else t[-1]
+    times = np.linspace(t[0], end, FRAMES, endpoint=not turned)
     return times, np.interp(times, t, phi)
 
 

@@ -131,13 +131,13 @@ class AppPage:
                                 html.Div(id="status", style={"fontWeight": "bold"}),
                                 html.Div(id="error", role="alert",
                                          style={"color": "#a00000", "whiteSpace": "pre-wrap"}),
+                                html.Table(html.Tbody(rows), id="numbers"),
+                                html.Div(id="notes"),
                                 dcc.Loading(
                                     html.Div(graphs, id="graphs", style={
                                         "display": "grid", "gridTemplateColumns": "1fr 1fr"}),
                                     type="circle", delay_show=400,
                                 ),
-                                html.Table(html.Tbody(rows), id="numbers"),
-                                html.Div(id="notes"),
                             ],
                             style={"flex": "1", "padding": "8px"},
                         ),
@@ -179,7 +179,8 @@ class AppPage:
             [Input(s, "value") for s in sliders],
             State("graphs", "style"),
         )
-        def redraw(base: str, values: list[float | None], style: dict[str, Any]) -> list[Any]:
+        def redraw(base: str, *rest: Any) -> list[Any]:
+            values, style = rest[:-1], rest[-1]  # Dash passes the slider values one by one
             moved = {c.key: v for c, v in zip(CONTROLS, values, strict=True)}
             style = dict(style or {})
             try:

@@ -64,10 +64,11 @@ class AppView:
         return self.config.pneumatics is not None
 
     def last_revolution(self) -> slice:
-        """Samples of the run's last block revolution (all of them if it made none)."""
+        """Samples of the run's last block revolution: from the first sample at most one
+        revolution before the end (all samples if the run made no revolution)."""
         phi = self.run["phi_block"]
-        start = np.flatnonzero(phi <= phi[-1] - 2.0 * math.pi)
-        return slice(int(start[-1]) if start.size else 0, None)
+        before = np.flatnonzero(phi < phi[-1] - 2.0 * math.pi)
+        return slice(int(before[-1]) + 1 if before.size else 0, None)
 
     def column(self, name: str) -> FloatArray:
         """One column of the run."""
