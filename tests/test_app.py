@@ -3,8 +3,8 @@
 Oracles:
 - the Tusi-couple loop closure written out by hand (O = (0, 0), E = (r, 0),
   A = E + r (cos 2φ, sin 2φ), B = E - r (cos 2φ, sin 2φ), r = stroke/4) for the joints of
-  every animation frame; the frames store millimetres rounded to 1e-6 mm, so the
-  tolerance is 1e-6 mm (the rounding, 5e-7 mm, plus round-off);
+  every animation frame; the frames store millimetres rounded to 1e-4 mm, so the
+  tolerance is 5e-5 mm (the rounding) plus round-off;
 - the reduced inertia of a piston unit and stone whose centres of mass sit on the pins,
   derived by hand: both pins run on the crank circle at 2φ', so each body's centre moves
   at 2 r φ' while the piston unit and stone turn with the block, the crank at 2φ', output
@@ -113,7 +113,7 @@ def test_every_frame_draws_the_joints_at_the_closed_form_kinematics(paper_view) 
         trace = frame["data"][joints]
         drawn = np.column_stack([trace["x"], trace["y"]])  # [mm]
         expected = np.array(list(hand_joints(r, float(phi)).values())) * 1e3
-        np.testing.assert_allclose(drawn, expected, rtol=0.0, atol=1e-6)
+        np.testing.assert_allclose(drawn, expected, rtol=0.0, atol=5.0001e-5)
     # the frames span the first revolution at 25 rad/s (constant speed: phi = 25 t), the
     # end interpolated linearly between 1 ms samples of a straight line: round-off only
     np.testing.assert_allclose(angles[-1] - angles[0], 2 * math.pi * (1 - 1 / figures.FRAMES), rtol=1e-9)

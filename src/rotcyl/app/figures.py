@@ -20,7 +20,7 @@ from rotcyl.app.view import AppView
 from rotcyl.output.mechanism import sketch_dimensions
 
 #: Frames of the mechanism animation over one revolution of the run.
-FRAMES = 36
+FRAMES = 30
 #: Shortest time a frame is shown [ms]; faster runs play in slow motion.
 FRAME_MS = 60.0
 
@@ -44,8 +44,8 @@ Figure = dict[str, Any]
 
 
 def _list(values: np.ndarray) -> list[float | None]:
-    """Values for the browser: NaN (a break between polylines) as null."""
-    return [None if not math.isfinite(v) else round(float(v), 6) for v in values]
+    """Values for the browser in mm, to 1e-4 mm: NaN (a break between polylines) as null."""
+    return [None if not math.isfinite(v) else round(float(v), 4) for v in values]
 
 
 def _traces(parts: dict[str, np.ndarray]) -> list[dict[str, Any]]:

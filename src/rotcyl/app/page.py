@@ -216,6 +216,8 @@ class AppPage:
         ready : callable, optional
             Called with the page's URL once the server listens.
         """
+        import socketserver
+
         from werkzeug.serving import make_server
 
         logging.getLogger("werkzeug").setLevel(logging.ERROR)
@@ -223,6 +225,8 @@ class AppPage:
         try:
             if ready is not None:
                 ready(f"http://{host}:{server.server_port}/")
-            server.serve_forever()
+            # the standard library's loop: werkzeug's own override swallows KeyboardInterrupt,
+            # and the caller is to see the interruption (the CLI's exit code 128 + signal)
+            socketserver.BaseServer.serve_forever(server)
         finally:
             server.server_close()

@@ -20,7 +20,7 @@ from rotcyl.arrays import FloatArray
 from rotcyl.output.mechanism import SketchDimensions
 
 #: Points on a drawn circle.
-_CIRCLE_POINTS = 37
+_CIRCLE_POINTS = 25
 
 #: The outlines :func:`outlines` returns, in drawing order.
 PARTS: tuple[str, ...] = (
