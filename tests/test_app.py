@@ -88,6 +88,13 @@ def test_run_length_is_two_revolutions_at_the_initial_speed() -> None:
     assert controls.run_length(1.0) == controls.run_length(0.0)
 
 
+def test_the_run_samples_every_degree_at_the_initial_speed() -> None:
+    cfg = controls.run_config(rotcyl.preset("paper"), {"initial.omega_block": 40.0})
+    assert cfg.simulation.output_dt == pytest.approx(2 * math.pi / 40.0 / 360, rel=1e-15)
+    slow = controls.run_config(rotcyl.preset("paper"), {"initial.omega_block": 1.0})
+    assert slow.simulation.output_dt == rotcyl.preset("paper").simulation.output_dt  # 1 ms is finer
+
+
 def test_a_refused_combination_is_a_config_error_naming_the_keys() -> None:
     cfg = rotcyl.preset("shop-air")
     with pytest.raises(rotcyl.ConfigError, match="exhaust_start"):
@@ -157,10 +164,12 @@ def test_air_figures_and_cycle_numbers() -> None:
     swept = math.pi / 4 * cfg.geometry.bore**2 * cfg.geometry.stroke
     for trace in pv["data"]:
         v = np.array(trace["x"]) * 1e-6
-        assert v.max() - v.min() == pytest.approx(swept, rel=2e-3)  # 1 ms samples near dead centre
+        # sampled every degree at 150 rad/s (a little coarser as the engine speeds up): the
+        # dead centres are missed by at most half a step, (1 - cos 0.5 deg) / 2 = 2e-5 of A S
+        assert v.max() - v.min() == pytest.approx(swept, rel=1e-4)
     torque = figures.torque_figure(view)
-    # the samples of the last revolution span 360 deg less at most one sample step (1 ms)
-    step = math.degrees(view.numbers["omega_max"] * cfg.simulation.output_dt)
+    # the samples of the last revolution span 360 deg less at most one sample step
+    step = math.degrees(view.numbers["omega_max"] * view.config.simulation.output_dt)
     assert 360.0 - step <= np.ptp(torque["data"][0]["x"]) <= 360.0
 
 

@@ -9,7 +9,8 @@ here is skipped with the reason.
 
 Oracle of the numbers: the same config run through the public API
 (``rotcyl.preset(...).with_values(...)``, ``rotcyl.simulate``) in this test process, with
-the run length the page documents (two revolutions at the initial speed); the page
+the run length and sampling the page documents (two revolutions at the initial speed,
+360 samples per revolution at least); the page
 shows six significant digits, so the text must equal the API's value printed the same
 way, character for character (the runs are deterministic, bit for bit).
 """
@@ -114,10 +115,11 @@ def server() -> Iterator[str]:
 
 @pytest.fixture(scope="module")
 def browser() -> Iterator[object]:
+    """One browser context for the module: the page's scripts are fetched and parsed once."""
     with playwright_api.sync_playwright() as p:
         chromium = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox"], headless=True)
         try:
-            yield chromium
+            yield chromium.new_context(viewport={"width": 1500, "height": 1400})
         finally:
             chromium.close()
 
@@ -127,7 +129,7 @@ class Page:
 
     def __init__(self, browser: object, url: str) -> None:
         self.errors: list[str] = []
-        self.page = browser.new_page(viewport={"width": 1500, "height": 1400})  # type: ignore[attr-defined]
+        self.page = browser.new_page()  # type: ignore[attr-defined]
         self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
         self.page.on("pageerror", lambda e: self.errors.append(str(e)))
         self.page.goto(url)
@@ -184,8 +186,10 @@ def tab(browser, server) -> Iterator[Page]:
 def api_numbers(preset: str, values: dict[str, float]) -> dict[str, str]:
     """The page's numbers for ``preset`` with ``values``, from the public API, as shown."""
     cfg = rotcyl.preset(preset).with_values(values)
-    speed = max(cfg.initial.omega_block, 10.0)  # the page: two revolutions, at 10 rad/s at least
-    run = rotcyl.simulate(cfg.with_values({"simulation.t_end": 2 * 2 * math.pi / speed}))
+    # the page: two revolutions (at 10 rad/s at least), 360 samples or more per revolution
+    t_end = 2 * 2 * math.pi / max(cfg.initial.omega_block, 10.0)
+    dt = min(cfg.simulation.output_dt, t_end / 720)
+    run = rotcyl.simulate(cfg.with_values({"simulation.t_end": t_end, "simulation.output_dt": dt}))
     omega = run["omega_block"]
     return {
         "t_end": f"{run.t[-1]:.6g}",

@@ -22,6 +22,8 @@ REVOLUTIONS = 2.0
 #: ... counted at no less than this speed, so a start from rest still runs, and no run is
 #: longer than 1.26 s (the page answers a slider within seconds) [rad/s].
 REFERENCE_SPEED = 10.0
+#: Samples per revolution at that speed at least (a p-V loop drawn every degree) [-].
+SAMPLES_PER_REVOLUTION = 360
 
 
 @dataclass(frozen=True)
@@ -149,7 +151,10 @@ def run_length(omega_block: float) -> float:
 
 
 def run_config(config: EngineConfig, moved: Mapping[str, float]) -> EngineConfig:
-    """The config the page runs: ``config`` with the ``moved`` values and the run length.
+    """The config the page runs: ``config`` with the ``moved`` values, the run length
+    (:func:`run_length`) and a sampling interval of at most 1/:data:`SAMPLES_PER_REVOLUTION`
+    of a revolution at the initial speed (the config's own ``simulation.output_dt`` if it
+    is finer; sampling reads the solver's dense output and changes no step).
 
     Raises
     ------
@@ -157,4 +162,6 @@ def run_config(config: EngineConfig, moved: Mapping[str, float]) -> EngineConfig
         A value or a combination the config refuses (one line, naming the key).
     """
     changed = config.with_values(dict(moved)) if moved else config
-    return changed.with_values({"simulation.t_end": run_length(changed.initial.omega_block)})
+    t_end = run_length(changed.initial.omega_block)
+    dt = min(changed.simulation.output_dt, t_end / (REVOLUTIONS * SAMPLES_PER_REVOLUTION))
+    return changed.with_values({"simulation.t_end": t_end, "simulation.output_dt": dt})
