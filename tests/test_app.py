@@ -5,7 +5,8 @@ Oracles:
   A = E + r (cos 2φ, sin 2φ), B = E - r (cos 2φ, sin 2φ), r = stroke/4) for the joints of
   every animation frame; the frames store millimetres rounded to 1e-4 mm, so the
   tolerance is 5e-5 mm (the rounding) plus round-off;
-- the reduced inertia of a piston unit and stone whose centres of mass sit on the pins,
+- the reduced inertia of a piston unit and stone whose centres of mass sit on the pins
+  (and of a piston centre offset by e along u: + m (4 r e cos φ + e²)),
   derived by hand: both pins run on the crank circle at 2φ', so each body's centre moves
   at 2 r φ' while the piston unit and stone turn with the block, the crank at 2φ', output
   1 at i_g φ' and output 2 at φ'; J = I_block + I_piston + I_stone + 4 r² (m_piston +
@@ -150,6 +151,19 @@ def test_numbers_against_hand_derived_physics(paper_view) -> None:
     assert n["piston_speed_max"] == pytest.approx(2.0 * cfg.geometry.stroke / 4.0 * 25.0, rel=1e-8)
     assert n["t_end"] == pytest.approx(4.0 * math.pi / 25.0, rel=1e-12)
     assert "mean_torque" not in n
+
+
+def test_the_inertia_plot_is_j_of_phi_with_an_offset_centre_of_mass() -> None:
+    """Piston centre at (s + e) u: |v|^2 = w^2 (4 r^2 + 4 r e cos phi + e^2), by hand."""
+    e = 0.012  # [m]
+    cfg = rotcyl.preset("paper").with_values({"geometry.piston_com_offset": e})
+    view = compute_view(controls.run_config(cfg, {}))
+    trace = figures.inertia_figure(view)["data"][0]
+    phi = np.radians(trace["x"])
+    r, m = cfg.geometry.stroke / 4.0, cfg.mass.piston_mass
+    expected = hand_inertia(cfg) + m * (4.0 * r * e * np.cos(phi) + e**2)
+    np.testing.assert_allclose(trace["y"], expected, rtol=1e-12)  # round-off of J ~ 8 kg m^2
+    assert np.ptp(trace["y"]) > 8.0 * r * e * m * 0.99  # the run covers the whole revolution
 
 
 def test_air_figures_and_cycle_numbers() -> None:

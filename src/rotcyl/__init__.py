@@ -10,6 +10,7 @@ The front door is :mod:`rotcyl.api`, whose names are re-exported here::
 The package by role, imports running one way (top to bottom)::
 
     cli/                  argparse -> api -> the result's files -> one line
+    app/                  the interactive page of `rotcyl app` (Dash), on the api
     api                   simulate() for every model, the studies by name
     output/               writers and figures: the only place that writes files or imports Matplotlib
     studies/              compare, paper, modes, map, flywheel, starting torque, tank
