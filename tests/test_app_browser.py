@@ -186,8 +186,8 @@ def tab(browser, server) -> Iterator[Page]:
 def api_numbers(preset: str, values: dict[str, float]) -> dict[str, str]:
     """The page's numbers for ``preset`` with ``values``, from the public API, as shown."""
     cfg = rotcyl.preset(preset).with_values(values)
-    # the page: two revolutions (at 10 rad/s at least), 360 samples or more per revolution
-    t_end = 2 * 2 * math.pi / max(cfg.initial.omega_block, 10.0)
+    # the page: two revolutions (at 15 rad/s at least), 360 samples or more per revolution
+    t_end = 2 * 2 * math.pi / max(cfg.initial.omega_block, 15.0)
     dt = min(cfg.simulation.output_dt, t_end / 720)
     run = rotcyl.simulate(cfg.with_values({"simulation.t_end": t_end, "simulation.output_dt": dt}))
     omega = run["omega_block"]

@@ -19,9 +19,11 @@ from rotcyl.parameters import EngineConfig
 
 #: Runs cover this many block revolutions at the initial speed [-] ...
 REVOLUTIONS = 2.0
-#: ... counted at no less than this speed, so a start from rest still runs, and no run is
-#: longer than 1.26 s (the page answers a slider within seconds) [rad/s].
-REFERENCE_SPEED = 10.0
+#: ... counted at no less than this speed, so a start from rest still runs (the shop-air
+#: engine turns two revolutions in its first 0.45 s) and no run is longer than 0.838 s
+#: (the page answers a slider within seconds); the paper preset's 20 rad/s is above it
+#: [rad/s].
+REFERENCE_SPEED = 15.0
 #: Samples per revolution at that speed at least (a p-V loop drawn every degree) [-].
 SAMPLES_PER_REVOLUTION = 360
 
