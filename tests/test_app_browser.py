@@ -228,6 +228,27 @@ def test_a_slider_redraws_the_plots_and_the_numbers_equal_the_api(tab: Page) -> 
     assert tab.figure_data("graph-mechanism") != mechanism
 
 
+def test_the_mechanism_plays_in_the_browser(tab: Page) -> None:
+    """The play button moves the drawing through the frames without asking the server."""
+    from rotcyl.app.sketch import PARTS
+
+    joints = PARTS.index("joints")  # its trace holds O, E, A, B
+    start = tab.figure_data("graph-mechanism")[joints]
+    requests: list[str] = []
+    tab.page.on("request", lambda r: requests.append(r.url))
+    tab.page.locator("#graph-mechanism .updatemenu-button").first.click()  # "play"
+    tab.page.wait_for_function(
+        "([id, k, first]) => { const y = document.getElementById(id)"
+        ".querySelector('.js-plotly-plot').data[k].y; return y[2] !== first; }",
+        arg=["graph-mechanism", joints, start[2]],
+        timeout=ANSWER,
+    )
+    moved = tab.figure_data("graph-mechanism")[joints]
+    assert moved[:2] == start[:2]  # O and E stay; A and B turn with the crank
+    assert moved[2:] != start[2:]
+    assert requests == []
+
+
 def test_a_hundred_rapid_slider_changes(tab: Page) -> None:
     """100 key presses as fast as the browser sends them: 60 up, 40 down, from 75 mm."""
     tab.press("ArrowRight", "slider-geometry-stroke", 60)
