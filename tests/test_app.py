@@ -205,3 +205,18 @@ def test_bad_arguments_are_one_line_exit_2(args: list[str], says: str) -> None:
     assert proc.returncode == 2
     assert says in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
     assert "Traceback" not in proc.stderr
+
+
+def test_a_port_in_use_is_one_line_exit_2() -> None:
+    import socket
+
+    with socket.create_server(("127.0.0.1", 0)) as taken:
+        port = taken.getsockname()[1]
+        proc = subprocess.run(
+            [sys.executable, "-m", "rotcyl.cli", "app", "--port", str(port)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+    assert proc.returncode == 2
+    assert f"--port {port}" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1

@@ -12,7 +12,7 @@ Which model runs is decided here, once, from the config: ``[pneumatics]`` presen
 the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``elastic``;
 ``mbs`` with air is refused), otherwise ``simulation.model`` itself.
 
-Longer than 400 lines: about 100 of them are the Examples of the eleven public functions,
+Longer than 400 lines: about 100 of them are the Examples of the ten public functions,
 which ``tests/test_doctests.py`` runs; without its docstrings the module holds under 200
 lines of code.
 """

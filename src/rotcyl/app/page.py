@@ -215,18 +215,31 @@ class AppPage:
             TCP port; 0 takes a free one.
         ready : callable, optional
             Called with the page's URL once the server listens.
+
+        Raises
+        ------
+        OSError
+            The address cannot be bound (e.g. the port is in use).
         """
+        import socket
         import socketserver
 
         from werkzeug.serving import make_server
 
         logging.getLogger("werkzeug").setLevel(logging.ERROR)
-        server = make_server(host, port, self.dash.server, threaded=True)
+        # bound here, so a port in use is an OSError for the caller (werkzeug would print
+        # and exit the process); werkzeug serves on this socket
+        family = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0][0]
+        listening = socket.create_server((host, port), family=family)
         try:
-            if ready is not None:
-                ready(f"http://{host}:{server.server_port}/")
-            # the standard library's loop: werkzeug's own override swallows KeyboardInterrupt,
-            # and the caller is to see the interruption (the CLI's exit code 128 + signal)
-            socketserver.BaseServer.serve_forever(server)
+            server = make_server(host, port, self.dash.server, threaded=True, fd=listening.fileno())
+            try:
+                if ready is not None:
+                    ready(f"http://{host}:{listening.getsockname()[1]}/")
+                # the standard library's loop: werkzeug's override swallows KeyboardInterrupt,
+                # and the caller is to see the interruption (the CLI's exit code 128 + signal)
+                socketserver.BaseServer.serve_forever(server)
+            finally:
+                server.server_close()
         finally:
-            server.server_close()
+            listening.close()
