@@ -233,10 +233,11 @@ def test_the_mechanism_plays_in_the_browser(tab: Page) -> None:
     from rotcyl.app.sketch import PARTS
 
     joints = PARTS.index("joints")  # its trace holds O, E, A, B
+    tab.settled()  # the first answer drawn, no loading overlay over the graphs
     start = tab.figure_data("graph-mechanism")[joints]
     requests: list[str] = []
     tab.page.on("request", lambda r: requests.append(r.url))
-    tab.page.locator("#graph-mechanism .updatemenu-button").first.click()  # "play"
+    tab.page.locator("#graph-mechanism .updatemenu-button").first.click(timeout=ANSWER)  # "play"
     tab.page.wait_for_function(
         "([id, k, first]) => { const y = document.getElementById(id)"
         ".querySelector('.js-plotly-plot').data[k].y; return y[2] !== first; }",

@@ -56,6 +56,9 @@ def _traces(parts: dict[str, np.ndarray]) -> list[dict[str, Any]]:
         if name == "joints":
             trace.update(mode="markers+text", text=_JOINT_NAMES, textposition="top right",
                          marker={"size": 8, "color": "black"}, hoverinfo="text+x+y")
+        elif name == "axis_tips":
+            trace.update(mode="text", text=["u", "w"], textfont={"color": "#1f4e99", "size": 14},
+                         hoverinfo="text")
         else:
             trace.update(mode="lines", hoverinfo="name", **_STYLE[name])
         traces.append(trace)

@@ -35,6 +35,7 @@ PARTS: tuple[str, ...] = (
     "crank_circle",
     "crank",
     "axes",
+    "axis_tips",
     "joints",
 )
 
@@ -79,8 +80,8 @@ def outlines(d: SketchDimensions, phi: float) -> dict[str, FloatArray]:
     -------
     dict
         ``{part: (n, 2) array}`` of ground (x, z) [m] for each of :data:`PARTS`; several
-        polylines of one part are separated by NaN rows; ``joints`` holds O, E, A, B in
-        that order.
+        polylines of one part are separated by NaN rows; ``axis_tips`` holds the ends of
+        the block axes u and w, ``joints`` O, E, A, B, in that order.
     """
     r = d.crank_radius
     u = np.array([math.cos(phi), math.sin(phi)])
@@ -112,5 +113,6 @@ def outlines(d: SketchDimensions, phi: float) -> dict[str, FloatArray]:
         "crank_circle": _circle(j["E"], r),
         "crank": np.array([j["A"], j["E"], j["B"]]),
         "axes": _joined([np.array([j["O"], reach * u]), np.array([j["O"], reach * w])]),
+        "axis_tips": np.array([reach * u, reach * w]),
         "joints": np.array([j["O"], j["E"], j["A"], j["B"]]),
     }
