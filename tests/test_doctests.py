@@ -41,6 +41,7 @@ API_FUNCTIONS = (
     "tank_run",
     "starting_torque",
     "paper",
+    "app_page",
 )
 
 

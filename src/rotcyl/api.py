@@ -31,6 +31,7 @@ from rotcyl.results import Outcome, Run, SimulationResult, summary
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from numpy.typing import ArrayLike
 
+    from rotcyl.app.page import AppPage
     from rotcyl.rigid.batch import RigidBatch
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
@@ -40,7 +41,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.paper import PaperCase
     from rotcyl.studies.sensitivity import Sensitivity
     from rotcyl.studies.starting import StartingTorque
-    from rotcyl.studies.sweep import Sweep
+    from rotcyl.studies.sweep_result import Sweep
     from rotcyl.studies.tank.run import TankRun
 
 
@@ -401,7 +402,7 @@ def operating_map(
         )
 
 
-def steady_cycle_run(config: EngineConfig, speed: float) -> Run:
+def _steady_cycle_run(config: EngineConfig, speed: float) -> Run:
     """The cyclic steady state at the block speed ``speed`` [rad/s], as a sweep's run.
 
     ``summary["cycle"]`` holds the last revolution's metrics (as ``rotcyl simulate``'s),
@@ -431,7 +432,7 @@ def _study(study: str, speed: float | None) -> Any:
     if study == "steady-cycle":
         if speed is None or not speed > 0:
             raise ConfigError(f"study 'steady-cycle' needs speed > 0 [rad/s]: got {speed!r}")
-        return functools.partial(steady_cycle_run, speed=float(speed))
+        return functools.partial(_steady_cycle_run, speed=float(speed))
     raise ConfigError(f"study {study!r} is invalid: allowed are 'simulate' and 'steady-cycle'")
 
 
@@ -814,3 +815,49 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+# --------------------------------------------------------------------------- the page
+
+
+def app_page(config: EngineConfig | str = "paper") -> AppPage:
+    """The interactive page of ``rotcyl app``: sliders in, live figures out.
+
+    Parameters
+    ----------
+    config : EngineConfig or str
+        The base config shown first: a shipped preset's name, or a config (named
+        ``config`` in the page's dropdown). The dropdown offers the shipped presets too.
+
+    Returns
+    -------
+    AppPage
+        ``.serve(host="127.0.0.1", port=8050)`` runs it until interrupted; ``.dash`` is the
+        Dash app (a WSGI app in ``.dash.server``); ``.view(base, positions)`` computes
+        what the page shows for slider positions.
+
+    Raises
+    ------
+    ConfigError
+        An unknown preset name.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> page = rotcyl.app_page("paper")
+    >>> page.names
+    ['paper', 'pneumobil', 'shop-air', 'steel']
+    >>> view = page.view("paper", {"initial.omega_block": 30.0})
+    >>> view.config.simulation.t_end == 2 * (2 * 3.141592653589793) / 30.0
+    True
+    >>> round(view.numbers["omega_mean"], 3), view.run.model
+    (30.0, 'rigid')
+    """
+    from rotcyl.app.page import AppPage as _AppPage
+    from rotcyl.parameters import preset_names
+
+    if isinstance(config, str):
+        first = {config: preset_config(config)}
+    else:
+        first = {"config": config}
+    return _AppPage(first, presets=preset_names())

@@ -26,7 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from rotcyl.output.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
-    from rotcyl.studies.sweep import Sweep
+    from rotcyl.studies.sweep_result import Sweep
 
 MAX_POINTS = 20_000
 MAX_MATRIX = 6

@@ -185,7 +185,7 @@ class Sensitivity(Saveable):
         """``sensitivity.csv``, ``samples.csv`` (the sweep table), ``summary.json``, figures."""
         from rotcyl.output.sensitivity_figures import write_sensitivity_figures
         from rotcyl.results import write_json, write_text_atomic
-        from rotcyl.studies.sweep import table_pieces
+        from rotcyl.studies.sweep_result import table_pieces
 
         write_text_atomic(folder / "sensitivity.csv", self.to_pandas().to_csv())
         write_text_atomic(folder / "samples.csv", table_pieces(self.sweep))
