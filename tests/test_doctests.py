@@ -37,6 +37,8 @@ API_FUNCTIONS = (
     "tank_run",
     "starting_torque",
     "paper",
+    "plot_mechanism",
+    "animate",
 )
 
 

@@ -432,6 +432,23 @@ class Run(Saveable):
             self[name]  # noqa: B018 - a clear KeyError for an unknown column
         return plot_columns(self.result, names)
 
+    def animate(
+        self,
+        speed: float = 1.0,
+        fps: int = 25,
+        start: float | None = None,
+        end: float | None = None,
+    ) -> Any:
+        """The mechanism moving through this run: an ``Animation`` (see
+        :func:`rotcyl.animate`); a notebook shows it inline, ``.save("run.gif")`` writes it.
+
+        ``speed`` is the real-time factor (simulated seconds per animation second [-]),
+        ``fps`` the frame rate [1/s], ``start`` and ``end`` the window [s].
+        """
+        from rotcyl.studies.animation import run_animation
+
+        return run_animation(self.result, speed=speed, fps=fps, start=start, end=end)
+
     def write_into(self, folder: Path) -> None:
         """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
         ``rotcyl simulate``) into an existing folder."""

@@ -238,6 +238,34 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_animate(args: argparse.Namespace) -> int:
+    from rotcyl.output.animation import check_target
+
+    source: Any = args.source
+    check_target(args.out, args.overwrite, option="--out", fps=args.fps)
+    folder = Path(args.source)
+    if not folder.is_dir():
+        source = _load(argparse.Namespace(config=args.source, set=args.set))
+    elif args.set:
+        raise ConfigError("--set is invalid with a folder: allowed only with a CONFIG")
+    if args.modes:
+        if folder.is_dir():
+            raise ConfigError("--modes is invalid with a folder: allowed only with a CONFIG")
+        source = api.modes(source, [source.initial.omega_block])
+    movie = api.animate(
+        source,
+        speed=args.speed,
+        fps=args.fps,
+        start=args.start,
+        end=args.end,
+        max_frames=args.max_frames,
+        frames_per_period=args.frames_per_period,
+    )
+    movie.save(args.out, overwrite=args.overwrite, dpi=args.dpi)
+    print(f"{movie.message}; written to {args.out}")
+    return 0
+
+
 def _cmd_presets(_args: argparse.Namespace) -> int:
     for name in preset_names():
         first = preset_text(name).splitlines()[0].lstrip("# ").strip()
@@ -482,6 +510,73 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_starting_torque)
 
+    p = sub.add_parser(
+        "animate",
+        help="the mechanism moving through a run (or the mode shapes): GIF, MP4 or HTML",
+    )
+    p.add_argument(
+        "source",
+        metavar="RUN_DIR|CONFIG",
+        help="a folder of 'rotcyl simulate' or 'rotcyl modes', or a TOML configuration file "
+        "or preset name (simulated first)",
+    )
+    p.add_argument(
+        "--out", required=True, metavar="FILE", help="the animation: FILE.gif, FILE.mp4 or FILE.html"
+    )
+    p.add_argument(
+        "--overwrite", action="store_true", help="replace an earlier rotcyl animation in --out"
+    )
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one config value of CONFIG (repeatable)",
+    )
+    p.add_argument(
+        "--modes",
+        action="store_true",
+        help="animate the mode shapes of CONFIG at initial.omega_block instead of a run",
+    )
+    p.add_argument(
+        "--speed",
+        type=_bounded_float("--speed", 1e-6, 1e6),
+        default=1.0,
+        help="real-time factor: simulated seconds per animation second (default 1, real "
+        "time; 0.1 plays ten times slower)",
+    )
+    p.add_argument(
+        "--fps",
+        type=_positive_int("--fps", 1, 60),
+        default=25,
+        help="frames per second (default 25; a GIF needs 1, 2, 4, 5, 10, 20, 25 or 50)",
+    )
+    p.add_argument(
+        "--from", dest="start", type=float, default=None, metavar="T", help="window start [s]"
+    )
+    p.add_argument(
+        "--to", dest="end", type=float, default=None, metavar="T", help="window end [s]"
+    )
+    p.add_argument(
+        "--max-frames",
+        type=_positive_int("--max-frames", 1, 100000),
+        default=1500,
+        help="refuse an animation of more frames than this (default 1500)",
+    )
+    p.add_argument(
+        "--frames-per-period",
+        type=_positive_int("--frames-per-period", 4, 600),
+        default=24,
+        help="frames of the one period of each mode shape (default 24)",
+    )
+    p.add_argument(
+        "--dpi",
+        type=_positive_int("--dpi", 20, 300),
+        default=80,
+        help="pixels per inch of the frames (default 80: 960 x 496 for a run)",
+    )
+    p.set_defaults(func=_cmd_animate)
+
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
 
@@ -498,6 +593,7 @@ FLAGS: dict[str, tuple[str, ...]] = {
     "tank": ("method",),
     "starting-torque": ("pressure", "points", "closed"),
     "modes": ("speeds",),
+    "animate": ("speed", "fps"),
 }
 
 

@@ -189,7 +189,12 @@ def _label_spot(
     return best
 
 
-def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Figure:
+def plot_mechanism(
+    config: EngineConfig,
+    phi: float,
+    detail: bool = True,
+    pressures: tuple[float, float] | None = None,
+) -> Figure:
     """Draw the mechanism to scale at block angle ``phi``.
 
     Parameters
@@ -203,6 +208,12 @@ def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Fig
     detail : bool
         Add a second panel with the plate, grooves, stones and crank enlarged (same
         drawing, same scale on both of its axes).
+    pressures : (float, float), optional
+        Absolute pressures of chambers 1 and 2 [Pa]. Each chamber (between its piston
+        and its cylinder head, ``gid = "body:chamber1"``, ``"body:chamber2"``) is then
+        shaded by its gauge pressure, white at ambient (``pneumatics.ambient_pressure``,
+        else 101325 Pa) to dark blue at the supply pressure (``pneumatics.supply_pressure``,
+        else 1 MPa), and labelled in bar.
 
     Returns
     -------
@@ -215,11 +226,26 @@ def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Fig
     Raises
     ------
     ValueError
-        When ``phi`` is not finite.
+        When ``phi`` or a pressure is not finite.
+
+    Examples
+    --------
+    >>> import math, rotcyl
+    >>> fig = rotcyl.plot_mechanism(rotcyl.preset("paper"), math.radians(30.0))
+    >>> joint = fig.findobj(lambda a: a.get_gid() == "joint:A")[0]
+    >>> round(float(joint.get_xdata()[0]), 6), round(float(joint.get_ydata()[0]), 6)
+    (0.028125, 0.016238)
     """
     phi = float(phi)
     if not math.isfinite(phi):
         raise ValueError(f"phi = {phi!r} is invalid: allowed is a finite angle [rad]")
+    if pressures is not None:
+        pressures = (float(pressures[0]), float(pressures[1]))
+        if not all(math.isfinite(p) and p >= 0.0 for p in pressures):
+            raise ValueError(
+                f"pressures = {pressures!r} is invalid: allowed are two finite absolute "
+                "pressures >= 0 [Pa]"
+            )
     d = sketch_dimensions(config)
     if detail:
         fig = Figure(figsize=(11.5, 5.9), layout="constrained")
@@ -228,6 +254,8 @@ def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Fig
         fig = Figure(figsize=(6.6, 6.2), layout="constrained")
         whole, zoom = fig.subplots(), None
     _draw(whole, d, phi, detail=False)
+    if pressures is not None:
+        _shade_chambers(whole, config, d, phi, pressures)
     whole.set_title("the engine, to scale", fontsize=10)
     if zoom is not None:
         _draw(zoom, d, phi, detail=True)
@@ -239,6 +267,60 @@ def plot_mechanism(config: EngineConfig, phi: float, detail: bool = True) -> Fig
         fontsize=11,
     )
     return fig
+
+
+def _shade_chambers(
+    ax: Axes,
+    config: EngineConfig,
+    d: SketchDimensions,
+    phi: float,
+    pressures: tuple[float, float],
+) -> None:
+    """Shade chamber 1 (+u side) and chamber 2 (-u side) by their gauge pressures."""
+    from matplotlib import colormaps
+
+    air = config.pneumatics
+    ambient = air.ambient_pressure if air is not None else 101325.0
+    supply = air.supply_pressure if air is not None else 1.0e6
+    span = max(supply - ambient, 1.0)
+    r = d.crank_radius
+    s = float(kinematics.stroke_coordinate(phi, 0.0, 0.0, r)[0])
+    u = np.array([math.cos(phi), math.sin(phi)])
+    w = np.array([-math.sin(phi), math.cos(phi)])
+    half = 0.5 * d.bore
+    face = d.rod_half_length + 0.5 * d.piston_thickness
+    blues = colormaps["Blues"]
+    for number, side in ((1, 1.0), (2, -1.0)):
+        piston_face = side * s + face  # distance of the piston's outer face from O along side*u
+        level = min(max((pressures[number - 1] - ambient) / span, 0.0), 1.0)
+        ax.add_patch(
+            _box(
+                side * u,
+                w,
+                piston_face,
+                d.head_inner,
+                -half,
+                half,
+                fc=blues(0.1 + 0.85 * level),
+                ec="none",
+                zorder=2.5,
+                gid=f"body:chamber{number}",
+            )
+        )
+        spot = side * 0.5 * (d.plate_radius + d.extent) * u - (
+            half + d.cylinder_wall + 0.25 * d.bore
+        ) * w
+        ax.text(
+            *spot,
+            f"p{number} = {pressures[number - 1] / 1e5:.3g} bar",
+            fontsize=8,
+            ha="center",
+            va="center",
+            color="#0b3d75",
+            gid=f"label:p{number}",
+            zorder=7,
+            clip_on=True,
+        )
 
 
 def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:

@@ -188,6 +188,13 @@ class ModesStudy(Saveable):
 
         return plot_campbell(self.diagram)
 
+    def animate(self, fps: int = 25, frames_per_period: int = 24) -> Any:
+        """Each mode shape oscillating through one period: an ``Animation`` (see
+        :func:`rotcyl.animate`)."""
+        from rotcyl.studies.animation import modes_animation
+
+        return modes_animation(self, fps=fps, frames_per_period=frames_per_period)
+
     def write_into(self, folder: Path) -> None:
         """Write the files of ``rotcyl modes`` into the existing ``folder``."""
         from rotcyl.output import modes_figures, plotting
