@@ -58,6 +58,7 @@ def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
         "figures/starting_torque.png",
         "config.toml",
         "rotcyl.json",
+        "report.html",
     }
     assert files_under(folder) == files_under(out) == expected
     for name in ("starting_torque.csv", "config.toml"):

@@ -83,6 +83,7 @@ def test_save_writes_the_files_of_the_command(runs: dict[str, Any], method: str)
     folder = run.save(runs["tmp"] / f"api-{method}")
     assert files_under(folder) == files_under(cli_out)
     expected = {"summary.json", "tank.csv", "config.toml", "rotcyl.json", "figures/tank_run.png"}
+    expected.add("report.html")
     if method == "full":
         expected.add("timeseries.csv")
     assert files_under(folder) == expected

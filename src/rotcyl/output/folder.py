@@ -17,7 +17,8 @@ move into place when complete). The rules, for ``--out DIR``:
 
 Every finished folder carries the manifest (command line, rotcyl version, commit when run
 from a git checkout, time, the resolved config file, every file with its size and hash,
-and the unit and meaning of every column of every CSV file). A temporary folder carries a marker naming its process; a later run removes the
+and the unit and meaning of every column of every CSV file), and ``report.html``, the
+folder as one self-contained page (:mod:`rotcyl.output.report_html`). A temporary folder carries a marker naming its process; a later run removes the
 temporaries of processes that are gone, and only those (never a folder without the
 marker). Files and folders follow the user's umask.
 
@@ -411,6 +412,23 @@ def write_manifest(folder: Path, plan: OutputPlan, extra: dict[str, Any] | None 
     write_text_atomic(folder / MANIFEST_NAME, json.dumps(doc, indent=2) + "\n")
 
 
+def write_report(folder: Path, plan: OutputPlan) -> None:
+    """Write ``report.html`` (:mod:`rotcyl.output.report_html`) from the files of ``folder``
+    and the provenance the manifest will carry."""
+    from rotcyl.output.report_html import write_report_html
+
+    files, _ = _listing(folder)
+    provenance = {
+        "command_line": " ".join(plan.argv),
+        "rotcyl_version": version(),
+        "commit": _git_commit(),
+        "time": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+        "config_source": plan.config_source,
+    }
+    shown = {rel: p for rel, p in files.items() if rel not in (MANIFEST_NAME, PARTIAL_MARKER)}
+    write_report_html(folder, provenance, shown)
+
+
 def _make_parents(folder: Path) -> list[Path]:
     """Create the missing folders up to ``folder``; return those made, outermost first."""
     missing: list[Path] = []
@@ -464,6 +482,7 @@ def output_folder(plan: OutputPlan) -> Iterator[Path]:
     try:
         yield tmp
         (tmp / PARTIAL_MARKER).unlink()
+        write_report(tmp, plan)
         write_manifest(tmp, plan)
         _apply_umask(tmp)
         _move_into_place(tmp, plan)

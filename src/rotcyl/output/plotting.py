@@ -267,8 +267,21 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
         "output_speeds.png": plot_output_speeds(result),
         "switchboard.png": plot_switchboard(result),
         "energy.png": plot_energy(result),
+        "mechanism.png": plot_initial_mechanism(result),
     }
     return save_all(figures, folder)
+
+
+def plot_initial_mechanism(result: SimulationResult) -> Figure:
+    """The mechanism to scale at the run's first block angle, chambers shaded by their
+    pressures for a compressed-air run (:func:`rotcyl.output.mechanism.plot_mechanism`)."""
+    from rotcyl.output.mechanism import plot_mechanism
+
+    columns = result.columns
+    pressures = None
+    if "p1" in columns and "p2" in columns:
+        pressures = (float(columns["p1"][0]), float(columns["p2"][0]))
+    return plot_mechanism(result.config, float(columns["phi_block"][0]), pressures=pressures)
 
 
 def plot_columns(result: SimulationResult, columns: Sequence[str]) -> Figure:
