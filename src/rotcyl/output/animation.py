@@ -85,7 +85,7 @@ def _pressures(anim: Animation, k: int) -> tuple[float, float] | None:
     return None
 
 
-class _RunPanel:
+class RunPanel:
     """The time and p-V panels of a run, drawn once; :meth:`at` moves the markers."""
 
     def __init__(self, anim: Animation) -> None:
@@ -135,7 +135,7 @@ class _RunPanel:
         return _render_fixed(self.fig, dpi)
 
 
-class _ModesPanel:
+class ModesPanel:
     """A bar panel per mode; :meth:`at` sets the bars to ``shape * cos(phase)``."""
 
     _LABELS = {
@@ -182,11 +182,11 @@ class _ModesPanel:
 def frames(anim: Animation, dpi: int = 80) -> Iterator[np.ndarray]:
     """Every frame of ``anim`` in order, as RGB arrays of one size."""
     if anim.kind == "modes":
-        modes = _ModesPanel(anim)
+        modes = ModesPanel(anim)
         for k in range(anim.frame_count):
             yield _join(modes.at(k, dpi), None)
         return
-    panel = _RunPanel(anim)
+    panel = RunPanel(anim)
     for k in range(anim.frame_count):
         phi = float(anim.frames["phi_block"][k])
         mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, k))
@@ -198,10 +198,10 @@ def render_frame(anim: Animation, index: int, dpi: int = 80) -> np.ndarray:
     if not 0 <= index < anim.frame_count:
         raise IndexError(f"index = {index} is invalid: allowed is 0 <= index < {anim.frame_count}")
     if anim.kind == "modes":
-        return _join(_ModesPanel(anim).at(index, dpi), None)
+        return _join(ModesPanel(anim).at(index, dpi), None)
     phi = float(anim.frames["phi_block"][index])
     mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, index))
-    return _join(render(mech, dpi), _RunPanel(anim).at(index, dpi))
+    return _join(render(mech, dpi), RunPanel(anim).at(index, dpi))
 
 
 def _png(image: np.ndarray) -> bytes:
