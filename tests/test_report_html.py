@@ -23,7 +23,7 @@ import pytest
 import rotcyl
 from helpers import files_under
 from helpers import run as run_cli
-from rotcyl.output.report_html import markdown_html
+from rotcyl.output.markdown_html import markdown_html
 
 
 class Page(HTMLParser):

@@ -239,7 +239,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
 
 def _cmd_animate(args: argparse.Namespace) -> int:
-    from rotcyl.output.animation import check_target
+    from rotcyl.output.animation_files import check_target
 
     source: Any = args.source
     check_target(args.out, args.overwrite, option="--out", fps=args.fps)

@@ -7,6 +7,9 @@
 ``compare_figures``  overlay and difference figures of a model comparison
 ``modes_figures``    mode shapes and the Campbell diagram
 ``mechanism``        the mechanism drawn to scale at one angle
+``animation``, ``animation_files``  the frames of an animation; its GIF, MP4 and HTML files
+``report_html``, ``markdown_html``  the self-contained report.html of every folder
+``run_folder``       an output folder read back (the run or the modes), for ``animate``
 ``map``, ``map_figures``            the operating map's files and figures
 ``flywheel``, ``flywheel_figures``  the flywheel study's files and figures
 """

@@ -136,7 +136,7 @@ class Animation:
         OutputError
             A path rotcyl may not write (one line).
         """
-        from rotcyl.output.animation import write_animation
+        from rotcyl.output.animation_files import write_animation
 
         return write_animation(self, path, overwrite=overwrite, dpi=dpi)
 

@@ -1,0 +1,169 @@
+"""Writing an :class:`rotcyl.studies.animation.Animation` to a file: GIF, MP4 or HTML.
+
+GIF through Pillow (frame times in whole centiseconds, so ``fps`` must be one of
+:data:`~rotcyl.studies.animation.GIF_FRAME_RATES`), MP4 (H.264, yuv420p) through the ffmpeg
+binary the ``imageio-ffmpeg`` package ships, HTML as one page
+(:func:`rotcyl.output.animation.animation_html`). Every file carries :data:`MARK` (a GIF
+comment, an MP4 ``comment`` tag, an HTML ``meta``), so ``overwrite`` replaces only a file
+rotcyl wrote; the file is built as a temporary sibling and renamed into place.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from collections.abc import Callable
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from rotcyl.output.animation import MARK, animation_html, frames
+from rotcyl.parameters import ConfigError
+from rotcyl.results import OutputError
+from rotcyl.studies.animation import FORMATS, GIF_FRAME_RATES
+
+if TYPE_CHECKING:  # pragma: no cover
+    from rotcyl.studies.animation import Animation
+
+
+def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames(anim, dpi)]
+    images[0].save(
+        path,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=round(1000 / anim.fps),
+        loop=0,
+        comment=f"{MARK} animate".encode("ascii"),
+    )
+
+
+def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
+    import imageio_ffmpeg
+
+    writer = None
+    try:
+        for image in frames(anim, dpi):
+            if writer is None:
+                writer = imageio_ffmpeg.write_frames(
+                    str(path),
+                    (image.shape[1], image.shape[0]),
+                    fps=anim.fps,
+                    codec="libx264",
+                    pix_fmt_out="yuv420p",
+                    quality=8,
+                    macro_block_size=2,
+                    output_params=["-metadata", f"comment={MARK} animate", "-f", "mp4"],
+                    ffmpeg_log_level="error",
+                )
+                writer.send(None)
+            writer.send(np.ascontiguousarray(image))
+    finally:
+        if writer is not None:
+            writer.close()
+
+
+def _write_html(anim: Animation, path: Path, dpi: int) -> None:
+    path.write_text(animation_html(anim, dpi), encoding="utf-8")
+
+
+_WRITERS: dict[str, Callable[[Animation, Path, int], None]] = {
+    "gif": _write_gif,
+    "mp4": _write_mp4,
+    "html": _write_html,
+}
+
+
+def _ours(path: Path) -> bool:
+    """True when the file at ``path`` carries :data:`MARK` (rotcyl wrote it)."""
+    try:
+        return MARK.encode("ascii") in path.read_bytes()
+    except OSError:
+        return False
+
+
+def _check_gif_rate(fps: int) -> None:
+    if fps not in GIF_FRAME_RATES:
+        raise ConfigError(
+            f"fps = {fps} is invalid for a GIF: allowed are "
+            + ", ".join(str(r) for r in GIF_FRAME_RATES)
+            + " (GIF frame times are whole centiseconds)"
+        )
+
+
+def check_target(
+    path: str | os.PathLike[str], overwrite: bool, option: str = "path", fps: int | None = None
+) -> Path:
+    """Check an animation file's path before any work; returns it, absolute.
+
+    Raises
+    ------
+    ConfigError
+        A suffix other than .gif, .mp4, .html, or (given ``fps``) a frame rate a GIF
+        cannot show.
+    OutputError
+        A link, a folder, a missing folder, or an existing file rotcyl did not write (or
+        wrote, without ``overwrite``).
+    """
+    text = os.fspath(path)
+    target = Path(os.path.abspath(Path(text).expanduser()))
+    suffix = target.suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        raise ConfigError(
+            f"{option} {text!r} is invalid: allowed is a file name ending in "
+            + ", ".join(f".{f}" for f in FORMATS)
+        )
+    if suffix == "gif" and fps is not None:
+        _check_gif_rate(fps)
+    if target.is_symlink():
+        raise OutputError(f"{option} {text!r} is refused: it is a symbolic link")
+    if not target.parent.is_dir():
+        raise OutputError(f"{option} {text!r} is refused: its folder does not exist")
+    if not os.access(target.parent, os.W_OK | os.X_OK):
+        raise OutputError(f"{option} {text!r} is refused: its folder is not writable")
+    if target.exists():
+        if not target.is_file():
+            raise OutputError(f"{option} {text!r} is refused: it exists and is not a file")
+        if not _ours(target):
+            raise OutputError(
+                f"{option} {text!r} is refused: it exists and rotcyl did not write it"
+            )
+        if not overwrite:
+            raise OutputError(
+                f"{option} {text!r} is refused: it holds an earlier rotcyl animation: "
+                "add --overwrite to replace it"
+            )
+    return target
+
+
+def write_animation(
+    anim: Animation, path: str | os.PathLike[str], overwrite: bool = False, dpi: int = 80
+) -> Path:
+    """Write ``anim`` to ``path`` by its suffix (see the module docstring); returns it.
+
+    The file is built as a temporary sibling and renamed into place; on any failure the
+    temporary is removed and ``path`` is left as it was.
+    """
+    target = check_target(path, overwrite)
+    suffix = target.suffix.lower().lstrip(".")
+    if suffix == "gif":
+        _check_gif_rate(anim.fps)
+    fd, tmp_name = tempfile.mkstemp(
+        prefix=f".{target.stem}.", suffix=f".tmp.{suffix}", dir=target.parent
+    )
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        _WRITERS[suffix](anim, tmp, dpi)
+        mask = os.umask(0o022)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return target
