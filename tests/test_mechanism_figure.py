@@ -126,3 +126,38 @@ def test_single_panel_and_bad_angle(paper_config) -> None:
     np.testing.assert_allclose(drawn_point(fig, "joint:A"), (2.0 * 0.075 / 4.0, 0.0), atol=TOL)
     with pytest.raises(ValueError, match="phi"):
         plot_mechanism(paper_config, float("nan"))
+
+
+def test_chambers_shaded_between_piston_and_head() -> None:
+    """With pressures, chamber i spans from piston i's outer face to its head, bore wide,
+    and the darker the higher its pressure (oracle: s = 2r cos φ and the sketch sizes)."""
+    import rotcyl
+
+    config = preset_config("shop-air")
+    phi = 0.9
+    low, high = 1.5e5, 5.5e5
+    fig = rotcyl.plot_mechanism(config, phi, detail=False, pressures=(high, low))
+    d = sketch_dimensions(config)
+    r = config.geometry.stroke / 4.0
+    u = np.array([math.cos(phi), math.sin(phi)])
+    w = np.array([-math.sin(phi), math.cos(phi)])
+    s = 2.0 * r * math.cos(phi)
+    face = d.rod_half_length + 0.5 * d.piston_thickness
+    shades = {}
+    for number, side in ((1, 1.0), (2, -1.0)):
+        corners = polygon(fig, f"body:chamber{number}")
+        along = corners @ (side * u)
+        assert along.min() == pytest.approx(side * s + face, abs=TOL)
+        assert along.max() == pytest.approx(d.head_inner, abs=TOL)
+        across = corners @ w
+        assert across.max() - across.min() == pytest.approx(config.geometry.bore, abs=TOL)
+        patch = fig.findobj(lambda a, n=number: a.get_gid() == f"body:chamber{n}")[0]
+        shades[number] = sum(patch.get_facecolor()[:3])
+    assert shades[1] < shades[2]  # chamber 1 at the higher pressure is darker
+    assert {"p1 = 5.5 bar", "p2 = 1.5 bar"} <= texts(fig)
+    # the API name draws the same joints as the module function
+    np.testing.assert_array_equal(
+        drawn_point(fig, "joint:B"), drawn_point(plot_mechanism(config, phi), "joint:B")
+    )
+    with pytest.raises(ValueError, match="pressures"):
+        rotcyl.plot_mechanism(config, phi, pressures=(float("nan"), 1e5))
