@@ -233,3 +233,18 @@ def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
     code, _, err = run_cli(capsys, "animate", str(tmp_path), "--out", str(tmp_path / "c.gif"))
     assert code == 2 and "not a rotcyl output" in err
     assert not (tmp_path / "b.gif").exists() and not (tmp_path / "c.gif").exists()
+
+
+def test_command_line_mode_shapes(capsys, tmp_path) -> None:
+    out = tmp_path / "modes.gif"
+    code, line, err = run_cli(
+        capsys, "animate", "steel", "--modes", "--fps", "10", "--frames-per-period", "4",
+        "--dpi", str(DPI), "--out", str(out),
+    )
+    assert code == 0, err
+    study = rotcyl.modes(rotcyl.preset("steel"), speeds=[0.0, 20.0])
+    first = study.analysis.modes[0]
+    # one period in 4 frames at 10 fps = 0.4 s: a mode of f Hz is shown 0.4 f times slower
+    assert f"mode 1 {first.frequency_hz:.4g} Hz slowed {first.frequency_hz * 0.4:.3g}x" in line
+    with Image.open(out) as gif:
+        assert gif.n_frames == 4

@@ -89,7 +89,7 @@ def test_output_folder_replaces_its_own_output_when_asked(tmp_path):
         plan_output(target)
     with output_folder(plan_output(target, overwrite=True)) as tmp:
         (tmp / "new.txt").write_text("new")
-    assert sorted(p.name for p in target.iterdir()) == ["new.txt", "rotcyl.json"]
+    assert sorted(p.name for p in target.iterdir()) == ["new.txt", "report.html", "rotcyl.json"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 

@@ -251,7 +251,8 @@ def _cmd_animate(args: argparse.Namespace) -> int:
     if args.modes:
         if folder.is_dir():
             raise ConfigError("--modes is invalid with a folder: allowed only with a CONFIG")
-        source = api.modes(source, [source.initial.omega_block])
+        # the modes are at initial.omega_block; the Campbell speeds (two, the fewest) are unused
+        source = api.modes(source, [0.0, max(source.initial.omega_block, 1.0)])
     movie = api.animate(
         source,
         speed=args.speed,

@@ -69,6 +69,12 @@ def _join(left: np.ndarray, right: np.ndarray | None) -> np.ndarray:
     return out
 
 
+def _drawn_angle(anim: Animation, k: int) -> float:
+    """The block angle of frame ``k`` in [0, 2 pi) [rad]: the same drawing as the run's
+    unwrapped angle, titled with the angle within the revolution."""
+    return float(np.mod(anim.frames["phi_block"][k], 2.0 * math.pi))
+
+
 def _pressures(anim: Animation, k: int) -> tuple[float, float] | None:
     if "p1" in anim.frames and "p2" in anim.frames:
         return float(anim.frames["p1"][k]), float(anim.frames["p2"][k])
@@ -178,7 +184,7 @@ def frames(anim: Animation, dpi: int = 80) -> Iterator[np.ndarray]:
         return
     panel = RunPanel(anim)
     for k in range(anim.frame_count):
-        phi = float(anim.frames["phi_block"][k])
+        phi = _drawn_angle(anim, k)
         mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, k))
         yield _join(render(mech, dpi), panel.at(k, dpi))
 
@@ -189,7 +195,7 @@ def render_frame(anim: Animation, index: int, dpi: int = 80) -> np.ndarray:
         raise IndexError(f"index = {index} is invalid: allowed is 0 <= index < {anim.frame_count}")
     if anim.kind == "modes":
         return _join(ModesPanel(anim).at(index, dpi), None)
-    phi = float(anim.frames["phi_block"][index])
+    phi = _drawn_angle(anim, index)
     mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, index))
     return _join(render(mech, dpi), RunPanel(anim).at(index, dpi))
 
