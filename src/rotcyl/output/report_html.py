@@ -36,6 +36,8 @@ from rotcyl.output.markdown_html import image_uri, markdown_html
 REPORT_NAME = "report.html"
 #: Most samples of a timeseries the waveform plot embeds.
 WAVEFORM_POINTS = 2000
+#: A summary of more rows than this is shown folded.
+_FOLD_ROWS = 60
 #: Most rows of one JSON file's table.
 _MAX_ROWS = 400
 
@@ -49,6 +51,7 @@ pre{background:#f5f7fa;padding:.6em;overflow:auto;font-size:.85em}
 figure{display:inline-block;margin:.5em;vertical-align:top}
 figure img{max-width:520px;width:100%;cursor:zoom-in;border:1px solid #dde}
 figcaption{font-size:.8em;color:#556}
+.markdown img{max-width:100%;cursor:zoom-in} .markdown table{display:block;overflow-x:auto}
 #zoom{display:none;position:fixed;inset:0;background:rgba(20,25,35,.88);z-index:9;overflow:hidden}
 #zoom img{position:absolute;left:0;top:0;transform-origin:0 0;cursor:grab;max-width:none}
 #zoom p{position:absolute;right:1em;top:.2em;color:#fff;font-size:.9em}
@@ -62,7 +65,7 @@ _SCRIPT = r"""
   var box=document.getElementById('zoom'), big=box.querySelector('img');
   var s=1,x=0,y=0,drag=null;
   function place(){big.style.transform='translate('+x+'px,'+y+'px) scale('+s+')';}
-  document.querySelectorAll('figure img').forEach(function(img){
+  document.querySelectorAll('figure img, .markdown img').forEach(function(img){
     img.addEventListener('click',function(){big.src=img.src;s=1;x=20;y=40;place();box.style.display='block';});
   });
   box.addEventListener('wheel',function(e){e.preventDefault();var f=e.deltaY<0?1.2:1/1.2;
@@ -170,7 +173,11 @@ def _signals_table(signals: dict[str, Any]) -> str:
 
 def _summary_section(doc: dict[str, Any]) -> str:
     rest = {k: v for k, v in doc.items() if k not in ("signals", "parameters")}
-    parts = ["<h2>Summary</h2>", f"<div id='summary'>{_table(_flatten(rest))}</div>"]
+    rows = _flatten(rest)
+    table = f"<div id='summary'>{_table(rows)}</div>"
+    if len(rows) > _FOLD_ROWS:  # a long summary (a study's) stays folded under its report
+        table = f"<details><summary>{len(rows)} values of summary.json</summary>{table}</details>"
+    parts = ["<h2>Summary</h2>", table]
     if isinstance(doc.get("signals"), dict):
         parts += ["<h3>Signals (over the run)</h3>", _signals_table(doc["signals"])]
     return "".join(parts)
@@ -266,8 +273,6 @@ def report_html(folder: Path, provenance: dict[str, Any], files: dict[str, Path]
         "<h2>Provenance</h2>",
         f"<div id='provenance'>{_table(list(provenance.items()))}</div>",
     ]
-    if isinstance(summary, dict) and summary:
-        parts.append(_summary_section(summary))
     used: set[str] = set()
     for name in ("report.md", "comparison.md"):
         if name in files:
@@ -276,6 +281,8 @@ def report_html(folder: Path, provenance: dict[str, Any], files: dict[str, Path]
                 f"<h2>{_esc(name)}</h2>",
                 f"<div class='markdown'>{markdown_html(text, folder, used)}</div>",
             ]
+    if isinstance(summary, dict) and summary:
+        parts.append(_summary_section(summary))
     figures = [rel for rel in files if rel.endswith(".png") and rel not in used]
     if figures:
         parts.append("<h2>Figures</h2><div id='figures'>")
