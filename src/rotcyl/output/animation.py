@@ -229,9 +229,13 @@ _PLAYER_JS = """
 """
 
 
-def animation_player(anim: Animation, dpi: int = 80, element_id: str = "rotcyl-animation") -> str:
-    """An HTML fragment that plays ``anim`` (frames embedded as PNG, inline script)."""
+def animation_player(anim: Animation, dpi: int = 80, element_id: str | None = None) -> str:
+    """An HTML fragment that plays ``anim`` (frames embedded as PNG, inline script); its
+    element id is ``element_id`` or a new random one (several players on one page)."""
     import json
+    import uuid
+
+    element_id = element_id or f"rotcyl-animation-{uuid.uuid4().hex[:12]}"
 
     encoded = [base64.b64encode(_png(f)).decode("ascii") for f in frames(anim, dpi)]
     data = json.dumps(encoded).replace("&", "&amp;").replace("'", "&#39;")

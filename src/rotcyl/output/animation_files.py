@@ -79,9 +79,10 @@ _WRITERS: dict[str, Callable[[Animation, Path, int], None]] = {
 
 
 def _ours(path: Path) -> bool:
-    """True when the file at ``path`` carries :data:`MARK` (rotcyl wrote it)."""
+    """True when the file at ``path`` carries ``written by rotcyl animate`` (an animation
+rotcyl wrote; a ``report.html`` of an output folder is not one)."""
     try:
-        return MARK.encode("ascii") in path.read_bytes()
+        return f"{MARK} animate".encode("ascii") in path.read_bytes()
     except OSError:
         return False
 

@@ -81,9 +81,10 @@ _SCRIPT = r"""
   var data=JSON.parse(node.textContent), cv=document.getElementById('wave'),
       pick=document.getElementById('wave-column'), out=document.getElementById('wave-readout');
   var ctx=cv.getContext('2d'), t=data.columns.t, lo=t[0], hi=t[t.length-1], sel=null, pad=[60,15,10,30];
+  function ok(q){return q!==null&&isFinite(q);}
   function size(){cv.width=cv.clientWidth;cv.height=cv.clientHeight;}
   function col(){return data.columns[pick.value];}
-  function range(){var v=col(),a=Infinity,b=-Infinity;for(var i=0;i<t.length;i++){if(t[i]>=lo&&t[i]<=hi&&isFinite(v[i])){a=Math.min(a,v[i]);b=Math.max(b,v[i]);}}
+  function range(){var v=col(),a=Infinity,b=-Infinity;for(var i=0;i<t.length;i++){if(t[i]>=lo&&t[i]<=hi&&ok(v[i])){a=Math.min(a,v[i]);b=Math.max(b,v[i]);}}
     if(!isFinite(a)){a=0;b=1;} if(a===b){a-=1;b+=1;} var m=0.05*(b-a); return [a-m,b+m];}
   function X(v){return pad[0]+(v-lo)/(hi-lo)*(cv.width-pad[0]-pad[1]);}
   function T(px){return lo+(px-pad[0])/(cv.width-pad[0]-pad[1])*(hi-lo);}
@@ -95,14 +96,14 @@ _SCRIPT = r"""
       var tk=lo+k*(hi-lo)/4;ctx.fillText(tk.toPrecision(4),X(tk)-12,cv.height-8);}
     ctx.fillText('t [s]',cv.width-40,cv.height-20);
     ctx.strokeStyle='#1f77b4';ctx.beginPath();var first=true;
-    for(var i=0;i<t.length;i++){if(t[i]<lo||t[i]>hi||!isFinite(v[i])){continue;}
+    for(var i=0;i<t.length;i++){if(t[i]<lo||t[i]>hi||!ok(v[i])){continue;}
       if(first){ctx.moveTo(X(t[i]),Y(v[i]));first=false;}else{ctx.lineTo(X(t[i]),Y(v[i]));}}
     ctx.stroke();
     if(sel){ctx.fillStyle='rgba(31,119,180,.15)';ctx.fillRect(Math.min(sel[0],sel[1]),pad[2],Math.abs(sel[1]-sel[0]),H);}
     if(mark!==undefined){ctx.fillStyle='#d62728';ctx.beginPath();ctx.arc(X(t[mark]),Y(v[mark]),4,0,6.3);ctx.fill();}}
   function nearest(px){var tt=T(px),b=0,d=Infinity;for(var i=0;i<t.length;i++){var e=Math.abs(t[i]-tt);if(e<d){d=e;b=i;}}return b;}
   cv.addEventListener('mousemove',function(e){var px=e.offsetX;if(sel){sel[1]=px;draw();return;}
-    var i=nearest(px);draw(i);out.textContent='t = '+t[i].toPrecision(6)+' s   '+pick.value+' = '+col()[i].toPrecision(6)+' '+data.units[pick.value];});
+    var i=nearest(px);draw(i);out.textContent='t = '+t[i].toPrecision(6)+' s   '+pick.value+' = '+(ok(col()[i])?col()[i].toPrecision(6):'nan')+' '+data.units[pick.value];});
   cv.addEventListener('mousedown',function(e){sel=[e.offsetX,e.offsetX];});
   cv.addEventListener('mouseup',function(){if(sel&&Math.abs(sel[1]-sel[0])>4){var a=T(Math.min(sel[0],sel[1])),b=T(Math.max(sel[0],sel[1]));lo=a;hi=b;}sel=null;draw();});
   cv.addEventListener('dblclick',function(){lo=t[0];hi=t[t.length-1];draw();});
