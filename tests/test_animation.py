@@ -165,7 +165,10 @@ def test_mp4_frames_and_duration(paper_run, tmp_path) -> None:
     path = anim.save(tmp_path / "run.mp4", dpi=DPI)
     reader = imageio_ffmpeg.read_frames(str(path))
     meta = next(reader)
-    frames = [np.frombuffer(f, dtype=np.uint8).reshape(meta["size"][1], meta["size"][0], 3) for f in reader]
+    frames = [
+        np.frombuffer(f, dtype=np.uint8).reshape(meta["size"][1], meta["size"][0], 3)
+        for f in reader
+    ]
     assert len(frames) == anim.frame_count == 11
     assert meta["fps"] == 20.0
     assert meta["duration"] == pytest.approx(anim.duration, abs=0.5 / 20)
@@ -173,17 +176,28 @@ def test_mp4_frames_and_duration(paper_run, tmp_path) -> None:
     right = mechanism_pixels(paper_run.config, phi0)
     wrong = mechanism_pixels(paper_run.config, phi0 + 0.5)
     assert np.abs(left(frames[0], right) - right).mean() < 6.0
-    assert np.abs(left(frames[0], wrong) - wrong).mean() > 2.0 * np.abs(
-        left(frames[0], right) - right
-    ).mean()
+    assert (
+        np.abs(left(frames[0], wrong) - wrong).mean()
+        > 2.0 * np.abs(left(frames[0], right) - right).mean()
+    )
 
 
 def test_mode_shapes_oscillate(tmp_path) -> None:
     doc = {
         "speed_rad_s": 20.0,
         "modes": [
-            {"mode": 1, "spring": "rod", "frequency_hz": 50.0, "shape": {"phi_block": 0.2, "piston_x": -1.0}},
-            {"mode": 2, "spring": "output1_shaft", "frequency_hz": 120.0, "shape": {"phi_block": 1.0, "piston_x": 0.1}},
+            {
+                "mode": 1,
+                "spring": "rod",
+                "frequency_hz": 50.0,
+                "shape": {"phi_block": 0.2, "piston_x": -1.0},
+            },
+            {
+                "mode": 2,
+                "spring": "output1_shaft",
+                "frequency_hz": 120.0,
+                "shape": {"phi_block": 1.0, "piston_x": 0.1},
+            },
         ],
     }
     from rotcyl.output.animation import ModesPanel
@@ -207,15 +221,30 @@ def test_mode_shapes_oscillate(tmp_path) -> None:
 def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
     folder = tmp_path / "run"
     code, _, err = run_cli(
-        capsys, "simulate", "paper", "--set", "simulation.t_end=0.1", "--out", str(folder),
+        capsys,
+        "simulate",
+        "paper",
+        "--set",
+        "simulation.t_end=0.1",
+        "--out",
+        str(folder),
         "--no-progress",
     )
     assert code == 0, err
     assert (folder / "figures" / "mechanism.png").is_file()
     out = tmp_path / "run.gif"
     code, line, err = run_cli(
-        capsys, "animate", str(folder), "--out", str(out), "--speed", "0.5", "--fps", "10",
-        "--dpi", str(DPI),
+        capsys,
+        "animate",
+        str(folder),
+        "--out",
+        str(out),
+        "--speed",
+        "0.5",
+        "--fps",
+        "10",
+        "--dpi",
+        str(DPI),
     )
     assert code == 0, err
     assert line.strip() == (
@@ -228,7 +257,9 @@ def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
     assert code == 2 and "--overwrite" in err and "Traceback" not in err
     code, _, err = run_cli(capsys, "animate", str(folder), "--out", str(tmp_path / "a.avi"))
     assert code == 2 and ".gif, .mp4, .html" in err
-    code, _, err = run_cli(capsys, "animate", str(folder), "--out", str(tmp_path / "b.gif"), "--fps", "30")
+    code, _, err = run_cli(
+        capsys, "animate", str(folder), "--out", str(tmp_path / "b.gif"), "--fps", "30"
+    )
     assert code == 2 and err.startswith("rotcyl: error: --fps 30 is invalid for a GIF")
     code, _, err = run_cli(capsys, "animate", str(tmp_path), "--out", str(tmp_path / "c.gif"))
     assert code == 2 and "not a rotcyl output" in err
@@ -238,8 +269,18 @@ def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
 def test_command_line_mode_shapes(capsys, tmp_path) -> None:
     out = tmp_path / "modes.gif"
     code, line, err = run_cli(
-        capsys, "animate", "steel", "--modes", "--fps", "10", "--frames-per-period", "4",
-        "--dpi", str(DPI), "--out", str(out),
+        capsys,
+        "animate",
+        "steel",
+        "--modes",
+        "--fps",
+        "10",
+        "--frames-per-period",
+        "4",
+        "--dpi",
+        str(DPI),
+        "--out",
+        str(out),
     )
     assert code == 0, err
     study = rotcyl.modes(rotcyl.preset("steel"), speeds=[0.0, 20.0])
@@ -248,3 +289,31 @@ def test_command_line_mode_shapes(capsys, tmp_path) -> None:
     assert f"mode 1 {first.frequency_hz:.4g} Hz slowed {first.frequency_hz * 0.4:.3g}x" in line
     with Image.open(out) as gif:
         assert gif.n_frames == 4
+
+
+def test_command_line_from_a_config(capsys, tmp_path) -> None:
+    out = tmp_path / "paper.html"
+    code, line, err = run_cli(
+        capsys,
+        "animate",
+        "paper",
+        "--set",
+        "simulation.t_end=0.1",
+        "--speed",
+        "0.25",
+        "--fps",
+        "20",
+        "--dpi",
+        str(DPI),
+        "--out",
+        str(out),
+    )
+    assert code == 0, err
+    # floor(0.1 * 20 / 0.25) + 1 = 9 frames, 9 / 20 = 0.45 s
+    assert line.startswith("animation of t = 0 to 0.1 s: 9 frames at 20 fps (0.45 s)")
+    frames = json.loads(re.search(r"data-frames='([^']*)'", out.read_text()).group(1))
+    assert len(frames) == 9
+    code, _, err = run_cli(
+        capsys, "animate", str(tmp_path), "--set", "a.b=1", "--out", str(tmp_path / "x.gif")
+    )
+    assert code == 2 and "--set is invalid with a folder" in err
