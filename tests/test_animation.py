@@ -289,6 +289,27 @@ def test_command_line_mode_shapes(capsys, tmp_path) -> None:
     assert f"mode 1 {first.frequency_hz:.4g} Hz slowed {first.frequency_hz * 0.4:.3g}x" in line
     with Image.open(out) as gif:
         assert gif.n_frames == 4
+    # the same from the folder of `rotcyl modes` (its modes.json)
+    folder = tmp_path / "modes"
+    code, _, err = run_cli(
+        capsys, "modes", "steel", "--speeds", "0:20:2", "--out", str(folder), "--no-progress"
+    )
+    assert code == 0, err
+    code, again, err = run_cli(
+        capsys,
+        "animate",
+        str(folder),
+        "--fps",
+        "10",
+        "--frames-per-period",
+        "4",
+        "--dpi",
+        str(DPI),
+        "--out",
+        str(tmp_path / "again.gif"),
+    )
+    assert code == 0, err
+    assert again.replace("again.gif", "modes.gif") == line
 
 
 def test_command_line_from_a_config(capsys, tmp_path) -> None:
