@@ -33,6 +33,8 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     from matplotlib.figure import Figure
 
+    from rotcyl.studies.animation import Animation
+
 
 #: Columns every timeseries.csv starts with, in this order (docs/conventions.md, section 7).
 BASE_COLUMNS: tuple[str, ...] = (
@@ -438,7 +440,7 @@ class Run(Saveable):
         fps: int = 25,
         start: float | None = None,
         end: float | None = None,
-    ) -> Any:
+    ) -> Animation:
         """The mechanism moving through this run: an ``Animation`` (see
         :func:`rotcyl.animate`); a notebook shows it inline, ``.save("run.gif")`` writes it.
 

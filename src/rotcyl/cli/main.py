@@ -222,7 +222,8 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     with _output(args, preset_config("paper")) as tmp:
         result = api.paper(progress=not args.no_progress)
         result.write_into(tmp)
-    print(f"paper report written to {Path(args.out) / 'report.md'}")
+    out = Path(args.out)
+    print(f"paper report written to {out / 'report.md'} and {out / 'report.html'}")
     return 0
 
 

@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     from matplotlib.figure import Figure
 
+    from rotcyl.studies.animation import Animation
+
 #: The springs in modes.csv's column order.
 _SPRING_ORDER = ("output1_shaft", "output2_shaft", "rod")
 
@@ -188,7 +190,7 @@ class ModesStudy(Saveable):
 
         return plot_campbell(self.diagram)
 
-    def animate(self, fps: int = 25, frames_per_period: int = 24) -> Any:
+    def animate(self, fps: int = 25, frames_per_period: int = 24) -> Animation:
         """Each mode shape oscillating through one period: an ``Animation`` (see
         :func:`rotcyl.animate`)."""
         from rotcyl.studies.animation import modes_animation
