@@ -42,6 +42,8 @@ API_FUNCTIONS = (
     "starting_torque",
     "paper",
     "app_page",
+    "plot_mechanism",
+    "animate",
 )
 
 

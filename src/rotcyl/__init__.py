@@ -22,6 +22,7 @@ The package by role, imports running one way (top to bottom)::
 """
 
 from rotcyl.api import (
+    animate,
     app_page,
     compare,
     flywheel,
@@ -30,6 +31,7 @@ from rotcyl.api import (
     operating_map,
     optimize,
     paper,
+    plot_mechanism,
     preset,
     sensitivity,
     simulate,
@@ -51,12 +53,14 @@ __all__ = [
     "Run",
     "SimulationResult",
     "app_page",
+    "animate",
     "compare",
     "flywheel",
     "load_config",
     "modes",
     "operating_map",
     "paper",
+    "plot_mechanism",
     "preset",
     "preset_config",
     "preset_names",

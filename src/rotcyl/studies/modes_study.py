@@ -23,6 +23,8 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
     from matplotlib.figure import Figure
 
+    from rotcyl.studies.animation import Animation
+
 #: The springs in modes.csv's column order.
 _SPRING_ORDER = ("output1_shaft", "output2_shaft", "rod")
 
@@ -187,6 +189,13 @@ class ModesStudy(Saveable):
         from rotcyl.output.modes_figures import plot_campbell
 
         return plot_campbell(self.diagram)
+
+    def animate(self, fps: int = 25, frames_per_period: int = 24) -> Animation:
+        """Each mode shape oscillating through one period: an ``Animation`` (see
+        :func:`rotcyl.animate`)."""
+        from rotcyl.studies.animation import modes_animation
+
+        return modes_animation(self, fps=fps, frames_per_period=frames_per_period)
 
     def write_into(self, folder: Path) -> None:
         """Write the files of ``rotcyl modes`` into the existing ``folder``."""
