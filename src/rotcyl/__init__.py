@@ -29,6 +29,7 @@ from rotcyl.api import (
     paper,
     preset,
     simulate,
+    slider_crank,
     starting_torque,
     tank_run,
 )
@@ -54,6 +55,7 @@ __all__ = [
     "preset_config",
     "preset_names",
     "simulate",
+    "slider_crank",
     "starting_torque",
     "tank_run",
 ]

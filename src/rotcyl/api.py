@@ -12,14 +12,14 @@ Which model runs is decided here, once, from the config: ``[pneumatics]`` presen
 the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``elastic``;
 ``mbs`` with air is refused), otherwise ``simulation.model`` itself.
 
-Longer than 400 lines: about 100 of them are the Examples of the ten public functions,
+Longer than 400 lines: about 100 of them are the Examples of the eleven public functions,
 which ``tests/test_doctests.py`` runs; without its docstrings the module holds under 200
 lines of code.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -34,6 +34,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.modes_study import ModesStudy
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.paper import PaperCase
+    from rotcyl.studies.slider_crank import SliderCrankComparison
     from rotcyl.studies.starting import StartingTorque
     from rotcyl.studies.tank.run import TankRun
 
@@ -471,3 +472,75 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+def slider_crank(
+    config: EngineConfig,
+    rod_ratio: float = 0.25,
+    *,
+    speed: float | None = None,
+    gas_force: Callable[[Any], Any] | None = None,
+    split: Literal["mbs", "axial"] = "mbs",
+    rod_mass: float | None = None,
+    rod_inertia: float | None = None,
+    points: int = 720,
+) -> SliderCrankComparison:
+    """The Tusi engine beside a slider-crank of the same stroke, bore, masses and friction.
+
+    Both run one revolution at a constant speed under the same gas force, the
+    slider-crank's at the same piston position (the same indicator diagram); see
+    :mod:`rotcyl.studies.slider_crank`.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The Tusi engine; with ``[pneumatics]`` its air drive's cyclic steady state gives
+        the gas force.
+    rod_ratio : float
+        lambda = crank radius / rod length of the slider-crank, 0 < lambda < 1.
+    speed : float, optional
+        Output speed [rad/s]; default ``initial.omega_block`` if > 0, else the running
+        speed under the config's load.
+    gas_force : callable, optional
+        F(phi) [N] on the Tusi piston unit along +u, instead of the air drive.
+    split : {"mbs", "axial"}
+        The Tusi engine's indeterminate radial load: the multibody model's (bearing E
+        carries no x-load) or the one in which pin A passes the gas force along the
+        cylinder axis.
+    rod_mass, rod_inertia : float, optional
+        The slider-crank's rod [kg], [kg m^2]; default the auxiliary stone's mass as a
+        uniform rod.
+    points : int
+        Angles over the revolution.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument, or neither ``[pneumatics]`` nor ``gas_force``.
+
+    Examples
+    --------
+    A given gas force, F = -300 sin(phi) N on the piston unit (it drives the engine):
+
+    >>> import numpy as np, rotcyl
+    >>> cmp = rotcyl.slider_crank(
+    ...     rotcyl.preset("shop-air"), 0.25, speed=30.0, gas_force=lambda phi: -300 * np.sin(phi)
+    ... )
+    >>> s, t = cmp.results["slider_crank"], cmp.results["tusi"]
+    >>> round(s["side_force_gas_peak"], 2), round(t["piston_lateral_peak"], 2)
+    (77.14, 17.05)
+    >>> cmp.to_pandas()[["slider_side_force", "tusi_piston_lateral"]].shape
+    (720, 2)
+    """
+    from rotcyl.studies.slider_crank import slider_crank_comparison
+
+    return slider_crank_comparison(
+        config,
+        rod_ratio,
+        speed=speed,
+        gas_force=gas_force,
+        split=split,
+        rod_mass=rod_mass,
+        rod_inertia=rod_inertia,
+        points=points,
+    )

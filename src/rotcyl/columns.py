@@ -225,6 +225,40 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "p1_pa": _c("Pa", "pressure", "static pressure in chamber 1"),
             "p2_pa": _c("Pa", "pressure", "static pressure in chamber 2"),
         },
+        "slider_crank.csv": {
+            "angle": _c("rad", _ANGLE, "block angle phi of the Tusi engine = crank angle theta"),
+            "angle_deg": _c("deg", _ANGLE, "the same angle in degrees"),
+            "tusi_gas_force": _c("N", _FORCE, "net gas force on the Tusi piston unit along +u"),
+            "tusi_piston_lateral": _c(
+                "N", _FORCE, "force across the cylinder axis on the piston unit, guide + pin"
+            ),
+            "tusi_guide_piston_normal": _c(
+                "N", _FORCE, "cylinder guide ON piston unit along w, in the chosen split"
+            ),
+            "tusi_guide_stone_normal": _c(
+                "N", _FORCE, "groove ON auxiliary stone along u, in the chosen split"
+            ),
+            "tusi_force_O": _c("N", _FORCE, "magnitude of the block bearing load at O"),
+            "tusi_force_E": _c("N", _FORCE, "magnitude of the crank bearing load at E"),
+            "tusi_force_pinA": _c("N", _FORCE, "magnitude of the crank pin load at A"),
+            "tusi_force_pinB": _c("N", _FORCE, "magnitude of the crank pin load at B"),
+            "tusi_shaft_torque": _c("N m", _TORQUE, "torque the Tusi engine delivers at the speed"),
+            "tusi_reduced_inertia": _c("kg m^2", "inertia", "Tusi reduced inertia J(phi)"),
+            "tusi_shaking_force_x": _c("N", _FORCE, "force BY the Tusi engine ON its frame, x"),
+            "tusi_shaking_force_z": _c("N", _FORCE, "force BY the Tusi engine ON its frame, z"),
+            "slider_gas_force": _c("N", _FORCE, "gas force on the slider-crank piston along +x"),
+            "slider_piston_x": _c("m", "length", "slider-crank piston pin position on the axis"),
+            "slider_rod_angle": _c("rad", _ANGLE, "slider-crank rod angle beta"),
+            "slider_side_force": _c("N", _FORCE, "cylinder wall ON slider-crank piston along +z"),
+            "slider_side_force_gas": _c("N", _FORCE, "its gas part, -F tan(beta), F along +x"),
+            "slider_force_O": _c("N", _FORCE, "magnitude of the slider-crank main bearing load"),
+            "slider_force_crank_pin": _c("N", _FORCE, "magnitude of the crank pin load"),
+            "slider_force_piston_pin": _c("N", _FORCE, "magnitude of the piston pin load"),
+            "slider_shaft_torque": _c("N m", _TORQUE, "torque the slider-crank delivers"),
+            "slider_reduced_inertia": _c("kg m^2", "inertia", "slider-crank reduced inertia"),
+            "slider_shaking_force_x": _c("N", _FORCE, "force BY the slider-crank ON its frame, x"),
+            "slider_shaking_force_z": _c("N", _FORCE, "force BY the slider-crank ON its frame, z"),
+        },
         "modes.csv": {
             "mode": _c("-", "count", "mode number, by frequency"),
             "spring": _c("-", "text", "the spring holding most of the mode's strain energy"),
@@ -263,6 +297,8 @@ _STUDY_PATTERNS: tuple[tuple[str, str, str, str, str], ...] = (
     ("modes.csv", r"deflection_(\w+)", "-", "fraction", "share of strain energy in {0}"),
     ("campbell.csv", r"order(\d+)_hz", "Hz", "frequency", "engine order {0} line"),
     ("campbell.csv", r"(\w+)_hz", "Hz", "frequency", "natural frequency of the {0} mode"),
+    ("slider_crank.csv", r"tusi_power_loss_(\w+)", "W", "power", "Tusi friction loss in {0}"),
+    ("slider_crank.csv", r"slider_power_loss_(\w+)", "W", "power", "slider-crank loss in {0}"),
 )
 
 

@@ -238,6 +238,23 @@ def _cmd_modes(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_slider_crank(args: argparse.Namespace) -> int:
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.slider_crank(
+            config,
+            args.rod_ratio,
+            speed=args.speed,
+            split=args.split,
+            rod_mass=args.rod_mass,
+            rod_inertia=args.rod_inertia,
+            points=args.points,
+        )
+        result.write_into(tmp)
+    print(result.message)
+    return 0
+
+
 def _cmd_presets(_args: argparse.Namespace) -> int:
     for name in preset_names():
         first = preset_text(name).splitlines()[0].lstrip("# ").strip()
@@ -481,6 +498,52 @@ def build_parser() -> argparse.ArgumentParser:
         help="pressure of a chamber with both ports shut (default ambient)",
     )
     p.set_defaults(func=_cmd_starting_torque)
+
+    p = sub.add_parser(
+        "slider-crank",
+        help="the engine beside a slider-crank of the same stroke, bore, masses and friction: "
+        "CSV, summary.json, figures/",
+    )
+    _add_run_arguments(p, "TOML configuration file ([pneumatics] gives the gas force)")
+    p.add_argument(
+        "--rod-ratio",
+        type=_bounded_float("--rod-ratio", 0.01, 0.95),
+        default=0.25,
+        help="crank radius / rod length lambda of the slider-crank (default 0.25)",
+    )
+    p.add_argument(
+        "--speed",
+        type=_bounded_float("--speed", 1e-3, 1e4),
+        default=None,
+        help="output speed [rad/s] (default initial.omega_block, or the running speed under "
+        "the load when that is 0)",
+    )
+    p.add_argument(
+        "--split",
+        choices=("mbs", "axial"),
+        default="mbs",
+        help="the engine's indeterminate radial load: as the multibody model (bearing E "
+        "carries no x-load, default) or pin A passing the gas force along the cylinder axis",
+    )
+    p.add_argument(
+        "--rod-mass",
+        type=_bounded_float("--rod-mass", 0.0, 1e4),
+        default=None,
+        help="slider-crank rod mass [kg] (default mass.aux_stone_mass)",
+    )
+    p.add_argument(
+        "--rod-inertia",
+        type=_bounded_float("--rod-inertia", 0.0, 1e4),
+        default=None,
+        help="slider-crank rod inertia about its centre [kg m^2] (default a uniform rod)",
+    )
+    p.add_argument(
+        "--points",
+        type=_positive_int("--points", 36, 100000),
+        default=720,
+        help="angles over the revolution (default 720)",
+    )
+    p.set_defaults(func=_cmd_slider_crank)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)

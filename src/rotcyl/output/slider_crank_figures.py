@@ -23,7 +23,7 @@ _SLIDER, _TUSI = "C0", "C3"
 
 def plot_side_force(cmp: SliderCrankComparison) -> Figure:
     """Piston side force against angle: the slider-crank's wall force and its gas part
-    F tan(beta), the Tusi piston unit's lateral load and its cylinder guide's share."""
+    -F tan(beta), the Tusi piston unit's lateral load and its cylinder guide's share."""
     c = cmp.columns
     deg = c["angle_deg"]
     fig = Figure(figsize=(7.5, 4.4), layout="constrained")
@@ -42,7 +42,7 @@ def plot_side_force(cmp: SliderCrankComparison) -> Figure:
         color=_SLIDER,
         lw=1.0,
         ls="--",
-        label="slider-crank F tan(beta)",
+        label="slider-crank gas part -F tan(beta)",
     )
     ax.plot(
         deg,

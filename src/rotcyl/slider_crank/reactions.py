@@ -14,8 +14,10 @@ piston at the piston pin), N (cylinder wall on piston, along z) and T_s (shaft o
 eight equations, eight unknowns, solved per angle. The system is statically determinate:
 no split to choose.
 
-With massless parts the rod is a two-force member along (cos beta, -sin beta), so
-N = F tan(beta) exactly; masses add their inertia and weight terms.
+With a massless rod it is a two-force member along (cos beta, -sin beta); the piston's
+x balance gives its force, and the z balance N = m_p g + (m_p x'' - F) tan(beta): the gas
+part is -F tan(beta) (F along +x; the usual |N| = |F| tan(beta)), the rest the piston's
+inertia and weight. A rod with mass adds its own terms.
 """
 
 from __future__ import annotations

@@ -543,7 +543,7 @@ def slider_crank_comparison(
         "slider_piston_x": mo.x,
         "slider_rod_angle": mo.beta,
         "slider_side_force": sl.side_force,
-        "slider_side_force_gas": f_s * np.tan(mo.beta),
+        "slider_side_force_gas": -f_s * np.tan(mo.beta),
         "slider_force_O": _mag(*sl.force_O),
         "slider_force_crank_pin": _mag(*sl.force_crank_pin),
         "slider_force_piston_pin": _mag(*sl.force_piston_pin),
