@@ -355,9 +355,16 @@ def test_bad_arguments_are_config_errors(kwargs: dict, match: str) -> None:
         slider_crank_comparison(preset_config("shop-air"), gas_force=_given, **kwargs)
 
 
-def test_no_gas_force_is_a_config_error() -> None:
-    with pytest.raises(ConfigError, match="needs a gas force"):
-        slider_crank_comparison(preset_config("paper"), 0.25)
+def test_without_air_the_engines_run_on_their_inertia_alone() -> None:
+    cfg = preset_config("paper", ["environment.gravity=0"])  # no [pneumatics]
+    cmp = slider_crank_comparison(cfg, 0.25, points=72)
+    assert cmp.results["gas_force"].startswith("none")
+    assert cmp.speed == 20.0  # initial.omega_block
+    c = cmp.columns
+    assert np.all(c["tusi_gas_force"] == 0.0) and np.all(c["slider_side_force_gas"] == 0.0)
+    # the multibody split's closed form with equal masses (tests/test_reaction_split.py):
+    # no guide loads at constant speed
+    assert np.max(np.abs(c["tusi_guide_piston_normal"])) < 1e-12
 
 
 def test_command_line(tmp_path: Path, capsys) -> None:
@@ -386,9 +393,60 @@ def test_command_line(tmp_path: Path, capsys) -> None:
     doc = manifest["columns"]["slider_crank.csv"]
     header = (out / "slider_crank.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
     assert list(doc) == header and not [c for c, d in doc.items() if d["meaning"] == "?"]
-    code, _, err = run(capsys, "slider-crank", "paper", "--out", str(tmp_path / "p"))
-    assert code == 2 and "needs a gas force" in err and len(err.strip().splitlines()) == 1
-    assert not (tmp_path / "p").exists()
+    # a given profile: F = -300 sin(phi) on a 5 deg grid, as force and as pressures
+    phi = np.linspace(0.0, 2.0 * math.pi, 73)
+    (tmp_path / "f.csv").write_text(
+        "phi,force\n" + "".join(f"{float(p)!r},{-300 * math.sin(p)!r}\n" for p in phi),
+        encoding="utf-8",
+    )
+    area = 0.25 * math.pi * 0.032**2
+    (tmp_path / "p.csv").write_text(
+        "phi,p1,p2\n"
+        + "".join(f"{float(p)!r},{4e5!r},{4e5 - 300 * math.sin(p) / area!r}\n" for p in phi),
+        encoding="utf-8",
+    )
+    cmp = slider_crank_comparison(
+        preset_config("shop-air"), 0.25, speed=30.0, points=72, gas_force=lambda p: -300 * np.sin(p)
+    )
+    for name in ("f", "p"):
+        code, _, err = run(
+            capsys,
+            "slider-crank",
+            "shop-air",
+            "--speed",
+            "30",
+            "--points",
+            "72",
+            "--gas-force",
+            str(tmp_path / f"{name}.csv"),
+            "--out",
+            str(tmp_path / f"out_{name}"),
+        )
+        assert code == 0, err
+        got = json.loads((tmp_path / f"out_{name}" / "summary.json").read_text(encoding="utf-8"))
+        # linear interpolation of a sine on a 5 deg grid: at most (0.087^2 / 8) 300 N = 0.3 N
+        assert got["slider_crank"]["side_force_gas_peak"] == pytest.approx(
+            cmp.results["slider_crank"]["side_force_gas_peak"], abs=0.3 * math.tan(0.26)
+        )
+        assert got["gas_force_peak"] == pytest.approx(300.0, abs=0.3)
+    (tmp_path / "bad.csv").write_text("angle,force\n0,1\n", encoding="utf-8")
+    code, _, err = run(
+        capsys,
+        "slider-crank",
+        "shop-air",
+        "--speed",
+        "30",
+        "--gas-force",
+        str(tmp_path / "bad.csv"),
+        "--out",
+        str(tmp_path / "b"),
+    )
+    assert code == 2 and "--gas-force" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "b").exists()
+    code, _, err = run(
+        capsys, "slider-crank", "paper", "--points", "36", "--out", str(tmp_path / "paper")
+    )
+    assert code == 0 and (tmp_path / "paper" / "slider_crank.csv").exists(), err
     with pytest.raises(SystemExit) as exc:  # argparse refuses it before any work
         run(capsys, "slider-crank", "shop-air", "--rod-ratio", "2", "--out", str(tmp_path / "q"))
     assert exc.value.code == 2 and "--rod-ratio" in capsys.readouterr().err

@@ -502,7 +502,8 @@ def slider_crank(
         Output speed [rad/s]; default ``initial.omega_block`` if > 0, else the running
         speed under the config's load.
     gas_force : callable, optional
-        F(phi) [N] on the Tusi piston unit along +u, instead of the air drive.
+        F(phi) [N] on the Tusi piston unit along +u, instead of the air drive (without
+        ``[pneumatics]`` and ``gas_force`` the engines run without gas force).
     split : {"mbs", "axial"}
         The Tusi engine's indeterminate radial load: the multibody model's (bearing E
         carries no x-load) or the one in which pin A passes the gas force along the
@@ -516,7 +517,7 @@ def slider_crank(
     Raises
     ------
     ConfigError
-        A bad argument, or neither ``[pneumatics]`` nor ``gas_force``.
+        A bad argument, or ``friction.guide`` without ``geometry.guide_length``.
 
     Examples
     --------

@@ -239,12 +239,17 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
 
 def _cmd_slider_crank(args: argparse.Namespace) -> int:
+    from rotcyl.cli.gas_profile import read_gas_profile
+
     config = _load(args)
-    with _output(args, config, [args.config]) as tmp:
+    gas = None if args.gas_force is None else read_gas_profile(args.gas_force, config.geometry.bore)
+    inputs = [args.config] + ([] if args.gas_force is None else [args.gas_force])
+    with _output(args, config, inputs) as tmp:
         result = api.slider_crank(
             config,
             args.rod_ratio,
             speed=args.speed,
+            gas_force=gas,
             split=args.split,
             rod_mass=args.rod_mass,
             rod_inertia=args.rod_inertia,
@@ -517,6 +522,14 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="output speed [rad/s] (default initial.omega_block, or the running speed under "
         "the load when that is 0)",
+    )
+    p.add_argument(
+        "--gas-force",
+        metavar="FILE",
+        default=None,
+        help="gas force over a revolution from a CSV file: phi,force [rad, N] on the piston "
+        "unit along +u, or phi,p1,p2 [rad, Pa] (default: the [pneumatics] drive's cyclic "
+        "steady state; none without [pneumatics])",
     )
     p.add_argument(
         "--split",

@@ -5,7 +5,9 @@ motion is prescribed, the shaft torque is what holds it) under the same gas forc
 
 * the force law is the Tusi engine's net force on its piston unit, F(phi) = (p2 - p1) A,
   from the cyclic steady state of its air drive at Omega (``[pneumatics]``,
-  :func:`rotcyl.coupled.cycle.steady_cycle`), or a given ``gas_force(phi)``;
+  :func:`rotcyl.coupled.cycle.steady_cycle`), or a given ``gas_force(phi)``; a config
+  without ``[pneumatics]`` and no ``gas_force`` runs without gas force (the mechanism's
+  inertia and weight loads alone; the summary's ``gas_force`` says so);
 * the slider-crank's piston feels that force at the same piston position in the same
   stroke (:func:`rotcyl.slider_crank.kinematics.tusi_equivalent_angle`), so both have the
   same indicator diagram and the same indicated work per revolution.
@@ -336,9 +338,10 @@ def _gas_force(
 
         return given, "given gas_force(phi)"
     if config.pneumatics is None:
-        raise ConfigError(
-            "slider_crank() needs a gas force: allowed is a config with [pneumatics] (the "
-            "cyclic steady state of its air drive) or a gas_force(phi) function"
+        return (
+            lambda phi: np.zeros_like(phi),
+            "none: the config has no [pneumatics] and no gas_force was given (inertia and "
+            "weight loads only)",
         )
     from rotcyl.coupled.cycle import steady_cycle
 
@@ -461,7 +464,8 @@ def slider_crank_comparison(
         steady running speed under the config's load (needs ``[pneumatics]``).
     gas_force : callable, optional
         F(phi): net gas force on the Tusi piston unit along +u [N] at block angles
-        [rad]; default the air drive's cyclic steady state at ``speed``.
+        [rad]; default the air drive's cyclic steady state at ``speed`` (none without
+        ``[pneumatics]``).
     split : {"mbs", "axial"}
         The Tusi engine's indeterminate radial load (:mod:`rotcyl.slider_crank.tusi`).
     rod_mass, rod_inertia : float, optional
@@ -472,7 +476,7 @@ def slider_crank_comparison(
     Raises
     ------
     ConfigError
-        A bad argument, no gas force, or ``friction.guide`` without ``geometry.guide_length``.
+        A bad argument, or ``friction.guide`` without ``geometry.guide_length``.
     """
     from rotcyl.rigid.numeric import RigidModel
 
