@@ -38,6 +38,7 @@ COMMANDS = {
     "flywheel": ["flywheel", "{cfg}", "--cs", "0.01"],
     "tank": ["tank", "{cfg}"],
     "starting-torque": ["starting-torque", "{cfg}"],
+    "slider-crank": ["slider-crank", "{cfg}"],
 }
 
 
@@ -77,6 +78,7 @@ def no_compute(monkeypatch: pytest.MonkeyPatch) -> None:
         "flywheel",
         "tank_run",
         "starting_torque",
+        "slider_crank",
     ):
         monkeypatch.setattr(rotcyl.api, name, forbidden)
 
