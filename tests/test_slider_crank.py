@@ -184,8 +184,9 @@ def _bare_tusi(**extra: float):
     )
 
 
-def test_tusi_guide_load_has_no_gas_part() -> None:
-    cfg = _bare_tusi()
+@pytest.mark.parametrize("offset", [0.0, 0.01])
+def test_tusi_guide_load_has_no_gas_part(offset: float) -> None:
+    cfg = _bare_tusi(**{"geometry.piston_com_offset": offset})
     phi = np.linspace(0.0, 2.0 * math.pi, 73)
     force = 250.0 - 400.0 * np.sin(phi) + 60.0 * np.cos(3 * phi)
     r = cfg.geometry.crank_radius
@@ -450,3 +451,25 @@ def test_command_line(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit) as exc:  # argparse refuses it before any work
         run(capsys, "slider-crank", "shop-air", "--rod-ratio", "2", "--out", str(tmp_path / "q"))
     assert exc.value.code == 2 and "--rod-ratio" in capsys.readouterr().err
+
+
+def test_a_warm_start_compiles_the_cached_derivation_without_sympy(tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from rotcyl.slider_crank.numeric import SliderCrankModel, SliderCrankParameters\n"
+        "m = SliderCrankModel(SliderCrankParameters(0.03, 0.1, 0.05, 0.1, 1e-4, 0.2, 0.01, 9.81))\n"
+        "print(float(m.terms(0.0).J), 'sympy' in sys.modules)\n"
+    )
+    env = {**__import__("os").environ, "ROTCYL_CACHE_DIR": str(tmp_path / "cache")}
+    outs = [
+        subprocess.run(
+            [sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True
+        ).stdout.split()
+        for _ in range(2)
+    ]
+    assert outs[0][1] == "True" and outs[1][1] == "False"  # cold derives, warm does not
+    assert outs[0][0] == outs[1][0]
+    assert len(list((tmp_path / "cache").glob("slider-crank-*.json"))) == 1

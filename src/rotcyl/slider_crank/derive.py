@@ -26,8 +26,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-#: The model parameters, in the order of every generated function's arguments.
-PARAMETERS: tuple[str, ...] = ("R", "l", "a", "m_r", "I_r", "m_p", "I_k", "g")
+from rotcyl.slider_crank.numeric import PARAMETERS
 
 
 @dataclass(frozen=True)

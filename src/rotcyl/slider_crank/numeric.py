@@ -29,8 +29,10 @@ from rotcyl.rigid.numeric import (
     entry_field,
     require_text,
 )
-from rotcyl.slider_crank.derive import PARAMETERS
 
+#: The model parameters, in the order of every generated function's arguments (the
+#: symbols of :mod:`rotcyl.slider_crank.derive`; here so that a warm start needs no sympy).
+PARAMETERS: tuple[str, ...] = ("R", "l", "a", "m_r", "I_r", "m_p", "I_k", "g")
 #: Printed equations a cache entry holds.
 TEXT: tuple[str, ...] = ("J", "dJ/dtheta", "V", "dV/dtheta", "dx/dtheta", "equation of motion")
 
