@@ -6,7 +6,7 @@ level; a result's views may import ``rotcyl.output`` inside a method, when calle
     0  arrays, config_text, columns, kinematics, progress, air (physics only)
     1  parameters, config_sections, config_losses, config_checks
     2  results, air.shop_air
-    3  rigid, mbs, slider_crank
+    3  rigid, mbs, conventional
     4  elastic
     5  coupled
     6  studies
@@ -47,7 +47,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.air.shop_air": 2,
     "rotcyl.rigid": 3,
     "rotcyl.mbs": 3,
-    "rotcyl.slider_crank": 3,
+    "rotcyl.conventional": 3,
     "rotcyl.elastic": 4,
     "rotcyl.coupled": 5,
     "rotcyl.studies": 6,

@@ -5,7 +5,7 @@ derivatives by complex step / central differences; the reduced inertia by hand a
 dead centre and at 90 deg; the energy of a free run from the kinematics (not from the
 derivation); Newton-Euler against the Lagrange equation (two formulations); the two-force
 rod's side force; the hand solution of the Tusi loads under a gas force
-(:mod:`rotcyl.slider_crank.tusi`); the multibody model's reaction columns.
+(:mod:`rotcyl.conventional.tusi`); the multibody model's reaction columns.
 """
 
 from __future__ import annotations
@@ -19,10 +19,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from helpers import run
-from rotcyl.mbs import REACTION_COLUMNS, simulate_mbs
-from rotcyl.parameters import ConfigError, preset_config
-from rotcyl.rigid.numeric import RigidModel
-from rotcyl.slider_crank import (
+from rotcyl.conventional import (
     SliderCrankModel,
     SliderCrankParameters,
     motion,
@@ -30,6 +27,9 @@ from rotcyl.slider_crank import (
     tusi_equivalent_angle,
     tusi_loads,
 )
+from rotcyl.mbs import REACTION_COLUMNS, simulate_mbs
+from rotcyl.parameters import ConfigError, preset_config
+from rotcyl.rigid.numeric import RigidModel
 from rotcyl.studies.slider_crank import shaking_orders, slider_crank_comparison
 
 R, L = 0.0375, 0.12  # lambda = 0.3125
@@ -459,7 +459,7 @@ def test_a_warm_start_compiles_the_cached_derivation_without_sympy(tmp_path: Pat
 
     code = (
         "import sys\n"
-        "from rotcyl.slider_crank.numeric import SliderCrankModel, SliderCrankParameters\n"
+        "from rotcyl.conventional.numeric import SliderCrankModel, SliderCrankParameters\n"
         "m = SliderCrankModel(SliderCrankParameters(0.03, 0.1, 0.05, 0.1, 1e-4, 0.2, 0.01, 9.81))\n"
         "print(float(m.terms(0.0).J), 'sympy' in sys.modules)\n"
     )
@@ -473,3 +473,11 @@ def test_a_warm_start_compiles_the_cached_derivation_without_sympy(tmp_path: Pat
     assert outs[0][1] == "True" and outs[1][1] == "False"  # cold derives, warm does not
     assert outs[0][0] == outs[1][0]
     assert len(list((tmp_path / "cache").glob("slider-crank-*.json"))) == 1
+
+
+def test_the_api_function_is_not_shadowed_by_a_subpackage() -> None:
+    import rotcyl
+    import rotcyl.conventional  # noqa: F401 - the import under test
+    import rotcyl.studies.slider_crank  # noqa: F401
+
+    assert callable(rotcyl.slider_crank) and rotcyl.slider_crank.__module__ == "rotcyl.api"

@@ -9,7 +9,7 @@ motion is prescribed, the shaft torque is what holds it) under the same gas forc
   without ``[pneumatics]`` and no ``gas_force`` runs without gas force (the mechanism's
   inertia and weight loads alone; the summary's ``gas_force`` says so);
 * the slider-crank's piston feels that force at the same piston position in the same
-  stroke (:func:`rotcyl.slider_crank.kinematics.tusi_equivalent_angle`), so both have the
+  stroke (:func:`rotcyl.conventional.kinematics.tusi_equivalent_angle`), so both have the
   same indicator diagram and the same indicated work per revolution.
 
 The slider-crank: crank radius R = S/2 (the Tusi's 2 r), rod length l = R / lambda,
@@ -36,12 +36,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotcyl.arrays import FloatArray
+from rotcyl.conventional.kinematics import tusi_equivalent_angle
+from rotcyl.conventional.numeric import SliderCrankModel, SliderCrankParameters
+from rotcyl.conventional.reactions import slider_crank_loads
+from rotcyl.conventional.tusi import SPLITS, Split, tusi_loads
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.results import Saveable
-from rotcyl.slider_crank.kinematics import tusi_equivalent_angle
-from rotcyl.slider_crank.numeric import SliderCrankModel, SliderCrankParameters
-from rotcyl.slider_crank.reactions import slider_crank_loads
-from rotcyl.slider_crank.tusi import SPLITS, Split, tusi_loads
 
 if TYPE_CHECKING:
     import pandas
@@ -467,7 +467,7 @@ def slider_crank_comparison(
         [rad]; default the air drive's cyclic steady state at ``speed`` (none without
         ``[pneumatics]``).
     split : {"mbs", "axial"}
-        The Tusi engine's indeterminate radial load (:mod:`rotcyl.slider_crank.tusi`).
+        The Tusi engine's indeterminate radial load (:mod:`rotcyl.conventional.tusi`).
     rod_mass, rod_inertia : float, optional
         The slider-crank's rod [kg], [kg m^2] about its centre (module docstring).
     points : int

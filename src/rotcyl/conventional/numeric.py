@@ -1,6 +1,6 @@
 """Numeric functions of the derived slider-crank, generated once and cached on disk.
 
-The sympy derivation (:mod:`rotcyl.slider_crank.derive`, about 4 s of CPU) is turned into
+The sympy derivation (:mod:`rotcyl.conventional.derive`, about 4 s of CPU) is turned into
 numpy source with ``sympy.lambdify(..., cse=True)`` and stored as a cache entry of the
 rigid model's format (:func:`rotcyl.rigid.numeric.cached_json`: checked envelope and
 checksum, private folder, atomic writes), named ``slider-crank-<key>.json``; the key
@@ -31,7 +31,7 @@ from rotcyl.rigid.numeric import (
 )
 
 #: The model parameters, in the order of every generated function's arguments (the
-#: symbols of :mod:`rotcyl.slider_crank.derive`; here so that a warm start needs no sympy).
+#: symbols of :mod:`rotcyl.conventional.derive`; here so that a warm start needs no sympy).
 PARAMETERS: tuple[str, ...] = ("R", "l", "a", "m_r", "I_r", "m_p", "I_k", "g")
 #: Printed equations a cache entry holds.
 TEXT: tuple[str, ...] = ("J", "dJ/dtheta", "V", "dV/dtheta", "dx/dtheta", "equation of motion")
@@ -44,7 +44,7 @@ def derivation_key() -> str:
     """Hash of everything the cached slider-crank derivation depends on."""
     digest = hashlib.sha256()
     for module in ("derive.py", "numeric.py"):
-        digest.update((resources.files("rotcyl.slider_crank") / module).read_bytes())
+        digest.update((resources.files("rotcyl.conventional") / module).read_bytes())
     digest.update(metadata.version("sympy").encode())
     digest.update(f"{sys.version_info.major}.{sys.version_info.minor}".encode())
     return digest.hexdigest()[:20]
@@ -55,7 +55,7 @@ def _generate() -> dict[str, object]:
 
     import sympy as sp
 
-    from rotcyl.slider_crank.derive import derive_slider_crank, equation_text
+    from rotcyl.conventional.derive import derive_slider_crank, equation_text
 
     model = derive_slider_crank()
     terms = (
@@ -163,7 +163,7 @@ class SliderCrankParameters:
         return self.crank_radius / self.rod_length
 
     def vector(self) -> tuple[float, ...]:
-        """The values in :data:`~rotcyl.slider_crank.derive.PARAMETERS` order."""
+        """The values in :data:`~rotcyl.conventional.derive.PARAMETERS` order."""
         return (
             self.crank_radius,
             self.rod_length,

@@ -28,8 +28,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
-from rotcyl.slider_crank.kinematics import SliderCrankMotion, motion
-from rotcyl.slider_crank.numeric import SliderCrankParameters
+from rotcyl.conventional.kinematics import SliderCrankMotion, motion
+from rotcyl.conventional.numeric import SliderCrankParameters
 
 
 @dataclass(frozen=True)

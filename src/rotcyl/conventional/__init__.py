@@ -1,5 +1,8 @@
 """A conventional slider-crank engine, to set beside the Tusi engine.
 
+(The package is ``conventional``, not ``slider_crank``: importing a subpackage of that
+name would replace the API function ``rotcyl.slider_crank`` on the package.)
+
 Three steps, as the other models::
 
     kinematics.py   exact closed-form piston x(theta), rod angle beta, lambda = R / l
@@ -12,10 +15,10 @@ closed-form kinematics (:mod:`rotcyl.kinematics`), for the side-by-side comparis
 (:mod:`rotcyl.studies.slider_crank`).
 """
 
-from rotcyl.slider_crank.kinematics import SliderCrankMotion, motion, tusi_equivalent_angle
-from rotcyl.slider_crank.numeric import SliderCrankModel, SliderCrankParameters
-from rotcyl.slider_crank.reactions import SliderCrankLoads, slider_crank_loads
-from rotcyl.slider_crank.tusi import TusiLoads, tusi_loads
+from rotcyl.conventional.kinematics import SliderCrankMotion, motion, tusi_equivalent_angle
+from rotcyl.conventional.numeric import SliderCrankModel, SliderCrankParameters
+from rotcyl.conventional.reactions import SliderCrankLoads, slider_crank_loads
+from rotcyl.conventional.tusi import TusiLoads, tusi_loads
 
 __all__ = [
     "SliderCrankLoads",

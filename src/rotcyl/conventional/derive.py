@@ -1,7 +1,7 @@
 """Lagrange derivation of the slider-crank engine with sympy, from body positions.
 
 Three bodies, each given by its centre of mass and angle in the ground frame as functions
-of the crank angle theta(t) (the exact loop closure of :mod:`rotcyl.slider_crank.kinematics`,
+of the crank angle theta(t) (the exact loop closure of :mod:`rotcyl.conventional.kinematics`,
 beta = asin(lambda sin theta), no series):
 
 * crank with its flywheel: inertia I_k about O, angle theta;
@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from rotcyl.slider_crank.numeric import PARAMETERS
+from rotcyl.conventional.numeric import PARAMETERS
 
 
 @dataclass(frozen=True)
