@@ -30,7 +30,8 @@ from rotcyl.conventional import (
 from rotcyl.mbs import REACTION_COLUMNS, simulate_mbs
 from rotcyl.parameters import ConfigError, preset_config
 from rotcyl.rigid.numeric import RigidModel
-from rotcyl.studies.slider_crank import shaking_orders, slider_crank_comparison
+from rotcyl.studies.engine_merits import shaking_orders
+from rotcyl.studies.slider_crank import slider_crank_comparison
 
 R, L = 0.0375, 0.12  # lambda = 0.3125
 MASSES = dict(rod_com=0.045, rod_mass=0.08, rod_inertia=1.3e-4, piston_mass=0.3)

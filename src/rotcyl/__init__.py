@@ -12,9 +12,10 @@ The package by role, imports running one way (top to bottom)::
     cli/                  argparse -> api -> the result's files -> one line
     api                   simulate() for every model, the studies by name
     output/               writers and figures: the only place that writes files or imports Matplotlib
-    studies/              compare, paper, modes, map, flywheel, starting torque, tank
+    studies/              compare, paper, modes, map, flywheel, starting torque, tank,
+                          slider-crank side by side
     coupled/              the engines that join a mechanism model and the air drive
-    rigid/ elastic/ mbs/  the models (mbs never sees rigid)
+    rigid/ elastic/ mbs/  the models (mbs never sees rigid); conventional/ the slider-crank
     air/                  air physics only: gas, flow, valve, chamber, exergy
     results, columns      result objects, the units of every column
     kinematics, parameters, config_text, ranges, progress

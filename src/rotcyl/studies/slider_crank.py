@@ -21,8 +21,11 @@ the frictionless motion (first order in mu): mu r |F| times the joint's relative
 the bearings (the slider-crank's main bearing takes ``block_bearing``, the output shaft's
 bearing in both engines) and pins, mu |N| times the sliding speed for the guides.
 
-Longer than 400 lines: the comparison is one computation (both engines' loads, friction,
-orders, inertia and torque) whose result carries its CSV, summary and figures.
+The figures of merit (shaking orders, torque smoothness, friction) are in
+:mod:`rotcyl.studies.engine_merits`.
+
+Longer than 400 lines: by a few; the result class carries its 40 CSV columns, summary and
+views, and the comparison builds both engines' columns in one place.
 """
 
 from __future__ import annotations
@@ -42,22 +45,17 @@ from rotcyl.conventional.reactions import slider_crank_loads
 from rotcyl.conventional.tusi import SPLITS, Split, tusi_loads
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.results import Saveable
+from rotcyl.studies.engine_merits import (
+    SLIDER_COUPLES,
+    TUSI_COUPLES,
+    engine_summary,
+    friction_slider,
+    friction_tusi,
+    magnitude,
+)
 
 if TYPE_CHECKING:
     import pandas
-
-#: Friction couples of each engine, in the order of the CSV and the figure.
-TUSI_COUPLES: tuple[str, ...] = (
-    "block_bearing",
-    "crank_bearing",
-    "pins",
-    "piston_guide",
-    "stone_guide",
-)
-SLIDER_COUPLES: tuple[str, ...] = ("main_bearing", "pins", "cylinder_wall")
-
-#: Harmonic orders of the shaking force reported (per revolution of the output shaft).
-ORDERS: int = 6
 
 #: The CSV file and its columns, in order, with their units.
 CSV_NAME = "slider_crank.csv"
@@ -91,84 +89,6 @@ CSV_COLUMNS: dict[str, str] = {
     "slider_shaking_force_z": "N",
     **{f"slider_power_loss_{c}": "W" for c in SLIDER_COUPLES},
 }
-
-
-def shaking_orders(fx: FloatArray, fz: FloatArray, orders: int = ORDERS) -> list[float]:
-    """Amplitude of each harmonic order of a planar force over one revolution [N].
-
-    Parameters
-    ----------
-    fx, fz : ndarray
-        The force at uniform angles over one revolution, endpoint excluded [N].
-    orders : int
-        Highest order.
-
-    Returns
-    -------
-    list of float
-        Index k: the largest magnitude of the order-k component vector over the
-        revolution (the semi-major axis of its ellipse: a rotating force of magnitude F
-        gives F, a reciprocating F cos(k theta) gives F); index 0 the mean force's
-        magnitude.
-    """
-    n = fx.size
-    cx, cz = np.fft.rfft(fx) / n, np.fft.rfft(fz) / n
-    out = [float(math.hypot(cx[0].real, cz[0].real))]
-    for k in range(1, orders + 1):
-        mat = 2.0 * np.array([[cx[k].real, -cx[k].imag], [cz[k].real, -cz[k].imag]])
-        out.append(float(np.linalg.svd(mat, compute_uv=False)[0]))
-    return out
-
-
-def torque_smoothness(
-    angle: FloatArray, torque: FloatArray, inertia: FloatArray, speed: float
-) -> dict[str, float]:
-    """Turning-moment figures of one revolution at constant speed.
-
-    Parameters
-    ----------
-    angle : ndarray
-        Uniform angles over one revolution, endpoint excluded [rad].
-    torque : ndarray
-        Torque the engine delivers [N m].
-    inertia : ndarray
-        Reduced moment of inertia [kg m^2].
-    speed : float
-        Omega [rad/s].
-
-    Returns
-    -------
-    dict
-        ``mean``, ``min``, ``max`` [N m]; ``fluctuation`` (max - min) / |mean| [-];
-        ``energy_fluctuation`` dE, the range of the integral of torque - mean [J];
-        ``speed_fluctuation`` dE / (J_mean Omega^2), the coefficient the engine's own
-        inertia would hold the speed to [-] (nan without inertia).
-    """
-    step = 2.0 * math.pi / angle.size
-    mean = float(np.mean(torque))
-    work = np.concatenate([[0.0], np.cumsum(torque - mean) * step])
-    d_e = float(np.ptp(work))
-    j = float(np.mean(inertia))
-    return {
-        "mean": mean,
-        "min": float(np.min(torque)),
-        "max": float(np.max(torque)),
-        "fluctuation": float(np.ptp(torque) / abs(mean)) if mean != 0.0 else math.inf,
-        "energy_fluctuation": d_e,
-        "speed_fluctuation": d_e / (j * speed**2) if j > 0.0 else math.nan,
-    }
-
-
-def _guide_normal(normal: FloatArray, moment: FloatArray, length: float | None) -> FloatArray:
-    """The normal load of a guide from its resultant force and moment [N]: two end
-    contacts a guide length apart, |N/2 + M/L| + |N/2 - M/L| (just |N| without moment)."""
-    if length is None:
-        return np.abs(normal)
-    return np.abs(0.5 * normal + moment / length) + np.abs(0.5 * normal - moment / length)
-
-
-def _mag(x: FloatArray, z: FloatArray) -> FloatArray:
-    return np.hypot(x, z)
 
 
 @dataclass(frozen=True)
@@ -363,83 +283,6 @@ def _gas_force(
 # --------------------------------------------------------------------------- the comparison
 
 
-def _friction_tusi(config: EngineConfig, loads: Any, speed: float) -> dict[str, FloatArray]:
-    fr, geo = config.friction, config.geometry
-    rc = loads.reactions
-    if fr.guide > 0.0 and geo.guide_length is None:
-        raise ConfigError(
-            "friction.guide > 0 needs geometry.guide_length: allowed is a guide length > 0 [m]"
-        )
-    return {
-        "block_bearing": fr.block_bearing
-        * fr.block_bearing_radius
-        * _mag(rc["force_O_x"], rc["force_O_z"])
-        * speed,
-        "crank_bearing": fr.crank_bearing
-        * fr.crank_bearing_radius
-        * _mag(rc["force_E_x"], rc["force_E_z"])
-        * 2.0
-        * speed,
-        # each pin turns at the crank's 2 Omega relative to its slider's Omega
-        "pins": fr.pin
-        * fr.pin_radius
-        * (
-            _mag(rc["force_pinA_x"], rc["force_pinA_z"])
-            + _mag(rc["force_pinB_x"], rc["force_pinB_z"])
-        )
-        * speed,
-        "piston_guide": fr.guide
-        * _guide_normal(rc["guide_piston_normal"], rc["guide_piston_moment"], geo.guide_length)
-        * np.abs(loads.slide_speed_piston),
-        "stone_guide": fr.guide
-        * _guide_normal(rc["guide_stone_normal"], rc["guide_stone_moment"], geo.guide_length)
-        * np.abs(loads.slide_speed_stone),
-    }
-
-
-def _friction_slider(config: EngineConfig, loads: Any, speed: float) -> dict[str, FloatArray]:
-    fr = config.friction
-    mo = loads.motion
-    return {
-        "main_bearing": fr.block_bearing * fr.block_bearing_radius * _mag(*loads.force_O) * speed,
-        # crank pin: crank theta against rod -beta; piston pin: rod against the piston
-        "pins": fr.pin
-        * fr.pin_radius
-        * (
-            _mag(*loads.force_crank_pin) * np.abs(mo.omega + mo.beta_dot)
-            + _mag(*loads.force_piston_pin) * np.abs(mo.beta_dot)
-        ),
-        "cylinder_wall": fr.guide * np.abs(loads.side_force) * np.abs(mo.x_dot),
-    }
-
-
-def _engine_summary(
-    angle: FloatArray,
-    losses: dict[str, FloatArray],
-    torque: FloatArray,
-    inertia: FloatArray,
-    shaking: tuple[FloatArray, FloatArray],
-    speed: float,
-    indicated_power: float,
-) -> dict[str, Any]:
-    mean_loss = {k: float(np.mean(v)) for k, v in losses.items()}
-    total = float(sum(mean_loss.values()))
-    return {
-        "power_loss": mean_loss,
-        "power_loss_total": total,
-        "indicated_power": indicated_power,
-        "mechanical_efficiency": 1.0 - total / indicated_power if indicated_power > 0 else None,
-        "shaking_orders": shaking_orders(*shaking),
-        "reduced_inertia": {
-            "mean": float(np.mean(inertia)),
-            "min": float(np.min(inertia)),
-            "max": float(np.max(inertia)),
-            "variation": float(np.ptp(inertia) / np.mean(inertia)) if np.mean(inertia) else None,
-        },
-        "torque": torque_smoothness(angle, torque, inertia, speed),
-    }
-
-
 def slider_crank_comparison(
     config: EngineConfig,
     rod_ratio: float = 0.25,
@@ -503,7 +346,7 @@ def slider_crank_comparison(
         -(tl.reactions["force_O_x"] + tl.reactions["force_E_x"]),
         -(tl.reactions["force_O_z"] + tl.reactions["force_E_z"]),
     )
-    loss_t = _friction_tusi(config, tl, omega)
+    loss_t = friction_tusi(config, tl, omega)
 
     # the slider-crank: the same force at the same piston position and stroke direction
     f_s = force_of(tusi_equivalent_angle(angle, params.crank_radius, params.rod_length))
@@ -522,7 +365,7 @@ def slider_crank_comparison(
     j_s = model.terms(angle).J
     torque_s = -sl.shaft_torque
     shake_s = (-(sl.force_O[0] + f_s), -(sl.force_O[1] + sl.side_force))
-    loss_s = _friction_slider(config, sl, omega)
+    loss_s = friction_slider(config, sl, omega)
 
     # indicated power: the gas force's power on each engine's piston, averaged
     ind_t = float(np.mean(-f_t * 2.0 * r * np.sin(angle))) * omega
@@ -534,10 +377,10 @@ def slider_crank_comparison(
         "tusi_piston_lateral": tl.lateral_piston,
         "tusi_guide_piston_normal": tl.reactions["guide_piston_normal"],
         "tusi_guide_stone_normal": tl.reactions["guide_stone_normal"],
-        "tusi_force_O": _mag(tl.reactions["force_O_x"], tl.reactions["force_O_z"]),
-        "tusi_force_E": _mag(tl.reactions["force_E_x"], tl.reactions["force_E_z"]),
-        "tusi_force_pinA": _mag(tl.reactions["force_pinA_x"], tl.reactions["force_pinA_z"]),
-        "tusi_force_pinB": _mag(tl.reactions["force_pinB_x"], tl.reactions["force_pinB_z"]),
+        "tusi_force_O": magnitude(tl.reactions["force_O_x"], tl.reactions["force_O_z"]),
+        "tusi_force_E": magnitude(tl.reactions["force_E_x"], tl.reactions["force_E_z"]),
+        "tusi_force_pinA": magnitude(tl.reactions["force_pinA_x"], tl.reactions["force_pinA_z"]),
+        "tusi_force_pinB": magnitude(tl.reactions["force_pinB_x"], tl.reactions["force_pinB_z"]),
         "tusi_shaft_torque": torque_t,
         "tusi_reduced_inertia": j_t,
         "tusi_shaking_force_x": shake_t[0],
@@ -548,16 +391,16 @@ def slider_crank_comparison(
         "slider_rod_angle": mo.beta,
         "slider_side_force": sl.side_force,
         "slider_side_force_gas": -f_s * np.tan(mo.beta),
-        "slider_force_O": _mag(*sl.force_O),
-        "slider_force_crank_pin": _mag(*sl.force_crank_pin),
-        "slider_force_piston_pin": _mag(*sl.force_piston_pin),
+        "slider_force_O": magnitude(*sl.force_O),
+        "slider_force_crank_pin": magnitude(*sl.force_crank_pin),
+        "slider_force_piston_pin": magnitude(*sl.force_piston_pin),
         "slider_shaft_torque": torque_s,
         "slider_reduced_inertia": j_s,
         "slider_shaking_force_x": shake_s[0],
         "slider_shaking_force_z": shake_s[1],
         **{f"slider_power_loss_{k}": v for k, v in loss_s.items()},
     }
-    tusi = _engine_summary(angle, loss_t, torque_t, j_t, shake_t, omega, ind_t)
+    tusi = engine_summary(angle, loss_t, torque_t, j_t, shake_t, omega, ind_t)
     tusi.update(
         {
             "split": split,
@@ -566,7 +409,7 @@ def slider_crank_comparison(
             "guide_stone_normal_peak": float(np.max(np.abs(tl.reactions["guide_stone_normal"]))),
         }
     )
-    slider = _engine_summary(angle, loss_s, torque_s, j_s, shake_s, omega, ind_s)
+    slider = engine_summary(angle, loss_s, torque_s, j_s, shake_s, omega, ind_s)
     slider.update(
         {
             "rod_ratio": params.rod_ratio,
