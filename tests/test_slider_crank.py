@@ -367,6 +367,10 @@ def test_without_air_the_engines_run_on_their_inertia_alone() -> None:
     # the multibody split's closed form with equal masses (tests/test_reaction_split.py):
     # no guide loads at constant speed
     assert np.max(np.abs(c["tusi_guide_piston_normal"])) < 1e-12
+    # no gas work, no mean torque: no torque fluctuation ratio (null in summary.json)
+    for engine in ("tusi", "slider_crank"):
+        assert math.isnan(cmp.results[engine]["torque"]["fluctuation"])
+    assert cmp.message.endswith("torque fluctuation none (no mean torque) vs none (no mean torque)")
 
 
 def test_command_line(tmp_path: Path, capsys) -> None:

@@ -85,7 +85,8 @@ def torque_smoothness(
     Returns
     -------
     dict
-        ``mean``, ``min``, ``max`` [N m]; ``fluctuation`` (max - min) / |mean| [-];
+        ``mean``, ``min``, ``max`` [N m]; ``fluctuation`` (max - min) / |mean| [-] (nan
+        when the mean is zero to round-off, e.g. without gas force);
         ``energy_fluctuation`` dE, the range of the integral of torque - mean [J];
         ``speed_fluctuation`` dE / (J_mean Omega^2), the coefficient the engine's own
         inertia would hold the speed to [-] (nan without inertia).
@@ -99,7 +100,10 @@ def torque_smoothness(
         "mean": mean,
         "min": float(np.min(torque)),
         "max": float(np.max(torque)),
-        "fluctuation": float(np.ptp(torque) / abs(mean)) if mean != 0.0 else math.inf,
+        # no mean torque (no gas force): a ratio to round-off would be meaningless
+        "fluctuation": float(np.ptp(torque) / abs(mean))
+        if abs(mean) > 1e-9 * float(np.max(np.abs(torque)))
+        else math.nan,
         "energy_fluctuation": d_e,
         "speed_fluctuation": d_e / (j * speed**2) if j > 0.0 else math.nan,
     }
@@ -182,6 +186,9 @@ def engine_summary(
     indicated_power: float,
 ) -> dict[str, Any]:
     mean_loss = {k: float(np.mean(v)) for k, v in losses.items()}
+    smooth = torque_smoothness(angle, torque, inertia, speed)
+    if not indicated_power > 0.0:  # no gas work: no mean torque to refer the range to
+        smooth["fluctuation"] = math.nan
     total = float(sum(mean_loss.values()))
     return {
         "power_loss": mean_loss,
@@ -195,5 +202,5 @@ def engine_summary(
             "max": float(np.max(inertia)),
             "variation": float(np.ptp(inertia) / np.mean(inertia)) if np.mean(inertia) else None,
         },
-        "torque": torque_smoothness(angle, torque, inertia, speed),
+        "torque": smooth,
     }

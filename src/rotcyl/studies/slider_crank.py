@@ -91,6 +91,10 @@ CSV_COLUMNS: dict[str, str] = {
 }
 
 
+def _ratio(value: float) -> str:
+    return "none (no mean torque)" if math.isnan(value) else f"{value:.3g}"
+
+
 @dataclass(frozen=True)
 class SliderCrankComparison(Saveable):
     """The two engines over one revolution: the result of ``rotcyl slider-crank``.
@@ -135,7 +139,7 @@ class SliderCrankComparison(Saveable):
             f"{t['power_loss_total']:.4g} W; shaking force orders 1/2 "
             f"{s['shaking_orders'][1]:.4g}/{s['shaking_orders'][2]:.4g} N vs "
             f"{t['shaking_orders'][1]:.4g}/{t['shaking_orders'][2]:.4g} N; torque fluctuation "
-            f"{s['torque']['fluctuation']:.3g} vs {t['torque']['fluctuation']:.3g}"
+            f"{_ratio(s['torque']['fluctuation'])} vs {_ratio(t['torque']['fluctuation'])}"
         )
 
     @property
