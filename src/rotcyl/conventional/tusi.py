@@ -23,7 +23,8 @@ M_s, T_s) and twelve equations: the radial load along OE is statically indetermi
   along the cylinder axis. Hand solution with massless parts: under ``"mbs"``
   N_p = F sin(2 phi), N_s = -F cos(2 phi); a force_E_x = X adds X sin(phi) to N_p and
   -X cos(phi) to N_s, so X = -2 F cos(phi) gives N_p = 0 and N_s = F: the stone's groove
-  then carries the whole gas force.
+  then carries the whole gas force. The inertia and weight loads keep the multibody split
+  (force_E_x holds the gas term only).
 
 In every split the block's torque must reach it through the guides: -s N_p + a N_s
 carries the gas torque Q = -2 r F sin(phi). What no split changes is the lateral load

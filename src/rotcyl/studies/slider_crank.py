@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -362,7 +362,7 @@ def slider_crank_comparison(
             "rod_mass, rod_inertia are invalid: the slider-crank's piston and rod alone "
             "exceed the Tusi engine's mean reduced inertia; allowed is a lighter rod"
         )
-    params = SliderCrankParameters(**{**params.__dict__, "crank_inertia": crank_inertia})
+    params = replace(params, crank_inertia=crank_inertia)
     model = SliderCrankModel(params)
     sl = slider_crank_loads(params, angle, omega, 0.0, f_s)
     mo = sl.motion
