@@ -44,6 +44,7 @@ API_FUNCTIONS = (
     "app_page",
     "plot_mechanism",
     "animate",
+    "slider_crank",
 )
 
 

@@ -13,9 +13,10 @@ The package by role, imports running one way (top to bottom)::
     app/                  the interactive page of `rotcyl app` (Dash), on the api
     api                   simulate() for every model, the studies by name
     output/               writers and figures: the only place that writes files or imports Matplotlib
-    studies/              compare, paper, modes, map, flywheel, starting torque, tank
+    studies/              compare, paper, modes, map, flywheel, starting torque, tank,
+                          slider-crank side by side
     coupled/              the engines that join a mechanism model and the air drive
-    rigid/ elastic/ mbs/  the models (mbs never sees rigid)
+    rigid/ elastic/ mbs/  the models (mbs never sees rigid); conventional/ the slider-crank
     air/                  air physics only: gas, flow, valve, chamber, exergy
     results, columns      result objects, the units of every column
     kinematics, parameters, config_text, ranges, progress
@@ -36,6 +37,7 @@ from rotcyl.api import (
     sensitivity,
     simulate,
     simulate_many,
+    slider_crank,
     starting_torque,
     sweep,
     tank_run,
@@ -69,6 +71,7 @@ __all__ = [
     "sensitivity",
     "optimize",
     "sweep",
+    "slider_crank",
     "starting_torque",
     "tank_run",
 ]

@@ -12,14 +12,14 @@ Which model runs is decided here, once, from the config: ``[pneumatics]`` presen
 the compressed-air engine on ``simulation.model``'s mechanism (``rigid`` or ``elastic``;
 ``mbs`` with air is refused), otherwise ``simulation.model`` itself.
 
-Longer than 400 lines: about 100 of them are the Examples of the ten public functions,
-which ``tests/test_doctests.py`` runs; without its docstrings the module holds under 200
-lines of code.
+Longer than 400 lines: it is the one front door, and most of it is the numpydoc
+docstrings and running Examples of its public functions (``tests/test_doctests.py`` runs
+them); each function's code is a short check and a call into its study.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -42,6 +42,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.optimize import Optimum
     from rotcyl.studies.paper import PaperCase
     from rotcyl.studies.sensitivity import Sensitivity
+    from rotcyl.studies.slider_crank import SliderCrankComparison
     from rotcyl.studies.starting import StartingTorque
     from rotcyl.studies.sweep_result import Sweep
     from rotcyl.studies.tank.run import TankRun
@@ -971,4 +972,77 @@ def animate(
     raise ConfigError(
         f"source = {type(source).__name__} is invalid: allowed are a Run, a ModesStudy, "
         "an EngineConfig or the path of a run or modes folder"
+    )
+
+
+def slider_crank(
+    config: EngineConfig,
+    rod_ratio: float = 0.25,
+    *,
+    speed: float | None = None,
+    gas_force: Callable[[Any], Any] | None = None,
+    split: Literal["mbs", "axial"] = "mbs",
+    rod_mass: float | None = None,
+    rod_inertia: float | None = None,
+    points: int = 720,
+) -> SliderCrankComparison:
+    """The Tusi engine beside a slider-crank of the same stroke, bore, masses and friction.
+
+    Both run one revolution at a constant speed under the same gas force, the
+    slider-crank's at the same piston position (the same indicator diagram); see
+    :mod:`rotcyl.studies.slider_crank`.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The Tusi engine; with ``[pneumatics]`` its air drive's cyclic steady state gives
+        the gas force.
+    rod_ratio : float
+        lambda = crank radius / rod length of the slider-crank, 0 < lambda < 1.
+    speed : float, optional
+        Output speed [rad/s]; default ``initial.omega_block`` if > 0, else the running
+        speed under the config's load.
+    gas_force : callable, optional
+        F(phi) [N] on the Tusi piston unit along +u, instead of the air drive (without
+        ``[pneumatics]`` and ``gas_force`` the engines run without gas force).
+    split : {"mbs", "axial"}
+        The Tusi engine's indeterminate radial load: the multibody model's (bearing E
+        carries no x-load) or the one in which pin A passes the gas force along the
+        cylinder axis.
+    rod_mass, rod_inertia : float, optional
+        The slider-crank's rod [kg], [kg m^2]; default the auxiliary stone's mass as a
+        uniform rod.
+    points : int
+        Angles over the revolution.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument, or ``friction.guide`` without ``geometry.guide_length``.
+
+    Examples
+    --------
+    A given gas force, F = -300 sin(phi) N on the piston unit (it drives the engine):
+
+    >>> import numpy as np, rotcyl
+    >>> cmp = rotcyl.slider_crank(
+    ...     rotcyl.preset("shop-air"), 0.25, speed=30.0, gas_force=lambda phi: -300 * np.sin(phi)
+    ... )
+    >>> s, t = cmp.results["slider_crank"], cmp.results["tusi"]
+    >>> round(s["side_force_gas_peak"], 2), round(t["piston_lateral_peak"], 2)
+    (77.14, 17.05)
+    >>> cmp.to_pandas()[["slider_side_force", "tusi_piston_lateral"]].shape
+    (720, 2)
+    """
+    from rotcyl.studies.slider_crank import slider_crank_comparison
+
+    return slider_crank_comparison(
+        config,
+        rod_ratio,
+        speed=speed,
+        gas_force=gas_force,
+        split=split,
+        rod_mass=rod_mass,
+        rod_inertia=rod_inertia,
+        points=points,
     )
