@@ -286,18 +286,40 @@ def test_the_server_stops_on_sigterm_and_leaves_no_process() -> None:
     assert stop_server(proc) == 128 + signal.SIGTERM
 
 
-def report_files() -> list[Path]:
-    """report.html files to open: ROTCYL_REPORT_HTML (os.pathsep-separated), else any under results/."""
+#: Folders whose report.html the browser opens: a compressed-air run (waveform plot,
+#: pressure figures) and a sweep (tables, no time series), written by the API here.
+REPORTS = {
+    "simulate-shop-air": lambda: rotcyl.simulate(rotcyl.preset("shop-air", ["simulation.t_end=0.2"])),
+    "sweep": lambda: rotcyl.sweep(
+        rotcyl.preset("paper", ["simulation.t_end=0.2"]),
+        {"mass.piston_mass": (0.5, 2.0, 3)},
+        metrics=["signals.omega_block.max"],
+    ),
+}
+
+
+def report_files(tmp: Path) -> list[Path]:
+    """report.html files to open: ROTCYL_REPORT_HTML (os.pathsep-separated) too."""
     listed = os.environ.get("ROTCYL_REPORT_HTML")
-    if listed:
-        return [Path(p) for p in listed.split(os.pathsep) if p]
-    return sorted((ROOT / "results").glob("**/report.html"))
+    return [Path(p) for p in listed.split(os.pathsep) if p] if listed else []
 
 
-@pytest.mark.parametrize("report", report_files() or [None], ids=str)
-def test_a_report_opens_offline_with_every_figure(browser, report: Path | None) -> None:
-    if report is None:
-        pytest.skip("no report.html found (set ROTCYL_REPORT_HTML or write one under results/)")
+@pytest.mark.parametrize("name", [*REPORTS, "listed"])
+def test_a_report_opens_offline_with_every_figure(browser, tmp_path: Path, name: str) -> None:
+    if name == "listed":
+        reports = report_files(tmp_path)
+        if not reports:
+            pytest.skip("no ROTCYL_REPORT_HTML given: the written reports are checked above")
+    else:
+        folder = REPORTS[name]().save(tmp_path / name)
+        reports = [folder / "report.html"]
+        figures = sorted((folder / "figures").glob("*.png"))
+        assert figures, "the folder has figures to show"
+    for report in reports:
+        _check_report(browser, report, len(figures) if name != "listed" else None)
+
+
+def _check_report(browser, report: Path, figure_count: int | None) -> None:
     page = browser.new_page()
     errors: list[str] = []
     outside: list[str] = []
@@ -308,8 +330,13 @@ def test_a_report_opens_offline_with_every_figure(browser, report: Path | None) 
         page.goto(report.resolve().as_uri())
         page.wait_for_load_state("load")
         broken = page.evaluate(
-            "() => Array.from(document.images).filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src.slice(0, 80))"
+            # the zoom view's <img> has no src until a figure is clicked: not a figure
+            "() => Array.from(document.images).filter(i => i.getAttribute('src'))"
+            ".filter(i => !i.complete || i.naturalWidth === 0).map(i => i.src.slice(0, 80))"
         )
+        shown = page.evaluate("() => Array.from(document.images).filter(i => i.naturalWidth > 0).length")
     finally:
         page.close()
+    if figure_count is not None:
+        assert shown >= figure_count, (shown, figure_count)
     assert errors == [] and outside == [] and broken == []
