@@ -78,3 +78,52 @@ def main(closed_form: Callable[..., np.ndarray]) -> None:
         f"{'' if batch_err <= loop_err else '   (the batch is LESS accurate here)'}"
         "   (target >= 1e5 designs/min on 2 cores)\n"
     )
+
+
+def sweeps(repeats: int = 3) -> None:
+    """8. rotcyl.sweep: the batched rigid path, the process pool and Dask, designs/min.
+
+    The rigid sweep (4096 designs of 1 s, metric signals.omega_block.max) against the same
+    designs through simulate_many alone shows what the per-design metrics cost; the
+    steady-cycle sweep (8 shop-air cut-off angles at 150 rad/s) runs one by one, on a pool
+    of 2 and on a Dask LocalCluster of 2, the same designs each time, in turn.
+    """
+    base = rotcyl.preset("paper", ["geometry.piston_com_offset=0.05", "simulation.t_end=1.0"])
+    values = _designs(N_BATCH)
+    vary_rigid = {k: v for k, v in values.items()}
+    times: dict[str, list[float]] = {"sweep (batch)": [], "simulate_many": []}
+    for _ in range(repeats):
+        start = time.perf_counter()
+        rotcyl.sweep(base, designs=vary_rigid, metrics=["signals.omega_block.max"])
+        times["sweep (batch)"].append(time.perf_counter() - start)
+        start = time.perf_counter()
+        rotcyl.simulate_many(base, vary_rigid)
+        times["simulate_many"].append(time.perf_counter() - start)
+    print("8. rotcyl.sweep (designs per minute, median of", repeats, "interleaved)")
+    for name, ts in times.items():
+        print(f"   {name:28s} {N_BATCH} designs  median {statistics.median(ts):7.2f} s"
+              f"  = {60 * N_BATCH / statistics.median(ts):>10,.0f} designs/min")
+    air = rotcyl.preset("shop-air")
+    vary = {"pneumatics.admission_end": (1.2, 2.6, 8)}
+    kw = {"metrics": ["cycle.shaft_power"], "study": "steady-cycle", "speed": 150.0}
+    ways = {
+        "steady cycles, 1 process": {"workers": 1},
+        "steady cycles, pool of 2": {"workers": 2},
+        "steady cycles, Dask LocalCluster 2": {"workers": 2, "scheduler": "local"},
+    }
+    cycle_times: dict[str, list[float]] = {k: [] for k in ways}
+    tables = {}
+    for _ in range(repeats):
+        for name, extra in ways.items():
+            start = time.perf_counter()
+            tables[name] = rotcyl.sweep(air, vary, **kw, **extra).to_pandas()
+            cycle_times[name].append(time.perf_counter() - start)
+    first = next(iter(tables.values()))
+    same = all(t.equals(first) for t in tables.values())
+    one = statistics.median(cycle_times["steady cycles, 1 process"])
+    for name, ts in cycle_times.items():
+        med = statistics.median(ts)
+        print(f"   {name:34s} 8 designs  median {med:6.2f} s  = {60 * 8 / med:6.1f} designs/min"
+              f"  ({one / med:4.2f}x the single process)")
+    print(f"   the three tables are {'identical' if same else 'NOT identical'}"
+          " (the Dask time includes starting its cluster)\n")

@@ -18,7 +18,9 @@ number is the best of a few repeats and only ratios are meant to be compared).
    rad/s, pressures 0.4..1 MPa) on one worker and in parallel, with the speed-up
    (target: under 60 s on 2 cores); over the target, a profile of one steady cycle;
 7. ``rotcyl.simulate_many`` against a loop of single runs of the same kind of designs
-   (warm, interleaved, median and min of 5, both errors against the closed form).
+   (warm, interleaved, median and min of 5, both errors against the closed form);
+8. ``rotcyl.sweep``: the batched rigid path against simulate_many alone, and a
+   steady-cycle sweep in one process, on a pool of 2 and on a Dask LocalCluster of 2.
 """
 
 from __future__ import annotations
@@ -249,6 +251,7 @@ def main() -> int:
     bench_elastic()
     bench_pneumatics()
     bench_batch.main(closed_form_speed)
+    bench_batch.sweeps()
     return 0
 
 
