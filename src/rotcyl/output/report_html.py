@@ -184,21 +184,43 @@ def _summary_section(doc: dict[str, Any]) -> str:
     return "".join(parts)
 
 
-def _read_csv(path: Path) -> tuple[list[str], list[list[str]]]:
+def _csv_shape(path: Path) -> tuple[list[str], int]:
+    """The header and the number of data rows of a CSV file (streamed)."""
     with open(path, encoding="utf-8", errors="replace", newline="") as fh:
         reader = csv.reader(fh)
         header = next(reader, [])
-        return header, list(reader)
+        return header, sum(1 for _ in reader)
+
+
+def _picked_rows(path: Path) -> tuple[list[str], list[list[str]], int, int]:
+    """Header, every ``step``-th row (and the last), the row count and ``step``.
+
+    Two passes over the file, holding only the rows kept: a 600k-sample run's table is
+    never in memory as a whole.
+    """
+    with open(path, encoding="utf-8", errors="replace", newline="") as fh:
+        reader = csv.reader(fh)
+        header = next(reader, [])
+        count = sum(1 for _ in reader)
+    step = max(1, math.ceil(count / WAVEFORM_POINTS))
+    picked: list[list[str]] = []
+    last: list[str] = []
+    with open(path, encoding="utf-8", errors="replace", newline="") as fh:
+        reader = csv.reader(fh)
+        next(reader, [])
+        for k, row in enumerate(reader):
+            if k % step == 0:
+                picked.append(row)
+            last = row
+    if count and (count - 1) % step:
+        picked.append(last)
+    return header, picked, count, step
 
 
 def _waveform_section(path: Path) -> str:
-    header, rows = _read_csv(path)
-    if "t" not in header or not rows:
+    header, picked, count, step = _picked_rows(path)
+    if "t" not in header or not picked:
         return ""
-    step = max(1, math.ceil(len(rows) / WAVEFORM_POINTS))
-    picked = rows[::step]
-    if picked[-1] is not rows[-1]:
-        picked.append(rows[-1])
     columns: dict[str, list[float | None]] = {}
     for j, name in enumerate(header):
         values: list[float | None] = []
@@ -224,7 +246,7 @@ def _waveform_section(path: Path) -> str:
     )
     return (
         f"<h2>Waveforms ({_esc(path.name)})</h2>"
-        f"<p>Every {step}. sample of {len(rows)} ({len(picked)} shown). Hover for values, "
+        f"<p>Every {step}. sample of {count} ({len(picked)} shown). Hover for values, "
         "drag to zoom in time, double-click to reset.</p>"
         f"<label>column <select id='wave-column'>{options}</select></label>"
         "<canvas id='wave'></canvas><div id='wave-readout'></div>"
@@ -237,14 +259,14 @@ def _csv_section(files: dict[str, Path]) -> str:
     for rel, path in files.items():
         if not rel.endswith(".csv"):
             continue
-        header, rows = _read_csv(path)
+        header, n_rows = _csv_shape(path)
         doc = csv_columns_document(rel, header)
         body = "".join(
             f"<tr><th>{_esc(c)}</th><td>{_esc(d['unit'])}</td><td>{_esc(d['meaning'])}</td></tr>"
             for c, d in doc.items()
         )
         parts.append(
-            f"<details><summary>{_esc(rel)}: {len(rows)} rows, {len(header)} columns</summary>"
+            f"<details><summary>{_esc(rel)}: {n_rows} rows, {len(header)} columns</summary>"
             f"<table><tr><th>column</th><th>unit</th><th>meaning</th></tr>{body}</table></details>"
         )
     return "<h2>Data files</h2>" + "".join(parts) if parts else ""
