@@ -95,6 +95,16 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         "guide_piston_moment": _c("N m", _TORQUE, "guide couple BY the block ON the piston unit"),
         "guide_stone_normal": _c("N", _FORCE, "groove force BY the block ON the stone, along u"),
         "guide_stone_moment": _c("N m", _TORQUE, "groove couple BY the block ON the stone"),
+        # shaking loads (every model; rotcyl.rigid.shaking): BY the frame ON the engine
+        "shaking_force_x": _c(
+            "N", _FORCE, "shaking force: sum of the forces BY the frame ON the engine, x"
+        ),
+        "shaking_force_z": _c(
+            "N", _FORCE, "shaking force: sum of the forces BY the frame ON the engine, z"
+        ),
+        "shaking_moment": _c(
+            "N m", _TORQUE, "moment about O (+phi) of all BY the frame ON the engine"
+        ),
         # compressed-air drive
         "torque_pneumatic": _c(
             "N m", _TORQUE, "air torque on the block, sum (p_i - p_a) dV_i/dphi"

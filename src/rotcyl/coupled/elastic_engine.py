@@ -70,6 +70,7 @@ from rotcyl.coupled.engine import CoupledEngine, Mode
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.elastic.simulate import _spring_columns, rigid_state
 from rotcyl.parameters import EngineConfig
+from rotcyl.rigid.shaking import shaking_from_coordinates
 
 #: Stiffness key of each deflection coordinate.
 _SPRING = {"d1": "output1_shaft", "d2": "output2_shaft", "dr": "rod"}
@@ -406,6 +407,7 @@ class ElasticPneumaticEngine(CoupledEngine):
             columns[name] = obs[name]
         columns["energy_elastic"] = energy["elastic"]
         columns["force_pneumatic"] = force
+        columns.update(shaking_from_coordinates(self.config, model.names, q, qd, qdd))
         return columns
 
     def solver_facts(self) -> dict[str, Any]:

@@ -61,6 +61,7 @@ from rotcyl.coupled.drive import AirDrive, AirLayout
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
+from rotcyl.rigid.shaking import shaking_columns
 from rotcyl.rigid.simulate import SolverError, mechanism_columns
 
 Mode = Literal["free", "held", "prescribed"]
@@ -473,4 +474,5 @@ class PneumaticEngine(CoupledEngine):
             work_external=y[W_EXT],
             reduced_inertia=j,
         )
+        columns.update(shaking_columns(self.config, phi, omega, alpha))
         return columns

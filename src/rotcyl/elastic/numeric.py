@@ -41,6 +41,7 @@ from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
     SYMBOL_TABLE,
+    ConfigError,
     EngineConfig,
     elastic_parameter_vector,
 )
@@ -390,6 +391,12 @@ class ElasticModel:
     """
 
     def __init__(self, config: EngineConfig, derivation: dict[str, object] | None = None) -> None:
+        if config.mass.crank_unbalance != 0.0:
+            raise ConfigError(
+                f"mass.crank_unbalance = {config.mass.crank_unbalance:g} is not supported by "
+                "the elastic model: allowed is 0 (the rigid and mbs models take a crank "
+                "counterweight)"
+            )
         self.config = config
         self.variant = config.stiffness.finite()
         data = derivation if derivation is not None else load_derivation(self.variant)

@@ -58,6 +58,7 @@ from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
+from rotcyl.rigid.shaking import shaking_from_coordinates
 from rotcyl.rigid.simulate import (
     MAX_RHS_CALLS,
     SolverError,
@@ -397,6 +398,7 @@ def simulate_elastic(
         "torque_out2_shaft": obs["torque_out2_shaft"],
         "energy_elastic": energy["elastic"],
     }
+    columns.update(shaking_from_coordinates(config, elastic.names, q, qd, qdd))
     require_finite(columns, "elastic")
     solver = {
         "method": chosen,

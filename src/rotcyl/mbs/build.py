@@ -20,6 +20,15 @@ Bodies (ODE2 coordinates in brackets)::
 The block and the crank carry no mass (the configuration gives none): their centres of
 mass are fixed, so a mass would only add its weight to the bearing at O or E.
 
+A crank unbalance U = ``mass.crank_unbalance`` [kg m] (the crank's static moment about E,
+toward pin 1) is a counterweight: a MassPoint2D pinned to the crank at d along its pin-1
+axis, |d| = min(r, I_c / (2 |U|)) with the sign of U, of mass m_w = U / d, while the crank
+body keeps I_c - m_w d^2 >= I_c / 2, so the crank with its counterweight has the static
+moment U and the inertia I_c about E.
+The counterweight's weight m_w g is gravity on the point mass; a constant force + m_w g
+on the crank at E takes its base part off again (the configuration gives the crank no
+mass), leaving the gravity torque of U. With U = 0 neither is built.
+
 Joints (constraint equations in brackets, 13 in all, on 14 coordinates)::
 
     bearing O      RevoluteJoint2D ground-block at O                        (2)
@@ -75,8 +84,9 @@ torques (-phi, on each output shaft).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import exudyn
 import numpy as np
@@ -182,6 +192,77 @@ def initial_placement(
     }
 
 
+def counterweight(config: EngineConfig) -> tuple[float, float] | None:
+    """Mass [kg] and crank-frame position along the pin-1 axis [m] of the counterweight.
+
+    None when ``mass.crank_unbalance`` is zero (see the module docstring).
+
+    Raises
+    ------
+    ConfigError
+        A crank unbalance with ``mass.crank_inertia`` = 0: a crank with a static moment
+        about E has an inertia about E.
+    """
+    unbalance = config.mass.crank_unbalance
+    if unbalance == 0.0:
+        return None
+    inertia = config.mass.crank_inertia
+    if inertia <= 0.0:
+        from rotcyl.parameters import ConfigError
+
+        raise ConfigError(
+            f"mass.crank_inertia = {inertia:g} is invalid with mass.crank_unbalance = "
+            f"{unbalance:g} in the mbs model: allowed is > 0 (a crank with a static moment "
+            "about E has an inertia about E)"
+        )
+    reach = min(config.geometry.crank_radius, 0.5 * inertia / abs(unbalance))
+    return abs(unbalance) / reach, math.copysign(reach, unbalance)
+
+
+def _add_counterweight(
+    model: MbsModel, body_marker: Any, crank: tuple[np.ndarray, np.ndarray]
+) -> None:
+    """The crank counterweight of ``mass.crank_unbalance`` (nothing when it is zero).
+
+    ``crank`` is the crank's initial (coordinates, velocities) from :func:`initial_placement`.
+    """
+    config, mbs = model.config, model.mbs
+    weight = counterweight(config)
+    if weight is None:
+        return
+    mass_w, d = weight
+    g = config.environment.gravity
+    psi, omega_c = float(crank[0][2]), float(crank[1][2])
+    r = config.geometry.crank_radius
+    x0 = [r + d * np.cos(psi), d * np.sin(psi)]
+    v0 = [-d * omega_c * np.sin(psi), d * omega_c * np.cos(psi)]
+    node = mbs.AddNode(
+        eii.NodePoint2D(
+            name="counterweight",
+            referenceCoordinates=[0.0, 0.0],
+            initialCoordinates=x0,
+            initialVelocities=v0,
+        )
+    )
+    body = mbs.AddObject(
+        eii.ObjectMassPoint2D(name="counterweight", physicsMass=mass_w, nodeNumber=node)
+    )
+    model.nodes["counterweight"] = int(node)
+    model.bodies["counterweight"] = int(body)
+    m_cw = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
+    model.joints["counterweight"] = int(
+        mbs.AddObject(
+            eii.ObjectJointRevolute2D(markerNumbers=[body_marker("crank", (d, 0.0)), m_cw])
+        )
+    )
+    m_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=body))
+    mbs.AddLoad(eii.LoadMassProportional(markerNumber=m_mass, loadVector=[0.0, -g, 0.0]))
+    m_e = mbs.AddMarker(
+        eii.MarkerBodyPosition(bodyNumber=model.bodies["crank"], localPosition=[0.0, 0.0, 0.0])
+    )
+    mbs.AddLoad(eii.LoadForceVector(markerNumber=m_e, loadVector=[0.0, mass_w * g, 0.0]))
+
+
 def build_mbs(
     config: EngineConfig, *, phi0: float | None = None, omega0: float | None = None
 ) -> MbsModel:
@@ -234,6 +315,9 @@ def build_mbs(
         "stone": (mass.aux_stone_mass, mass.aux_stone_inertia),
         "crank": (0.0, mass.crank_inertia),
     }
+    weight = counterweight(config)
+    if weight is not None:  # the counterweight carries m_w d^2 of the crank's inertia
+        rigid_data["crank"] = (0.0, mass.crank_inertia - weight[0] * weight[1] ** 2)
     for name in RIGID_BODIES:
         q0, v0 = place[name]
         node = mbs.AddNode(
@@ -367,6 +451,8 @@ def build_mbs(
                 markerNumbers=[m_ground_coord, m_slide], stiffness=0.0, damping=damp.piston
             )
         )
+
+    _add_counterweight(model, body_marker, place["crank"])
 
     # gravity on the bodies with mass
     for name in ("piston", "stone"):

@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rotcyl.mbs.build import MbsModel
+from rotcyl.mbs.build import MbsModel, counterweight
 
 REACTION_COLUMNS: tuple[str, ...] = (
     "force_O_x",
@@ -142,6 +142,13 @@ def state_columns(
         + mass.output2_inertia * v[:, io2[0]] ** 2
     )
     potential = g * (mass.piston_mass * q[:, ip[1]] + mass.aux_stone_mass * q[:, ist[1]])
+    weight = counterweight(cfg)
+    if weight is not None:  # the crank counterweight (mass.crank_unbalance): its own states
+        icw = n["counterweight"]
+        kinetic = kinetic + 0.5 * weight[0] * (
+            np.sum(v[:, icw] ** 2, axis=1) - weight[1] ** 2 * v[:, ic[2]] ** 2
+        )  # the crank body holds I_c - m_w d^2, the point mass the rest
+        potential = potential + g * weight[0] * q[:, icw[1]]  # its base weight is taken off at E
     work = (
         load.block_drive_torque * (phi - phi[0])
         - load.output1_torque * (q[:, io1[0]] - q[0, io1[0]])
@@ -168,7 +175,62 @@ def state_columns(
         "piston_sdot": sdot,
     }
     columns.update(reactions(model, q, lam))
+    columns.update(shaking(model, q, v, columns))
     return columns
+
+
+def shaking(
+    model: MbsModel, q: np.ndarray, v: np.ndarray, rx: dict[str, np.ndarray]
+) -> dict[str, np.ndarray]:
+    """Shaking force and moment about O from the multibody model's frame loads.
+
+    The sum of everything the frame exerts ON the engine (:mod:`rotcyl.rigid.shaking`
+    gives the same from the motion alone): the bearing forces ``force_O``, ``force_E``
+    and their moments about O, the torques of the coordinate dampers on the block, crank
+    and output angles (they act from the ground), the drive and output load torques, and
+    the gearbox housing: the gearbox constraint puts ``torque_out1_shaft`` on output 1 and
+    ``-gear_ratio`` times it on the block, so the housing supplies (1 - gear_ratio) times
+    it. The piston damper acts between block and piston unit, inside the engine. The
+    frame feels the opposite of these columns.
+
+    Parameters
+    ----------
+    model : MbsModel
+        The system the states belong to.
+    q, v : ndarray
+        ODE2 coordinates and velocities, shape (n, n_ode2).
+    rx : dict of str to ndarray
+        The :data:`REACTION_COLUMNS` of the same states.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``shaking_force_x``, ``shaking_force_z`` [N] and ``shaking_moment`` [N m].
+    """
+    cfg, n = model.config, model.ode2
+    damp, load = cfg.damping, cfg.load
+    ib, ic = n["block"], n["crank"]
+    frame_torque = (
+        load.block_drive_torque
+        - load.output1_torque
+        - load.output2_torque
+        - damp.block * v[:, ib[2]]
+        - damp.crank * v[:, ic[2]]
+        - damp.output * (v[:, n["out1"][0]] + v[:, n["out2"][0]])
+        + (1.0 - cfg.transmission.gear_ratio) * rx["torque_out1_shaft"]
+    )
+    moment = (
+        q[:, ib[0]] * rx["force_O_z"]
+        - q[:, ib[1]] * rx["force_O_x"]
+        + q[:, ic[0]] * rx["force_E_z"]
+        - q[:, ic[1]] * rx["force_E_x"]
+        + frame_torque
+    )
+    return {
+        "shaking_force_x": rx["force_O_x"] + rx["force_E_x"],
+        "shaking_force_z": rx["force_O_z"] + rx["force_E_z"],
+        "shaking_moment": moment,
+    }
 
 
 def reactions(model: MbsModel, q: np.ndarray, lam: np.ndarray) -> dict[str, np.ndarray]:

@@ -66,6 +66,11 @@ class SymbolicModel:
         d/dt dL/domega - dL/dphi + dD/domega - Q, with phi'' written as ``alpha``.
     acceleration : sympy.Expr
         phi'' solved from the equation of motion [rad/s^2].
+    crank_unbalance : sympy.Symbol
+        U [kg m], the crank's static moment about E toward pin A (``mass.crank_unbalance``).
+    unbalance_potential, unbalance_potential_derivative : sympy.Expr
+        V_U(phi) [J] and dV_U/dphi [N m]: the gravity of the crank's centre of mass off E,
+        added to V and V' when U != 0 (see :func:`crank_unbalance_potential`).
     """
 
     t: sp.Symbol
@@ -84,6 +89,9 @@ class SymbolicModel:
     damping_coefficient: sp.Expr
     lagrange_lhs: sp.Expr
     acceleration: sp.Expr
+    crank_unbalance: sp.Symbol
+    unbalance_potential: sp.Expr
+    unbalance_potential_derivative: sp.Expr
 
 
 def parameter_symbols() -> dict[str, sp.Symbol]:
@@ -153,6 +161,33 @@ def tusi_loop(
             if gap != 0:
                 raise AssertionError(f"loop closure violated: {gap}")
     return u, w, crank_axis, pin_a, pin_b
+
+
+def crank_unbalance_potential(
+    phi: sp.Expr, r: sp.Expr, unbalance: sp.Expr, gravity: sp.Expr
+) -> sp.Expr:
+    """Gravity potential of the crank's static moment about E [J], from its centre of mass.
+
+    A crank of mass m_c whose centre of mass sits at E + d (A - E)/r (on the line from E
+    to pin A, d > 0 toward A) has the static moment U = m_c d about E. Its potential is
+    m_c g z_com = m_c g z_E + g U (A - E)_z / r, and z_E = 0. The crank's own mass m_c is
+    not a parameter (its weight on E is a constant load that does no work), so only the
+    U term enters. Its kinetic energy stays 1/2 I_c psi'^2, I_c being about E.
+
+    Parameters
+    ----------
+    phi : sympy.Expr
+        Block angle [rad].
+    r : sympy.Expr
+        Crank radius [m].
+    unbalance : sympy.Expr
+        U [kg m].
+    gravity : sympy.Expr
+        g [m/s^2].
+    """
+    _u, _w, crank_axis, pin_a, _pin_b = tusi_loop(phi, r)
+    first_moment_z = unbalance * (pin_a[1] - crank_axis[1]) / r  # U times the unit E -> A, z
+    return sp.simplify(gravity * first_moment_z)
 
 
 def derive_rigid() -> SymbolicModel:
@@ -247,6 +282,9 @@ def derive_rigid() -> SymbolicModel:
         raise AssertionError("Lagrange equation does not reduce to the standard 1-DOF form")
     acceleration = sp.solve(sp.Eq(lagrange_lhs, 0), alpha)[0]
 
+    unbalance = sp.Symbol("U_c", real=True)
+    v_unbalance = crank_unbalance_potential(phi, r, unbalance, p["g"])
+
     return SymbolicModel(
         t=t,
         phi=phi,
@@ -264,6 +302,9 @@ def derive_rigid() -> SymbolicModel:
         damping_coefficient=damping,
         lagrange_lhs=lagrange_lhs,
         acceleration=sp.simplify(acceleration),
+        crank_unbalance=unbalance,
+        unbalance_potential=v_unbalance,
+        unbalance_potential_derivative=sp.simplify(sp.diff(v_unbalance, phi)),
     )
 
 
@@ -282,6 +323,7 @@ def equation_text(model: SymbolicModel, latex: bool = False) -> dict[str, str]:
         ("dJ/dphi", model.reduced_inertia_derivative),
         ("dV/dphi", model.potential_derivative),
         ("c", model.damping_coefficient),
+        ("V_U", model.unbalance_potential),
     ):
         out[key] = show(expr)
     if latex:

@@ -445,6 +445,12 @@ def _generate() -> dict[str, object]:
         "acceleration": sp.lambdify(
             (model.phi, model.omega, *model.params), model.acceleration, modules="numpy", cse=True
         ),
+        "unbalance": sp.lambdify(
+            (model.phi, model.params[0], model.crank_unbalance, _gravity_symbol(model)),
+            (model.unbalance_potential, model.unbalance_potential_derivative),
+            modules="numpy",
+            cse=True,
+        ),
     }
     code = {}
     for name, fn in functions.items():
@@ -457,6 +463,12 @@ def _generate() -> dict[str, object]:
         "latex": equation_text(model, latex=True),
         "parameters": [row[0] for row in SYMBOL_TABLE],
     }
+
+
+def _gravity_symbol(model: Any) -> Any:
+    """The symbol of ``environment.gravity`` among the model parameters."""
+    names = [row[0] for row in SYMBOL_TABLE]
+    return model.params[names.index("g")]
 
 
 def _compile(entry: object, where: str = "code", arity: int | None = None) -> Callable[..., Any]:
@@ -478,14 +490,19 @@ def validate_rigid(payload: dict[str, object]) -> None:
     CacheEntryError
         If a field its consumers need is missing or of the wrong type, the parameter list
         differs from :data:`~rotcyl.parameters.SYMBOL_TABLE`, or the code of ``terms``
-        (phi, parameters) or ``acceleration`` (phi, omega, parameters) does not compile.
+        (phi, parameters), ``acceleration`` (phi, omega, parameters) or ``unbalance``
+        (phi, r, U, g) does not compile.
     """
     names = [row[0] for row in SYMBOL_TABLE]
     if entry_field(payload, "parameters", list, "entry") != names:
         raise CacheEntryError("parameters differ from the parameter table")
     require_text(payload, RIGID_TEXT)
     code = entry_field(payload, "code", dict, "entry")
-    for name, arity in (("terms", 1 + len(names)), ("acceleration", 2 + len(names))):
+    for name, arity in (
+        ("terms", 1 + len(names)),
+        ("acceleration", 2 + len(names)),
+        ("unbalance", 4),
+    ):
         _compile(entry_field(code, name, dict, "code"), f"code.{name}", arity)
 
 
@@ -543,13 +560,34 @@ class RigidModel:
         self.params = parameter_vector(config)
         self.text: dict[str, str] = data["text"]  # type: ignore[assignment]
         self.latex: dict[str, str] = data["latex"]  # type: ignore[assignment]
+        # the crank's static moment about E (mass.crank_unbalance) adds its gravity V_U to V;
+        # with U = 0 nothing is evaluated, so such runs are those of the plain derivation
+        unbalance = float(config.mass.crank_unbalance)
+        self._unbalance: tuple[Callable[..., Any], tuple[float, ...]] | None = None
+        if unbalance != 0.0:
+            self._unbalance = (
+                _compile(code["unbalance"]),  # type: ignore[index]
+                (config.geometry.crank_radius, unbalance, config.environment.gravity),
+            )
+
+    def _with_unbalance(self, phi: Any, v: Any, dv: Any) -> tuple[Any, Any]:
+        """V and V' with the crank unbalance's gravity V_U, V_U' added (when U != 0)."""
+        if self._unbalance is None:
+            return v, dv
+        fn, args = self._unbalance
+        v_u, dv_u = fn(phi, *args)
+        return v + v_u, dv + dv_u
 
     def terms(self, phi: ArrayLike) -> RigidTerms:
         """J, J', V, V', c and Q at the block angles ``phi`` [rad]."""
         phi = np.asarray(phi, dtype=float)
-        values = self._terms(phi, *self.params)
+        j, dj, v, dv, c, q = self._terms(phi, *self.params)
+        v, dv = self._with_unbalance(phi, v, dv)
         return RigidTerms(
-            *(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values)
+            *(
+                np.broadcast_to(np.asarray(x, dtype=float), phi.shape).copy()
+                for x in (j, dj, v, dv, c, q)
+            )
         )
 
     def terms_at(self, phi: float) -> tuple[float, float, float, float, float, float]:
@@ -559,14 +597,20 @@ class RigidModel:
         the same compiled function, without broadcasting and copying six arrays.
         """
         j, dj, v, dv, c, q = self._terms(float(phi), *self.params)
+        v, dv = self._with_unbalance(float(phi), v, dv)
         return float(j), float(dj), float(v), float(dv), float(c), float(q)
 
     def acceleration(self, phi: ArrayLike, omega: ArrayLike) -> FloatArray:
         """Block angular acceleration from the equation of motion [rad/s^2]."""
         phi, omega = np.broadcast_arrays(np.asarray(phi, float), np.asarray(omega, float))
-        return np.broadcast_to(
+        alpha = np.broadcast_to(
             np.asarray(self._accel(phi, omega, *self.params), float), phi.shape
         ).copy()
+        if self._unbalance is not None:
+            fn, args = self._unbalance
+            j = np.broadcast_to(np.asarray(self._terms(phi, *self.params)[0], float), phi.shape)
+            alpha = alpha - np.asarray(fn(phi, *args)[1], float) / j
+        return alpha
 
     def rhs(self, t: float, y: FloatArray) -> list[float]:
         """Right-hand side of the state [phi, omega, E_diss, W_ext] for ``solve_ivp``.
@@ -575,5 +619,7 @@ class RigidModel:
         """
         phi, omega = y[0], y[1]
         j, dj, _v, dv, c, q = self._terms(phi, *self.params)
+        if self._unbalance is not None:
+            dv = dv + self._unbalance[0](phi, *self._unbalance[1])[1]
         alpha = (q - 0.5 * dj * omega * omega - dv - c * omega) / j
         return [omega, alpha, c * omega * omega, q * omega]

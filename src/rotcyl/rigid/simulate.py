@@ -27,6 +27,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.numeric import FloatArray, RigidModel
+from rotcyl.rigid.shaking import shaking_columns
 
 
 class SolverError(RuntimeError):
@@ -321,6 +322,7 @@ def simulate_rigid(
             work_external=w_ext,
             reduced_inertia=terms.J,
         )
+        columns.update(shaking_columns(config, phi, omega, alpha))
     require_finite(columns, "rigid")
     return SimulationResult(
         model="rigid",
