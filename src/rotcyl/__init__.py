@@ -21,6 +21,7 @@ The package by role, imports running one way (top to bottom)::
 """
 
 from rotcyl.api import (
+    balance,
     compare,
     flywheel,
     load_config,
@@ -44,6 +45,7 @@ __all__ = [
     "OutputError",
     "Run",
     "SimulationResult",
+    "balance",
     "compare",
     "flywheel",
     "load_config",

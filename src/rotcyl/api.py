@@ -29,6 +29,7 @@ from rotcyl.progress import ProgressFn, progress_bar
 from rotcyl.results import Outcome, Run, SimulationResult, summary
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
+    from rotcyl.studies.balancing import BalanceStudy
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
     from rotcyl.studies.modes_study import ModesStudy
@@ -120,6 +121,13 @@ def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str
     return {"complete": True, **metrics.to_dict()}
 
 
+def _shaking(result: SimulationResult) -> dict[str, Any]:
+    """summary.json's ``shaking``: orders of the shaking force and moment, last revolution."""
+    from rotcyl.studies.orders import shaking_orders
+
+    return shaking_orders(result)
+
+
 #: What a study's progress bar counts (a percentage of the work; a map counts its points).
 _PERCENT = 100.0
 
@@ -169,7 +177,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
             raise ConfigError("[tank] needs a [pneumatics] section: allowed is both or neither")
         with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
             result = _mechanism_run(config, bar)
-        return Run(result, summary(result), Outcome())
+        return Run(result, summary(result, {"shaking": _shaking(result)}), Outcome())
     if config.simulation.model == "mbs":
         raise ConfigError(
             "simulation.model = 'mbs' is invalid with [pneumatics]: allowed are 'rigid' and "
@@ -187,6 +195,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
         depleted=bool(result.solver.get("depleted")),
     )
     extra: dict[str, Any] = {"stalled": outcome.stalled, "cycle": cycle}
+    extra["shaking"] = _shaking(result)
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
     return Run(result, summary(result, extra), outcome)
@@ -471,3 +480,44 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+def balance(config: EngineConfig) -> BalanceStudy:
+    """The crank counterweight that cancels the rotating shaking force, verified by a re-run.
+
+    The counterweight (``mass.crank_unbalance``) is found from the kinematics, the engine
+    runs as configured and balanced, and the shaking orders of the two last revolutions
+    are compared (:mod:`rotcyl.studies.balancing`); the block counterweight that would
+    cancel the order-1 force of a piston-unit offset is reported beside it.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        A rigid or multibody config, or a compressed-air one on the rigid model; the run
+        should hold at least one full block revolution.
+
+    Raises
+    ------
+    ConfigError
+        ``simulation.model = "elastic"`` (it takes no crank counterweight), or a
+        counterweight beyond the range of ``mass.crank_unbalance``.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.4", "mass.aux_stone_mass=0.4"])
+    >>> study = rotcyl.balance(cfg)
+    >>> round(study.weights.crank_unbalance, 6)  # -(m_p - m_s) r [kg m]
+    -0.01125
+    >>> f = study.to_pandas()
+    >>> round(float(f.loc[2, "forward_before"]), 3), float(f.loc[2, "forward_after"]) < 1e-6
+    (18.0, True)
+    """
+    from rotcyl.studies.balancing import balance as _balance
+
+    if config.simulation.model == "elastic":
+        raise ConfigError(
+            "simulation.model = 'elastic' is invalid for balance(): allowed are 'rigid' and "
+            "'mbs' (the elastic model takes no mass.crank_unbalance)"
+        )
+    return _balance(config)

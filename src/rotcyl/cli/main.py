@@ -208,6 +208,15 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_balance(args: argparse.Namespace) -> int:
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.balance(config)
+        result.write_into(tmp)
+    print(f"{result.message}; written to {args.out}")
+    return 0
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
@@ -481,6 +490,14 @@ def build_parser() -> argparse.ArgumentParser:
         help="pressure of a chamber with both ports shut (default ambient)",
     )
     p.set_defaults(func=_cmd_starting_torque)
+
+    p = sub.add_parser(
+        "balance",
+        help="crank counterweight against the shaking force, verified by a re-run: "
+        "orders.csv, shaking.csv, summary.json, balanced.toml, figures/",
+    )
+    _add_run_arguments(p)
+    p.set_defaults(func=_cmd_balance)
 
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
