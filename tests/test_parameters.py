@@ -28,7 +28,8 @@ def test_paper_preset_values(paper_config):
     assert c.transmission.gear_ratio == 0.5
     assert c.environment.gravity == 9.81
     assert c.initial.omega_block == 20.0
-    assert all(v == 1.0 for k, v in c.mass.model_dump().items() if k != "crank_unbalance")
+    unbalances = ("crank_unbalance", "block_unbalance")
+    assert all(v == 1.0 for k, v in c.mass.model_dump().items() if k not in unbalances)
     assert c.mass.crank_unbalance == 0.0  # the paper's crank has its centre of mass on E
     assert all(v == 0.0 for v in c.damping.model_dump().values())
     assert "paper" in preset_names()

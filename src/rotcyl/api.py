@@ -482,35 +482,38 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
         return _paper(with_multibody, progress=bar)
 
 
-def balance(config: EngineConfig) -> BalanceStudy:
-    """The crank counterweight that cancels the rotating shaking force, verified by a re-run.
+def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
+    """The counterweights that cancel the rotating shaking force, verified by a re-run.
 
-    The counterweight (``mass.crank_unbalance``) is found from the kinematics, the engine
-    runs as configured and balanced, and the shaking orders of the two last revolutions
-    are compared (:mod:`rotcyl.studies.balancing`); the block counterweight that would
-    cancel the order-1 force of a piston-unit offset is reported beside it.
+    The crank counterweight (``mass.crank_unbalance``, against the order-2 force of
+    unequal piston and stone masses) and the block counterweight (``mass.block_unbalance``,
+    against the order-1 force of a piston-unit offset) are found from the kinematics, the
+    engine runs as configured and balanced, and the shaking orders of the two last
+    revolutions are compared (:mod:`rotcyl.studies.balancing`).
 
     Parameters
     ----------
     config : EngineConfig
         A rigid or multibody config, or a compressed-air one on the rigid model; the run
         should hold at least one full block revolution.
+    crank_only : bool
+        Only the crank counterweight (the block's stays as configured).
 
     Raises
     ------
     ConfigError
-        ``simulation.model = "elastic"`` (it takes no crank counterweight), or a
-        counterweight beyond the range of ``mass.crank_unbalance``.
+        ``simulation.model = "elastic"`` (it takes no counterweights), or a counterweight
+        beyond the range of its key.
 
     Examples
     --------
     >>> import rotcyl
     >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.4", "mass.aux_stone_mass=0.4"])
-    >>> study = rotcyl.balance(cfg)
+    >>> study = rotcyl.balance(cfg, crank_only=True)
     >>> round(study.weights.crank_unbalance, 6)  # -(m_p - m_s) r [kg m]
     -0.01125
     >>> f = study.to_pandas()
-    >>> round(float(f.loc[2, "forward_before"]), 3), float(f.loc[2, "forward_after"]) < 1e-6
+    >>> round(float(f.loc[2, "forward_before"]), 3), float(f.loc[2, "forward_after"]) < 1e-9
     (18.0, True)
     """
     from rotcyl.studies.balancing import balance as _balance
@@ -518,6 +521,6 @@ def balance(config: EngineConfig) -> BalanceStudy:
     if config.simulation.model == "elastic":
         raise ConfigError(
             "simulation.model = 'elastic' is invalid for balance(): allowed are 'rigid' and "
-            "'mbs' (the elastic model takes no mass.crank_unbalance)"
+            "'mbs' (the elastic model takes no counterweights)"
         )
-    return _balance(config)
+    return _balance(config, crank_only=crank_only)

@@ -82,6 +82,9 @@ class Mass(_Section):
     #: [kg m] static moment of the crank (with any counterweight) about E, positive
     #: toward pin A; 0: the crank's centre of mass is on E.
     crank_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
+    #: [kg m] static moment of the block (with any counterweight) about O, along +u
+    #: (toward cylinder 1); 0: the block's centre of mass is on O.
+    block_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
 

@@ -211,7 +211,7 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
 def _cmd_balance(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
-        result = api.balance(config)
+        result = api.balance(config, crank_only=args.crank_only)
         result.write_into(tmp)
     print(f"{result.message}; written to {args.out}")
     return 0
@@ -497,6 +497,11 @@ def build_parser() -> argparse.ArgumentParser:
         "orders.csv, shaking.csv, summary.json, balanced.toml, figures/",
     )
     _add_run_arguments(p)
+    p.add_argument(
+        "--crank-only",
+        action="store_true",
+        help="add the crank counterweight only (keep mass.block_unbalance as configured)",
+    )
     p.set_defaults(func=_cmd_balance)
 
     p = sub.add_parser("presets", help="list the shipped presets")

@@ -391,12 +391,12 @@ class ElasticModel:
     """
 
     def __init__(self, config: EngineConfig, derivation: dict[str, object] | None = None) -> None:
-        if config.mass.crank_unbalance != 0.0:
-            raise ConfigError(
-                f"mass.crank_unbalance = {config.mass.crank_unbalance:g} is not supported by "
-                "the elastic model: allowed is 0 (the rigid and mbs models take a crank "
-                "counterweight)"
-            )
+        for key in ("crank_unbalance", "block_unbalance"):
+            if getattr(config.mass, key) != 0.0:
+                raise ConfigError(
+                    f"mass.{key} = {getattr(config.mass, key):g} is not supported by the "
+                    "elastic model: allowed is 0 (the rigid and mbs models take counterweights)"
+                )
         self.config = config
         self.variant = config.stiffness.finite()
         data = derivation if derivation is not None else load_derivation(self.variant)

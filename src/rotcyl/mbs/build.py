@@ -24,10 +24,12 @@ A crank unbalance U = ``mass.crank_unbalance`` [kg m] (the crank's static moment
 toward pin 1) is a counterweight: a MassPoint2D pinned to the crank at d along its pin-1
 axis, |d| = min(r, I_c / (2 |U|)) with the sign of U, of mass m_w = U / d, while the crank
 body keeps I_c - m_w d^2 >= I_c / 2, so the crank with its counterweight has the static
-moment U and the inertia I_c about E.
-The counterweight's weight m_w g is gravity on the point mass; a constant force + m_w g
-on the crank at E takes its base part off again (the configuration gives the crank no
-mass), leaving the gravity torque of U. With U = 0 neither is built.
+moment U and the inertia I_c about E. A block unbalance (``mass.block_unbalance``, along
+u about O) is built the same way on the block, with I_b.
+A counterweight's weight m_w g is gravity on the point mass; a constant force + m_w g
+on its body at the axis (E or O) takes its base part off again (the configuration gives
+the crank and the block no mass), leaving the gravity torque of U. With U = 0 neither is
+built.
 
 Joints (constraint equations in brackets, 13 in all, on 14 coordinates)::
 
@@ -192,75 +194,76 @@ def initial_placement(
     }
 
 
-def counterweight(config: EngineConfig) -> tuple[float, float] | None:
-    """Mass [kg] and crank-frame position along the pin-1 axis [m] of the counterweight.
+#: The counterweight of each body that can carry one: (config key, axis point (x, z) [m]).
+COUNTERWEIGHTS: dict[str, str] = {"crank": "crank_unbalance", "block": "block_unbalance"}
 
-    None when ``mass.crank_unbalance`` is zero (see the module docstring).
+
+def counterweight(config: EngineConfig, body: str = "crank") -> tuple[float, float] | None:
+    """Mass [kg] and body-frame position along the body's x axis [m] of a counterweight.
+
+    The crank's x axis points to pin 1, the block's along u. None when the body's
+    ``mass.<body>_unbalance`` is zero (see the module docstring).
 
     Raises
     ------
     ConfigError
-        A crank unbalance with ``mass.crank_inertia`` = 0: a crank with a static moment
-        about E has an inertia about E.
+        An unbalance on a body whose inertia is 0: a body with a static moment about its
+        axis has an inertia about it.
     """
-    unbalance = config.mass.crank_unbalance
+    key = COUNTERWEIGHTS[body]
+    unbalance = getattr(config.mass, key)
     if unbalance == 0.0:
         return None
-    inertia = config.mass.crank_inertia
+    inertia = getattr(config.mass, f"{body}_inertia")
     if inertia <= 0.0:
         from rotcyl.parameters import ConfigError
 
         raise ConfigError(
-            f"mass.crank_inertia = {inertia:g} is invalid with mass.crank_unbalance = "
-            f"{unbalance:g} in the mbs model: allowed is > 0 (a crank with a static moment "
-            "about E has an inertia about E)"
+            f"mass.{body}_inertia = {inertia:g} is invalid with mass.{key} = {unbalance:g} "
+            f"in the mbs model: allowed is > 0 (a body with a static moment about its axis "
+            "has an inertia about it)"
         )
     reach = min(config.geometry.crank_radius, 0.5 * inertia / abs(unbalance))
     return abs(unbalance) / reach, math.copysign(reach, unbalance)
 
 
 def _add_counterweight(
-    model: MbsModel, body_marker: Any, crank: tuple[np.ndarray, np.ndarray]
+    model: MbsModel, body_marker: Any, body: str, state: tuple[np.ndarray, np.ndarray]
 ) -> None:
-    """The crank counterweight of ``mass.crank_unbalance`` (nothing when it is zero).
+    """The counterweight of ``body`` (nothing when its unbalance is zero).
 
-    ``crank`` is the crank's initial (coordinates, velocities) from :func:`initial_placement`.
+    ``state`` is the body's initial (coordinates, velocities) from :func:`initial_placement`.
     """
     config, mbs = model.config, model.mbs
-    weight = counterweight(config)
+    weight = counterweight(config, body)
     if weight is None:
         return
     mass_w, d = weight
     g = config.environment.gravity
-    psi, omega_c = float(crank[0][2]), float(crank[1][2])
-    r = config.geometry.crank_radius
-    x0 = [r + d * np.cos(psi), d * np.sin(psi)]
-    v0 = [-d * omega_c * np.sin(psi), d * omega_c * np.cos(psi)]
+    (cx, cz, angle), (_, _, rate) = (tuple(float(v) for v in a) for a in state)
+    x0 = [cx + d * np.cos(angle), cz + d * np.sin(angle)]
+    v0 = [-d * rate * np.sin(angle), d * rate * np.cos(angle)]
+    name = f"counterweight_{body}"
     node = mbs.AddNode(
         eii.NodePoint2D(
-            name="counterweight",
-            referenceCoordinates=[0.0, 0.0],
-            initialCoordinates=x0,
-            initialVelocities=v0,
+            name=name, referenceCoordinates=[0.0, 0.0], initialCoordinates=x0, initialVelocities=v0
         )
     )
-    body = mbs.AddObject(
-        eii.ObjectMassPoint2D(name="counterweight", physicsMass=mass_w, nodeNumber=node)
-    )
-    model.nodes["counterweight"] = int(node)
-    model.bodies["counterweight"] = int(body)
-    m_cw = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=body, localPosition=[0.0, 0.0, 0.0]))
-    model.joints["counterweight"] = int(
+    point = mbs.AddObject(eii.ObjectMassPoint2D(name=name, physicsMass=mass_w, nodeNumber=node))
+    model.nodes[name] = int(node)
+    model.bodies[name] = int(point)
+    m_point = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=point, localPosition=[0.0, 0.0, 0.0]))
+    model.joints[name] = int(
         mbs.AddObject(
-            eii.ObjectJointRevolute2D(markerNumbers=[body_marker("crank", (d, 0.0)), m_cw])
+            eii.ObjectJointRevolute2D(markerNumbers=[body_marker(body, (d, 0.0)), m_point])
         )
     )
-    m_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=body))
+    m_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=point))
     mbs.AddLoad(eii.LoadMassProportional(markerNumber=m_mass, loadVector=[0.0, -g, 0.0]))
-    m_e = mbs.AddMarker(
-        eii.MarkerBodyPosition(bodyNumber=model.bodies["crank"], localPosition=[0.0, 0.0, 0.0])
+    m_axis = mbs.AddMarker(
+        eii.MarkerBodyPosition(bodyNumber=model.bodies[body], localPosition=[0.0, 0.0, 0.0])
     )
-    mbs.AddLoad(eii.LoadForceVector(markerNumber=m_e, loadVector=[0.0, mass_w * g, 0.0]))
+    mbs.AddLoad(eii.LoadForceVector(markerNumber=m_axis, loadVector=[0.0, mass_w * g, 0.0]))
 
 
 def build_mbs(
@@ -315,9 +318,10 @@ def build_mbs(
         "stone": (mass.aux_stone_mass, mass.aux_stone_inertia),
         "crank": (0.0, mass.crank_inertia),
     }
-    weight = counterweight(config)
-    if weight is not None:  # the counterweight carries m_w d^2 of the crank's inertia
-        rigid_data["crank"] = (0.0, mass.crank_inertia - weight[0] * weight[1] ** 2)
+    for body in COUNTERWEIGHTS:
+        weight = counterweight(config, body)
+        if weight is not None:  # the counterweight carries m_w d^2 of the body's inertia
+            rigid_data[body] = (0.0, rigid_data[body][1] - weight[0] * weight[1] ** 2)
     for name in RIGID_BODIES:
         q0, v0 = place[name]
         node = mbs.AddNode(
@@ -452,7 +456,8 @@ def build_mbs(
             )
         )
 
-    _add_counterweight(model, body_marker, place["crank"])
+    for body in COUNTERWEIGHTS:
+        _add_counterweight(model, body_marker, body, place[body])
 
     # gravity on the bodies with mass
     for name in ("piston", "stone"):

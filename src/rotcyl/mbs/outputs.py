@@ -142,13 +142,18 @@ def state_columns(
         + mass.output2_inertia * v[:, io2[0]] ** 2
     )
     potential = g * (mass.piston_mass * q[:, ip[1]] + mass.aux_stone_mass * q[:, ist[1]])
-    weight = counterweight(cfg)
-    if weight is not None:  # the crank counterweight (mass.crank_unbalance): its own states
-        icw = n["counterweight"]
+    for body, ibody in (("crank", ic), ("block", ib)):
+        weight = counterweight(cfg, body)
+        if weight is None:
+            continue
+        # a counterweight (mass.<body>_unbalance), from its own states: the body holds
+        # I - m_w d^2 of the inertia, the point mass the rest; its base weight is taken off
+        # at the body's axis, so only its height above the axis counts
+        icw = n[f"counterweight_{body}"]
         kinetic = kinetic + 0.5 * weight[0] * (
-            np.sum(v[:, icw] ** 2, axis=1) - weight[1] ** 2 * v[:, ic[2]] ** 2
-        )  # the crank body holds I_c - m_w d^2, the point mass the rest
-        potential = potential + g * weight[0] * q[:, icw[1]]  # its base weight is taken off at E
+            np.sum(v[:, icw] ** 2, axis=1) - weight[1] ** 2 * v[:, ibody[2]] ** 2
+        )
+        potential = potential + g * weight[0] * (q[:, icw[1]] - q[:, ibody[1]])
     work = (
         load.block_drive_torque * (phi - phi[0])
         - load.output1_torque * (q[:, io1[0]] - q[0, io1[0]])

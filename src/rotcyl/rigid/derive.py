@@ -66,11 +66,13 @@ class SymbolicModel:
         d/dt dL/domega - dL/dphi + dD/domega - Q, with phi'' written as ``alpha``.
     acceleration : sympy.Expr
         phi'' solved from the equation of motion [rad/s^2].
-    crank_unbalance : sympy.Symbol
-        U [kg m], the crank's static moment about E toward pin A (``mass.crank_unbalance``).
+    crank_unbalance, block_unbalance : sympy.Symbol
+        U [kg m], the crank's static moment about E toward pin A (``mass.crank_unbalance``),
+        and U_b [kg m], the block's about O along +u (``mass.block_unbalance``).
     unbalance_potential, unbalance_potential_derivative : sympy.Expr
-        V_U(phi) [J] and dV_U/dphi [N m]: the gravity of the crank's centre of mass off E,
-        added to V and V' when U != 0 (see :func:`crank_unbalance_potential`).
+        V_U(phi) [J] and dV_U/dphi [N m]: the gravity of the crank's centre of mass off E
+        and of the block's off O, added to V and V' when U or U_b != 0 (see
+        :func:`unbalance_potential`).
     """
 
     t: sp.Symbol
@@ -90,6 +92,7 @@ class SymbolicModel:
     lagrange_lhs: sp.Expr
     acceleration: sp.Expr
     crank_unbalance: sp.Symbol
+    block_unbalance: sp.Symbol
     unbalance_potential: sp.Expr
     unbalance_potential_derivative: sp.Expr
 
@@ -163,16 +166,19 @@ def tusi_loop(
     return u, w, crank_axis, pin_a, pin_b
 
 
-def crank_unbalance_potential(
-    phi: sp.Expr, r: sp.Expr, unbalance: sp.Expr, gravity: sp.Expr
+def unbalance_potential(
+    phi: sp.Expr, r: sp.Expr, crank: sp.Expr, block: sp.Expr, gravity: sp.Expr
 ) -> sp.Expr:
-    """Gravity potential of the crank's static moment about E [J], from its centre of mass.
+    """Gravity potential of the crank's and the block's static moments [J], from their
+    centres of mass.
 
     A crank of mass m_c whose centre of mass sits at E + d (A - E)/r (on the line from E
-    to pin A, d > 0 toward A) has the static moment U = m_c d about E. Its potential is
-    m_c g z_com = m_c g z_E + g U (A - E)_z / r, and z_E = 0. The crank's own mass m_c is
-    not a parameter (its weight on E is a constant load that does no work), so only the
-    U term enters. Its kinetic energy stays 1/2 I_c psi'^2, I_c being about E.
+    to pin A, d > 0 toward A) has the static moment U = m_c d about E; its potential is
+    m_c g z_com = m_c g z_E + g U (A - E)_z / r, and z_E = 0. Likewise a block whose centre
+    of mass sits at O + d_b u has U_b = m_b d_b and the potential g U_b u_z. The bodies' own
+    masses are not parameters (a weight on a fixed axis is a constant load that does no
+    work), so only the U terms enter. Their kinetic energies stay 1/2 I_c psi'^2 and
+    1/2 I_b phi'^2, the inertias being about E and O.
 
     Parameters
     ----------
@@ -180,13 +186,13 @@ def crank_unbalance_potential(
         Block angle [rad].
     r : sympy.Expr
         Crank radius [m].
-    unbalance : sympy.Expr
-        U [kg m].
+    crank, block : sympy.Expr
+        U and U_b [kg m].
     gravity : sympy.Expr
         g [m/s^2].
     """
-    _u, _w, crank_axis, pin_a, _pin_b = tusi_loop(phi, r)
-    first_moment_z = unbalance * (pin_a[1] - crank_axis[1]) / r  # U times the unit E -> A, z
+    u, _w, crank_axis, pin_a, _pin_b = tusi_loop(phi, r)
+    first_moment_z = crank * (pin_a[1] - crank_axis[1]) / r + block * u[1]
     return sp.simplify(gravity * first_moment_z)
 
 
@@ -282,8 +288,8 @@ def derive_rigid() -> SymbolicModel:
         raise AssertionError("Lagrange equation does not reduce to the standard 1-DOF form")
     acceleration = sp.solve(sp.Eq(lagrange_lhs, 0), alpha)[0]
 
-    unbalance = sp.Symbol("U_c", real=True)
-    v_unbalance = crank_unbalance_potential(phi, r, unbalance, p["g"])
+    unbalance, block_unbalance = sp.Symbol("U_c", real=True), sp.Symbol("U_b", real=True)
+    v_unbalance = unbalance_potential(phi, r, unbalance, block_unbalance, p["g"])
 
     return SymbolicModel(
         t=t,
@@ -303,6 +309,7 @@ def derive_rigid() -> SymbolicModel:
         lagrange_lhs=lagrange_lhs,
         acceleration=sp.simplify(acceleration),
         crank_unbalance=unbalance,
+        block_unbalance=block_unbalance,
         unbalance_potential=v_unbalance,
         unbalance_potential_derivative=sp.simplify(sp.diff(v_unbalance, phi)),
     )

@@ -446,7 +446,13 @@ def _generate() -> dict[str, object]:
             (model.phi, model.omega, *model.params), model.acceleration, modules="numpy", cse=True
         ),
         "unbalance": sp.lambdify(
-            (model.phi, model.params[0], model.crank_unbalance, _gravity_symbol(model)),
+            (
+                model.phi,
+                model.params[0],
+                model.crank_unbalance,
+                model.block_unbalance,
+                _gravity_symbol(model),
+            ),
             (model.unbalance_potential, model.unbalance_potential_derivative),
             modules="numpy",
             cse=True,
@@ -491,7 +497,7 @@ def validate_rigid(payload: dict[str, object]) -> None:
         If a field its consumers need is missing or of the wrong type, the parameter list
         differs from :data:`~rotcyl.parameters.SYMBOL_TABLE`, or the code of ``terms``
         (phi, parameters), ``acceleration`` (phi, omega, parameters) or ``unbalance``
-        (phi, r, U, g) does not compile.
+        (phi, r, U, U_b, g) does not compile.
     """
     names = [row[0] for row in SYMBOL_TABLE]
     if entry_field(payload, "parameters", list, "entry") != names:
@@ -501,7 +507,7 @@ def validate_rigid(payload: dict[str, object]) -> None:
     for name, arity in (
         ("terms", 1 + len(names)),
         ("acceleration", 2 + len(names)),
-        ("unbalance", 4),
+        ("unbalance", 5),
     ):
         _compile(entry_field(code, name, dict, "code"), f"code.{name}", arity)
 
@@ -560,18 +566,19 @@ class RigidModel:
         self.params = parameter_vector(config)
         self.text: dict[str, str] = data["text"]  # type: ignore[assignment]
         self.latex: dict[str, str] = data["latex"]  # type: ignore[assignment]
-        # the crank's static moment about E (mass.crank_unbalance) adds its gravity V_U to V;
-        # with U = 0 nothing is evaluated, so such runs are those of the plain derivation
-        unbalance = float(config.mass.crank_unbalance)
+        # the crank's static moment about E and the block's about O (mass.crank_unbalance,
+        # mass.block_unbalance) add their gravity V_U to V; with both 0 nothing is
+        # evaluated, so such runs are those of the plain derivation
+        crank, block = float(config.mass.crank_unbalance), float(config.mass.block_unbalance)
         self._unbalance: tuple[Callable[..., Any], tuple[float, ...]] | None = None
-        if unbalance != 0.0:
+        if crank != 0.0 or block != 0.0:
             self._unbalance = (
                 _compile(code["unbalance"]),  # type: ignore[index]
-                (config.geometry.crank_radius, unbalance, config.environment.gravity),
+                (config.geometry.crank_radius, crank, block, config.environment.gravity),
             )
 
     def _with_unbalance(self, phi: Any, v: Any, dv: Any) -> tuple[Any, Any]:
-        """V and V' with the crank unbalance's gravity V_U, V_U' added (when U != 0)."""
+        """V and V' with the unbalances' gravity V_U, V_U' added (when one is not 0)."""
         if self._unbalance is None:
             return v, dv
         fn, args = self._unbalance

@@ -20,9 +20,10 @@ between the cylinders and the pistons, inside the engine, and is not in it.
 Bodies and their share (``docs/conventions.md``): the piston unit (m_p at A + e u, I_p),
 the auxiliary stone (m_s at B, I_s), the block (I_b about O) and the crank (I_c about E,
 turning at 2 phi, with the static moment U = ``mass.crank_unbalance`` about E toward pin A,
-so its first moment about E is U e(psi), e(psi) = (A - E)/r), and the output shafts (pure
-rotation: torque only). The block and the crank carry no mass of their own in the
-configuration; a mass centred on its fixed axis would only add its constant weight.
+so its first moment about E is U e(psi), e(psi) = (A - E)/r), the block's static moment
+U_b = ``mass.block_unbalance`` about O along +u, and the output shafts (pure rotation:
+torque only). The block and the crank carry no mass of their own in the configuration;
+a mass centred on its fixed axis would only add its constant weight.
 """
 
 from __future__ import annotations
@@ -52,7 +53,8 @@ def shaking_columns(
     Parameters
     ----------
     config : EngineConfig
-        Masses, inertias, geometry, gear ratio, gravity and ``mass.crank_unbalance``.
+        Masses, inertias, geometry, gear ratio, gravity, ``mass.crank_unbalance`` and
+        ``mass.block_unbalance``.
     phi, omega, alpha : array_like
         Block angle [rad], speed [rad/s] and acceleration [rad/s^2] (one shape).
     piston_stroke : tuple of array_like, optional
@@ -94,10 +96,15 @@ def shaking_columns(
     ex, ez = np.cos(psi), np.sin(psi)
     crank_ax = u_c * (-psidd * ez - psid**2 * ex)
     crank_az = u_c * (psidd * ex - psid**2 * ez)
+    # block: first moment about O is U_b u(phi); its second rate U_b (phi'' w - phi'^2 u)
+    u_b = mass.block_unbalance
+    ux, uz = np.cos(phi), np.sin(phi)
+    block_ax = u_b * (-alpha * uz - omega**2 * ux)
+    block_az = u_b * (alpha * ux - omega**2 * uz)
 
     weight = (m_p + m_s) * g
-    force_x = m_p * piston.ax + m_s * stone.ax + crank_ax
-    force_z = m_p * piston.az + m_s * stone.az + crank_az + weight
+    force_x = m_p * piston.ax + m_s * stone.ax + crank_ax + block_ax
+    force_z = m_p * piston.az + m_s * stone.az + crank_az + block_az + weight
 
     def moment(m: float, p: kinematics.PointMotion) -> FloatArray:
         # d/dt (x m v_z - z m v_x) = m (x a_z - z a_x), plus the weight's moment g m x
@@ -113,6 +120,8 @@ def shaking_columns(
         # crank: H_O = I_c psi' + E x (momentum); E = (r, 0); weight of U at E + U e / m_c
         + r * crank_az
         + g * u_c * ex
+        # block: H_O = I_b phi' (I_b about O); the weight of U_b at O + U_b u / m_b
+        + g * u_b * ux
     )
     return {
         "shaking_force_x": np.asarray(force_x, dtype=float),

@@ -18,17 +18,20 @@ Two rotating unbalances, exactly, for any motion of the block:
   turns at twice the speed). A block counterweight can: a static moment -m_p e along +u
   (toward cylinder 1), fixed in the block, cancels it exactly. A block counterweight
   cannot cancel the order-2 term (it turns at half its speed), and no counterweight
-  changes the weight (order 0). rotcyl's models have no key for a block counterweight;
-  the study reports the one that would complete the balance and the order-1 force it
-  leaves.
+  changes the weight (order 0). Its key is ``mass.block_unbalance``.
+
+With both, S is constant: the centre of mass of the moving parts stands still, and the
+shaking force is the weight alone, for any motion (run-up, speed ripple, gravity).
+With the crank counterweight alone (``crank_only``) the order-1 force of the offset stays,
+and a speed that varies over the revolution modulates it into the other orders.
 
 The counterweight is found here from the kinematics, not from the formula above: the
 first moment of the piston unit and the stone about E, sampled over a revolution with
 :mod:`rotcyl.kinematics`, is projected onto exp(2 i phi) (crank) and exp(i phi) (block).
-Then the engine runs twice, as configured and with that ``mass.crank_unbalance``, and
-the shaking orders of the two last revolutions are compared. The shaking moment is
-reported too: a counterweight changes it only through the crank's momentum about O and
-its weight.
+Then the engine runs twice, as configured and with those counterweights (the
+configured ones replaced), and the shaking orders of the two last revolutions are
+compared. The shaking moment is reported too: a counterweight changes it only through the
+crank's momentum about O and the weights' moments; it cannot cancel the inertia torques.
 """
 
 from __future__ import annotations
@@ -71,8 +74,8 @@ class Counterweights:
     offset_term : float
         The piston-unit offset's share of the crank counterweight [kg m] (zero).
     block_unbalance : float
-        Static moment about O along +u of the block counterweight that would cancel the
-        order-1 force, -m_p e [kg m] (not a model key).
+        Static moment about O along +u of the block counterweight that cancels the
+        order-1 force, -m_p e [kg m] (``mass.block_unbalance``).
     """
 
     crank_unbalance: float
@@ -151,16 +154,20 @@ def _run(config: EngineConfig) -> SimulationResult:
 
 @dataclass(frozen=True)
 class BalanceStudy(Saveable):
-    """The engine as configured and with the crank counterweight, run and compared.
+    """The engine as configured and with the counterweights, run and compared.
 
     Attributes
     ----------
     config : EngineConfig
         The configuration as given.
     balanced_config : EngineConfig
-        The same with ``mass.crank_unbalance`` = :attr:`Counterweights.crank_unbalance`.
+        The same with ``mass.crank_unbalance`` = :attr:`Counterweights.crank_unbalance`
+        and, unless :attr:`crank_only`, ``mass.block_unbalance`` =
+        :attr:`Counterweights.block_unbalance`.
     weights : Counterweights
         The counterweights.
+    crank_only : bool
+        Only the crank counterweight was added (the block's left as configured).
     before, after : SimulationResult
         The two runs.
     orders_before, orders_after : dict
@@ -172,6 +179,7 @@ class BalanceStudy(Saveable):
     config: EngineConfig
     balanced_config: EngineConfig
     weights: Counterweights
+    crank_only: bool
     before: SimulationResult = field(repr=False)
     after: SimulationResult = field(repr=False)
     orders_before: dict[str, Any] = field(repr=False)
@@ -188,27 +196,38 @@ class BalanceStudy(Saveable):
     @property
     def message(self) -> str:
         """The one line ``rotcyl balance`` prints."""
-        u = self.weights.crank_unbalance
+        w = self.weights
+        added = f"mass.crank_unbalance = {w.crank_unbalance + 0.0:.6g} kg m"
+        if not self.crank_only:
+            added += f", mass.block_unbalance = {w.block_unbalance + 0.0:.6g} kg m"
         if not (self.orders_before.get("complete") and self.orders_after.get("complete")):
             return (
-                f"crank counterweight mass.crank_unbalance = {u:.6g} kg m; the run holds no "
-                "complete revolution, so no orders (raise simulation.t_end)"
+                f"counterweights {added}; the run holds no complete revolution, so no "
+                "orders (raise simulation.t_end)"
             )
-        f2b = self._order(self.orders_before, 2, "forward")
-        f2a = self._order(self.orders_after, 2, "forward")
-        f1a = self._order(self.orders_after, 1, "forward")
+        before, after = self.orders_before, self.orders_after
+        parts = [
+            f"order {k} {self._order(before, k, 'forward'):.4g} -> "
+            f"{self._order(after, k, 'forward'):.3g} N"
+            for k in (1, 2)
+        ]
         return (
-            f"crank counterweight mass.crank_unbalance = {u:.6g} kg m: order-2 (crank order 1) "
-            f"shaking force {f2b:.4g} N -> {f2a:.3g} N; order 1 left {f1a:.4g} N "
-            f"(a block counterweight of {self.weights.block_unbalance:.4g} kg m along +u "
-            "would cancel it)"
+            f"counterweights {added}: shaking force {', '.join(parts)} (forward); peak "
+            f"{before['peak_force']:.4g} -> {after['peak_force']:.4g} N of which the weight "
+            f"{self._weight():.4g} N"
         )
+
+    def _weight(self) -> float:
+        mass = self.config.mass
+        return (mass.piston_mass + mass.aux_stone_mass) * self.config.environment.gravity
 
     @property
     def summary(self) -> dict[str, Any]:
         """The ``summary.json`` document."""
         return {
             "counterweights": self.weights.to_dict(),
+            "crank_only": self.crank_only,
+            "weight": self._weight(),
             "model": self.before.model,
             "before": self.orders_before,
             "after": self.orders_after,
@@ -287,14 +306,16 @@ class BalanceStudy(Saveable):
         write_balance_figures(self, folder / "figures")
 
 
-def balance(config: EngineConfig) -> BalanceStudy:
-    """Find the crank counterweight, run the engine with and without it, compare the orders.
+def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
+    """Find the counterweights, run the engine with and without them, compare the orders.
 
     Parameters
     ----------
     config : EngineConfig
-        Any config :func:`rotcyl.api.simulate` runs on a model that takes a crank
-        counterweight (rigid, mbs, the rigid compressed-air engine).
+        Any config :func:`rotcyl.api.simulate` runs on a model that takes counterweights
+        (rigid, mbs, the rigid compressed-air engine).
+    crank_only : bool
+        Add the crank counterweight only (keep ``mass.block_unbalance`` as configured).
 
     Returns
     -------
@@ -309,13 +330,17 @@ def balance(config: EngineConfig) -> BalanceStudy:
     """
     start = time.perf_counter()
     weights = counterweights(config)
-    balanced = replace(config, {"mass.crank_unbalance": weights.crank_unbalance})
+    values = {"mass.crank_unbalance": weights.crank_unbalance}
+    if not crank_only:
+        values["mass.block_unbalance"] = weights.block_unbalance
+    balanced = replace(config, values)
     after = _run(balanced)
     before = _run(config)
     return BalanceStudy(
         config=config,
         balanced_config=balanced,
         weights=weights,
+        crank_only=crank_only,
         before=before,
         after=after,
         orders_before=shaking_orders(before),
