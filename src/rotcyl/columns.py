@@ -252,6 +252,31 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "floquet_multiplier_abs": _c("-", "fraction", "modulus of the Floquet multiplier"),
             "floquet_multiplier_phase_rad": _c("rad", _ANGLE, "phase of the Floquet multiplier"),
         },
+        "shaking_orders.csv": {
+            "order": _c("-", "count", "order k of the block speed"),
+            "crank_order": _c("-", "count", "order of the crank speed, k / 2"),
+            **{
+                f"{quantity}_{tag}": _c(unit, kind, f"{meaning}, {text}")
+                for tag, text in (("before", "as configured"), ("after", "balanced"))
+                for quantity, unit, kind, meaning in (
+                    ("forward", "N", _FORCE, "shaking force circle turning with the block"),
+                    ("backward", "N", _FORCE, "shaking force circle turning against the block"),
+                    ("force_x", "N", _FORCE, "shaking force amplitude, x"),
+                    ("force_z", "N", _FORCE, "shaking force amplitude, z"),
+                    ("moment", "N m", _TORQUE, "shaking moment amplitude about O"),
+                )
+            },
+        },
+        "shaking.csv": {
+            "t": _c("s", "time", "time from the start of the runs"),
+            **{
+                f"{name}_{tag}": _c(
+                    COLUMNS[name].unit, COLUMNS[name].quantity, f"{COLUMNS[name].meaning}; {text}"
+                )
+                for tag, text in (("before", "as configured"), ("after", "balanced"))
+                for name in ("phi_block", "shaking_force_x", "shaking_force_z", "shaking_moment")
+            },
+        },
         "campbell.csv": {
             "speed_rad_s": _c("rad/s", _SPEED, "block speed"),
             "speed_rpm": _RPM,

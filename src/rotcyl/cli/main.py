@@ -494,7 +494,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser(
         "balance",
         help="crank counterweight against the shaking force, verified by a re-run: "
-        "orders.csv, shaking.csv, summary.json, balanced.toml, figures/",
+        "shaking_orders.csv, shaking.csv, summary.json, balanced.toml, figures/",
     )
     _add_run_arguments(p)
     p.add_argument(

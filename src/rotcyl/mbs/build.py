@@ -249,7 +249,7 @@ def _add_counterweight(
             name=name, referenceCoordinates=[0.0, 0.0], initialCoordinates=x0, initialVelocities=v0
         )
     )
-    point = mbs.AddObject(eii.ObjectMassPoint2D(name=name, physicsMass=mass_w, nodeNumber=node))
+    point = mbs.AddObject(eii.ObjectMassPoint2D(name=name, mass=mass_w, nodeNumber=node))
     model.nodes[name] = int(node)
     model.bodies[name] = int(point)
     m_point = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=point, localPosition=[0.0, 0.0, 0.0]))

@@ -54,7 +54,7 @@ if TYPE_CHECKING:
     import pandas
     from matplotlib.figure import Figure
 
-#: Columns of ``orders.csv``: each quantity before and after balancing.
+#: Columns of ``shaking_orders.csv``: each quantity before and after balancing.
 ORDER_QUANTITIES: tuple[str, ...] = ("forward", "backward", "force_x", "force_z", "moment")
 #: Angles the first moment is sampled at to find the counterweight.
 MOMENT_POINTS = 256
@@ -115,10 +115,15 @@ def counterweights(config: EngineConfig) -> Counterweights:
     pin_a = kinematics.pin_a(phi, zero, zero, r)
     m_p, m_s = mass.piston_mass, mass.aux_stone_mass
 
+    # the mean of MOMENT_POINTS products carries a round-off of a few eps of the first
+    # moments' scale; below that a counterweight is zero (e.g. a balanced engine's)
+    floor = 64.0 * np.finfo(float).eps * (m_p + m_s) * (2.0 * r + abs(e))
+
     def along(k: int, sx: np.ndarray, sz: np.ndarray) -> float:
         # the component of the first moment turning with exp(i k phi); its direction at
         # phi = 0 is +x, i.e. toward pin A for k = 2 (A - E = r e(2 phi)) and +u for k = 1
-        return float(np.real(np.mean(np.exp(-1j * k * phi) * (sx + 1j * sz))))
+        value = float(np.real(np.mean(np.exp(-1j * k * phi) * (sx + 1j * sz))))
+        return value if abs(value) > floor else 0.0
 
     # first moment of the piston unit and the stone about E = (r, 0)
     sx = m_p * piston.x + m_s * stone.x - (m_p + m_s) * r
@@ -237,7 +242,7 @@ class BalanceStudy(Saveable):
         }
 
     def orders_table(self) -> dict[str, list[float]]:
-        """``orders.csv`` as columns: ``order``, ``crank_order``, then each quantity
+        """``shaking_orders.csv`` as columns: ``order``, ``crank_order``, then each quantity
         ``<q>_before`` and ``<q>_after`` (:data:`ORDER_QUANTITIES`) [N, N m]."""
         n = len(self.orders_before.get("orders", [])) or len(self.orders_after.get("orders", []))
         table: dict[str, list[float]] = {
@@ -250,7 +255,7 @@ class BalanceStudy(Saveable):
         return table
 
     def csv_text(self) -> str:
-        """The ``orders.csv`` text."""
+        """The ``shaking_orders.csv`` text."""
         table = self.orders_table()
         rows = [",".join(table)]
         for i in range(len(table["order"])):
@@ -272,7 +277,7 @@ class BalanceStudy(Saveable):
         return "\n".join(rows) + "\n"
 
     def to_pandas(self) -> pandas.DataFrame:
-        """``orders.csv`` as a DataFrame indexed by ``order`` (units in ``attrs``)."""
+        """``shaking_orders.csv`` as a DataFrame indexed by ``order`` (units in ``attrs``)."""
         import pandas as pd
 
         table = self.orders_table()
@@ -293,13 +298,13 @@ class BalanceStudy(Saveable):
         return plot_orders(self.orders_table())
 
     def write_into(self, folder: Path) -> None:
-        """Write ``orders.csv``, ``shaking.csv``, ``summary.json``, ``balanced.toml`` and
+        """Write ``shaking_orders.csv``, ``shaking.csv``, ``summary.json``, ``balanced.toml`` and
         ``figures/`` (orders and the force locus) into the existing ``folder``."""
         from rotcyl.output.balance_figures import write_balance_figures
         from rotcyl.results import write_json, write_text_atomic
 
         folder = Path(folder)
-        write_text_atomic(folder / "orders.csv", self.csv_text())
+        write_text_atomic(folder / "shaking_orders.csv", self.csv_text())
         write_text_atomic(folder / "shaking.csv", self.shaking_text())
         write_json(folder / "summary.json", self.summary)
         write_text_atomic(folder / "balanced.toml", to_toml(self.balanced_config, False))

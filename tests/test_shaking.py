@@ -1,0 +1,254 @@
+"""Shaking force and moment, their orders, the counterweights and ``rotcyl balance``.
+
+Oracles: the multibody model's frame reactions (an independent formulation: Lagrange
+multipliers of Exudyn's joints, no closed-form kinematics); the closed forms of the Tusi
+couple's first moment S = [(m_p - m_s) r + U] e(2 phi) + (m_p e + U_b) u(phi) about E;
+finite differences of the elastic model's own piston velocity.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import rotcyl
+from helpers import run
+from rotcyl.parameters import ConfigError
+from rotcyl.rigid.shaking import SHAKING_COLUMNS
+from rotcyl.studies.balancing import counterweights
+
+#: A loaded, damped, unbalanced engine with a piston-unit offset and an odd gear ratio,
+#: so that every term of the shaking force and moment is exercised.
+LOADED = [
+    "mass.crank_unbalance=0.3",
+    "mass.block_unbalance=-0.2",
+    "mass.aux_stone_mass=0.6",
+    "geometry.piston_com_offset=0.01",
+    "damping.block=0.1",
+    "damping.crank=0.05",
+    "damping.output=0.02",
+    "damping.piston=0.4",
+    "load.output1_torque=0.5",
+    "load.output2_torque=-0.2",
+    "load.block_drive_torque=0.3",
+    "transmission.gear_ratio=0.7",
+]
+
+
+def _weight(cfg: rotcyl.EngineConfig) -> float:
+    return (cfg.mass.piston_mass + cfg.mass.aux_stone_mass) * cfg.environment.gravity
+
+
+def test_rigid_shaking_equals_the_multibody_frame_reactions() -> None:
+    runs = {
+        model: rotcyl.simulate(
+            rotcyl.preset("paper", ["simulation.t_end=0.15", f"simulation.model={model}", *LOADED])
+        )
+        for model in ("rigid", "mbs")
+    }
+    rigid, mbs = runs["rigid"], runs["mbs"]
+    # the dynamics agree first (the unbalances enter through gravity only)
+    assert np.max(np.abs(rigid["omega_block"] - mbs["omega_block"])) < 1e-6
+    force = max(np.max(np.abs(rigid[c])) for c in SHAKING_COLUMNS[:2])
+    moment = np.max(np.abs(rigid["shaking_moment"]))
+    assert force > 400.0 and moment > 10.0  # far from zero: the check can fail
+    # the multibody reactions agree with Newton-Euler to ~1.5e-6 of the largest reaction
+    # after a start transient of ~2e-6 (rotcyl.mbs.solve); 5e-6 leaves a margin
+    for name, scale in zip(SHAKING_COLUMNS, (force, force, moment), strict=True):
+        assert np.max(np.abs(rigid[name] - mbs[name])) < 5e-6 * scale, name
+    # sum of the ground reactions, as the column document says
+    np.testing.assert_allclose(
+        mbs["shaking_force_z"], mbs["force_O_z"] + mbs["force_E_z"], rtol=0, atol=1e-12 * force
+    )
+
+
+def test_crank_counterweight_cancels_the_crank_order_force_for_any_motion() -> None:
+    # gravity on and e = 0: the speed varies (gravity works on the sliders), yet
+    # S = [(m_p - m_s) r + U] e(2 phi) vanishes identically at U = -(m_p - m_s) r
+    cfg = rotcyl.preset("paper", ["simulation.t_end=0.5", "mass.aux_stone_mass=0.3"])
+    r = cfg.geometry.crank_radius
+    before = rotcyl.simulate(cfg)
+    phi, omega, alpha = before["phi_block"], before["omega_block"], before["alpha_block"]
+    # closed form: F = d^2 S / dt^2 + weight, S = (m_p - m_s) r e(2 phi)
+    c = (1.0 - 0.3) * r
+    ex, ez = np.cos(2 * phi), np.sin(2 * phi)
+    fx = c * (-2 * alpha * ez - 4 * omega**2 * ex)
+    fz = c * (2 * alpha * ex - 4 * omega**2 * ez) + _weight(cfg)
+    scale = c * 4 * np.max(omega**2)
+    assert np.ptp(omega) > 1e-3  # the speed does vary
+    assert np.max(np.abs(before["shaking_force_x"] - fx)) < 1e-12 * scale
+    assert np.max(np.abs(before["shaking_force_z"] - fz)) < 1e-12 * scale
+
+    u_star = counterweights(cfg).crank_unbalance
+    assert u_star == pytest.approx(-(1.0 - 0.3) * r, rel=1e-14)
+    after = rotcyl.simulate(cfg.with_values({"mass.crank_unbalance": u_star}))
+    # round-off: the kinematics sum terms of size scale with opposite signs
+    assert np.max(np.abs(after["shaking_force_x"])) < 1e-12 * scale
+    assert np.max(np.abs(after["shaking_force_z"] - _weight(cfg))) < 1e-12 * scale
+
+
+def test_the_offset_leaves_a_block_order_unbalance_a_block_counterweight_cancels() -> None:
+    e, m_s = 0.012, 0.5
+    cfg = rotcyl.preset(
+        "paper",
+        ["simulation.t_end=0.4", f"mass.aux_stone_mass={m_s}", f"geometry.piston_com_offset={e}"],
+    )
+    weights = counterweights(cfg)
+    r = cfg.geometry.crank_radius
+    # the offset adds nothing to the crank counterweight; the block's is -m_p e
+    assert weights.offset_term == 0.0
+    assert weights.crank_unbalance == pytest.approx(-(1.0 - m_s) * r, rel=1e-14)
+    assert weights.block_unbalance == pytest.approx(-1.0 * e, rel=1e-14)
+    crank_only = rotcyl.simulate(cfg.with_values({"mass.crank_unbalance": weights.crank_unbalance}))
+    phi, omega, alpha = (crank_only[c] for c in ("phi_block", "omega_block", "alpha_block"))
+    # what is left is m_p e (alpha w - omega^2 u), the offset turning with the block
+    ux, uz = np.cos(phi), np.sin(phi)
+    fx = e * (-alpha * uz - omega**2 * ux)
+    fz = e * (alpha * ux - omega**2 * uz) + _weight(cfg)
+    scale = e * np.max(omega**2)
+    assert np.max(np.abs(crank_only["shaking_force_x"] - fx)) < 1e-10 * scale
+    assert np.max(np.abs(crank_only["shaking_force_z"] - fz)) < 1e-10 * scale
+    both = rotcyl.simulate(
+        cfg.with_values(
+            {
+                "mass.crank_unbalance": weights.crank_unbalance,
+                "mass.block_unbalance": weights.block_unbalance,
+            }
+        )
+    )
+    assert np.max(np.abs(both["shaking_force_x"])) < 1e-10 * scale
+    assert np.max(np.abs(both["shaking_force_z"] - _weight(cfg))) < 1e-10 * scale
+
+
+@pytest.mark.parametrize(("m_p", "m_s", "r_mm"), [(1.0, 0.4, 18.75), (0.3, 0.9, 7.0)])
+def test_summary_orders_at_constant_speed(m_p: float, m_s: float, r_mm: float) -> None:
+    # no gravity, no offset, no load: J is constant, the speed exactly constant, and the
+    # only shaking is the crank-order circle (m_p - m_s) r (2 omega)^2, turning forward
+    cfg = rotcyl.preset(
+        "paper",
+        [
+            "simulation.t_end=0.5",
+            "environment.gravity=0",
+            f"mass.piston_mass={m_p}",
+            f"mass.aux_stone_mass={m_s}",
+            f"geometry.stroke={4 * r_mm / 1000}",
+        ],
+    )
+    shaking = rotcyl.simulate(cfg).summary["shaking"]
+    assert shaking["complete"] and shaking["speed_variation"] < 1e-9
+    expected = abs(m_p - m_s) * r_mm / 1000 * (2 * 20.0) ** 2
+    orders = {o["order"]: o for o in shaking["orders"]}
+    assert orders[2]["crank_order"] == 1.0
+    # the revolution is resampled by a cubic spline of 1 ms samples (0.02 rad): its
+    # error is ~(0.04 rad)^4 / 384 of the signal, < 1e-7
+    assert orders[2]["forward"] == pytest.approx(expected, rel=1e-7)
+    assert orders[2]["force_x"] == pytest.approx(expected, rel=1e-7)
+    assert orders[2]["backward"] < 1e-7 * expected
+    for k in (1, 3, 4, 5, 6, 7, 8):
+        assert orders[k]["forward"] < 1e-7 * expected and orders[k]["backward"] < 1e-7 * expected
+    # the moment: d/dt H_O = omega^2 d/dphi [2 r^2 (m_p - m_s) cos 2 phi] at constant speed
+    moment = 4 * (r_mm / 1000) ** 2 * abs(m_p - m_s) * 20.0**2
+    assert orders[2]["moment"] == pytest.approx(moment, rel=1e-7)
+
+
+def test_elastic_shaking_is_the_rate_of_its_own_momentum() -> None:
+    cfg = rotcyl.preset(
+        "paper",
+        [
+            "simulation.model=elastic",
+            "simulation.t_end=0.08",
+            "simulation.output_dt=2e-5",
+            "stiffness.rod=2e5",
+            "damping.rod=5",
+            "mass.aux_stone_mass=0.5",
+        ],
+    )
+    res = rotcyl.simulate(cfg)
+    assert np.max(np.abs(res["rod_deflection"])) > 1e-6  # the rod does stretch
+    t = res.t
+    # the piston unit's velocity from the model's own observables, differentiated
+    apx, apz = np.gradient(res["piston_vx"], t), np.gradient(res["piston_vz"], t)
+    # the stone stays on the loop: B = -2 r sin(phi) w, from the block motion
+    from rotcyl import kinematics
+
+    stone = kinematics.aux_stone_com(
+        res["phi_block"], res["omega_block"], res["alpha_block"], cfg.geometry.crank_radius
+    )
+    fx = 1.0 * apx + 0.5 * stone.ax
+    fz = 1.0 * apz + 0.5 * stone.az + _weight(cfg)
+    inner = slice(5, -5)  # one-sided differences at the ends
+    scale = np.max(np.hypot(res["shaking_force_x"], res["shaking_force_z"] - _weight(cfg)))
+    # central differences at 2e-5 s: error h^2/6 |v'''| ~ (omega_rod h)^2 / 6 of the force
+    # with the rod mode at ~450 rad/s: ~1.4e-5; 1e-4 leaves a margin
+    assert np.max(np.abs(res["shaking_force_x"][inner] - fx[inner])) < 1e-4 * scale
+    assert np.max(np.abs(res["shaking_force_z"][inner] - fz[inner])) < 1e-4 * scale
+
+
+def test_models_without_counterweights_refuse_them() -> None:
+    with pytest.raises(ConfigError, match="mass.crank_unbalance = 0.01 is not supported"):
+        rotcyl.simulate(
+            rotcyl.preset("steel", ["simulation.t_end=0.01", "mass.crank_unbalance=0.01"])
+        )
+    with pytest.raises(ConfigError, match="mass.crank_inertia = 0 is invalid"):
+        rotcyl.simulate(
+            rotcyl.preset(
+                "paper",
+                ["simulation.model=mbs", "mass.crank_inertia=0", "mass.crank_unbalance=0.01"],
+            )
+        )
+    with pytest.raises(ConfigError, match="simulation.model = 'elastic' is invalid for balance"):
+        rotcyl.balance(rotcyl.preset("steel"))
+
+
+def test_balance_cli_writes_a_balanced_config_that_simulate_runs(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "bal"
+    code, stdout, err = run(
+        capsys,
+        "balance",
+        "paper",
+        "--set",
+        "simulation.t_end=0.4",
+        "--set",
+        "mass.aux_stone_mass=0.4",
+        "--set",
+        "geometry.piston_com_offset=0.01",
+        "--out",
+        str(out),
+    )
+    assert code == 0, err
+    assert "mass.crank_unbalance = -0.01125 kg m, mass.block_unbalance = -0.01 kg m" in stdout
+    for name in ("shaking_orders.csv", "shaking.csv", "summary.json", "balanced.toml"):
+        assert (out / name).is_file(), name
+    assert (out / "figures" / "shaking_orders.png").is_file()
+    assert (out / "figures" / "shaking_locus.png").is_file()
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    before, after = summary["before"]["orders"], summary["after"]["orders"]
+    assert before[1]["forward"] == pytest.approx(0.6 * 0.075 / 4 * 40.0**2, rel=1e-3)
+    assert before[0]["forward"] == pytest.approx(0.01 * 20.0**2, rel=1e-3)
+    assert after[0]["forward"] < 1e-9 and after[1]["forward"] < 1e-9
+    header = (out / "shaking_orders.csv").read_text(encoding="utf-8").splitlines()[0]
+    assert header.startswith("order,crank_order,forward_before,forward_after")
+    # the balanced config runs as it is
+    again = tmp_path / "again"
+    code, _, err = run(capsys, "simulate", str(out / "balanced.toml"), "--out", str(again))
+    assert code == 0, err
+    shaking = json.loads((again / "summary.json").read_text(encoding="utf-8"))["shaking"]
+    assert max(o["forward"] for o in shaking["orders"]) < 1e-9
+    assert shaking["mean"]["force_z"] == pytest.approx(1.4 * 9.81, rel=1e-12)
+
+
+def test_balance_cli_refuses_the_elastic_model(tmp_path: Path, capsys) -> None:
+    code, _, err = run(capsys, "balance", "steel", "--out", str(tmp_path / "x"))
+    assert code == 2 and "simulation.model = 'elastic' is invalid for balance" in err
+    assert "Traceback" not in err
+
+
+def test_a_run_without_a_revolution_has_no_orders() -> None:
+    shaking = rotcyl.simulate(rotcyl.preset("paper", ["simulation.t_end=0.1"])).summary["shaking"]
+    assert shaking["complete"] is False and "revolution" in shaking["reason"]
+    full = rotcyl.simulate(rotcyl.preset("paper", ["simulation.t_end=0.4"])).summary["shaking"]
+    assert full["complete"] and math.isfinite(full["peak_force"])
