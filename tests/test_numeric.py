@@ -73,7 +73,7 @@ def test_cache_file_is_keyed_and_reused():
     path = cache_dir() / f"rigid-{derivation_key()}.json"
     assert path.is_file()
     data = json.loads(path.read_text())
-    assert set(data["code"]) == {"terms", "acceleration"}
+    assert set(data["code"]) == {"terms", "acceleration", "unbalance"}
     assert data["parameters"] == [row[0] for row in SYMBOL_TABLE]
 
 

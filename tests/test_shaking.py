@@ -252,3 +252,25 @@ def test_a_run_without_a_revolution_has_no_orders() -> None:
     assert shaking["complete"] is False and "revolution" in shaking["reason"]
     full = rotcyl.simulate(rotcyl.preset("paper", ["simulation.t_end=0.4"])).summary["shaking"]
     assert full["complete"] and math.isfinite(full["peak_force"])
+
+
+def test_unbalanced_rigid_model_is_one_equation_of_motion() -> None:
+    from rotcyl.rigid.numeric import RigidModel
+
+    cfg = rotcyl.preset("paper", ["mass.crank_unbalance=0.05", "mass.block_unbalance=-0.03"])
+    rigid = RigidModel(cfg)
+    phi = np.linspace(0.0, 2 * np.pi, 37)
+    omega = 20.0 + np.sin(phi)
+    t = rigid.terms(phi)
+    # V gains g (U sin 2 phi + U_b sin phi) over the balanced engine's, from the positions
+    plain = RigidModel(cfg.with_values({"mass.crank_unbalance": 0, "mass.block_unbalance": 0}))
+    g = cfg.environment.gravity
+    np.testing.assert_allclose(
+        t.V - plain.terms(phi).V, g * (0.05 * np.sin(2 * phi) - 0.03 * np.sin(phi)), atol=1e-15
+    )
+    # and the three evaluation paths (terms, acceleration, rhs) carry it alike
+    form = (t.Q - 0.5 * t.dJ * omega**2 - t.dV - t.c * omega) / t.J
+    np.testing.assert_allclose(rigid.acceleration(phi, omega), form, rtol=1e-12, atol=1e-12)
+    rhs = [rigid.rhs(0.0, np.array([p, w, 0.0, 0.0]))[1] for p, w in zip(phi, omega, strict=True)]
+    np.testing.assert_allclose(rhs, form, rtol=1e-12, atol=1e-12)
+    assert float(rigid.terms_at(0.3)[3]) == pytest.approx(float(rigid.terms(0.3).dV), rel=1e-15)

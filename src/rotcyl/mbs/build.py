@@ -20,16 +20,8 @@ Bodies (ODE2 coordinates in brackets)::
 The block and the crank carry no mass (the configuration gives none): their centres of
 mass are fixed, so a mass would only add its weight to the bearing at O or E.
 
-A crank unbalance U = ``mass.crank_unbalance`` [kg m] (the crank's static moment about E,
-toward pin 1) is a counterweight: a MassPoint2D pinned to the crank at d along its pin-1
-axis, |d| = min(r, I_c / (2 |U|)) with the sign of U, of mass m_w = U / d, while the crank
-body keeps I_c - m_w d^2 >= I_c / 2, so the crank with its counterweight has the static
-moment U and the inertia I_c about E. A block unbalance (``mass.block_unbalance``, along
-u about O) is built the same way on the block, with I_b.
-A counterweight's weight m_w g is gravity on the point mass; a constant force + m_w g
-on its body at the axis (E or O) takes its base part off again (the configuration gives
-the crank and the block no mass), leaving the gravity torque of U. With U = 0 neither is
-built.
+A crank or block unbalance (``mass.crank_unbalance``, ``mass.block_unbalance``) is a point
+mass pinned to that body (:mod:`rotcyl.mbs.counterweight`); with both zero none is built.
 
 Joints (constraint equations in brackets, 13 in all, on 14 coordinates)::
 
@@ -86,15 +78,15 @@ torques (-phi, on each output shaft).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import exudyn
 import numpy as np
 from exudyn import itemInterface as eii
 
 from rotcyl import kinematics
+from rotcyl.mbs.counterweight import COUNTERWEIGHTS, add_counterweight, counterweight
 
 if TYPE_CHECKING:
     from rotcyl.parameters import EngineConfig
@@ -192,78 +184,6 @@ def initial_placement(
         "out1": (np.array([float(rot["output1"].angle)]), np.array([float(rot["output1"].rate)])),
         "out2": (np.array([float(rot["output2"].angle)]), np.array([float(rot["output2"].rate)])),
     }
-
-
-#: The counterweight of each body that can carry one: (config key, axis point (x, z) [m]).
-COUNTERWEIGHTS: dict[str, str] = {"crank": "crank_unbalance", "block": "block_unbalance"}
-
-
-def counterweight(config: EngineConfig, body: str = "crank") -> tuple[float, float] | None:
-    """Mass [kg] and body-frame position along the body's x axis [m] of a counterweight.
-
-    The crank's x axis points to pin 1, the block's along u. None when the body's
-    ``mass.<body>_unbalance`` is zero (see the module docstring).
-
-    Raises
-    ------
-    ConfigError
-        An unbalance on a body whose inertia is 0: a body with a static moment about its
-        axis has an inertia about it.
-    """
-    key = COUNTERWEIGHTS[body]
-    unbalance = getattr(config.mass, key)
-    if unbalance == 0.0:
-        return None
-    inertia = getattr(config.mass, f"{body}_inertia")
-    if inertia <= 0.0:
-        from rotcyl.parameters import ConfigError
-
-        raise ConfigError(
-            f"mass.{body}_inertia = {inertia:g} is invalid with mass.{key} = {unbalance:g} "
-            f"in the mbs model: allowed is > 0 (a body with a static moment about its axis "
-            "has an inertia about it)"
-        )
-    reach = min(config.geometry.crank_radius, 0.5 * inertia / abs(unbalance))
-    return abs(unbalance) / reach, math.copysign(reach, unbalance)
-
-
-def _add_counterweight(
-    model: MbsModel, body_marker: Any, body: str, state: tuple[np.ndarray, np.ndarray]
-) -> None:
-    """The counterweight of ``body`` (nothing when its unbalance is zero).
-
-    ``state`` is the body's initial (coordinates, velocities) from :func:`initial_placement`.
-    """
-    config, mbs = model.config, model.mbs
-    weight = counterweight(config, body)
-    if weight is None:
-        return
-    mass_w, d = weight
-    g = config.environment.gravity
-    (cx, cz, angle), (_, _, rate) = (tuple(float(v) for v in a) for a in state)
-    x0 = [cx + d * np.cos(angle), cz + d * np.sin(angle)]
-    v0 = [-d * rate * np.sin(angle), d * rate * np.cos(angle)]
-    name = f"counterweight_{body}"
-    node = mbs.AddNode(
-        eii.NodePoint2D(
-            name=name, referenceCoordinates=[0.0, 0.0], initialCoordinates=x0, initialVelocities=v0
-        )
-    )
-    point = mbs.AddObject(eii.ObjectMassPoint2D(name=name, mass=mass_w, nodeNumber=node))
-    model.nodes[name] = int(node)
-    model.bodies[name] = int(point)
-    m_point = mbs.AddMarker(eii.MarkerBodyPosition(bodyNumber=point, localPosition=[0.0, 0.0, 0.0]))
-    model.joints[name] = int(
-        mbs.AddObject(
-            eii.ObjectJointRevolute2D(markerNumbers=[body_marker(body, (d, 0.0)), m_point])
-        )
-    )
-    m_mass = mbs.AddMarker(eii.MarkerBodyMass(bodyNumber=point))
-    mbs.AddLoad(eii.LoadMassProportional(markerNumber=m_mass, loadVector=[0.0, -g, 0.0]))
-    m_axis = mbs.AddMarker(
-        eii.MarkerBodyPosition(bodyNumber=model.bodies[body], localPosition=[0.0, 0.0, 0.0])
-    )
-    mbs.AddLoad(eii.LoadForceVector(markerNumber=m_axis, loadVector=[0.0, mass_w * g, 0.0]))
 
 
 def build_mbs(
@@ -457,7 +377,7 @@ def build_mbs(
         )
 
     for body in COUNTERWEIGHTS:
-        _add_counterweight(model, body_marker, body, place[body])
+        add_counterweight(model, body_marker, body, place[body])
 
     # gravity on the bodies with mass
     for name in ("piston", "stone"):

@@ -41,7 +41,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rotcyl.mbs.build import MbsModel, counterweight
+from rotcyl.mbs.build import MbsModel
+from rotcyl.mbs.counterweight import counterweight
 
 REACTION_COLUMNS: tuple[str, ...] = (
     "force_O_x",
