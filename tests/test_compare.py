@@ -270,7 +270,10 @@ def test_run_compare_json(compared) -> None:
     assert doc["models"] == {"candidate": "mbs", "reference": "rigid"}
     assert doc["parameters"] == config.to_dict()
     assert doc["parameter_differences"] == {}
-    assert list(doc["signals"]) == [c for c in BASE_COLUMNS if c != "t"]
+    base = [c for c in BASE_COLUMNS if c != "t"]
+    assert list(doc["signals"])[: len(base)] == base
+    # both models write the shaking loads: compared too
+    assert {"shaking_force_x", "shaking_force_z", "shaking_moment"} <= set(doc["signals"])
     for name, s in doc["signals"].items():
         assert set(s) == SIGNAL_KEYS, name
         assert set(s["mean"]) == set(s["amplitude"]) == {"mbs", "rigid"}

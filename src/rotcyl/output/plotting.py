@@ -268,6 +268,10 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
         "switchboard.png": plot_switchboard(result),
         "energy.png": plot_energy(result),
     }
+    if "shaking_force_x" in result.columns:
+        from rotcyl.output.shaking_figures import plot_shaking
+
+        figures["shaking.png"] = plot_shaking(result)
     return save_all(figures, folder)
 
 

@@ -293,14 +293,14 @@ class BalanceStudy(Saveable):
 
     def plot(self) -> Figure:
         """``figures/shaking_orders.png``: force and moment by order, before and after."""
-        from rotcyl.output.balance_figures import plot_orders
+        from rotcyl.output.shaking_figures import plot_orders
 
         return plot_orders(self.orders_table())
 
     def write_into(self, folder: Path) -> None:
         """Write ``shaking_orders.csv``, ``shaking.csv``, ``summary.json``, ``balanced.toml`` and
         ``figures/`` (orders and the force locus) into the existing ``folder``."""
-        from rotcyl.output.balance_figures import write_balance_figures
+        from rotcyl.output.shaking_figures import write_balance_figures
         from rotcyl.results import write_json, write_text_atomic
 
         folder = Path(folder)
