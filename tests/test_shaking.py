@@ -274,3 +274,31 @@ def test_unbalanced_rigid_model_is_one_equation_of_motion() -> None:
     rhs = [rigid.rhs(0.0, np.array([p, w, 0.0, 0.0]))[1] for p, w in zip(phi, omega, strict=True)]
     np.testing.assert_allclose(rhs, form, rtol=1e-12, atol=1e-12)
     assert float(rigid.terms_at(0.3)[3]) == pytest.approx(float(rigid.terms(0.3).dV), rel=1e-15)
+
+
+def test_compressed_air_run_shaking_is_the_rate_of_its_momentum() -> None:
+    # the air run's block acceleration comes from the coupled engine (air torque included);
+    # its shaking force must be the rate of the momentum of its own sampled velocities
+    from rotcyl import kinematics
+
+    res = rotcyl.simulate(
+        rotcyl.preset("shop-air", ["simulation.t_end=0.05", "simulation.output_dt=2e-5"])
+    )
+    cfg = res.config
+    assert res.summary["shaking"]["complete"] is False  # 0.05 s from rest: no revolution
+    stone = kinematics.aux_stone_com(
+        res["phi_block"], res["omega_block"], res["alpha_block"], cfg.geometry.crank_radius
+    )
+    after_release = slice(250, -5)  # the brake holds the block at the start: a kink
+    for comp in ("x", "z"):
+        rate = np.gradient(res[f"piston_v{comp}"], res.t)
+        expected = cfg.mass.piston_mass * rate + cfg.mass.aux_stone_mass * getattr(
+            stone, f"a{comp}"
+        )
+        if comp == "z":
+            expected = expected + _weight(cfg)
+        got = res[f"shaking_force_{comp}"]
+        scale = np.max(np.abs(got))
+        assert scale > 0.5  # the pistons do accelerate
+        # central differences at 2e-5 s while the engine runs up: ~1e-7 of the force
+        assert np.max(np.abs(got - expected)[after_release]) < 1e-5 * scale, comp
