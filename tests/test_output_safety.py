@@ -38,6 +38,7 @@ COMMANDS = {
     "flywheel": ["flywheel", "{cfg}", "--cs", "0.01"],
     "tank": ["tank", "{cfg}"],
     "starting-torque": ["starting-torque", "{cfg}"],
+    "balance": ["balance", "{cfg}"],
 }
 
 
@@ -77,6 +78,7 @@ def no_compute(monkeypatch: pytest.MonkeyPatch) -> None:
         "flywheel",
         "tank_run",
         "starting_torque",
+        "balance",
     ):
         monkeypatch.setattr(rotcyl.api, name, forbidden)
 
