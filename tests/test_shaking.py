@@ -302,3 +302,29 @@ def test_compressed_air_run_shaking_is_the_rate_of_its_momentum() -> None:
         assert scale > 0.5  # the pistons do accelerate
         # central differences at 2e-5 s while the engine runs up: ~1e-7 of the force
         assert np.max(np.abs(got - expected)[after_release]) < 1e-5 * scale, comp
+
+
+def test_balance_on_the_multibody_model_leaves_only_reaction_noise() -> None:
+    # the multibody model knows nothing of the first-moment formula: its frame reactions
+    # with the two pinned counterweights must sum to the weight alone
+    cfg = rotcyl.preset(
+        "paper",
+        [
+            "simulation.t_end=0.33",
+            "simulation.model=mbs",
+            "mass.aux_stone_mass=0.4",
+            "geometry.piston_com_offset=0.01",
+        ],
+    )
+    study = rotcyl.balance(cfg)
+    frame = study.to_pandas()
+    # (m_p - m_s) r (2 omega)^2 and m_p e omega^2 at 20 rad/s; the offset and gravity make
+    # the speed ripple by ~1e-4, which shifts these by as much
+    assert frame.loc[2, "forward_before"] == pytest.approx(18.0, rel=5e-4)
+    assert frame.loc[1, "forward_before"] == pytest.approx(4.0, rel=5e-4)
+    # reactions agree with Newton-Euler to ~1.5e-6 of the largest (rotcyl.mbs.solve); the
+    # balanced ones are the weight, so what is left is below 1e-6 of the unbalanced force
+    assert frame.loc[1, "forward_after"] < 1e-6 * 18.0
+    assert frame.loc[2, "forward_after"] < 1e-6 * 18.0
+    peak = study.orders_after["peak_force"]
+    assert peak == pytest.approx(1.4 * 9.81, rel=1e-6)
