@@ -20,6 +20,7 @@ COMMANDS = {
         "--set", "simulation.model=elastic", "--set", "stiffness.rod=1e7",
     ],
     "starting-torque": ["starting-torque", "shop-air", "--points", "16"],
+    "balance": ["balance", "paper", "--set", "simulation.t_end=0.35"],
     "modes": ["modes", "steel", "--speeds", "0:100:3"],
     "map": ["map", "shop-air", "--speeds", "60:60:1", "--pressures", "6e5:6e5:1", "--workers", "1"],
 }
