@@ -188,11 +188,7 @@ def test_elastic_shaking_is_the_rate_of_its_own_momentum() -> None:
     assert np.max(np.abs(res["shaking_force_z"][inner] - fz[inner])) < 1e-4 * scale
 
 
-def test_models_without_counterweights_refuse_them() -> None:
-    with pytest.raises(ConfigError, match="mass.crank_unbalance = 0.01 is not supported"):
-        rotcyl.simulate(
-            rotcyl.preset("steel", ["simulation.t_end=0.01", "mass.crank_unbalance=0.01"])
-        )
+def test_a_counterweight_needs_an_inertia_in_the_multibody_model() -> None:
     with pytest.raises(ConfigError, match="mass.crank_inertia = 0 is invalid"):
         rotcyl.simulate(
             rotcyl.preset(
@@ -200,8 +196,50 @@ def test_models_without_counterweights_refuse_them() -> None:
                 ["simulation.model=mbs", "mass.crank_inertia=0", "mass.crank_unbalance=0.01"],
             )
         )
-    with pytest.raises(ConfigError, match="simulation.model = 'elastic' is invalid for balance"):
-        rotcyl.balance(rotcyl.preset("steel"))
+
+
+def test_elastic_counterweights_converge_to_the_rigid_engine_at_rate_one_over_k() -> None:
+    extra = [
+        "simulation.t_end=0.5",
+        "geometry.piston_com_offset=0.01",
+        "mass.aux_stone_mass=0.5",
+        "mass.crank_unbalance=0.2",
+        "mass.block_unbalance=-0.1",
+    ]
+    rigid = rotcyl.simulate(rotcyl.preset("paper", extra))
+    # all springs rigid: the elastic model is the rigid one, counterweights included
+    same = rotcyl.simulate(rotcyl.preset("paper", [*extra, "simulation.model=elastic"]))
+    assert np.max(np.abs(same["omega_block"] - rigid["omega_block"])) < 1e-12
+    errors = []
+    for k in (1e5, 1e6, 1e7):
+        run_ = rotcyl.simulate(
+            rotcyl.preset(
+                "steel",
+                [*extra, "stiffness.output1_shaft=inf", "stiffness.output2_shaft=inf",
+                 f"stiffness.rod={k}"],
+            )
+        )  # fmt: skip
+        assert run_.energy_balance_residual() < 1e-9  # V_U is in its potential energy
+        errors.append(float(np.max(np.abs(run_["omega_block"] - rigid["omega_block"]))))
+    slopes = np.diff(np.log10(errors))  # per decade of stiffness
+    # the quasi-static rod stretch, hence the speed difference, is proportional to 1/k
+    assert np.all(np.abs(slopes + 1.0) < 0.02), errors
+
+
+def test_elastic_coordinate_sets_agree_with_counterweights() -> None:
+    from rotcyl.elastic.simulate import simulate_elastic
+
+    cfg = rotcyl.preset(
+        "steel",
+        ["simulation.t_end=0.2", "mass.crank_unbalance=0.2", "mass.block_unbalance=-0.1"],
+    )
+    deflection = simulate_elastic(cfg)
+    absolute = simulate_elastic(cfg, formulation="absolute")
+    # two formulations of the same equations, each with the term added its own way
+    # (f_0 -= V_U' in deflection coordinates, M^-1 e_0 (-V_U') in absolute ones), both
+    # integrated at rtol 1e-10
+    assert np.max(np.abs(deflection["omega_block"] - absolute["omega_block"])) < 1e-8
+    assert deflection.energy_balance_residual() < 1e-9
 
 
 def test_balance_cli_writes_a_balanced_config_that_simulate_runs(tmp_path: Path, capsys) -> None:
@@ -239,12 +277,6 @@ def test_balance_cli_writes_a_balanced_config_that_simulate_runs(tmp_path: Path,
     shaking = json.loads((again / "summary.json").read_text(encoding="utf-8"))["shaking"]
     assert max(o["forward"] for o in shaking["orders"]) < 1e-9
     assert shaking["mean"]["force_z"] == pytest.approx(1.4 * 9.81, rel=1e-12)
-
-
-def test_balance_cli_refuses_the_elastic_model(tmp_path: Path, capsys) -> None:
-    code, _, err = run(capsys, "balance", "steel", "--out", str(tmp_path / "x"))
-    assert code == 2 and "simulation.model = 'elastic' is invalid for balance" in err
-    assert "Traceback" not in err
 
 
 def test_a_run_without_a_revolution_has_no_orders() -> None:

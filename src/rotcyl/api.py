@@ -494,16 +494,16 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     Parameters
     ----------
     config : EngineConfig
-        A rigid or multibody config, or a compressed-air one on the rigid model; the run
-        should hold at least one full block revolution.
+        Any config :func:`simulate` runs (rigid, elastic, multibody, compressed air); the
+        run should hold at least one full block revolution.
     crank_only : bool
         Only the crank counterweight (the block's stays as configured).
 
     Raises
     ------
     ConfigError
-        ``simulation.model = "elastic"`` (it takes no counterweights), or a counterweight
-        beyond the range of its key.
+        A counterweight beyond the range of its key, or one the multibody model cannot
+        build (a body of zero inertia).
 
     Examples
     --------
@@ -518,9 +518,4 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     """
     from rotcyl.studies.balancing import balance as _balance
 
-    if config.simulation.model == "elastic":
-        raise ConfigError(
-            "simulation.model = 'elastic' is invalid for balance(): allowed are 'rigid' and "
-            "'mbs' (the elastic model takes no counterweights)"
-        )
     return _balance(config, crank_only=crank_only)

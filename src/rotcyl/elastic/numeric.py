@@ -37,11 +37,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
+from rotcyl.elastic.unbalance import wrap_absolute, wrap_deflection
 from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
     SYMBOL_TABLE,
-    ConfigError,
     EngineConfig,
     elastic_parameter_vector,
 )
@@ -52,6 +52,7 @@ from rotcyl.rigid.numeric import (
     compile_code,
     entry_field,
     require_text,
+    unbalance_function,
 )
 
 #: Observables the generated ``observables`` function returns, in order (SI units, rad).
@@ -391,12 +392,6 @@ class ElasticModel:
     """
 
     def __init__(self, config: EngineConfig, derivation: dict[str, object] | None = None) -> None:
-        for key in ("crank_unbalance", "block_unbalance"):
-            if getattr(config.mass, key) != 0.0:
-                raise ConfigError(
-                    f"mass.{key} = {getattr(config.mass, key):g} is not supported by the "
-                    "elastic model: allowed is 0 (the rigid and mbs models take counterweights)"
-                )
         self.config = config
         self.variant = config.stiffness.finite()
         data = derivation if derivation is not None else load_derivation(self.variant)
@@ -416,6 +411,11 @@ class ElasticModel:
         self.latex: dict[str, str] = data["latex"]  # type: ignore[assignment]
         self.params = elastic_parameter_vector(config)
         self._defl: dict[str, Callable[..., Any]] | None = None
+        # the counterweights' gravity V_U(phi) (mass.crank_unbalance, mass.block_unbalance;
+        # see rotcyl.elastic.unbalance); None when both are zero: nothing is wrapped
+        self._unbalance = unbalance_function(config)
+        if self._unbalance is not None:
+            wrap_absolute(self, self._unbalance)
 
     # ------------------------------------------------------------------ time integration
 
@@ -495,6 +495,8 @@ class ElasticModel:
             self._defl = {
                 name: _compile(entry, scalar=name != "absolute") for name, entry in code.items()
             }
+            if self._unbalance is not None:
+                self._defl = wrap_deflection(self._defl, self._unbalance)
             self.deflection_names: tuple[str, ...] = tuple(data["names"])  # type: ignore[arg-type]
         return self._defl
 

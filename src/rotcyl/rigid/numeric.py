@@ -453,7 +453,11 @@ def _generate() -> dict[str, object]:
                 model.block_unbalance,
                 _gravity_symbol(model),
             ),
-            (model.unbalance_potential, model.unbalance_potential_derivative),
+            (
+                model.unbalance_potential,
+                model.unbalance_potential_derivative,
+                sp.diff(model.unbalance_potential_derivative, model.phi),
+            ),
             modules="numpy",
             cse=True,
         ),
@@ -547,6 +551,35 @@ class RigidTerms:
     Q: FloatArray
 
 
+def unbalance_function(
+    config: EngineConfig, derivation: dict[str, object] | None = None
+) -> tuple[Callable[..., Any], tuple[float, ...]] | None:
+    """The gravity of the counterweights, V_U(phi), V_U' and V_U'' [J, N m, N m/rad].
+
+    Parameters
+    ----------
+    config : EngineConfig
+        ``mass.crank_unbalance``, ``mass.block_unbalance``, r and g.
+    derivation : dict, optional
+        A loaded rigid derivation (:func:`load_derivation`); loaded if omitted.
+
+    Returns
+    -------
+    tuple or None
+        ``(fn, args)`` with ``fn(phi, *args) -> (V_U, V_U', V_U'')``; None when both
+        unbalances are zero (nothing to add).
+    """
+    crank, block = float(config.mass.crank_unbalance), float(config.mass.block_unbalance)
+    if crank == 0.0 and block == 0.0:
+        return None
+    data = derivation if derivation is not None else load_derivation()
+    code = data["code"]  # type: ignore[index]
+    return (
+        _compile(code["unbalance"]),  # type: ignore[index]
+        (config.geometry.crank_radius, crank, block, config.environment.gravity),
+    )
+
+
 class RigidModel:
     """Numeric rigid model for one parameter set.
 
@@ -569,20 +602,14 @@ class RigidModel:
         # the crank's static moment about E and the block's about O (mass.crank_unbalance,
         # mass.block_unbalance) add their gravity V_U to V; with both 0 nothing is
         # evaluated, so such runs are those of the plain derivation
-        crank, block = float(config.mass.crank_unbalance), float(config.mass.block_unbalance)
-        self._unbalance: tuple[Callable[..., Any], tuple[float, ...]] | None = None
-        if crank != 0.0 or block != 0.0:
-            self._unbalance = (
-                _compile(code["unbalance"]),  # type: ignore[index]
-                (config.geometry.crank_radius, crank, block, config.environment.gravity),
-            )
+        self._unbalance = unbalance_function(config, data)
 
     def _with_unbalance(self, phi: Any, v: Any, dv: Any) -> tuple[Any, Any]:
         """V and V' with the unbalances' gravity V_U, V_U' added (when one is not 0)."""
         if self._unbalance is None:
             return v, dv
         fn, args = self._unbalance
-        v_u, dv_u = fn(phi, *args)
+        v_u, dv_u, _ = fn(phi, *args)
         return v + v_u, dv + dv_u
 
     def terms(self, phi: ArrayLike) -> RigidTerms:

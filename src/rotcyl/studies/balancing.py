@@ -317,8 +317,7 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     Parameters
     ----------
     config : EngineConfig
-        Any config :func:`rotcyl.api.simulate` runs on a model that takes counterweights
-        (rigid, mbs, the rigid compressed-air engine).
+        Any config :func:`rotcyl.api.simulate` runs (every model takes counterweights).
     crank_only : bool
         Add the crank counterweight only (keep ``mass.block_unbalance`` as configured).
 
@@ -330,8 +329,7 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     Raises
     ------
     ConfigError
-        A model that takes no crank counterweight (elastic), or a counterweight beyond the
-        range of ``mass.crank_unbalance``.
+        A counterweight beyond the range of its key.
     """
     start = time.perf_counter()
     weights = counterweights(config)
