@@ -45,6 +45,7 @@ API_FUNCTIONS = (
     "plot_mechanism",
     "animate",
     "slider_crank",
+    "balance",
 )
 
 

@@ -39,6 +39,7 @@ COMMANDS = {
     "tank": ["tank", "{cfg}"],
     "starting-torque": ["starting-torque", "{cfg}"],
     "slider-crank": ["slider-crank", "{cfg}"],
+    "balance": ["balance", "{cfg}"],
 }
 
 
@@ -79,6 +80,7 @@ def no_compute(monkeypatch: pytest.MonkeyPatch) -> None:
         "tank_run",
         "starting_torque",
         "slider_crank",
+        "balance",
     ):
         monkeypatch.setattr(rotcyl.api, name, forbidden)
 

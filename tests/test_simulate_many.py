@@ -159,3 +159,19 @@ def test_refused_with_one_line(config: str, values: dict, match: str) -> None:
 def test_configs_the_kernel_cannot_honour(override: str, match: str) -> None:
     with pytest.raises(rotcyl.ConfigError, match=match):
         rotcyl.simulate_many(rotcyl.preset("paper", [override]), {"mass.piston_mass": [1.0]})
+
+
+def test_counterweights_in_the_batch_equal_single_runs() -> None:
+    """mass.crank_unbalance / block_unbalance add gravity terms: batched like a single run."""
+    cfg = rotcyl.preset("paper", VARYING)
+    values = {
+        "mass.crank_unbalance": np.array([0.0, -0.02, 0.03]),
+        "mass.block_unbalance": np.array([0.01, 0.0, -0.02]),
+        "geometry.stroke": np.array([0.05, 0.075, 0.1]),
+    }
+    batch = rotcyl.simulate_many(cfg, values)
+    for i in range(3):
+        single = rotcyl.simulate(cfg.with_values({k: float(v[i]) for k, v in values.items()}))
+        for name in ("phi_block", "omega_block", "energy_potential", "shaking_force_x"):
+            scale = max(np.max(np.abs(single[name])), 1e-300)
+            assert np.max(np.abs(batch[i][name] - single[name])) / scale <= 1e-9, (i, name)

@@ -25,6 +25,7 @@ The package by role, imports running one way (top to bottom)::
 from rotcyl.api import (
     animate,
     app_page,
+    balance,
     compare,
     flywheel,
     load_config,
@@ -56,6 +57,7 @@ __all__ = [
     "SimulationResult",
     "app_page",
     "animate",
+    "balance",
     "compare",
     "flywheel",
     "load_config",

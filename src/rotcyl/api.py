@@ -35,6 +35,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.app.page import AppPage
     from rotcyl.rigid.batch import RigidBatch
     from rotcyl.studies.animation import Animation
+    from rotcyl.studies.balancing import BalanceStudy
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
     from rotcyl.studies.modes_study import ModesStudy
@@ -119,6 +120,13 @@ def _mechanism_run(config: EngineConfig, progress: ProgressFn | None = None) -> 
     )
 
 
+def _shaking(result: SimulationResult) -> dict[str, Any]:
+    """summary.json's ``shaking``: orders of the shaking force and moment, last revolution."""
+    from rotcyl.studies.orders import shaking_orders
+
+    return shaking_orders(result)
+
+
 def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
     """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
     from rotcyl.coupled.cycle import cycle_metrics
@@ -179,7 +187,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
             raise ConfigError("[tank] needs a [pneumatics] section: allowed is both or neither")
         with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
             result = _mechanism_run(config, bar)
-        return Run(result, summary(result), Outcome())
+        return Run(result, summary(result, {"shaking": _shaking(result)}), Outcome())
     if config.simulation.model == "mbs":
         raise ConfigError(
             "simulation.model = 'mbs' is invalid with [pneumatics]: allowed are 'rigid' and "
@@ -197,6 +205,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
         depleted=bool(result.solver.get("depleted")),
     )
     extra: dict[str, Any] = {"stalled": outcome.stalled, "cycle": cycle}
+    extra["shaking"] = _shaking(result)
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
     return Run(result, summary(result, extra), outcome)
@@ -1046,3 +1055,42 @@ def slider_crank(
         rod_inertia=rod_inertia,
         points=points,
     )
+
+
+def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
+    """The counterweights that cancel the rotating shaking force, verified by a re-run.
+
+    The crank counterweight (``mass.crank_unbalance``, against the order-2 force of
+    unequal piston and stone masses) and the block counterweight (``mass.block_unbalance``,
+    against the order-1 force of a piston-unit offset) are found from the kinematics, the
+    engine runs as configured and balanced, and the shaking orders of the two last
+    revolutions are compared (:mod:`rotcyl.studies.balancing`).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        Any config :func:`simulate` runs (rigid, elastic, multibody, compressed air); the
+        run should hold at least one full block revolution.
+    crank_only : bool
+        Only the crank counterweight (the block's stays as configured).
+
+    Raises
+    ------
+    ConfigError
+        A counterweight beyond the range of its key, or one the multibody model cannot
+        build (a body of zero inertia).
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.4", "mass.aux_stone_mass=0.4"])
+    >>> study = rotcyl.balance(cfg, crank_only=True)
+    >>> round(study.weights.crank_unbalance, 6)  # -(m_p - m_s) r [kg m]
+    -0.01125
+    >>> f = study.to_pandas()
+    >>> round(float(f.loc[2, "forward_before"]), 3), float(f.loc[2, "forward_after"]) < 1e-9
+    (18.0, True)
+    """
+    from rotcyl.studies.balancing import balance as _balance
+
+    return _balance(config, crank_only=crank_only)

@@ -37,6 +37,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
+from rotcyl.elastic.unbalance import wrap_absolute, wrap_deflection
 from rotcyl.parameters import (
     ELASTIC_SYMBOL_TABLE,
     SPRINGS,
@@ -51,6 +52,7 @@ from rotcyl.rigid.numeric import (
     compile_code,
     entry_field,
     require_text,
+    unbalance_function,
 )
 
 #: Observables the generated ``observables`` function returns, in order (SI units, rad).
@@ -409,6 +411,11 @@ class ElasticModel:
         self.latex: dict[str, str] = data["latex"]  # type: ignore[assignment]
         self.params = elastic_parameter_vector(config)
         self._defl: dict[str, Callable[..., Any]] | None = None
+        # the counterweights' gravity V_U(phi) (mass.crank_unbalance, mass.block_unbalance;
+        # see rotcyl.elastic.unbalance); None when both are zero: nothing is wrapped
+        self._unbalance = unbalance_function(config)
+        if self._unbalance is not None:
+            wrap_absolute(self, self._unbalance)
 
     # ------------------------------------------------------------------ time integration
 
@@ -488,6 +495,8 @@ class ElasticModel:
             self._defl = {
                 name: _compile(entry, scalar=name != "absolute") for name, entry in code.items()
             }
+            if self._unbalance is not None:
+                self._defl = wrap_deflection(self._defl, self._unbalance)
             self.deflection_names: tuple[str, ...] = tuple(data["names"])  # type: ignore[arg-type]
         return self._defl
 

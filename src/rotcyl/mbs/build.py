@@ -20,6 +20,9 @@ Bodies (ODE2 coordinates in brackets)::
 The block and the crank carry no mass (the configuration gives none): their centres of
 mass are fixed, so a mass would only add its weight to the bearing at O or E.
 
+A crank or block unbalance (``mass.crank_unbalance``, ``mass.block_unbalance``) is a point
+mass pinned to that body (:mod:`rotcyl.mbs.counterweight`); with both zero none is built.
+
 Joints (constraint equations in brackets, 13 in all, on 14 coordinates)::
 
     bearing O      RevoluteJoint2D ground-block at O                        (2)
@@ -83,6 +86,7 @@ import numpy as np
 from exudyn import itemInterface as eii
 
 from rotcyl import kinematics
+from rotcyl.mbs.counterweight import COUNTERWEIGHTS, add_counterweight, counterweight
 
 if TYPE_CHECKING:
     from rotcyl.parameters import EngineConfig
@@ -234,6 +238,10 @@ def build_mbs(
         "stone": (mass.aux_stone_mass, mass.aux_stone_inertia),
         "crank": (0.0, mass.crank_inertia),
     }
+    for body in COUNTERWEIGHTS:
+        weight = counterweight(config, body)
+        if weight is not None:  # the counterweight carries m_w d^2 of the body's inertia
+            rigid_data[body] = (0.0, rigid_data[body][1] - weight[0] * weight[1] ** 2)
     for name in RIGID_BODIES:
         q0, v0 = place[name]
         node = mbs.AddNode(
@@ -367,6 +375,9 @@ def build_mbs(
                 markerNumbers=[m_ground_coord, m_slide], stiffness=0.0, damping=damp.piston
             )
         )
+
+    for body in COUNTERWEIGHTS:
+        add_counterweight(model, body_marker, body, place[body])
 
     # gravity on the bodies with mass
     for name in ("piston", "stone"):

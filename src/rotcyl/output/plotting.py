@@ -269,6 +269,10 @@ def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
         "energy.png": plot_energy(result),
         "mechanism.png": plot_initial_mechanism(result),
     }
+    if "shaking_force_x" in result.columns:
+        from rotcyl.output.shaking_figures import plot_shaking
+
+        figures["shaking.png"] = plot_shaking(result)
     return save_all(figures, folder)
 
 

@@ -313,6 +313,19 @@ def _solve_chunk(
     """States of one chunk of designs, shape (n, 4, samples), and the evaluations spent."""
     n = len(configs)
     params = np.array([parameter_vector(c) for c in configs]).T  # (P, n)
+    unbalance = None
+    if any(c.mass.crank_unbalance or c.mass.block_unbalance for c in configs):
+        unbalance = np.array(
+            [
+                [
+                    c.geometry.crank_radius,
+                    c.mass.crank_unbalance,
+                    c.mass.block_unbalance,
+                    c.environment.gravity,
+                ]
+                for c in configs
+            ]
+        ).T
     y0 = np.concatenate(
         [
             [c.initial.phi_block for c in configs],
@@ -324,7 +337,7 @@ def _solve_chunk(
 
     def rhs(_t: float, y: FloatArray) -> FloatArray:
         phi, omega = y[:n], y[n : 2 * n]
-        j, dj, _v, dv, c, q = model.terms_with(phi, params)
+        j, dj, _v, dv, c, q = model.terms_with(phi, params, unbalance)
         alpha = (q - 0.5 * dj * omega * omega - dv - c * omega) / j
         return np.concatenate([omega, alpha, c * omega * omega, q * omega])
 

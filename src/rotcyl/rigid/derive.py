@@ -66,6 +66,13 @@ class SymbolicModel:
         d/dt dL/domega - dL/dphi + dD/domega - Q, with phi'' written as ``alpha``.
     acceleration : sympy.Expr
         phi'' solved from the equation of motion [rad/s^2].
+    crank_unbalance, block_unbalance : sympy.Symbol
+        U [kg m], the crank's static moment about E toward pin A (``mass.crank_unbalance``),
+        and U_b [kg m], the block's about O along +u (``mass.block_unbalance``).
+    unbalance_potential, unbalance_potential_derivative : sympy.Expr
+        V_U(phi) [J] and dV_U/dphi [N m]: the gravity of the crank's centre of mass off E
+        and of the block's off O, added to V and V' when U or U_b != 0 (see
+        :func:`unbalance_potential`).
     """
 
     t: sp.Symbol
@@ -84,6 +91,10 @@ class SymbolicModel:
     damping_coefficient: sp.Expr
     lagrange_lhs: sp.Expr
     acceleration: sp.Expr
+    crank_unbalance: sp.Symbol
+    block_unbalance: sp.Symbol
+    unbalance_potential: sp.Expr
+    unbalance_potential_derivative: sp.Expr
 
 
 def parameter_symbols() -> dict[str, sp.Symbol]:
@@ -153,6 +164,36 @@ def tusi_loop(
             if gap != 0:
                 raise AssertionError(f"loop closure violated: {gap}")
     return u, w, crank_axis, pin_a, pin_b
+
+
+def unbalance_potential(
+    phi: sp.Expr, r: sp.Expr, crank: sp.Expr, block: sp.Expr, gravity: sp.Expr
+) -> sp.Expr:
+    """Gravity potential of the crank's and the block's static moments [J], from their
+    centres of mass.
+
+    A crank of mass m_c whose centre of mass sits at E + d (A - E)/r (on the line from E
+    to pin A, d > 0 toward A) has the static moment U = m_c d about E; its potential is
+    m_c g z_com = m_c g z_E + g U (A - E)_z / r, and z_E = 0. Likewise a block whose centre
+    of mass sits at O + d_b u has U_b = m_b d_b and the potential g U_b u_z. The bodies' own
+    masses are not parameters (a weight on a fixed axis is a constant load that does no
+    work), so only the U terms enter. Their kinetic energies stay 1/2 I_c psi'^2 and
+    1/2 I_b phi'^2, the inertias being about E and O.
+
+    Parameters
+    ----------
+    phi : sympy.Expr
+        Block angle [rad].
+    r : sympy.Expr
+        Crank radius [m].
+    crank, block : sympy.Expr
+        U and U_b [kg m].
+    gravity : sympy.Expr
+        g [m/s^2].
+    """
+    u, _w, crank_axis, pin_a, _pin_b = tusi_loop(phi, r)
+    first_moment_z = crank * (pin_a[1] - crank_axis[1]) / r + block * u[1]
+    return sp.simplify(gravity * first_moment_z)
 
 
 def derive_rigid() -> SymbolicModel:
@@ -247,6 +288,9 @@ def derive_rigid() -> SymbolicModel:
         raise AssertionError("Lagrange equation does not reduce to the standard 1-DOF form")
     acceleration = sp.solve(sp.Eq(lagrange_lhs, 0), alpha)[0]
 
+    unbalance, block_unbalance = sp.Symbol("U_c", real=True), sp.Symbol("U_b", real=True)
+    v_unbalance = unbalance_potential(phi, r, unbalance, block_unbalance, p["g"])
+
     return SymbolicModel(
         t=t,
         phi=phi,
@@ -264,6 +308,10 @@ def derive_rigid() -> SymbolicModel:
         damping_coefficient=damping,
         lagrange_lhs=lagrange_lhs,
         acceleration=sp.simplify(acceleration),
+        crank_unbalance=unbalance,
+        block_unbalance=block_unbalance,
+        unbalance_potential=v_unbalance,
+        unbalance_potential_derivative=sp.simplify(sp.diff(v_unbalance, phi)),
     )
 
 
@@ -282,6 +330,7 @@ def equation_text(model: SymbolicModel, latex: bool = False) -> dict[str, str]:
         ("dJ/dphi", model.reduced_inertia_derivative),
         ("dV/dphi", model.potential_derivative),
         ("c", model.damping_coefficient),
+        ("V_U", model.unbalance_potential),
     ):
         out[key] = show(expr)
     if latex:

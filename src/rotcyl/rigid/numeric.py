@@ -446,6 +446,22 @@ def _generate() -> dict[str, object]:
         "acceleration": sp.lambdify(
             (model.phi, model.omega, *model.params), model.acceleration, modules="numpy", cse=True
         ),
+        "unbalance": sp.lambdify(
+            (
+                model.phi,
+                model.params[0],
+                model.crank_unbalance,
+                model.block_unbalance,
+                _gravity_symbol(model),
+            ),
+            (
+                model.unbalance_potential,
+                model.unbalance_potential_derivative,
+                sp.diff(model.unbalance_potential_derivative, model.phi),
+            ),
+            modules="numpy",
+            cse=True,
+        ),
     }
     code = {}
     for name, fn in functions.items():
@@ -458,6 +474,12 @@ def _generate() -> dict[str, object]:
         "latex": equation_text(model, latex=True),
         "parameters": [row[0] for row in SYMBOL_TABLE],
     }
+
+
+def _gravity_symbol(model: Any) -> Any:
+    """The symbol of ``environment.gravity`` among the model parameters."""
+    names = [row[0] for row in SYMBOL_TABLE]
+    return model.params[names.index("g")]
 
 
 def _compile(entry: object, where: str = "code", arity: int | None = None) -> Callable[..., Any]:
@@ -479,14 +501,19 @@ def validate_rigid(payload: dict[str, object]) -> None:
     CacheEntryError
         If a field its consumers need is missing or of the wrong type, the parameter list
         differs from :data:`~rotcyl.parameters.SYMBOL_TABLE`, or the code of ``terms``
-        (phi, parameters) or ``acceleration`` (phi, omega, parameters) does not compile.
+        (phi, parameters), ``acceleration`` (phi, omega, parameters) or ``unbalance``
+        (phi, r, U, U_b, g) does not compile.
     """
     names = [row[0] for row in SYMBOL_TABLE]
     if entry_field(payload, "parameters", list, "entry") != names:
         raise CacheEntryError("parameters differ from the parameter table")
     require_text(payload, RIGID_TEXT)
     code = entry_field(payload, "code", dict, "entry")
-    for name, arity in (("terms", 1 + len(names)), ("acceleration", 2 + len(names))):
+    for name, arity in (
+        ("terms", 1 + len(names)),
+        ("acceleration", 2 + len(names)),
+        ("unbalance", 5),
+    ):
         _compile(entry_field(code, name, dict, "code"), f"code.{name}", arity)
 
 
@@ -525,6 +552,35 @@ class RigidTerms:
     Q: FloatArray
 
 
+def unbalance_function(
+    config: EngineConfig, derivation: dict[str, object] | None = None
+) -> tuple[Callable[..., Any], tuple[float, ...]] | None:
+    """The gravity of the counterweights, V_U(phi), V_U' and V_U'' [J, N m, N m/rad].
+
+    Parameters
+    ----------
+    config : EngineConfig
+        ``mass.crank_unbalance``, ``mass.block_unbalance``, r and g.
+    derivation : dict, optional
+        A loaded rigid derivation (:func:`load_derivation`); loaded if omitted.
+
+    Returns
+    -------
+    tuple or None
+        ``(fn, args)`` with ``fn(phi, *args) -> (V_U, V_U', V_U'')``; None when both
+        unbalances are zero (nothing to add).
+    """
+    crank, block = float(config.mass.crank_unbalance), float(config.mass.block_unbalance)
+    if crank == 0.0 and block == 0.0:
+        return None
+    data = derivation if derivation is not None else load_derivation()
+    code = data["code"]  # type: ignore[index]
+    return (
+        _compile(code["unbalance"]),  # type: ignore[index]
+        (config.geometry.crank_radius, crank, block, config.environment.gravity),
+    )
+
+
 class RigidModel:
     """Numeric rigid model for one parameter set.
 
@@ -544,23 +600,42 @@ class RigidModel:
         self.params = parameter_vector(config)
         self.text: dict[str, str] = data["text"]  # type: ignore[assignment]
         self.latex: dict[str, str] = data["latex"]  # type: ignore[assignment]
+        # the crank's static moment about E and the block's about O (mass.crank_unbalance,
+        # mass.block_unbalance) add their gravity V_U to V; with both 0 nothing is
+        # evaluated, so such runs are those of the plain derivation
+        self._unbalance = unbalance_function(config, data)
+        self._data = data
+        self._unbalance_many: Callable[..., Any] | None = None
+
+    def _with_unbalance(self, phi: Any, v: Any, dv: Any) -> tuple[Any, Any]:
+        """V and V' with the unbalances' gravity V_U, V_U' added (when one is not 0)."""
+        if self._unbalance is None:
+            return v, dv
+        fn, args = self._unbalance
+        v_u, dv_u, _ = fn(phi, *args)
+        return v + v_u, dv + dv_u
 
     def terms(self, phi: ArrayLike) -> RigidTerms:
         """J, J', V, V', c and Q at the block angles ``phi`` [rad]."""
         phi = np.asarray(phi, dtype=float)
-        values = self._terms(phi, *self.params)
+        j, dj, v, dv, c, q = self._terms(phi, *self.params)
+        v, dv = self._with_unbalance(phi, v, dv)
         return RigidTerms(
-            *(np.broadcast_to(np.asarray(v, dtype=float), phi.shape).copy() for v in values)
+            *(
+                np.broadcast_to(np.asarray(x, dtype=float), phi.shape).copy()
+                for x in (j, dj, v, dv, c, q)
+            )
         )
 
     def bound_to(self, config: EngineConfig) -> RigidModel:
         """This model's compiled functions with the parameters of ``config`` (no recompiling)."""
         other = copy.copy(self)
         other.params = parameter_vector(config)
+        other._unbalance = unbalance_function(config, self._data)
         return other
 
     def terms_with(
-        self, phi: FloatArray, params: FloatArray
+        self, phi: FloatArray, params: FloatArray, unbalance: FloatArray | None = None
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """J, J', V, V', c and Q of many designs at once.
 
@@ -570,14 +645,25 @@ class RigidModel:
             Block angle of each design [rad], shape (n,).
         params : ndarray
             Parameter vectors in :data:`~rotcyl.parameters.SYMBOL_TABLE` order, shape (P, n).
+        unbalance : ndarray, optional
+            Rows r [m], mass.crank_unbalance, mass.block_unbalance [kg m] and g [m/s^2] of
+            each design, shape (4, n): their gravity is added to V and V' (as in
+            :meth:`terms`); None when every design has both unbalances 0.
 
         Returns
         -------
         tuple of ndarray
             Each of shape (n,), in the units of :class:`RigidTerms`.
         """
-        values = self._terms(phi, *params)
-        return tuple(np.broadcast_to(np.asarray(v, dtype=float), phi.shape) for v in values)  # type: ignore[return-value]
+        j, dj, v, dv, c, q = (
+            np.broadcast_to(np.asarray(x, dtype=float), phi.shape) for x in self._terms(phi, *params)
+        )
+        if unbalance is not None:
+            if self._unbalance_many is None:  # compiled once, on the first call that needs it
+                self._unbalance_many = _compile(self._data["code"]["unbalance"])  # type: ignore[index]
+            v_u, dv_u, _ = self._unbalance_many(phi, *unbalance)
+            v, dv = v + v_u, dv + dv_u
+        return j, dj, v, dv, c, q
 
     def terms_at(self, phi: float) -> tuple[float, float, float, float, float, float]:
         """J, J', V, V', c and Q at one block angle ``phi`` [rad], as floats.
@@ -586,14 +672,20 @@ class RigidModel:
         the same compiled function, without broadcasting and copying six arrays.
         """
         j, dj, v, dv, c, q = self._terms(float(phi), *self.params)
+        v, dv = self._with_unbalance(float(phi), v, dv)
         return float(j), float(dj), float(v), float(dv), float(c), float(q)
 
     def acceleration(self, phi: ArrayLike, omega: ArrayLike) -> FloatArray:
         """Block angular acceleration from the equation of motion [rad/s^2]."""
         phi, omega = np.broadcast_arrays(np.asarray(phi, float), np.asarray(omega, float))
-        return np.broadcast_to(
+        alpha = np.broadcast_to(
             np.asarray(self._accel(phi, omega, *self.params), float), phi.shape
         ).copy()
+        if self._unbalance is not None:
+            fn, args = self._unbalance
+            j = np.broadcast_to(np.asarray(self._terms(phi, *self.params)[0], float), phi.shape)
+            alpha = alpha - np.asarray(fn(phi, *args)[1], float) / j
+        return alpha
 
     def rhs(self, t: float, y: FloatArray) -> list[float]:
         """Right-hand side of the state [phi, omega, E_diss, W_ext] for ``solve_ivp``.
@@ -602,5 +694,7 @@ class RigidModel:
         """
         phi, omega = y[0], y[1]
         j, dj, _v, dv, c, q = self._terms(phi, *self.params)
+        if self._unbalance is not None:
+            dv = dv + self._unbalance[0](phi, *self._unbalance[1])[1]
         alpha = (q - 0.5 * dj * omega * omega - dv - c * omega) / j
         return [omega, alpha, c * omega * omega, q * omega]
