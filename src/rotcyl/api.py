@@ -104,6 +104,10 @@ def _mechanism_run(config: EngineConfig, progress: ProgressFn | None = None) -> 
         from rotcyl.elastic.simulate import simulate_elastic
 
         return simulate_elastic(config, progress=progress)
+    if model == "mbs-compliant":
+        from rotcyl.mbs.compliant import simulate_compliant
+
+        return simulate_compliant(config, progress=progress)
     raise ConfigError(  # pragma: no cover - the config's own validation refuses it first
         f"simulation.model = {model!r} is invalid: allowed are 'rigid', 'mbs', 'elastic'"
     )

@@ -169,7 +169,7 @@ class Simulation(_Section):
     output_dt: float = Field(gt=0.0)  # [s]
     rtol: float = Field(ge=RTOL_MIN, lt=1.0)
     atol: float = Field(gt=0.0)
-    model: Literal["rigid", "mbs", "elastic"]
+    model: Literal["rigid", "mbs", "elastic", "mbs-compliant"]
     method: Literal["DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "DOP853"
     elastic_method: Literal["auto", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"] = "auto"
     max_samples: int = Field(default=MAX_SAMPLES_DEFAULT, ge=2, le=MAX_SAMPLES_LIMIT)

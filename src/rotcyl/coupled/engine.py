@@ -58,6 +58,7 @@ from rotcyl.air import chamber
 from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
 from rotcyl.coupled.drive import AirDrive, AirLayout
+from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -473,4 +474,12 @@ class PneumaticEngine(CoupledEngine):
             work_external=y[W_EXT],
             reduced_inertia=j,
         )
+        # the joint reactions, the gas force -(p1 - p2) A on the piston unit and a holding
+        # torque (shaft held or prescribed) on the block included (rotcyl.loads)
+        pressure = np.array([d["p"] for d in diags]).T
+        applied = AppliedLoads(
+            axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area,
+            torque_O=np.array([d["torque_hold"] for d in diags]),
+        )
+        columns.update(reaction_columns(self.config, phi, omega, alpha, applied))
         return columns

@@ -55,6 +55,7 @@ from typing import Any
 import numpy as np
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
+from rotcyl.loads import reaction_columns
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
@@ -397,6 +398,8 @@ def simulate_elastic(
         "torque_out2_shaft": obs["torque_out2_shaft"],
         "energy_elastic": energy["elastic"],
     }
+    if n == 1:  # every spring rigid: the rigid mechanism's reactions (rotcyl.loads)
+        columns.update(reaction_columns(config, phi, omega, alpha))
     require_finite(columns, "elastic")
     solver = {
         "method": chosen,

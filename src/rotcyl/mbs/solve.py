@@ -51,6 +51,7 @@ import numpy as np
 
 from rotcyl.mbs.build import MbsModel, build_mbs
 from rotcyl.mbs.outputs import constraint_violation, state_columns
+from rotcyl.parameters import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 
@@ -440,6 +441,11 @@ def simulate_mbs(
         is off by more than :data:`ENERGY_FAILURE` (a step far too large);
         ``"mbs run refused: ..."`` when the run needs more than :data:`MAX_STEPS` steps.
     """
+    if config.friction.any:
+        raise ConfigError(
+            "[friction] is invalid with simulation.model = 'mbs': allowed is "
+            "simulation.model = 'rigid' (or the compressed-air run on it)"
+        )
     sim = config.simulation
     if step is not None:
         h = _fit_step(sim.output_dt, step)

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from rotcyl import kinematics
+from rotcyl.loads import reaction_columns
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
@@ -321,6 +322,7 @@ def simulate_rigid(
             work_external=w_ext,
             reduced_inertia=terms.J,
         )
+        columns.update(reaction_columns(config, phi, omega, alpha))
     require_finite(columns, "rigid")
     return SimulationResult(
         model="rigid",

@@ -1,0 +1,55 @@
+"""Loads of the rigid mechanism: joint reactions, their indeterminate split, friction.
+
+Modules: ``newton_euler`` (every joint reaction from the motion, affine in phi'' and in the
+indeterminate radial load X), ``split`` (X by the force method over ``[bearings]``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from rotcyl.arrays import FloatArray
+from rotcyl.loads.newton_euler import REACTION_COLUMNS, AppliedLoads, reactions, self_stress
+from rotcyl.loads.split import JOINTS, redundant_force, stiffnesses
+from rotcyl.parameters import EngineConfig
+
+__all__ = [
+    "JOINTS",
+    "REACTION_COLUMNS",
+    "AppliedLoads",
+    "reaction_columns",
+    "reactions",
+    "self_stress",
+    "redundant_force",
+    "stiffnesses",
+]
+
+
+def reaction_columns(
+    config: EngineConfig,
+    phi: ArrayLike,
+    omega: ArrayLike,
+    alpha: ArrayLike,
+    applied: AppliedLoads | None = None,
+) -> dict[str, FloatArray]:
+    """The reaction columns of a rigid-mechanism run, split by ``config.bearings``.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        The run's configuration (its ``[bearings]`` decide the split).
+    phi, omega, alpha : array_like
+        Block angle [rad], speed [rad/s] and acceleration [rad/s^2] of the samples.
+    applied : AppliedLoads, optional
+        Gas forces and friction couples acting besides the config's own loads.
+
+    Returns
+    -------
+    dict of str to ndarray
+        :data:`REACTION_COLUMNS` [N, N m], with ``force_E_x`` the force method's X.
+    """
+    base = reactions(config, phi, omega, alpha, applied=applied)
+    unit = self_stress(base["force_E_x"] * 0.0 + np.asarray(phi, dtype=float))
+    x = redundant_force(base, unit, stiffnesses(config.bearings))
+    return {k: base[k] + x * unit[k] for k in REACTION_COLUMNS}
