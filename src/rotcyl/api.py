@@ -31,6 +31,7 @@ from rotcyl.results import Outcome, Run, SimulationResult, summary
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
+    from rotcyl.studies.losses import LossBreakdown
     from rotcyl.studies.modes_study import ModesStudy
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.paper import PaperCase
@@ -475,3 +476,37 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:
+    """Each friction couple's loss over one revolution at the operating point.
+
+    The block turns at the constant speed ``initial.omega_block`` against the ``[load]``
+    torques; the reactions, with the friction loads in them, set every couple's loss. The
+    simulated mechanical efficiency (output work / drive work) stands beside the paper's
+    product formula with the same coefficients (:mod:`rotcyl.studies.losses`).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[friction]``.
+    points : int
+        Block angles over the revolution.
+
+    Raises
+    ------
+    ConfigError
+        Without friction or at zero speed.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> steel = rotcyl.losses(rotcyl.preset("tribo-steel"))
+    >>> round(steel.efficiency, 3), round(steel.paper_efficiency, 3)
+    (0.966, 0.749)
+    >>> steel.to_pandas().loc["guides", "share"].round(2)
+    np.float64(0.44)
+    """
+    from rotcyl.studies.losses import losses as _losses
+
+    return _losses(config, points=points)

@@ -85,7 +85,7 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         # multibody reactions
         "force_O_x": _c("N", _FORCE, "force BY the ground ON the block at bearing O, x"),
         "force_O_z": _c("N", _FORCE, "force BY the ground ON the block at bearing O, z"),
-        "force_E_x": _c("N", _FORCE, "force BY the ground ON the crank at E, x (0: removed)"),
+        "force_E_x": _c("N", _FORCE, "force BY the ground ON the crank at E, x (the split load)"),
         "force_E_z": _c("N", _FORCE, "force BY the ground ON the crank at bearing E, z"),
         "force_pinA_x": _c("N", _FORCE, "force BY the crank ON the piston unit at pin A, x"),
         "force_pinA_z": _c("N", _FORCE, "force BY the crank ON the piston unit at pin A, z"),
@@ -95,6 +95,16 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         "guide_piston_moment": _c("N m", _TORQUE, "guide couple BY the block ON the piston unit"),
         "guide_stone_normal": _c("N", _FORCE, "groove force BY the block ON the stone, along u"),
         "guide_stone_moment": _c("N m", _TORQUE, "groove couple BY the block ON the stone"),
+        # friction (rotcyl.loads.friction) and the compliant bearings (mbs-compliant)
+        "power_loss_block_bearing": _c("W", "power", "friction loss of the block bearing at O"),
+        "power_loss_crank_bearing": _c("W", "power", "friction loss of the crank bearing at E"),
+        "power_loss_pins": _c("W", "power", "friction loss of both crank pins in their stones"),
+        "power_loss_guides": _c("W", "power", "friction loss of the piston unit and stone guides"),
+        "power_loss_piston_seals": _c("W", "power", "friction loss of both piston seals"),
+        "power_loss_valve_plate": _c("W", "power", "loss of the valve plate's drag torque"),
+        "power_loss_gearbox": _c("W", "power", "mesh loss of the output-1 gear"),
+        "power_loss_drag": _c("W", "power", "loss of the other drag torque on the block"),
+        "bearing_shift": _c("m", "position", "radial (x) shift of the block centre in its bearing"),
         # compressed-air drive
         "torque_pneumatic": _c(
             "N m", _TORQUE, "air torque on the block, sum (p_i - p_a) dV_i/dphi"
@@ -224,6 +234,12 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "starts": _c("-", "flag", "1 where the engine starts from rest"),
             "p1_pa": _c("Pa", "pressure", "static pressure in chamber 1"),
             "p2_pa": _c("Pa", "pressure", "static pressure in chamber 2"),
+        },
+        "losses.csv": {
+            "couple": _c("-", "text", "friction couple (power_loss_<couple> of a run)"),
+            "energy_per_revolution_j": _c("J", _ENERGY, "the couple's loss over one revolution"),
+            "mean_power_w": _c("W", "power", "the couple's mean loss power"),
+            "share": _c("-", "fraction", "the couple's share of the friction loss"),
         },
         "modes.csv": {
             "mode": _c("-", "count", "mode number, by frequency"),

@@ -58,7 +58,9 @@ def _signals_raise() -> Iterator[None]:
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {sig: signal.signal(sig, _raise_interrupted) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    previous = {
+        sig: signal.signal(sig, _raise_interrupted) for sig in (signal.SIGTERM, signal.SIGHUP)
+    }
     try:
         yield
     finally:
@@ -203,6 +205,15 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
         result = api.starting_torque(
             config, pressure=args.pressure, points=args.points, closed=args.closed
         )
+        result.write_into(tmp)
+    print(result.message)
+    return 0
+
+
+def _cmd_losses(args: argparse.Namespace) -> int:
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.losses(config, points=args.points)
         result.write_into(tmp)
     print(result.message)
     return 0
@@ -482,6 +493,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_starting_torque)
 
+    p = sub.add_parser(
+        "losses",
+        help="each friction couple's loss over a revolution at the operating point: CSV, "
+        "summary.json, figure",
+    )
+    _add_run_arguments(p, "TOML configuration file with [friction]")
+    p.add_argument(
+        "--points",
+        type=_positive_int("--points", 8, 1000000),
+        default=720,
+        help="block angles over the revolution (default 720)",
+    )
+    p.set_defaults(func=_cmd_losses)
+
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
 
@@ -497,6 +522,7 @@ FLAGS: dict[str, tuple[str, ...]] = {
     "flywheel": ("cs", "speed"),
     "tank": ("method",),
     "starting-torque": ("pressure", "points", "closed"),
+    "losses": ("points",),
     "modes": ("speeds",),
 }
 

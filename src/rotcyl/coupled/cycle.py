@@ -122,6 +122,9 @@ class CycleMetrics:
         |ΔE_mech| <= STEADY_TOLERANCE |W_ind|.
     efficiency_reason : str or None
         Why the efficiencies are None (None when they are numbers).
+    mechanical_efficiency : float or None
+        Shaft work / indicated work [-]: what the dampers and the friction couples leave of
+        the air's work on the pistons; None as ``exergy_efficiency``.
     """
 
     t_start: float
@@ -142,6 +145,7 @@ class CycleMetrics:
     mechanical_energy_change: float = 0.0
     steady: bool = True
     efficiency_reason: str | None = None
+    mechanical_efficiency: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (for summary.json)."""
@@ -328,6 +332,7 @@ def cycle_metrics(
         mechanical_energy_change=d_mech,
         steady=bool(steady),
         efficiency_reason=reason,
+        mechanical_efficiency=shaft / w_ind if reason is None and w_ind != 0.0 else None,
     )
 
 

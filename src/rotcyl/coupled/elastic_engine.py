@@ -69,7 +69,7 @@ from rotcyl.coupled.drive import AirLayout
 from rotcyl.coupled.engine import CoupledEngine, Mode
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.elastic.simulate import _spring_columns, rigid_state
-from rotcyl.parameters import EngineConfig
+from rotcyl.parameters import ConfigError, EngineConfig
 
 #: Stiffness key of each deflection coordinate.
 _SPRING = {"d1": "output1_shaft", "d2": "output2_shaft", "dr": "rod"}
@@ -148,6 +148,11 @@ class ElasticPneumaticEngine(CoupledEngine):
         start_chambers: tuple[ArrayLike, ArrayLike] | None = None,
     ) -> None:
         pneumatics, tank = config.require_pneumatics("the elastic air engine"), config.tank
+        if config.friction.any:
+            raise ConfigError(
+                "[friction] is invalid with simulation.model = 'elastic': allowed is "
+                "simulation.model = 'rigid' (the friction laws act on the rigid mechanism's loads)"
+            )
         self.model = model if model is not None else ElasticModel(config)
         n = self.n = self.model.n
         # M_p(p) and f_p(p, p') in one call: the public rhs_deflection solves M_p a = f_p

@@ -59,6 +59,7 @@ from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
 from rotcyl.coupled.drive import AirDrive, AirLayout
 from rotcyl.loads import AppliedLoads, reaction_columns
+from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -376,6 +377,7 @@ class PneumaticEngine(CoupledEngine):
     ) -> None:
         super().__init__(config, AirLayout(2), [1.0, 1.0], start_chambers)
         self.rigid = rigid if rigid is not None else RigidModel(config)
+        self.friction = FrictionLaw(config) if config.friction.any else None
 
     def initial_state(self, phi0: float, omega0: float) -> FloatArray:
         """Unscaled initial state: chambers at ambient air (or ``start_chambers``).
@@ -429,25 +431,65 @@ class PneumaticEngine(CoupledEngine):
 
         j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
         hold = 0.0
+        q_f, static = 0.0, 0.0  # friction: generalised force [N m], breakaway torque at rest
+        if self.friction is not None:
+            alpha, q_f, static, diag["friction"] = self._friction(
+                phi,
+                omega,
+                mode,
+                diag["p"],
+                q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega,
+                j,
+            )
         if mode == "free":
-            alpha = (q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega) / j
+            alpha = (q_mech + q_pneu + q_f - 0.5 * dj * omega**2 - dv - c * omega) / j
             dy[PHI], dy[OMEGA] = omega, alpha
         else:
             alpha = 0.0
-            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu
+            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu - q_f
             dy[PHI] = omega
-        dy[E_DISS] = c * omega**2
+        dy[E_DISS] = c * omega**2 - q_f * omega
         dy[W_EXT] = (q_mech + q_pneu + hold) * omega
+        net = q_mech + q_pneu - dv
         diag.update(
             dV=dvolume,
             torque_pneumatic=q_pneu,
             torque_hold=hold,
-            net_torque_at_rest=q_mech + q_pneu - dv,
+            net_torque_at_rest=net
+            if static == 0.0
+            else float(np.sign(net)) * max(abs(net) - static, 0.0),
             alpha=alpha,
             J=j,
             V_pot=v_pot,
         )
         return dy, diag
+
+    def _friction(
+        self, phi: float, omega: float, mode: Mode, pressure: FloatArray, q0: float, j: float
+    ) -> tuple[float, float, float, FrictionState]:
+        """Friction at one state (``rotcyl.loads.friction``): phi'', Q_f, breakaway torque.
+
+        Free: phi'' and the loads consistent with each other. Held or prescribed: the loads
+        at phi'' = 0 (the holding torque carries them). The breakaway torque is the static
+        friction at rest (coefficients times ``friction.breakaway``), by which the net torque
+        at rest must exceed zero before a held shaft is released.
+        """
+        law = self.friction
+        gauge = (pressure[0] - self.p_amb, pressure[1] - self.p_amb)
+        gas = AppliedLoads(axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area)
+        p, w = np.asarray(phi), np.asarray(omega)
+        if mode == "free":
+            st = law.solve(p, w, lambda _p, _w: (np.asarray(q0), np.asarray(j)), gas, gauge)
+        else:
+            st = law.solve(p, w, lambda _p, _w: (np.asarray(0.0), np.asarray(np.inf)), gas, gauge)
+        static = 0.0
+        if mode == "held":
+            rx = law.split_reactions(p, w, np.asarray(0.0), gas)
+            _, _, cap = law.loads(
+                p, np.asarray(1.0), rx, gauge, static=self.config.friction.breakaway, saturate=True
+            )
+            static = abs(float(cap))
+        return float(st.alpha), float(st.generalized_force), static, st
 
     def mechanical_columns(
         self, t: FloatArray, y: FloatArray, diags: list[dict[str, Any]]
@@ -481,5 +523,13 @@ class PneumaticEngine(CoupledEngine):
             axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area,
             torque_O=np.array([d["torque_hold"] for d in diags]),
         )
-        columns.update(reaction_columns(self.config, phi, omega, alpha, applied))
+        if self.friction is None:
+            columns.update(reaction_columns(self.config, phi, omega, alpha, applied))
+            return columns
+        # with friction: each sample's consistent reactions and the couples' losses
+        states = [d["friction"] for d in diags]
+        for k in states[0].reactions:
+            columns[k] = np.array([float(st.reactions[k]) for st in states])
+        for couple in COUPLES:
+            columns[f"power_loss_{couple}"] = np.array([float(st.losses[couple]) for st in states])
         return columns

@@ -56,7 +56,7 @@ import numpy as np
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
 from rotcyl.loads import reaction_columns
-from rotcyl.parameters import EngineConfig
+from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.simulate import (
@@ -308,6 +308,11 @@ def simulate_elastic(
     """
     if formulation not in ("deflection", "absolute"):
         raise ValueError(f"formulation {formulation!r}: allowed are 'deflection', 'absolute'")
+    if config.friction.any:
+        raise ConfigError(
+            "[friction] is invalid with simulation.model = 'elastic': allowed is "
+            "simulation.model = 'rigid' (the friction laws act on the rigid mechanism's loads)"
+        )
     sim = config.simulation
     check_revolutions(config.initial.omega_block, sim.t_end, max_rhs_calls, "elastic run")
     elastic = model if model is not None else ElasticModel(config)

@@ -298,6 +298,12 @@ def simulate_rigid(
     method = method or sim.method
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
+    if config.friction.any:
+        from rotcyl.rigid.friction_run import simulate_with_friction
+
+        return simulate_with_friction(
+            config, rigid, method, t_eval, y0, max_rhs_calls, progress, **solver_options
+        )
 
     sol, wall = integrate(
         rigid.rhs,
