@@ -189,3 +189,47 @@ def test_applied_loads_default_to_none() -> None:
     a = reactions(cfg, 0.3, 20.0, 0.0)
     b = reactions(cfg, 0.3, 20.0, 0.0, applied=AppliedLoads())
     assert all(np.array_equal(a[k], b[k]) for k in a)
+
+
+def _air_run(extra: list[str]):  # type: ignore[no-untyped-def]
+    from rotcyl.coupled.run import simulate_pneumatic
+
+    return simulate_pneumatic(preset_config("shop-air", ["simulation.t_end=0.1", *extra]))
+
+
+def test_air_run_with_seal_friction() -> None:
+    seal = ["friction.piston_seal_force=3", "friction.piston_seal_pressure=0.02"]
+    plain = _air_run([])
+    res = _air_run([*seal, "friction.velocity_scale=0.01"])
+    cfg = res.config
+    # the seal law from the run's own columns: (2 F + k A (|p1 - p_a| + |p2 - p_a|)) |s'|
+    area = np.pi * cfg.geometry.bore**2 / 4
+    p_a = cfg.pneumatics.ambient_pressure
+    s_dot = -2 * cfg.geometry.crank_radius * np.sin(res["phi_block"]) * res["omega_block"]
+    force = 2 * 3.0 + 0.02 * area * (np.abs(res["p1"] - p_a) + np.abs(res["p2"] - p_a))
+    expected = force * s_dot * np.tanh(s_dot / 0.01)
+    assert float(np.max(expected)) > 1.0  # [W]
+    np.testing.assert_allclose(res["power_loss_piston_seals"], expected, rtol=1e-9, atol=1e-12)
+    # the energy balance closes as well as the frictionless run's (rtol 1e-7 here)
+
+    def balance(r) -> float:  # type: ignore[no-untyped-def]
+        e = (
+            r["energy_kinetic"]
+            + r["energy_potential"]
+            + r["energy_dissipated"]
+            - r["work_external"]
+        )
+        return float(np.max(np.abs(e - e[0])) / np.max(np.abs(r["work_external"])))
+
+    assert balance(res) < max(10 * balance(plain), 1e-6)
+    assert float(res["energy_dissipated"][-1]) > float(plain["energy_dissipated"][-1]) + 0.01
+    # friction slows the start
+    assert float(res["omega_block"][-1]) < float(plain["omega_block"][-1])
+
+
+def test_breakaway_delays_the_release_of_a_held_start() -> None:
+    base = ["friction.block_bearing=0.005", "friction.block_bearing_radius=0.01"]
+    kinetic = _air_run(base)
+    static = _air_run([*base, "friction.breakaway=3"])
+    # the air must first beat three times the bearing friction at rest
+    assert static.solver["release_time"] > kinetic.solver["release_time"]

@@ -229,9 +229,34 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
         else 0.0,
         "solver": result.solver,
     }
+    losses = _friction_losses(result)
+    if losses:
+        out["friction_losses"] = losses
     if extra:
         out.update(extra)
     return out
+
+
+def _friction_losses(result: SimulationResult) -> dict[str, Any]:
+    """Each friction couple's energy over the run [J] and share of the total [-], if any."""
+    prefix = "power_loss_"
+    names = [n for n in result.column_names if n.startswith(prefix)]
+    if not names:
+        return {}
+    t = result.t
+    energy = {
+        n[len(prefix) :]: float(
+            np.sum(0.5 * (result.columns[n][1:] + result.columns[n][:-1]) * np.diff(t))
+        )
+        for n in names
+    }
+    total = sum(energy.values())
+    return {
+        "energy_j": energy,
+        "share": {k: (v / total if total > 0.0 else 0.0) for k, v in energy.items()},
+        "total_j": total,
+        "method": "trapezoidal rule over the samples of power_loss_<couple>",
+    }
 
 
 def _json_safe(obj: Any) -> Any:
