@@ -1,7 +1,8 @@
 """Loads of the rigid mechanism: joint reactions, their indeterminate split, friction.
 
 Modules: ``newton_euler`` (every joint reaction from the motion, affine in phi'' and in the
-indeterminate radial load X), ``split`` (X by the force method over ``[bearings]``).
+indeterminate radial load X), ``split`` (X by the force method over ``[bearings]``),
+``friction`` (the friction laws of ``[friction]`` and the implicit equation they make).
 """
 
 from __future__ import annotations

@@ -11,6 +11,10 @@ x-force is zero by construction. :mod:`rotcyl.mbs.analysis` checks with Exudyn's
 analysis that the remaining constraints give one degree of freedom and no redundancy at
 every angle.
 
+``simulation.model = "mbs-compliant"`` (:mod:`rotcyl.mbs.compliant`) keeps E's x-equation
+out too but puts radial spring-dampers of the ``[bearings]`` stiffnesses at O and E, so the
+structure decides the radial load split (the check of the force method, ``rotcyl.loads``).
+
 Data flow::
 
     EngineConfig -> build_mbs -> MbsModel (Exudyn system) -> simulate_mbs -> SimulationResult
