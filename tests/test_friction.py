@@ -233,3 +233,21 @@ def test_breakaway_delays_the_release_of_a_held_start() -> None:
     static = _air_run([*base, "friction.breakaway=3"])
     # the air must first beat three times the bearing friction at rest
     assert static.solver["release_time"] > kinetic.solver["release_time"]
+
+
+def test_breakaway_widens_the_no_start_bands() -> None:
+    import rotcyl
+
+    plain = rotcyl.starting_torque(rotcyl.preset("shop-air"), points=181)
+    # a load-independent drag: the load at rest rises by breakaway x drag at every angle
+    drag = rotcyl.starting_torque(
+        rotcyl.preset("shop-air", ["friction.drag_torque=0.5", "friction.breakaway=2"]), points=181
+    )
+    np.testing.assert_allclose(drag.load_at_rest - plain.load_at_rest, 1.0, rtol=1e-12)
+    assert drag.start_fraction < plain.start_fraction
+    # seals loaded by the air at rest: more resistance where a chamber holds pressure
+    seals = rotcyl.starting_torque(
+        rotcyl.preset("shop-air", ["friction.piston_seal_pressure=0.05"]), points=181
+    )
+    extra = seals.load_at_rest - plain.load_at_rest
+    assert float(np.min(extra)) >= 0.0 and float(np.max(extra)) > 0.1

@@ -319,3 +319,38 @@ def _sum(a: AppliedLoads, b: AppliedLoads) -> AppliedLoads:
             for k in AppliedLoads.__dataclass_fields__
         )
     )
+
+
+def breakaway_torque(
+    law: FrictionLaw,
+    phi: ArrayLike,
+    applied: AppliedLoads | None = None,
+    gauge: tuple[FloatArray, FloatArray] | None = None,
+) -> FloatArray:
+    """The static friction torque the block must overcome to start forward from rest [N m].
+
+    Every coefficient times ``friction.breakaway``, Coulomb's sign unregularised, on the
+    reactions at rest (phi' = phi'' = 0) under ``applied`` (the gas force); the friction
+    loads' own share of those reactions is left out (first order in the coefficients).
+
+    Parameters
+    ----------
+    law : FrictionLaw
+        The friction laws.
+    phi : array_like
+        Block angles [rad].
+    applied : AppliedLoads, optional
+        Loads at rest besides friction (gas force).
+    gauge : (ndarray, ndarray), optional
+        p1 - p_a, p2 - p_a [Pa] (seal friction).
+
+    Returns
+    -------
+    ndarray
+        >= 0, one per angle.
+    """
+    p = np.asarray(phi, dtype=float)
+    zero = np.zeros_like(p)
+    rx = law.split_reactions(p, zero, zero, applied if applied is not None else AppliedLoads())
+    _, _, q_f = law.loads(p, np.ones_like(p), rx, gauge, static=law.f.breakaway, saturate=True)
+    return np.abs(q_f)

@@ -330,7 +330,9 @@ def starting_torque(
 
     The engine starts from rest at angle φ when the air's static torque beats the load
     there: Q_pneu(φ) + Q_mech(φ) - V'(φ) > 0 (at rest the damping is zero; Q_mech holds
-    the constant load torques reflected to the block, V' gravity).
+    the constant load torques reflected to the block, V' gravity). With ``[friction]`` the
+    load at rest adds the breakaway friction torque
+    (:func:`rotcyl.loads.friction.breakaway_torque`), which widens the no-start bands.
 
     Parameters
     ----------
@@ -378,6 +380,15 @@ def starting_torque(
     st = static_torque(config, phi, supply_pressure=p_s, closed=closed)
     terms = RigidModel(config).terms(phi)
     resisting = terms.dV - terms.Q  # torque the air must beat at rest [N m]
+    if config.friction.any:  # and the static friction at rest, gas force and seals included
+        from rotcyl.loads import AppliedLoads
+        from rotcyl.loads.friction import FrictionLaw, breakaway_torque
+
+        gas = AppliedLoads(
+            axial_piston=-(st["p1"] - st["p2"]) * math.pi * config.geometry.bore**2 / 4
+        )
+        gauge = (st["p1"] - pn.ambient_pressure, st["p2"] - pn.ambient_pressure)
+        resisting = resisting + breakaway_torque(FrictionLaw(config), phi, gas, gauge)
     bands = start_bands(phi, st["torque"] - resisting > 0.0)
     return StartingTorque(
         config=config,
