@@ -319,8 +319,29 @@ def compute_paper_case(
             if oscillating
             else {}
         ),
-        efficiency=[{**asdict(m), "efficiency": mechanism_efficiency(m)} for m in PAPER_MATERIALS],
+        efficiency=[
+            {**asdict(m), "efficiency": mechanism_efficiency(m), **_simulated(preset)}
+            for m, preset in zip(PAPER_MATERIALS, SIMULATED_SETS, strict=True)
+        ],
     )
+
+
+#: The loss-study preset of each of the paper's material sets (same coefficients).
+SIMULATED_SETS: tuple[str, ...] = ("tribo-prototype", "tribo-steel")
+
+
+def _simulated(preset: str) -> dict[str, Any]:
+    """The simulated mechanical efficiency of a material set (``rotcyl losses PRESET``)."""
+    from rotcyl.parameters import preset_config
+    from rotcyl.studies.losses import losses
+
+    res = losses(preset_config(preset))
+    return {
+        "simulated_preset": preset,
+        "simulated_efficiency": res.efficiency,
+        "simulated_speed": res.speed,
+        "simulated_largest_loss": max(res.energy, key=lambda k: res.energy[k]),
+    }
 
 
 def paper(with_multibody: bool = True, progress: ProgressFn | None = None) -> PaperCase:
@@ -594,15 +615,27 @@ def _markdown(case: PaperCase) -> str:
         "The paper's estimate: six friction couples in series, each passing 1 − f: "
         "η = (1 − f_A)² (1 − f_B)² (1 − f_C)² (pistons in cylinders, stones in the plate, rolling bearings).\n"
     )
-    add("| material set | f_A | f_B | f_C | η |\n|---|---|---|---|---|")
+    add(
+        "| material set | f_A | f_B | f_C | η | simulated η (`rotcyl losses`) |\n"
+        "|---|---|---|---|---|---|"
+    )
     for e in efficiency:
+        sim = e.get("simulated_efficiency")
+        sim_text = (
+            f"{100 * sim:.1f} % ({e['simulated_preset']}, {e['simulated_speed']:g} rad/s, "
+            f"largest loss: {e['simulated_largest_loss']})"
+            if sim is not None
+            else "-"
+        )
         add(
             f"| {e['name']} | {e['piston_cylinder']:.2f} | {e['stone_plate']:.2f} | {e['bearing']:.2f} | "
-            f"{100 * e['efficiency']:.2f} % |"
+            f"{100 * e['efficiency']:.2f} % | {sim_text} |"
         )
     add(
         "\nThe steel value matches the paper's 75 %; the prototype's plastics give the 'very small' "
         "efficiency the paper mentions without a number. The estimate ignores the normal forces that "
-        "actually set each couple's loss.\n"
+        "actually set each couple's loss. The simulated η comes from those forces: the same "
+        "coefficients on the reactions of the shop-air mechanism turning at the stated speed against "
+        "2 N m (the tribo-* presets; f_A = friction.guide, f_B = friction.pin, f_C = the bearings).\n"
     )
     return "\n".join(out) + "\n"
