@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from rotcyl.loads import REACTION_COLUMNS
 from rotcyl.output import compare_figures
 from rotcyl.parameters import EngineConfig, preset_config
 from rotcyl.results import BASE_COLUMNS, SimulationResult, read_timeseries
@@ -270,7 +271,9 @@ def test_run_compare_json(compared) -> None:
     assert doc["models"] == {"candidate": "mbs", "reference": "rigid"}
     assert doc["parameters"] == config.to_dict()
     assert doc["parameter_differences"] == {}
-    assert list(doc["signals"]) == [c for c in BASE_COLUMNS if c != "t"]
+    # the base columns and the reactions both models write (rotcyl.loads, in the same split)
+    shared = [c for c in BASE_COLUMNS if c != "t"] + list(REACTION_COLUMNS)
+    assert list(doc["signals"]) == shared
     for name, s in doc["signals"].items():
         assert set(s) == SIGNAL_KEYS, name
         assert set(s["mean"]) == set(s["amplitude"]) == {"mbs", "rigid"}

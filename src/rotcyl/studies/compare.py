@@ -489,14 +489,17 @@ def compare(config: EngineConfig, progress: ProgressFn | None = None) -> Compari
             "compressed-air drive; allowed is a configuration without [pneumatics]"
         )
     start = time.perf_counter()
+    # both runs in the multibody model's split (E carries no radial load, the split the
+    # multibody model has by construction), so that the reactions compare like with like
     rigid = simulate_rigid(
-        replace(config, {"simulation.model": "rigid"}),
+        replace(config, {"simulation.model": "rigid", "bearings.crank_radial_stiffness": 0.0}),
         progress=part(progress, 0.0, RIGID_SHARE),
     )
     wall_rigid = time.perf_counter() - start
     start = time.perf_counter()
     mbs = simulate_mbs(
-        replace(config, {"simulation.model": "mbs"}), progress=part(progress, RIGID_SHARE, 1.0)
+        replace(config, {"simulation.model": "mbs", "bearings.crank_radial_stiffness": 0.0}),
+        progress=part(progress, RIGID_SHARE, 1.0),
     )
     wall_mbs = time.perf_counter() - start
 
