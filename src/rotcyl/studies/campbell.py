@@ -124,6 +124,11 @@ def campbell(
         Handed the fraction of the speeds done [-] (:mod:`rotcyl.progress`), 1 when the
         critical speeds are found.
     """
+    if config.friction.any:
+        raise ConfigError(
+            "[friction] is invalid with the Campbell diagram: allowed is a configuration "
+            "without [friction] (the linearisation of the elastic model has no friction)"
+        )
     model = model if model is not None else ElasticModel(config)
     _require_springs(model)
     speeds = np.asarray(speeds, dtype=float)

@@ -272,6 +272,11 @@ def modal_analysis(
     RuntimeError
         When the monodromy matrix does not converge or its multipliers cannot be followed.
     """
+    if config.friction.any:
+        raise ConfigError(
+            "[friction] is invalid with the modal analysis: allowed is a configuration without "
+            "[friction] (the linearisation of the elastic model has no friction)"
+        )
     model = model if model is not None else ElasticModel(config)
     _require_springs(model)
     speed = float(config.initial.omega_block if speed is None else speed)
