@@ -119,6 +119,22 @@ def test_cycle_metrics_consistent(paper_config, swept: float) -> None:
     assert 0.0 < m.isothermal_efficiency < 1.0
     again = cycle_metrics(sc.result)  # the drive from the run's own config
     assert again.indicated_work == pytest.approx(m.indicated_work, rel=1e-12)
+    assert m.mechanical_efficiency == pytest.approx(1.0, rel=1e-9)  # nothing lost
+
+
+def test_mechanical_efficiency_with_a_drag(paper_config, swept: float) -> None:
+    # a 0.5 N m drag on the block (tanh(r omega / v_s) = tanh(18.75) = 1 at this speed) takes
+    # 2 pi 0.5 J of the indicated work every revolution
+    drag = 0.5
+    pn = _drive(swept, 2.0 * math.pi / 3.0, 0.0)
+    config = paper_config.with_values({"friction.drag_torque": drag})
+    # at a prescribed speed every revolution is steady (no change of mechanical energy), so the
+    # relation holds for any revolution: a loose cyclic tolerance keeps the run short
+    sc = steady_cycle(config.with_drive(pn), 1.0, rtol=1e-7, atol=1e-10, tol=1e-2)
+    m = sc.metrics
+    expected = 1.0 - 2 * math.pi * drag / m.indicated_work
+    assert 0.5 < expected < 0.99
+    assert m.mechanical_efficiency == pytest.approx(expected, rel=1e-6)
 
 
 def test_static_torque_vanishes_at_dead_centres(paper_config, swept: float) -> None:

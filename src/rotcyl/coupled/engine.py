@@ -440,6 +440,7 @@ class PneumaticEngine(CoupledEngine):
                 diag["p"],
                 q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega,
                 j,
+                strict,
             )
         if mode == "free":
             alpha = (q_mech + q_pneu + q_f - 0.5 * dj * omega**2 - dv - c * omega) / j
@@ -465,9 +466,19 @@ class PneumaticEngine(CoupledEngine):
         return dy, diag
 
     def _friction(
-        self, phi: float, omega: float, mode: Mode, pressure: FloatArray, q0: float, j: float
+        self,
+        phi: float,
+        omega: float,
+        mode: Mode,
+        pressure: FloatArray,
+        q0: float,
+        j: float,
+        sampled: bool,
     ) -> tuple[float, float, float, FrictionState]:
         """Friction at one state (``rotcyl.loads.friction``): phi'', Q_f, breakaway torque.
+
+        ``sampled``: a sampled state, whose reactions the columns need (a right-hand side
+        skips them where phi'' does not depend on them).
 
         Free: phi'' and the loads consistent with each other. Held or prescribed: the loads
         at phi'' = 0 (the holding torque carries them). The breakaway torque is the static
@@ -479,9 +490,13 @@ class PneumaticEngine(CoupledEngine):
         gas = AppliedLoads(axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area)
         p, w = np.asarray(phi), np.asarray(omega)
         if mode == "free":
-            st = law.solve(p, w, lambda _p, _w: (np.asarray(q0), np.asarray(j)), gas, gauge)
+            st = law.solve(
+                p, w, lambda _p, _w: (np.asarray(q0), np.asarray(j)), gas, gauge, sampled
+            )
         else:
-            st = law.solve(p, w, lambda _p, _w: (np.asarray(0.0), np.asarray(np.inf)), gas, gauge)
+            st = law.solve(
+                p, w, lambda _p, _w: (np.asarray(0.0), np.asarray(np.inf)), gas, gauge, sampled
+            )
         static = 0.0
         if mode == "held":
             rx = law.split_reactions(p, w, np.asarray(0.0), gas)

@@ -44,7 +44,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
-from rotcyl.loads.newton_euler import AppliedLoads, reactions, self_stress
+from rotcyl.loads.newton_euler import REACTION_COLUMNS, AppliedLoads, reactions, self_stress
 from rotcyl.loads.split import redundant_force, stiffnesses
 from rotcyl.parameters import ConfigError, EngineConfig
 
@@ -121,6 +121,13 @@ class FrictionLaw:
         self.length = config.geometry.guide_length or 1.0
         self.area = np.pi * config.geometry.bore**2 / 4.0
         self.stiffness = stiffnesses(config.bearings)
+        f = self.f
+        #: no couple depends on the reactions (only drags and constant seal forces): the
+        #: friction loads are known without them, and phi'' is explicit
+        self.load_free = (
+            f.block_bearing == f.crank_bearing == f.pin == f.guide == f.piston_seal_pressure == 0.0
+            and f.gearbox_efficiency == 1.0
+        )
 
     def split_reactions(
         self, phi: FloatArray, omega: FloatArray, alpha: FloatArray, applied: AppliedLoads
@@ -230,6 +237,7 @@ class FrictionLaw:
         frictionless: Callable[[FloatArray, FloatArray], tuple[FloatArray, FloatArray]],
         applied: AppliedLoads | None = None,
         gauge: tuple[FloatArray, FloatArray] | None = None,
+        with_reactions: bool = True,
     ) -> FrictionState:
         """phi'' and the friction loads that agree with each other (module docstring).
 
@@ -245,6 +253,9 @@ class FrictionLaw:
             Loads other than friction (gas force, holding torque) for the reactions.
         gauge : (ndarray, ndarray), optional
             p1 - p_a, p2 - p_a [Pa] for the seals (None: no air).
+        with_reactions : bool
+            False: leave ``reactions`` empty where they are not needed to find phi'' (no
+            couple depends on them), to save their evaluation in a right-hand side.
 
         Returns
         -------
@@ -259,6 +270,16 @@ class FrictionLaw:
         omega_a = np.asarray(omega, dtype=float)
         base = applied if applied is not None else AppliedLoads()
         q0, j = frictionless(phi_a, omega_a)
+        if self.load_free:  # the loads do not depend on the reactions: nothing to iterate
+            zero = {k: np.zeros_like(phi_a) for k in REACTION_COLUMNS}
+            extra, losses, q_f = self.loads(phi_a, omega_a, zero, gauge)
+            alpha = (q0 + q_f) / j
+            rx = (
+                self.split_reactions(phi_a, omega_a, alpha, _sum(base, extra))
+                if with_reactions
+                else {}
+            )
+            return FrictionState(alpha, rx, losses, q_f, 1)
         # the split reactions are affine in (phi'', the six friction loads): their basis from
         # one batched evaluation, [value at 0, d/dphi'', d/dload_1 .. d/dload_6]
         fields = tuple(AppliedLoads.__dataclass_fields__)
