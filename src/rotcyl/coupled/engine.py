@@ -59,7 +59,7 @@ from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
 from rotcyl.coupled.drive import AirDrive, AirLayout
 from rotcyl.loads import AppliedLoads, reaction_columns
-from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState
+from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState, breakaway_torque
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -499,11 +499,7 @@ class PneumaticEngine(CoupledEngine):
             )
         static = 0.0
         if mode == "held":
-            rx = law.split_reactions(p, w, np.asarray(0.0), gas)
-            _, _, cap = law.loads(
-                p, np.asarray(1.0), rx, gauge, static=self.config.friction.breakaway, saturate=True
-            )
-            static = abs(float(cap))
+            static = float(breakaway_torque(law, p, gas, gauge))
         return float(st.alpha), float(st.generalized_force), static, st
 
     def mechanical_columns(

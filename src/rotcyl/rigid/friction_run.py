@@ -19,8 +19,13 @@ from typing import Any
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionNotConverged, FrictionState
-from rotcyl.loads.newton_euler import AppliedLoads
+from rotcyl.loads.friction import (
+    COUPLES,
+    FrictionLaw,
+    FrictionNotConverged,
+    FrictionState,
+    breakaway_torque,
+)
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult
@@ -63,19 +68,9 @@ class FrictionRigid:
 
     def sticks(self, phi: float) -> bool:
         """True when the block, at rest at ``phi``, does not break away (module docstring)."""
-        cfg = self.config
-        zero = np.zeros(1)
         p = np.full(1, float(phi))
-        q0, _ = self.frictionless(p, zero)
-        # the reactions at rest carrying the net torque, then the static friction they allow
-        # on a (regularised) sign of the breakaway direction
-        rx = self.law.split_reactions(p, zero, zero, AppliedLoads(torque_O=-q0))
-        direction = np.sign(q0) if q0[0] != 0.0 else np.ones(1)
-        # Coulomb's sign unregularised, in the direction the net torque would turn the block
-        _, _, q_f = self.law.loads(
-            p, direction, rx, None, static=cfg.friction.breakaway, saturate=True
-        )
-        return bool(abs(q0[0]) <= abs(q_f[0]))
+        q0, _ = self.frictionless(p, np.zeros(1))
+        return bool(abs(q0[0]) <= breakaway_torque(self.law, p)[0])
 
 
 def simulate_with_friction(
