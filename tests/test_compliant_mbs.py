@@ -74,3 +74,16 @@ def test_multibody_models_refuse_friction() -> None:
         simulate_mbs(cfg)
     with pytest.raises(ConfigError, match="friction"):
         simulate_compliant(cfg)
+
+
+def test_reachable_from_the_api_with_documented_columns() -> None:
+    import rotcyl
+    from rotcyl.columns import column_info
+
+    run = rotcyl.simulate(
+        preset_config("paper", ['simulation.model="mbs-compliant"', "simulation.t_end=0.05"])
+    )
+    assert run.model == "mbs-compliant"
+    # the block centre gives way by ~ load / (k_O + k_E): micrometres at most here
+    assert 0.0 < float(np.max(np.abs(run["bearing_shift"]))) < 1e-5
+    assert all(column_info(name) is not None for name in run.result.columns)
