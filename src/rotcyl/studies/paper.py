@@ -341,6 +341,7 @@ def _simulated(preset: str) -> dict[str, Any]:
         "simulated_efficiency": res.efficiency,
         "simulated_speed": res.speed,
         "simulated_largest_loss": max(res.energy, key=lambda k: res.energy[k]),
+        "simulated_losses_per_revolution_j": res.energy,
     }
 
 
