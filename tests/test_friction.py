@@ -251,3 +251,22 @@ def test_breakaway_widens_the_no_start_bands() -> None:
     )
     extra = seals.load_at_rest - plain.load_at_rest
     assert float(np.min(extra)) >= 0.0 and float(np.max(extra)) > 0.1
+
+
+def test_scalar_path_equals_the_array_path() -> None:
+    # a right-hand side solves one state on Python floats; the samples solve arrays
+    cfg = preset_config("paper", ALL)
+    law = FrictionLaw(cfg)
+    model = FrictionRigid(cfg, RigidModel(cfg))
+    phi = np.array([0.0, 0.4, 1.7, 3.9])
+    omega = np.array([20.0, -3.0, 0.5, 12.0])
+    many = law.solve(phi, omega, model.frictionless)
+    for k in range(phi.size):
+        one = law.solve(np.asarray(phi[k]), np.asarray(omega[k]), model.frictionless)
+        assert float(one.alpha) == pytest.approx(float(many.alpha[k]), rel=1e-11, abs=1e-11)
+        for col, values in many.reactions.items():
+            assert float(one.reactions[col]) == pytest.approx(float(values[k]), abs=1e-9), col
+        for couple in COUPLES:
+            assert float(one.losses[couple]) == pytest.approx(
+                float(many.losses[couple][k]), abs=1e-11
+            ), couple

@@ -37,8 +37,10 @@ without reaching :data:`TOLERANCE` raise :class:`FrictionNotConverged`.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -63,6 +65,22 @@ COUPLES: tuple[str, ...] = (
 TOLERANCE = 1e-12
 #: Most fixed-point iterations of one evaluation [-].
 MAX_ITERATIONS = 200
+
+
+class _Ops:
+    """The elementary functions of the friction laws, on arrays or on Python floats."""
+
+    def __init__(self, scalar: bool) -> None:
+        if scalar:  # math on floats: ~50x faster than numpy on 0-d arrays
+            self.sin, self.cos, self.hypot, self.tanh = math.sin, math.cos, math.hypot, math.tanh
+            self.abs: Callable[[Any], Any] = abs
+            self.sign: Callable[[Any], Any] = lambda v: float((v > 0.0) - (v < 0.0))
+        else:
+            self.sin, self.cos, self.hypot, self.tanh = np.sin, np.cos, np.hypot, np.tanh
+            self.abs, self.sign = np.abs, np.sign
+
+
+_SCALAR, _ARRAY = _Ops(True), _Ops(False)
 
 
 class FrictionNotConverged(RuntimeError):
@@ -154,17 +172,18 @@ class FrictionLaw:
         unregularised (sign(v) for S(v): the breakaway check).
         """
         f, r = self.f, self.r
+        ops = _SCALAR if isinstance(phi, float) else _ARRAY  # floats: the fast scalar path
 
         def sign(speed: FloatArray) -> FloatArray:
-            return np.sign(speed) if saturate else np.tanh(speed / f.velocity_scale)
+            return ops.sign(speed) if saturate else ops.tanh(speed / f.velocity_scale)
 
-        s_dot = -2.0 * r * np.sin(phi) * omega
-        a_dot = -2.0 * r * np.cos(phi) * omega
-        ds, da = -2.0 * r * np.sin(phi), -2.0 * r * np.cos(phi)
-        f_o = np.hypot(rx["force_O_x"], rx["force_O_z"])
-        f_e = np.hypot(rx["force_E_x"], rx["force_E_z"])
-        f_a = np.hypot(rx["force_pinA_x"], rx["force_pinA_z"])
-        f_b = np.hypot(rx["force_pinB_x"], rx["force_pinB_z"])
+        s_dot = -2.0 * r * ops.sin(phi) * omega
+        a_dot = -2.0 * r * ops.cos(phi) * omega
+        ds, da = -2.0 * r * ops.sin(phi), -2.0 * r * ops.cos(phi)
+        f_o = ops.hypot(rx["force_O_x"], rx["force_O_z"])
+        f_e = ops.hypot(rx["force_E_x"], rx["force_E_z"])
+        f_a = ops.hypot(rx["force_pinA_x"], rx["force_pinA_z"])
+        f_b = ops.hypot(rx["force_pinB_x"], rx["force_pinB_z"])
         tau_o = (
             -static
             * f.block_bearing
@@ -184,7 +203,7 @@ class FrictionLaw:
         tau_b = -static * f.pin * f.pin_radius * f_b * pin_sign
 
         def spread(n: FloatArray, m: FloatArray) -> FloatArray:
-            return np.abs(n / 2.0 - m / self.length) + np.abs(n / 2.0 + m / self.length)
+            return ops.abs(n / 2.0 - m / self.length) + ops.abs(n / 2.0 + m / self.length)
 
         n_p = spread(rx["guide_piston_normal"], rx["guide_piston_moment"])
         n_s = spread(rx["guide_stone_normal"], rx["guide_stone_moment"])
@@ -192,14 +211,16 @@ class FrictionLaw:
         f_gs = -static * f.guide * n_s * sign(a_dot)
         seal = 2.0 * f.piston_seal_force
         if gauge is not None:
-            seal = seal + f.piston_seal_pressure * self.area * (np.abs(gauge[0]) + np.abs(gauge[1]))
+            seal = seal + f.piston_seal_pressure * self.area * (
+                ops.abs(gauge[0]) + ops.abs(gauge[1])
+            )
         f_seal = -static * seal * sign(s_dot)
         block_sign = sign(r * omega)
         tau_valve = -static * f.valve_plate_torque * block_sign
         tau_drag = -static * f.drag_torque * block_sign
         ig = self.config.transmission.gear_ratio
         eta = f.gearbox_efficiency
-        tau_gear = -static * (1.0 - eta) / eta * np.abs(ig * rx["torque_out1_shaft"]) * block_sign
+        tau_gear = -static * (1.0 - eta) / eta * ops.abs(ig * rx["torque_out1_shaft"]) * block_sign
         applied = AppliedLoads(
             axial_piston=f_gp + f_seal,
             axial_stone=f_gs,
@@ -296,6 +317,38 @@ class FrictionLaw:
         # shape (..., columns, n): column i of the basis is [R(0), dR/dalpha, dR/dload_k]
         basis = np.stack([rb[k] for k in names], axis=-2)
         basis[..., 1:] -= basis[..., :1]
+
+        scalar = phi_a.ndim == 0
+        if scalar:  # one state (a right-hand side): iterate on Python floats
+            rows = basis.tolist()
+            q0f, jf = float(q0), float(j)
+            phif, omegaf = float(phi_a), float(omega_a)
+            gaugef = None if gauge is None else (float(gauge[0]), float(gauge[1]))
+
+            def at_f(alpha: float, loads: AppliedLoads) -> dict[str, float]:
+                a, b, c, d, e, g = (float(getattr(loads, k)) for k in fields)
+                return {
+                    k: r0 + alpha * r1 + a * r2 + b * r3 + c * r4 + d * r5 + e * r6 + g * r7
+                    for k, (r0, r1, r2, r3, r4, r5, r6, r7) in zip(names, rows, strict=True)
+                }
+
+            alpha_f, q_prev_f = q0f / jf, 0.0
+            extra_f = AppliedLoads()
+            for it in range(1, MAX_ITERATIONS + 1):
+                rx_f = at_f(alpha_f, extra_f)
+                extra_f, losses_f, q_f_f = self.loads(phif, omegaf, rx_f, gaugef)
+                new_f = (q0f + q_f_f) / jf
+                done = abs(q_f_f - q_prev_f) <= TOLERANCE * (
+                    abs(q_f_f) + abs(q0f) + 1e-300
+                ) and abs(new_f - alpha_f) <= TOLERANCE * (abs(new_f) + abs(q0f / jf) + 1.0)
+                alpha_f, q_prev_f = new_f, q_f_f
+                if done:
+                    return FrictionState(alpha_f, at_f(alpha_f, extra_f), losses_f, q_f_f, it)
+            raise FrictionNotConverged(
+                f"friction did not converge in {MAX_ITERATIONS} iterations at phi = "
+                f"{phif:.6g} rad: the friction coefficients are near self-locking (lower the "
+                "friction.* coefficients)"
+            )
 
         def at(alpha: FloatArray, loads: AppliedLoads) -> dict[str, FloatArray]:
             vec = np.stack(
