@@ -37,6 +37,11 @@ class Bearings(_Section):
     guide_stiffness : float
         Contact stiffness of each slider (piston unit, stone) in its groove, normal to the
         groove [N/m].
+
+    The defaults are those of the ``tribo-*`` presets, each with its source there: a
+    deep-groove ball bearing of 20-25 mm bore (1e8-5e8 N/m, Harris and Kotzalas, Rolling
+    Bearing Analysis, 2006), the Hertz line contact of an 8 mm steel pin (Johnson, Contact
+    Mechanics, 1985, Sec. 4.3) and a flat 40 mm steel guide contact (Johnson, Sec. 5.8).
     """
 
     block_radial_stiffness: float = Field(default=2.0e8, gt=0.0, le=1.0e13)
@@ -73,7 +78,8 @@ class Friction(_Section):
         Mesh efficiency of the output-1 gear [-], 1: lossless.
     velocity_scale : float
         Sliding speed [m/s] that regularises Coulomb's sign: the friction force is
-        mu N tanh(v / velocity_scale).
+        mu N tanh(v / velocity_scale) (for the load-independent couples v = r phi', r the
+        crank radius). Smaller is closer to Coulomb and costs more steps at each reversal.
     breakaway : float
         Static over kinetic coefficient ratio [-] (>= 1) that the motion must overcome
         to start from rest.
