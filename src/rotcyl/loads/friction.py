@@ -33,6 +33,10 @@ da/dphi). It is solved at every evaluation by fixed-point iteration on (phi'', l
 reactions at the current phi'' and loads give new loads and a new phi''. The map contracts
 when dQ_f/dphi'' < J (friction far from self-locking); :data:`MAX_ITERATIONS` iterations
 without reaching :data:`TOLERANCE` raise :class:`FrictionNotConverged`.
+
+Longer than 400 lines: the laws and the fixed point that solves them are one contract, and
+the fixed point has a float path (a right-hand side) beside its array path (the samples)
+that must stay the same iteration; they sit together so that one cannot change alone.
 """
 
 from __future__ import annotations
