@@ -202,6 +202,9 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "isothermal_efficiency": _c(
                 "-", "fraction", "shaft work / (m R T_a ln(p_s/p_a)) of the air used"
             ),
+            "mechanical_efficiency": _c(
+                "-", "fraction", "shaft work / indicated work (dampers and friction)"
+            ),
             "energy_balance_residual": _c("-", "fraction", "mechanical energy balance, relative"),
             "mass_balance_residual": _c("-", "fraction", "air mass balance, relative"),
             "air_energy_residual": _c("-", "fraction", "chambers' first law, relative"),

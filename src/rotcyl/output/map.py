@@ -49,6 +49,7 @@ CSV_UNITS: dict[str, str] = {
     "free_air_consumption_nl_min": "NL/min",
     "exergy_efficiency": "-",
     "isothermal_efficiency": "-",
+    "mechanical_efficiency": "-",
     **{name: "-" for name in RESIDUAL_COLUMNS},
 }
 

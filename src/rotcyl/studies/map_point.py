@@ -45,6 +45,7 @@ METRIC_COLUMNS: dict[str, str] = {
     "free_air_consumption_nl_min": "free_air_consumption",
     "exergy_efficiency": "exergy_efficiency",
     "isothermal_efficiency": "isothermal_efficiency",
+    "mechanical_efficiency": "mechanical_efficiency",
 }
 
 #: ``map.csv`` column of each balance residual of a point's last revolution (see
