@@ -21,6 +21,7 @@ import numpy as np
 import pytest
 from matplotlib.figure import Figure
 
+from rotcyl.loads import REACTION_COLUMNS
 from rotcyl.output import compare_figures
 from rotcyl.parameters import EngineConfig, preset_config
 from rotcyl.results import BASE_COLUMNS, SimulationResult, read_timeseries
@@ -272,8 +273,10 @@ def test_run_compare_json(compared) -> None:
     assert doc["parameter_differences"] == {}
     base = [c for c in BASE_COLUMNS if c != "t"]
     assert list(doc["signals"])[: len(base)] == base
-    # both models write the shaking loads: compared too
-    assert {"shaking_force_x", "shaking_force_z", "shaking_moment"} <= set(doc["signals"])
+    # both models write the shaking loads and the reactions (rotcyl.loads, in the same
+    # split): compared too
+    shared = {"shaking_force_x", "shaking_force_z", "shaking_moment", *REACTION_COLUMNS}
+    assert shared <= set(doc["signals"])
     for name, s in doc["signals"].items():
         assert set(s) == SIGNAL_KEYS, name
         assert set(s["mean"]) == set(s["amplitude"]) == {"mbs", "rigid"}

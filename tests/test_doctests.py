@@ -46,6 +46,7 @@ API_FUNCTIONS = (
     "animate",
     "slider_crank",
     "balance",
+    "losses",
 )
 
 

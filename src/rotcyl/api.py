@@ -38,6 +38,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.balancing import BalanceStudy
     from rotcyl.studies.compare import Comparison
     from rotcyl.studies.flywheel import FlywheelStudy
+    from rotcyl.studies.losses import LossBreakdown
     from rotcyl.studies.modes_study import ModesStudy
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.optimize import Optimum
@@ -111,6 +112,10 @@ def _mechanism_run(config: EngineConfig, progress: ProgressFn | None = None) -> 
         from rotcyl.mbs import simulate_mbs
 
         return simulate_mbs(config, progress=progress)
+    if model == "mbs-compliant":
+        from rotcyl.mbs.compliant import simulate_compliant
+
+        return simulate_compliant(config, progress=progress)
     if model == "elastic":
         from rotcyl.elastic.simulate import simulate_elastic
 
@@ -1094,3 +1099,37 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     from rotcyl.studies.balancing import balance as _balance
 
     return _balance(config, crank_only=crank_only)
+
+
+def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:
+    """Each friction couple's loss over one revolution at the operating point.
+
+    The block turns at the constant speed ``initial.omega_block`` against the ``[load]``
+    torques; the reactions, with the friction loads in them, set every couple's loss. The
+    simulated mechanical efficiency (output work / drive work) stands beside the paper's
+    product formula with the same coefficients (:mod:`rotcyl.studies.losses`).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[friction]``.
+    points : int
+        Block angles over the revolution.
+
+    Raises
+    ------
+    ConfigError
+        Without friction or at zero speed.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> steel = rotcyl.losses(rotcyl.preset("tribo-steel"))
+    >>> round(steel.efficiency, 3), round(steel.paper_efficiency, 3)
+    (0.966, 0.749)
+    >>> steel.to_pandas().loc["guides", "share"].round(2)
+    np.float64(0.44)
+    """
+    from rotcyl.studies.losses import losses as _losses
+
+    return _losses(config, points=points)

@@ -299,6 +299,15 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_losses(args: argparse.Namespace) -> int:
+    config = _load(args)
+    with _output(args, config, [args.config]) as tmp:
+        result = api.losses(config, points=args.points)
+        result.write_into(tmp)
+    print(result.message)
+    return 0
+
+
 def _cmd_balance(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
@@ -919,6 +928,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_balance)
 
+    p = sub.add_parser(
+        "losses",
+        help="each friction couple's loss over a revolution at the operating point: CSV, "
+        "summary.json, figure",
+    )
+    _add_run_arguments(p, "TOML configuration file with [friction]")
+    p.add_argument(
+        "--points",
+        type=_positive_int("--points", 8, 1000000),
+        default=720,
+        help="block angles over the revolution (default 720)",
+    )
+    p.set_defaults(func=_cmd_losses)
+
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
 
@@ -935,6 +958,7 @@ FLAGS: dict[str, tuple[str, ...]] = {
     "tank": ("method",),
     "starting-torque": ("pressure", "points", "closed"),
     "modes": ("speeds",),
+    "losses": ("points",),
     "animate": ("speed", "fps"),
 }
 

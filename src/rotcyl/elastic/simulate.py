@@ -55,7 +55,8 @@ from typing import Any
 import numpy as np
 
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
-from rotcyl.parameters import EngineConfig
+from rotcyl.loads import reaction_columns
+from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.shaking import shaking_from_coordinates
@@ -308,6 +309,11 @@ def simulate_elastic(
     """
     if formulation not in ("deflection", "absolute"):
         raise ValueError(f"formulation {formulation!r}: allowed are 'deflection', 'absolute'")
+    if config.friction.any:
+        raise ConfigError(
+            "[friction] is invalid with simulation.model = 'elastic': allowed is "
+            "simulation.model = 'rigid' (the friction laws act on the rigid mechanism's loads)"
+        )
     sim = config.simulation
     check_revolutions(config.initial.omega_block, sim.t_end, max_rhs_calls, "elastic run")
     elastic = model if model is not None else ElasticModel(config)
@@ -399,6 +405,8 @@ def simulate_elastic(
         "energy_elastic": energy["elastic"],
     }
     columns.update(shaking_from_coordinates(config, elastic.names, q, qd, qdd))
+    if n == 1:  # every spring rigid: the rigid mechanism's reactions (rotcyl.loads)
+        columns.update(reaction_columns(config, phi, omega, alpha))
     require_finite(columns, "elastic")
     solver = {
         "method": chosen,

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from rotcyl import kinematics
+from rotcyl.loads import reaction_columns
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
@@ -304,6 +305,7 @@ def rigid_columns(
             reduced_inertia=terms.J,
         )
         columns.update(shaking_columns(config, phi, omega, alpha))
+        columns.update(reaction_columns(config, phi, omega, alpha))
     require_finite(columns, "rigid")
     return columns
 
@@ -352,6 +354,12 @@ def simulate_rigid(
     method = method or sim.method
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
+    if config.friction.any:
+        from rotcyl.rigid.friction_run import simulate_with_friction
+
+        return simulate_with_friction(
+            config, rigid, method, t_eval, y0, max_rhs_calls, progress, **solver_options
+        )
 
     sol, wall = integrate(
         rigid.rhs,
