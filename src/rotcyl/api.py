@@ -862,7 +862,7 @@ def app_page(config: EngineConfig | str = "paper") -> AppPage:
     --------
     >>> import rotcyl
     >>> page = rotcyl.app_page("paper")
-    >>> page.names
+    >>> page.names[:4]
     ['paper', 'pneumobil', 'shop-air', 'steel']
     >>> view = page.view("paper", {"initial.omega_block": 30.0})
     >>> view.config.simulation.t_end == 2 * (2 * 3.141592653589793) / 30.0
