@@ -108,6 +108,28 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         "T_tank": _c("K", "temperature", "tank air temperature"),
         "m_tank": _c("kg", "mass", "air mass in the tank"),
         "internal_energy_tank": _c("J", _ENERGY, "internal energy of the tank air"),
+        # the air path ([leakage], [lines], [heat]; rotcyl.air.path)
+        "mdot_leak_chambers": _c("kg/s", "mass flow", "leak flow from chamber 1 to chamber 2"),
+        "mdot_leak_plate_supply": _c(
+            "kg/s", "mass flow", "leak flow across the valve plate, valve inlet to exhaust"
+        ),
+        "p_exhaust": _c("Pa", "pressure", "absolute pressure at the exhaust ports (exhaust line)"),
+        "p_valve_inlet": _c("Pa", "pressure", "absolute pressure at the valve inlet (supply line)"),
+        "T_valve_inlet": _c("K", "temperature", "air temperature at the valve inlet"),
+        "mdot_muffler": _c("kg/s", "mass flow", "flow from the exhaust line to ambient"),
+        "mdot_regulator": _c("kg/s", "mass flow", "flow from the regulator into the supply line"),
+        "p_regulator": _c("Pa", "pressure", "regulator outlet pressure, set point less droop"),
+        "m_exhaust_line": _c("kg", "mass", "air mass in the exhaust line"),
+        "T_exhaust_line": _c("K", "temperature", "air temperature in the exhaust line"),
+        "m_supply_line": _c("kg", "mass", "air mass in the supply line"),
+        "T_supply_line": _c("K", "temperature", "air temperature in the supply line"),
+        "internal_energy_lines": _c("J", _ENERGY, "internal energy of the air in both lines"),
+        "mass_leak": _c("kg", "mass", "net leakage out of both chambers since t = 0"),
+        "mass_from_supply": _c("kg", "mass", "air drawn from the supply or regulator since t = 0"),
+        "mass_to_ambient": _c("kg", "mass", "air discharged to ambient (all paths) since t = 0"),
+        "enthalpy_from_supply": _c("J", _ENERGY, "enthalpy drawn from the supply since t = 0"),
+        "enthalpy_to_ambient": _c("J", _ENERGY, "enthalpy discharged to ambient since t = 0"),
+        "heat_wall_ambient": _c("J", _ENERGY, "heat from the ambient into both walls since t = 0"),
     }
 )
 
@@ -125,6 +147,10 @@ _CHAMBER = (
     ("enthalpy_in", "J", _ENERGY, "net enthalpy flowing into chamber {i} since t = 0"),
     ("heat_wall", "J", _ENERGY, "heat from the wall into chamber {i} since t = 0"),
     ("internal_energy", "J", _ENERGY, "internal energy of the air in chamber {i}"),
+    ("mdot_leak_piston", "kg/s", "mass flow", "leak flow from chamber {i} past its piston"),
+    ("mdot_leak_plate", "kg/s", "mass flow", "leak flow from chamber {i} across the plate"),
+    ("T_wall", "K", "temperature", "wall temperature of cylinder {i}"),
+    ("heat_coefficient", "W/(m^2 K)", "heat transfer coefficient", "wall heat coefficient, {i}"),
 )
 
 _NUMBERED = re.compile(r"^(?P<prefix>[A-Za-z_]+?)(?P<i>[12])$")

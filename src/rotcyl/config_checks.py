@@ -36,7 +36,7 @@ SECTIONS: dict[str, type[BaseModel]] = {
 }
 
 #: Sections a config may leave out entirely (the compressed-air drive).
-OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank")
+OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank", "leakage", "lines", "heat")
 
 
 def _suggest(key: str, allowed: Iterable[str]) -> str:

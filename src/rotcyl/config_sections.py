@@ -22,6 +22,7 @@ from typing import Any, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rotcyl.air.config import Pneumatics, Tank, check_tank
+from rotcyl.air.path_config import Heat, Leakage, Lines, check_needs_drive
 from rotcyl.config_losses import Bearings, Friction
 from rotcyl.config_text import ConfigError
 
@@ -301,10 +302,14 @@ class EngineConfig(_Section):
     simulation: Simulation
     pneumatics: Pneumatics | None = None
     tank: Tank | None = None
+    leakage: Leakage | None = None
+    lines: Lines | None = None
+    heat: Heat | None = None
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:
         """The compressed-air drive: rigid or elastic model, and a tank needs its drive."""
+        check_needs_drive(self.pneumatics, leakage=self.leakage, lines=self.lines, heat=self.heat)
         if self.pneumatics is None:
             if self.tank is not None:
                 raise ValueError(

@@ -267,7 +267,8 @@ def cycle_metrics(
     d_mech = delta("energy_kinetic") + delta("energy_potential")
     shaft = w_ind - delta("energy_dissipated") - d_mech
     t_cycle = t_end - t_start
-    m_air = delta("mass_supply")
+    # with an air path: all the air drawn from the supply (leaks and line included)
+    m_air = delta("mass_from_supply" if "mass_from_supply" in result.columns else "mass_supply")
     p_s, t_s = pneumatics.supply_pressure, pneumatics.supply_temperature
     if "p_tank" in result.columns and "T_supply" in result.columns:
         # a tank: the regulator's outlet, at the middle of the revolution (it changes little)
@@ -354,6 +355,8 @@ def balance_residuals(result: SimulationResult) -> dict[str, float]:
 
     mass = c["m1"] + c["m2"]
     flows = c["mass_supply"] - c["mass_exhaust"]
+    if "mass_leak" in c:  # the air path's leakage out of the chambers
+        flows = flows - c["mass_leak"]
     mass_scale = max(
         float(np.max(np.abs(drift(c["mass_supply"])))),
         float(np.max(np.abs(drift(c["mass_exhaust"])))),

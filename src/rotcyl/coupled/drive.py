@@ -18,6 +18,11 @@ their rates, it writes the derivatives of the *air block* of the state: the cham
     offset + 14      E_diss (the mechanism's)        J
     offset + 15      W_ext (the mechanism's)         J
     offset + 16, 17  m_tank, T_tank (with a tank)    kg, K
+    then             the air path's extra states     (with [leakage], [lines] or [heat])
+
+With any of ``[leakage]``, ``[lines]``, ``[heat]`` the flows, heat and line volumes come
+from :class:`rotcyl.air.path.AirPath` (its extra states follow the block above, the
+tank's included); without them the drive is computed as before, bit for bit.
 """
 
 from __future__ import annotations
@@ -31,6 +36,8 @@ from numpy.typing import ArrayLike
 from rotcyl.air import chamber, flow, valve
 from rotcyl.air.config import check_tank
 from rotcyl.air.gas import make_gas
+from rotcyl.air.lines import volume_temperature_rate
+from rotcyl.air.path import AirPath
 from rotcyl.arrays import FloatArray
 from rotcyl.parameters import EngineConfig
 
@@ -150,10 +157,25 @@ class AirDrive:
         self.force_scale = (p_s - self.p_amb) * self.geometry.piston_area
         self.release_threshold = 1e-9 * (p_s - self.p_amb) * 2.0 * self.geometry.crank_radius
         self.release_threshold *= self.geometry.piston_area
+        sections = (config.leakage, config.lines, config.heat)
+        self.path: AirPath | None = None
+        if any(section is not None for section in sections):
+            self.path = AirPath(pn, *sections, self.geometry, self.gas)
+
+    def extra_offset(self, layout: AirLayout) -> int:
+        """Index of the air path's first extra state (after the tank's, if any)."""
+        return layout.offset + (18 if self.tank is not None else 16)
+
+    def extra_dynamic(self, layout: AirLayout) -> list[int]:
+        """Indices of the air path's states that feed back (line volumes, walls)."""
+        if self.path is None:
+            return []
+        return [self.extra_offset(layout) + k for k in self.path.dynamic()]
 
     def n_states(self, layout: AirLayout) -> int:
         """Length of a state vector with this layout."""
-        return layout.offset + (18 if self.tank is not None else 16)
+        extra = self.path.n_extra if self.path is not None else 0
+        return layout.offset + (18 if self.tank is not None else 16) + extra
 
     def scale(self, layout: AirLayout, mechanical: ArrayLike) -> FloatArray:
         """Scale of each state: ``mechanical`` for the first ``layout.offset``, then the air's."""
@@ -166,6 +188,9 @@ class AirDrive:
         if self.tank is not None:
             scale[layout.m_tank] = self.tank_mass0
             scale[layout.t_tank] = self.tank.initial_temperature
+        if self.path is not None:
+            k = self.extra_offset(layout)
+            scale[k:] = self.path.scale(self.m_ref, self.e_ref, self.t_supply_nominal)
         return scale
 
     def initial_air(
@@ -184,6 +209,9 @@ class AirDrive:
         if self.tank is not None:
             y[layout.m_tank] = self.tank_mass0
             y[layout.t_tank] = self.tank.initial_temperature
+        if self.path is not None:
+            k = self.extra_offset(layout)
+            y[k:] = self.path.initial(self.p_supply_nominal, self.t_supply_nominal)
 
     def rates(
         self,
@@ -194,6 +222,7 @@ class AirDrive:
         volume: FloatArray,
         volume_rate: FloatArray,
         strict: bool,
+        omega: float | None = None,
     ) -> dict[str, Any]:
         """Write the air block's and the tank's time derivatives into ``dy``.
 
@@ -210,6 +239,8 @@ class AirDrive:
         strict : bool
             Raise when a real-gas state lies outside the equation of state; otherwise
             solver trial iterates get ideal-gas values.
+        omega : float, optional
+            Block speed [rad/s]; needed by Annand's heat correlation (``[heat]``).
 
         Returns
         -------
@@ -245,6 +276,23 @@ class AirDrive:
             p_s, h_s, t_s = pn.supply_pressure, self.h_supply, pn.supply_temperature
 
         f_supply, f_exhaust = valve.open_fractions(phi, pn)
+        if self.path is not None:
+            return self._path_rates(
+                y,
+                dy,
+                layout,
+                mass,
+                volume,
+                volume_rate,
+                state,
+                temp,
+                (p_s, t_s, h_s),
+                f_supply,
+                f_exhaust,
+                omega,
+                strict,
+                tank_diag,
+            )
         mdot = flow.mass_flow(
             np.array([p_s, p_s, state.p[0], state.p[1]]),
             np.array([t_s, t_s, temp[0], temp[1]]),
@@ -289,4 +337,85 @@ class AirDrive:
             "p_supply": p_s,
             "T_supply": t_s,
             **tank_diag,
+        }
+
+    def _path_rates(
+        self,
+        y: FloatArray,
+        dy: FloatArray,
+        layout: AirLayout,
+        mass: FloatArray,
+        volume: FloatArray,
+        volume_rate: FloatArray,
+        state: Any,
+        temp: FloatArray,
+        supply: tuple[float, float, float],
+        f_supply: FloatArray,
+        f_exhaust: FloatArray,
+        omega: float | None,
+        strict: bool,
+        tank_diag: dict[str, float],
+    ) -> dict[str, Any]:
+        """:meth:`rates` through the air path (leakage, lines, heat: :mod:`rotcyl.air.path`)."""
+        path, pn = self.path, self.pn
+        assert path is not None
+        if omega is None:
+            if path.heat.model == "annand":
+                raise ValueError(
+                    "the air drive needs the block speed for Annand's heat correlation"
+                )
+            omega = 0.0
+        k = self.extra_offset(layout)
+        conductance = np.concatenate(
+            [pn.supply_conductance * f_supply, pn.exhaust_conductance * f_exhaust]
+        )
+        res = path.rates(
+            y[k:],
+            mass,
+            volume,
+            state,
+            temp,
+            supply,
+            conductance,
+            self.critical_ratios,
+            self.flow_coefficients,
+            float(omega),
+            1e-12 * self.m_ref,
+            strict,
+        )
+        d_temp = volume_temperature_rate(
+            mass, volume, volume_rate, state, res.mass_in, res.enthalpy_in, res.heat_in
+        )
+        dy[layout.mass], dy[layout.temp] = res.mass_in, d_temp
+        dy[layout.m_supply], dy[layout.m_exhaust] = res.valve_supply, res.valve_exhaust
+        dy[layout.enthalpy], dy[layout.heat] = res.enthalpy_in, res.heat_in
+        dy[layout.work] = (state.p - self.p_amb) * volume_rate
+        dy[k:] = res.extra
+        if self.tank is not None:
+            m_t, t_t = tank_diag["m_tank"], tank_diag["T_tank"]
+            tank_state = self.gas.state(m_t / self.tank.volume, t_t, strict)
+            q_tank = self.tank.heat_conductance * (pn.ambient_temperature - t_t)
+            dm = -res.source_mass
+            drho = dm / self.tank.volume
+            dy[layout.m_tank] = dm
+            dy[layout.t_tank] = (
+                -res.source_enthalpy
+                + q_tank
+                - dm * float(tank_state.u)
+                - m_t * float(tank_state.dudrho) * drho
+            ) / (m_t * float(tank_state.cv))
+        return {
+            "p": state.p,
+            "T": temp,
+            "m": mass,
+            "u": state.u,
+            "V": volume,
+            "f_supply": f_supply,
+            "f_exhaust": f_exhaust,
+            "mdot_supply": res.valve_supply,
+            "mdot_exhaust": res.valve_exhaust,
+            "p_supply": supply[0],
+            "T_supply": supply[1],
+            **tank_diag,
+            **res.diag,
         }

@@ -271,6 +271,7 @@ class ElasticPneumaticEngine(CoupledEngine):
         air = list(range(lay.offset, lay.offset + 4))
         if self.tank is not None:
             air += [lay.m_tank, lay.t_tank]
+        air += self.drive.extra_dynamic(lay)  # line volumes and walls, if any
         mech = list(range(2 * n))
         if mode == "held":
             mech = [i for i in mech if i not in (0, n)]
@@ -308,7 +309,9 @@ class ElasticPneumaticEngine(CoupledEngine):
         s, grad = self.stroke_gradient(p)
         dvds = np.array([-self.area, self.area])
         dy = np.zeros_like(y)
-        diag = self.drive.rates(y, dy, lay, phi, self.volumes(s), dvds * float(grad @ pd), strict)
+        diag = self.drive.rates(
+            y, dy, lay, phi, self.volumes(s), dvds * float(grad @ pd), strict, omega=float(pd[0])
+        )
         force = float(np.sum((diag["p"] - self.p_amb) * dvds))  # (p2 - p1) A
         q_gen = force * grad
 

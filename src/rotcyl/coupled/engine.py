@@ -395,6 +395,7 @@ class PneumaticEngine(CoupledEngine):
     def dynamic_indices(self, mode: Mode) -> list[int]:
         """φ, ω (not when held), the chambers' m and T, and the tank's."""
         air = [2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
+        air += self.drive.extra_dynamic(self.layout)  # line volumes and walls, if any
         return air if mode == "held" else [PHI, OMEGA, *air]
 
     def evaluate(
@@ -423,7 +424,9 @@ class PneumaticEngine(CoupledEngine):
         omega = 0.0 if mode == "held" else float(y[OMEGA])
         volume, dvolume = self.geometry.volumes(phi)
         dy = np.zeros_like(y)
-        diag = self.drive.rates(y, dy, self.layout, phi, volume, dvolume * omega, strict)
+        diag = self.drive.rates(
+            y, dy, self.layout, phi, volume, dvolume * omega, strict, omega=omega
+        )
         q_pneu = float(chamber.pneumatic_torque(diag["p"], dvolume, self.p_amb))
 
         j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)

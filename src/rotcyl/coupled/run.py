@@ -29,6 +29,7 @@ from rotcyl.coupled.engine import (
     PneumaticEngine,
     Segment,
 )
+from rotcyl.coupled.path_columns import path_columns
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
@@ -134,6 +135,7 @@ def pneumatic_columns(
         columns["T_tank"] = col("T_tank")
         columns["m_tank"] = y[lay.m_tank]
         columns["internal_energy_tank"] = y[lay.m_tank] * col("u_tank")
+    columns.update(path_columns(engine, y, diags))  # leakage, lines, heat (if any)
     return columns
 
 
