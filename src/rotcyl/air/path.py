@@ -8,6 +8,9 @@ Nodes (index: what)::
     4     ambient (p_a, T_a): piston backs, muffler outlet
     5     supply: the regulator's set point (or a tank's regulator outlet)
 
+Without an exhaust line the elements that end at node 2 end at the ambient (node 4);
+without a supply line those that start at node 3 start at the supply (node 5).
+
 Elements, each a signed mass flow ṁ from one node to another::
 
     valve supply i      3 -> i     ISO 6358, C_s f_s(φ)          (rotcyl.air.valve)
@@ -143,9 +146,14 @@ class AirPath:
         if "plate_chamber" in gaps:
             pc = gaps["plate_chamber"]
             elements += [("plate1", CH1, EXH, pc), ("plate2", CH2, EXH, pc)]
+        ln = self.lines
+        # without a line its node is the boundary behind it: the ambient, the supply
+        self.exhaust_node = EXH if ln.has_exhaust else AMB
+        self.inlet_node = INLET if ln.has_supply else SRC
+        nodes = {EXH: self.exhaust_node, INLET: self.inlet_node}
         self.gap_names = [e[0] for e in elements]
-        self.gap_from = np.array([e[1] for e in elements], dtype=int)
-        self.gap_to = np.array([e[2] for e in elements], dtype=int)
+        self.gap_from = np.array([nodes.get(e[1], e[1]) for e in elements], dtype=int)
+        self.gap_to = np.array([nodes.get(e[2], e[2]) for e in elements], dtype=int)
         self.gaps = (
             GapSet(
                 [e[3][0] for e in elements],
@@ -157,7 +165,6 @@ class AirPath:
             if elements and leakage is not None
             else None
         )
-        ln = self.lines
         self.muffler_coefficients = flow.laminar_coefficients(np.array([ln.muffler_critical_ratio]))
         self.line_coefficients = flow.laminar_coefficients(ln.supply_line_critical_ratio)
         # extra state indices, relative to the start of the extra block
@@ -276,8 +283,9 @@ class AirPath:
             m_l, t_l, st_l = self._line(z, self.supply_index, ln.supply_volume, m_floor, strict)
             pres[INLET], tmp[INLET], ent[INLET] = float(st_l.p), t_l, float(st_l.h)
         # elements: valve ports first (as the drive without a path), then the rest
-        frm = [INLET, INLET, CH1, CH2]
-        to = [CH1, CH2, EXH, EXH]
+        inlet, exhaust = self.inlet_node, self.exhaust_node
+        frm = [inlet, inlet, CH1, CH2]
+        to = [CH1, CH2, exhaust, exhaust]
         mdot_valve = flow.mass_flow(
             pres[frm],
             tmp[frm],

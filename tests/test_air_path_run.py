@@ -1,0 +1,88 @@
+"""Full runs with every loss on: mass and energy balances, and what the losses do."""
+
+from __future__ import annotations
+
+import pytest
+
+import rotcyl
+from rotcyl.coupled.cycle import balance_residuals, steady_cycle
+from rotcyl.coupled.path_columns import system_balance_residuals
+from rotcyl.coupled.run import simulate_pneumatic
+
+EVERY_LOSS = [
+    "leakage.piston_gap_height=10e-6",
+    "leakage.piston_gap_width=0.1005",
+    "leakage.piston_gap_length=0.005",
+    "leakage.chambers_gap_height=5e-6",
+    "leakage.chambers_gap_width=0.02",
+    "leakage.chambers_gap_length=0.01",
+    "leakage.plate_supply_gap_height=5e-6",
+    "leakage.plate_supply_gap_width=0.03",
+    "leakage.plate_supply_gap_length=0.008",
+    "leakage.plate_chamber_gap_height=5e-6",
+    "leakage.plate_chamber_gap_width=0.03",
+    "leakage.plate_chamber_gap_length=0.008",
+    "lines.exhaust_volume=5e-5",
+    "lines.muffler_conductance=1.2e-7",
+    "lines.supply_volume=1e-4",
+    "lines.supply_line_conductance=4e-8",
+    "lines.regulator_droop=1e7",
+    "heat.model='annand'",
+    "heat.wall='lumped'",
+    "heat.wall_heat_capacity=5",
+    "heat.wall_conductance=0.5",
+    "heat.wall_initial_temperature=320",
+]
+
+
+LEAKS_ONLY = [item for item in EVERY_LOSS if item.startswith("leakage.")]
+
+
+@pytest.mark.parametrize(
+    ("preset", "losses", "t_end", "refine"),
+    [
+        ("shop-air", EVERY_LOSS, 0.15, True),
+        ("pneumobil", EVERY_LOSS, 0.04, False),
+        ("shop-air", LEAKS_ONLY, 0.15, False),
+    ],
+)
+def test_balances_close_with_every_loss_on(
+    preset: str, losses: list[str], t_end: float, refine: bool
+) -> None:
+    """shop-air on a constant supply; pneumobil on its tank (the tank feeds the regulator);
+    leakage without lines (the gaps end at the ambient and start at the supply)."""
+    cfg = rotcyl.preset(preset, losses)
+    coarse = simulate_pneumatic(cfg, t_end=t_end, last_revolution_samples=0)
+    runs = [coarse]
+    if refine:
+        runs.append(
+            simulate_pneumatic(cfg, t_end=t_end, rtol=1e-10, atol=1e-12, last_revolution_samples=0)
+        )
+    assert not coarse.solver["stalled"]
+    assert coarse["mass_leak"][-1] > 0.0 and coarse["mass_to_ambient"][-1] > 0.0
+    for run in runs:
+        res = {**balance_residuals(run), **system_balance_residuals(run)}
+        # mass: the counters are sums of the very flows the balances use, so only round-off
+        assert res["mass_balance_residual"] < 1e-12
+        assert res["system_mass_residual"] < 1e-12
+        # energy: the first law holds to the solver's accuracy (rtol 1e-7: ~1e-6)
+        assert res["air_energy_residual"] < 1e-5
+        assert res["system_energy_residual"] < 1e-5
+    if refine:  # and it is the solver's: a tighter tolerance shrinks it
+        coarse_res, fine_res = system_balance_residuals(coarse), system_balance_residuals(runs[1])
+        assert fine_res["system_energy_residual"] < 0.1 * coarse_res["system_energy_residual"]
+
+
+def test_leakage_lowers_the_efficiency_and_raises_the_air_use() -> None:
+    omega = 120.0
+    leaks = LEAKS_ONLY
+    plain = steady_cycle(rotcyl.preset("shop-air"), omega, tol=1e-3, samples_per_cycle=90)
+    lossy = steady_cycle(rotcyl.preset("shop-air", leaks), omega, tol=1e-3, samples_per_cycle=90)
+    mp, ml = plain.metrics, lossy.metrics
+    assert ml.air_mass > mp.air_mass
+    assert ml.indicated_work < mp.indicated_work
+    assert ml.isothermal_efficiency < mp.isothermal_efficiency
+    # the air drawn counts what bypasses the chambers (plate leak supply -> exhaust)
+    r = lossy.result
+    drawn = r["mass_from_supply"][-1] - r["mass_from_supply"][0]
+    assert ml.air_mass == pytest.approx(drawn, rel=1e-3)
