@@ -34,6 +34,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.modes_study import ModesStudy
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.paper import PaperCase
+    from rotcyl.studies.pv_compare import PVComparison
     from rotcyl.studies.starting import StartingTorque
     from rotcyl.studies.tank.run import TankRun
 
@@ -471,3 +472,54 @@ def paper(with_multibody: bool = True, *, progress: bool = False) -> PaperCase:
 
     with progress_bar("paper", _PERCENT, "%", progress) as bar:
         return _paper(with_multibody, progress=bar)
+
+
+def pv_compare(
+    config: EngineConfig,
+    measured_csv: str | Path,
+    *,
+    speed: float | None = None,
+    chamber: int = 1,
+) -> PVComparison:
+    """A measured indicator record (angle or volume, pressure) against the simulated p-V loop.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` (and any ``[leakage]``, ``[lines]``, ``[heat]``).
+    measured_csv : str or Path
+        The record of one chamber over one cycle: a header row naming an angle (with
+        its unit, ``deg`` or ``rad``) or a volume column and a pressure column, units in
+        the header or a units row (:mod:`rotcyl.studies.indicator_file`).
+    speed : float, optional
+        Block speed of the measurement [rad/s]: simulated at that prescribed speed on
+        the config's supply. Default: a free run of the config and its last revolution.
+    chamber : {1, 2}
+        The chamber of the record.
+
+    Raises
+    ------
+    ConfigError
+        Without ``[pneumatics]``, a bad argument, or a file that cannot be read (one line).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, rotcyl
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "indicator.csv"
+    >>> rows = ["angle [deg],pressure [bar]"]
+    >>> rows += [f"{a},{6.0 if a < 120 else 1.01325}" for a in range(0, 360, 5)]
+    >>> _ = path.write_text("\\n".join(rows))
+    >>> cmp = rotcyl.pv_compare(rotcyl.preset("shop-air"), path, speed=100.0)
+    >>> cmp.measured.rows, cmp.source, round(cmp.speed, 1)
+    (72, 'steady_cycle', 100.0)
+    >>> 0.0 < cmp.work_simulated < cmp.work_measured  # the ideal square loop does more
+    True
+    >>> sorted(cmp.summary)[:3]
+    ['ambient_pressure', 'chamber', 'indicated_work_measured']
+    >>> folder.cleanup()
+    """
+    from rotcyl.studies.pv_compare import pv_compare as _pv
+
+    _require_drive(config, "pv_compare()")
+    return _pv(config, measured_csv, speed=speed, chamber=chamber)

@@ -268,6 +268,17 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "floquet_multiplier_abs": _c("-", "fraction", "modulus of the Floquet multiplier"),
             "floquet_multiplier_phase_rad": _c("rad", _ANGLE, "phase of the Floquet multiplier"),
         },
+        "pv_measured.csv": {
+            "angle_rad": _c("rad", _ANGLE, "measured angle from the chamber's TDC (empty: none)"),
+            "volume_m3": _c("m^3", "volume", "chamber volume, measured or from the angle"),
+            "p_measured_pa": _c("Pa", "pressure", "measured absolute chamber pressure"),
+            "p_simulated_pa": _c("Pa", "pressure", "simulated pressure at the measured angle"),
+        },
+        "pv_simulated.csv": {
+            "angle_rad": _c("rad", _ANGLE, "angle from the chamber's TDC over the revolution"),
+            "volume_m3": _c("m^3", "volume", "simulated chamber volume"),
+            "pressure_pa": _c("Pa", "pressure", "simulated absolute chamber pressure"),
+        },
         "campbell.csv": {
             "speed_rad_s": _c("rad/s", _SPEED, "block speed"),
             "speed_rpm": _RPM,

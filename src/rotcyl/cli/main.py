@@ -208,6 +208,15 @@ def _cmd_starting_torque(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_pv_compare(args: argparse.Namespace) -> int:
+    config = _load(args)
+    with _output(args, config, [args.config, args.measured]) as tmp:
+        result = api.pv_compare(config, args.measured, speed=args.speed, chamber=args.chamber)
+        result.write_into(tmp)
+    print(result.message)
+    return 0
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     config = _load(args)
     with _output(args, config, [args.config]) as tmp:
@@ -482,6 +491,32 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(func=_cmd_starting_torque)
 
+    p = sub.add_parser(
+        "pv-compare",
+        help="a measured indicator record against the simulated p-V loop: CSV, summary.json, figure",
+    )
+    _add_run_arguments(p, "TOML configuration file with [pneumatics]")
+    p.add_argument(
+        "--measured",
+        required=True,
+        metavar="FILE.csv",
+        help="measured (angle or volume, pressure) of one chamber over one cycle, units in the header",
+    )
+    p.add_argument(
+        "--speed",
+        type=_bounded_float("--speed", 1e-6, 1e5),
+        default=None,
+        help="block speed of the measurement [rad/s] (default: a free run of the config)",
+    )
+    p.add_argument(
+        "--chamber",
+        type=int,
+        choices=(1, 2),
+        default=1,
+        help="the chamber of the record (default 1)",
+    )
+    p.set_defaults(func=_cmd_pv_compare)
+
     p = sub.add_parser("presets", help="list the shipped presets")
     p.set_defaults(func=_cmd_presets)
 
@@ -497,6 +532,7 @@ FLAGS: dict[str, tuple[str, ...]] = {
     "flywheel": ("cs", "speed"),
     "tank": ("method",),
     "starting-torque": ("pressure", "points", "closed"),
+    "pv-compare": ("speed", "chamber"),
     "modes": ("speeds",),
 }
 
