@@ -174,7 +174,7 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     ConfigError
         One line naming the file and what is wrong with it.
     """
-    where = f"measured file {quote(str(path))}"
+    where = f"measured file {quote(Path(path).name)}"
     try:
         text = Path(path).read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
