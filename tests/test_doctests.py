@@ -37,6 +37,7 @@ API_FUNCTIONS = (
     "tank_run",
     "starting_torque",
     "paper",
+    "pv_compare",
 )
 
 

@@ -190,6 +190,11 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     extra: dict[str, Any] = {"stalled": outcome.stalled, "cycle": cycle}
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
+    if "mass_from_supply" in result.columns:  # the air path's balances (rotcyl.coupled.path_columns)
+        from rotcyl.coupled.cycle import balance_residuals
+        from rotcyl.coupled.path_columns import system_balance_residuals
+
+        extra["air_balance"] = {**balance_residuals(result), **system_balance_residuals(result)}
     return Run(result, summary(result, extra), outcome)
 
 

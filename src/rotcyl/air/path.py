@@ -78,16 +78,12 @@ class PathRates:
     ----------
     mass_in, enthalpy_in, heat_in : ndarray
         Net mass [kg/s], enthalpy [W] and wall heat [W] into each chamber.
-    valve_supply, valve_exhaust : ndarray
-        The valve flows into each chamber and out of it [kg/s].
-    leak_out : float
-        Net leak flow out of both chambers [kg/s].
+    valve_supply, valve_exhaust, leak_out : ndarray, ndarray, float
+        Valve flows into and out of each chamber, net leak out of both [kg/s].
     source_mass, source_enthalpy : float
         Mass [kg/s] and enthalpy [W] drawn from the supply (node 5).
-    extra : ndarray
-        Time derivatives of the extra states.
-    diag : dict
-        Columns of the path (flows, line pressures, wall temperatures, h).
+    extra, diag : ndarray, dict
+        Rates of the extra states; the path's columns (flows, line pressures, walls, h).
     """
 
     mass_in: FloatArray

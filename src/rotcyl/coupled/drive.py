@@ -36,9 +36,9 @@ from numpy.typing import ArrayLike
 from rotcyl.air import chamber, flow, valve
 from rotcyl.air.config import check_tank
 from rotcyl.air.gas import make_gas
-from rotcyl.air.lines import volume_temperature_rate
 from rotcyl.air.path import AirPath
 from rotcyl.arrays import FloatArray
+from rotcyl.coupled.path_drive import path_rates
 from rotcyl.parameters import EngineConfig
 
 
@@ -277,7 +277,8 @@ class AirDrive:
 
         f_supply, f_exhaust = valve.open_fractions(phi, pn)
         if self.path is not None:
-            return self._path_rates(
+            return path_rates(
+                self,
                 y,
                 dy,
                 layout,
@@ -337,85 +338,4 @@ class AirDrive:
             "p_supply": p_s,
             "T_supply": t_s,
             **tank_diag,
-        }
-
-    def _path_rates(
-        self,
-        y: FloatArray,
-        dy: FloatArray,
-        layout: AirLayout,
-        mass: FloatArray,
-        volume: FloatArray,
-        volume_rate: FloatArray,
-        state: Any,
-        temp: FloatArray,
-        supply: tuple[float, float, float],
-        f_supply: FloatArray,
-        f_exhaust: FloatArray,
-        omega: float | None,
-        strict: bool,
-        tank_diag: dict[str, float],
-    ) -> dict[str, Any]:
-        """:meth:`rates` through the air path (leakage, lines, heat: :mod:`rotcyl.air.path`)."""
-        path, pn = self.path, self.pn
-        assert path is not None
-        if omega is None:
-            if path.heat.model == "annand":
-                raise ValueError(
-                    "the air drive needs the block speed for Annand's heat correlation"
-                )
-            omega = 0.0
-        k = self.extra_offset(layout)
-        conductance = np.concatenate(
-            [pn.supply_conductance * f_supply, pn.exhaust_conductance * f_exhaust]
-        )
-        res = path.rates(
-            y[k:],
-            mass,
-            volume,
-            state,
-            temp,
-            supply,
-            conductance,
-            self.critical_ratios,
-            self.flow_coefficients,
-            float(omega),
-            1e-12 * self.m_ref,
-            strict,
-        )
-        d_temp = volume_temperature_rate(
-            mass, volume, volume_rate, state, res.mass_in, res.enthalpy_in, res.heat_in
-        )
-        dy[layout.mass], dy[layout.temp] = res.mass_in, d_temp
-        dy[layout.m_supply], dy[layout.m_exhaust] = res.valve_supply, res.valve_exhaust
-        dy[layout.enthalpy], dy[layout.heat] = res.enthalpy_in, res.heat_in
-        dy[layout.work] = (state.p - self.p_amb) * volume_rate
-        dy[k:] = res.extra
-        if self.tank is not None:
-            m_t, t_t = tank_diag["m_tank"], tank_diag["T_tank"]
-            tank_state = self.gas.state(m_t / self.tank.volume, t_t, strict)
-            q_tank = self.tank.heat_conductance * (pn.ambient_temperature - t_t)
-            dm = -res.source_mass
-            drho = dm / self.tank.volume
-            dy[layout.m_tank] = dm
-            dy[layout.t_tank] = (
-                -res.source_enthalpy
-                + q_tank
-                - dm * float(tank_state.u)
-                - m_t * float(tank_state.dudrho) * drho
-            ) / (m_t * float(tank_state.cv))
-        return {
-            "p": state.p,
-            "T": temp,
-            "m": mass,
-            "u": state.u,
-            "V": volume,
-            "f_supply": f_supply,
-            "f_exhaust": f_exhaust,
-            "mdot_supply": res.valve_supply,
-            "mdot_exhaust": res.valve_exhaust,
-            "p_supply": supply[0],
-            "T_supply": supply[1],
-            **tank_diag,
-            **res.diag,
         }
