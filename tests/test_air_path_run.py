@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 import rotcyl
@@ -86,3 +87,20 @@ def test_leakage_lowers_the_efficiency_and_raises_the_air_use() -> None:
     r = lossy.result
     drawn = r["mass_from_supply"][-1] - r["mass_from_supply"][0]
     assert ml.air_mass == pytest.approx(drawn, rel=1e-3)
+
+
+def test_path_without_losses_reproduces_the_plain_drive() -> None:
+    """[heat] at its defaults enters the network code with today's physics: two
+    implementations of the same drive (the plain right-hand side and the air path's
+    network) agree to the solver tolerance."""
+    plain = simulate_pneumatic(rotcyl.preset("shop-air"), t_end=0.1, rtol=1e-10, atol=1e-12)
+    cfg = rotcyl.preset("shop-air", ["heat.model='constant'"])
+    assert cfg.heat is not None
+    path = simulate_pneumatic(cfg, t_end=0.1, rtol=1e-10, atol=1e-12)
+    assert "mass_from_supply" in path.columns and "mass_from_supply" not in plain.columns
+    for name in ("p1", "p2", "T1", "m1", "omega_block", "work_indicated1", "mass_supply"):
+        scale = float(np.max(np.abs(plain[name])))
+        assert np.max(np.abs(path[name] - plain[name])) < 1e-6 * scale, name
+    # with no leaks and no lines, the boundary counters are the valve flows
+    np.testing.assert_allclose(path["mass_from_supply"], path["mass_supply"], rtol=1e-12)
+    np.testing.assert_allclose(path["mass_to_ambient"], path["mass_exhaust"], rtol=1e-12)
