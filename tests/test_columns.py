@@ -19,6 +19,10 @@ COMMANDS = {
         "simulate", "shop-air", "--set", "simulation.t_end=0.002",
         "--set", "simulation.model=elastic", "--set", "stiffness.rod=1e7",
     ],
+    "simulate-air-path": [
+        "simulate", "docs/examples/shop-air-losses.toml", "--set", "simulation.t_end=0.02",
+        "--set", "heat.wall='lumped'", "--set", "heat.wall_heat_capacity=5",
+    ],
     "starting-torque": ["starting-torque", "shop-air", "--points", "16"],
     "modes": ["modes", "steel", "--speeds", "0:100:3"],
     "map": ["map", "shop-air", "--speeds", "60:60:1", "--pressures", "6e5:6e5:1", "--workers", "1"],
