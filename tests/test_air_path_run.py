@@ -104,3 +104,14 @@ def test_path_without_losses_reproduces_the_plain_drive() -> None:
     # with no leaks and no lines, the boundary counters are the valve flows
     np.testing.assert_allclose(path["mass_from_supply"], path["mass_supply"], rtol=1e-12)
     np.testing.assert_allclose(path["mass_to_ambient"], path["mass_exhaust"], rtol=1e-12)
+
+
+def test_elastic_engine_runs_the_air_path() -> None:
+    """The same path on the elastic mechanism (its block speed drives Annand's h)."""
+    cfg = rotcyl.preset("shop-air", [*EVERY_LOSS, "simulation.model=elastic", "stiffness.rod=1e7"])
+    run_ = simulate_pneumatic(cfg, t_end=0.01, last_revolution_samples=0)
+    assert run_.model == "elastic-pneumatic"
+    res = {**balance_residuals(run_), **system_balance_residuals(run_)}
+    assert res["system_mass_residual"] < 1e-12 and res["system_energy_residual"] < 1e-5
+    assert res["air_energy_residual"] < 1e-5
+    assert np.all(run_["heat_coefficient1"][run_["omega_block"] > 1.0] > 0.0)
