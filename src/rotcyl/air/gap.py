@@ -159,5 +159,10 @@ class GapSet:
         """
         lam = self.laminar(p_from, t_from, p_to, t_to)
         ent = self.entrance(p_from, t_from, p_to, t_to)
+        return self.blend(lam, ent)
+
+    @staticmethod
+    def blend(lam: FloatArray, ent: FloatArray) -> FloatArray:
+        """ṁ_lam ṁ_ent / sqrt(ṁ_lam² + ṁ_ent²) with the sign of the flow [kg/s]."""
         den = np.hypot(lam, ent)
         return np.divide(lam * np.abs(ent), den, out=np.zeros_like(den), where=den > 0.0)

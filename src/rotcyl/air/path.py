@@ -41,6 +41,10 @@ Extra states after the drive's own block (:mod:`rotcyl.coupled.drive`), in this 
     m_e, T_e    exhaust line       (with [lines] exhaust_volume)
     m_s, T_s    supply line        (with [lines] supply_volume)
     T_w1, T_w2  walls              (with [heat] wall = "lumped")
+
+Longer than 400 lines: by a few; the node table, the element lists built from it at
+construction and the right-hand side that assembles them share these node indices and
+the extra-state layout, defined once here.
 """
 
 from __future__ import annotations
@@ -161,7 +165,30 @@ class AirPath:
             if elements and leakage is not None
             else None
         )
-        self.muffler_coefficients = flow.laminar_coefficients(np.array([ln.muffler_critical_ratio]))
+        # the ISO 6358 elements besides the valve ports: muffler, gap entrances
+        self.valve_from = np.array([self.inlet_node, self.inlet_node, CH1, CH2])
+        self.valve_to = np.array([CH1, CH2, self.exhaust_node, self.exhaust_node])
+        static = (
+            [(EXH, AMB, ln.muffler_conductance, ln.muffler_critical_ratio)]
+            if ln.has_exhaust
+            else []
+        )
+        if self.gaps is not None:
+            static += [
+                (int(f), int(t), float(c), float(b))
+                for f, t, c, b in zip(
+                    self.gap_from,
+                    self.gap_to,
+                    self.gaps.conductance,
+                    self.gaps.critical_ratio,
+                    strict=True,
+                )
+            ]
+        self.static_from = np.array([e[0] for e in static], dtype=int)
+        self.static_to = np.array([e[1] for e in static], dtype=int)
+        self.static_conductance = np.array([e[2] for e in static], dtype=float)
+        self.static_ratio = np.array([e[3] for e in static], dtype=float)
+        self.static_coefficients = flow.laminar_coefficients(self.static_ratio)
         self.line_coefficients = flow.laminar_coefficients(ln.supply_line_critical_ratio)
         # extra state indices, relative to the start of the extra block
         k = len(COUNTERS)
@@ -278,43 +305,41 @@ class AirPath:
         if self.supply_index is not None:
             m_l, t_l, st_l = self._line(z, self.supply_index, ln.supply_volume, m_floor, strict)
             pres[INLET], tmp[INLET], ent[INLET] = float(st_l.p), t_l, float(st_l.h)
-        # elements: valve ports first (as the drive without a path), then the rest
-        inlet, exhaust = self.inlet_node, self.exhaust_node
-        frm = [inlet, inlet, CH1, CH2]
-        to = [CH1, CH2, exhaust, exhaust]
-        mdot_valve = flow.mass_flow(
-            pres[frm],
-            tmp[frm],
-            pres[to],
-            tmp[to],
-            conductance,
-            critical_ratios,
-            coefficients=coefficients,
+        # every ISO 6358 element in one call: valve ports (as the drive without a path),
+        # the muffler, the gap entrances (rotcyl.air.gap)
+        i_iso_from = np.concatenate([self.valve_from, self.static_from])
+        i_iso_to = np.concatenate([self.valve_to, self.static_to])
+        iso = flow.mass_flow(
+            pres[i_iso_from],
+            tmp[i_iso_from],
+            pres[i_iso_to],
+            tmp[i_iso_to],
+            np.concatenate([conductance, self.static_conductance]),
+            np.concatenate([critical_ratios, self.static_ratio]),
+            coefficients=tuple(
+                np.concatenate([np.broadcast_to(c, (4,)), s])
+                for c, s in zip(coefficients, self.static_coefficients, strict=True)
+            ),
         )
+        mdot_valve = iso[:4]
         flows = [mdot_valve]
-        frm_all, to_all = list(frm), list(to)
+        frm_all, to_all = [self.valve_from], [self.valve_to]
+        k_iso = 4
+        if self.exhaust_index is not None:
+            flows.append(iso[4:5])
+            frm_all.append(np.array([EXH]))
+            to_all.append(np.array([AMB]))
+            diag["mdot_muffler"] = float(iso[4])
+            k_iso = 5
         if self.gaps is not None:
             f, t = self.gap_from, self.gap_to
-            mdot_gap = self.gaps.mass_flow(pres[f], tmp[f], pres[t], tmp[t])
+            lam = self.gaps.laminar(pres[f], tmp[f], pres[t], tmp[t])
+            mdot_gap = self.gaps.blend(lam, iso[k_iso:])
             flows.append(mdot_gap)
-            frm_all += list(f)
-            to_all += list(t)
+            frm_all.append(f)
+            to_all.append(t)
             for name, value in zip(self.gap_names, mdot_gap, strict=True):
                 diag[f"mdot_leak_{name}"] = float(value)
-        if self.exhaust_index is not None:
-            mdot_m = flow.mass_flow(
-                pres[EXH],
-                tmp[EXH],
-                p_amb,
-                t_amb,
-                ln.muffler_conductance,
-                ln.muffler_critical_ratio,
-                coefficients=self.muffler_coefficients,
-            )
-            flows.append(np.atleast_1d(mdot_m))
-            frm_all.append(EXH)
-            to_all.append(AMB)
-            diag["mdot_muffler"] = float(np.asarray(mdot_m).reshape(-1)[0])
         if self.supply_index is not None:
             mdot_r, p_r = lines.regulator_flow(
                 p_set,
@@ -326,11 +351,11 @@ class AirPath:
                 self.line_coefficients,
             )
             flows.append(np.array([mdot_r]))
-            frm_all.append(SRC)
-            to_all.append(INLET)
+            frm_all.append(np.array([SRC]))
+            to_all.append(np.array([INLET]))
             diag["mdot_regulator"], diag["p_regulator"] = mdot_r, p_r
         mdot = np.concatenate(flows)
-        i_from, i_to = np.array(frm_all), np.array(to_all)
+        i_from, i_to = np.concatenate(frm_all), np.concatenate(to_all)
         h_elem = np.where(mdot > 0.0, ent[i_from], ent[i_to])
         energy = mdot * h_elem
         net_m = np.bincount(i_to, mdot, 6) - np.bincount(i_from, mdot, 6)
