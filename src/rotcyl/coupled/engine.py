@@ -163,6 +163,13 @@ class CoupledEngine:
             places.append(
                 ("tank", d["m_tank"] / self.tank.volume, float(d["T_tank"]), float(d["p_tank"]))
             )
+        for line, p_key in (("exhaust", "p_exhaust"), ("supply", "p_valve_inlet")):
+            if f"m_{line}_line" in d:  # the air path's line volumes (rotcyl.air.path)
+                volume = getattr(self.drive.path.lines, f"{line}_volume")
+                rho = float(d[f"m_{line}_line"]) / volume
+                places.append(
+                    (f"the {line} line", rho, float(d[f"T_{line}_line"]), float(d[p_key]))
+                )
         for where, rho, temp, p in places:
             reason = self.gas.outside_gas(rho, temp)
             if reason:
