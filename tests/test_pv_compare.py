@@ -42,6 +42,9 @@ def table(header: str, first, second, sep: str = ",", units: str | None = None) 
         ("theta_rad pressure_Pa", None, " ", math.pi / 180.0, 1e5, 0.0),
         ("crank angle,pressure", "[deg],[bar(g)]", ",", 1.0, 1.0, -P_A / 1e5),
         ("ca,p", "deg,barg", ",", 1.0, 1.0, -P_A / 1e5),
+        ("crank angle [°CA],p [bar abs]", None, ",", 1.0, 1.0, 0.0),
+        ("theta [degrees],p [bara]", None, ",", 1.0, 1.0, 0.0),
+        ("phi (rad)\tp (psia)", None, "\t", math.pi / 180.0, 1e5 / 6894.757293168, 0.0),
     ],
 )
 def test_reader_takes_every_stated_form(
@@ -54,6 +57,15 @@ def test_reader_takes_every_stated_form(
     assert rec.volume is None and rec.rows == ANGLES.size
     np.testing.assert_allclose(rec.angle, np.radians(ANGLES), rtol=1e-12)
     np.testing.assert_allclose(rec.pressure, BAR * 1e5, rtol=1e-12)
+
+
+def test_reader_decimal_comma_with_semicolons(tmp_path):
+    rows = ["angle [deg];pressure [bar]"] + [
+        f"{a:.1f};{p:.6f}".replace(".", ",") for a, p in zip(ANGLES, BAR, strict=True)
+    ]
+    rec = read_indicator(write(tmp_path, "\n".join(rows)), P_A)
+    np.testing.assert_allclose(rec.angle, np.radians(ANGLES), rtol=1e-12)
+    np.testing.assert_allclose(rec.pressure, BAR * 1e5, rtol=1e-6)
 
 
 @pytest.mark.parametrize(

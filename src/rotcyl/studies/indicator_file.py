@@ -2,16 +2,17 @@
 
 The reader is tolerant in form and strict in meaning:
 
-* Lines starting with ``#`` and blank lines are skipped; the delimiter is a comma,
-  semicolon, tab or spaces (the first that splits the header).
+* Lines starting with ``#`` and blank lines are skipped; the delimiter is the header's:
+  a comma, semicolon, tab or spaces; with a semicolon or tab a decimal comma is read too.
 * The first row names the columns. A column's unit is stated either in the name
   (``angle [deg]``, ``angle (rad)``, ``p/bar``, ``pressure_kPa``) or in a units row right
   below the header (a row that is not all numbers).
 * Recognised columns: an angle (``angle``, ``phi``, ``theta``, ``crank``, ``ca``) in
   ``deg`` or ``rad``; a volume (``volume``, ``v``) in ``m^3``, ``cm^3``/``cc``/``ml``,
   ``l``/``dm^3`` or ``mm^3``; a pressure (``pressure``, ``p``) in ``Pa``, ``kPa``, ``MPa``,
-  ``bar``, ``psi``, absolute, or gauge when the unit says so (``barg``, ``bar(g)``,
-  ``kPa gauge``, ``psig``), to which the ambient pressure is added.
+  ``bar``, ``psi``, absolute (also ``bara``, ``bar abs``, ``psia``), or gauge when the
+  unit says so (``barg``, ``bar(g)``, ``kPa gauge``, ``psig``), to which the ambient
+  pressure is added. Angles may also be ``°``, ``°CA``, ``degrees``, ``radians``.
 * An angle column must state its unit (degrees or radians are not guessed). The file
   needs a pressure column and an angle or volume column, and at least 8 rows of finite
   numbers; absolute pressures must be positive, volumes positive.
@@ -41,6 +42,8 @@ _ANGLE_UNITS = {
     "degree": math.pi / 180.0,
     "degrees": math.pi / 180.0,
     "°": math.pi / 180.0,
+    "°ca": math.pi / 180.0,
+    "degca": math.pi / 180.0,
     "rad": 1.0,
     "radian": 1.0,
     "radians": 1.0,
@@ -60,6 +63,7 @@ _VOLUME_UNITS = {
 }
 _PRESSURE_UNITS = {"pa": 1.0, "kpa": 1e3, "mpa": 1e6, "bar": 1e5, "psi": 6894.757293168}
 _GAUGE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(g\)|g|\s+gauge|_gauge|gauge)$")
+_ABSOLUTE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(a\)|a|\s+abs|_abs|abs)$")
 #: Rows a record needs at least.
 MIN_ROWS = 8
 
@@ -91,11 +95,19 @@ class IndicatorRecord:
         return int(self.pressure.size)
 
 
-def _split(line: str) -> list[str]:
+def _delimiter(header: str) -> str | None:
+    """The header's delimiter: comma, semicolon or tab; None for spaces."""
     for sep in (",", ";", "\t"):
-        if sep in line:
-            return [cell.strip() for cell in line.split(sep)]
-    return line.split()
+        if sep in header:
+            return sep
+    return None
+
+
+def _split(line: str, sep: str | None) -> list[str]:
+    cells = line.split(sep) if sep is not None else line.split()
+    if sep in (";", "\t"):  # a decimal comma goes with these delimiters
+        cells = [c.replace(",", ".") for c in cells]
+    return [c.strip() for c in cells]
 
 
 def _number(cell: str) -> float | None:
@@ -129,16 +141,23 @@ def _bare_unit(cell: str) -> str:
     return match[1].strip() if match else text
 
 
+def _pressure_unit(unit: str) -> tuple[str, bool] | None:
+    """``(unit, gauge)`` of a pressure unit (``"barg"`` -> ("bar", True)); None if not one."""
+    if unit in _PRESSURE_UNITS:
+        return unit, False
+    for pattern, gauge in ((_GAUGE, True), (_ABSOLUTE, False)):
+        match = pattern.match(unit)
+        if match and match["unit"] in _PRESSURE_UNITS:
+            return match["unit"], gauge
+    return None
+
+
 def _unit_kind(unit: str) -> str:
     if unit in _ANGLE_UNITS:
         return "angle"
     if unit in _VOLUME_UNITS:
         return "volume"
-    if (
-        unit in _PRESSURE_UNITS
-        or _GAUGE.match(unit)
-        and _GAUGE.match(unit)["unit"] in _PRESSURE_UNITS
-    ):
+    if _pressure_unit(unit) is not None:
         return "pressure"
     return ""
 
@@ -182,7 +201,8 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
         raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    header = _split(lines[0])
+    sep = _delimiter(lines[0])
+    header = _split(lines[0], sep)
     if all(_number(c) is not None for c in header):
         raise ConfigError(
             f"{where} has no header row: allowed is a first row naming the columns, e.g. "
@@ -191,8 +211,8 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     names, units = zip(*(_name_and_unit(h) for h in header), strict=True)
     units = list(units)
     body = lines[1:]
-    if body and not all(_number(c) is not None for c in _split(body[0])):
-        row = [_bare_unit(c) for c in _split(body[0])]
+    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
+        row = [_bare_unit(c) for c in _split(body[0], sep)]
         if len(row) != len(header):
             raise ConfigError(
                 f"{where}: the units row has {len(row)} cells, the header {len(header)}"
@@ -216,7 +236,7 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
         )
     data = []
     for k, line in enumerate(body):
-        cells = _split(line)
+        cells = _split(line, sep)
         if len(cells) != len(header):
             raise ConfigError(
                 f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(header)}"
@@ -236,9 +256,8 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
         out[kind] = table[:, i] * _factor(where, kind, header[j], unit)
     pressure = out.pop("pressure")
     assert pressure is not None
-    p_unit = units[columns["pressure"]].strip()
-    gauge = _GAUGE.match(p_unit)
-    if p_unit not in _PRESSURE_UNITS and gauge and gauge["unit"] in _PRESSURE_UNITS:
+    p_unit = _pressure_unit(units[columns["pressure"]].strip())
+    if p_unit is not None and p_unit[1]:  # gauge
         pressure = pressure + ambient_pressure
     if not np.all(pressure > 0.0):
         raise ConfigError(f"{where}: an absolute pressure is <= 0: allowed are pressures > 0 Pa")
@@ -263,10 +282,8 @@ def _factor(where: str, kind: str, header: str, unit: str) -> float:
             f"header ('{kind} [unit]') or in a units row below it"
         )
     key = unit
-    if kind == "pressure":
-        gauge = _GAUGE.match(unit)
-        if unit not in table and gauge:
-            key = gauge["unit"]
+    if kind == "pressure" and _pressure_unit(unit) is not None:
+        key = _pressure_unit(unit)[0]
     if key not in table:
         raise ConfigError(
             f"{where}: column {quote(header)} has the unit {quote(unit)}: allowed is {allowed}"
