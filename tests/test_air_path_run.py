@@ -60,6 +60,11 @@ def test_balances_close_with_every_loss_on(
             simulate_pneumatic(cfg, t_end=t_end, rtol=1e-10, atol=1e-12, last_revolution_samples=0)
         )
     assert not coarse.solver["stalled"]
+    if "p_regulator" in coarse.columns:  # the regulator's characteristic, sample by sample
+        p_set = coarse["p_supply"]
+        expected = p_set - cfg.lines.regulator_droop * coarse["mdot_regulator"]
+        np.testing.assert_allclose(coarse["p_regulator"], expected, rtol=1e-12)
+        assert np.all(coarse["mdot_regulator"] >= 0.0)  # non-relieving
     assert coarse["mass_leak"][-1] > 0.0 and coarse["mass_to_ambient"][-1] > 0.0
     for run in runs:
         res = {**balance_residuals(run), **system_balance_residuals(run)}
