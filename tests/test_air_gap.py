@@ -136,3 +136,65 @@ def test_leaking_closed_chamber_empties_as_the_isothermal_closed_form() -> None:
     # error budget: the gap's entrance blend ½ (ṁ_lam/ṁ_ent)² <= 1e-4 here, the wall's
     # finite h ~ 1e-5, the solver 1e-9
     assert np.max(np.abs(p1 - exact) / (exact - p_a)) < 3e-4
+
+
+def test_piston_gap_carries_the_couette_drag_of_the_moving_skirt() -> None:
+    """At equal pressures only the drag flows: ṁ = ρ w h U / 2, U = (dV/dt)/A, out while V grows."""
+    from rotcyl.air import flow
+    from rotcyl.air.chamber import ChamberGeometry
+    from rotcyl.air.gas import IdealGas
+    from rotcyl.air.path import AirPath
+
+    cfg = rotcyl.preset(
+        "shop-air",
+        [
+            "leakage.piston_gap_height=2e-5",
+            "leakage.piston_gap_width=0.1",
+            "leakage.piston_gap_length=0.005",
+        ],
+    )
+    pn, gas = cfg.pneumatics, IdealGas()
+    geo = ChamberGeometry(cfg.geometry.bore, cfg.geometry.crank_radius, pn.dead_volume)
+    path = AirPath(pn, cfg.leakage, None, None, geo, gas)
+    p, t = pn.ambient_pressure, pn.ambient_temperature  # as the piston backs
+    volume = np.array([3e-5, 3e-5])
+    mass = p * volume / (R * t)
+    temp = np.array([t, t])
+    b = np.full(4, 0.3)
+    supply = (pn.supply_pressure, pn.supply_temperature, gas.cp * pn.supply_temperature)
+    rate = np.array([2.0e-3, -2.0e-3])  # [m^3/s]: chamber 1 grows, chamber 2 shrinks
+    res = path.rates(
+        path.initial(pn.supply_pressure, pn.supply_temperature),
+        mass,
+        volume,
+        gas.state(mass / volume, temp),
+        temp,
+        supply,
+        np.zeros(4),
+        b,
+        flow.laminar_coefficients(b),
+        0.0,
+        1e-15,
+        True,
+        volume_rate=rate,
+    )
+    speed = rate / (math.pi * cfg.geometry.bore**2 / 4.0)
+    exact = p / (R * t) * 0.1 * 2e-5 * speed / 2.0
+    assert res.diag["mdot_leak_piston1"] == pytest.approx(exact[0], rel=1e-12)
+    assert res.diag["mdot_leak_piston2"] == pytest.approx(exact[1], rel=1e-12)
+    assert res.diag["mdot_leak_piston1"] > 0.0 > res.diag["mdot_leak_piston2"]
+    at_rest = path.rates(
+        path.initial(pn.supply_pressure, pn.supply_temperature),
+        mass,
+        volume,
+        gas.state(mass / volume, temp),
+        temp,
+        supply,
+        np.zeros(4),
+        b,
+        flow.laminar_coefficients(b),
+        0.0,
+        1e-15,
+        True,
+    )
+    assert at_rest.diag["mdot_leak_piston1"] == 0.0

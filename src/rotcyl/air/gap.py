@@ -25,9 +25,16 @@ one dominates::
 exact in both limits (relative error ½ (ṁ_lam/ṁ_ent)^2 in the laminar one and
 ½ (ṁ_ent/ṁ_lam)^2 in the orifice one), continuous and smooth in every dimension and
 pressure, and linear in Δp near Δp = 0 (both parts are: ISO 6358's laminar region, and
-p_u^2 - p_d^2 ≈ 2 p Δp), so an ODE driven by it stays Lipschitz. The walls are taken at
-rest (no Couette drag of the moving piston) and the flow carries the upstream enthalpy
-(adiabatic throttling). The viscosity follows Sutherland's law for air.
+p_u^2 - p_d^2 ≈ 2 p Δp), so an ODE driven by it stays Lipschitz. The flow carries the
+upstream enthalpy (adiabatic throttling). The viscosity follows Sutherland's law for air.
+
+Moving wall. In a piston's gap one wall (the piston skirt) slides at the piston speed U
+along the flow direction; the gas between drags along with the mean velocity U/2, the
+Couette flow of the plane gap, added to the pressure-driven part::
+
+    ṁ_C = ρ̄ w h U / 2,    ρ̄ = (ρ_from + ρ_to) / 2
+
+(U > 0 from "from" towards "to"). It vanishes at rest and reverses with the stroke.
 """
 
 from __future__ import annotations
@@ -160,6 +167,21 @@ class GapSet:
         lam = self.laminar(p_from, t_from, p_to, t_to)
         ent = self.entrance(p_from, t_from, p_to, t_to)
         return self.blend(lam, ent)
+
+    def couette(
+        self,
+        p_from: ArrayLike,
+        t_from: ArrayLike,
+        p_to: ArrayLike,
+        t_to: ArrayLike,
+        speed: ArrayLike,
+    ) -> FloatArray:
+        """The drag flow ṁ_C = ρ̄ w h U / 2 of a wall sliding at ``speed`` U [m/s] (from -> to) [kg/s]."""
+        rho = 0.5 * (
+            np.asarray(p_from, float) / (R_AIR * np.asarray(t_from, float))
+            + np.asarray(p_to, float) / (R_AIR * np.asarray(t_to, float))
+        )
+        return 0.5 * rho * self.width * self.height * np.asarray(speed, dtype=float)
 
     @staticmethod
     def blend(lam: FloatArray, ent: FloatArray) -> FloatArray:

@@ -15,7 +15,7 @@ Elements, each a signed mass flow ṁ from one node to another::
 
     valve supply i      3 -> i     ISO 6358, C_s f_s(φ)          (rotcyl.air.valve)
     valve exhaust i     i -> 2     ISO 6358, C_e f_e(φ)
-    leak piston i       i -> 4     gap                           (rotcyl.air.gap)
+    leak piston i       i -> 4     gap, with the skirt's drag    (rotcyl.air.gap)
     leak chambers       0 -> 1     gap
     leak plate supply   3 -> 2     gap
     leak plate i        i -> 2     gap
@@ -42,7 +42,7 @@ Extra states after the drive's own block (:mod:`rotcyl.coupled.drive`), in this 
     m_s, T_s    supply line        (with [lines] supply_volume)
     T_w1, T_w2  walls              (with [heat] wall = "lumped")
 
-Longer than 400 lines: by a few; the node table, the element lists built from it at
+Longer than 400 lines: by some 40; the node table, the element lists built from it at
 construction and the right-hand side that assembles them share these node indices and
 the extra-state layout, defined once here.
 """
@@ -151,6 +151,10 @@ class AirPath:
         self.exhaust_node = EXH if ln.has_exhaust else AMB
         self.inlet_node = INLET if ln.has_supply else SRC
         nodes = {EXH: self.exhaust_node, INLET: self.inlet_node}
+        #: chamber (0, 1) whose piston skirt is the moving wall of each gap, -1 for none
+        self.gap_piston = np.array(
+            [{"piston1": 0, "piston2": 1}.get(e[0], -1) for e in elements], dtype=int
+        )
         self.gap_names = [e[0] for e in elements]
         self.gap_from = np.array([nodes.get(e[1], e[1]) for e in elements], dtype=int)
         self.gap_to = np.array([nodes.get(e[2], e[2]) for e in elements], dtype=int)
@@ -265,6 +269,7 @@ class AirPath:
         omega: float,
         m_floor: float,
         strict: bool,
+        volume_rate: FloatArray | None = None,
     ) -> PathRates:
         """Flows, heat and extra-state rates at one state.
 
@@ -287,6 +292,9 @@ class AirPath:
             Smallest mass of a volume [kg] (guards solver trial iterates).
         strict : bool
             As :meth:`rotcyl.air.gas.CoolPropAir.state`.
+        volume_rate : ndarray, optional
+            dV_i/dt [m^3/s]: the piston speeds dV_i/dt / A of the Couette drag in the
+            piston gaps (:mod:`rotcyl.air.gap`); None for pistons at rest.
 
         Returns
         -------
@@ -335,6 +343,13 @@ class AirPath:
             f, t = self.gap_from, self.gap_to
             lam = self.gaps.laminar(pres[f], tmp[f], pres[t], tmp[t])
             mdot_gap = self.gaps.blend(lam, iso[k_iso:])
+            moving = self.gap_piston >= 0
+            if volume_rate is not None and np.any(moving):
+                # the skirt moves away from the head (towards the back) while V_i grows
+                speed = np.where(
+                    moving, volume_rate[self.gap_piston] / self.geometry.piston_area, 0.0
+                )
+                mdot_gap = mdot_gap + self.gaps.couette(pres[f], tmp[f], pres[t], tmp[t], speed)
             flows.append(mdot_gap)
             frm_all.append(f)
             to_all.append(t)

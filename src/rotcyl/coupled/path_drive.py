@@ -65,6 +65,7 @@ def path_rates(
         float(omega),
         1e-12 * drive.m_ref,
         strict,
+        volume_rate=volume_rate,
     )
     d_temp = volume_temperature_rate(
         mass, volume, volume_rate, state, res.mass_in, res.enthalpy_in, res.heat_in
