@@ -47,6 +47,7 @@ API_FUNCTIONS = (
     "slider_crank",
     "balance",
     "losses",
+    "pv_compare",
 )
 
 

@@ -43,6 +43,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.opmap import OperatingMap
     from rotcyl.studies.optimize import Optimum
     from rotcyl.studies.paper import PaperCase
+    from rotcyl.studies.pv_compare import PVComparison
     from rotcyl.studies.sensitivity import Sensitivity
     from rotcyl.studies.slider_crank import SliderCrankComparison
     from rotcyl.studies.starting import StartingTorque
@@ -213,6 +214,11 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     extra["shaking"] = _shaking(result)
     if config.tank is not None:
         extra["depleted"] = outcome.depleted
+    if "mass_from_supply" in result.columns:  # the air path's balances (rotcyl.coupled.path_columns)
+        from rotcyl.coupled.cycle import balance_residuals
+        from rotcyl.coupled.path_columns import system_balance_residuals
+
+        extra["air_balance"] = {**balance_residuals(result), **system_balance_residuals(result)}
     return Run(result, summary(result, extra), outcome)
 
 
@@ -1133,3 +1139,54 @@ def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:
     from rotcyl.studies.losses import losses as _losses
 
     return _losses(config, points=points)
+
+
+def pv_compare(
+    config: EngineConfig,
+    measured_csv: str | Path,
+    *,
+    speed: float | None = None,
+    chamber: int = 1,
+) -> PVComparison:
+    """A measured indicator record (angle or volume, pressure) against the simulated p-V loop.
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[pneumatics]`` (and any ``[leakage]``, ``[lines]``, ``[heat]``).
+    measured_csv : str or Path
+        The record of one chamber over one cycle: a header row naming an angle (with
+        its unit, ``deg`` or ``rad``) or a volume column and a pressure column, units in
+        the header or a units row (:mod:`rotcyl.studies.indicator_file`).
+    speed : float, optional
+        Block speed of the measurement [rad/s]: simulated at that prescribed speed on
+        the config's supply. Default: a free run of the config and its last revolution.
+    chamber : {1, 2}
+        The chamber of the record.
+
+    Raises
+    ------
+    ConfigError
+        Without ``[pneumatics]``, a bad argument, or a file that cannot be read (one line).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, rotcyl
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = pathlib.Path(folder.name) / "indicator.csv"
+    >>> rows = ["angle [deg],pressure [bar]"]
+    >>> rows += [f"{a},{6.0 if a < 120 else 1.01325}" for a in range(0, 360, 5)]
+    >>> _ = path.write_text("\\n".join(rows))
+    >>> cmp = rotcyl.pv_compare(rotcyl.preset("shop-air"), path, speed=100.0)
+    >>> cmp.measured.rows, cmp.source, round(cmp.speed, 1)
+    (72, 'steady_cycle', 100.0)
+    >>> 0.0 < cmp.work_simulated < cmp.work_measured  # the ideal square loop does more
+    True
+    >>> sorted(cmp.summary)[:3]
+    ['ambient_pressure', 'chamber', 'indicated_work_measured']
+    >>> folder.cleanup()
+    """
+    from rotcyl.studies.pv_compare import pv_compare as _pv
+
+    _require_drive(config, "pv_compare()")
+    return _pv(config, measured_csv, speed=speed, chamber=chamber)

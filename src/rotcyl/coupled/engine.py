@@ -166,6 +166,13 @@ class CoupledEngine:
             places.append(
                 ("tank", d["m_tank"] / self.tank.volume, float(d["T_tank"]), float(d["p_tank"]))
             )
+        for line, p_key in (("exhaust", "p_exhaust"), ("supply", "p_valve_inlet")):
+            if f"m_{line}_line" in d:  # the air path's line volumes (rotcyl.air.path)
+                volume = getattr(self.drive.path.lines, f"{line}_volume")
+                rho = float(d[f"m_{line}_line"]) / volume
+                places.append(
+                    (f"the {line} line", rho, float(d[f"T_{line}_line"]), float(d[p_key]))
+                )
         for where, rho, temp, p in places:
             reason = self.gas.outside_gas(rho, temp)
             if reason:
@@ -399,6 +406,7 @@ class PneumaticEngine(CoupledEngine):
     def dynamic_indices(self, mode: Mode) -> list[int]:
         """φ, ω (not when held), the chambers' m and T, and the tank's."""
         air = [2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
+        air += self.drive.extra_dynamic(self.layout)  # line volumes and walls, if any
         return air if mode == "held" else [PHI, OMEGA, *air]
 
     def evaluate(
@@ -427,7 +435,9 @@ class PneumaticEngine(CoupledEngine):
         omega = 0.0 if mode == "held" else float(y[OMEGA])
         volume, dvolume = self.geometry.volumes(phi)
         dy = np.zeros_like(y)
-        diag = self.drive.rates(y, dy, self.layout, phi, volume, dvolume * omega, strict)
+        diag = self.drive.rates(
+            y, dy, self.layout, phi, volume, dvolume * omega, strict, omega=omega
+        )
         q_pneu = float(chamber.pneumatic_torque(diag["p"], dvolume, self.p_amb))
 
         j, dj, v_pot, dv, c, q_mech = self.rigid.terms_at(phi)
