@@ -5,6 +5,10 @@ every output folder and the figures' axis labels. Angles are in radians, everyth
 Frames and signs are those of ``docs/conventions.md``: forces are "BY the named neighbour
 ON the named body", in the ground frame (x, z) unless they are guide loads, which are in
 the block frame (u, w).
+
+Longer than 400 lines: it is one lookup table (``unit_of``, the manifests' column
+documents and the report pages all read it), most of it one line per column; split by
+model or file, a column written by several models would need its entry in several places.
 """
 
 from __future__ import annotations

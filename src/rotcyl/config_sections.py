@@ -80,11 +80,9 @@ class Mass(_Section):
     aux_stone_mass: float = Field(ge=0.0)
     aux_stone_inertia: float = Field(ge=0.0)
     crank_inertia: float = Field(ge=0.0)
-    #: [kg m] static moment of the crank (with any counterweight) about E, positive
-    #: toward pin A; 0: the crank's centre of mass is on E.
+    #: [kg m] static moments, with any counterweight: the crank's about E toward pin A, the
+    #: block's about O along +u (toward cylinder 1); 0: the centre of mass on E, on O.
     crank_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
-    #: [kg m] static moment of the block (with any counterweight) about O, along +u
-    #: (toward cylinder 1); 0: the block's centre of mass is on O.
     block_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
