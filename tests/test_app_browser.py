@@ -151,6 +151,13 @@ class Page:
 
     def figure_data(self, graph: str) -> list[list[float]]:
         """The y data of every trace the graph ``#graph`` draws (read from Plotly's DOM node)."""
+        # on a loaded machine Plotly may still be drawing after the callbacks settled
+        self.page.wait_for_function(
+            "id => { const g = document.getElementById(id);"
+            " const p = g && g.querySelector('.js-plotly-plot'); return p && p.data; }",
+            arg=graph,
+            timeout=ANSWER,
+        )
         return self.page.evaluate(
             "id => document.getElementById(id).querySelector('.js-plotly-plot').data"
             ".map(t => Array.from(t.y || []))",
