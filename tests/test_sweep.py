@@ -210,3 +210,14 @@ def test_bad_scheduler_is_refused() -> None:
             metrics=METRICS[:1],
             scheduler="nowhere",
         )
+
+
+def test_a_refused_design_is_a_failed_row_on_the_batch_path_too() -> None:
+    """A value out of range fails its row with the config's line, as on the pool path."""
+    cfg = rotcyl.preset("paper", ["simulation.t_end=0.2"])
+    sw = rotcyl.sweep(cfg, {"mass.piston_mass": (-1.0, 1.0, 3)}, metrics=METRICS[:1])
+    assert sw.execution == "batch"
+    assert sw.status == ("failed", "ok", "ok")
+    assert sw.reason[0].startswith("mass.piston_mass = -1.0 is out of range")
+    single = rotcyl.simulate(cfg.with_values({"mass.piston_mass": 1.0}))
+    assert sw.values[2, 0] == pytest.approx(single.summary["signals"]["omega_block"]["max"], rel=1e-9)

@@ -196,9 +196,32 @@ def batch_chunk(
     metrics: tuple[str, ...],
     indices: Sequence[int],
 ) -> list[tuple[int, list[float], str, str]]:
-    """Rows of designs ``values[j]`` (design numbers ``indices``) by the batched kernel."""
-    batch = simulate_batch(config, {k: values[:, j] for j, k in enumerate(keys)}, chunk=CHUNK)
-    return [(i, metric_values(batch.result(j), metrics), "ok", "") for j, i in enumerate(indices)]
+    """Rows of designs ``values[j]`` (design numbers ``indices``) by the batched kernel.
+
+    A design its config refuses (a value out of range, no inertia left) is a failed row
+    with the config's one-line reason, as on the pool path; the others run together.
+    """
+    try:  # the common case: every design valid, validated by the kernel's fast path
+        batch = simulate_batch(config, {k: values[:, m] for m, k in enumerate(keys)}, chunk=CHUNK)
+    except ConfigError:
+        pass  # find the refused designs one by one (below)
+    else:
+        return [(i, metric_values(batch.result(j), metrics), "ok", "") for j, i in enumerate(indices)]
+    rows: dict[int, tuple[int, list[float], str, str]] = {}
+    good: list[int] = []
+    for j, i in enumerate(indices):
+        try:
+            config.with_values({k: float(values[j, m]) for m, k in enumerate(keys)})
+        except ConfigError as exc:
+            rows[j] = (i, [math.nan] * len(metrics), "failed", str(exc).splitlines()[0])
+        else:
+            good.append(j)
+    if good:
+        sub = values[good]
+        batch = simulate_batch(config, {k: sub[:, m] for m, k in enumerate(keys)}, chunk=CHUNK)
+        for b, j in enumerate(good):
+            rows[j] = (indices[j], metric_values(batch.result(b), metrics), "ok", "")
+    return [rows[j] for j in range(len(indices))]
 
 
 def design_chunk(
