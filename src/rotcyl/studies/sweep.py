@@ -15,8 +15,9 @@ that does not name a number is refused with the paths that do.
 
 Journal (:mod:`rotcyl.studies.sweep_journal`). With ``journal``, every finished design's
 row is appended to that CSV file as it finishes; ``resume=True`` reads it back and runs
-only the designs it lacks; the final table is the same as an uninterrupted sweep's. A design that
-fails gets status ``failed`` and its one-line reason; the sweep goes on.
+only the designs it lacks; the final table is the same as an uninterrupted sweep's. A
+design that fails (its config refused, its run failed) gets status ``failed`` and its
+one-line reason; the sweep goes on. On the batch path a solver failure stops the sweep.
 """
 
 from __future__ import annotations
@@ -26,7 +27,6 @@ import multiprocessing
 import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -39,9 +39,6 @@ from rotcyl.studies.design_space import DesignSpace
 from rotcyl.studies.sweep_journal import Journal, fingerprint, read_journal, row_text
 from rotcyl.studies.sweep_metrics import metric_values
 from rotcyl.studies.sweep_result import TAIL, Sweep
-
-if TYPE_CHECKING:  # pragma: no cover
-    pass
 
 RunFn = Callable[[EngineConfig], Run]
 
