@@ -46,6 +46,17 @@ RunFn = Callable[[EngineConfig], Run]
 # --------------------------------------------------------------------------- running
 
 
+def _check_key_names(config: EngineConfig, keys: Iterable[str]) -> None:
+    """An unknown key is a user error before any design runs (a bad value is a failed row)."""
+    from rotcyl.config_checks import SECTIONS
+
+    for key in keys:
+        section, _, name = key.partition(".")
+        if section not in SECTIONS or name not in SECTIONS[section].model_fields:
+            config.with_values({key: 0.0})  # raises the loader's line, the closest key named
+            raise ConfigError(f"unknown key {key}")  # pragma: no cover - with_values raised
+
+
 def batchable(config: EngineConfig, keys: Iterable[str]) -> bool:
     """True when the batched rigid kernel can run every design of these keys."""
     return (
@@ -110,6 +121,7 @@ def run_sweep(
         raise ConfigError("pareto is invalid: allowed are two of the sweep's metrics (-M: minimised)")
     if not (isinstance(workers, int) and workers >= 1):
         raise ConfigError(f"workers = {workers!r} is invalid: allowed is an integer >= 1")
+    _check_key_names(config, space.keys)
     n, m = len(space), len(metrics)
     print_ = fingerprint(config, space, metrics)
     done: dict[int, tuple[list[float], str, str]] = {}
