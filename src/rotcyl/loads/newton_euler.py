@@ -49,7 +49,8 @@ from rotcyl import kinematics
 from rotcyl.arrays import FloatArray
 from rotcyl.parameters import EngineConfig
 
-#: The reaction columns, in the multibody model's order (``rotcyl.mbs.outputs``).
+#: The reaction columns, in the multibody model's order (``rotcyl.mbs.outputs`` writes
+#: the same names from its constraint multipliers).
 REACTION_COLUMNS: tuple[str, ...] = (
     "force_O_x",
     "force_O_z",

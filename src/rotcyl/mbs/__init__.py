@@ -20,9 +20,9 @@ Data flow::
     EngineConfig -> build_mbs -> MbsModel (Exudyn system) -> simulate_mbs -> SimulationResult
 """
 
+from rotcyl.loads.newton_euler import REACTION_COLUMNS  # the names the reduced models share
 from rotcyl.mbs.analysis import ConstraintAnalysis, constraint_analysis
 from rotcyl.mbs.build import MbsModel, build_mbs
-from rotcyl.mbs.outputs import REACTION_COLUMNS
 from rotcyl.mbs.solve import MbsSolverError, default_step, simulate_mbs
 
 __all__ = [

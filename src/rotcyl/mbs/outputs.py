@@ -44,23 +44,6 @@ import numpy as np
 from rotcyl.mbs.build import MbsModel
 from rotcyl.mbs.counterweight import counterweight
 
-REACTION_COLUMNS: tuple[str, ...] = (
-    "force_O_x",
-    "force_O_z",
-    "force_E_x",
-    "force_E_z",
-    "force_pinA_x",
-    "force_pinA_z",
-    "force_pinB_x",
-    "force_pinB_z",
-    "guide_piston_normal",
-    "guide_piston_moment",
-    "guide_stone_normal",
-    "guide_stone_moment",
-    "torque_out1_shaft",
-    "torque_out2_shaft",
-)
-
 
 def slide_rate(model: MbsModel, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Stroke coordinate of pin A in the block and its rate seen from the block.
@@ -206,7 +189,7 @@ def shaking(
     q, v : ndarray
         ODE2 coordinates and velocities, shape (n, n_ode2).
     rx : dict of str to ndarray
-        The :data:`REACTION_COLUMNS` of the same states.
+        The :data:`rotcyl.loads.REACTION_COLUMNS` of the same states.
 
     Returns
     -------
@@ -260,7 +243,7 @@ def reactions(model: MbsModel, q: np.ndarray, lam: np.ndarray) -> dict[str, np.n
     Returns
     -------
     dict of str to ndarray
-        The :data:`REACTION_COLUMNS` [N, N m].
+        The :data:`rotcyl.loads.REACTION_COLUMNS` [N, N m].
     """
     ae, n = model.ae, model.ode2
     phi = q[:, n["block"][2]]

@@ -110,8 +110,7 @@ def simulate_with_friction(
         The rigid run's columns, the reactions with the friction loads in them, each
         couple's ``power_loss_<couple>`` [W] (their integrals are in ``energy_dissipated``).
     """
-    from rotcyl.rigid.shaking import shaking_columns
-    from rotcyl.rigid.simulate import SolverError, integrate, mechanism_columns, require_finite
+    from rotcyl.rigid.simulate import SolverError, integrate, require_finite, rigid_columns
 
     sim = config.simulation
     model = FrictionRigid(config, rigid)
@@ -142,17 +141,9 @@ def simulate_with_friction(
     phi, omega, e_diss, w_ext = y
     st = model.state(phi, omega)
     alpha = np.zeros_like(phi) if stuck else st.alpha
-    terms = rigid.terms(phi)
-    columns = mechanism_columns(config, t_eval, phi, omega, alpha)
-    columns.update(
-        energy_kinetic=0.5 * terms.J * omega**2,
-        energy_potential=terms.V,
-        energy_dissipated=e_diss,
-        work_external=w_ext,
-        reduced_inertia=terms.J,
+    columns = rigid_columns(
+        config, rigid, t_eval, phi, omega, e_diss, w_ext, alpha=alpha, reactions=st.reactions
     )
-    columns.update(shaking_columns(config, phi, omega, alpha))  # from dH/dt: friction in it
-    columns.update(st.reactions)
     for couple in COUPLES:
         columns[f"power_loss_{couple}"] = np.zeros_like(phi) if stuck else st.losses[couple]
     require_finite(columns, "rigid")

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -272,6 +272,8 @@ def rigid_columns(
     omega: FloatArray,
     e_diss: FloatArray,
     w_ext: FloatArray,
+    alpha: FloatArray | None = None,
+    reactions: Mapping[str, FloatArray] | None = None,
 ) -> dict[str, FloatArray]:
     """The columns of a rigid run from its integrated states.
 
@@ -287,6 +289,12 @@ def rigid_columns(
         Block angle [rad] and speed [rad/s] at ``t``.
     e_diss, w_ext : ndarray
         Dissipated energy and external work integrated alongside [J].
+    alpha : ndarray, optional
+        Block acceleration [rad/s^2]; default that of the frictionless equation of motion
+        (a run with friction passes its own, :mod:`rotcyl.rigid.friction_run`).
+    reactions : mapping, optional
+        The reaction columns [N, N m]; default those of :func:`rotcyl.loads.reaction_columns`
+        (a run with friction passes the ones with its friction loads in them).
 
     Raises
     ------
@@ -295,7 +303,8 @@ def rigid_columns(
     """
     with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported just below
         terms = rigid.terms(phi)
-        alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
+        if alpha is None:
+            alpha = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
         columns = mechanism_columns(config, t, phi, omega, alpha)
         columns.update(
             energy_kinetic=0.5 * terms.J * omega**2,
@@ -304,8 +313,10 @@ def rigid_columns(
             work_external=w_ext,
             reduced_inertia=terms.J,
         )
-        columns.update(shaking_columns(config, phi, omega, alpha))
-        columns.update(reaction_columns(config, phi, omega, alpha))
+        columns.update(shaking_columns(config, phi, omega, alpha))  # from dH/dt: any torque in it
+        columns.update(
+            reaction_columns(config, phi, omega, alpha) if reactions is None else reactions
+        )
     require_finite(columns, "rigid")
     return columns
 
