@@ -39,6 +39,20 @@ CASES = {
 }
 
 
+def _coldest(diag: dict) -> tuple[float, float]:
+    """The lowest temperature [K] and pressure [Pa] of the air anywhere (aux[2], aux[3])."""
+    pairs = [("T", "p")]
+    if "p_tank" in diag:
+        pairs += [("T_tank", "p_tank"), ("T_supply", "p_supply")]
+    if "T_exhaust_line" in diag:
+        pairs.append(("T_exhaust_line", "p_exhaust"))
+    if "T_supply_line" in diag:
+        pairs.append(("T_supply_line", "p_valve_inlet"))
+    temps = np.concatenate([np.atleast_1d(diag[t]) for t, _ in pairs])
+    pressures = np.concatenate([np.atleast_1d(diag[p]) for _, p in pairs])
+    return float(temps.min()), float(pressures.min())
+
+
 def _engine(case: str) -> PneumaticEngine:
     name, overrides = CASES[case]
     return PneumaticEngine(rotcyl.preset(name, [*overrides, "simulation.kernel='compiled'"]))
@@ -128,7 +142,7 @@ def test_compiled_rhs_equals_numpy_evaluate(case: str) -> None:
             dy, diag = eng.evaluate(z * eng.scale, mode)
             ref.append(dy / eng.scale)
             got.append(air.rhs(z, code))
-            aux_ref.append([diag["net_torque_at_rest"], diag.get("p_tank", 0.0)])
+            aux_ref.append([diag["net_torque_at_rest"], diag.get("p_tank", 0.0), *_coldest(diag)])
             aux_got.append(air.aux(z, code))
         ref, got = np.array(ref), np.array(got)
         assert np.all(np.isfinite(ref))
@@ -229,7 +243,6 @@ def test_free_start_compiled_equals_numpy() -> None:
     ("preset", "overrides", "names"),
     [
         ("tribo-bronze", [], "[friction]"),
-        ("pneumobil", [], "pneumatics.gas"),
         ("shop-air", ["pneumatics.active_chambers=1"], "pneumatics.active_chambers"),
         ("shop-air", ["pneumatics.exhaust_pressure=1.5e5"], "pneumatics.exhaust_pressure"),
     ],

@@ -52,36 +52,36 @@ def rig(phi, p, u):
 
 
 @numba.njit(cache=True)
-def rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi):
+def rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     """dz/dt of the scaled state z."""
     r = rig(z[0] * scale[0], p, u)
-    return _scaled_rhs(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi)
+    return _scaled_rhs(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
 @numba.njit(cache=True)
-def aux(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi):
+def aux(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     """Net torque at rest [N m] and tank pressure [Pa] at the scaled state z."""
     r = rig(z[0] * scale[0], p, u)
-    return _aux_at(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi)
+    return _aux_at(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
 @numba.njit(cache=True)
-def jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi):
+def jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     """Forward-difference Jacobian over the dynamic columns (the numpy path's steps)."""
     step = 1.5e-8 * max(abs(z[0]), 1e-6)
     r = rig(z[0] * scale[0], p, u)
     r_phi = rig((z[0] + step) * scale[0], p, u)
-    return _scaled_jac(z, scale, mode, r, r_phi, dynamic, fp, ip, elem, enodes, gapf, gapi)
+    return _scaled_jac(z, scale, mode, r, r_phi, dynamic, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
 @numba.njit(cache=True)
-def diagnostics(ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi):
+def diagnostics(ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     """The diagnostics table at many unscaled states ys, shape (samples, n_states)."""
     n = ys.shape[0]
     rigs = np.empty((n, 6))
     for k in range(n):
         rigs[k] = rig(ys[k, 0], p, u)
-    return _diagnostics_table(ys, mode, rigs, fp, ip, elem, enodes, gapf, gapi)
+    return _diagnostics_table(ys, mode, rigs, fp, ip, elem, enodes, gapf, gapi, gp)
 '''
 
 

@@ -2,10 +2,11 @@
 
 :func:`choose_kernel` reads ``simulation.kernel`` ("auto", "compiled", "numpy") and says
 which right-hand side a run of the rigid pneumatic engine uses: the numba kernel of
-:mod:`rotcyl.coupled.compiled_air` (the ideal gas without friction) or the numpy
-reference (:meth:`rotcyl.coupled.engine.PneumaticEngine.evaluate`). Friction from the
-loads (``[friction]``) and CoolProp air (``pneumatics.gas = "coolprop"``) have no compiled
-path: "compiled" refuses them, "auto" runs numpy.
+:mod:`rotcyl.coupled.compiled_air` (the ideal gas, or CoolProp's real-gas equation for
+air evaluated in numba by :mod:`rotcyl.air.helmholtz`) or the numpy reference
+(:meth:`rotcyl.coupled.engine.PneumaticEngine.evaluate`). Friction from the loads
+(``[friction]``), a vented chamber and an imposed exhaust pressure have no compiled path:
+"compiled" refuses them, "auto" runs numpy.
 
 :func:`pack` turns an engine's drive (valves, flows, tank, air path) into the arrays the
 kernel reads (their layout: the ``F_*``/``I_*`` indices of :mod:`rotcyl.coupled.compiled_air`),
@@ -22,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from rotcyl.air.gas import CoolPropAir
 from rotcyl.arrays import FloatArray
 from rotcyl.config_text import ConfigError
 from rotcyl.parameters import EngineConfig
@@ -32,8 +34,6 @@ MODES = {"free": 0, "held": 1, "prescribed": 2}
 def compiled_obstacle(config: EngineConfig) -> str:
     """Why the rigid pneumatic engine of ``config`` has no compiled path ("" when it has)."""
     pn = config.pneumatics
-    if pn is not None and pn.gas != "ideal":
-        return f'pneumatics.gas = "{pn.gas}" (CoolProp states stay on the numpy path)'
     if config.friction.any:
         return (
             "[friction] (the friction fixed point of rotcyl.loads.friction stays on the numpy path)"
@@ -74,14 +74,20 @@ class Packed:
     enodes: np.ndarray
     gapf: FloatArray
     gapi: np.ndarray
+    gp: FloatArray
 
     def args(self) -> tuple[Any, ...]:
-        """``(fp, ip, elem, enodes, gapf, gapi)``: the kernel's trailing arguments."""
-        return (self.fp, self.ip, self.elem, self.enodes, self.gapf, self.gapi)
+        """``(fp, ip, elem, enodes, gapf, gapi, gp)``: the kernel's trailing arguments."""
+        return (self.fp, self.ip, self.elem, self.enodes, self.gapf, self.gapi, self.gp)
 
 
 def pack(engine: Any) -> Packed:
-    """Pack a :class:`~rotcyl.coupled.engine.PneumaticEngine` (ideal gas) into flat arrays."""
+    """Pack a :class:`~rotcyl.coupled.engine.PneumaticEngine` into flat arrays.
+
+    The gas: ``fp``'s R, c_v, c_p for the ideal gas (``gp`` empty), or the coefficients of
+    CoolProp's Helmholtz equation for air in ``gp`` (:func:`rotcyl.air.helmholtz.coefficients`)
+    for ``pneumatics.gas = "coolprop"``.
+    """
     from rotcyl.coupled import compiled_air as ca
 
     d, pn, lay = engine.drive, engine.pn, engine.layout
@@ -89,7 +95,14 @@ def pack(engine: Any) -> Packed:
     gas = d.gas
     fp = np.zeros(ca.N_FP)
     ip = np.full(ca.N_IP, -1, dtype=np.int64)
-    fp[ca.F_R], fp[ca.F_CV], fp[ca.F_CP] = gas.gas_constant, gas.cv, gas.cp
+    if isinstance(gas, CoolPropAir):  # CoolProp's Helmholtz equation, evaluated in numba
+        from rotcyl.air.helmholtz import coefficients
+
+        gp = coefficients("Air")
+        fp[ca.F_R] = gas.gas_constant
+    else:
+        gp = np.zeros(0)
+        fp[ca.F_R], fp[ca.F_CV], fp[ca.F_CP] = gas.gas_constant, gas.cv, gas.cp
     fp[ca.F_K] = 2.0 * geo.crank_radius * geo.piston_area
     fp[ca.F_V0], fp[ca.F_AREA], fp[ca.F_BORE] = geo.dead_volume, geo.piston_area, geo.bore
     fp[ca.F_CRANK] = geo.crank_radius
@@ -111,7 +124,7 @@ def pack(engine: Any) -> Packed:
     ip[ca.I_PATH], ip[ca.I_NGAP], ip[ca.I_ANNAND], ip[ca.I_NEXTRA] = 0, 0, 0, 0
     gapf, gapi = np.zeros((3, 0)), np.zeros((1, 0), dtype=np.int64)
     if path is None:
-        return Packed(fp, ip, valve, np.zeros((2, 4), dtype=np.int64), gapf, gapi)
+        return Packed(fp, ip, valve, np.zeros((2, 4), dtype=np.int64), gapf, gapi, gp)
     ln, hp = path.lines, path.heat
     ip[ca.I_PATH], ip[ca.I_NEXTRA] = 1, path.n_extra
     for key, index in ((ca.I_EXH, path.exhaust_index), (ca.I_SUP, path.supply_index)):
@@ -142,7 +155,9 @@ def pack(engine: Any) -> Packed:
         ip[ca.I_NGAP] = path.gaps.height.size
         gapf = np.vstack([path.gaps.height, path.gaps.width, path.gaps.length])
         gapi = path.gap_piston.reshape(1, -1).astype(np.int64)
-    return Packed(fp, ip, np.ascontiguousarray(elem), np.ascontiguousarray(enodes), gapf, gapi)
+    return Packed(
+        fp, ip, np.ascontiguousarray(elem), np.ascontiguousarray(enodes), gapf, gapi, gp
+    )
 
 
 class CompiledAir:
@@ -151,7 +166,7 @@ class CompiledAir:
     Parameters
     ----------
     engine : PneumaticEngine
-        An ideal-gas engine without friction (:func:`choose_kernel` said "compiled").
+        An engine without friction (:func:`choose_kernel` said "compiled").
 
     Attributes
     ----------

@@ -33,9 +33,16 @@ import math
 import numba
 import numpy as np
 
+from rotcyl.air import helmholtz as _hz
 from rotcyl.air.flow import RHO_REF, T_REF
 from rotcyl.air.gap import K_REF, MU_REF, SUTHERLAND_K, SUTHERLAND_MU
 from rotcyl.air.gas import R_AIR
+
+#: sha256 of the text of :mod:`rotcyl.air.helmholtz` this file was last checked against.
+#: numba's cache sees only this file's changes, not those of the functions it calls: a
+#: test fails when helmholtz.py changes and this line does not, and editing this line
+#: recompiles the kernel.
+HELMHOLTZ_SHA256 = ""
 
 #: Modes of the shaft (``mode`` argument): free, held, prescribed.
 FREE, HELD, PRESCRIBED = 0, 1, 2
@@ -116,6 +123,36 @@ SUPPLY_LINE_DIAGNOSTICS = (
 
 _TWO_PI = 2.0 * math.pi
 _T_SUTH = 273.15
+
+
+@numba.njit(cache=True)
+def gas_state(
+    rho: float, t: float, fp: np.ndarray, gp: np.ndarray
+) -> tuple[float, float, float, float, float]:
+    """p [Pa], u, h [J/kg], c_v [J/(kg K)], (∂u/∂ρ)_T [J m^3/kg^2] at ρ [kg/m^3], T [K].
+
+    The ideal gas of ``fp`` when ``gp`` is empty (:class:`rotcyl.air.gas.IdealGas`),
+    else the Helmholtz equation packed in ``gp`` (:func:`rotcyl.air.helmholtz.state`,
+    CoolProp's equation for air).
+    """
+    if gp.size == 0:
+        cv = fp[F_CV]
+        return rho * fp[F_R] * t, cv * t, fp[F_CP] * t, cv, 0.0
+    return _hz.state(rho, t, gp)
+
+
+@numba.njit(cache=True)
+def gas_temperature_ph(p: float, h: float, t_guess: float, fp: np.ndarray, gp: np.ndarray) -> float:
+    """T [K] at p [Pa] and h [J/kg] (the regulator's isenthalpic outlet).
+
+    Ideal gas: h / c_p. Real gas: :func:`rotcyl.air.helmholtz.temperature_ph` from
+    ``t_guess`` [K]; where that flash fails (a wild trial iterate of the implicit solver),
+    ``t_guess``, as the numpy path's non-strict evaluation does.
+    """
+    if gp.size == 0:
+        return h / fp[F_CP]
+    t = _hz.temperature_ph(p, h, gp, t_guess)
+    return t if math.isfinite(t) else t_guess
 
 
 @numba.njit(cache=True)
@@ -217,12 +254,19 @@ def _sutherland(t: float, ref: float, const: float) -> float:
 
 @numba.njit(cache=True)
 def _line_rate(
-    m: float, volume: float, p: float, u: float, cv: float, dm: float, dh: float
+    m: float,
+    volume: float,
+    p: float,
+    u: float,
+    cv: float,
+    dudrho: float,
+    dm: float,
+    dh: float,
 ) -> float:
     """:func:`rotcyl.air.lines.volume_temperature_rate` of a rigid adiabatic volume [K/s]."""
     du_total = dh + 0.0 - p * 0.0
     drho = (dm - m / volume * 0.0) / volume
-    return (du_total - dm * u - m * 0.0 * drho) / (m * cv)
+    return (du_total - dm * u - m * dudrho * drho) / (m * cv)
 
 
 @numba.njit(cache=True)
@@ -236,6 +280,7 @@ def engine_rhs(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
     dy: np.ndarray,
     aux: np.ndarray,
     diag: np.ndarray,
@@ -253,14 +298,15 @@ def engine_rhs(
     fp, ip, elem, enodes, gapf, gapi : ndarray
         The packed config (:mod:`rotcyl.coupled.air_pack`).
     aux : ndarray
-        Out: net torque at rest [N m], tank pressure [Pa] (0 without a tank).
+        Out: net torque at rest [N m], tank pressure [Pa] (0 without a tank), the
+        lowest temperature [K] and pressure [Pa] of the air in any volume (chambers,
+        tank, behind the regulator, lines).
     diag : ndarray
         Out: the diagnostics of the numpy ``evaluate`` at ``y`` (SI), at the ``D_*``
         indices (:data:`DIAGNOSTICS`; ``D_LEAK + ip[I_NGAP]`` entries); entries of
         sections the config lacks are left as they were.
     """
     off = ip[I_OFFSET]
-    r_gas, cv, cp = fp[F_R], fp[F_CV], fp[F_CP]
     p_amb, t_amb = fp[F_PAMB], fp[F_TAMB]
     phi = y[0]
     omega = 0.0 if mode == HELD else y[1]
@@ -280,21 +326,22 @@ def engine_rhs(
     pres = np.empty(2)
     u_ch = np.empty(2)
     h_ch = np.empty(2)
+    cv_ch = np.empty(2)
+    dudrho_ch = np.empty(2)
     for i in range(2):
         mass[i] = max(y[off + i], m_floor)
         temp[i] = max(y[off + 2 + i], 1.0)
-        pres[i] = mass[i] / vol[i] * r_gas * temp[i]
-        u_ch[i] = cv * temp[i]
-        h_ch[i] = cp * temp[i]
+        pres[i], u_ch[i], h_ch[i], cv_ch[i], dudrho_ch[i] = gas_state(
+            mass[i] / vol[i], temp[i], fp, gp
+        )
     has_tank = ip[I_TANK] != 0
-    m_t = t_t = p_tank = 0.0
+    m_t = t_t = p_tank = u_t = cv_t = dudrho_t = 0.0
     if has_tank:
         m_t = max(y[off + 16], m_floor)
         t_t = max(y[off + 17], 1.0)
-        p_tank = m_t / fp[F_TANK_V] * r_gas * t_t
+        p_tank, u_t, h_s, cv_t, dudrho_t = gas_state(m_t / fp[F_TANK_V], t_t, fp, gp)
         p_s = min(fp[F_TANK_REG], p_tank)
-        h_s = cp * t_t
-        t_s = h_s / cp
+        t_s = gas_temperature_ph(p_s, h_s, t_t, fp, gp)
     else:
         p_s, h_s, t_s = fp[F_PS], fp[F_HS], fp[F_TS]
     ramp = fp[F_RAMP]
@@ -336,7 +383,9 @@ def engine_rhs(
             rho = mass[i] / vol[i]
             drho = (dm - rho * vrate[i]) / vol[i]
             dy[off + i] = dm
-            dy[off + 2 + i] = (du_total - dm * u_ch[i] - mass[i] * 0.0 * drho) / (mass[i] * cv)
+            dy[off + 2 + i] = (du_total - dm * u_ch[i] - mass[i] * dudrho_ch[i] * drho) / (
+                mass[i] * cv_ch[i]
+            )
             dy[off + 4 + i], dy[off + 6 + i] = mdot_s[i], mdot_e[i]
             dy[off + 8 + i], dy[off + 10 + i] = enthalpy, heat
         if has_tank:
@@ -354,11 +403,14 @@ def engine_rhs(
             enodes,
             gapf,
             gapi,
+            gp,
             mass,
             temp,
             pres,
             h_ch,
             u_ch,
+            cv_ch,
+            dudrho_ch,
             vol,
             vrate,
             cond,
@@ -377,7 +429,7 @@ def engine_rhs(
         dm = -src_m
         drho = dm / fp[F_TANK_V]
         dy[off + 16] = dm
-        dy[off + 17] = (-src_h + q_tank - dm * (cv * t_t) - m_t * 0.0 * drho) / (m_t * cv)
+        dy[off + 17] = (-src_h + q_tank - dm * u_t - m_t * dudrho_t * drho) / (m_t * cv_t)
     # the shaft (rotcyl.coupled.engine.PneumaticEngine.evaluate, without friction)
     q_pneu = (pres[0] - p_amb) * dvol[0] + (pres[1] - p_amb) * dvol[1]
     j, dj, dv, c, q_mech = rig[0], rig[1], rig[3], rig[4], rig[5]
@@ -393,6 +445,15 @@ def engine_rhs(
     dy[off + 15] = (q_mech + q_pneu + hold) * omega
     aux[0] = q_mech + q_pneu - dv
     aux[1] = p_tank
+    # the coldest and the lowest-pressure air anywhere (the gas-range check's prefilter)
+    t_min, p_min = min(temp[0], temp[1]), min(pres[0], pres[1])
+    if has_tank:
+        t_min, p_min = min(t_min, t_t, t_s), min(p_min, p_tank, p_s)
+    if ip[I_PATH] != 0 and ip[I_EXH] >= 0:
+        t_min, p_min = min(t_min, diag[D_TEL]), min(p_min, diag[D_PEXH])
+    if ip[I_PATH] != 0 and ip[I_SUP] >= 0:
+        t_min, p_min = min(t_min, diag[D_TSL]), min(p_min, diag[D_PIN])
+    aux[2], aux[3] = t_min, p_min
     for i in range(2):
         diag[D_P + i], diag[D_T + i], diag[D_M + i] = pres[i], temp[i], mass[i]
         diag[D_U + i], diag[D_V + i], diag[D_DV + i] = u_ch[i], vol[i], dvol[i]
@@ -402,7 +463,7 @@ def engine_rhs(
     diag[D_ALPHA] = dy[1] if mode == FREE else 0.0
     diag[D_J], diag[D_VPOT] = j, rig[2]
     if has_tank:
-        diag[D_PT], diag[D_TT], diag[D_MT], diag[D_UT] = p_tank, t_t, m_t, cv * t_t
+        diag[D_PT], diag[D_TT], diag[D_MT], diag[D_UT] = p_tank, t_t, m_t, u_t
 
 
 @numba.njit(cache=True)
@@ -415,11 +476,14 @@ def _path(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
     mass: np.ndarray,
     temp: np.ndarray,
     pres_ch: np.ndarray,
     h_ch: np.ndarray,
     u_ch: np.ndarray,
+    cv_ch: np.ndarray,
+    dudrho_ch: np.ndarray,
     vol: np.ndarray,
     vrate: np.ndarray,
     cond: np.ndarray,
@@ -437,7 +501,6 @@ def _path(
     """
     off = ip[I_OFFSET]
     k0 = off + (18 if ip[I_TANK] != 0 else 16)  # first extra state
-    r_gas, cv, cp = fp[F_R], fp[F_CV], fp[F_CP]
     p_amb, t_amb, h_amb = fp[F_PAMB], fp[F_TAMB], fp[F_HAMB]
     m_floor = fp[F_MFLOOR]
     pres = np.empty(6)
@@ -455,14 +518,17 @@ def _path(
     ent[0], ent[1], ent[2], ent[3], ent[4], ent[5] = h_ch[0], h_ch[1], h_amb, h_set, h_amb, h_set
     i_exh, i_sup, i_wall = ip[I_EXH], ip[I_SUP], ip[I_WALL]
     m_e = t_e = m_l = t_l = 0.0
+    u_e = cv_e = dudrho_e = u_l = cv_l = dudrho_l = 0.0
     if i_exh >= 0:
         m_e = max(y[k0 + i_exh], m_floor)
         t_e = max(y[k0 + i_exh + 1], 1.0)
-        pres[EXH], tmp[EXH], ent[EXH] = m_e / fp[F_VE] * r_gas * t_e, t_e, cp * t_e
+        pres[EXH], u_e, ent[EXH], cv_e, dudrho_e = gas_state(m_e / fp[F_VE], t_e, fp, gp)
+        tmp[EXH] = t_e
     if i_sup >= 0:
         m_l = max(y[k0 + i_sup], m_floor)
         t_l = max(y[k0 + i_sup + 1], 1.0)
-        pres[INLET], tmp[INLET], ent[INLET] = m_l / fp[F_VSL] * r_gas * t_l, t_l, cp * t_l
+        pres[INLET], u_l, ent[INLET], cv_l, dudrho_l = gas_state(m_l / fp[F_VSL], t_l, fp, gp)
+        tmp[INLET] = t_l
     n_iso = elem.shape[1]
     n_gap = ip[I_NGAP]
     n_el = n_iso + (1 if i_sup >= 0 else 0)
@@ -508,10 +574,10 @@ def _path(
         e = n_el - 1
         mdot[e], frm[e], to[e] = m_r, SRC, INLET
         diag[D_MREG], diag[D_PREG] = m_r, p_r
-        diag[D_MSL], diag[D_TSL], diag[D_USL] = m_l, t_l, cv * t_l
+        diag[D_MSL], diag[D_TSL], diag[D_USL] = m_l, t_l, u_l
     if i_exh >= 0:
         diag[D_MMUF] = mdot[4]
-        diag[D_MEL], diag[D_TEL], diag[D_UEL] = m_e, t_e, cv * t_e
+        diag[D_MEL], diag[D_TEL], diag[D_UEL] = m_e, t_e, u_e
     diag[D_PEXH], diag[D_PIN], diag[D_TIN] = pres[EXH], pres[INLET], tmp[INLET]
     to_m = np.zeros(6)
     from_m = np.zeros(6)
@@ -557,12 +623,12 @@ def _path(
     if i_exh >= 0:
         dy[k0 + i_exh] = net_m[EXH]
         dy[k0 + i_exh + 1] = _line_rate(
-            m_e, fp[F_VE], pres[EXH], cv * t_e, cv, net_m[EXH], net_h[EXH]
+            m_e, fp[F_VE], pres[EXH], u_e, cv_e, dudrho_e, net_m[EXH], net_h[EXH]
         )
     if i_sup >= 0:
         dy[k0 + i_sup] = net_m[INLET]
         dy[k0 + i_sup + 1] = _line_rate(
-            m_l, fp[F_VSL], pres[INLET], cv * t_l, cv, net_m[INLET], net_h[INLET]
+            m_l, fp[F_VSL], pres[INLET], u_l, cv_l, dudrho_l, net_m[INLET], net_h[INLET]
         )
     leak_out = -(net_m[CH1] + net_m[CH2] - (mdot[0] + mdot[1]) + (mdot[2] + mdot[3]))
     dy[k0] = leak_out
@@ -572,7 +638,9 @@ def _path(
         du_total = net_h[i] + q_gas[i] - pres[i] * vrate[i]
         drho = (net_m[i] - mass[i] / vol[i] * vrate[i]) / vol[i]
         dy[off + i] = net_m[i]
-        dy[off + 2 + i] = (du_total - net_m[i] * u_ch[i] - mass[i] * 0.0 * drho) / (mass[i] * cv)
+        dy[off + 2 + i] = (du_total - net_m[i] * u_ch[i] - mass[i] * dudrho_ch[i] * drho) / (
+            mass[i] * cv_ch[i]
+        )
         dy[off + 4 + i], dy[off + 6 + i] = mdot[i], mdot[2 + i]
         dy[off + 8 + i], dy[off + 10 + i] = net_h[i], q_gas[i]
     return -net_m[SRC], -net_h[SRC]
@@ -590,13 +658,14 @@ def scaled_rhs(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
 ) -> np.ndarray:
     """dz/dt of the scaled state z = y / scale (the solver's right-hand side)."""
     y = z * scale
     dy = np.empty(z.size)
-    aux = np.empty(2)
+    aux = np.empty(4)
     diag = np.empty(D_LEAK + ip[I_NGAP])
-    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, dy, aux, diag)
+    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
     return dy / scale
 
 
@@ -612,13 +681,14 @@ def aux_at(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
 ) -> np.ndarray:
     """Net torque at rest [N m] and tank pressure [Pa] at the scaled state z (events)."""
     y = z * scale
     dy = np.empty(z.size)
-    aux = np.empty(2)
+    aux = np.empty(4)
     diag = np.empty(D_LEAK + ip[I_NGAP])
-    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, dy, aux, diag)
+    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
     return aux
 
 
@@ -636,6 +706,7 @@ def scaled_jac(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
 ) -> np.ndarray:
     """Forward-difference Jacobian of :func:`scaled_rhs` over the ``dynamic`` columns.
 
@@ -643,14 +714,14 @@ def scaled_jac(
     terms at the stepped angle (used when column 0, φ, is dynamic).
     """
     n = z.size
-    f0 = scaled_rhs(z, scale, mode, rig, fp, ip, elem, enodes, gapf, gapi)
+    f0 = scaled_rhs(z, scale, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp)
     out = np.zeros((n, n))
     for j in dynamic:
         step = 1.5e-8 * max(abs(z[j]), 1e-6)
         zj = z.copy()
         zj[j] += step
         r = rig_phi if j == 0 else rig
-        fj = scaled_rhs(zj, scale, mode, r, fp, ip, elem, enodes, gapf, gapi)
+        fj = scaled_rhs(zj, scale, mode, r, fp, ip, elem, enodes, gapf, gapi, gp)
         for i in range(n):
             out[i, j] = (fj[i] - f0[i]) / step
     return out
@@ -667,6 +738,7 @@ def diagnostics_table(
     enodes: np.ndarray,
     gapf: np.ndarray,
     gapi: np.ndarray,
+    gp: np.ndarray,
 ) -> np.ndarray:
     """The diagnostics of :func:`engine_rhs` at many unscaled states, one row each.
 
@@ -676,7 +748,7 @@ def diagnostics_table(
     n = ys.shape[0]
     out = np.zeros((n, D_LEAK + ip[I_NGAP]))
     dy = np.empty(ys.shape[1])
-    aux = np.empty(2)
+    aux = np.empty(4)
     for k in range(n):
-        engine_rhs(ys[k], mode, rigs[k], fp, ip, elem, enodes, gapf, gapi, dy, aux, out[k])
+        engine_rhs(ys[k], mode, rigs[k], fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, out[k])
     return out

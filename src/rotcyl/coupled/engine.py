@@ -355,8 +355,19 @@ class CoupledEngine:
         """
         scale = self.scale
         if name == "gas_range":
+            # with the compiled kernel, air warmer than any condensing state of CoolProp's
+            # air and at p > 0 everywhere is a gas without asking CoolProp (the same value)
+            t_gas = float("inf")
+            if aux is not None:
+                from rotcyl.air.helmholtz import max_condensing_temperature
+
+                t_gas = max_condensing_temperature("Air")
 
             def ev(t: float, z: FloatArray) -> float:
+                if aux is not None:
+                    a = aux(z, mode)
+                    if a[2] > t_gas and a[3] > 0.0:
+                        return 1.0
                 return -1.0 if self.outside_gas(z * scale, mode)[0] else 1.0
 
             ev.direction = -1.0  # type: ignore[attr-defined]
@@ -455,7 +466,9 @@ class PneumaticEngine(CoupledEngine):
         """The compiled kernel's diagnostics of all samples in one call (None on numpy).
 
         The same keys and values (to rounding) as the numpy ``evaluate`` at each sample
-        (``tests/test_compiled_columns.py``); ideal gas only, so no state is refused.
+        (``tests/test_compiled_columns.py``). Real-gas states are not checked here: the
+        ``gas_range`` event of :meth:`integrate` has ended the run at any state outside
+        the gas region.
         """
         if self.kernel != "compiled":
             return None
