@@ -1,0 +1,501 @@
+"""CoolProp's Helmholtz equation of state for air, evaluated inside numba-compiled code.
+
+CoolProp cannot be called from numba. This module evaluates the same equation that
+CoolProp's ``HEOS`` backend uses for ``"Air"`` (the pseudo-pure fluid of Lemmon,
+Jacobsen, Penoncello, Friend, J. Phys. Chem. Ref. Data 29:331, 2000), with the
+coefficients read at run time from CoolProp's own fluid file
+(``get_fluid_param_string(fluid, "JSON")``, ``EOS[0]``); none is typed here.
+
+The equation. With δ = ρ/ρ_r and τ = T_r/T (the reducing state ``STATES.reducing``),
+the molar Helmholtz energy is a = R̄ T (α⁰(δ, τ) + αʳ(δ, τ)), R̄ the fluid file's gas
+constant (8.31451 J/(mol K) for air, not CODATA's), and
+
+* αʳ = Σ n_i δ^d_i τ^t_i exp(-δ^l_i) (the exponential only where l_i > 0):
+  ``ResidualHelmholtzPower``;
+* α⁰ = ln δ + a₁ + a₂ τ (``IdealGasHelmholtzLead``) + Σ n τ^t (``IdealGasHelmholtzPower``)
+  + a ln τ (``IdealGasHelmholtzLogTau``) + Σ n ln(1 - exp(-t τ))
+  (``IdealGasHelmholtzPlanckEinstein``) + Σ n ln(c + d exp(t τ))
+  (``IdealGasHelmholtzPlanckEinsteinGeneralized``) + a₁ + a₂ τ
+  (``IdealGasHelmholtzEnthalpyEntropyOffset``, CoolProp's default reference state;
+  added with the sign as stored, which the tests check against CoolProp's u and h).
+
+Any other term type makes :func:`coefficients` raise ``ValueError``, so that a change of
+CoolProp's fluid file cannot make the compiled equation silently differ.
+
+From the reduced derivatives (subscripts: partial derivatives), with R = R̄/M::
+
+    p        = ρ R T (1 + δ αʳ_δ)
+    u        = R T τ (α⁰_τ + αʳ_τ)
+    h        = R T (τ (α⁰_τ + αʳ_τ) + 1 + δ αʳ_δ)
+    c_v      = -R τ² (α⁰_ττ + αʳ_ττ)
+    (∂u/∂ρ)_T = R T δ τ αʳ_δτ / ρ
+
+Packed coefficients. :func:`coefficients` returns one flat float64 array ``hp``:
+
+=========  ==========================================================================
+index      content
+=========  ==========================================================================
+0          layout version (1.0)
+1          reducing temperature T_r [K]
+2          reducing density ρ_r [kg/m^3] (``rhomolar`` × M)
+3          specific gas constant R = R̄/M [J/(kg K)]
+4          a_τ: the τ coefficients of ``Lead`` and ``EnthalpyEntropyOffset``, summed [-]
+5          a_c: their constants, summed [-] (enters no output of this module)
+6          a: the ``LogTau`` coefficient [-]
+7          N_r, the number of residual power terms
+8          N_p, the number of ideal-gas power terms
+9          N_e, the number of Planck-Einstein terms
+10         N_g, the number of generalized Planck-Einstein terms
+11         molar mass M [kg/mol]
+12 ...     n[N_r], d[N_r], t[N_r], l[N_r] (residual), then n[N_p], t[N_p] (ideal power),
+           then n[N_e], t[N_e] (Planck-Einstein), then n[N_g], t[N_g], c[N_g], d[N_g]
+=========  ==========================================================================
+
+The numba functions (:func:`state`, :func:`temperature_ph`, :func:`density_pt`) use only
+numpy, math and numba, and no other rotcyl module, so that a caller that digests this
+file's text knows when its own numba cache is stale. They hold for the single-phase gas
+(and the supercritical fluid); above :func:`max_condensing_temperature` every state is
+one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any
+
+import numba
+import numpy as np
+
+#: Version of the packed layout of :func:`coefficients` (``hp[0]``).
+LAYOUT_VERSION = 1.0
+#: Index of the first term coefficient in the packed array.
+HEADER = 12
+
+_IDEAL_TYPES = (
+    "IdealGasHelmholtzLead",
+    "IdealGasHelmholtzPower",
+    "IdealGasHelmholtzLogTau",
+    "IdealGasHelmholtzPlanckEinstein",
+    "IdealGasHelmholtzPlanckEinsteinGeneralized",
+    "IdealGasHelmholtzEnthalpyEntropyOffset",
+)
+
+
+def _floats(values: Any, name: str) -> list[float]:
+    """A list of finite floats from a JSON scalar or list (ValueError otherwise)."""
+    seq = values if isinstance(values, list) else [values]
+    out = [float(v) for v in seq]
+    if not all(math.isfinite(v) for v in out):
+        raise ValueError(f"non-finite coefficient in {name}")
+    return out
+
+
+def pack_eos(eos: dict[str, Any]) -> np.ndarray:
+    """Pack one ``EOS`` entry of CoolProp's fluid JSON into the flat array ``hp``.
+
+    Parameters
+    ----------
+    eos : dict
+        ``json.loads(get_fluid_param_string(fluid, "JSON"))["EOS"][0]``-like mapping
+        with ``alphar``, ``alpha0``, ``STATES.reducing``, ``gas_constant`` [J/(mol K)]
+        and ``molar_mass`` [kg/mol].
+
+    Returns
+    -------
+    ndarray
+        The packed coefficients (layout in the module docstring).
+
+    Raises
+    ------
+    ValueError
+        A term type this module does not evaluate, a term with unknown parameters, or
+        units other than the SI ones CoolProp stores.
+    """
+    for key, unit in (("gas_constant_units", "J/mol/K"), ("molar_mass_units", "kg/mol")):
+        if key in eos and eos[key] != unit:
+            raise ValueError(f"{key} = {eos[key]!r}: only {unit!r} is supported")
+    reducing = eos["STATES"]["reducing"]
+    for key, unit in (("T_units", "K"), ("rhomolar_units", "mol/m^3")):
+        if key in reducing and reducing[key] != unit:
+            raise ValueError(f"reducing {key} = {reducing[key]!r}: only {unit!r} is supported")
+    molar_mass = float(eos["molar_mass"])
+    t_r = float(reducing["T"])
+    rho_r = float(reducing["rhomolar"]) * molar_mass
+    r_mass = float(eos["gas_constant"]) / molar_mass
+
+    res: list[list[float]] = [[], [], [], []]
+    for term in eos["alphar"]:
+        kind = term.get("type")
+        if kind != "ResidualHelmholtzPower":
+            raise ValueError(f"residual Helmholtz term type {kind!r} is not implemented")
+        if set(term) - {"type", "n", "d", "t", "l"}:
+            raise ValueError(f"ResidualHelmholtzPower with unknown keys {sorted(set(term))}")
+        cols = [_floats(term[k], f"alphar {k}") for k in ("n", "d", "t", "l")]
+        if len({len(c) for c in cols}) != 1:
+            raise ValueError("ResidualHelmholtzPower: n, d, t, l differ in length")
+        if any(v < 0.0 for v in cols[3]):
+            raise ValueError("ResidualHelmholtzPower: negative l")
+        for acc, col in zip(res, cols, strict=True):
+            acc.extend(col)
+
+    a_tau = 0.0
+    a_const = 0.0
+    a_log = 0.0
+    power: list[list[float]] = [[], []]
+    planck: list[list[float]] = [[], []]
+    general: list[list[float]] = [[], [], [], []]
+    for term in eos["alpha0"]:
+        kind = term.get("type")
+        keys = set(term) - {"type"}
+        if kind == "IdealGasHelmholtzLead" and keys == {"a1", "a2"}:
+            a_const += float(term["a1"])
+            a_tau += float(term["a2"])
+        elif kind == "IdealGasHelmholtzEnthalpyEntropyOffset" and keys <= {"a1", "a2", "reference"}:
+            a_const += float(term["a1"])
+            a_tau += float(term["a2"])
+        elif kind == "IdealGasHelmholtzLogTau" and keys == {"a"}:
+            a_log += float(term["a"])
+        elif kind == "IdealGasHelmholtzPower" and keys == {"n", "t"}:
+            cols = [_floats(term[k], f"alpha0 power {k}") for k in ("n", "t")]
+            if len(cols[0]) != len(cols[1]):
+                raise ValueError("IdealGasHelmholtzPower: n, t differ in length")
+            for acc, col in zip(power, cols, strict=True):
+                acc.extend(col)
+        elif kind == "IdealGasHelmholtzPlanckEinstein" and keys == {"n", "t"}:
+            cols = [_floats(term[k], f"alpha0 Planck-Einstein {k}") for k in ("n", "t")]
+            if len(cols[0]) != len(cols[1]):
+                raise ValueError("IdealGasHelmholtzPlanckEinstein: n, t differ in length")
+            for acc, col in zip(planck, cols, strict=True):
+                acc.extend(col)
+        elif kind == "IdealGasHelmholtzPlanckEinsteinGeneralized" and keys == {"n", "t", "c", "d"}:
+            cols = [_floats(term[k], f"alpha0 generalized Planck-Einstein {k}") for k in "ntcd"]
+            if len({len(c) for c in cols}) != 1:
+                raise ValueError(
+                    "IdealGasHelmholtzPlanckEinsteinGeneralized: n, t, c, d differ in length"
+                )
+            for acc, col in zip(general, cols, strict=True):
+                acc.extend(col)
+        elif kind in _IDEAL_TYPES:
+            raise ValueError(
+                f"ideal-gas Helmholtz term {kind!r} with unexpected keys {sorted(keys)}"
+            )
+        else:
+            raise ValueError(f"ideal-gas Helmholtz term type {kind!r} is not implemented")
+
+    header = [
+        LAYOUT_VERSION,
+        t_r,
+        rho_r,
+        r_mass,
+        a_tau,
+        a_const,
+        a_log,
+        float(len(res[0])),
+        float(len(power[0])),
+        float(len(planck[0])),
+        float(len(general[0])),
+        molar_mass,
+    ]
+    assert len(header) == HEADER
+    body = [*res[0], *res[1], *res[2], *res[3], *power[0], *power[1], *planck[0], *planck[1]]
+    body += [*general[0], *general[1], *general[2], *general[3]]
+    return np.array(header + body, dtype=np.float64)
+
+
+def coefficients(fluid: str = "Air") -> np.ndarray:
+    """The packed Helmholtz coefficients of CoolProp's ``fluid`` (default air).
+
+    Parameters
+    ----------
+    fluid : str
+        CoolProp fluid name.
+
+    Returns
+    -------
+    ndarray
+        Flat float64 array ``hp`` (layout in the module docstring), read from
+        ``CoolProp.CoolProp.get_fluid_param_string(fluid, "JSON")``, ``EOS[0]``.
+
+    Raises
+    ------
+    ValueError
+        The fluid's equation has a term type this module does not evaluate.
+    """
+    import CoolProp.CoolProp as cp  # a dependency; imported here to keep the module light
+
+    data = json.loads(cp.get_fluid_param_string(fluid, "JSON"))
+    if isinstance(data, list):
+        data = data[0]
+    return pack_eos(data["EOS"][0])
+
+
+def max_condensing_temperature(fluid: str = "Air") -> float:
+    """Highest temperature at which CoolProp's ``fluid`` can be two-phase or liquid [K].
+
+    The maximum of CoolProp's critical temperature (``T_critical``) and, from the fluid
+    file, ``STATES.temperature_max_sat`` (for a pseudo-pure fluid such as air, the top of
+    its dew/bubble envelope, the maxcondentherm; 132.6312 K for air, above the critical
+    132.5306 K) and the reducing temperature. Above it every state of the equation is a
+    gas (or supercritical fluid).
+
+    Parameters
+    ----------
+    fluid : str
+        CoolProp fluid name.
+
+    Returns
+    -------
+    float
+        The temperature [K].
+    """
+    import CoolProp.CoolProp as cp
+
+    data = json.loads(cp.get_fluid_param_string(fluid, "JSON"))
+    if isinstance(data, list):
+        data = data[0]
+    states = data["EOS"][0]["STATES"]
+    candidates = [float(cp.PropsSI("Tcrit", fluid)), float(states["reducing"]["T"])]
+    if "temperature_max_sat" in states:
+        candidates.append(float(states["temperature_max_sat"]["T"]))
+    return max(candidates)
+
+
+@numba.njit(cache=True)
+def _reduced(
+    delta: float, tau: float, hp: np.ndarray
+) -> tuple[float, float, float, float, float, float, float]:
+    """Scaled reduced derivatives at (δ, τ).
+
+    Returns δαʳ_δ, δ²αʳ_δδ, ταʳ_τ, τ²αʳ_ττ, δταʳ_δτ, τα⁰_τ, τ²α⁰_ττ [-].
+    """
+    nr = int(hp[7])
+    npow = int(hp[8])
+    npe = int(hp[9])
+    npg = int(hp[10])
+    k = HEADER
+    lnd = math.log(delta)
+    lnt = math.log(tau)
+    ad = 0.0
+    add = 0.0
+    at = 0.0
+    att = 0.0
+    adt = 0.0
+    for i in range(nr):
+        n = hp[k + i]
+        d = hp[k + nr + i]
+        t = hp[k + 2 * nr + i]
+        lexp = hp[k + 3 * nr + i]
+        if lexp > 0.0:
+            dl = delta**lexp
+            term = n * math.exp(t * lnt + d * lnd - dl)
+            b = d - lexp * dl
+            bb = b * (b - 1.0) - lexp * lexp * dl
+        else:
+            term = n * math.exp(t * lnt + d * lnd)
+            b = d
+            bb = d * (d - 1.0)
+        ad += term * b
+        add += term * bb
+        at += term * t
+        att += term * t * (t - 1.0)
+        adt += term * t * b
+    k += 4 * nr
+    it = hp[4] * tau + hp[6]
+    itt = -hp[6]
+    for i in range(npow):
+        n = hp[k + i]
+        t = hp[k + npow + i]
+        x = n * math.exp(t * lnt)
+        it += x * t
+        itt += x * t * (t - 1.0)
+    k += 2 * npow
+    for i in range(npe):
+        n = hp[k + i]
+        x = hp[k + npe + i] * tau
+        em = math.expm1(x)  # e^x - 1
+        it += n * x / em
+        itt -= n * x * x * (em + 1.0) / (em * em)
+    k += 2 * npe
+    for i in range(npg):
+        n = hp[k + i]
+        x = hp[k + npg + i] * tau
+        c = hp[k + 2 * npg + i]
+        dd = hp[k + 3 * npg + i]
+        # n ln(c + d e^x): τ α_τ = n x d/(c e^-x + d), τ² α_ττ = n x² c d e^-x/(c e^-x + d)²
+        emx = math.exp(-x)
+        den = c * emx + dd
+        it += n * x * dd / den
+        itt += n * x * x * c * dd * emx / (den * den)
+    return ad, add, at, att, adt, it, itt
+
+
+@numba.njit(cache=True)
+def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, float, float]:
+    """Gas properties at density and temperature (explicit in the equation).
+
+    Parameters
+    ----------
+    rho : float
+        Density [kg/m^3].
+    t : float
+        Temperature [K].
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+
+    Returns
+    -------
+    p : float
+        Pressure [Pa].
+    u : float
+        Specific internal energy [J/kg] (CoolProp HEOS's reference state).
+    h : float
+        Specific enthalpy [J/kg] (same reference).
+    cv : float
+        Isochoric specific heat capacity [J/(kg K)].
+    dudrho : float
+        (∂u/∂ρ)_T [J m^3/kg^2].
+    """
+    r = hp[3]
+    delta = rho / hp[2]
+    tau = hp[1] / t
+    ad, _add, at, att, adt, it, itt = _reduced(delta, tau, hp)
+    rt = r * t
+    u = rt * (it + at)
+    return rho * rt * (1.0 + ad), u, u + rt * (1.0 + ad), -r * (itt + att), rt * adt / rho
+
+
+@numba.njit(cache=True)
+def _p_h_jacobian(
+    rho: float, t: float, hp: np.ndarray
+) -> tuple[float, float, float, float, float, float]:
+    """p [Pa], h [J/kg] and their partials in ρ (at T) and in T (at ρ)."""
+    r = hp[3]
+    delta = rho / hp[2]
+    tau = hp[1] / t
+    ad, add, at, att, adt, it, itt = _reduced(delta, tau, hp)
+    rt = r * t
+    p = rho * rt * (1.0 + ad)
+    h = rt * (it + at + 1.0 + ad)
+    dp_drho = rt * (1.0 + 2.0 * ad + add)
+    dp_dt = rho * r * (1.0 + ad - adt)
+    dh_drho = rt * (adt + ad + add) / rho
+    dh_dt = r * (-(itt + att) + 1.0 + ad - adt)
+    return p, h, dp_drho, dp_dt, dh_drho, dh_dt
+
+
+@numba.njit(cache=True)
+def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
+    """Gas-phase density at pressure and temperature (safeguarded Newton on ρ).
+
+    Parameters
+    ----------
+    p : float
+        Pressure [Pa].
+    t : float
+        Temperature [K].
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+    rho_guess : float
+        Starting density [kg/m^3]; a non-positive or non-finite value starts from the
+        ideal gas p/(R T). Below the critical temperature start at or below the gas
+        root (the ideal-gas value is), so Newton cannot run to the liquid branch.
+
+    Returns
+    -------
+    float
+        Density [kg/m^3], converged to a relative step below 1e-12 and then polished
+        by one more Newton step; NaN if it does not converge in 100 iterations.
+    """
+    if not (p > 0.0 and t > 0.0):
+        return math.nan
+    rc = hp[2]
+    r = hp[3]
+    tau = hp[1] / t
+    rho = rho_guess
+    if not (rho > 0.0 and math.isfinite(rho)):
+        rho = p / (r * t)
+    lo = 0.0  # the largest density known to give p(ρ) < p
+    hi = math.inf  # the smallest density known to give p(ρ) > p
+    polish = False
+    for _ in range(100):
+        ad, add, _at, _att, _adt, _it, _itt = _reduced(rho / rc, tau, hp)
+        rt = r * t
+        f = rho * rt * (1.0 + ad) - p
+        df = rt * (1.0 + 2.0 * ad + add)
+        if polish:
+            return rho - f / df if df > 0.0 else rho
+        if f < 0.0:
+            lo = max(lo, rho)
+        elif f > 0.0:
+            hi = min(hi, rho)
+        else:
+            return rho
+        if df > 0.0:
+            new = rho - f / df
+        else:
+            new = math.nan
+        if not (new > lo and new < hi):  # outside the bracket: bisect (or halve)
+            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * rho
+        if abs(new - rho) <= 1e-12 * new:
+            polish = True
+        rho = new
+    return math.nan
+
+
+@numba.njit(cache=True)
+def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
+    """Temperature of the single-phase gas at pressure and specific enthalpy.
+
+    Newton on (ρ, T) for p(ρ, T) = p and h(ρ, T) = h, from T = ``t_guess`` and the gas
+    density there (:func:`density_pt`), with steps limited to keep ρ and T positive.
+
+    Parameters
+    ----------
+    p : float
+        Pressure [Pa].
+    h : float
+        Specific enthalpy [J/kg] (CoolProp HEOS's reference state).
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+    t_guess : float
+        Starting temperature [K] (e.g. the tank temperature).
+
+    Returns
+    -------
+    float
+        Temperature [K], converged to relative steps below 1e-12 in ρ and T and then
+        polished by one more Newton step; NaN if it does not converge in 100 iterations.
+    """
+    if not (p > 0.0 and t_guess > 0.0):
+        return math.nan
+    t = t_guess
+    rho = density_pt(p, t, hp, -1.0)
+    if not (rho > 0.0):
+        rho = p / (hp[3] * t)
+    polish = False
+    for _ in range(100):
+        pp, hh, pr, pt, hr, ht = _p_h_jacobian(rho, t, hp)
+        fp = pp - p
+        fh = hh - h
+        det = pr * ht - pt * hr
+        if not (det != 0.0 and math.isfinite(det)):
+            return math.nan
+        drho = -(fp * ht - pt * fh) / det
+        dt = -(pr * fh - hr * fp) / det
+        if polish:
+            return t + dt
+        scale = 1.0
+        if drho < -0.5 * rho:
+            scale = min(scale, -0.5 * rho / drho)
+        if dt < -0.5 * t:
+            scale = min(scale, -0.5 * t / dt)
+        if dt > t:
+            scale = min(scale, t / dt)
+        drho *= scale
+        dt *= scale
+        rho += drho
+        t += dt
+        if abs(drho) <= 1e-12 * rho and abs(dt) <= 1e-12 * t:
+            polish = True
+    return math.nan
