@@ -16,6 +16,7 @@ import pytest
 
 import rotcyl
 from helpers import EVERY_LOSS
+from rotcyl.air.gas import CoolPropAir
 from rotcyl.config_text import ConfigError
 from rotcyl.coupled.air_pack import MODES, choose_kernel
 from rotcyl.coupled.cycle import steady_cycle
@@ -36,6 +37,10 @@ CASES = {
     "heat": ("shop-air", HEAT),
     "heat-constant-lumped": ("shop-air", [x for x in HEAT if "model" not in x]),
     "every-loss-tank": ("pneumobil", [*IDEAL_TANK, *EVERY_LOSS]),
+    # CoolProp's real gas, evaluated in numba by rotcyl.air.helmholtz
+    "real-gas-tank": ("pneumobil", []),
+    "real-gas-every-loss": ("pneumobil", EVERY_LOSS),
+    "real-gas-lines": ("shop-air", ["pneumatics.gas='coolprop'", *LINES]),
 }
 
 
@@ -98,6 +103,8 @@ def _states(eng: PneumaticEngine, rng: np.random.Generator, n: int) -> list[np.n
             t = rng.uniform(200.0, 400.0)
             reg = eng.tank.regulator_pressure
             p = rng.choice([rng.uniform(0.3, 3.0), rng.uniform(0.998, 1.002)]) * reg
+            if isinstance(d.gas, CoolPropAir) and rng.random() < 0.5:  # a charged tank
+                p = rng.uniform(reg, eng.tank.initial_pressure)
             y[18], y[19] = p * eng.tank.volume / (r_gas * t), t
         path = d.path
         if path is not None:
@@ -128,7 +135,8 @@ def test_compiled_rhs_equals_numpy_evaluate(case: str) -> None:
     calls. Rounding of a term enters a component as an error on the scale of its largest
     terms, so a component that cancels to near zero (a net flow of opposite flows, the
     temperature rate of a chamber at balance) is measured on its own scale, not its
-    momentary value. 1e-12 leaves four decades above double rounding (2.2e-16) for the
+    momentary value; the net leak counter, zero to rounding without gaps, on the scale of
+    the valve flows it is summed from. 1e-12 leaves four decades above double rounding (2.2e-16) for the
     few roundings each component goes through.
     """
     eng = _engine(case)
@@ -147,6 +155,10 @@ def test_compiled_rhs_equals_numpy_evaluate(case: str) -> None:
         ref, got = np.array(ref), np.array(got)
         assert np.all(np.isfinite(ref))
         scale = np.maximum(np.max(np.abs(ref), axis=0), 1e-300)
+        if eng.drive.path is not None:  # the net leak counter: the valve flows it sums
+            k0, off = eng.drive.extra_offset(eng.layout), eng.layout.offset
+            flows = np.max(np.abs(ref[:, off + 4 : off + 8] * eng.scale[off + 4 : off + 8]))
+            scale[k0] = max(scale[k0], flows / eng.scale[k0])
         err = np.max(np.abs(got - ref) / scale, axis=0)
         assert np.all(err <= 1e-12), (
             f"{case} {mode}: component {int(np.argmax(err))} {err.max():.2e}"
@@ -219,21 +231,24 @@ def test_steady_cycle_compiled_equals_numpy(losses: list[str]) -> None:
         np.testing.assert_allclose(other, col, rtol=0.0, atol=1e-5 * scale, err_msg=name)
 
 
-def test_free_start_compiled_equals_numpy() -> None:
+@pytest.mark.parametrize("gas", [IDEAL_TANK, []], ids=["ideal", "real-gas"])
+def test_free_start_compiled_equals_numpy(gas: list[str]) -> None:
     """A start from rest (held, released, free) with the tank: the same run either way.
 
-    Bound as for the steady cycle (the solver's global error, rtol 1e-7).
+    Bound as for the steady cycle (the solver's global error, rtol 1e-7): with the real gas
+    the numba Helmholtz equation agrees with CoolProp's to rounding
+    (``tests/test_helmholtz.py``), so the same bound holds.
     """
     runs = {}
     for kernel in ("numpy", "compiled"):
         cfg = rotcyl.preset(
-            "pneumobil", [*IDEAL_TANK, "simulation.t_end=0.08", f"simulation.kernel='{kernel}'"]
+            "pneumobil", [*gas, "simulation.t_end=0.08", f"simulation.kernel='{kernel}'"]
         )
         runs[kernel] = simulate_pneumatic(cfg, last_revolution_samples=0)
     a, b = runs["numpy"], runs["compiled"]
     assert a.solver["kernel"] == "numpy" and b.solver["kernel"] == "compiled"
     assert b.solver["release_time"] == pytest.approx(a.solver["release_time"], rel=1e-6)
-    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_allclose(b.t, a.t, rtol=1e-6)  # the grid and the release time
     for name, col in a.columns.items():
         scale = max(float(np.max(np.abs(col))), 1e-300)
         np.testing.assert_allclose(b.columns[name], col, rtol=0.0, atol=1e-5 * scale, err_msg=name)
@@ -277,3 +292,27 @@ def test_auto_and_numpy_choose() -> None:
     cfg = rotcyl.preset("shop-air")
     assert choose_kernel(cfg) == "compiled"
     assert choose_kernel(cfg.with_values({"simulation.kernel": "numpy"})) == "numpy"
+
+
+def test_kernel_records_the_helmholtz_file_it_calls() -> None:
+    """numba's cache of compiled_air.py does not see a change of helmholtz.py: the digest
+    line in compiled_air.py must be updated with it (which also recompiles the kernel)."""
+    import hashlib
+    from pathlib import Path
+
+    from rotcyl.air import helmholtz
+    from rotcyl.coupled import compiled_air
+
+    digest = hashlib.sha256(Path(helmholtz.__file__).read_bytes()).hexdigest()
+    assert compiled_air.HELMHOLTZ_SHA256 == digest, (
+        "rotcyl/air/helmholtz.py changed: set HELMHOLTZ_SHA256 in "
+        f"rotcyl/coupled/compiled_air.py to {digest}"
+    )
+
+
+def test_real_gas_is_compiled_by_auto() -> None:
+    """CoolProp air runs on the compiled kernel under "auto" (its equation in numba)."""
+    cfg = rotcyl.preset("pneumobil")
+    assert cfg.pneumatics.gas == "coolprop"
+    assert choose_kernel(cfg) == "compiled"
+    assert PneumaticEngine(cfg).kernel == "compiled"
