@@ -316,3 +316,17 @@ def test_real_gas_is_compiled_by_auto() -> None:
     assert cfg.pneumatics.gas == "coolprop"
     assert choose_kernel(cfg) == "compiled"
     assert PneumaticEngine(cfg).kernel == "compiled"
+
+
+def test_air_above_the_condensing_temperature_is_a_gas_for_coolprop() -> None:
+    """The gas-range prefilter's premise: CoolProp refuses no state warmer than
+    max_condensing_temperature at p > 0 (dense and dilute, just above it and far above)."""
+    from rotcyl.air.helmholtz import max_condensing_temperature
+
+    gas = CoolPropAir()
+    t_gas = max_condensing_temperature("Air")
+    rng = np.random.default_rng(3)
+    temps = np.concatenate([t_gas + rng.uniform(1e-9, 1.0, 150), rng.uniform(t_gas, 800.0, 150)])
+    rhos = 10.0 ** rng.uniform(-3.0, np.log10(800.0), temps.size)
+    refused = [(r, t, why) for r, t in zip(rhos, temps) if (why := gas.outside_gas(r, t))]
+    assert not refused, refused[:3]
