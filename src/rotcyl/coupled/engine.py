@@ -457,8 +457,14 @@ class PneumaticEngine(CoupledEngine):
         dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
         rhs, jac = air.solver_functions(code, dynamic)
 
+        last: list[Any] = [None, None]  # (mode and state bytes, aux) of the latest call
+
         def aux(z: FloatArray, which: Mode) -> FloatArray:
-            return air.aux(z, MODES[which])
+            # the events of one step ask at the same state: evaluate the kernel once
+            key = (which, z.tobytes())
+            if key != last[0]:
+                last[0], last[1] = key, air.aux(z, MODES[which])
+            return last[1]
 
         return rhs, jac, aux
 
