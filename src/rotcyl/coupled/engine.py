@@ -325,11 +325,19 @@ class CoupledEngine:
             )
         return Segment(t=t, y=y, mode=mode), event, t_stop
 
-    def _refuse_state(self, t: float, y: FloatArray, mode: Mode, after: FloatArray) -> None:
-        """Raise the one-line error of a state that left the gas region at time ``t`` [s]."""
+    def _refuse_state(self, t: float, y: FloatArray, mode: Mode, before: FloatArray) -> None:
+        """Raise the one-line error of a state that left the gas region at time ``t`` [s].
+
+        ``y`` is the event's root; ``before``, the last sample before it. The root lies
+        within the root finder's tolerance of the boundary, on either side: when it is
+        still a gas, the state a little further along (``y + f (y - before)``, f = 1e-9,
+        1e-6, 1e-3) is named.
+        """
         where, p, temp, reason = self.outside_gas(y, mode)
-        if not where:  # the root sits on the boundary: name the state just past it
-            where, p, temp, reason = self.outside_gas(after, mode)
+        for fraction in (1e-9, 1e-6, 1e-3):
+            if where:
+                break
+            where, p, temp, reason = self.outside_gas(y + fraction * (y - before), mode)
         if not where:
             where, reason = "a chamber", "at the edge of the single-phase gas region"
         raise SolverError(
