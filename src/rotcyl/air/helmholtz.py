@@ -1,5 +1,9 @@
 """CoolProp's Helmholtz equation of state for air, evaluated inside numba-compiled code.
 
+Longer than 400 lines: the packing of the coefficients and the compiled functions that
+read them are one file on purpose, so that a caller's numba cache, keyed on this file's
+text, goes stale whenever either changes.
+
 CoolProp cannot be called from numba. This module evaluates the same equation that
 CoolProp's ``HEOS`` backend uses for ``"Air"`` (the pseudo-pure fluid of Lemmon,
 Jacobsen, Penoncello, Friend, J. Phys. Chem. Ref. Data 29:331, 2000), with the
@@ -56,10 +60,6 @@ numpy, math and numba, and no other rotcyl module, so that a caller that digests
 file's text knows when its own numba cache is stale. They hold for the single-phase gas
 (and the supercritical fluid); above :func:`max_condensing_temperature` every state is
 one.
-
-Longer than 400 lines: the packing of the coefficients and the compiled functions that
-read them are one file on purpose, so that a caller's numba cache, keyed on this file's
-text, goes stale whenever either changes.
 """
 
 from __future__ import annotations
