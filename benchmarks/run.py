@@ -341,6 +341,7 @@ SECTIONS = {
     "batch": "sections.batch",
     "presets": "sections.presets",
     "memory": "sections.memory",
+    "helmholtz": "sections.helmholtz",
 }
 #: Not in the default run: the full tank run takes tens of minutes; ``legacy`` is the
 #: earlier single-figure printout (:func:`main`).

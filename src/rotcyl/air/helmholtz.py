@@ -75,6 +75,10 @@ import numpy as np
 LAYOUT_VERSION = 1.0
 #: Index of the first term coefficient in the packed array.
 HEADER = 12
+#: Relative Newton step below which a flash takes one last step and stops [-]. Newton
+#: converges quadratically, so after a step of 1e-9 the error is O(1e-18) plus
+#: round-off; the last step brings it to round-off (measured <= 5e-15 in T and ρ).
+STEP_TOL = 1e-9
 
 _IDEAL_TYPES = (
     "IdealGasHelmholtzLead",
@@ -291,7 +295,14 @@ def _reduced(
         t = hp[k + 2 * nr + i]
         lexp = hp[k + 3 * nr + i]
         if lexp > 0.0:
-            dl = delta**lexp
+            if lexp == 1.0:
+                dl = delta
+            elif lexp == 2.0:
+                dl = delta * delta
+            elif lexp == 3.0:
+                dl = delta * delta * delta
+            else:
+                dl = delta**lexp
             term = n * math.exp(t * lnt + d * lnd - dl)
             b = d - lexp * dl
             bb = b * (b - 1.0) - lexp * lexp * dl
@@ -389,6 +400,47 @@ def _p_h_jacobian(
 
 
 @numba.njit(cache=True)
+def _density(
+    p: float, t: float, hp: np.ndarray, rho_guess: float, tol: float, final: bool
+) -> float:
+    """:func:`density_pt` to a relative step ``tol``, then one more Newton step if ``final``."""
+    if not (p > 0.0 and t > 0.0):
+        return math.nan
+    rc = hp[2]
+    r = hp[3]
+    tau = hp[1] / t
+    rho = rho_guess
+    if not (rho > 0.0 and math.isfinite(rho)):
+        rho = p / (r * t)
+    lo = 0.0  # the largest density known to give p(ρ) < p
+    hi = math.inf  # the smallest density known to give p(ρ) > p
+    polish = False
+    for _ in range(100):
+        ad, add, _at, _att, _adt, _it, _itt = _reduced(rho / rc, tau, hp)
+        rt = r * t
+        f = rho * rt * (1.0 + ad) - p
+        df = rt * (1.0 + 2.0 * ad + add)
+        if polish:
+            return rho - f / df if df > 0.0 and final else rho
+        if f < 0.0:
+            lo = max(lo, rho)
+        elif f > 0.0:
+            hi = min(hi, rho)
+        else:
+            return rho
+        if df > 0.0:
+            new = rho - f / df
+        else:
+            new = math.nan
+        if not (new > lo and new < hi):  # outside the bracket: bisect (or halve)
+            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * rho
+        if abs(new - rho) <= tol * new:
+            polish = True
+        rho = new
+    return math.nan
+
+
+@numba.njit(cache=True)
 def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     """Gas-phase density at pressure and temperature (safeguarded Newton on ρ).
 
@@ -408,43 +460,10 @@ def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     Returns
     -------
     float
-        Density [kg/m^3], converged to a relative step below 1e-12 and then polished
-        by one more Newton step; NaN if it does not converge in 100 iterations.
+        Density [kg/m^3], converged to a relative Newton step below :data:`STEP_TOL`
+        and then polished by one more step (quadratic convergence: to round-off); NaN if it does not converge in 100 iterations.
     """
-    if not (p > 0.0 and t > 0.0):
-        return math.nan
-    rc = hp[2]
-    r = hp[3]
-    tau = hp[1] / t
-    rho = rho_guess
-    if not (rho > 0.0 and math.isfinite(rho)):
-        rho = p / (r * t)
-    lo = 0.0  # the largest density known to give p(ρ) < p
-    hi = math.inf  # the smallest density known to give p(ρ) > p
-    polish = False
-    for _ in range(100):
-        ad, add, _at, _att, _adt, _it, _itt = _reduced(rho / rc, tau, hp)
-        rt = r * t
-        f = rho * rt * (1.0 + ad) - p
-        df = rt * (1.0 + 2.0 * ad + add)
-        if polish:
-            return rho - f / df if df > 0.0 else rho
-        if f < 0.0:
-            lo = max(lo, rho)
-        elif f > 0.0:
-            hi = min(hi, rho)
-        else:
-            return rho
-        if df > 0.0:
-            new = rho - f / df
-        else:
-            new = math.nan
-        if not (new > lo and new < hi):  # outside the bracket: bisect (or halve)
-            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * rho
-        if abs(new - rho) <= 1e-12 * new:
-            polish = True
-        rho = new
-    return math.nan
+    return _density(p, t, hp, rho_guess, STEP_TOL, True)
 
 
 @numba.njit(cache=True)
@@ -468,13 +487,13 @@ def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
     Returns
     -------
     float
-        Temperature [K], converged to relative steps below 1e-12 in ρ and T and then
-        polished by one more Newton step; NaN if it does not converge in 100 iterations.
+        Temperature [K], converged to relative Newton steps below :data:`STEP_TOL` in ρ
+        and T and then polished by one more step (quadratic convergence: to round-off); NaN if it does not converge in 100 iterations.
     """
     if not (p > 0.0 and t_guess > 0.0):
         return math.nan
     t = t_guess
-    rho = density_pt(p, t, hp, -1.0)
+    rho = _density(p, t, hp, -1.0, 1e-6, False)  # a start for the Newton on (ρ, T)
     if not (rho > 0.0):
         rho = p / (hp[3] * t)
     polish = False
@@ -500,6 +519,6 @@ def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
         dt *= scale
         rho += drho
         t += dt
-        if abs(drho) <= 1e-12 * rho and abs(dt) <= 1e-12 * t:
+        if abs(drho) <= STEP_TOL * rho and abs(dt) <= STEP_TOL * t:
             polish = True
     return math.nan
