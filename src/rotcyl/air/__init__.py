@@ -2,6 +2,7 @@
 
 ``config``   the ``[pneumatics]`` and ``[tank]`` sections (validated, frozen)
 ``gas``      ideal-gas and CoolProp real-gas air (and CoolProp's gas region)
+``helmholtz`` CoolProp's Helmholtz equation of air, evaluated in numba (coefficients from CoolProp)
 ``flow``     ISO 6358 mass flow with a C1 laminar region, reverse flow
 ``valve``    open fraction of each port against block angle
 ``chamber``  volumes, pneumatic torque, mass and energy balance of a chamber
