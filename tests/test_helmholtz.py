@@ -99,6 +99,23 @@ def test_random_gas_states_match_coolprop(hp, air):
     assert np.all(worst <= TOL_STATE), worst
 
 
+def test_entropy_matches_coolprop(hp, air):
+    """s as CoolProp's smass(), relative to max(|s|, c_v) (s crosses zero); measured 2.1e-15."""
+    worst = 0.0
+    for r, t in _gas_states(air, 1000, seed=99):
+        air.update(cp.DmassT_INPUTS, r, t)
+        ref = air.smass()
+        worst = max(worst, abs(helmholtz.entropy(r, t, hp) - ref) / max(abs(ref), air.cvmass()))
+    assert worst <= TOL_STATE
+
+
+def test_state_outside_its_domain_is_not_finite(hp):
+    """No exception inside a kernel: non-positive ρ or T give NaN (numpy error model)."""
+    for rho, t in [(-1.0, 300.0), (1.0, 0.0), (1.0, -5.0)]:
+        assert not np.all(np.isfinite(helmholtz.state(rho, t, hp)))
+    assert not math.isfinite(helmholtz.state(0.0, 300.0, hp)[4])
+
+
 def _explicit_states(air) -> list[tuple[float, float]]:
     """A charged tank, a cold expanded chamber, and states near the critical point."""
     pts = []

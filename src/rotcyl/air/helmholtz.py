@@ -55,9 +55,10 @@ index      content
            then n[N_e], t[N_e] (Planck-Einstein), then n[N_g], t[N_g], c[N_g], d[N_g]
 =========  ==========================================================================
 
-The numba functions (:func:`state`, :func:`temperature_ph`, :func:`density_pt`) use only
-numpy, math and numba, and no other rotcyl module, so that a caller that digests this
-file's text knows when its own numba cache is stale. They hold for the single-phase gas
+The numba functions (:func:`state`, :func:`entropy`, :func:`temperature_ph`,
+:func:`density_pt`) use only numpy, math and numba, and no other rotcyl module, so that
+a caller that digests this file's text knows when its own numba cache is stale. They are
+compiled with numpy's error model: a division by zero gives inf or NaN, not an exception. They hold for the single-phase gas
 (and the supercritical fluid); above :func:`max_condensing_temperature` every state is
 one.
 """
@@ -269,7 +270,7 @@ def max_condensing_temperature(fluid: str = "Air") -> float:
     return max(candidates)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _reduced(
     delta: float, tau: float, hp: np.ndarray
 ) -> tuple[float, float, float, float, float, float, float]:
@@ -345,7 +346,7 @@ def _reduced(
     return ad, add, at, att, adt, it, itt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, float, float]:
     """Gas properties at density and temperature (explicit in the equation).
 
@@ -370,6 +371,11 @@ def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, fl
         Isochoric specific heat capacity [J/(kg K)].
     dudrho : float
         (∂u/∂ρ)_T [J m^3/kg^2].
+
+    Notes
+    -----
+    ρ and T must be positive; otherwise the results are NaN or meaningless (compiled
+    with numpy's error model: no exception is raised inside a kernel).
     """
     r = hp[3]
     delta = rho / hp[2]
@@ -380,7 +386,70 @@ def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, fl
     return rho * rt * (1.0 + ad), u, u + rt * (1.0 + ad), -r * (itt + att), rt * adt / rho
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def _alpha(delta: float, tau: float, hp: np.ndarray) -> tuple[float, float]:
+    """The reduced Helmholtz energies α⁰ and αʳ at (δ, τ) [-]."""
+    nr = int(hp[7])
+    npow = int(hp[8])
+    npe = int(hp[9])
+    npg = int(hp[10])
+    k = HEADER
+    lnd = math.log(delta)
+    lnt = math.log(tau)
+    ar = 0.0
+    for i in range(nr):
+        lexp = hp[k + 3 * nr + i]
+        arg = hp[k + 2 * nr + i] * lnt + hp[k + nr + i] * lnd
+        if lexp > 0.0:
+            arg -= delta**lexp
+        ar += hp[k + i] * math.exp(arg)
+    k += 4 * nr
+    a0 = lnd + hp[5] + hp[4] * tau + hp[6] * lnt
+    for i in range(npow):
+        a0 += hp[k + i] * math.exp(hp[k + npow + i] * lnt)
+    k += 2 * npow
+    for i in range(npe):
+        a0 += hp[k + i] * math.log1p(-math.exp(-hp[k + npe + i] * tau))
+    k += 2 * npe
+    for i in range(npg):
+        x = hp[k + npg + i] * tau
+        c = hp[k + 2 * npg + i]
+        dd = hp[k + 3 * npg + i]
+        if dd > 0.0 and x > 0.0:  # ln(c + d e^x) = x + ln(c e^-x + d), no overflow
+            a0 += hp[k + i] * (x + math.log(c * math.exp(-x) + dd))
+        else:
+            a0 += hp[k + i] * math.log(c + dd * math.exp(x))
+    return a0, ar
+
+
+@numba.njit(cache=True, error_model="numpy")
+def entropy(rho: float, t: float, hp: np.ndarray) -> float:
+    """Specific entropy at density and temperature.
+
+    s = R (τ (α⁰_τ + αʳ_τ) - α⁰ - αʳ), CoolProp HEOS's reference state (``smass()``).
+
+    Parameters
+    ----------
+    rho : float
+        Density [kg/m^3].
+    t : float
+        Temperature [K].
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+
+    Returns
+    -------
+    float
+        Specific entropy [J/(kg K)].
+    """
+    delta = rho / hp[2]
+    tau = hp[1] / t
+    _ad, _add, at, _att, _adt, it, _itt = _reduced(delta, tau, hp)
+    a0, ar = _alpha(delta, tau, hp)
+    return hp[3] * (it + at - a0 - ar)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _p_h_jacobian(
     rho: float, t: float, hp: np.ndarray
 ) -> tuple[float, float, float, float, float, float]:
@@ -399,7 +468,7 @@ def _p_h_jacobian(
     return p, h, dp_drho, dp_dt, dh_drho, dh_dt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _density(
     p: float, t: float, hp: np.ndarray, rho_guess: float, tol: float, final: bool
 ) -> float:
@@ -440,7 +509,7 @@ def _density(
     return math.nan
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     """Gas-phase density at pressure and temperature (safeguarded Newton on ρ).
 
@@ -466,7 +535,7 @@ def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     return _density(p, t, hp, rho_guess, STEP_TOL, True)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
     """Temperature of the single-phase gas at pressure and specific enthalpy.
 
