@@ -13,7 +13,7 @@ CoolProp's HmassP flash is looser: measured up to 9.2e-10 relative in T (8.7e-10
 0.1 MPa, 150 K; its own iteration tolerance), so it is not the oracle for
 ``temperature_ph``. The oracle is the round trip: h = h(p, T) from CoolProp's PT flash,
 then ``temperature_ph(p, h)`` must give T back (measured ≤ 4.6e-15 over 3000 states,
-from guesses 0.5..2 T); it must also lie within 1e-10 of CoolProp's HmassP answer, or
+from guesses 0.2..5 T); it must also lie within 1e-10 of CoolProp's HmassP answer, or
 else closer to that T than CoolProp's answer is.
 """
 
@@ -171,7 +171,8 @@ def test_temperature_ph_round_trip_and_coolprop(hp, air):
     for p, t in _pt_gas(air, 400, seed=8):
         air.update(cp.PT_INPUTS, p, t)
         h = air.hmass()
-        guess = t * float(rng.uniform(0.9, 1.2))
+        lo, hi = [(0.9, 1.2), (0.2, 0.5), (2.0, 5.0)][int(rng.integers(3))]
+        guess = t * float(rng.uniform(lo, hi))  # near T, and far below or above it
         ours = helmholtz.temperature_ph(p, h, hp, guess)
         assert abs(ours - t) <= TOL_ROUND_TRIP * t, (p, t, guess, ours)
         try:
@@ -196,6 +197,7 @@ def test_flash_nan_on_invalid_input(hp):
     assert math.isnan(helmholtz.density_pt(-1.0, 300.0, hp, -1.0))
     assert math.isnan(helmholtz.temperature_ph(-1.0, 4e5, hp, 300.0))
     assert math.isnan(helmholtz.temperature_ph(1e5, 4e5, hp, -3.0))
+    assert math.isnan(helmholtz.temperature_ph(1e5, -1e9, hp, 300.0))  # no such gas state
 
 
 def test_callable_from_numba(hp, air):

@@ -536,37 +536,14 @@ def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
-    """Temperature of the single-phase gas at pressure and specific enthalpy.
-
-    Newton on (ρ, T) for p(ρ, T) = p and h(ρ, T) = h, from T = ``t_guess`` and the gas
-    density there (:func:`density_pt`), with steps limited to keep ρ and T positive.
-
-    Parameters
-    ----------
-    p : float
-        Pressure [Pa].
-    h : float
-        Specific enthalpy [J/kg] (CoolProp HEOS's reference state).
-    hp : ndarray
-        Packed coefficients from :func:`coefficients`.
-    t_guess : float
-        Starting temperature [K] (e.g. the tank temperature).
-
-    Returns
-    -------
-    float
-        Temperature [K], converged to relative Newton steps below :data:`STEP_TOL` in ρ
-        and T and then polished by one more step (quadratic convergence: to round-off); NaN if it does not converge in 100 iterations.
-    """
-    if not (p > 0.0 and t_guess > 0.0):
-        return math.nan
-    t = t_guess
-    rho = _density(p, t, hp, -1.0, 1e-6, False)  # a start for the Newton on (ρ, T)
+def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> float:
+    """Newton on (ρ, T) for p(ρ, T) = p, h(ρ, T) = h from T = ``t_start`` (NaN: failed)."""
+    t = t_start
+    rho = _density(p, t, hp, -1.0, 1e-6, False)  # a start on the gas branch
     if not (rho > 0.0):
         rho = p / (hp[3] * t)
     polish = False
-    for _ in range(100):
+    for _ in range(60):
         pp, hh, pr, pt, hr, ht = _p_h_jacobian(rho, t, hp)
         fp = pp - p
         fh = hh - h
@@ -591,3 +568,40 @@ def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
         if abs(drho) <= STEP_TOL * rho and abs(dt) <= STEP_TOL * t:
             polish = True
     return math.nan
+
+
+@numba.njit(cache=True, error_model="numpy")
+def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
+    """Temperature of the single-phase gas at pressure and specific enthalpy.
+
+    Newton on (ρ, T) for p(ρ, T) = p and h(ρ, T) = h, from T = ``t_guess`` and the gas
+    density there, with steps limited to keep ρ and T positive. If that fails (a start
+    deep in the liquid or two-phase region), once more from max(2 ``t_guess``, 2 T_r),
+    a supercritical start from which the gas is reached.
+
+    Parameters
+    ----------
+    p : float
+        Pressure [Pa].
+    h : float
+        Specific enthalpy [J/kg] (CoolProp HEOS's reference state).
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+    t_guess : float
+        Starting temperature [K] (e.g. the tank temperature).
+
+    Returns
+    -------
+    float
+        Temperature [K], converged to relative Newton steps below :data:`STEP_TOL` in ρ
+        and T and then polished by one more step (quadratic convergence: to round-off);
+        NaN if neither start converges in 60 iterations. The result solves the equation
+        of state; whether that state is the stable gas (and not, for a (p, h) inside the
+        dome, a metastable one) is the caller's check.
+    """
+    if not (p > 0.0 and t_guess > 0.0):
+        return math.nan
+    t = _ph_newton(p, h, hp, t_guess)
+    if math.isnan(t):
+        t = _ph_newton(p, h, hp, max(2.0 * t_guess, 2.0 * hp[1]))
+    return t
