@@ -240,6 +240,13 @@ def test_unknown_term_raises(part, term):
         helmholtz.pack_eos(eos)
 
 
+def test_exactly_one_lead_term():
+    eos = copy.deepcopy(_eos())
+    eos["alpha0"] = [t for t in eos["alpha0"] if t["type"] != "IdealGasHelmholtzLead"]
+    with pytest.raises(ValueError, match="IdealGasHelmholtzLead"):
+        helmholtz.pack_eos(eos)
+
+
 def test_max_condensing_temperature(air):
     t_max = helmholtz.max_condensing_temperature()
     assert t_max >= air.T_critical()

@@ -44,7 +44,7 @@ index      content
 2          reducing density ρ_r [kg/m^3] (``rhomolar`` × M)
 3          specific gas constant R = R̄/M [J/(kg K)]
 4          a_τ: the τ coefficients of ``Lead`` and ``EnthalpyEntropyOffset``, summed [-]
-5          a_c: their constants, summed [-] (enters no output of this module)
+5          a_c: their constants, summed [-] (enters :func:`entropy` only)
 6          a: the ``LogTau`` coefficient [-]
 7          N_r, the number of residual power terms
 8          N_p, the number of ideal-gas power terms
@@ -58,9 +58,9 @@ index      content
 The numba functions (:func:`state`, :func:`entropy`, :func:`temperature_ph`,
 :func:`density_pt`) use only numpy, math and numba, and no other rotcyl module, so that
 a caller that digests this file's text knows when its own numba cache is stale. They are
-compiled with numpy's error model: a division by zero gives inf or NaN, not an exception. They hold for the single-phase gas
-(and the supercritical fluid); above :func:`max_condensing_temperature` every state is
-one.
+compiled with numpy's error model: a division by zero gives inf or NaN, not an
+exception. They hold for the single-phase gas (and the supercritical fluid); above
+:func:`max_condensing_temperature` every state is one.
 """
 
 from __future__ import annotations
@@ -154,6 +154,9 @@ def pack_eos(eos: dict[str, Any]) -> np.ndarray:
     power: list[list[float]] = [[], []]
     planck: list[list[float]] = [[], []]
     general: list[list[float]] = [[], [], [], []]
+    leads = sum(term.get("type") == "IdealGasHelmholtzLead" for term in eos["alpha0"])
+    if leads != 1:  # it carries the ln δ that the compiled α⁰ always adds
+        raise ValueError(f"alpha0 has {leads} IdealGasHelmholtzLead terms: exactly 1 is supported")
     for term in eos["alpha0"]:
         kind = term.get("type")
         keys = set(term) - {"type"}
