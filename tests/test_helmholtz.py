@@ -6,7 +6,7 @@ precision, summed in a slightly different order, so they should agree to a few u
 the last place. Measured (20 000 random (ρ, T), ρ log-uniform 1e-3..400 kg/m^3,
 T 60..1000 K, the single-phase ones): max relative difference 7e-16 in p, 2.4e-15 in u
 and h (relative to max(|u|, c_v T)), 8e-16 in c_v, 7.4e-15 in (∂u/∂ρ)_T. The tolerance
-below, 1e-12, is the target of the brief and leaves a factor > 100 above that.
+below, 1e-12, is the target set for this module and leaves a factor > 100 above that.
 
 The flashes. CoolProp's PT flash agrees with ours to ~1e-14 in ρ (3000 states).
 CoolProp's HmassP flash is looser: measured up to 9.2e-10 relative in T (8.7e-10 at
@@ -23,18 +23,17 @@ import copy
 import json
 import math
 
+import CoolProp.CoolProp as cp
 import numba
 import numpy as np
 import pytest
 
-cp = pytest.importorskip("CoolProp.CoolProp")
-
-from rotcyl.air import helmholtz  # noqa: E402
+from rotcyl.air import helmholtz
 
 TOL_STATE = 1e-12
 TOL_FLASH = 1e-10
-#: Our flashes converge to relative steps < 1e-12 then take one more Newton step, so
-#: their error is round-off (measured ≲ 2e-15 in T and ρ); 1e-13 leaves a margin of ~50.
+#: Our flashes converge to relative steps < STEP_TOL (1e-9) then take one more Newton
+#: step, so their error is round-off (measured <= 5e-15 in T and ρ); 1e-13 leaves ~20x.
 TOL_ROUND_TRIP = 1e-13
 
 
