@@ -126,6 +126,10 @@ def _explicit_states(air) -> list[tuple[float, float]]:
     for t in (t_max + 1e-3, t_max + 0.1, 133.0, 135.0, 140.0):
         for f in (0.5, 0.9, 1.0, 1.1, 1.5):
             pts.append((f * rho_r, t))
+    rho_c = air.rhomass_critical()  # 342.7 kg/m^3, not the reducing 302.6 kg/m^3
+    for t in (air.T_critical() + 1e-3, t_max + 1e-3, 133.5):
+        for f in (0.8, 0.95, 1.0, 1.05, 1.2):
+            pts.append((f * rho_c, t))
     for p, t in [(3.8e6, 133.0), (3.7e6, 132.7), (3.9e6, 140.0)]:
         air.update(cp.PT_INPUTS, p, t)
         pts.append((air.rhomass(), t))
