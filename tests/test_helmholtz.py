@@ -6,14 +6,14 @@ precision, summed in a slightly different order, so they should agree to a few u
 the last place. Measured (20 000 random (ρ, T), ρ log-uniform 1e-3..400 kg/m^3,
 T 60..1000 K, the single-phase ones): max relative difference 7e-16 in p, 2.4e-15 in u
 and h (relative to max(|u|, c_v T)), 8e-16 in c_v, 7.4e-15 in (∂u/∂ρ)_T. The tolerance
-below, 1e-12, is the target of the brief and leaves a factor > 100 above that.
+below, 1e-12, is the target set for this module and leaves a factor > 100 above that.
 
 The flashes. CoolProp's PT flash agrees with ours to ~1e-14 in ρ (3000 states).
 CoolProp's HmassP flash is looser: measured up to 9.2e-10 relative in T (8.7e-10 at
 0.1 MPa, 150 K; its own iteration tolerance), so it is not the oracle for
 ``temperature_ph``. The oracle is the round trip: h = h(p, T) from CoolProp's PT flash,
 then ``temperature_ph(p, h)`` must give T back (measured ≤ 4.6e-15 over 3000 states,
-from guesses 0.5..2 T); it must also lie within 1e-10 of CoolProp's HmassP answer, or
+from guesses 0.2..5 T); it must also lie within 1e-10 of CoolProp's HmassP answer, or
 else closer to that T than CoolProp's answer is.
 """
 
@@ -23,18 +23,17 @@ import copy
 import json
 import math
 
+import CoolProp.CoolProp as cp
 import numba
 import numpy as np
 import pytest
 
-cp = pytest.importorskip("CoolProp.CoolProp")
-
-from rotcyl.air import helmholtz  # noqa: E402
+from rotcyl.air import helmholtz
 
 TOL_STATE = 1e-12
 TOL_FLASH = 1e-10
-#: Our flashes converge to relative steps < 1e-12 then take one more Newton step, so
-#: their error is round-off (measured ≲ 2e-15 in T and ρ); 1e-13 leaves a margin of ~50.
+#: Our flashes converge to relative steps < STEP_TOL (1e-9) then take one more Newton
+#: step, so their error is round-off (measured <= 5e-15 in T and ρ); 1e-13 leaves ~20x.
 TOL_ROUND_TRIP = 1e-13
 
 
@@ -99,6 +98,23 @@ def test_random_gas_states_match_coolprop(hp, air):
     assert np.all(worst <= TOL_STATE), worst
 
 
+def test_entropy_matches_coolprop(hp, air):
+    """s as CoolProp's smass(), relative to max(|s|, c_v) (s crosses zero); measured 2.1e-15."""
+    worst = 0.0
+    for r, t in _gas_states(air, 1000, seed=99):
+        air.update(cp.DmassT_INPUTS, r, t)
+        ref = air.smass()
+        worst = max(worst, abs(helmholtz.entropy(r, t, hp) - ref) / max(abs(ref), air.cvmass()))
+    assert worst <= TOL_STATE
+
+
+def test_state_outside_its_domain_is_not_finite(hp):
+    """No exception inside a kernel: non-positive ρ or T give NaN (numpy error model)."""
+    for rho, t in [(-1.0, 300.0), (1.0, 0.0), (1.0, -5.0)]:
+        assert not np.all(np.isfinite(helmholtz.state(rho, t, hp)))
+    assert not math.isfinite(helmholtz.state(0.0, 300.0, hp)[4])
+
+
 def _explicit_states(air) -> list[tuple[float, float]]:
     """A charged tank, a cold expanded chamber, and states near the critical point."""
     pts = []
@@ -110,6 +126,10 @@ def _explicit_states(air) -> list[tuple[float, float]]:
     for t in (t_max + 1e-3, t_max + 0.1, 133.0, 135.0, 140.0):
         for f in (0.5, 0.9, 1.0, 1.1, 1.5):
             pts.append((f * rho_r, t))
+    rho_c = air.rhomass_critical()  # 342.7 kg/m^3, not the reducing 302.6 kg/m^3
+    for t in (air.T_critical() + 1e-3, t_max + 1e-3, 133.5):
+        for f in (0.8, 0.95, 1.0, 1.05, 1.2):
+            pts.append((f * rho_c, t))
     for p, t in [(3.8e6, 133.0), (3.7e6, 132.7), (3.9e6, 140.0)]:
         air.update(cp.PT_INPUTS, p, t)
         pts.append((air.rhomass(), t))
@@ -154,7 +174,8 @@ def test_temperature_ph_round_trip_and_coolprop(hp, air):
     for p, t in _pt_gas(air, 400, seed=8):
         air.update(cp.PT_INPUTS, p, t)
         h = air.hmass()
-        guess = t * float(rng.uniform(0.9, 1.2))
+        lo, hi = [(0.9, 1.2), (0.2, 0.5), (2.0, 5.0)][int(rng.integers(3))]
+        guess = t * float(rng.uniform(lo, hi))  # near T, and far below or above it
         ours = helmholtz.temperature_ph(p, h, hp, guess)
         assert abs(ours - t) <= TOL_ROUND_TRIP * t, (p, t, guess, ours)
         try:
@@ -179,6 +200,7 @@ def test_flash_nan_on_invalid_input(hp):
     assert math.isnan(helmholtz.density_pt(-1.0, 300.0, hp, -1.0))
     assert math.isnan(helmholtz.temperature_ph(-1.0, 4e5, hp, 300.0))
     assert math.isnan(helmholtz.temperature_ph(1e5, 4e5, hp, -3.0))
+    assert math.isnan(helmholtz.temperature_ph(1e5, -1e9, hp, 300.0))  # no such gas state
 
 
 def test_callable_from_numba(hp, air):
@@ -218,6 +240,13 @@ def test_unknown_term_raises(part, term):
     eos = copy.deepcopy(_eos())
     eos[part].append(term)
     with pytest.raises(ValueError, match="not implemented|unexpected keys|unknown keys"):
+        helmholtz.pack_eos(eos)
+
+
+def test_exactly_one_lead_term():
+    eos = copy.deepcopy(_eos())
+    eos["alpha0"] = [t for t in eos["alpha0"] if t["type"] != "IdealGasHelmholtzLead"]
+    with pytest.raises(ValueError, match="IdealGasHelmholtzLead"):
         helmholtz.pack_eos(eos)
 
 

@@ -1,5 +1,9 @@
 """CoolProp's Helmholtz equation of state for air, evaluated inside numba-compiled code.
 
+Longer than 400 lines: the packing of the coefficients and the compiled functions that
+read them are one file on purpose, so that a caller's numba cache, keyed on this file's
+text, goes stale whenever either changes.
+
 CoolProp cannot be called from numba. This module evaluates the same equation that
 CoolProp's ``HEOS`` backend uses for ``"Air"`` (the pseudo-pure fluid of Lemmon,
 Jacobsen, Penoncello, Friend, J. Phys. Chem. Ref. Data 29:331, 2000), with the
@@ -40,7 +44,7 @@ index      content
 2          reducing density ρ_r [kg/m^3] (``rhomolar`` × M)
 3          specific gas constant R = R̄/M [J/(kg K)]
 4          a_τ: the τ coefficients of ``Lead`` and ``EnthalpyEntropyOffset``, summed [-]
-5          a_c: their constants, summed [-] (enters no output of this module)
+5          a_c: their constants, summed [-] (enters :func:`entropy` only)
 6          a: the ``LogTau`` coefficient [-]
 7          N_r, the number of residual power terms
 8          N_p, the number of ideal-gas power terms
@@ -51,11 +55,12 @@ index      content
            then n[N_e], t[N_e] (Planck-Einstein), then n[N_g], t[N_g], c[N_g], d[N_g]
 =========  ==========================================================================
 
-The numba functions (:func:`state`, :func:`temperature_ph`, :func:`density_pt`) use only
-numpy, math and numba, and no other rotcyl module, so that a caller that digests this
-file's text knows when its own numba cache is stale. They hold for the single-phase gas
-(and the supercritical fluid); above :func:`max_condensing_temperature` every state is
-one.
+The numba functions (:func:`state`, :func:`entropy`, :func:`temperature_ph`,
+:func:`density_pt`) use only numpy, math and numba, and no other rotcyl module, so that
+a caller that digests this file's text knows when its own numba cache is stale. They are
+compiled with numpy's error model: a division by zero gives inf or NaN, not an
+exception. They hold for the single-phase gas (and the supercritical fluid); above
+:func:`max_condensing_temperature` every state is one.
 """
 
 from __future__ import annotations
@@ -71,6 +76,10 @@ import numpy as np
 LAYOUT_VERSION = 1.0
 #: Index of the first term coefficient in the packed array.
 HEADER = 12
+#: Relative Newton step below which a flash takes one last step and stops [-]. Newton
+#: converges quadratically, so after a step of 1e-9 the error is O(1e-18) plus
+#: round-off; the last step brings it to round-off (measured <= 5e-15 in T and ρ).
+STEP_TOL = 1e-9
 
 _IDEAL_TYPES = (
     "IdealGasHelmholtzLead",
@@ -145,6 +154,9 @@ def pack_eos(eos: dict[str, Any]) -> np.ndarray:
     power: list[list[float]] = [[], []]
     planck: list[list[float]] = [[], []]
     general: list[list[float]] = [[], [], [], []]
+    leads = sum(term.get("type") == "IdealGasHelmholtzLead" for term in eos["alpha0"])
+    if leads != 1:  # it carries the ln δ that the compiled α⁰ always adds
+        raise ValueError(f"alpha0 has {leads} IdealGasHelmholtzLead terms: exactly 1 is supported")
     for term in eos["alpha0"]:
         kind = term.get("type")
         keys = set(term) - {"type"}
@@ -261,7 +273,7 @@ def max_condensing_temperature(fluid: str = "Air") -> float:
     return max(candidates)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _reduced(
     delta: float, tau: float, hp: np.ndarray
 ) -> tuple[float, float, float, float, float, float, float]:
@@ -287,7 +299,14 @@ def _reduced(
         t = hp[k + 2 * nr + i]
         lexp = hp[k + 3 * nr + i]
         if lexp > 0.0:
-            dl = delta**lexp
+            if lexp == 1.0:
+                dl = delta
+            elif lexp == 2.0:
+                dl = delta * delta
+            elif lexp == 3.0:
+                dl = delta * delta * delta
+            else:
+                dl = delta**lexp
             term = n * math.exp(t * lnt + d * lnd - dl)
             b = d - lexp * dl
             bb = b * (b - 1.0) - lexp * lexp * dl
@@ -330,7 +349,7 @@ def _reduced(
     return ad, add, at, att, adt, it, itt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, float, float]:
     """Gas properties at density and temperature (explicit in the equation).
 
@@ -355,6 +374,11 @@ def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, fl
         Isochoric specific heat capacity [J/(kg K)].
     dudrho : float
         (∂u/∂ρ)_T [J m^3/kg^2].
+
+    Notes
+    -----
+    ρ and T must be positive; otherwise the results are NaN or meaningless (compiled
+    with numpy's error model: no exception is raised inside a kernel).
     """
     r = hp[3]
     delta = rho / hp[2]
@@ -365,7 +389,70 @@ def state(rho: float, t: float, hp: np.ndarray) -> tuple[float, float, float, fl
     return rho * rt * (1.0 + ad), u, u + rt * (1.0 + ad), -r * (itt + att), rt * adt / rho
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def _alpha(delta: float, tau: float, hp: np.ndarray) -> tuple[float, float]:
+    """The reduced Helmholtz energies α⁰ and αʳ at (δ, τ) [-]."""
+    nr = int(hp[7])
+    npow = int(hp[8])
+    npe = int(hp[9])
+    npg = int(hp[10])
+    k = HEADER
+    lnd = math.log(delta)
+    lnt = math.log(tau)
+    ar = 0.0
+    for i in range(nr):
+        lexp = hp[k + 3 * nr + i]
+        arg = hp[k + 2 * nr + i] * lnt + hp[k + nr + i] * lnd
+        if lexp > 0.0:
+            arg -= delta**lexp
+        ar += hp[k + i] * math.exp(arg)
+    k += 4 * nr
+    a0 = lnd + hp[5] + hp[4] * tau + hp[6] * lnt
+    for i in range(npow):
+        a0 += hp[k + i] * math.exp(hp[k + npow + i] * lnt)
+    k += 2 * npow
+    for i in range(npe):
+        a0 += hp[k + i] * math.log1p(-math.exp(-hp[k + npe + i] * tau))
+    k += 2 * npe
+    for i in range(npg):
+        x = hp[k + npg + i] * tau
+        c = hp[k + 2 * npg + i]
+        dd = hp[k + 3 * npg + i]
+        if dd > 0.0 and x > 0.0:  # ln(c + d e^x) = x + ln(c e^-x + d), no overflow
+            a0 += hp[k + i] * (x + math.log(c * math.exp(-x) + dd))
+        else:
+            a0 += hp[k + i] * math.log(c + dd * math.exp(x))
+    return a0, ar
+
+
+@numba.njit(cache=True, error_model="numpy")
+def entropy(rho: float, t: float, hp: np.ndarray) -> float:
+    """Specific entropy at density and temperature.
+
+    s = R (τ (α⁰_τ + αʳ_τ) - α⁰ - αʳ), CoolProp HEOS's reference state (``smass()``).
+
+    Parameters
+    ----------
+    rho : float
+        Density [kg/m^3].
+    t : float
+        Temperature [K].
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+
+    Returns
+    -------
+    float
+        Specific entropy [J/(kg K)].
+    """
+    delta = rho / hp[2]
+    tau = hp[1] / t
+    _ad, _add, at, _att, _adt, it, _itt = _reduced(delta, tau, hp)
+    a0, ar = _alpha(delta, tau, hp)
+    return hp[3] * (it + at - a0 - ar)
+
+
+@numba.njit(cache=True, error_model="numpy")
 def _p_h_jacobian(
     rho: float, t: float, hp: np.ndarray
 ) -> tuple[float, float, float, float, float, float]:
@@ -384,7 +471,48 @@ def _p_h_jacobian(
     return p, h, dp_drho, dp_dt, dh_drho, dh_dt
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
+def _density(
+    p: float, t: float, hp: np.ndarray, rho_guess: float, tol: float, final: bool
+) -> float:
+    """:func:`density_pt` to a relative step ``tol``, then one more Newton step if ``final``."""
+    if not (p > 0.0 and t > 0.0):
+        return math.nan
+    rc = hp[2]
+    r = hp[3]
+    tau = hp[1] / t
+    rho = rho_guess
+    if not (rho > 0.0 and math.isfinite(rho)):
+        rho = p / (r * t)
+    lo = 0.0  # the largest density known to give p(ρ) < p
+    hi = math.inf  # the smallest density known to give p(ρ) > p
+    polish = False
+    for _ in range(100):
+        ad, add, _at, _att, _adt, _it, _itt = _reduced(rho / rc, tau, hp)
+        rt = r * t
+        f = rho * rt * (1.0 + ad) - p
+        df = rt * (1.0 + 2.0 * ad + add)
+        if polish:
+            return rho - f / df if df > 0.0 and final else rho
+        if f < 0.0:
+            lo = max(lo, rho)
+        elif f > 0.0:
+            hi = min(hi, rho)
+        else:
+            return rho
+        if df > 0.0:
+            new = rho - f / df
+        else:
+            new = math.nan
+        if not (new > lo and new < hi):  # outside the bracket: bisect (or halve)
+            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * rho
+        if abs(new - rho) <= tol * new:
+            polish = True
+        rho = new
+    return math.nan
+
+
+@numba.njit(cache=True, error_model="numpy")
 def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     """Gas-phase density at pressure and temperature (safeguarded Newton on ρ).
 
@@ -404,77 +532,21 @@ def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
     Returns
     -------
     float
-        Density [kg/m^3], converged to a relative step below 1e-12 and then polished
-        by one more Newton step; NaN if it does not converge in 100 iterations.
+        Density [kg/m^3], converged to a relative Newton step below :data:`STEP_TOL`
+        and then polished by one more step (quadratic convergence: to round-off); NaN if it does not converge in 100 iterations.
     """
-    if not (p > 0.0 and t > 0.0):
-        return math.nan
-    rc = hp[2]
-    r = hp[3]
-    tau = hp[1] / t
-    rho = rho_guess
-    if not (rho > 0.0 and math.isfinite(rho)):
-        rho = p / (r * t)
-    lo = 0.0  # the largest density known to give p(ρ) < p
-    hi = math.inf  # the smallest density known to give p(ρ) > p
-    polish = False
-    for _ in range(100):
-        ad, add, _at, _att, _adt, _it, _itt = _reduced(rho / rc, tau, hp)
-        rt = r * t
-        f = rho * rt * (1.0 + ad) - p
-        df = rt * (1.0 + 2.0 * ad + add)
-        if polish:
-            return rho - f / df if df > 0.0 else rho
-        if f < 0.0:
-            lo = max(lo, rho)
-        elif f > 0.0:
-            hi = min(hi, rho)
-        else:
-            return rho
-        if df > 0.0:
-            new = rho - f / df
-        else:
-            new = math.nan
-        if not (new > lo and new < hi):  # outside the bracket: bisect (or halve)
-            new = 0.5 * (lo + hi) if hi < math.inf else 2.0 * rho
-        if abs(new - rho) <= 1e-12 * new:
-            polish = True
-        rho = new
-    return math.nan
+    return _density(p, t, hp, rho_guess, STEP_TOL, True)
 
 
-@numba.njit(cache=True)
-def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
-    """Temperature of the single-phase gas at pressure and specific enthalpy.
-
-    Newton on (ρ, T) for p(ρ, T) = p and h(ρ, T) = h, from T = ``t_guess`` and the gas
-    density there (:func:`density_pt`), with steps limited to keep ρ and T positive.
-
-    Parameters
-    ----------
-    p : float
-        Pressure [Pa].
-    h : float
-        Specific enthalpy [J/kg] (CoolProp HEOS's reference state).
-    hp : ndarray
-        Packed coefficients from :func:`coefficients`.
-    t_guess : float
-        Starting temperature [K] (e.g. the tank temperature).
-
-    Returns
-    -------
-    float
-        Temperature [K], converged to relative steps below 1e-12 in ρ and T and then
-        polished by one more Newton step; NaN if it does not converge in 100 iterations.
-    """
-    if not (p > 0.0 and t_guess > 0.0):
-        return math.nan
-    t = t_guess
-    rho = density_pt(p, t, hp, -1.0)
+@numba.njit(cache=True, error_model="numpy")
+def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> float:
+    """Newton on (ρ, T) for p(ρ, T) = p, h(ρ, T) = h from T = ``t_start`` (NaN: failed)."""
+    t = t_start
+    rho = _density(p, t, hp, -1.0, 1e-6, False)  # a start on the gas branch
     if not (rho > 0.0):
         rho = p / (hp[3] * t)
     polish = False
-    for _ in range(100):
+    for _ in range(60):
         pp, hh, pr, pt, hr, ht = _p_h_jacobian(rho, t, hp)
         fp = pp - p
         fh = hh - h
@@ -496,6 +568,43 @@ def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
         dt *= scale
         rho += drho
         t += dt
-        if abs(drho) <= 1e-12 * rho and abs(dt) <= 1e-12 * t:
+        if abs(drho) <= STEP_TOL * rho and abs(dt) <= STEP_TOL * t:
             polish = True
     return math.nan
+
+
+@numba.njit(cache=True, error_model="numpy")
+def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
+    """Temperature of the single-phase gas at pressure and specific enthalpy.
+
+    Newton on (ρ, T) for p(ρ, T) = p and h(ρ, T) = h, from T = ``t_guess`` and the gas
+    density there, with steps limited to keep ρ and T positive. If that fails (a start
+    deep in the liquid or two-phase region), once more from max(2 ``t_guess``, 2 T_r),
+    a supercritical start from which the gas is reached.
+
+    Parameters
+    ----------
+    p : float
+        Pressure [Pa].
+    h : float
+        Specific enthalpy [J/kg] (CoolProp HEOS's reference state).
+    hp : ndarray
+        Packed coefficients from :func:`coefficients`.
+    t_guess : float
+        Starting temperature [K] (e.g. the tank temperature).
+
+    Returns
+    -------
+    float
+        Temperature [K], converged to relative Newton steps below :data:`STEP_TOL` in ρ
+        and T and then polished by one more step (quadratic convergence: to round-off);
+        NaN if neither start converges in 60 iterations. The result solves the equation
+        of state; whether that state is the stable gas (and not, for a (p, h) inside the
+        dome, a metastable one) is the caller's check.
+    """
+    if not (p > 0.0 and t_guess > 0.0):
+        return math.nan
+    t = _ph_newton(p, h, hp, t_guess)
+    if math.isnan(t):
+        t = _ph_newton(p, h, hp, max(2.0 * t_guess, 2.0 * hp[1]))
+    return t
