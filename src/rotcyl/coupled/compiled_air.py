@@ -42,7 +42,7 @@ from rotcyl.air.gas import R_AIR
 #: numba's cache sees only this file's changes, not those of the functions it calls: a
 #: test fails when helmholtz.py changes and this line does not, and editing this line
 #: recompiles the kernel.
-HELMHOLTZ_SHA256 = "6bf8cc970b7d1f73d51d0c36ec0b712c642e03de8c27729bbcbeb40c1419506d"
+HELMHOLTZ_SHA256 = "e972060b22be388e07c323684d43b7941df42a22eeeec2c61692e3057596b640"
 
 #: Modes of the shaft (``mode`` argument): free, held, prescribed.
 FREE, HELD, PRESCRIBED = 0, 1, 2
