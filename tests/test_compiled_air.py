@@ -328,5 +328,27 @@ def test_air_above_the_condensing_temperature_is_a_gas_for_coolprop() -> None:
     rng = np.random.default_rng(3)
     temps = np.concatenate([t_gas + rng.uniform(1e-9, 1.0, 150), rng.uniform(t_gas, 800.0, 150)])
     rhos = 10.0 ** rng.uniform(-3.0, np.log10(800.0), temps.size)
-    refused = [(r, t, why) for r, t in zip(rhos, temps) if (why := gas.outside_gas(r, t))]
+    refused = [(r, t, why) for r, t in zip(rhos, temps, strict=True) if (why := gas.outside_gas(r, t))]
     assert not refused, refused[:3]
+
+
+def test_real_gas_kernel_falls_back_to_the_ideal_gas_outside_the_equation() -> None:
+    """A trial iterate below the equation's lowest temperature (59.75 K) or where it has no
+    finite state gets the ideal-gas values CoolPropAir.state(strict=False) gives, not NaN."""
+    from rotcyl.coupled import compiled_air as ca
+
+    eng = _engine("real-gas-tank")
+    fp, gp = eng.compiled_air().packed.fp, eng.compiled_air().packed.gp
+    gas = eng.drive.gas
+    for rho, t in ((5e-8, 1.0), (1.0, 1.0), (10.0, 59.0)):
+        got = ca.gas_state(rho, t, fp, gp)
+        want = gas.state(5e-8, 1.0, strict=False) if (rho, t) == (5e-8, 1.0) else None
+        cv = gas.gas_constant / 0.4
+        expected = (rho * gas.gas_constant * t, cv * t, (cv + gas.gas_constant) * t, cv, 0.0)
+        np.testing.assert_allclose(got, expected, rtol=1e-15)
+        if want is not None:  # CoolProp raises there: the numpy path's own fallback
+            np.testing.assert_allclose(got, [float(v) for v in vars(want).values()], rtol=1e-15)
+    # inside the equation's range: CoolProp's value
+    np.testing.assert_allclose(
+        ca.gas_state(50.0, 250.0, fp, gp)[0], float(gas.state(50.0, 250.0).p), rtol=1e-13
+    )

@@ -191,6 +191,11 @@ class CoolPropAir:
                 )
         return GasState(*out)
 
+    @property
+    def t_min(self) -> float:
+        """The equation's lowest temperature [K] (CoolProp's ``Tmin``; 59.75 K for air)."""
+        return float(self._as.Tmin())
+
     def _pt(self, pressure: ArrayLike, temperature: ArrayLike, what: str) -> FloatArray:
         p, t = np.broadcast_arrays(np.asarray(pressure, float), np.asarray(temperature, float))
         out = np.empty(p.shape)

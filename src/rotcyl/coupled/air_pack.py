@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from rotcyl.air.gas import CoolPropAir
+from rotcyl.air.gas import GAMMA_AIR, CoolPropAir
 from rotcyl.arrays import FloatArray
 from rotcyl.config_text import ConfigError
 from rotcyl.parameters import EngineConfig
@@ -99,7 +99,9 @@ def pack(engine: Any) -> Packed:
         from rotcyl.air.helmholtz import coefficients
 
         gp = coefficients("Air")
-        fp[ca.F_R] = gas.gas_constant
+        # the fallback of a state outside the equation (CoolPropAir.state, strict=False)
+        fp[ca.F_R], fp[ca.F_CV] = gas.gas_constant, gas.gas_constant / (GAMMA_AIR - 1.0)
+        fp[ca.F_CP], fp[ca.F_TMIN] = fp[ca.F_CV] + gas.gas_constant, gas.t_min
     else:
         gp = np.zeros(0)
         fp[ca.F_R], fp[ca.F_CV], fp[ca.F_CP] = gas.gas_constant, gas.cv, gas.cp

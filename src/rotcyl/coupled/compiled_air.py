@@ -57,7 +57,8 @@ F_CS, F_CE, F_HW, F_TW, F_MFLOOR = 19, 20, 21, 22, 23
 F_TANK_V, F_TANK_REG, F_TANK_G = 24, 25, 26
 F_VE, F_VSL, F_DROOP, F_CL, F_BL, F_LA, F_LC, F_LYL = 27, 28, 29, 30, 31, 32, 33, 34
 F_ANN_A, F_ANN_B, F_CW, F_GW = 35, 36, 37, 38
-N_FP = 39
+F_TMIN = 39  # the real-gas equation's lowest temperature [K]
+N_FP = 40
 # int parameters (ip)
 I_TANK, I_PATH, I_EXH, I_SUP, I_WALL, I_ANNAND, I_NEXTRA, I_OFFSET, I_NGAP = range(9)
 N_IP = 9
@@ -133,12 +134,18 @@ def gas_state(
 
     The ideal gas of ``fp`` when ``gp`` is empty (:class:`rotcyl.air.gas.IdealGas`),
     else the Helmholtz equation packed in ``gp`` (:func:`rotcyl.air.helmholtz.state`,
-    CoolProp's equation for air).
+    CoolProp's equation for air). Below the equation's lowest temperature, or where it
+    gives no finite state with c_v > 0 (a wild trial iterate of the implicit solver), the
+    ideal-gas values of ``fp`` instead, as :meth:`rotcyl.air.gas.CoolPropAir.state` does
+    with ``strict=False``: the solver rejects such an iterate, and the gas-range event
+    refuses any accepted state there.
     """
-    if gp.size == 0:
-        cv = fp[F_CV]
-        return rho * fp[F_R] * t, cv * t, fp[F_CP] * t, cv, 0.0
-    return _hz.state(rho, t, gp)
+    if gp.size != 0 and t >= fp[F_TMIN]:
+        p, u, h, cv, dudrho = _hz.state(rho, t, gp)
+        if math.isfinite(p + u + h + cv + dudrho) and cv > 0.0:
+            return p, u, h, cv, dudrho
+    cv = fp[F_CV]
+    return rho * fp[F_R] * t, cv * t, fp[F_CP] * t, cv, 0.0
 
 
 @numba.njit(cache=True)
