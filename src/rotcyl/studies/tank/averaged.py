@@ -2,7 +2,8 @@
 
 Two time scales. The shop-air engine turns at ≈ 270 rad/s (43 revolutions a second); a
 10 L tank at 20 MPa lasts minutes, thousands of revolutions, and the full coupled run
-costs 0.2–0.4 s of computing per revolution. Over one revolution the tank barely
+costs about 25 ms of computing per revolution (compiled kernel; 0.2–0.4 s on the numpy
+one). Over one revolution the tank barely
 changes, so the averaged method integrates only the tank's mass and energy balance
 (:func:`rotcyl.studies.tank.balance.integrate_tank`) with the engine replaced by its
 cycle-averaged response at the current supply state (p_s, T_s) behind the isenthalpic

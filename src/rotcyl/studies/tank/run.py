@@ -6,7 +6,9 @@
 
 * ``"full"`` (:func:`tank_full`): the coupled simulation of engine and tank
   (:func:`rotcyl.coupled.run.simulate_pneumatic`), every revolution resolved
-  (0.2–0.4 s of computing per revolution): for short runs and to check the other.
+  (about 25 ms of computing per revolution on the compiled kernel, 0.2–0.4 s on the
+  numpy one; the pneumobil preset to depletion in about 2.3 minutes): to check the other,
+  and for the start-up and the speed's lag that the averaged method leaves out.
 * ``"averaged"`` (:func:`rotcyl.studies.tank.averaged.tank_averaged`, default): the
   tank's balance with the engine's cycle-averaged response; the pneumobil preset's
   4,600 revolutions cost 33 steady cycles, 15 s on two cores.
