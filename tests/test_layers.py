@@ -5,7 +5,7 @@ level; a result's views may import ``rotcyl.output`` inside a method, when calle
 
     0  arrays, config_text, columns, kinematics, progress, air (physics only)
     1  parameters, config_sections, config_losses, config_checks
-    2  results, air.shop_air, loads
+    2  results, lazy_columns, air.shop_air, loads
     3  rigid, mbs, conventional
     4  elastic
     5  coupled
@@ -44,6 +44,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.config_checks": 1,
     "rotcyl.config_losses": 1,
     "rotcyl.results": 2,
+    "rotcyl.lazy_columns": 2,
     "rotcyl.air.shop_air": 2,
     "rotcyl.loads": 2,
     "rotcyl.rigid": 3,

@@ -24,6 +24,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import unit_of
+from rotcyl.lazy_columns import LazyColumns, column_blocks
 from rotcyl.parameters import EngineConfig
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -71,8 +72,10 @@ class SimulationResult:
         The resolved configuration that produced it.
     t : ndarray
         Sample times [s].
-    columns : dict of str to ndarray
-        Every :data:`BASE_COLUMNS` entry (SI units, radians), then any extra columns.
+    columns : dict of str to ndarray, or LazyColumns
+        Every :data:`BASE_COLUMNS` entry (SI units, radians), then any extra columns; a
+        rigid run's is a :class:`~rotcyl.lazy_columns.LazyColumns` (the derived columns
+        computed when read, bit for bit those of the eager code).
     solver : dict
         Solver facts: method, tolerances, number of evaluations or steps, wall time [s].
     constraint_residual : float or None
@@ -82,7 +85,7 @@ class SimulationResult:
     model: str
     config: EngineConfig
     t: FloatArray
-    columns: dict[str, FloatArray]
+    columns: Mapping[str, FloatArray]
     solver: dict[str, Any] = field(default_factory=dict)
     constraint_residual: float | None = None
 
@@ -91,7 +94,10 @@ class SimulationResult:
         if missing:
             raise ValueError(f"result is missing columns {missing}")
         n = len(self.t)
-        bad = [k for k, v in self.columns.items() if np.shape(v) != (n,)]
+        if isinstance(self.columns, LazyColumns):  # one length by construction
+            bad = [] if self.columns.n == n else list(self.columns)
+        else:
+            bad = [k for k, v in self.columns.items() if np.shape(v) != (n,)]
         if bad:
             raise ValueError(f"columns {bad} do not match the time grid of {n} samples")
 
@@ -116,23 +122,28 @@ class SimulationResult:
         at least the gravity energy of the sliders over a stroke, g (m_p + m_s)(2r + |e|),
         so that a run in which nearly nothing moves is not measured against round-off.
         """
-        c = self.columns
-        total = (
-            c["energy_kinetic"]
-            + c["energy_potential"]
-            + c["energy_dissipated"]
-            - c["work_external"]
-        )
-        e0 = total[0]
-        scale = max(
-            abs(e0),
-            float(np.max(np.abs(c["energy_kinetic"]))),
-            float(np.max(np.abs(c["energy_dissipated"]))),
-            float(np.max(np.abs(c["work_external"]))),
-            self._gravity_scale(),
-            1e-300,
-        )
-        return float(np.max(np.abs(total - e0)) / scale)
+        names = ("energy_kinetic", "energy_potential", "energy_dissipated", "work_external")
+        # sample by sample, then maxima (NaN propagates as np.max's): equal in blocks (lazy
+        # columns) or over whole columns
+        e0 = None
+        peaks: list[list[float]] = [[], [], [], []]  # |total - e0|, E_kin, E_diss, W_ext
+        for c in column_blocks(self.columns, names):
+            total = (
+                c["energy_kinetic"]
+                + c["energy_potential"]
+                + c["energy_dissipated"]
+                - c["work_external"]
+            )
+            if e0 is None:
+                e0 = total[0]
+            for held, values in zip(
+                peaks, (total - e0, *(c[k] for k in names if k != "energy_potential")),
+                strict=True,
+            ):
+                held.append(float(np.max(np.abs(values))))
+        worst, peak_k, peak_d, peak_w = (float(np.max(v)) for v in peaks)
+        scale = max(abs(e0), peak_k, peak_d, peak_w, self._gravity_scale(), 1e-300)
+        return float(worst / scale)
 
 
 def _gravity_energy(config: EngineConfig | None) -> float:
@@ -404,11 +415,7 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
         "rotcyl_version": version(),
         "model": result.model,
         "parameters": result.config.to_dict(),
-        "signals": {
-            name: signal_metrics(result.t, result.columns[name])
-            for name in result.column_names
-            if name != "t"
-        },
+        "signals": signals(result),
         "energy_balance_residual": result.energy_balance_residual(),
         "constraint_residual": result.constraint_residual
         if result.constraint_residual is not None
@@ -421,6 +428,36 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
     if extra:
         out.update(extra)
     return out
+
+
+#: Derived columns a summary of lazy columns computes in one pass of their group [-]: each
+#: is a column of memory while it waits for its metrics; fewer passes cost more time.
+SUMMARY_COLUMNS_PER_PASS = 2
+
+
+def signals(result: SimulationResult) -> dict[str, dict[str, float]]:
+    """summary.json's ``signals``: :func:`signal_metrics` of every column but ``t``.
+
+    Lazy columns (a rigid run) are summarised without ever holding them all: held columns
+    as they are, the others computed :data:`SUMMARY_COLUMNS_PER_PASS` at a time in a pass
+    of their group and used up by :func:`signal_metrics_consuming` (the same numbers).
+    """
+    names = [n for n in result.column_names if n != "t"]
+    columns = result.columns
+    if not isinstance(columns, LazyColumns):
+        return {name: signal_metrics(result.t, columns[name]) for name in names}
+    out: dict[str, dict[str, float]] = {}
+    for group in columns.groups_of(names):
+        for i in range(0, len(group), SUMMARY_COLUMNS_PER_PASS):
+            part = group[i : i + SUMMARY_COLUMNS_PER_PASS]
+            held = columns.held(part[0]) if len(part) == 1 else None
+            if held is not None:
+                out[part[0]] = signal_metrics(result.t, held)
+                continue
+            computed = columns.compute(part)
+            for name in part:
+                out[name] = signal_metrics_consuming(result.t, computed.pop(name))
+    return {name: out[name] for name in names}
 
 
 def _friction_losses(result: SimulationResult) -> dict[str, Any]:
@@ -493,9 +530,9 @@ def timeseries_pieces(result: SimulationResult) -> Iterator[str]:
     """
     names = result.column_names
     yield ",".join(names) + "\n"
-    columns = [result.columns[n] for n in names]
-    for start in range(0, result.t.size, CSV_ROWS_PER_PIECE):
-        block = np.column_stack([c[start : start + CSV_ROWS_PER_PIECE] for c in columns])
+    # lazy columns: every column computed a piece at a time, never held whole
+    for piece in column_blocks(result.columns, names, CSV_ROWS_PER_PIECE):
+        block = np.column_stack([piece[n] for n in names])
         yield "".join(",".join(map(repr, row)) + "\n" for row in block.tolist())
 
 
@@ -651,7 +688,11 @@ class Run(Saveable):
         """The columns as a DataFrame indexed by ``t`` [s] (units in :attr:`units`)."""
         import pandas as pd
 
-        data = {n: np.asarray(self.result.columns[n]) for n in self.column_names if n != "t"}
+        columns = self.result.columns
+        names = [n for n in self.column_names if n != "t"]
+        # lazy columns: one pass per group, not kept (the frame holds its own copy)
+        got = columns.compute(names) if isinstance(columns, LazyColumns) else columns
+        data = {n: np.asarray(got[n]) for n in names}
         frame = pd.DataFrame(data, index=pd.Index(np.asarray(self.t), name="t"))
         frame.attrs["units"] = self.units
         frame.attrs["model"] = self.model

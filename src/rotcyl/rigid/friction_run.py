@@ -110,7 +110,8 @@ def simulate_with_friction(
         The rigid run's columns, the reactions with the friction loads in them, each
         couple's ``power_loss_<couple>`` [W] (their integrals are in ``energy_dissipated``).
     """
-    from rotcyl.rigid.simulate import SolverError, integrate, require_finite, rigid_columns
+    from rotcyl.rigid.lazy_run import lazy_rigid_columns, require_finite_blocks
+    from rotcyl.rigid.simulate import SolverError, integrate
 
     sim = config.simulation
     model = FrictionRigid(config, rigid)
@@ -141,12 +142,15 @@ def simulate_with_friction(
     phi, omega, e_diss, w_ext = y
     st = model.state(phi, omega)
     alpha = np.zeros_like(phi) if stuck else st.alpha
-    columns = rigid_columns(
-        config, rigid, t_eval, phi, omega, e_diss, w_ext, alpha=alpha, reactions=st.reactions
+    losses = {
+        f"power_loss_{couple}": np.zeros_like(phi) if stuck else st.losses[couple]
+        for couple in COUPLES
+    }
+    columns = lazy_rigid_columns(
+        config, rigid, t_eval, phi, omega, e_diss, w_ext,
+        alpha=alpha, reactions=st.reactions, extra=losses,
     )
-    for couple in COUPLES:
-        columns[f"power_loss_{couple}"] = np.zeros_like(phi) if stuck else st.losses[couple]
-    require_finite(columns, "rigid")
+    require_finite_blocks(columns, "rigid")
     return SimulationResult(
         model="rigid",
         config=config,

@@ -31,6 +31,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.kernel import choose_kernel, solve_compiled
+from rotcyl.rigid.lazy_run import eom_alpha, lazy_rigid_columns, require_finite_blocks
 from rotcyl.rigid.messages import budget_message, step_message
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.pointwise import Columns, pointwise_in_chunks
@@ -303,7 +304,7 @@ def rigid_columns(
         terms = rigid.terms(phi)
         accel = b.get("alpha")
         if accel is None:
-            accel = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
+            accel = eom_alpha(terms, omega)
         columns = mechanism_columns(config, t, phi, omega, accel)
         columns.update(
             energy_kinetic=0.5 * terms.J * omega**2,
@@ -404,7 +405,9 @@ def simulate_rigid(
         y = sol.y
         facts = {"nfev": int(sol.nfev), "wall_time_s": wall, "kernel": "numpy"}
     phi, omega, e_diss, w_ext = y
-    columns = rigid_columns(config, rigid, t_eval, phi, omega, e_diss, w_ext)
+    # the derived columns are computed when read (rotcyl.rigid.lazy_run), checked here
+    columns = lazy_rigid_columns(config, rigid, t_eval, phi, omega, e_diss, w_ext)
+    require_finite_blocks(columns, "rigid")
     return SimulationResult(
         model="rigid",
         config=config,

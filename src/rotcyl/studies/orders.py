@@ -27,6 +27,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from rotcyl.arrays import FloatArray
+from rotcyl.lazy_columns import column_part
 from rotcyl.results import SimulationResult
 
 #: Orders of the block speed reported (1 .. MAX_ORDER).
@@ -112,9 +113,11 @@ def shaking_orders(result: SimulationResult, max_order: int = MAX_ORDER) -> dict
     except ValueError as exc:
         return {"complete": False, "reason": f"no complete revolution in the run ({exc})"}
     phi = np.asarray(result["phi_block"], dtype=float)[k0:]
-    fx = np.asarray(result["shaking_force_x"], dtype=float)[k0:]
-    fz = np.asarray(result["shaking_force_z"], dtype=float)[k0:]
-    mo = np.asarray(result["shaking_moment"], dtype=float)[k0:]
+    # the last revolution only (a rigid run's lazy columns: computed for it, not kept)
+    fx, fz, mo = (
+        np.asarray(column_part(result.columns, name, k0), dtype=float)
+        for name in ("shaking_force_x", "shaking_force_z", "shaking_moment")
+    )
     omega = np.asarray(result["omega_block"], dtype=float)[k0:]
     mean_x, cx = fourier_orders(phi, fx, max_order)
     mean_z, cz = fourier_orders(phi, fz, max_order)
