@@ -14,9 +14,12 @@ import tracemalloc
 import numpy as np
 import pytest
 
+from rotcyl import results
+from rotcyl.lazy_columns import ColumnGroup, LazyColumns
 from rotcyl.parameters import preset_config
-from rotcyl.results import dominant_frequency, signal_metrics
+from rotcyl.results import dominant_frequency, signal_metrics, signal_metrics_consuming, signals
 from rotcyl.rigid import pointwise
+from rotcyl.rigid.lazy_run import lazy_rigid_columns, require_finite_blocks
 from rotcyl.rigid.numeric import RigidModel
 from rotcyl.rigid.simulate import rigid_columns, simulate_rigid
 
@@ -115,3 +118,80 @@ def test_pointwise_in_chunks_keeps_order_shape_and_passthrough():
     assert np.array_equal(out["sin"], np.sin(x)) and np.all(out["one"] == math.pi)
     with pytest.raises(ValueError, match="one length"):
         pointwise.pointwise_in_chunks(fn, {"x": x, "y": x[:5]})
+
+
+def test_consuming_metrics_hold_two_columns_and_the_spectrum_parts():
+    n = 600_001
+    t = np.arange(n) * 1e-3
+    x = 2.0 + np.sin(2.0 * np.pi * 3.3 * t) + 0.1 * np.cos(2.0 * np.pi * 41.0 * t)
+    expect = signal_metrics(t, x)
+    dominant_frequency(t[:64], x[:64])  # the lazy scipy imports, not counted below
+    peak, metrics = _peak_above_start(lambda: signal_metrics_consuming(t, x))
+    # the column itself becomes the windowed signal, then the real part of the refinement's
+    # products; besides it: their imaginary part and the powers of tau (2 columns), or the
+    # FFT part of 2^18 complex values (0.9 column), its half magnitude (0.2) and blocks
+    # (measured: 2.2 columns; the eager dominant_frequency held >= 7 besides the column)
+    assert peak < 2.5 * 8 * n, f"{peak / (8 * n):.1f} columns"
+    assert metrics == expect  # bit for bit
+
+
+def test_a_lazy_rigid_run_keeps_its_states_only():
+    config = preset_config("paper", ["geometry.piston_com_offset=0.05"])
+    model = RigidModel(config)
+    n = 600_000
+    states = _long_states(n)
+    lazy_rigid_columns(config, model, *(a[:10] for a in states))
+
+    def build():
+        columns = lazy_rigid_columns(config, model, *states)
+        require_finite_blocks(columns, "rigid")
+        return columns
+
+    peak, columns = _peak_above_start(build)
+    # the check computes every column a block at a time: the blocks of the formulas only
+    # (~110 blocks, 1.5 columns of 600 000 samples; the eager columns were 30 columns and
+    # the eager check 1.25 more), and afterwards nothing but the states is held
+    column, block = 8 * n, 8 * pointwise.CHUNK_SAMPLES
+    assert peak < 160 * block, f"{peak / column:.2f} columns"
+    stored = ("t", "phi_block", "omega_block", "energy_dissipated", "work_external")
+    assert [k for k in columns if columns.held(k) is not None] == list(stored)
+    assert all(columns.held(k) is a for k, a in zip(stored, states, strict=True))
+
+
+def test_summary_of_lazy_columns_holds_a_pass_and_one_spectrum():
+    n = 300_001
+    t = np.arange(n) * 1e-3
+    phi = 20.0 * t + 0.3 * np.sin(7.0 * t)
+
+    def first(phi):
+        return {"a": np.sin(phi) + 0.1 * np.cos(3.0 * phi), "b": np.cos(phi) ** 3}
+
+    def second(phi):
+        return {"c": np.sin(2.0 * phi) * phi}
+
+    names = ("t", "phi", "a", "b", "c")
+    groups = [ColumnGroup(("a", "b"), first), ColumnGroup(("c",), second)]
+
+    def run_of(k: int) -> _Stub:
+        stored = {"t": t[:k], "phi": phi[:k]}
+        return _Stub(t[:k], LazyColumns(names, stored, {"phi": phi[:k]}, groups, 8192))
+
+    signals(run_of(64))  # the lazy scipy imports, not counted below
+    result = run_of(n)
+    peak, out = _peak_above_start(lambda: signals(result))
+    # SUMMARY_COLUMNS_PER_PASS = 2 computed columns, one of them used up by its metrics
+    # (2 more columns, or the FFT part: 1.75 columns of 300 001 samples, its half
+    # magnitude 0.44 and blocks); a held column: its centred copy and the same
+    # (measured: 4.4 columns)
+    assert results.SUMMARY_COLUMNS_PER_PASS == 2
+    assert peak < 5.0 * 8 * n, f"{peak / (8 * n):.1f} columns"
+    eager = {"phi": phi, **first(phi), **second(phi)}
+    assert out == {k: signal_metrics(t, v) for k, v in eager.items()}  # bit for bit
+    assert result.columns.held("a") is None and result.columns.held("c") is None
+
+
+class _Stub:
+    """What :func:`rotcyl.results.signals` reads of a result: t, columns, column_names."""
+
+    def __init__(self, t: np.ndarray, columns: LazyColumns) -> None:
+        self.t, self.columns, self.column_names = t, columns, list(columns)
