@@ -157,3 +157,19 @@ def test_folded_spectrum_parts_find_the_bin_of_the_one_padded_fft(monkeypatch, n
         with monkeypatch.context() as m:
             m.setattr(results, "SPECTRUM_BUFFER", nfft)
             assert results._padded_spectrum_peak(yw, nfft) == folded
+
+
+def test_saving_a_run_with_figures_keeps_no_derived_column(tmp_path):
+    run = rotcyl.simulate(preset_config("paper", OFFSET_GRAVITY))
+    x = run["piston_x"]  # read before: stays held
+    folder = run.save(tmp_path / "out")
+    assert (folder / "figures" / "piston_velocity.png").is_file()
+    columns = run.result.columns
+    held = [n for n in columns if columns.held(n) is not None]
+    assert held == ["t", "phi_block", "omega_block", "piston_x", "energy_dissipated",
+                    "work_external"]
+    assert run["piston_x"] is x
+    with columns.transient():
+        z = run["piston_z"]
+        assert run["piston_z"] is z  # kept inside the block
+    assert columns.held("piston_z") is None

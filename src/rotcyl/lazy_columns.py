@@ -18,11 +18,14 @@ Memory against time, for ``n`` samples (one column is ``8 n`` bytes):
   :meth:`LazyColumns.blocks` (every column a block of samples at a time: the CSV writer,
   the finiteness check) and :func:`column_part` (a range of samples) read without keeping;
 * ``values()`` and ``items()`` (a reader of every column) compute the missing columns in one
-  pass and keep them all: the eager memory, at the eager cost.
+  pass and keep them all: the eager memory, at the eager cost;
+* inside ``with columns.transient():`` (each figure of ``rotcyl simulate``) a column read is
+  dropped at the end of the block.
 """
 
 from __future__ import annotations
 
+import contextlib
 from collections.abc import Callable, ItemsView, Iterator, Mapping, Sequence, ValuesView
 from dataclasses import dataclass
 
@@ -185,6 +188,17 @@ class LazyColumns(Mapping[str, FloatArray]):
                 by_group.setdefault(id(self._group_of[n]), []).append(n)
         return held + list(by_group.values())
 
+    @contextlib.contextmanager
+    def transient(self) -> Iterator[None]:
+        """Columns first computed inside the ``with`` block are dropped at its end (those
+        held before it stay): a figure reads what it draws without keeping it."""
+        before = set(self._cache)
+        try:
+            yield
+        finally:
+            for name in [k for k in self._cache if k not in before]:
+                del self._cache[name]
+
     # ------------------------------------------------------------------ computing
 
     def _block(self, names: Sequence[str], start: int, stop: int) -> dict[str, FloatArray]:
@@ -217,6 +231,13 @@ class LazyColumns(Mapping[str, FloatArray]):
         if start == stop:
             out = {name: np.empty(0) for name in names}
         return out
+
+
+def transient(columns: Mapping[str, FloatArray]) -> contextlib.AbstractContextManager[None]:
+    """:meth:`LazyColumns.transient` of lazy columns; nothing for held ones."""
+    if isinstance(columns, LazyColumns):
+        return columns.transient()
+    return contextlib.nullcontext()
 
 
 def column_part(columns: Mapping[str, FloatArray], name: str, start: int = 0,

@@ -13,7 +13,7 @@ are in :mod:`rotcyl.output.air_figures`, :mod:`rotcyl.output.compare_figures` an
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from rotcyl.output.mplconfig import matplotlib_config_dir
@@ -24,6 +24,7 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.lazy_columns import transient  # noqa: E402
 from rotcyl.output.decimate import plot_line  # noqa: E402
 from rotcyl.results import SimulationResult  # noqa: E402
 
@@ -264,19 +265,26 @@ def save_all(figures: dict[str, Figure], folder: Path) -> list[Path]:
 
 def write_run_figures(result: SimulationResult, folder: Path) -> list[Path]:
     """The standard figures of one run into ``folder``; returns their paths."""
-    figures = {
-        "block_speed.png": plot_block_speed(result),
-        "piston_velocity.png": plot_piston_velocity(result),
-        "output_speeds.png": plot_output_speeds(result),
-        "switchboard.png": plot_switchboard(result),
-        "energy.png": plot_energy(result),
-        "mechanism.png": plot_initial_mechanism(result),
+    makers: dict[str, Callable[[SimulationResult], Figure]] = {
+        "block_speed.png": plot_block_speed,
+        "piston_velocity.png": plot_piston_velocity,
+        "output_speeds.png": plot_output_speeds,
+        "switchboard.png": plot_switchboard,
+        "energy.png": plot_energy,
+        "mechanism.png": plot_initial_mechanism,
     }
     if "shaking_force_x" in result.columns:
         from rotcyl.output.shaking_figures import plot_shaking
 
-        figures["shaking.png"] = plot_shaking(result)
-    return save_all(figures, folder)
+        makers["shaking.png"] = plot_shaking
+    # one figure at a time, each keeping none of the (lazy) columns it read
+    paths = []
+    for name, make in makers.items():
+        with transient(result.columns):
+            figure = make(result)
+        save(figure, folder / name)
+        paths.append(folder / name)
+    return paths
 
 
 def plot_initial_mechanism(result: SimulationResult) -> Figure:
