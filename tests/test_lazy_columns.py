@@ -173,3 +173,15 @@ def test_saving_a_run_with_figures_keeps_no_derived_column(tmp_path):
         z = run["piston_z"]
         assert run["piston_z"] is z  # kept inside the block
     assert columns.held("piston_z") is None
+
+
+def test_a_pickled_run_holds_its_columns_eagerly():
+    import pickle
+
+    run = rotcyl.simulate(preset_config("paper", ["simulation.t_end=0.2"]))
+    back = pickle.loads(pickle.dumps(run))
+    assert isinstance(back.result.columns, dict)
+    assert list(back.result.columns) == run.column_names
+    for name in run.column_names:
+        assert np.array_equal(back[name], run[name]), name
+    assert back.summary == run.summary

@@ -124,6 +124,11 @@ class LazyColumns(Mapping[str, FloatArray]):
         """Every (name, column) (the missing ones computed in one pass and kept)."""
         return self.fill().items()
 
+    def __reduce__(self) -> tuple[type, tuple[dict[str, FloatArray]]]:
+        """Pickled (and deep-copied) as the plain dict of every column (the formulas are
+        closures over the run's model): an unpickled run holds its columns eagerly."""
+        return (dict, (self.fill(),))
+
     def __repr__(self) -> str:
         return (
             f"LazyColumns({len(self._order)} columns of {self._n} samples, "
