@@ -138,10 +138,10 @@ def test_refinement_in_place_is_the_whole_array_refinement():
             assert blocks(f) == whole(f)  # bit for bit
 
 
-@pytest.mark.parametrize("n", [300_001, 262_145])
+@pytest.mark.parametrize("n", [300_001, 131_073])
 def test_folded_spectrum_parts_find_the_bin_of_the_one_padded_fft(monkeypatch, n):
-    """Past 2^18 values a part is folded: the same bin as 8 parts of 2^ceil(log2 n)
-    values (the unfolded transform, SPECTRUM_BUFFER raised), and as the padded rfft."""
+    """Past SPECTRUM_BUFFER (2^17) values a part is folded: the same bin as 8 parts of
+    2^ceil(log2 n) values (unfolded: SPECTRUM_BUFFER raised), and as the padded rfft."""
     from scipy import fft
 
     rng = np.random.default_rng(n)

@@ -129,7 +129,7 @@ def test_consuming_metrics_hold_two_columns_and_the_spectrum_parts():
     peak, metrics = _peak_above_start(lambda: signal_metrics_consuming(t, x))
     # the column itself becomes the windowed signal, then the real part of the refinement's
     # products; besides it: their imaginary part and the powers of tau (2 columns), or the
-    # FFT part of 2^18 complex values (0.9 column), its half magnitude (0.2) and blocks
+    # FFT part of 2^17 complex values (0.4 column), its half magnitude (0.1) and blocks
     # (measured: 2.2 columns; the eager dominant_frequency held >= 7 besides the column)
     assert peak < 2.5 * 8 * n, f"{peak / (8 * n):.1f} columns"
     assert metrics == expect  # bit for bit
@@ -180,8 +180,8 @@ def test_summary_of_lazy_columns_holds_a_pass_and_one_spectrum():
     result = run_of(n)
     peak, out = _peak_above_start(lambda: signals(result))
     # SUMMARY_COLUMNS_PER_PASS = 2 computed columns, one of them used up by its metrics
-    # (2 more columns, or the FFT part: 1.75 columns of 300 001 samples, its half
-    # magnitude 0.44 and blocks); a held column: its centred copy and the same
+    # (2 more columns, or the FFT part: 0.9 column of 300 001 samples, its half
+    # magnitude 0.2 and blocks); a held column: its centred copy and the same
     # (measured: 4.4 columns)
     assert results.SUMMARY_COLUMNS_PER_PASS == 2
     assert peak < 5.0 * 8 * n, f"{peak / (8 * n):.1f} columns"

@@ -11,6 +11,7 @@ call are the one result contract every model and study returns through.
 
 from __future__ import annotations
 
+import cmath
 import json
 import math
 import os
@@ -212,9 +213,9 @@ def _windowed_magnitude(
 #: Zero-padding of the coarse spectrum of :func:`dominant_frequency`: its FFT length is the
 #: power of two at or above this many times the samples [-].
 SPECTRUM_PADDING = 8
-#: Largest FFT buffer of the coarse spectrum [complex values] (4 MB): a longer padded
+#: Largest FFT buffer of the coarse spectrum [complex values] (2 MB): a longer padded
 #: spectrum is taken as more interleaved parts of this length, each folded (below).
-SPECTRUM_BUFFER = 1 << 18
+SPECTRUM_BUFFER = 1 << 17
 #: Samples per block of the window, the twiddles and the refinement's products [-].
 SPECTRUM_BLOCK = 1 << 15
 
@@ -244,8 +245,10 @@ def _padded_spectrum_peak(yw: FloatArray, nfft: int) -> int:
     each done in place in one buffer of ``L`` complex values, so that no array of ``nfft``
     values is ever held. ``P`` is :data:`SPECTRUM_PADDING` while ``L`` >= ``yw.size`` (no
     fold: the bins are those of the one padded FFT, bit for bit), more for a longer signal
-    so that ``L`` stays :data:`SPECTRUM_BUFFER` (a 600 000-sample column: 4 MB, not 16 MB,
-    and pocketfft's plan and work copy of the same size each).
+    so that ``L`` stays :data:`SPECTRUM_BUFFER` (a 600 000-sample column: 2 MB, not 16 MB,
+    and pocketfft's plan and work copy of the same size each); the folded parts' bins agree
+    with the one FFT's to rounding, so the largest is the same bin but for a tie within
+    rounding (none in the tests' signals and runs, which compare the whole summary).
     """
     from scipy import fft  # lazy: keeps `import rotcyl` light
 
@@ -257,14 +260,22 @@ def _padded_spectrum_peak(yw: FloatArray, nfft: int) -> int:
     buffer = np.empty(length, dtype=complex)
     twiddle = np.empty(min(block, n), dtype=complex)
     best, best_k = -1.0, 1
+    folded = length < n
     for r in range(pad):
         scale = -2j * np.pi * r / nfft
         buffer[min(n, length) :] = 0.0
+        # folded parts (many): exp(scale j) = exp(scale (j - s)) exp(scale s), one table of
+        # a block's exponentials per part (a rounding or two apart: the bins stay those of
+        # the one padded FFT); unfolded parts: each sample's exponential, as the one FFT's
+        base = np.exp(np.arange(block, dtype=float) * scale) if folded else None
         for s in range(0, n, block):
             e = min(s + block, n)
             w = twiddle[: e - s]
-            np.multiply(np.arange(s, e, dtype=float), scale, out=w)
-            np.exp(w, out=w)
+            if base is None:
+                np.multiply(np.arange(s, e, dtype=float), scale, out=w)
+                np.exp(w, out=w)
+            else:
+                np.multiply(base[: e - s], cmath.exp(scale * s), out=w)
             w *= yw[s:e]
             o = s % length
             if s < length:

@@ -12,7 +12,8 @@ when a derivative, a state or a result column (the energies included) is not fin
 each with one :class:`SolverError` line naming the keys to change.
 
 Longer than 400 lines: :func:`rigid_columns` (the columns of a run from its states, in
-blocks of samples) is shared by every rigid run and stays beside the integration it follows.
+blocks of samples: the batched runs' columns, and the eager reference of the lazy columns a
+single run returns, :mod:`rotcyl.rigid.lazy_run`) stays beside the integration it follows.
 """
 
 from __future__ import annotations
@@ -355,7 +356,9 @@ def simulate_rigid(
     Returns
     -------
     SimulationResult
-        Sampled every ``simulation.output_dt``.
+        Sampled every ``simulation.output_dt``; its columns are
+        :class:`~rotcyl.lazy_columns.LazyColumns` (the integrated states held, the others
+        computed when read, bit for bit those of :func:`rigid_columns`).
 
     Raises
     ------
