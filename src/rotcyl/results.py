@@ -11,6 +11,7 @@ call are the one result contract every model and study returns through.
 
 from __future__ import annotations
 
+import cmath
 import json
 import math
 import os
@@ -24,6 +25,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import unit_of
+from rotcyl.lazy_columns import LazyColumns, column_blocks
 from rotcyl.parameters import EngineConfig
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -71,8 +73,10 @@ class SimulationResult:
         The resolved configuration that produced it.
     t : ndarray
         Sample times [s].
-    columns : dict of str to ndarray
-        Every :data:`BASE_COLUMNS` entry (SI units, radians), then any extra columns.
+    columns : dict of str to ndarray, or LazyColumns
+        Every :data:`BASE_COLUMNS` entry (SI units, radians), then any extra columns; a
+        rigid run's is a :class:`~rotcyl.lazy_columns.LazyColumns` (the derived columns
+        computed when read, bit for bit those of the eager code).
     solver : dict
         Solver facts: method, tolerances, number of evaluations or steps, wall time [s].
     constraint_residual : float or None
@@ -82,7 +86,7 @@ class SimulationResult:
     model: str
     config: EngineConfig
     t: FloatArray
-    columns: dict[str, FloatArray]
+    columns: Mapping[str, FloatArray]
     solver: dict[str, Any] = field(default_factory=dict)
     constraint_residual: float | None = None
 
@@ -91,7 +95,10 @@ class SimulationResult:
         if missing:
             raise ValueError(f"result is missing columns {missing}")
         n = len(self.t)
-        bad = [k for k, v in self.columns.items() if np.shape(v) != (n,)]
+        if isinstance(self.columns, LazyColumns):  # one length by construction
+            bad = [] if self.columns.n == n else list(self.columns)
+        else:
+            bad = [k for k, v in self.columns.items() if np.shape(v) != (n,)]
         if bad:
             raise ValueError(f"columns {bad} do not match the time grid of {n} samples")
 
@@ -116,23 +123,28 @@ class SimulationResult:
         at least the gravity energy of the sliders over a stroke, g (m_p + m_s)(2r + |e|),
         so that a run in which nearly nothing moves is not measured against round-off.
         """
-        c = self.columns
-        total = (
-            c["energy_kinetic"]
-            + c["energy_potential"]
-            + c["energy_dissipated"]
-            - c["work_external"]
-        )
-        e0 = total[0]
-        scale = max(
-            abs(e0),
-            float(np.max(np.abs(c["energy_kinetic"]))),
-            float(np.max(np.abs(c["energy_dissipated"]))),
-            float(np.max(np.abs(c["work_external"]))),
-            self._gravity_scale(),
-            1e-300,
-        )
-        return float(np.max(np.abs(total - e0)) / scale)
+        names = ("energy_kinetic", "energy_potential", "energy_dissipated", "work_external")
+        # sample by sample, then maxima (NaN propagates as np.max's): equal in blocks (lazy
+        # columns) or over whole columns
+        e0 = None
+        peaks: list[list[float]] = [[], [], [], []]  # |total - e0|, E_kin, E_diss, W_ext
+        for c in column_blocks(self.columns, names):
+            total = (
+                c["energy_kinetic"]
+                + c["energy_potential"]
+                + c["energy_dissipated"]
+                - c["work_external"]
+            )
+            if e0 is None:
+                e0 = total[0]
+            for held, values in zip(
+                peaks, (total - e0, *(c[k] for k in names if k != "energy_potential")),
+                strict=True,
+            ):
+                held.append(float(np.max(np.abs(values))))
+        worst, peak_k, peak_d, peak_w = (float(np.max(v)) for v in peaks)
+        scale = max(abs(e0), peak_k, peak_d, peak_w, self._gravity_scale(), 1e-300)
+        return float(worst / scale)
 
 
 def _gravity_energy(config: EngineConfig | None) -> float:
@@ -201,32 +213,75 @@ def _windowed_magnitude(
 #: Zero-padding of the coarse spectrum of :func:`dominant_frequency`: its FFT length is the
 #: power of two at or above this many times the samples [-].
 SPECTRUM_PADDING = 8
+#: Largest FFT buffer of the coarse spectrum [complex values] (2 MB): a longer padded
+#: spectrum is taken as more interleaved parts of this length, each folded (below).
+SPECTRUM_BUFFER = 1 << 17
+#: Samples per block of the window, the twiddles and the refinement's products [-].
+SPECTRUM_BLOCK = 1 << 15
+
+
+def _hann_in_place(y: FloatArray) -> None:
+    """``y *= np.hanning(y.size)`` in blocks: numpy's formula 0.5 + 0.5 cos(pi k / (M - 1)),
+    k = 1 - M, 3 - M, ..., M - 1 (exact integers), sample by sample, so equal bit for bit
+    without the window's whole-length temporaries."""
+    n = y.size
+    if n < 2:
+        y *= 1.0
+        return
+    big_m = float(n)
+    for s in range(0, n, SPECTRUM_BLOCK):
+        e = min(s + SPECTRUM_BLOCK, n)
+        k = (1.0 - big_m) + 2.0 * np.arange(s, e, dtype=float)
+        y[s:e] *= 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
 
 
 def _padded_spectrum_peak(yw: FloatArray, nfft: int) -> int:
     """The bin k, 1 <= k <= nfft / 2, of the largest |rfft(yw, nfft)| (the first of equals).
 
-    The zero-padded transform is taken as :data:`SPECTRUM_PADDING` interleaved transforms of
-    length ``L = nfft / SPECTRUM_PADDING`` (>= ``yw.size``): bin ``P m + r`` is bin ``m`` of
-    the length-``L`` FFT of ``yw[j] exp(-2 pi i r j / nfft)``, each done in place in one
-    buffer of ``L`` complex values (< 4 of the signal's sizes), so that no array of
-    ``nfft`` values is ever held (a 600 000-sample column: ~30 MB, not ~200 MB).
+    The zero-padded transform is taken as ``P`` interleaved transforms of length
+    ``L = nfft / P``: bin ``P m + r`` is bin ``m`` of the length-``L`` FFT of
+    ``g_r[j] = yw[j] exp(-2 pi i r j / nfft)`` folded modulo ``L`` (the sum of ``g_r`` over
+    ``j = i, i + L, ...``; exact, since ``exp(-2 pi i m j / L)`` has period ``L`` in ``j``),
+    each done in place in one buffer of ``L`` complex values, so that no array of ``nfft``
+    values is ever held. ``P`` is :data:`SPECTRUM_PADDING` while ``L`` >= ``yw.size`` (no
+    fold: the bins are those of the one padded FFT, bit for bit), more for a longer signal
+    so that ``L`` stays :data:`SPECTRUM_BUFFER` (a 600 000-sample column: 2 MB, not 16 MB,
+    and pocketfft's plan and work copy of the same size each); the folded parts' bins agree
+    with the one FFT's to rounding, so the largest is the same bin but for a tie within
+    rounding (none in the tests' signals and runs, which compare the whole summary).
     """
     from scipy import fft  # lazy: keeps `import rotcyl` light
 
     n = yw.size
-    pad = SPECTRUM_PADDING
+    pad = max(SPECTRUM_PADDING, nfft // SPECTRUM_BUFFER)
     length = nfft // pad
     half = nfft // 2
-    j = np.arange(n, dtype=float)
+    block = min(SPECTRUM_BLOCK, length)  # divides ``length``: no block straddles a fold
     buffer = np.empty(length, dtype=complex)
-    head = buffer[:n]
+    twiddle = np.empty(min(block, n), dtype=complex)
     best, best_k = -1.0, 1
+    folded = length < n
     for r in range(pad):
-        np.multiply(j, -2j * np.pi * r / nfft, out=head)
-        np.exp(head, out=head)
-        head *= yw
-        buffer[n:] = 0.0
+        scale = -2j * np.pi * r / nfft
+        buffer[min(n, length) :] = 0.0
+        # folded parts (many): exp(scale j) = exp(scale (j - s)) exp(scale s), one table of
+        # a block's exponentials per part (a rounding or two apart: the bins stay those of
+        # the one padded FFT); unfolded parts: each sample's exponential, as the one FFT's
+        base = np.exp(np.arange(block, dtype=float) * scale) if folded else None
+        for s in range(0, n, block):
+            e = min(s + block, n)
+            w = twiddle[: e - s]
+            if base is None:
+                np.multiply(np.arange(s, e, dtype=float), scale, out=w)
+                np.exp(w, out=w)
+            else:
+                np.multiply(base[: e - s], cmath.exp(scale * s), out=w)
+            w *= yw[s:e]
+            o = s % length
+            if s < length:
+                buffer[o : o + e - s] = w
+            else:
+                buffer[o : o + e - s] += w
         spectrum = fft.fft(buffer, overwrite_x=True)  # in place: shares ``buffer``
         low, high = (1 if r == 0 else 0), (half - r) // pad  # bins 1 <= pad m + r <= half
         magnitude = np.abs(spectrum[low : high + 1])
@@ -236,6 +291,79 @@ def _padded_spectrum_peak(yw: FloatArray, nfft: int) -> int:
         if value > best or (value == best and bin_k < best_k):
             best, best_k = value, bin_k
     return best_k
+
+
+def _windowed_magnitude_in_place(
+    yw: FloatArray, dt: float, lo: float, hi: float
+) -> Callable[[float], float]:
+    """:func:`_windowed_magnitude` on the grid ``tt = arange(n) dt``, bit for bit, holding
+    three of the signal's sizes: ``yw`` is overwritten (it becomes the real part of ``z``),
+    and ``tt``, ``tau`` and ``z`` are only ever a block long (each sample's value is the
+    same expression of the same numbers; the dot products are over the whole arrays).
+    """
+    n = yw.size
+    tc = 0.5 * float((n - 1) * dt)
+    tau_ends = np.array([0.0, float(n - 1)]) * dt - tc  # tau is monotonic: max at an end
+    reach = math.pi * (hi - lo) * float(np.max(np.abs(tau_ends)))
+    if reach > 1.0:
+        return _windowed_magnitude(yw, np.arange(n) * dt, lo, hi)
+    fc = 0.5 * (lo + hi)
+    terms, size = 1, 1.0
+    while size >= 1e-17 and terms < 60:
+        size *= reach / terms
+        terms += 1
+    re, im = yw, np.empty(n)
+    for s in range(0, n, SPECTRUM_BLOCK):
+        e = min(s + SPECTRUM_BLOCK, n)
+        z = re[s:e] * np.exp(-2j * np.pi * fc * (np.arange(s, e) * dt))
+        im[s:e] = z.imag
+        re[s:e] = z.real
+    power = np.ones(n)
+    moments = []
+    for m in range(terms):
+        if m:
+            for s in range(0, n, SPECTRUM_BLOCK):
+                e = min(s + SPECTRUM_BLOCK, n)
+                power[s:e] *= np.arange(s, e) * dt - tc
+        moments.append(complex(float(power @ re), float(power @ im)))
+    del power, im
+
+    def neg_mag(f: float) -> float:
+        a = -2j * math.pi * (f - fc)
+        total = moments[-1]
+        for m in range(len(moments) - 2, -1, -1):
+            total = moments[m] + a / (m + 1) * total
+        return -abs(total)
+
+    return neg_mag
+
+
+def _flat(x: FloatArray) -> bool:
+    """Fewer than 4 samples, or a peak-to-peak of at most 1e-9 of the largest |x|."""
+    if x.size < 4:
+        return True
+    low, high = float(np.min(x)), float(np.max(x))
+    peak = max(abs(low), abs(high))
+    return float(np.ptp(x)) <= 1e-9 * max(peak, 1e-300)
+
+
+def _centred_frequency(yw: FloatArray, dt: float) -> float:
+    """:func:`dominant_frequency` of ``yw`` = x - mean(x) on the step ``dt`` [s]; ``yw`` is
+    used up (windowed and overwritten in place)."""
+    n = yw.size
+    _hann_in_place(yw)
+    nfft = 1 << int(math.ceil(math.log2(SPECTRUM_PADDING * n)))
+    k = _padded_spectrum_peak(yw, nfft)
+    df = 1.0 / (nfft * dt)
+    lo, hi = max(k * df - df, 0.0), k * df + df
+    neg_mag = _windowed_magnitude_in_place(yw, dt, lo, hi)
+
+    from scipy.optimize import minimize_scalar  # lazy: keeps `import rotcyl` light
+
+    best = minimize_scalar(
+        neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)}
+    )
+    return float(best.x)
 
 
 def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
@@ -248,28 +376,9 @@ def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
     Returns 0 for a constant signal.
     """
     x = np.asarray(x, dtype=float)
-    n = x.size
-    if n < 4:
+    if _flat(x):
         return 0.0
-    peak = float(np.max(np.abs(x))) if np.any(x) else 0.0
-    if float(np.ptp(x)) <= 1e-9 * max(peak, 1e-300):
-        return 0.0
-    dt = float(t[1] - t[0])
-    yw = x - x.mean()
-    yw *= np.hanning(n)
-    nfft = 1 << int(math.ceil(math.log2(SPECTRUM_PADDING * n)))
-    k = _padded_spectrum_peak(yw, nfft)
-    df = 1.0 / (nfft * dt)
-    tt = np.arange(n) * dt
-    lo, hi = max(k * df - df, 0.0), k * df + df
-    neg_mag = _windowed_magnitude(yw, tt, lo, hi)
-
-    from scipy.optimize import minimize_scalar  # lazy: keeps `import rotcyl` light
-
-    best = minimize_scalar(
-        neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)}
-    )
-    return float(best.x)
+    return _centred_frequency(x - x.mean(), float(t[1] - t[0]))
 
 
 def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
@@ -282,6 +391,23 @@ def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
         "amplitude": float(0.5 * np.ptp(x)),
         "frequency_hz": dominant_frequency(t, x),
     }
+
+
+def signal_metrics_consuming(t: FloatArray, x: FloatArray) -> dict[str, float]:
+    """:func:`signal_metrics`, bit for bit, of a float64 column the caller gives up: its
+    memory becomes the windowed signal (no copy; a summary of a long run holds one column
+    and the spectrum's few buffers at a time)."""
+    metrics = {
+        "mean": float(np.mean(x)),
+        "min": float(np.min(x)),
+        "max": float(np.max(x)),
+        "amplitude": float(0.5 * np.ptp(x)),
+        "frequency_hz": 0.0,
+    }
+    if not _flat(x):
+        x -= x.mean()
+        metrics["frequency_hz"] = _centred_frequency(x, float(t[1] - t[0]))
+    return metrics
 
 
 def version() -> str:
@@ -300,11 +426,7 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
         "rotcyl_version": version(),
         "model": result.model,
         "parameters": result.config.to_dict(),
-        "signals": {
-            name: signal_metrics(result.t, result.columns[name])
-            for name in result.column_names
-            if name != "t"
-        },
+        "signals": signals(result),
         "energy_balance_residual": result.energy_balance_residual(),
         "constraint_residual": result.constraint_residual
         if result.constraint_residual is not None
@@ -317,6 +439,36 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
     if extra:
         out.update(extra)
     return out
+
+
+#: Derived columns a summary of lazy columns computes in one pass of their group [-]: each
+#: is a column of memory while it waits for its metrics; fewer passes cost more time.
+SUMMARY_COLUMNS_PER_PASS = 2
+
+
+def signals(result: SimulationResult) -> dict[str, dict[str, float]]:
+    """summary.json's ``signals``: :func:`signal_metrics` of every column but ``t``.
+
+    Lazy columns (a rigid run) are summarised without ever holding them all: held columns
+    as they are, the others computed :data:`SUMMARY_COLUMNS_PER_PASS` at a time in a pass
+    of their group and used up by :func:`signal_metrics_consuming` (the same numbers).
+    """
+    names = [n for n in result.column_names if n != "t"]
+    columns = result.columns
+    if not isinstance(columns, LazyColumns):
+        return {name: signal_metrics(result.t, columns[name]) for name in names}
+    out: dict[str, dict[str, float]] = {}
+    for group in columns.groups_of(names):
+        for i in range(0, len(group), SUMMARY_COLUMNS_PER_PASS):
+            part = group[i : i + SUMMARY_COLUMNS_PER_PASS]
+            held = columns.held(part[0]) if len(part) == 1 else None
+            if held is not None:
+                out[part[0]] = signal_metrics(result.t, held)
+                continue
+            computed = columns.compute(part)
+            for name in part:
+                out[name] = signal_metrics_consuming(result.t, computed.pop(name))
+    return {name: out[name] for name in names}
 
 
 def _friction_losses(result: SimulationResult) -> dict[str, Any]:
@@ -389,9 +541,9 @@ def timeseries_pieces(result: SimulationResult) -> Iterator[str]:
     """
     names = result.column_names
     yield ",".join(names) + "\n"
-    columns = [result.columns[n] for n in names]
-    for start in range(0, result.t.size, CSV_ROWS_PER_PIECE):
-        block = np.column_stack([c[start : start + CSV_ROWS_PER_PIECE] for c in columns])
+    # lazy columns: every column computed a piece at a time, never held whole
+    for piece in column_blocks(result.columns, names, CSV_ROWS_PER_PIECE):
+        block = np.column_stack([piece[n] for n in names])
         yield "".join(",".join(map(repr, row)) + "\n" for row in block.tolist())
 
 
@@ -547,7 +699,11 @@ class Run(Saveable):
         """The columns as a DataFrame indexed by ``t`` [s] (units in :attr:`units`)."""
         import pandas as pd
 
-        data = {n: np.asarray(self.result.columns[n]) for n in self.column_names if n != "t"}
+        columns = self.result.columns
+        names = [n for n in self.column_names if n != "t"]
+        # lazy columns: one pass per group, not kept (the frame holds its own copy)
+        got = columns.compute(names) if isinstance(columns, LazyColumns) else columns
+        data = {n: np.asarray(got[n]) for n in names}
         frame = pd.DataFrame(data, index=pd.Index(np.asarray(self.t), name="t"))
         frame.attrs["units"] = self.units
         frame.attrs["model"] = self.model

@@ -12,7 +12,8 @@ when a derivative, a state or a result column (the energies included) is not fin
 each with one :class:`SolverError` line naming the keys to change.
 
 Longer than 400 lines: :func:`rigid_columns` (the columns of a run from its states, in
-blocks of samples) is shared by every rigid run and stays beside the integration it follows.
+blocks of samples: the batched runs' columns, and the eager reference of the lazy columns a
+single run returns, :mod:`rotcyl.rigid.lazy_run`) stays beside the integration it follows.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.kernel import choose_kernel, solve_compiled
+from rotcyl.rigid.lazy_run import eom_alpha, lazy_rigid_columns, require_finite_blocks
 from rotcyl.rigid.messages import budget_message, step_message
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.pointwise import Columns, pointwise_in_chunks
@@ -303,7 +305,7 @@ def rigid_columns(
         terms = rigid.terms(phi)
         accel = b.get("alpha")
         if accel is None:
-            accel = (terms.Q - 0.5 * terms.dJ * omega**2 - terms.dV - terms.c * omega) / terms.J
+            accel = eom_alpha(terms, omega)
         columns = mechanism_columns(config, t, phi, omega, accel)
         columns.update(
             energy_kinetic=0.5 * terms.J * omega**2,
@@ -354,7 +356,9 @@ def simulate_rigid(
     Returns
     -------
     SimulationResult
-        Sampled every ``simulation.output_dt``.
+        Sampled every ``simulation.output_dt``; its columns are
+        :class:`~rotcyl.lazy_columns.LazyColumns` (the integrated states held, the others
+        computed when read, bit for bit those of :func:`rigid_columns`).
 
     Raises
     ------
@@ -404,7 +408,9 @@ def simulate_rigid(
         y = sol.y
         facts = {"nfev": int(sol.nfev), "wall_time_s": wall, "kernel": "numpy"}
     phi, omega, e_diss, w_ext = y
-    columns = rigid_columns(config, rigid, t_eval, phi, omega, e_diss, w_ext)
+    # the derived columns are computed when read (rotcyl.rigid.lazy_run), checked here
+    columns = lazy_rigid_columns(config, rigid, t_eval, phi, omega, e_diss, w_ext)
+    require_finite_blocks(columns, "rigid")
     return SimulationResult(
         model="rigid",
         config=config,
