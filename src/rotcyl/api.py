@@ -768,7 +768,8 @@ def tank_run(
     Examples
     --------
     Not run as a doctest: the averaged method's table of cyclic steady states takes
-    20 s or more (about a minute with the real gas of the ``pneumobil`` preset).
+    seconds (about 3 s of computing for the ``pneumobil`` preset on the compiled kernel,
+    7 s end to end on two cores; ten times that on ``simulation.kernel = "numpy"``).
 
     >>> import rotcyl
     >>> run = rotcyl.tank_run(rotcyl.preset("pneumobil"))  # doctest: +SKIP

@@ -11,7 +11,8 @@
   and for the start-up and the speed's lag that the averaged method leaves out.
 * ``"averaged"`` (:func:`rotcyl.studies.tank.averaged.tank_averaged`, default): the
   tank's balance with the engine's cycle-averaged response; the pneumobil preset's
-  4,600 revolutions cost 33 steady cycles, 15 s on two cores.
+  ~5,400 revolutions cost 33 steady cycles, about 3 s of computing on two cores
+  (compiled kernel).
 
 A saved run (:func:`write_tank`, ``TankRun.write_into``) holds ``summary.json``,
 ``tank.csv`` (see :data:`~rotcyl.studies.tank.balance.SERIES_COLUMNS`; ``full`` adds
