@@ -166,6 +166,28 @@ def sample_times(t_end: float, output_dt: float) -> FloatArray:
     return t
 
 
+def _taylor_terms(reach: float) -> int:
+    """Terms of the series of exp(a), |a| <= ``reach`` [-], until a term falls below 1e-17."""
+    terms, size = 1, 1.0
+    while size >= 1e-17 and terms < 60:
+        size *= reach / terms
+        terms += 1
+    return terms
+
+
+def _horner_magnitude(moments: list[complex], fc: float) -> Callable[[float], float]:
+    """``f -> -|sum_m moments[m] (-2 pi i (f - fc))^m / m!|``, a Horner sum [-]."""
+
+    def neg_mag(f: float) -> float:
+        a = -2j * math.pi * (f - fc)
+        total = moments[-1]
+        for m in range(len(moments) - 2, -1, -1):
+            total = moments[m] + a / (m + 1) * total
+        return -abs(total)
+
+    return neg_mag
+
+
 def _windowed_magnitude(
     yw: FloatArray, tt: FloatArray, lo: float, hi: float
 ) -> Callable[[float], float]:
@@ -185,10 +207,7 @@ def _windowed_magnitude(
     if reach > 1.0:  # not the bracket of one padded bin: evaluate directly
         return lambda f: -float(np.abs(np.dot(yw, np.exp(-2j * np.pi * f * tt))))
     z = yw * np.exp(-2j * np.pi * fc * tt)
-    terms, size = 1, 1.0
-    while size >= 1e-17 and terms < 60:
-        size *= reach / terms
-        terms += 1
+    terms = _taylor_terms(reach)
     # one power of tau at a time (a long column: no terms x n array), real products (a
     # complex-by-real BLAS product is slow on a busy machine)
     re, im = np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
@@ -200,14 +219,7 @@ def _windowed_magnitude(
             power *= tau
         moments.append(complex(float(power @ re), float(power @ im)))
 
-    def neg_mag(f: float) -> float:
-        a = -2j * math.pi * (f - fc)
-        total = moments[-1]
-        for m in range(len(moments) - 2, -1, -1):
-            total = moments[m] + a / (m + 1) * total
-        return -abs(total)
-
-    return neg_mag
+    return _horner_magnitude(moments, fc)
 
 
 #: Zero-padding of the coarse spectrum of :func:`dominant_frequency`: its FFT length is the
@@ -308,10 +320,7 @@ def _windowed_magnitude_in_place(
     if reach > 1.0:
         return _windowed_magnitude(yw, np.arange(n) * dt, lo, hi)
     fc = 0.5 * (lo + hi)
-    terms, size = 1, 1.0
-    while size >= 1e-17 and terms < 60:
-        size *= reach / terms
-        terms += 1
+    terms = _taylor_terms(reach)
     re, im = yw, np.empty(n)
     for s in range(0, n, SPECTRUM_BLOCK):
         e = min(s + SPECTRUM_BLOCK, n)
@@ -328,14 +337,7 @@ def _windowed_magnitude_in_place(
         moments.append(complex(float(power @ re), float(power @ im)))
     del power, im
 
-    def neg_mag(f: float) -> float:
-        a = -2j * math.pi * (f - fc)
-        total = moments[-1]
-        for m in range(len(moments) - 2, -1, -1):
-            total = moments[m] + a / (m + 1) * total
-        return -abs(total)
-
-    return neg_mag
+    return _horner_magnitude(moments, fc)
 
 
 def _flat(x: FloatArray) -> bool:

@@ -25,28 +25,19 @@ from rotcyl.arrays import FloatArray
 from rotcyl.lazy_columns import ColumnGroup, LazyColumns
 from rotcyl.loads import REACTION_COLUMNS, reaction_columns
 from rotcyl.parameters import EngineConfig
+from rotcyl.results import BASE_COLUMNS
 from rotcyl.rigid import pointwise
 from rotcyl.rigid.numeric import RigidModel, RigidTerms
 from rotcyl.rigid.shaking import SHAKING_COLUMNS, shaking_columns
 
-#: The mechanism's kinematic columns (:func:`rotcyl.rigid.simulate.mechanism_columns`).
-MECHANISM_COLUMNS: tuple[str, ...] = (
-    "phi_crank",
-    "omega_crank",
-    "omega_out1",
-    "omega_out2",
-    "piston_s",
-    "piston_x",
-    "piston_z",
-    "piston_vx",
-    "piston_vz",
-)
+#: The mechanism's kinematic columns (:func:`rotcyl.rigid.simulate.mechanism_columns`):
+#: those of :data:`rotcyl.results.BASE_COLUMNS` from phi_crank up to the energies.
+MECHANISM_COLUMNS: tuple[str, ...] = BASE_COLUMNS[
+    BASE_COLUMNS.index("phi_crank") : BASE_COLUMNS.index("energy_kinetic")
+]
 #: The energy columns after the kinematics, in timeseries.csv order.
 ENERGY_COLUMNS: tuple[str, ...] = (
-    "energy_kinetic",
-    "energy_potential",
-    "energy_dissipated",
-    "work_external",
+    *BASE_COLUMNS[BASE_COLUMNS.index("energy_kinetic") :],
     "reduced_inertia",
 )
 
