@@ -769,7 +769,8 @@ def tank_run(
     --------
     Not run as a doctest: the averaged method's table of cyclic steady states takes
     seconds (about 3 s of computing for the ``pneumobil`` preset on the compiled kernel,
-    7 s end to end on two cores; ten times that on ``simulation.kernel = "numpy"``).
+    7 s end to end on two cores; 29 s and 35 s on ``simulation.kernel = "numpy"``, with the
+    same result to the digits below).
 
     >>> import rotcyl
     >>> run = rotcyl.tank_run(rotcyl.preset("pneumobil"))  # doctest: +SKIP
