@@ -26,8 +26,8 @@ number is the best of a few repeats and only ratios are meant to be compared).
 the sections of issue 13 instead, a module each in ``benchmarks/sections`` on the harness
 ``benchmarks/timing.py`` (two sides in turn, median and min of >= 5, errors of both sides
 against the same oracle), and writes ``DIR/bench.md`` (the README Performance table) and
-``DIR/bench.json``; ``--only legacy`` prints the figures above, ``--only tank`` the full
-tank run (not in the default run: it takes tens of minutes).
+``DIR/bench.json``; ``--only legacy`` prints the figures above, ``--only tank`` the tank
+run alone (about 5 minutes: its compiled-against-numpy slice and the full run).
 """
 
 from __future__ import annotations
@@ -343,9 +343,8 @@ SECTIONS = {
     "memory": "sections.memory",
     "helmholtz": "sections.helmholtz",
 }
-#: Not in the default run: the full tank run takes tens of minutes; ``legacy`` is the
-#: earlier single-figure printout (:func:`main`).
-NOT_DEFAULT = ("tank", "legacy")
+#: Not in the default run: ``legacy``, the earlier single-figure printout (:func:`main`).
+NOT_DEFAULT = ("legacy",)
 
 
 def run_sections(argv: list[str]) -> int:

@@ -1,7 +1,6 @@
 """The pneumobil tank run, ``rotcyl tank pneumobil --method full``, to depletion.
 
-One fresh ``rotcyl`` process, timed once (a run takes minutes, so no repeats, and not in
-the default ``make bench``: ``--only tank``), with ``simulation.t_end`` set beyond the run
+One fresh ``rotcyl`` process, timed once (a run takes minutes, so no repeats), with ``simulation.t_end`` set beyond the run
 (the preset's 5 s is the start-up), killed after :data:`TIMEOUT`. Its baseline, the numpy
 kernel, would take tens of minutes for the whole run, so the ratio is measured on the same
 engine and tank over the first :data:`SLICE` seconds (the start from rest and the first
@@ -62,6 +61,6 @@ def _full(ctx: Context) -> None:
     except subprocess.TimeoutExpired:
         row.this_run = f"> {TIMEOUT / 60:.0f} min (killed)"
         row.met = False
-    row.note = "a single run (too long for repeats); not part of the default make bench"
+    row.note = "a single run (too long for repeats)"
     print_row(finish(row))
     ctx.rows.append(row)
