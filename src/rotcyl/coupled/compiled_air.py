@@ -1,8 +1,9 @@
 """The rigid pneumatic engine's right-hand side compiled with numba (``simulation.kernel``).
 
 One function, :func:`engine_rhs`, computes what
-:meth:`rotcyl.coupled.engine.PneumaticEngine.evaluate` computes for the ideal gas without
-friction: the rotary valve (:func:`rotcyl.air.valve.window_fraction_scalar`), the ISO 6358
+:meth:`rotcyl.coupled.engine.PneumaticEngine.evaluate` computes without friction, for the
+ideal gas or CoolProp's real-gas air (:func:`gas_state`: the same Helmholtz equation,
+evaluated by :mod:`rotcyl.air.helmholtz`): the rotary valve (:func:`rotcyl.air.valve.window_fraction_scalar`), the ISO 6358
 flows with reverse flow and the laminar band (:func:`rotcyl.air.flow.mass_flow`), the
 chamber balances (:func:`rotcyl.air.chamber.chamber_rates`), the wall heat, the
 indicated-work, enthalpy and heat counters, the tank behind its regulator and, with any of
