@@ -384,21 +384,18 @@ def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
 
 
 def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
-    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz]."""
-    x = np.asarray(x, dtype=float)
-    return {
-        "mean": float(np.mean(x)),
-        "min": float(np.min(x)),
-        "max": float(np.max(x)),
-        "amplitude": float(0.5 * np.ptp(x)),
-        "frequency_hz": dominant_frequency(t, x),
-    }
+    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz].
+
+    :func:`signal_metrics_consuming` of a copy of ``x`` (the copy is the one column the
+    mean-removed signal takes anyway).
+    """
+    return signal_metrics_consuming(t, np.array(x, dtype=float))
 
 
 def signal_metrics_consuming(t: FloatArray, x: FloatArray) -> dict[str, float]:
-    """:func:`signal_metrics`, bit for bit, of a float64 column the caller gives up: its
-    memory becomes the windowed signal (no copy; a summary of a long run holds one column
-    and the spectrum's few buffers at a time)."""
+    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz] of a
+    float64 column the caller gives up: its memory becomes the windowed signal (no copy;
+    a summary of a long run holds one column and the spectrum's few buffers at a time)."""
     metrics = {
         "mean": float(np.mean(x)),
         "min": float(np.min(x)),
