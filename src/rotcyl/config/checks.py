@@ -16,6 +16,7 @@ import tomllib
 from collections.abc import Iterable, Mapping
 from typing import Any, get_args
 
+import numpy as np
 from pydantic import BaseModel, ValidationError
 
 from rotcyl.config.sections import EngineConfig
@@ -99,7 +100,7 @@ def _range_text(section: str, name: str) -> str:
             value = getattr(meta, attr, None)
             if value is not None:
                 bounds.append(f"{sym} {value}")
-    kind = "an integer" if field.annotation is int else "a finite number"
+    kind = "an integer" if number_type(field.annotation) is int else "a finite number"
     text = f"{kind} " + " and ".join(bounds) if bounds else kind
     return text + _RANGE_NOTES.get((section, name), "")
 
@@ -162,8 +163,123 @@ def _wrong_type(section: str, name: str, value: Any) -> str:
     return f"{section}.{name} has the wrong type ({type(value).__name__} {quote(value)})"
 
 
+def number_type(annotation: Any) -> type | None:
+    """``float`` or ``int`` for a number field (``float``, ``float | None``, ...), else None."""
+    if annotation in (int, float):
+        return annotation
+    args = [a for a in get_args(annotation) if a is not type(None)]
+    if len(args) == 1 and args[0] in (int, float) and type(None) in get_args(annotation):
+        return args[0]
+    return None
+
+
+def number_keys() -> dict[str, tuple[str, ...]]:
+    """Every number key of every section, optional or not: ``{section: (key, ...)}``."""
+    return {
+        section: tuple(n for n, f in model.model_fields.items() if number_type(f.annotation))
+        for section, model in SECTIONS.items()
+    }
+
+
+def check_number(section: str, name: str, value: Any) -> Any:
+    """The one type guard of a number key (optional or not) before pydantic sees it.
+
+    A number key takes an ``int`` or a ``float`` that is finite (``inf`` only for a
+    stiffness: the rigid limit); an optional one (``float | None``) also ``None`` (unset,
+    from the Python API; TOML has no null). A boolean is not a number, nor is a quoted
+    number: pydantic would turn ``true`` into 1.0 and ``"1e-4"`` into 1e-4 silently.
+
+    Returns
+    -------
+    object
+        ``value``, accepted (a key that is not a number key is passed through unchecked).
+
+    Raises
+    ------
+    ConfigError
+        ``section.key has the wrong type (bool True): expected a finite number > 0.0 ...``,
+        or ``section.key = ... is out of range`` / ``is not finite``.
+    """
+    field = SECTIONS[section].model_fields[name]
+    kind = number_type(field.annotation)
+    if kind is None or (value is None and kind is not field.annotation):
+        return value  # not a number key; or an optional one left unset
+    where, allowed = key_text(section, name), _range_text(section, name)
+    if kind is int:  # an integral float (a swept 1000.0) is pydantic's to take, 1.5 not
+        if not isinstance(value, int | float) or isinstance(value, bool):
+            raise _not_a_number(where, value, allowed)
+        return value
+    if section == "stiffness" and isinstance(value, float) and value == math.inf:
+        return value  # inf is the rigid limit, a stiffness's default
+    plain_number(where, value, allowed)
+    return value
+
+
+def _not_a_number(where: str, value: Any, allowed: str) -> ConfigError:
+    note = " (a number, not a quoted string)" if isinstance(value, str | np.str_) else ""
+    return ConfigError(
+        f"{where} has the wrong type ({type(value).__name__} {quote(value)}): "
+        f"allowed is {allowed}{note}"
+    )
+
+
+def plain_number(where: str, value: Any, allowed: str = "a finite number") -> float:
+    """``value`` as a float when it is a finite int or float (numpy's too), never a
+    boolean or a string: the type guard of a number outside a config mapping (a range's
+    end, a value of :func:`rotcyl.simulate_many`), worded as :func:`check_number`.
+
+    Raises
+    ------
+    ConfigError
+        ``{where} has the wrong type (bool True): allowed is ...``, or not finite.
+    """
+    if isinstance(value, np.generic) and value.dtype.kind in "iuf":
+        value = value.item()
+    if not isinstance(value, int | float) or isinstance(value, bool):
+        raise _not_a_number(where, value, allowed)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the largest float
+        raise ConfigError(f"{where} = {quote(value)} is out of range: allowed is {allowed}") from None
+    if not math.isfinite(number):
+        raise ConfigError(f"{where} = {quote(value)} is not finite: allowed is {allowed}")
+    return number
+
+
+def number_array(where: str, raw: Any, allowed: str = "an array of finite numbers") -> np.ndarray:
+    """``raw`` as a float array when every element passes :func:`plain_number`.
+
+    A numpy array of numbers is taken as it is; booleans, strings (``"1e-4"``) and other
+    objects are refused as for a config key, rather than converted by ``np.asarray``.
+
+    Raises
+    ------
+    ConfigError
+        The first element of the wrong type, or a non-finite one; an array that is not
+        one of numbers (ragged, nested).
+    """
+    try:
+        array = np.asarray(raw)
+    except (TypeError, ValueError):  # ragged
+        raise ConfigError(f"{where} is invalid: allowed is {allowed}") from None
+    if array.dtype.kind not in "iuf":
+        if array.dtype.kind != "O" and array.size:
+            raise _not_a_number(where, array.flat[0].item(), allowed)
+        numbers = [plain_number(where, v, allowed) for v in array.flat]
+        return np.array(numbers, dtype=float).reshape(array.shape)
+    array = array.astype(float)
+    if not np.all(np.isfinite(array)):
+        bad = array[~np.isfinite(array)].flat[0]
+        raise ConfigError(f"{where} holds {bad!r}, which is not finite: allowed is {allowed}")
+    return array
+
+
 def reject_non_numbers(data: Mapping[str, Any]) -> None:
-    """Booleans are not numbers, nor numbers booleans; pydantic would coerce them silently."""
+    """Booleans are not numbers, nor numbers booleans; pydantic would coerce them silently.
+
+    Every number key goes through :func:`check_number`, every boolean key must be
+    ``true`` or ``false``.
+    """
     for section, values in data.items():
         if section == "preset" or not isinstance(values, Mapping):
             continue
@@ -171,26 +287,7 @@ def reject_non_numbers(data: Mapping[str, Any]) -> None:
             field = SECTIONS[section].model_fields[name]
             if field.annotation is bool and not isinstance(value, bool):
                 raise ConfigError(f"{_wrong_type(section, name, value)}: expected true or false")
-            is_number = isinstance(value, int | float) and not isinstance(value, bool)
-            if field.annotation in (int, float) and not is_number:
-                raise ConfigError(
-                    f"{_wrong_type(section, name, value)}: expected {_range_text(section, name)}"
-                )
-            if field.annotation is float:
-                try:
-                    number = float(value)
-                except OverflowError:  # an integer beyond the largest float
-                    raise ConfigError(
-                        f"{section}.{name} = {quote(value)} is out of range: "
-                        f"allowed is {_range_text(section, name)}"
-                    ) from None
-                if section == "stiffness" and number == math.inf:
-                    continue  # inf is the rigid limit, the default
-                if not math.isfinite(number):
-                    raise ConfigError(
-                        f"{section}.{name} = {quote(value)} is not finite: "
-                        f"allowed is {_range_text(section, name)}"
-                    )
+            check_number(section, name, value)
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:

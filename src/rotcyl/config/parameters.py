@@ -30,7 +30,9 @@ from rotcyl.config.checks import (
     OPTIONAL_SECTIONS,
     SECTIONS,
     check_keys,
+    check_number,
     explain,
+    number_type,
     parse_override,
     read_infinite_stiffness,
     reject_non_numbers,
@@ -286,11 +288,12 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
         if isinstance(value, np.generic):
             value = value.item()
         field = SECTIONS[section].model_fields.get(key)
-        as_float = (
+        if (
             isinstance(value, int)
             and not isinstance(value, bool)
             and field is not None
-            and field.annotation is float
-        )
-        data[section] = {**(data[section] or {}), key: float(value) if as_float else value}
+            and number_type(field.annotation) is float
+        ):
+            value = float(check_number(section, key, value))  # an int beyond a float refused
+        data[section] = {**(data[section] or {}), key: value}
     return build_config(data)

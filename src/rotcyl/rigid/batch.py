@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 from pydantic import ValidationError
 
 from rotcyl.arrays import FloatArray
+from rotcyl.config.checks import number_array
 from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
@@ -95,10 +96,7 @@ def _check_keys(values: Mapping[str, ArrayLike]) -> tuple[dict[str, FloatArray],
                 f"values key {key!r} cannot vary in simulate_many: allowed are the keys of "
                 f"[{'], ['.join(VARIABLE_SECTIONS)}] and {', '.join(VARIABLE_INITIAL)}"
             )
-        try:
-            array = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError):
-            raise ConfigError(f"values[{key!r}] is invalid: allowed is an array of numbers") from None
+        array = number_array(f"values[{key!r}]", raw, "an array of finite numbers")
         if array.ndim != 1 or array.size == 0:
             raise ConfigError(
                 f"values[{key!r}] has shape {array.shape}: allowed is a non-empty 1-D array"

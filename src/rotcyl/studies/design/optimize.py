@@ -33,7 +33,7 @@ from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Saveable
-from rotcyl.studies.design.space import from_table
+from rotcyl.studies.design.space import check_range, from_table
 from rotcyl.studies.design.sweep import RunFn, run_sweep
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -216,9 +216,7 @@ def run_optimize(
     cons = tuple(parse_constraint(c) for c in constraints)
     if not bounds:
         raise ConfigError("optimize needs keys to vary: allowed is KEY=LOW:HIGH")
-    for key, b in bounds.items():
-        if len(b) != 2 or not float(b[0]) < float(b[1]):
-            raise ConfigError(f"range of {key} is invalid: allowed is LOW:HIGH with LOW < HIGH")
+    bounds = {key: check_range(key, b, strict=True) for key, b in bounds.items()}
     for name, value, low in (("popsize", popsize, 2), ("maxiter", maxiter, 1)):
         if not (isinstance(value, int) and value >= low):
             raise ConfigError(f"{name} = {value!r} is invalid: allowed is an integer >= {low}")

@@ -28,7 +28,7 @@ from rotcyl.config.parameters import EngineConfig
 from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Saveable
-from rotcyl.studies.design.space import from_table
+from rotcyl.studies.design.space import check_range, from_table
 from rotcyl.studies.design.sweep import RunFn, Sweep, run_sweep
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -45,9 +45,7 @@ INDEX_COLUMNS = {
 def _problem(bounds: Mapping[str, Sequence[float]]) -> dict[str, Any]:
     if not bounds:
         raise ConfigError("a sensitivity study needs keys to vary: allowed is KEY=LOW:HIGH")
-    for key, b in bounds.items():
-        if len(b) != 2 or not float(b[0]) < float(b[1]):
-            raise ConfigError(f"range of {key} is invalid: allowed is LOW:HIGH with LOW < HIGH")
+    bounds = {key: check_range(key, b, strict=True) for key, b in bounds.items()}
     return {
         "num_vars": len(bounds),
         "names": list(bounds),

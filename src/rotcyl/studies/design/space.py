@@ -9,7 +9,6 @@ seed makes every sample reproducible.
 
 from __future__ import annotations
 
-import csv
 import itertools
 import math
 from collections.abc import Mapping, Sequence
@@ -75,12 +74,31 @@ class DesignSpace:
         }
 
 
-def _check_range(key: str, lo: float, hi: float) -> None:
-    if not (math.isfinite(lo) and math.isfinite(hi)) or not lo <= hi:
-        raise ConfigError(
-            f"range of {key} = {lo:g}:{hi:g} is invalid: allowed is LOW:HIGH with finite "
-            "LOW <= HIGH"
-        )
+def check_range(key: str, spec: object, strict: bool = False) -> tuple[float, float]:
+    """``(low, high)`` of the range ``spec`` of ``key``: two finite numbers, low <= high
+    (``strict``: low < high). A boolean or a string is not a number (the config's guard,
+    :func:`rotcyl.config.checks.plain_number`).
+
+    Raises
+    ------
+    ConfigError
+        ``range of KEY = ... is invalid: allowed is LOW:HIGH with finite LOW < HIGH``.
+    """
+    from rotcyl.config.checks import plain_number
+    from rotcyl.config.text import quote
+
+    order = "LOW < HIGH" if strict else "LOW <= HIGH"
+    allowed = f"LOW:HIGH with finite {order}"
+    try:
+        ends = tuple(spec) if not isinstance(spec, str | bytes) else ()
+    except TypeError:  # not a sequence at all
+        ends = ()
+    if len(ends) != 2:
+        raise ConfigError(f"range of {key} = {quote(spec)} is invalid: allowed is {allowed}")
+    lo, hi = (plain_number(f"range of {key}", v, allowed) for v in ends)
+    if not (lo < hi or (lo == hi and not strict)):
+        raise ConfigError(f"range of {key} = {lo:g}:{hi:g} is invalid: allowed is {allowed}")
+    return lo, hi
 
 
 def _check_count(n: int) -> None:
@@ -113,14 +131,14 @@ def grid(vary: Mapping[str, tuple[float, float, int]]) -> DesignSpace:
                 f"{key} needs LOW:HIGH:N on a grid: allowed is three numbers (or a sample "
                 "method with LOW:HIGH)"
             )
-        lo, hi, n = float(spec[0]), float(spec[1]), spec[2]
-        _check_range(key, lo, hi)
-        if not (isinstance(n, int | np.integer) and 1 <= n <= MAX_DESIGNS):
+        lo, hi = check_range(key, tuple(spec[:2]))
+        n = spec[2]
+        if isinstance(n, bool) or not (isinstance(n, int | np.integer) and 1 <= n <= MAX_DESIGNS):
             raise ConfigError(f"N of {key} = {n!r} is invalid: allowed is an integer >= 1")
         axes.append(np.linspace(lo, hi, int(n)) if n > 1 else np.array([lo]))
     _check_count(math.prod(a.size for a in axes))
     values = np.array(list(itertools.product(*axes)), dtype=float)
-    bounds = {k: (float(spec[0]), float(spec[1])) for k, spec in vary.items()}
+    bounds = {k: check_range(k, tuple(spec[:2])) for k, spec in vary.items()}
     return DesignSpace(tuple(vary), values, "grid", bounds)
 
 
@@ -153,8 +171,7 @@ def sample(
     for key, spec in vary.items():
         if len(spec) != 2:
             raise ConfigError(f"{key} needs LOW:HIGH with --sample: allowed is two numbers")
-        lo, hi = float(spec[0]), float(spec[1])
-        _check_range(key, lo, hi)
+        lo, hi = check_range(key, spec)
         lows.append(lo)
         highs.append(hi)
     d = len(vary)
@@ -180,13 +197,14 @@ def from_table(table: Mapping[str, ArrayLike]) -> DesignSpace:
     if not table:
         raise ConfigError("a designs table needs at least one column: allowed is KEY columns")
     arrays = {}
+    from rotcyl.config.checks import number_array
+    from rotcyl.config.text import quote
+
     for key, raw in table.items():
-        try:
-            a = np.asarray(raw, dtype=float)
-        except (TypeError, ValueError):
-            raise ConfigError(f"designs column {key!r} is invalid: allowed are numbers") from None
-        if a.ndim != 1 or not np.all(np.isfinite(a)):
-            raise ConfigError(f"designs column {key!r} is invalid: allowed are finite numbers")
+        where = f"designs column {quote(key)}"
+        a = number_array(where, raw, "finite numbers, one per design")
+        if a.ndim != 1:
+            raise ConfigError(f"{where} is invalid: allowed is one number per design")
         arrays[key] = a
     sizes = {a.size for a in arrays.values()}
     if len(sizes) != 1:
@@ -198,27 +216,56 @@ def from_table(table: Mapping[str, ArrayLike]) -> DesignSpace:
 
 
 def read_designs(path: Path) -> DesignSpace:
-    """A designs table from a CSV file: a header of dotted keys, one row per design."""
-    try:
-        with open(path, encoding="utf-8", newline="") as fh:
-            rows = list(csv.reader(fh))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"designs file {path}: cannot be read ({exc.__class__.__name__})") from None
-    rows = [r for r in rows if r and not r[0].lstrip().startswith("#")]
+    """A designs table from a CSV file: a header of dotted keys, one row per design.
+
+    The file is read by the rules of every input file
+    (:func:`rotcyl.config.text.read_input_text`: a regular UTF-8 file of at most
+    :data:`~rotcyl.config.text.MAX_TABLE_BYTES`, every cell at most
+    :data:`~rotcyl.config.text.MAX_CELL_CHARS` characters). Lines starting with ``#`` and
+    blank lines are skipped.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file (and the line and column of a bad cell): unreadable, too
+        large, not a regular file, not UTF-8, a key given twice or empty in the header, a
+        row of another length, a cell that is not a number.
+    """
+    from rotcyl.config.text import MAX_TABLE_BYTES, csv_rows, quote, read_input_text
+
+    label = f"designs file {quote(str(path), 120)}"
+    allowed = (
+        f"allowed is a regular CSV file of at most {MAX_TABLE_BYTES} bytes: a header of keys "
+        "and one row per design"
+    )
+    text = read_input_text(path, label, MAX_TABLE_BYTES, allowed, kind="CSV text")
+    rows = [
+        (line, r)
+        for line, r in csv_rows(text, label)
+        if r and any(c.strip() for c in r) and not r[0].lstrip().startswith("#")
+    ]
     if len(rows) < 2:
-        raise ConfigError(f"designs file {path}: allowed is a header of keys and at least one row")
-    header = [h.strip() for h in rows[0]]
+        raise ConfigError(f"{label}: allowed is a header of keys and at least one row")
+    header = [h.strip() for h in rows[0][1]]
+    for column, key in enumerate(header, start=1):
+        if not key:
+            raise ConfigError(f"{label}: column {column} of the header names no key: {allowed}")
+        if header.index(key) != column - 1:
+            raise ConfigError(
+                f"{label}: the header names {quote(key)} twice (columns "
+                f"{header.index(key) + 1} and {column}): allowed is each key once"
+            )
     table: dict[str, list[float]] = {h: [] for h in header}
-    for line, row in enumerate(rows[1:], start=2):
+    for line, row in rows[1:]:
         if len(row) != len(header):
             raise ConfigError(
-                f"designs file {path} row {line} has {len(row)} fields: allowed is {len(header)}"
+                f"{label} line {line} has {len(row)} fields: allowed is {len(header)}"
             )
-        for h, text in zip(header, row, strict=True):
+        for h, text_ in zip(header, row, strict=True):
             try:
-                table[h].append(float(text))
+                table[h].append(float(text_))
             except ValueError:
                 raise ConfigError(
-                    f"designs file {path} row {line}, column {h}: {text!r} is not a number"
+                    f"{label} line {line}, column {quote(h)}: {quote(text_)} is not a number"
                 ) from None
     return from_table(table)
