@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -11,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 from rotcyl.api.checks import require_drive, require_rigid
 from rotcyl.api.runs import simulate
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.progress import progress_bar
 from rotcyl.results import Outcome, Run
@@ -44,8 +46,13 @@ def _steady_cycle_run(config: EngineConfig, speed: float) -> Run:
     return Run(steady.result, {"cycle": cycle}, Outcome())
 
 
-def _study(study: str, speed: float | None) -> Any:
-    """The run of each design: :func:`simulate`, or the steady cycle at ``speed``."""
+def _study(study: str, speed: float | None, config: EngineConfig) -> Any:
+    """The run of each design: :func:`simulate`, or the steady cycle at ``speed``.
+
+    A steady cycle needs the compressed-air drive on the rigid model: a config without
+    them is refused here, before any design runs (the batched rigid path would otherwise
+    run plain simulations in its place).
+    """
     import functools
 
     if study == "simulate":
@@ -53,8 +60,14 @@ def _study(study: str, speed: float | None) -> Any:
             raise ConfigError("speed is invalid with study 'simulate': allowed with 'steady-cycle'")
         return simulate
     if study == "steady-cycle":
-        if speed is None or not speed > 0:
-            raise ConfigError(f"study 'steady-cycle' needs speed > 0 [rad/s]: got {speed!r}")
+        if isinstance(speed, bool) or not (
+            isinstance(speed, int | float) and math.isfinite(speed) and speed > 0
+        ):
+            raise ConfigError(
+                f"study 'steady-cycle' needs speed > 0 [rad/s]: got {quote(speed)}"
+            )
+        require_drive(config, "study = 'steady-cycle'")
+        require_rigid(config, "study = 'steady-cycle'")
         return functools.partial(_steady_cycle_run, speed=float(speed))
     raise ConfigError(f"study {study!r} is invalid: allowed are 'simulate' and 'steady-cycle'")
 
@@ -130,6 +143,7 @@ def sweep(
     >>> table["status"].tolist(), table["signals.omega_block.max"].round(4).tolist()
     (['ok', 'ok', 'ok'], [20.0242, 20.0216, 20.0195])
     """
+    run = _study(study, speed, config)  # refused before any design is drawn (or SciPy loaded)
     from rotcyl.studies.design.space import from_table, grid, read_designs
     from rotcyl.studies.design.space import sample as draw
     from rotcyl.studies.design.sweep import run_sweep
@@ -154,7 +168,7 @@ def sweep(
             config,
             space,
             metrics,
-            _study(study, speed),
+            run,
             workers=workers,
             journal=Path(journal) if journal is not None else None,
             resume=resume,
@@ -216,6 +230,7 @@ def sensitivity(
     >>> s.to_pandas().loc["geometry.bore", ["S1", "ST"]].tolist()
     [0.0, 0.0]
     """
+    run = _study(study, speed, config)  # refused before any design is drawn (or SciPy loaded)
     from rotcyl.studies.design.sensitivity import run_sensitivity, samples
 
     count = len(samples(vary, method, n, seed))
@@ -224,7 +239,7 @@ def sensitivity(
             config,
             vary,
             metric,
-            _study(study, speed),
+            run,
             method=method,
             n=n,
             seed=seed,
@@ -296,6 +311,7 @@ def optimize(
     >>> round(opt.best["mass.output2_inertia"], 4), round(opt.best_metrics["signals.omega_block.max"], 5)
     (2.7472, 20.2)
     """
+    run = _study(study, speed, config)  # refused before SciPy is loaded
     from rotcyl.studies.design.optimize import run_optimize
 
     with progress_bar("optimize", float(maxiter + 1), "generations", progress) as bar:
@@ -303,7 +319,7 @@ def optimize(
             config,
             vary,
             objective,
-            _study(study, speed),
+            run,
             constraints=constraints,
             popsize=popsize,
             maxiter=maxiter,

@@ -5,7 +5,9 @@ one; its values set the sliders). The first callback resets the sliders when the
 changes; the second runs the config the sliders give and redraws every figure and the
 table. A config the project refuses (:class:`~rotcyl.errors.ConfigError`) or a
 failed solve shows its one-line message in the page; nothing reaches the browser as a
-traceback (the server runs without Dash's debug mode).
+traceback (the server runs without Dash's debug mode). Every request passes
+:mod:`rotcyl.app.requests` first: the server's gate (Host, size, a registered callback's
+exact inputs) and, in each callback, the check of each value against its control.
 
 :meth:`AppPage.serve` runs the page on a threaded WSGI server bound to 127.0.0.1 by
 default; ``port = 0`` takes a free port (the URL is passed to ``ready``).
@@ -22,6 +24,7 @@ from dash import Input, Output, State, dcc, html
 
 from rotcyl.app import figures
 from rotcyl.app.controls import CONTROLS, overrides, positions, run_config
+from rotcyl.app.requests import MAX_REQUEST_BYTES, RequestGuard, ValueChecks, checked_callback
 from rotcyl.app.view import NUMBERS, AppView, compute_view
 from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
 from rotcyl.errors import ConfigError
@@ -61,7 +64,13 @@ class AppPage:
         self.names = list(self.configs) + [p for p in presets if p not in self.configs]
         self.dash = dash.Dash(__name__, title="rotcyl", update_title=None)
         self.dash.layout = self._layout()
+        self.checks = ValueChecks(self.dash.layout)
         self._callbacks()
+        server = self.dash.server
+        server.config["MAX_CONTENT_LENGTH"] = MAX_REQUEST_BYTES
+        #: the gate of every request (Host, size, a registered callback's exact inputs)
+        self.guard = RequestGuard(server.wsgi_app, lambda: self.dash.callback_map)
+        server.wsgi_app = self.guard  # type: ignore[method-assign]
 
     # ----------------------------------------------------------------- computing
 
@@ -154,11 +163,14 @@ class AppPage:
     def _callbacks(self) -> None:
         sliders = [c.dom_id for c in CONTROLS]
 
+        base_input = [Input("base", "value")]
+
         @self.dash.callback(
             [Output(s, "value") for s in sliders] + [Output(s, "disabled") for s in sliders],
-            Input("base", "value"),
+            *base_input,
             prevent_initial_call=True,
         )
+        @checked_callback(self.checks, base_input, lambda _: [dash.no_update] * (2 * len(CONTROLS)))
         def reset(base: str) -> list[Any]:
             try:
                 start = positions(self.base(base))
@@ -174,12 +186,17 @@ class AppPage:
                Output("graphs", "style")]
         )
 
-        @self.dash.callback(
-            outputs,
-            Input("base", "value"),
-            [Input(s, "value") for s in sliders],
-            State("graphs", "style"),
-        )
+        slider_inputs = [Input(s, "value") for s in sliders]
+        style_state = State("graphs", "style")
+
+        def refused(message: str, style: dict[str, Any] | None = None) -> list[Any]:
+            shown = {**(style or {}), "opacity": 0.35}
+            blank = [""] * len(NUMBERS)
+            return [dash.no_update] * len(GRAPHS) + blank + [
+                "not run: the values are refused", message, "", shown]
+
+        @self.dash.callback(outputs, *base_input, slider_inputs, style_state)
+        @checked_callback(self.checks, [*base_input, *slider_inputs, style_state], refused)
         def redraw(base: str, *rest: Any) -> list[Any]:
             values, style = rest[:-1], rest[-1]  # Dash passes the slider values one by one
             moved = {c.key: v for c, v in zip(CONTROLS, values, strict=True)}
@@ -187,11 +204,7 @@ class AppPage:
             try:
                 view = self.view(base, moved)
             except (ConfigError, RuntimeError, ValueError) as exc:
-                style["opacity"] = 0.35
-                blank = [""] * len(NUMBERS)
-                message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-                return [dash.no_update] * len(GRAPHS) + blank + [
-                    "not run: the values are refused", message, "", style]
+                return refused(str(exc).splitlines()[0] if str(exc) else type(exc).__name__, style)
             style["opacity"] = 1.0
             shown = [number_text(view.numbers[n]) if n in view.numbers else "" for n, _, _ in NUMBERS]
             status = f"{view.run.model} run of {view.numbers['t_end']:.4g} s"
@@ -228,6 +241,7 @@ class AppPage:
         from werkzeug.serving import make_server
 
         logging.getLogger("werkzeug").setLevel(logging.ERROR)
+        self.guard.allow_host(host)  # the Host header of the bound name is answered too
         # bound here, so a port in use is an OSError for the caller (werkzeug would print
         # and exit the process); werkzeug serves on this socket
         family = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0][0]

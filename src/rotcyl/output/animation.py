@@ -35,6 +35,12 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: The mark every animation file carries (see the module docstring).
 MARK = "written by rotcyl"
+#: The first characters of every HTML animation: the page's mark sits at a fixed place
+#: (:func:`rotcyl.output.animation_files.check_target` recognises rotcyl's own by it).
+HTML_HEAD = (
+    "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
+    f"<meta name='generator' content='{MARK} animate'>"
+)
 #: Size of the data panel beside the mechanism [in] (the mechanism figure is 6.6 x 6.2).
 _PANEL_SIZE = (5.4, 6.2)
 
@@ -262,9 +268,7 @@ def _escape(text: str) -> str:
 def animation_html(anim: Animation, dpi: int = 80) -> str:
     """``anim`` as one self-contained HTML page."""
     return (
-        "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
-        f"<meta name='generator' content='{MARK} animate'>"
-        "<title>rotcyl animation</title></head>"
+        HTML_HEAD + "<title>rotcyl animation</title></head>"
         "<body style='font-family:sans-serif'>"
         f"{animation_player(anim, dpi)}</body></html>\n"
     )

@@ -4,22 +4,24 @@ GIF through Pillow (frame times in whole centiseconds, so ``fps`` must be one of
 :data:`~rotcyl.output.animation_plan.GIF_FRAME_RATES`), MP4 (H.264, yuv420p) through the ffmpeg
 binary the ``imageio-ffmpeg`` package ships, HTML as one page
 (:func:`rotcyl.output.animation.animation_html`). Every file carries :data:`MARK` (a GIF
-comment, an MP4 ``comment`` tag, an HTML ``meta``), so ``overwrite`` replaces only a file
-rotcyl wrote; the file is built as a temporary sibling and renamed into place.
+comment, an MP4 ``comment`` tag, an HTML ``meta`` at the page's very start), so
+``overwrite`` replaces only a file rotcyl wrote, recognised by that mark at its place in
+the format (read from a bounded part of the file, never the whole); the file is built as a
+temporary sibling and renamed into place.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, BinaryIO
 
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
-from rotcyl.output.animation import MARK, animation_html, frames
+from rotcyl.output.animation import HTML_HEAD, MARK, animation_html, frames
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -77,13 +79,112 @@ _WRITERS: dict[str, Callable[[Animation, Path, int], None]] = {
 }
 
 
+#: The exact first bytes of an HTML animation rotcyl writes (its generator mark).
+HTML_PREFIX = HTML_HEAD.encode("ascii")
+#: The mark of a GIF's comment and an MP4's ``comment`` tag.
+MARK_BYTES = f"{MARK} animate".encode("ascii")
+#: Bytes of a GIF read for its comment, before its first frame [bytes].
+GIF_HEAD = 1 << 16
+#: Largest MP4 ``moov`` box read for its comment tag [bytes] (100 000 frames need ~2 MB).
+MP4_MOOV = 64 << 20
+
+
+def _gif_ours(fh: BinaryIO) -> bool:
+    """The GIF's comment extension before its first frame is :data:`MARK_BYTES`."""
+    head = fh.read(GIF_HEAD)
+    if head[:6] not in (b"GIF87a", b"GIF89a") or len(head) < 13:
+        return False
+    at = 13 + (3 * 2 ** ((head[10] & 7) + 1) if head[10] & 0x80 else 0)
+    while at + 2 <= len(head) and head[at] == 0x21:  # extensions, up to the first image
+        label, at = head[at + 1], at + 2
+        data = bytearray()
+        while at < len(head) and head[at]:
+            data += head[at + 1 : at + 1 + head[at]]
+            at += 1 + head[at]
+        at += 1
+        if label == 0xFE and bytes(data) == MARK_BYTES:
+            return True
+    return False
+
+
+def _boxes(data: bytes, start: int, end: int) -> Iterator[tuple[bytes, int, int]]:
+    """The ISO base-media boxes in ``data[start:end]``: ``(type, payload start, end)``."""
+    at = start
+    while at + 8 <= end:
+        size, kind = int.from_bytes(data[at : at + 4], "big"), data[at + 4 : at + 8]
+        head = 8
+        if size == 1 and at + 16 <= end:
+            size, head = int.from_bytes(data[at + 8 : at + 16], "big"), 16
+        elif size == 0:
+            size = end - at
+        if size < head or at + size > end:
+            return
+        yield kind, at + head, at + size
+        at += size
+
+
+def _mp4_ours(fh: BinaryIO) -> bool:
+    """The MP4's ``moov/udta/meta/ilst/©cmt`` tag is :data:`MARK_BYTES` (the top-level
+    boxes are walked by their sizes, so a large ``mdat`` is skipped, never read)."""
+    fh.seek(0, os.SEEK_END)
+    total = fh.tell()
+    at = 0
+    while at + 8 <= total:
+        fh.seek(at)
+        head = fh.read(16)
+        size, kind = int.from_bytes(head[:4], "big"), head[4:8]
+        if size == 1 and len(head) == 16:
+            size = int.from_bytes(head[8:16], "big")
+        elif size == 0:
+            size = total - at
+        if size < 8:
+            return False
+        if kind == b"moov":
+            if size > MP4_MOOV:
+                return False
+            fh.seek(at)
+            moov = fh.read(size)
+            return _tag_is_mark(moov)
+        at += size
+    return False
+
+
+def _tag_is_mark(moov: bytes) -> bool:
+    path = (b"moov", b"udta", b"meta", b"ilst", b"\xa9cmt", b"data")
+    ranges = [(0, len(moov))]
+    for depth, name in enumerate(path):
+        found = []
+        for start, end in ranges:
+            for kind, lo, hi in _boxes(moov, start, end):
+                if kind == name:
+                    # a meta box is a full box (4 bytes of version and flags), a data box's
+                    # value follows its type and locale (8 bytes)
+                    found.append((lo + (4 if name == b"meta" else 0), hi))
+        ranges = found
+        if not ranges:
+            return False
+        if depth == len(path) - 1:
+            return any(moov[lo + 8 : hi] == MARK_BYTES for lo, hi in ranges)
+    return False  # pragma: no cover - the loop returns
+
+
 def _ours(path: Path) -> bool:
-    """True when the file at ``path`` carries ``written by rotcyl animate`` (an animation
-rotcyl wrote; a ``report.html`` of an output folder is not one)."""
+    """True when the file at ``path`` is an animation rotcyl wrote: its structured mark at
+    its place in the file's format (an HTML page's exact first bytes, a GIF's comment, an
+    MP4's comment tag), read from a bounded part of it. A file that merely quotes the
+    mark (a user's notes, a ``report.html`` of an output folder) is not one."""
+    suffix = path.suffix.lower().lstrip(".")
     try:
-        return f"{MARK} animate".encode("ascii") in path.read_bytes()
+        with open(path, "rb") as fh:
+            if suffix == "html":
+                return fh.read(len(HTML_PREFIX)) == HTML_PREFIX
+            if suffix == "gif":
+                return _gif_ours(fh)
+            if suffix == "mp4":
+                return _mp4_ours(fh)
     except OSError:
         return False
+    return False
 
 
 def _check_gif_rate(fps: int) -> None:

@@ -170,6 +170,7 @@ COMMANDS = (
         check=check_sweep,
         call=call_sweep,
         message=sweep_message,
+        flags=("study", "scheduler"),
     ),
     Study(
         "sensitivity",
@@ -194,7 +195,7 @@ COMMANDS = (
         check=ranges("sensitivity"),
         call=call_sensitivity,
         message=written_to,
-        flags=("n",),
+        flags=("n", "study"),
     ),
     Study(
         "optimize",
@@ -221,5 +222,6 @@ COMMANDS = (
         check=ranges("optimize"),
         call=call_optimize,
         message=written_to,
+        flags=("study",),
     ),
 )

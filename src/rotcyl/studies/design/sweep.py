@@ -25,7 +25,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import time
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +35,7 @@ from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Run
 from rotcyl.rigid.batch import CHUNK, VARIABLE_INITIAL, VARIABLE_SECTIONS, simulate_batch
-from rotcyl.studies.design.journal import Journal, fingerprint, read_journal, row_text
+from rotcyl.studies.design.journal import Journal, fingerprint, journal_rows, row_text
 from rotcyl.studies.design.metrics import metric_values
 from rotcyl.studies.design.space import DesignSpace
 from rotcyl.studies.design.sweep_result import TAIL, Sweep
@@ -120,81 +120,122 @@ def run_sweep(
         raise ConfigError("a sweep needs at least one metric: allowed is a summary.json path")
     if len(pareto) not in (0, 2) or any(p.lstrip("-") not in metrics for p in pareto):
         raise ConfigError("pareto is invalid: allowed are two of the sweep's metrics (-M: minimised)")
-    if not (isinstance(workers, int) and workers >= 1):
+    if isinstance(workers, bool) or not (isinstance(workers, int) and workers >= 1):
         raise ConfigError(f"workers = {workers!r} is invalid: allowed is an integer >= 1")
+    if scheduler is not None:
+        from rotcyl.studies.design.sweep_dask import check_scheduler
+
+        check_scheduler(scheduler)  # before a journal is made
     _check_key_names(config, space.keys)
     n, m = len(space), len(metrics)
     print_ = fingerprint(config, space, metrics)
-    done: dict[int, tuple[list[float], str, str]] = {}
+    header = ",".join(["design", *space.keys, *metrics, *TAIL]) + "\n"
+    rows = Rows(n, m)
     if journal is not None and resume and journal.exists():
-        done = read_journal(journal, print_, space, metrics)
+        for row in journal_rows(journal, print_, space, metrics, header):
+            rows.put(*row)
     elif journal is not None and journal.exists():
         raise ConfigError(
             f"sweep journal {journal} exists (an interrupted sweep): allowed is resuming it, "
             "or removing it to start again"
         )
-    header = ",".join(["design", *space.keys, *metrics, *TAIL]) + "\n"
-    todo = [i for i in range(n) if i not in done]
+    todo = rows.missing()
     start = time.perf_counter()
     execution = "batch" if batchable(config, space.keys) else "pool"
-    book = Journal(journal, header, print_, fresh=not done and not (journal and journal.exists()))
+    fresh = journal is not None and not journal.exists()
+    book = Journal(journal, header, print_, fresh=fresh)
     try:
-        if todo and scheduler is not None:
+        if todo.size and scheduler is not None:
             from rotcyl.studies.design.sweep_dask import run_on_dask
 
-            tasks = [(config, space.design(i), metrics, run, i) for i in todo]
-            for row in run_on_dask(config, space, metrics, tasks, execution, scheduler, workers, progress):
-                _record(row, space, done, book)
+            for row in run_on_dask(
+                config, space, metrics, run, todo, execution, scheduler, workers, progress
+            ):
+                _record(row, space, rows, book)
             execution = f"{execution} on dask"
-        elif todo:
+        elif todo.size:
             if execution == "batch":
-                _run_batches(config, space, metrics, todo, done, book, progress)
+                _run_batches(config, space, metrics, todo, rows, book, progress)
             else:
-                _run_pool(config, space, metrics, run, todo, done, book, workers, progress)
-    except ConfigError:
+                _run_pool(config, space, metrics, run, todo, rows, book, workers, progress)
+    except BaseException:
         book.close()
         book.discard_if_empty()  # nothing ran: no interrupted sweep to resume
         raise
     finally:
         book.close()
     wall = time.perf_counter() - start
-    values = np.full((n, m), math.nan)
-    status, reason = [], []
-    for i in range(n):
-        vals, st, why = done[i]
-        values[i] = vals
-        status.append(st)
-        reason.append(why)
     return Sweep(
         config=config,
         space=space,
         metrics=metrics,
-        values=values,
-        status=tuple(status),
-        reason=tuple(reason),
+        values=rows.values,
+        status=rows.statuses(),
+        reason=rows.reasons(),
         execution=execution,
-        workers=1 if execution == "batch" else min(workers, max(len(todo), 1)),
+        workers=1 if execution == "batch" else min(workers, max(int(todo.size), 1)),
         scheduler=scheduler,
         wall_time=wall,
-        resumed=n - len(todo),
+        resumed=n - int(todo.size),
         pareto=tuple(pareto),
     )
+
+
+class Rows:
+    """The rows of a sweep as they finish, in arrays (a sweep of millions of designs
+    holds one float per metric and one flag per design, not a Python object per row).
+
+    Parameters
+    ----------
+    n, m : int
+        Designs and metrics [-].
+    """
+
+    def __init__(self, n: int, m: int) -> None:
+        self.values = np.full((n, m), math.nan)
+        self.have = np.zeros(n, dtype=bool)
+        self.failed: dict[int, str] = {}
+
+    def put(self, i: int, vals: Sequence[float], status: str, reason: str) -> None:
+        """Record design ``i``'s row (a later row of a design replaces an earlier one)."""
+        self.values[i] = vals
+        self.have[i] = True
+        if status == "ok":
+            self.failed.pop(i, None)
+        else:
+            self.failed[i] = reason
+
+    def row(self, i: int) -> tuple[list[float], str, str]:
+        """``(metrics, status, reason)`` of design ``i``."""
+        if i in self.failed:
+            return self.values[i].tolist(), "failed", self.failed[i]
+        return self.values[i].tolist(), "ok", ""
+
+    def missing(self) -> np.ndarray:
+        """The designs without a row, in order."""
+        return np.flatnonzero(~self.have)
+
+    def statuses(self) -> tuple[str, ...]:
+        return tuple("failed" if i in self.failed else "ok" for i in range(self.have.size))
+
+    def reasons(self) -> tuple[str, ...]:
+        return tuple(self.failed.get(i, "") for i in range(self.have.size))
 
 
 def _run_batches(
     config: EngineConfig,
     space: DesignSpace,
     metrics: tuple[str, ...],
-    todo: list[int],
-    done: dict[int, tuple[list[float], str, str]],
+    todo: np.ndarray,
+    rows: Rows,
     book: Journal,
     progress: ProgressFn | None,
 ) -> None:
     for lo in range(0, len(todo), CHUNK):
-        part = todo[lo : lo + CHUNK]
+        part = todo[lo : lo + CHUNK].tolist()
         for row in batch_chunk(config, space.keys, space.values[part], metrics, part):
-            done[row[0]] = row[1:]
-        book.write(row_text(i, space.values[i], *done[i]) for i in part)
+            rows.put(*row)
+        book.write(row_text(i, space.values[i], *rows.row(i)) for i in part)
         if progress is not None:
             progress((lo + len(part)) / len(todo))
 
@@ -253,39 +294,54 @@ def _design_row(
     return i, metric_values(result.result, metrics, result.summary), "ok", ""
 
 
+def tasks_of(
+    config: EngineConfig,
+    space: DesignSpace,
+    metrics: tuple[str, ...],
+    run: RunFn,
+    indices: Iterable[int],
+) -> Iterator[tuple[EngineConfig, dict[str, float], tuple[str, ...], RunFn, int]]:
+    """The tasks of designs ``indices``, made one at a time as a pool takes them."""
+    for i in indices:
+        yield config, space.design(int(i)), metrics, run, int(i)
+
+
 def _run_pool(
     config: EngineConfig,
     space: DesignSpace,
     metrics: tuple[str, ...],
     run: RunFn,
-    todo: list[int],
-    done: dict[int, tuple[list[float], str, str]],
+    todo: np.ndarray,
+    rows: Rows,
     book: Journal,
     workers: int,
     progress: ProgressFn | None,
 ) -> None:
-    tasks = [(config, space.design(i), metrics, run, i) for i in todo]
-    first = _design_row(tasks[0])  # in this process: a bad metric path raises here, once
-    _record(first, space, done, book)
+    first = _design_row(next(tasks_of(config, space, metrics, run, todo[:1])))
+    _record(first, space, rows, book)  # in this process: a bad metric path raises here, once
     if progress is not None:
         progress(1 / len(todo))
-    rest = tasks[1:]
-    if not rest:
+    rest = tasks_of(config, space, metrics, run, todo[1:])
+    if todo.size == 1:
         return
     if workers == 1:
         for k, task in enumerate(rest, start=2):
-            _record(_design_row(task), space, done, book)
+            _record(_design_row(task), space, rows, book)
             if progress is not None:
                 progress(k / len(todo))
         return
     from rotcyl.studies.map.point import START_METHOD, _die_with_parent
 
     pool = multiprocessing.get_context(START_METHOD).Pool(
-        processes=min(workers, len(rest)), initializer=_quiet_worker, initargs=(_die_with_parent,)
+        processes=min(workers, int(todo.size) - 1),
+        initializer=_quiet_worker,
+        initargs=(_die_with_parent,),
     )
     try:
+        # the pool takes the tasks from the generator as its pipe to the workers has room,
+        # so a sweep of millions of designs never holds them all
         for k, row in enumerate(pool.imap_unordered(_design_row, rest), start=2):
-            _record(row, space, done, book)
+            _record(row, space, rows, book)
             if progress is not None:
                 progress(k / len(todo))
         pool.close()
@@ -309,10 +365,9 @@ def _quiet_worker(die_with_parent: Callable[[], None]) -> None:
 def _record(
     row: tuple[int, list[float], str, str],
     space: DesignSpace,
-    done: dict[int, tuple[list[float], str, str]],
+    rows: Rows,
     book: Journal,
 ) -> None:
     i, vals, st, why = row
-    done[i] = (vals, st, why)
+    rows.put(i, vals, st, why)
     book.write([row_text(i, space.values[i], vals, st, why)])
-

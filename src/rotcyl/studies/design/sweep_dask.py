@@ -2,92 +2,181 @@
 
 ``scheduler="local"`` starts a :class:`distributed.LocalCluster` of ``workers`` processes
 (one thread each) for the sweep and closes it after; any other value is the address of a
-running scheduler (``tcp://host:port``), whose workers must have rotcyl installed. The
-designs go out in chunks: :data:`rotcyl.rigid.batch.CHUNK` designs per task on the
-batched rigid path, and about four tasks per worker otherwise, so that a slow design does
-not hold the others back. Results are the same as on the local paths: the same functions
-run the same designs (:func:`rotcyl.studies.design.sweep.batch_chunk`,
+running scheduler (``tcp://host:port`` or ``tls://host:port``), whose workers must have
+rotcyl installed. The address is checked (its form, then that the port answers) before
+the sweep writes anything. The designs go out in chunks: :data:`rotcyl.rigid.batch.CHUNK`
+designs per task on the batched rigid path, and about four tasks per worker otherwise, so
+that a slow design does not hold the others back; chunks are made and submitted as
+earlier ones finish (a few per worker in flight), so a sweep of millions of designs never
+holds them all. Results are the same as on the local paths: the same functions run the
+same designs (:func:`rotcyl.studies.design.sweep.batch_chunk`,
 :func:`rotcyl.studies.design.sweep.design_chunk`).
+
+Dask's own loggers are quieted while the cluster runs and shuts down (an interrupted
+sweep prints rotcyl's one line, not Dask's warnings about closing workers).
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
+import contextlib
+import itertools
+import logging
+import socket
+from collections.abc import Iterator
 from typing import Any
+from urllib.parse import urlsplit
+
+import numpy as np
 
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.rigid.batch import CHUNK
 from rotcyl.studies.design.space import DesignSpace
 
+#: Address schemes of a running scheduler rotcyl connects to.
+SCHEMES = ("tcp", "tls")
+#: Seconds to wait for a scheduler's port to answer before refusing the address [s].
+CONNECT_TIMEOUT = 1.0
+#: Chunks in flight per worker [-].
+IN_FLIGHT = 2
+#: The loggers of Dask and of the event loop it runs on.
+LOGGERS = ("distributed", "tornado", "asyncio", "bokeh")
+
+
+def _allowed() -> str:
+    return "allowed are 'local' or an address tcp://HOST:PORT (or tls://HOST:PORT)"
+
+
+def check_scheduler(scheduler: object) -> tuple[str, int] | None:
+    """Check a scheduler's address by its form; ``(host, port)``, or None for ``local``.
+
+    Raises
+    ------
+    ConfigError
+        ``scheduler = ... is invalid: allowed are 'local' or an address tcp://HOST:PORT``:
+        not a string, another scheme (``inproc://`` names a scheduler inside this very
+        process), a malformed host (``tcp://[::1``) or a port outside 1 to 65535.
+    """
+    if not isinstance(scheduler, str):
+        raise ConfigError(f"scheduler = {quote(scheduler)} is invalid: {_allowed()}")
+    if scheduler == "local":
+        return None
+    bad = ConfigError(f"scheduler = {quote(scheduler)} is invalid: {_allowed()}")
+    try:
+        parts = urlsplit(scheduler)
+        host, port = parts.hostname, parts.port
+    except ValueError:  # an unclosed IPv6 bracket, a port that is not a number
+        raise bad from None
+    if parts.scheme not in SCHEMES or not host or port is None or not 1 <= port <= 65535:
+        raise bad
+    if parts.path not in ("", "/") or parts.query or parts.fragment or parts.username:
+        raise bad
+    return host, port
+
+
+def _check_reachable(scheduler: str, host: str, port: int) -> None:
+    """Refuse, within :data:`CONNECT_TIMEOUT`, an address whose port does not answer."""
+    try:
+        with socket.create_connection((host, port), timeout=CONNECT_TIMEOUT):
+            pass
+    except (OSError, UnicodeError) as exc:  # refused, no route, unknown host, timeout
+        why = exc.strerror if isinstance(exc, OSError) and exc.strerror else type(exc).__name__
+        raise ConfigError(
+            f"scheduler = {quote(scheduler)} cannot be reached ({why}): allowed is the "
+            "address of a running Dask scheduler, or 'local'"
+        ) from None
+
+
+@contextlib.contextmanager
+def quiet_dask() -> Iterator[None]:
+    """Dask's loggers at ERROR while the block runs (and its workers' too), restored after."""
+    import dask
+
+    loggers = [logging.getLogger(name) for name in LOGGERS]
+    levels = [lg.level for lg in loggers]
+    for lg in loggers:
+        lg.setLevel(logging.CRITICAL)
+    quiet = {"distributed": "critical", "distributed.nanny": "critical", "tornado": "critical"}
+    try:
+        with dask.config.set({"logging": quiet}):  # the worker processes' logging
+            yield
+    finally:
+        for lg, level in zip(loggers, levels, strict=True):
+            lg.setLevel(level)
+
 
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
+    address = check_scheduler(scheduler)
     try:
         from distributed import Client, LocalCluster
     except ImportError:  # pragma: no cover - a dependency of rotcyl
         raise ConfigError("scheduler needs the 'distributed' package: pip install distributed") from None
-    if scheduler == "local":
+    if address is None:
         cluster = LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
         )
         return Client(cluster), cluster
-    if not scheduler.startswith(("tcp://", "tls://", "inproc://", "ucx://")):
-        raise ConfigError(
-            f"scheduler {scheduler!r} is invalid: allowed are 'local' or an address tcp://HOST:PORT"
-        )
+    _check_reachable(scheduler, *address)
     try:
         return Client(scheduler, timeout="10s"), None
-    except (OSError, TimeoutError) as exc:
-        raise ConfigError(f"scheduler {scheduler!r} cannot be reached ({exc})") from None
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ConfigError(
+            f"scheduler = {quote(scheduler)} cannot be reached "
+            f"({quote(str(exc).splitlines()[0] if str(exc) else type(exc).__name__)})"
+        ) from None
 
 
 def run_on_dask(
     config: EngineConfig,
     space: DesignSpace,
     metrics: tuple[str, ...],
-    tasks: Sequence[tuple[Any, ...]],
+    run: Any,
+    todo: np.ndarray,
     execution: str,
     scheduler: str,
     workers: int,
     progress: ProgressFn | None,
 ) -> Iterator[tuple[int, list[float], str, str]]:
-    """The rows of ``tasks`` (``(config, design, metrics, run, index)``) as they finish."""
+    """The rows of the designs ``todo`` as they finish."""
     from distributed import as_completed
 
-    from rotcyl.studies.design.sweep import batch_chunk, design_chunk
+    from rotcyl.studies.design.sweep import batch_chunk, design_chunk, tasks_of
 
-    client, cluster = _client(scheduler, workers)
-    try:
-        if execution == "batch":
-            indices = [t[-1] for t in tasks]
-            futures = [
-                client.submit(
-                    batch_chunk,
-                    config,
-                    space.keys,
-                    space.values[indices[lo : lo + CHUNK]],
-                    metrics,
-                    indices[lo : lo + CHUNK],
-                    pure=False,
-                )
-                for lo in range(0, len(indices), CHUNK)
-            ]
-        else:
-            size = max(1, len(tasks) // (4 * max(1, len(client.scheduler_info()["workers"]))))
-            futures = [
-                client.submit(design_chunk, list(tasks[lo : lo + size]), pure=False)
-                for lo in range(0, len(tasks), size)
-            ]
-        done = 0
-        for future in as_completed(futures):
-            rows = future.result()
-            done += len(rows)
-            yield from rows
-            if progress is not None:
-                progress(done / len(tasks))
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    with quiet_dask():
+        client, cluster = _client(scheduler, workers)
+        try:
+            count = max(1, len(client.scheduler_info()["workers"]))
+            if execution == "batch":
+                size = CHUNK
+            else:
+                size = max(1, len(todo) // (4 * count))
+
+            def submit(part: np.ndarray) -> Any:
+                if execution == "batch":
+                    indices = part.tolist()
+                    return client.submit(
+                        batch_chunk, config, space.keys, space.values[indices], metrics,
+                        indices, pure=False,
+                    )
+                tasks = list(tasks_of(config, space, metrics, run, part))
+                return client.submit(design_chunk, tasks, pure=False)
+
+            chunks = (todo[lo : lo + size] for lo in range(0, len(todo), size))
+            pending = as_completed([submit(p) for p in itertools.islice(chunks, IN_FLIGHT * count)])
+            done = 0
+            for future in pending:
+                rows = future.result()
+                done += len(rows)
+                yield from rows
+                if progress is not None:
+                    progress(done / len(todo))
+                following = next(chunks, None)
+                if following is not None:
+                    pending.add(submit(following))
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()

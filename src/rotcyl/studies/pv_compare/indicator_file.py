@@ -15,7 +15,11 @@ The reader is tolerant in form and strict in meaning:
   pressure is added. Angles may also be ``°``, ``°CA``, ``degrees``, ``radians``.
 * An angle column must state its unit (degrees or radians are not guessed). The file
   needs a pressure column and an angle or volume column, and at least 8 rows of finite
-  numbers; absolute pressures must be positive, volumes positive.
+  numbers; absolute pressures must be positive (at most :data:`MAX_PRESSURE`), volumes
+  positive (at most :data:`MAX_VOLUME`), angles within :data:`MAX_REVOLUTIONS` revolutions.
+* The file is read by the rules of every input file
+  (:func:`rotcyl.config.text.read_input_text`: a regular UTF-8 file of at most 64 MiB, no
+  directory, device or pipe), every cell at most 256 characters.
 
 Anything else is refused with one :class:`~rotcyl.errors.ConfigError` line naming the
 file and what is allowed.
@@ -31,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config.text import quote
+from rotcyl.config.text import MAX_TABLE_BYTES, check_cells, quote, read_input_text
 from rotcyl.errors import ConfigError
 
 _ANGLE_NAMES = ("angle", "phi", "theta", "crank_angle", "crank", "ca")
@@ -66,6 +70,17 @@ _GAUGE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(g\)|g|\s+gauge|_gauge|gauge)$")
 _ABSOLUTE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(a\)|a|\s+abs|_abs|abs)$")
 #: Rows a record needs at least.
 MIN_ROWS = 8
+#: Columns a record's header may have at most [-].
+MAX_COLUMNS = 64
+#: Largest absolute pressure of a record [Pa] (10 kbar: 100 times the largest supply).
+MAX_PRESSURE = 1.0e9
+#: Largest volume of a record [m^3] (ten times the largest dead volume of a config).
+MAX_VOLUME = 10.0
+#: Revolutions from TDC a record's angle may reach [-] (a record is one cycle or a few;
+#: beyond, the angle modulo 2 pi loses its digits).
+MAX_REVOLUTIONS = 100
+#: The largest angle of a record [rad].
+MAX_ANGLE = MAX_REVOLUTIONS * 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -194,15 +209,30 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
         One line naming the file and what is wrong with it.
     """
     where = f"measured file {quote(Path(path).name)}"
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
+    allowed = (
+        f"allowed is a regular CSV file of at most {MAX_TABLE_BYTES} bytes: a header row and "
+        f"at least {MIN_ROWS} rows"
+    )
+    text = read_input_text(path, where, MAX_TABLE_BYTES, allowed, kind="CSV text")
+    numbered = [
+        (n, ln)
+        for n, ln in enumerate(text.splitlines(), start=1)
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
+    if not numbered:
         raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    sep = _delimiter(lines[0])
-    header = _split(lines[0], sep)
+    sep = _delimiter(numbered[0][1])
+    rows = []
+    for n, ln in numbered:
+        cells = _split(ln, sep)
+        check_cells(cells, where, n)
+        rows.append(cells)
+    lines = [ln for _, ln in numbered]
+    header = rows[0]
+    if len(header) > MAX_COLUMNS:
+        raise ConfigError(
+            f"{where} has {len(header)} columns in its header: allowed are at most {MAX_COLUMNS}"
+        )
     if all(_number(c) is not None for c in header):
         raise ConfigError(
             f"{where} has no header row: allowed is a first row naming the columns, e.g. "
@@ -211,14 +241,15 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     names, units = zip(*(_name_and_unit(h) for h in header), strict=True)
     units = list(units)
     body = lines[1:]
-    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
-        row = [_bare_unit(c) for c in _split(body[0], sep)]
+    if body and not all(_number(c) is not None for c in rows[1]):
+        row = [_bare_unit(c) for c in rows[1]]
         if len(row) != len(header):
             raise ConfigError(
                 f"{where}: the units row has {len(row)} cells, the header {len(header)}"
             )
         units = [u or r for u, r in zip(units, row, strict=True)]
         body = body[1:]
+    first = len(lines) - len(body)  # the rows of data
     columns: dict[str, int] = {}
     for j, name in enumerate(names):
         kind = _kind(name)
@@ -227,16 +258,15 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     if "pressure" not in columns:
         raise ConfigError(
             f"{where} has no pressure column: allowed names are 'pressure' or 'p' "
-            f"(found {', '.join(header)})"
+            f"(found {quote(', '.join(header))})"
         )
     if "angle" not in columns and "volume" not in columns:
         raise ConfigError(
             f"{where} has no angle or volume column: allowed names are 'angle' (phi, theta, "
-            f"crank) or 'volume' (v) (found {', '.join(header)})"
+            f"crank) or 'volume' (v) (found {quote(', '.join(header))})"
         )
     data = []
-    for k, line in enumerate(body):
-        cells = _split(line, sep)
+    for k, cells in enumerate(rows[first:]):
         if len(cells) != len(header):
             raise ConfigError(
                 f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(header)}"
@@ -259,13 +289,28 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     p_unit = _pressure_unit(units[columns["pressure"]].strip())
     if p_unit is not None and p_unit[1]:  # gauge
         pressure = pressure + ambient_pressure
-    if not np.all(pressure > 0.0):
-        raise ConfigError(f"{where}: an absolute pressure is <= 0: allowed are pressures > 0 Pa")
-    if out["volume"] is not None and not np.all(out["volume"] > 0.0):
-        raise ConfigError(f"{where}: a volume is <= 0: allowed are volumes > 0")
+    _check_range(where, "an absolute pressure", pressure, MAX_PRESSURE, "Pa")
+    if out["volume"] is not None:
+        _check_range(where, "a volume", out["volume"], MAX_VOLUME, "m^3")
+    if out["angle"] is not None and not np.all(np.abs(out["angle"]) <= MAX_ANGLE):
+        raise ConfigError(
+            f"{where}: an angle is beyond {MAX_ANGLE:.6g} rad: allowed are angles within "
+            f"{MAX_REVOLUTIONS} revolutions of TDC (one cycle, or a few)"
+        )
     return IndicatorRecord(
         path=str(path), angle=out["angle"], volume=out["volume"], pressure=pressure
     )
+
+
+def _check_range(where: str, what: str, values: FloatArray, high: float, unit: str) -> None:
+    """Refuse a value <= 0 or above ``high`` (after the unit: ``1e308 bar`` is inf Pa)."""
+    bad = ~((values > 0.0) & (values <= high))
+    if np.any(bad):
+        value = float(values[np.argmax(bad)])
+        raise ConfigError(
+            f"{where}: {what} of {value:.6g} {unit}: allowed are values > 0 and at most "
+            f"{high:g} {unit}"
+        )
 
 
 def _factor(where: str, kind: str, header: str, unit: str) -> float:

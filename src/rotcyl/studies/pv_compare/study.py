@@ -54,11 +54,25 @@ MEASURED_COLUMNS = {
 SIMULATED_COLUMNS = {"angle_rad": "rad", "volume_m3": "m^3", "pressure_pa": "Pa"}
 
 
+#: A loop whose work is within this fraction of its scale Σ |p̄ ΔV| encloses no area [-]:
+#: the trapezoidal sum's round-off is at most about n ε of that scale (2e-10 for a
+#: million rows), and a real loop narrower than a billionth of its p·|dV| is below any
+#: transducer's resolution.
+NO_AREA = 1e-9
+
+
 def loop_work(volume: FloatArray, pressure: FloatArray) -> float:
     """∮ p dV along the samples, closed from the last back to the first [J] (trapezoids)."""
+    return loop_work_and_scale(volume, pressure)[0]
+
+
+def loop_work_and_scale(volume: FloatArray, pressure: FloatArray) -> tuple[float, float]:
+    """∮ p dV (as :func:`loop_work`) and its scale Σ |p̄ ΔV| [J], the sum of the absolute
+    terms, which bounds the round-off of the sum (:data:`NO_AREA`)."""
     v = np.append(volume, volume[0])
     p = np.append(pressure, pressure[0])
-    return float(np.sum(0.5 * (p[1:] + p[:-1]) * np.diff(v)))
+    terms = 0.5 * (p[1:] + p[:-1]) * np.diff(v)
+    return float(np.sum(terms)), float(np.sum(np.abs(terms)))
 
 
 @dataclass(frozen=True)
@@ -86,6 +100,9 @@ class PVComparison(Saveable):
         Indicated work of one cycle [J].
     p_simulated_at_measured : ndarray or None
         The simulated pressure at the measured angles [Pa] (None without angles).
+    encloses_area : bool
+        False when the measured loop's work is zero to round-off (a constant pressure,
+        :data:`NO_AREA`): its work is then 0 and no relative work error is given.
     """
 
     config: EngineConfig = field(repr=False)
@@ -100,6 +117,7 @@ class PVComparison(Saveable):
     work_measured: float
     work_simulated: float
     p_simulated_at_measured: FloatArray | None = field(repr=False, default=None)
+    encloses_area: bool = True
 
     @property
     def metrics(self) -> dict[str, float | None]:
@@ -109,7 +127,7 @@ class PVComparison(Saveable):
             "work_error": self.work_simulated - self.work_measured,
             "work_error_relative": (self.work_simulated - self.work_measured)
             / abs(self.work_measured)
-            if self.work_measured != 0.0
+            if self.work_measured != 0.0 and self.encloses_area
             else None,
             "peak_pressure_measured": float(np.max(p_meas)),
             "peak_pressure_simulated": float(np.max(self.sim_pressure)),
@@ -142,6 +160,8 @@ class PVComparison(Saveable):
             f"indicated work measured {self.work_measured:.4g} J, simulated "
             f"{self.work_simulated:.4g} J" + (f" ({100.0 * rel:+.1f} %)" if rel is not None else "")
         )
+        if not self.encloses_area:
+            text += " (the record encloses no area: its pressure does not change around the loop)"
         if m["pressure_rms_error"] is not None:
             text += (
                 f"; pressure RMS error {m['pressure_rms_error'] / 1e5:.3g} bar"
@@ -164,6 +184,7 @@ class PVComparison(Saveable):
             "ambient_pressure": pn.ambient_pressure,
             "indicated_work_measured": self.work_measured,
             "indicated_work_simulated": self.work_simulated,
+            "measured_loop_encloses_area": self.encloses_area,
             **self.metrics,
             "message": self.message,
         }
@@ -308,7 +329,9 @@ def pv_compare(
     revolutions = 1.0
     if record.angle is not None:
         revolutions = max(1.0, round(float(np.ptp(record.angle)) / TWO_PI))
-    work_measured = loop_work(volume, record.pressure - pn.ambient_pressure) / revolutions
+    work, scale = loop_work_and_scale(volume, record.pressure - pn.ambient_pressure)
+    encloses_area = abs(work) > NO_AREA * scale
+    work_measured = work / revolutions if encloses_area else 0.0
     omega, source, angle, v_sim, p_sim, work_sim = _simulated_revolution(
         config if speed is None else config.constant_supply(), speed, chamber
     )
@@ -331,4 +354,5 @@ def pv_compare(
         work_measured=work_measured,
         work_simulated=work_sim,
         p_simulated_at_measured=at_measured,
+        encloses_area=encloses_area,
     )
