@@ -142,7 +142,9 @@ class Lines(_Section):
     Attributes
     ----------
     exhaust_volume : float or None
-        Volume of the exhaust manifold, line and muffler [m^3], in (0, 1].
+        Volume of the exhaust manifold, line and muffler [m^3], in (0, 1]; with the
+        muffler, a filling time constant V/(C p_supply) of at least 1e-6 s
+        (:func:`check_line_time_constants`), as for the supply line.
     muffler_conductance : float or None
         ISO 6358 sonic conductance C of the muffler to ambient [m^3/(s Pa)], in (0, 1].
     muffler_critical_ratio : float
@@ -198,6 +200,15 @@ class Lines(_Section):
         return self.supply_volume is not None
 
 
+#: The smallest heat capacity of a lumped wall [J/K]: 2 mg of steel (a real cylinder wall
+#: holds 10 to 1000 J/K). Below it the wall's temperature rate overflows (1e-300 J/K runs
+#: the solver into its limits, with no key named).
+MIN_WALL_CAPACITY = 1e-3
+#: The shortest time constant C/G of a lumped wall to the ambient [s] (as for a line: a
+#: wall that settles within a microsecond adds nothing but stiffness).
+MIN_WALL_TIME = 1e-6
+
+
 class Heat(_Section):
     """Wall heat transfer of the chambers: coefficient and wall temperature.
 
@@ -214,10 +225,11 @@ class Heat(_Section):
         each cylinder's wall is one heat capacity exchanging heat with its chamber air
         and, through ``wall_conductance``, with the ambient.
     wall_heat_capacity : float or None
-        Heat capacity of each cylinder's wall [J/K], in (0, 1e9]; needed with
+        Heat capacity of each cylinder's wall [J/K], in [1e-3, 1e9]; needed with
         ``wall = "lumped"``.
     wall_conductance : float
-        Conductance from each wall to the ambient temperature [W/K], in [0, 1e9].
+        Conductance from each wall to the ambient temperature [W/K], in [0, 1e9], with a
+        time constant ``wall_heat_capacity / wall_conductance`` of at least 1e-6 s.
     wall_initial_temperature : float or None
         Wall temperature at the start [K], 100..1000; default
         ``pneumatics.wall_temperature``.
@@ -227,7 +239,7 @@ class Heat(_Section):
     annand_a: float = Field(default=0.49, gt=0.0, le=10.0)  # [-]
     annand_b: float = Field(default=0.7, gt=0.0, le=1.0)  # [-]
     wall: Literal["fixed", "lumped"] = "fixed"
-    wall_heat_capacity: float | None = Field(default=None, gt=0.0, le=1.0e9)  # [J/K]
+    wall_heat_capacity: float | None = Field(default=None, ge=MIN_WALL_CAPACITY, le=1.0e9)  # [J/K]
     wall_conductance: float = Field(default=0.0, ge=0.0, le=1.0e9)  # [W/K]
     wall_initial_temperature: float | None = Field(default=None, ge=100.0, le=1000.0)  # [K]
 
@@ -235,16 +247,66 @@ class Heat(_Section):
     def _complete(self) -> Heat:
         if self.wall == "lumped" and self.wall_heat_capacity is None:
             raise ValueError(
-                "heat.wall_heat_capacity is missing: allowed is 0 < wall_heat_capacity <= 1e9 "
-                "[J/K] with heat.wall = 'lumped'"
+                f"heat.wall_heat_capacity is missing: allowed is {MIN_WALL_CAPACITY:g} <= "
+                "wall_heat_capacity <= 1e9 [J/K] with heat.wall = 'lumped'"
+            )
+        c, g = self.wall_heat_capacity, self.wall_conductance
+        if self.wall == "lumped" and c is not None and g > 0.0 and c / g < MIN_WALL_TIME:
+            raise ValueError(
+                f"heat.wall_heat_capacity = {c!r} with heat.wall_conductance = {g!r} gives the "
+                f"wall a time constant C/G = {c / g:.2g} s: allowed is at least "
+                f"{MIN_WALL_TIME:g} s (a larger heat.wall_heat_capacity or a smaller "
+                "heat.wall_conductance)"
             )
         return self
+
+
+#: The shortest filling time constant of a line, V / (C p_supply) [s]. A lumped line volume
+#: that fills faster than the chambers themselves (microseconds at the shop-air preset)
+#: adds nothing to the air path but stiffness: a supply line at 1.4e-9 s runs for minutes
+#: per 20 ms of engine time, an exhaust line at 1e-15 s fails the solver, at 1e-305 s it
+#: never finishes. Real lines fill in 1e-4 to 1e-1 s (5e-5 m^3 behind a 1.2e-7 m^3/(s Pa)
+#: muffler at 7 bar: 6e-4 s).
+MIN_LINE_TIME = 1e-6
+
+
+def check_line_time_constants(pneumatics: Any, lines: Lines | None) -> None:
+    """Refuse a line that fills faster than :data:`MIN_LINE_TIME`.
+
+    The filling time constant of a line of volume V behind a sonic conductance C is
+    V / (C p) (ISO 6358: mdot = C p rho_0 sqrt(T_0/T), dp/dt = R T mdot / V), shortest at
+    the highest pressure the line sees, the supply pressure.
+
+    Raises
+    ------
+    ValueError
+        One line naming both keys, the time constant and what is allowed.
+    """
+    if lines is None or pneumatics is None:
+        return
+    p = float(pneumatics.supply_pressure)
+    for what, volume, conductance in (
+        ("the exhaust line", "exhaust_volume", "muffler_conductance"),
+        ("the supply line", "supply_volume", "supply_line_conductance"),
+    ):
+        v, c = getattr(lines, volume), getattr(lines, conductance)
+        if v is None or c is None:
+            continue
+        tau = v / (c * p)
+        if tau < MIN_LINE_TIME:
+            raise ValueError(
+                f"lines.{volume} = {v!r} with lines.{conductance} = {c!r} fills {what} in "
+                f"V/(C p_supply) = {tau:.2g} s: allowed is at least {MIN_LINE_TIME:g} s "
+                f"(a larger lines.{volume} or a smaller lines.{conductance}; real lines "
+                "fill in 1e-4 to 1e-1 s)"
+            )
 
 
 def check_needs_drive(pneumatics: Any, **sections: Any) -> None:
     """Refuse an air-path section (``leakage=...``) given without ``[pneumatics]``.
 
-    Also refuses ``pneumatics.exhaust_pressure`` together with an exhaust line.
+    Also refuses ``pneumatics.exhaust_pressure`` together with an exhaust line, and a line
+    that fills too fast (:func:`check_line_time_constants`).
 
     Raises
     ------
@@ -262,6 +324,7 @@ def check_needs_drive(pneumatics: Any, **sections: Any) -> None:
                 "pneumatics.exhaust_pressure: an imposed back-pressure and lines.exhaust_volume "
                 "(an exhaust line that computes its own) exclude each other; allowed is one of them"
             )
+        check_line_time_constants(pneumatics, lines_)
         return
     for name, section in sections.items():
         if section is not None:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -181,6 +182,7 @@ class CompiledAir:
         from rotcyl.coupled import compiled_air as ca
         from rotcyl.coupled.air_module import air_module
         from rotcyl.rigid.compiled_terms import parameters, unbalance_vector
+        from rotcyl.rigid.kernel_cache import seal
         from rotcyl.rigid.numeric import load_derivation
 
         self._ca = ca
@@ -200,6 +202,7 @@ class CompiledAir:
             self.jac(z, mode, np.arange(z.size, dtype=np.int64))
             self.aux(z, mode)
         self._diagnostics(np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail)
+        seal(Path(str(module.__file__)))  # the machine code numba just wrote: 0600
         self.compile_seconds = time.perf_counter() - start
 
     def solver_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any]:

@@ -68,6 +68,7 @@ from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.columns import mechanism_columns
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.shaking import shaking_columns
+from rotcyl.rigid.solve import quiet_solver, warned
 
 Mode = Literal["free", "held", "prescribed"]
 
@@ -287,23 +288,26 @@ class CoupledEngine:
         # checked at every accepted step; CoolProp would go on with two-phase states)
         names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         funcs = [self._event(name, mode, aux) for name in names]
-        try:
-            sol = solve_ivp(
-                timed_rhs(rhs, float(t_span[1]), progress),
-                t_span,
-                y0 / scale,
-                method=method,
-                t_eval=t_eval,
-                rtol=rtol,
-                atol=atol,
-                events=funcs or None,
-                jac=jac,
-                **options,
-            )
-        except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as exc:
-            raise SolverError(f"solve_ivp failed: {exc} (method {method})") from exc
+        # the solver's and numpy's warnings (LSODA's convergence failures, an overflow) are
+        # not printed: a failure reports the first of them in its one line
+        with quiet_solver() as caught:
+            try:
+                sol = solve_ivp(
+                    timed_rhs(rhs, float(t_span[1]), progress),
+                    t_span,
+                    y0 / scale,
+                    method=method,
+                    t_eval=t_eval,
+                    rtol=rtol,
+                    atol=atol,
+                    events=funcs or None,
+                    jac=jac,
+                    **options,
+                )
+            except (ValueError, ZeroDivisionError, FloatingPointError, np.linalg.LinAlgError) as exc:
+                raise SolverError(f"solve_ivp failed: {exc} (method {method}){warned(caught)}") from exc
         if sol.status == -1 or not sol.success:
-            raise SolverError(f"solve_ivp failed: {sol.message} (method {method})")
+            raise SolverError(f"solve_ivp failed: {sol.message} (method {method}){warned(caught)}")
         t, z = sol.t, sol.y
         event, t_stop = None, float(t_span[1])
         if sol.status == 1:
@@ -667,3 +671,4 @@ class PneumaticEngine(CoupledEngine):
         for couple in COUPLES:
             columns[f"power_loss_{couple}"] = np.array([float(st.losses[couple]) for st in states])
         return columns
+

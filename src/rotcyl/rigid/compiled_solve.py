@@ -17,8 +17,8 @@ from __future__ import annotations
 
 import importlib.util
 import inspect
+import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,6 +30,7 @@ import numpy as np
 from rotcyl.arrays import FloatArray
 from rotcyl.progress import ProgressFn
 from rotcyl.rigid import explicit_rk as rk
+from rotcyl.rigid import kernel_cache
 from rotcyl.rigid.messages import budget_message, step_message
 from rotcyl.rigid.numeric import _prepare_folder, _write_atomic, cache_dir
 
@@ -136,6 +137,11 @@ def njit_lines(names: tuple[str, ...]) -> str:
 def load_module(file_name: str, text: str) -> tuple[ModuleType, Path]:
     """Write ``text`` as ``file_name`` in the cache folder (or a private temp folder) and import it.
 
+    The folder's ``__pycache__`` (Python's bytecode, numba's machine code) is made private
+    first and damaged numba cache files are removed after the import
+    (:mod:`rotcyl.rigid.kernel_cache`); without a writable cache folder the module goes to
+    this process's private temporary folder, removed at exit.
+
     Returns
     -------
     module, path
@@ -144,18 +150,19 @@ def load_module(file_name: str, text: str) -> tuple[ModuleType, Path]:
     """
     folder = cache_dir()
     path: Path | None = None
-    if _prepare_folder(folder):
+    if _prepare_folder(folder) and kernel_cache.private_pycache(folder):
         candidate = folder / file_name
         try:
-            current = candidate.read_text(encoding="utf-8") if candidate.exists() else None
+            current = candidate.read_text(encoding="utf-8") if candidate.is_file() else None
             if current != text:
                 _write_atomic(candidate, text)
             path = candidate
-        except OSError:
+        except (OSError, UnicodeDecodeError):
             path = None  # a read-only cache folder: compile without caching
     if path is None:
-        path = Path(tempfile.mkdtemp(prefix="rotcyl-jit-")) / file_name
-        _write_atomic(path, text)
+        path = kernel_cache.temporary_folder(os.getpid()) / file_name
+        if not path.is_file() or path.read_text(encoding="utf-8") != text:
+            _write_atomic(path, text)
     name = f"rotcyl_jit_{path.stem}"
     module = sys.modules.get(name)
     if module is None or getattr(module, "__file__", None) != str(path):
@@ -164,6 +171,8 @@ def load_module(file_name: str, text: str) -> tuple[ModuleType, Path]:
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
         spec.loader.exec_module(module)
+        kernel_cache.check_numba_cache(module)
+        kernel_cache.seal(path)
     return module, path
 
 
@@ -181,6 +190,7 @@ def warm_up(module: ModuleType, n: int, args: FloatArray) -> float:
                 integrate_compiled(module, np.zeros(n), t_eval, method, 1e-3, 1e-6, args, 50)
             except RuntimeError:
                 pass  # a state the model cannot take: compiled all the same
+    kernel_cache.seal(Path(str(module.__file__)))  # the machine code numba just wrote: 0600
     return time.perf_counter() - start
 
 

@@ -138,6 +138,7 @@ def compiled_terms(derivation: dict[str, object] | None = None) -> CompiledTerms
     CompiledTerms
         The dispatchers, compiled for float64 arguments, and the time that took [s].
     """
+    from rotcyl.rigid import kernel_cache
     from rotcyl.rigid.compiled_solve import load_module  # the loader of every generated module
 
     data = derivation if derivation is not None else load_derivation()
@@ -148,6 +149,7 @@ def compiled_terms(derivation: dict[str, object] | None = None) -> CompiledTerms
     u = np.zeros(5)
     module.terms(0.1, p, u)  # compile (or load) for float64 now, not inside a solve
     module.unbalance(0.1, u)
+    kernel_cache.seal(path)  # the machine code numba just wrote: 0600
     return CompiledTerms(
         terms=module.terms,
         unbalance=module.unbalance,

@@ -11,9 +11,11 @@ elastic model all integrate through here.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
-from collections.abc import Callable, Sequence
+import warnings
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -117,6 +119,25 @@ def require_finite(columns: dict[str, FloatArray], what: str) -> None:
             )
 
 
+@contextlib.contextmanager
+def quiet_solver() -> Iterator[list[warnings.WarningMessage]]:
+    """Warnings of a solve (LSODA's convergence failures, numpy's overflow) kept, not
+    printed: a failed solve names the first in its one line (:func:`warned`)."""
+    with warnings.catch_warnings(record=True) as caught, np.errstate(
+        over="ignore", invalid="ignore", divide="ignore"
+    ):
+        warnings.simplefilter("always")
+        yield caught
+
+
+def warned(caught: Sequence[warnings.WarningMessage]) -> str:
+    """``; the solver warned: ...`` of the first warning of a failed solve ('' if none)."""
+    if not caught:
+        return ""
+    text = " ".join(str(caught[0].message).split())
+    return f"; the solver warned: {text[:160]}"
+
+
 def _text(y: Sequence[float] | FloatArray) -> str:
     """A state vector in one short line."""
     return "[" + ", ".join(f"{float(v):.6g}" for v in y) + "]"
@@ -198,7 +219,7 @@ def integrate(
     start = time.perf_counter()
     try:
         # an overflow is reported as one SolverError line, not as numpy warnings on stderr
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        with quiet_solver() as caught:
             sol = solve_ivp(
                 checked,
                 (0.0, float(t_eval[-1])),
@@ -216,7 +237,7 @@ def integrate(
     wall = time.perf_counter() - start
     if not sol.success:
         t_fail = float(np.asarray(sol.t)[-1]) if np.size(sol.t) else 0.0
-        raise SolverError(step_message(method, t_fail, str(sol.message)))
+        raise SolverError(step_message(method, t_fail, str(sol.message)) + warned(caught))
     if sol.y.shape[1] != t_eval.size or not np.all(np.isfinite(sol.y)):
         raise SolverError(f"solve_ivp failed: non-finite or incomplete solution (method {method})")
     if progress is not None:
