@@ -8,7 +8,6 @@ modulo 2 pi and interpolated linearly and periodically.
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -17,6 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rotcyl.cli.library import ConfigError
+from rotcyl.config.text import MAX_TABLE_BYTES, csv_rows, quote, read_input_text
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.cli.library import FloatArray
@@ -33,22 +33,22 @@ def read_gas_profile(
         One line naming ``option`` and the file: unreadable, no ``phi`` with ``force`` or
         ``p1`` and ``p2``, a non-number, fewer than 4 distinct angles.
     """
-    where = f"{option} {path}"
+    where = f"{option} {quote(str(path), 120)}"
     allowed = "allowed is a CSV with a header phi,force [rad, N] or phi,p1,p2 [rad, Pa]"
-    try:
-        with open(path, encoding="utf-8", newline="") as fh:
-            rows = list(csv.reader(fh))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{where} cannot be read ({type(exc).__name__}): {allowed}") from None
+    text = read_input_text(
+        path, where, MAX_TABLE_BYTES, f"{allowed}, a regular file of at most {MAX_TABLE_BYTES} bytes",
+        kind="CSV text",
+    )
+    rows = csv_rows(text, where)
     if not rows:
         raise ConfigError(f"{where} is empty: {allowed}")
-    header = [h.strip() for h in rows[0]]
+    header = [h.strip() for h in rows[0][1]]
     names = ["phi", "force"] if "force" in header else ["phi", "p1", "p2"]
     if not set(names) <= set(header):
-        raise ConfigError(f"{where} has the columns {header}: {allowed}")
+        raise ConfigError(f"{where} has the columns {quote(', '.join(header))}: {allowed}")
     index = [header.index(n) for n in names]
     values = []
-    for number, row in enumerate(rows[1:], start=2):
+    for number, row in rows[1:]:
         if not any(cell.strip() for cell in row):
             continue
         try:

@@ -247,6 +247,11 @@ def csv_rows(
         except StopIteration:
             return rows
         except csv.Error as exc:
+            if "field larger than field limit" in str(exc):  # the csv module's own bound
+                raise ConfigError(
+                    f"{label}: a cell at line {reader.line_num} has more than "
+                    f"{csv.field_size_limit()} characters: allowed are at most {max_cell}"
+                ) from None
             raise ConfigError(
                 f"{label} is not valid CSV at line {reader.line_num}: "
                 f"{escape_controls(str(exc))[:80]}"

@@ -48,7 +48,8 @@ from typing import Any
 
 from rotcyl.columns import csv_columns_document
 from rotcyl.config.parameters import EngineConfig, to_toml
-from rotcyl.errors import OutputError
+from rotcyl.config.text import MAX_TABLE_BYTES, read_input_bytes
+from rotcyl.errors import ConfigError, OutputError
 from rotcyl.output.writers import version, write_text_atomic
 
 #: The manifest every output folder carries.
@@ -156,12 +157,13 @@ def rotcyl_output_defect(folder: Path) -> str | None:
     manifest = folder / MANIFEST_NAME
     if not manifest.is_file() or manifest.is_symlink():
         return f"it has no {MANIFEST_NAME} manifest, so it is not a rotcyl output"
-    try:
-        doc = json.loads(manifest.read_text(encoding="utf-8"))
+    try:  # read by the rules of every input file: regular, bounded (a manifest is small)
+        raw = read_input_bytes(manifest, MANIFEST_NAME, MAX_TABLE_BYTES, "a manifest")
+        doc = json.loads(raw.decode("utf-8"))
         listed = doc["files"]
         if not isinstance(listed, dict):
             raise TypeError
-    except (OSError, ValueError, KeyError, TypeError):
+    except (ConfigError, ValueError, KeyError, TypeError, RecursionError):
         return f"its {MANIFEST_NAME} is not a rotcyl manifest"
     files, odd = _listing(folder)
     if odd:

@@ -169,6 +169,7 @@ COMMANDS = (
         ),
         check=check_sweep,
         call=call_sweep,
+        inputs=("config", "designs"),
         message=sweep_message,
         flags=("study", "scheduler"),
     ),

@@ -208,7 +208,7 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     ConfigError
         One line naming the file and what is wrong with it.
     """
-    where = f"measured file {quote(Path(path).name)}"
+    where = f"measured file {quote(Path(path).name or str(path))}"
     allowed = (
         f"allowed is a regular CSV file of at most {MAX_TABLE_BYTES} bytes: a header row and "
         f"at least {MIN_ROWS} rows"
@@ -283,7 +283,8 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     out: dict[str, FloatArray | None] = {"angle": None, "volume": None}
     for i, (kind, j) in enumerate(columns.items()):
         unit = units[j].strip()
-        out[kind] = table[:, i] * _factor(where, kind, header[j], unit)
+        with np.errstate(over="ignore"):  # 1e308 bar is inf Pa, refused below
+            out[kind] = table[:, i] * _factor(where, kind, header[j], unit)
     pressure = out.pop("pressure")
     assert pressure is not None
     p_unit = _pressure_unit(units[columns["pressure"]].strip())
