@@ -57,14 +57,18 @@ def _study(study: str, speed: float | None, config: EngineConfig) -> Any:
 
     if study == "simulate":
         if speed is not None:
-            raise ConfigError("speed is invalid with study 'simulate': allowed with 'steady-cycle'")
+            raise ConfigError(
+                f"speed = {quote(speed)} is invalid with study 'simulate': allowed is no speed, "
+                "or study 'steady-cycle'"
+            )
         return simulate
     if study == "steady-cycle":
         if isinstance(speed, bool) or not (
             isinstance(speed, int | float) and math.isfinite(speed) and speed > 0
         ):
             raise ConfigError(
-                f"study 'steady-cycle' needs speed > 0 [rad/s]: got {quote(speed)}"
+                f"speed = {quote(speed)} is invalid for study 'steady-cycle': allowed is a block "
+                "speed > 0 [rad/s]"
             )
         require_drive(config, "study = 'steady-cycle'")
         require_rigid(config, "study = 'steady-cycle'")

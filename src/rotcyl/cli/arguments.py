@@ -13,6 +13,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from rotcyl.config.text import quote
+
 #: The largest seed of the samplers and the optimiser (numpy's seeds are 32-bit).
 MAX_SEED = 2**32 - 1
 
@@ -60,10 +62,11 @@ def positive_int(option: str, low: int = 1, high: int = 4096) -> Callable[[str],
             value = low - 1
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(
-                f"{option} {text!r} is invalid: allowed is an integer {low} <= n <= {high}"
+                f"{option} {quote(text)} is invalid: allowed is an integer {low} <= n <= {high}"
             )
         return value
 
+    parse.bounds = (low, high)  # type: ignore[attr-defined]  # what the tests sweep
     return parse
 
 
@@ -77,10 +80,11 @@ def bounded_float(option: str, low: float, high: float) -> Callable[[str], float
             value = float("nan")
         if not low <= value <= high:
             raise argparse.ArgumentTypeError(
-                f"{option} {text!r} is invalid: allowed is a number {low:g} <= x <= {high:g}"
+                f"{option} {quote(text)} is invalid: allowed is a number {low:g} <= x <= {high:g}"
             )
         return value
 
+    parse.bounds = (low, high)  # type: ignore[attr-defined]  # what the tests sweep
     return parse
 
 

@@ -176,7 +176,13 @@ def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -
     if path is None:
         return build_config({"preset": "paper"}, overrides)
     text = read_config_text(path)
-    return build_config(parse_toml(text, config_label(path)), overrides)
+    data = parse_toml(text, config_label(path))
+    if not data:
+        raise ConfigError(
+            f"{config_label(path)} is empty: allowed is a TOML config, e.g. preset = \"paper\" "
+            "and the keys it changes"
+        )
+    return build_config(data, overrides)
 
 
 def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:

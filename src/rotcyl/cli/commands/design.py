@@ -171,7 +171,7 @@ COMMANDS = (
         call=call_sweep,
         inputs=("config", "designs"),
         message=sweep_message,
-        flags=("study", "scheduler"),
+        flags=("study", "speed", "scheduler"),
     ),
     Study(
         "sensitivity",
@@ -196,7 +196,7 @@ COMMANDS = (
         check=ranges("sensitivity"),
         call=call_sensitivity,
         message=written_to,
-        flags=("n", "study"),
+        flags=("n", "study", "speed"),
     ),
     Study(
         "optimize",
@@ -223,6 +223,6 @@ COMMANDS = (
         check=ranges("optimize"),
         call=call_optimize,
         message=written_to,
-        flags=("study",),
+        flags=("study", "speed"),
     ),
 )

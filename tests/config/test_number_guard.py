@@ -1,0 +1,133 @@
+"""One type guard for every number key of every section, optional or not.
+
+The keys are enumerated from the config models (``rotcyl.config.checks.number_keys``), so
+a key added later is swept too. Each bad value must be refused with one line naming the
+key, in a TOML file, a ``--set`` item and ``EngineConfig.with_values`` alike: a boolean
+and a quoted number have the wrong type (pydantic would turn ``true`` into 1.0 and
+``"1e-4"`` into 1e-4), a table or an array is no number, a NaN, an infinity (but for a
+stiffness, whose ``inf`` is the rigid limit) and an integer beyond the largest float are
+out of range.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+import rotcyl
+from helpers import run
+from rotcyl.config.checks import OPTIONAL_SECTIONS, SECTIONS, number_keys, number_type
+from rotcyl.config.parameters import build_config
+
+#: The preset whose sections hold each optional section (so the key is read at all).
+BASE = {section: "shop-air" for section in OPTIONAL_SECTIONS} | {"tank": "pneumobil"}
+#: (TOML text, Python value, what the message says).
+BAD = (
+    ("true", True, "wrong type (bool True)"),
+    ("false", False, "wrong type (bool False)"),
+    ('"1e-4"', "1e-4", "wrong type (str '1e-4')"),
+    ('"6 bar"', "6 bar", "wrong type (str '6 bar')"),
+    ("[1.0]", [1.0], "wrong type (list [1.0])"),
+    ("{ a = 1 }", {"a": 1}, "wrong type (dict"),
+    ("nan", float("nan"), "nan"),
+    ("1" + "0" * 400, 10**400, "out of range"),
+)
+KEYS = [(s, k) for s, keys in number_keys().items() for k in keys]
+
+
+def test_the_sweep_covers_the_optional_numbers() -> None:
+    """The keys the issue names are among those swept (optional ones included)."""
+    for key in (
+        ("leakage", "piston_gap_width"),
+        ("lines", "supply_volume"),
+        ("heat", "wall_heat_capacity"),
+        ("pneumatics", "exhaust_pressure"),
+        ("geometry", "guide_length"),
+    ):
+        assert key in KEYS
+        assert number_type(SECTIONS[key[0]].model_fields[key[1]].annotation) is float
+
+
+def _data(section: str, key: str, value: object) -> dict[str, object]:
+    return {"preset": BASE.get(section, "paper"), section: {key: value}}
+
+
+def _one_line(exc: rotcyl.ConfigError, section: str, key: str, says: str) -> None:
+    text = str(exc)
+    assert "\n" not in text and len(text) < 400
+    assert f"{section}.{key}" in text and says in text, text
+
+
+@pytest.mark.parametrize(("section", "key"), KEYS, ids=[f"{s}.{k}" for s, k in KEYS])
+def test_every_bad_value_of_every_number_key_is_one_line(section: str, key: str, tmp_path) -> None:
+    base = rotcyl.preset(BASE.get(section, "paper"))
+    path = tmp_path / "c.toml"
+    for text, value, says in BAD:
+        path.write_text(f'preset = "{BASE.get(section, "paper")}"\n[{section}]\n{key} = {text}\n')
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            rotcyl.load_config(path)
+        _one_line(raised.value, section, key, says)
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            build_config(_data(section, key, value))
+        _one_line(raised.value, section, key, says)
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            base.with_values({f"{section}.{key}": value})
+        _one_line(raised.value, section, key, says)
+    if section != "stiffness" and number_type(SECTIONS[section].model_fields[key].annotation) is float:
+        with pytest.raises(rotcyl.ConfigError, match="not finite"):
+            build_config(_data(section, key, float("inf")))
+
+
+@pytest.mark.parametrize("value", ["true", '"1e-4"'])
+@pytest.mark.parametrize(
+    "item",
+    ["leakage.piston_gap_width", "lines.supply_volume", "heat.wall_heat_capacity",
+     "pneumatics.exhaust_pressure", "geometry.stroke"],
+)
+def test_a_set_item_is_refused_the_same_way(capsys: pytest.CaptureFixture[str], tmp_path, item: str, value: str) -> None:
+    """The issue's cases through the command line: exit 2, one line, nothing written."""
+    out = tmp_path / "out"
+    code, _, err = run(
+        capsys, "simulate", "shop-air", "--set", f"{item}={value}", "--out", str(out), "--no-figures"
+    )
+    assert code == 2 and "wrong type" in err and item in err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_a_true_gap_width_is_not_a_one_metre_gap() -> None:
+    """Issue 21 item 2: ``true`` was read as 1.0 (a 1 m gap) for an optional number."""
+    with pytest.raises(rotcyl.ConfigError, match=r"has the wrong type \(bool True\)"):
+        rotcyl.preset(
+            "shop-air",
+            ["leakage.piston_gap_height=1e-5", "leakage.piston_gap_length=0.01",
+             "leakage.piston_gap_width=true"],
+        )
+
+
+def test_an_unset_optional_number_and_numpy_numbers_are_accepted() -> None:
+    import numpy as np
+
+    cfg = rotcyl.preset("shop-air")
+    assert cfg.with_values({"geometry.guide_length": None}).geometry.guide_length is None
+    assert cfg.with_values({"geometry.stroke": np.float64(0.05)}).geometry.stroke == 0.05
+    assert cfg.with_values({"geometry.guide_length": 1}).geometry.guide_length == 1.0
+    assert cfg.with_values({"stiffness.rod": float("inf")}).stiffness.rod == float("inf")
+
+
+def test_ranges_and_tables_refuse_what_a_key_refuses() -> None:
+    """The same guard for the numbers of a range (sweep, sensitivity, optimize), a designs
+    table and simulate_many: a boolean or a quoted number is no number."""
+    from rotcyl.studies.design.space import check_range, from_table, grid
+
+    cfg = rotcyl.preset("paper", ["simulation.t_end=0.05"])
+    for bad in ((True, 2.0), ("0.5", 2.0), (0.5, float("nan")), (2.0, 1.0), (1.0,)):
+        with pytest.raises(rotcyl.ConfigError, match="range of mass.piston_mass"):
+            check_range("mass.piston_mass", bad, strict=True)
+    with pytest.raises(rotcyl.ConfigError, match="wrong type"):
+        grid({"mass.piston_mass": ("1", 2, 3)})
+    for column in (["1.0", "2.0"], [True, False], [1.0, None]):
+        with pytest.raises(rotcyl.ConfigError, match="designs column 'mass.piston_mass'"):
+            from_table({"mass.piston_mass": column})
+    for values in (["1.5"], [True], [float("inf")]):
+        with pytest.raises(rotcyl.ConfigError, match="values\\['mass.piston_mass'\\]"):
+            rotcyl.simulate_many(cfg, {"mass.piston_mass": values})
