@@ -12,8 +12,9 @@ holds them all. Results are the same as on the local paths: the same functions r
 same designs (:func:`rotcyl.studies.design.sweep.batch_chunk`,
 :func:`rotcyl.studies.design.sweep.design_chunk`).
 
-Dask's own loggers are quieted while the cluster runs and shuts down (an interrupted
-sweep prints rotcyl's one line, not Dask's warnings about closing workers).
+Dask's own loggers are quieted while the cluster runs and shuts down, and a local cluster's
+processes ignore Ctrl-C (this process closes them): an interrupted sweep prints rotcyl's
+one line, not Dask's warnings about closing workers nor the workers' tracebacks.
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ from __future__ import annotations
 import contextlib
 import itertools
 import logging
+import os
+import signal
 import socket
 from collections.abc import Iterator
 from typing import Any
@@ -107,6 +110,38 @@ def quiet_dask() -> Iterator[None]:
             lg.setLevel(level)
 
 
+#: The environment a local cluster's processes start with: Dask's loggers at CRITICAL
+#: (read by each worker process when it imports distributed).
+QUIET_ENVIRONMENT = {
+    "DASK_LOGGING__DISTRIBUTED": "critical",
+    "DASK_LOGGING__TORNADO": "critical",
+}
+
+
+@contextlib.contextmanager
+def _quiet_workers() -> Iterator[None]:
+    """Start a local cluster's processes quiet: SIGINT ignored, so they inherit that
+    (Python keeps an ignored SIGINT ignored), and their loggers at CRITICAL. Ctrl-C, which
+    the terminal sends to every process of the group, then reaches only this process,
+    which closes the cluster; the workers print neither a traceback nor a warning."""
+    import threading
+
+    saved = {name: os.environ.get(name) for name in QUIET_ENVIRONMENT}
+    os.environ.update(QUIET_ENVIRONMENT)
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        yield
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
     address = check_scheduler(scheduler)
@@ -115,9 +150,10 @@ def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     except ImportError:  # pragma: no cover - a dependency of rotcyl
         raise ConfigError("scheduler needs the 'distributed' package: pip install distributed") from None
     if address is None:
-        cluster = LocalCluster(
-            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-        )
+        with _quiet_workers():
+            cluster = LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            )
         return Client(cluster), cluster
     _check_reachable(scheduler, *address)
     try:

@@ -308,8 +308,9 @@ def _check_range(where: str, what: str, values: FloatArray, high: float, unit: s
     bad = ~((values > 0.0) & (values <= high))
     if np.any(bad):
         value = float(values[np.argmax(bad)])
+        state = "is <= 0" if value <= 0.0 else "is too large" if value <= math.inf else "is not finite"
         raise ConfigError(
-            f"{where}: {what} of {value:.6g} {unit}: allowed are values > 0 and at most "
+            f"{where}: {what} {state} ({value:.6g} {unit}): allowed are values > 0 and at most "
             f"{high:g} {unit}"
         )
 
