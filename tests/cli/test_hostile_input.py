@@ -27,7 +27,6 @@ from pathlib import Path
 import pytest
 
 from helpers import run
-from rotcyl.cli.command import Study
 from rotcyl.cli.commands import commands
 
 #: Seconds a refusal may take before the case fails (module docstring).

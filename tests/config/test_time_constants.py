@@ -71,7 +71,7 @@ def test_solver_warnings_go_into_the_failure_line() -> None:
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # anything escaping the block would raise here
         with quiet_solver() as caught:
-            warnings.warn("lsoda: Repeated convergence failures\n (perhaps bad Jacobian)", UserWarning)
+            warnings.warn("lsoda: Repeated convergence failures\n (perhaps bad Jacobian)", UserWarning, stacklevel=1)
             import numpy as np
 
             np.float64(1e308) * 10.0  # an overflow, silenced

@@ -14,8 +14,8 @@ import pytest
 
 import rotcyl
 from rotcyl.errors import OutputError
-from rotcyl.output.animation import MARK
 from rotcyl.output.animation_files import _ours, check_target
+from rotcyl.output.animation_plan import MARK
 
 DPI = 20
 

@@ -148,9 +148,12 @@ def sweep(
     (['ok', 'ok', 'ok'], [20.0242, 20.0216, 20.0195])
     """
     run = _study(study, speed, config)  # refused before any design is drawn (or SciPy loaded)
+    if scheduler is not None:
+        from rotcyl.studies.design.sweep_dask import check_scheduler
+
+        check_scheduler(scheduler)
     from rotcyl.studies.design.space import from_table, grid, read_designs
     from rotcyl.studies.design.space import sample as draw
-    from rotcyl.studies.design.sweep import run_sweep
 
     given = [x is not None for x in (vary, designs)]
     if sum(given) != 1:
@@ -167,6 +170,8 @@ def sweep(
         space = draw(vary or {}, sample, n, seed)
     else:
         space = grid(vary or {})  # type: ignore[arg-type]
+    from rotcyl.studies.design.sweep import run_sweep  # SciPy, once the designs are known
+
     with progress_bar("sweep", float(len(space)), "designs", progress) as bar:
         return run_sweep(
             config,

@@ -28,19 +28,12 @@ import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.output.animation_plan import HTML_HEAD  # noqa: E402
 from rotcyl.output.mechanism import plot_mechanism  # noqa: E402
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
 
-#: The mark every animation file carries (see the module docstring).
-MARK = "written by rotcyl"
-#: The first characters of every HTML animation: the page's mark sits at a fixed place
-#: (:func:`rotcyl.output.animation_files.check_target` recognises rotcyl's own by it).
-HTML_HEAD = (
-    "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
-    f"<meta name='generator' content='{MARK} animate'>"
-)
 #: Size of the data panel beside the mechanism [in] (the mechanism figure is 6.6 x 6.2).
 _PANEL_SIZE = (5.4, 6.2)
 

@@ -21,8 +21,7 @@ from typing import TYPE_CHECKING, BinaryIO
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
-from rotcyl.output.animation import HTML_HEAD, MARK, animation_html, frames
-from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
+from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES, HTML_HEAD, MARK
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
@@ -30,6 +29,8 @@ if TYPE_CHECKING:  # pragma: no cover
 
 def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
     from PIL import Image
+
+    from rotcyl.output.animation import frames
 
     images = [Image.fromarray(f) for f in frames(anim, dpi)]
     images[0].save(
@@ -45,6 +46,8 @@ def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
 
 def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
     import imageio_ffmpeg
+
+    from rotcyl.output.animation import frames
 
     writer = None
     try:
@@ -69,6 +72,8 @@ def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
 
 
 def _write_html(anim: Animation, path: Path, dpi: int) -> None:
+    from rotcyl.output.animation import animation_html
+
     path.write_text(animation_html(anim, dpi), encoding="utf-8")
 
 

@@ -32,6 +32,15 @@ from rotcyl.config.parameters import EngineConfig
 from rotcyl.errors import ConfigError
 from rotcyl.output.sampled import Sampled
 
+#: The mark every animation file carries (a GIF comment, an MP4 comment tag, an HTML meta).
+MARK = "written by rotcyl"
+#: The first characters of every HTML animation: the page's mark sits at a fixed place
+#: (:func:`rotcyl.output.animation_files.check_target` recognises rotcyl's own by it).
+HTML_HEAD = (
+    "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
+    f"<meta name='generator' content='{MARK} animate'>"
+)
+
 #: Frame rates a GIF shows exactly (its frame times are whole centiseconds) [1/s].
 GIF_FRAME_RATES = (1, 2, 4, 5, 10, 20, 25, 50)
 #: The file formats, by suffix.

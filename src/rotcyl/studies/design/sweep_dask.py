@@ -26,17 +26,18 @@ import os
 import signal
 import socket
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 from urllib.parse import urlsplit
 
-import numpy as np
-
-from rotcyl.config.parameters import EngineConfig
 from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
-from rotcyl.progress import ProgressFn
-from rotcyl.rigid.batch import CHUNK
-from rotcyl.studies.design.space import DesignSpace
+
+if TYPE_CHECKING:  # pragma: no cover - checking an address loads none of these
+    import numpy as np
+
+    from rotcyl.config.parameters import EngineConfig
+    from rotcyl.progress import ProgressFn
+    from rotcyl.studies.design.space import DesignSpace
 
 #: Address schemes of a running scheduler rotcyl connects to.
 SCHEMES = ("tcp", "tls")
@@ -179,6 +180,7 @@ def run_on_dask(
     """The rows of the designs ``todo`` as they finish."""
     from distributed import as_completed
 
+    from rotcyl.rigid.batch import CHUNK
     from rotcyl.studies.design.sweep import batch_chunk, design_chunk, tasks_of
 
     with quiet_dask():
