@@ -163,3 +163,35 @@ def test_a_valid_request_still_runs_the_model(page: Any) -> None:
     body = json.loads(response.data)
     assert response.status_code == 200 and body["response"]["error"]["children"] == ""
     assert body["response"]["status"]["children"].startswith("rigid run of")
+
+
+def test_the_real_server_answers_on_a_kept_alive_connection(page: Any) -> None:
+    """Through the threaded server the CLI runs (a browser keeps its connection open, so
+    the gate must read exactly the body, never wait for more): refusals come at once."""
+    import http.client
+    import threading
+    import time
+
+    urls: list[str] = []
+    server = threading.Thread(target=page.serve, kwargs={"port": 0, "ready": urls.append}, daemon=True)
+    server.start()
+    deadline = time.monotonic() + 60
+    while not urls and time.monotonic() < deadline:
+        time.sleep(0.05)
+    port = int(urls[0].rstrip("/").rsplit(":", 1)[1])
+    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    output = next(o for o in page.dash.callback_map if "graph-mechanism" in o)
+    cases = [
+        (json.dumps([1]), {}, 400),
+        (json.dumps(request(page, output, {("slider-geometry-bore", "value"): True})), {}, 200),
+        ("{}", {"Host": "rebind.example"}, 421),
+    ]
+    for body, headers, status in cases:
+        start = time.monotonic()
+        connection.request("POST", PATH, body=body, headers={"Content-Type": "application/json", **headers})
+        response = connection.getresponse()
+        response.read()
+        assert response.status == status
+        assert time.monotonic() - start < 10.0  # a refusal is immediate; a wait would be 30 s
+    connection.request("POST", PATH, body="", headers={"Content-Length": str(MAX_REQUEST_BYTES + 1)})
+    assert connection.getresponse().status == 413

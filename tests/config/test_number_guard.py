@@ -128,6 +128,8 @@ def test_ranges_and_tables_refuse_what_a_key_refuses() -> None:
     for column in (["1.0", "2.0"], [True, False], [1.0, None]):
         with pytest.raises(rotcyl.ConfigError, match="designs column 'mass.piston_mass'"):
             from_table({"mass.piston_mass": column})
-    for values in (["1.5"], [True], [float("inf")]):
-        with pytest.raises(rotcyl.ConfigError, match="values\\['mass.piston_mass'\\]"):
+    for values in (["1.5"], [True]):
+        with pytest.raises(rotcyl.ConfigError, match="values\\['mass.piston_mass'\\] has the wrong type"):
             rotcyl.simulate_many(cfg, {"mass.piston_mass": values})
+    with pytest.raises(rotcyl.ConfigError, match="design 0: mass.piston_mass = inf"):
+        rotcyl.simulate_many(cfg, {"mass.piston_mass": [float("inf")]})

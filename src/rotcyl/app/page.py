@@ -6,8 +6,8 @@ changes; the second runs the config the sliders give and redraws every figure an
 table. A config the project refuses (:class:`~rotcyl.errors.ConfigError`) or a
 failed solve shows its one-line message in the page; nothing reaches the browser as a
 traceback (the server runs without Dash's debug mode). Every request passes
-:mod:`rotcyl.app.requests` first: the server's gate (Host, size, a registered callback's
-exact inputs) and, in each callback, the check of each value against its control.
+:mod:`rotcyl.app.requests` first (Host, size, a registered callback's exact inputs) and,
+in each callback, :mod:`rotcyl.app.values` (each value against its control).
 
 :meth:`AppPage.serve` runs the page on a threaded WSGI server bound to 127.0.0.1 by
 default; ``port = 0`` takes a free port (the URL is passed to ``ready``).
@@ -24,7 +24,8 @@ from dash import Input, Output, State, dcc, html
 
 from rotcyl.app import figures
 from rotcyl.app.controls import CONTROLS, overrides, positions, run_config
-from rotcyl.app.requests import MAX_REQUEST_BYTES, RequestGuard, ValueChecks, checked_callback
+from rotcyl.app.requests import MAX_REQUEST_BYTES, RequestGuard
+from rotcyl.app.values import ValueChecks, checked_callback
 from rotcyl.app.view import NUMBERS, AppView, compute_view
 from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
 from rotcyl.errors import ConfigError

@@ -1,5 +1,4 @@
-"""Every request to the page checked before it reaches a callback, and every value before
-it reaches the model.
+"""Every request to the page checked before it reaches a callback.
 
 Two gates, both built from what the page declares, so a control or callback added to it is
 covered without a line here:
@@ -13,24 +12,19 @@ covered without a line here:
   and exactly its inputs and states, by id and property (400 otherwise). A refusal is a
   one-line ``text/plain`` body; nothing reaches Dash's handler, so the server prints no
   traceback.
-* :class:`ValueChecks` (in every callback, :func:`checked_callback`): each input value
-  against its control in the layout (a slider's number between its ends, a dropdown's
-  option, a style a mapping of names to short values). A refused value is shown in the
-  page as one line naming the control (``bore [mm] = True is refused: ...``).
+* :mod:`rotcyl.app.values` (in every callback): each input value against its control in
+  the layout; a refused value is shown in the page as one line naming the control.
 """
 
 from __future__ import annotations
 
-import functools
 import io
 import ipaddress
 import json
-import math
-from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from rotcyl.config.text import quote
-from rotcyl.errors import ConfigError
 
 #: Largest request body [bytes]: a callback request of the page is a few kB.
 MAX_REQUEST_BYTES = 1 << 20
@@ -38,190 +32,13 @@ MAX_REQUEST_BYTES = 1 << 20
 MAX_JSON_DEPTH = 32
 #: The path of Dash's callback requests.
 CALLBACK_PATH = "/_dash-update-component"
+#: The fields of a callback request, as Dash's renderer sends them (a streamed callback's
+#: ``streamConnection``, ``streamDownlink`` or ``streamCancel`` is no request of this page).
+FIELDS = frozenset(
+    {"output", "outputs", "inputs", "state", "changedPropIds", "parsedChangedPropsIds"}
+)
 #: Host names of this machine that are always answered.
 LOCAL_NAMES = ("localhost",)
-#: Characters of a style value accepted [-].
-STYLE_VALUE_LIMIT = 200
-
-Check = Callable[[Any], None]
-
-
-class Refused(ConfigError):
-    """A value the page refuses (the one-line message names the control)."""
-
-
-# --------------------------------------------------------------------------- values
-
-
-def _number(name: str, low: float, high: float, none: bool) -> Check:
-    def check(value: Any) -> None:
-        if value is None and none:
-            return
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise Refused(
-                f"{name} has the wrong type ({type(value).__name__} {quote(value)}): allowed "
-                f"is a number from {low:g} to {high:g}"
-            )
-        finite = math.isfinite(value) if isinstance(value, float) else True
-        if not (finite and low <= value <= high):
-            raise Refused(f"{name} = {quote(value)} is refused: allowed is a number from {low:g} to {high:g}")
-
-    return check
-
-
-def _choice(name: str, options: Sequence[Any]) -> Check:
-    def check(value: Any) -> None:
-        if isinstance(value, bool) or not isinstance(value, str | int | float) or value not in options:
-            shown = ", ".join(quote(o) for o in options[:12])
-            raise Refused(f"{name} = {quote(value)} is refused: allowed are {shown}")
-
-    return check
-
-
-def _boolean(name: str) -> Check:
-    def check(value: Any) -> None:
-        if value is not None and not isinstance(value, bool):
-            raise Refused(f"{name} = {quote(value)} is refused: allowed are true and false")
-
-    return check
-
-
-def _style(name: str) -> Check:
-    def check(value: Any) -> None:
-        if value is None:
-            return
-        if not isinstance(value, dict) or len(value) > 64:
-            raise Refused(f"{name} = {quote(value)} is refused: allowed is a style, a table of names")
-        for key, item in value.items():
-            scalar = isinstance(item, str | int | float) and not isinstance(item, bool)
-            if not scalar or (isinstance(item, str) and len(item) > STYLE_VALUE_LIMIT):
-                raise Refused(f"{name}: {quote(key)} = {quote(item)} is refused: allowed are short values")
-            if isinstance(item, float) and not math.isfinite(item):
-                raise Refused(f"{name}: {quote(key)} = {quote(item)} is refused: allowed are finite numbers")
-
-    return check
-
-
-def _options(raw: Any) -> list[Any]:
-    out = []
-    for option in raw or ():
-        out.append(option.get("value") if isinstance(option, Mapping) else option)
-    return out
-
-
-def _walk(component: Any) -> Iterator[Any]:
-    yield component
-    children = getattr(component, "children", None)
-    if isinstance(children, list | tuple):
-        for child in children:
-            yield from _walk(child)
-    elif children is not None and hasattr(children, "to_plotly_json"):
-        yield from _walk(children)
-
-
-class ValueChecks:
-    """The check of each ``(component id, property)`` of a layout a callback may take.
-
-    Parameters
-    ----------
-    layout : dash component
-        The page's layout. A ``Slider`` (or ``RangeSlider``) gives its ``value`` (a
-        number from ``min`` to ``max``, None where a slider is off) and ``disabled``; a
-        ``Dropdown`` its ``value`` (one of its options); an ``Input`` of type number its
-        ``value`` (between its ``min`` and ``max``, if any); every component its
-        ``style``. A control is named by its label (``html.Label(htmlFor=id)``).
-    """
-
-    def __init__(self, layout: Any) -> None:
-        parts = list(_walk(layout))
-        labels = {
-            getattr(c, "htmlFor", None): c.children
-            for c in parts
-            if type(c).__name__ == "Label" and isinstance(getattr(c, "children", None), str)
-        }
-        self.checks: dict[tuple[str, str], Check] = {}
-        for part in parts:
-            ident = getattr(part, "id", None)
-            if not isinstance(ident, str):
-                continue
-            name = str(labels.get(ident, ident))
-            kind = type(part).__name__
-            self.checks[(ident, "style")] = _style(f"{name} (style)")
-            if kind in ("Slider", "RangeSlider"):
-                self.checks[(ident, "value")] = _number(name, float(part.min), float(part.max), True)
-                self.checks[(ident, "disabled")] = _boolean(f"{name} (disabled)")
-            elif kind == "Dropdown":
-                self.checks[(ident, "value")] = _choice(name, _options(part.options))
-            elif kind == "Input" and getattr(part, "type", None) == "number":
-                low = getattr(part, "min", None)
-                high = getattr(part, "max", None)
-                self.checks[(ident, "value")] = _number(
-                    name,
-                    -math.inf if low is None else float(low),
-                    math.inf if high is None else float(high),
-                    True,
-                )
-
-    def covers(self, ident: Any, prop: str) -> bool:
-        """True when a check exists for this input or state."""
-        return isinstance(ident, str) and (ident, prop) in self.checks
-
-    def check(self, ident: str, prop: str, value: Any) -> None:
-        """Refuse ``value`` of ``ident.prop`` unless its control allows it.
-
-        Raises
-        ------
-        Refused
-            One line naming the control and what it allows.
-        """
-        self.checks[(ident, prop)](value)
-
-
-def checked_callback(
-    checks: ValueChecks,
-    dependencies: Sequence[Any],
-    refusal: Callable[[str], Any],
-) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
-    """A callback whose arguments are checked first, as one request checker for them all.
-
-    Parameters
-    ----------
-    checks : ValueChecks
-        The page's value checks.
-    dependencies : sequence of dash.Input or dash.State
-        The callback's inputs, then states, in the order Dash passes their values.
-    refusal : callable
-        ``refusal(message) -> outputs``: what the callback returns for a refused value
-        (the page shows the one-line message).
-
-    Raises
-    ------
-    ValueError
-        When a dependency has no check (a control the page declares without one).
-    """
-    keys = [(d.component_id, d.component_property) for d in dependencies]
-    missing = [k for k in keys if not checks.covers(*k)]
-    if missing:
-        raise ValueError(f"no value check for the callback inputs {missing}")
-
-    def decorate(function: Callable[..., Any]) -> Callable[..., Any]:
-        @functools.wraps(function)
-        def run(*values: Any) -> Any:
-            try:
-                if len(values) != len(keys):
-                    raise Refused(f"the request has {len(values)} values: allowed are {len(keys)}")
-                for (ident, prop), value in zip(keys, values, strict=True):
-                    checks.check(ident, prop, value)
-            except Refused as exc:
-                return refusal(str(exc))
-            return function(*values)
-
-        run.rotcyl_checked = True  # type: ignore[attr-defined]
-        return run
-
-    return decorate
-
-
 # --------------------------------------------------------------------------- HTTP
 
 
@@ -326,7 +143,13 @@ class RequestGuard:
             )
         if environ.get("PATH_INFO") != CALLBACK_PATH or environ.get("REQUEST_METHOD") != "POST":
             return None
-        body = environ["wsgi.input"].read(MAX_REQUEST_BYTES + 1) if length or _chunked(environ) else b""
+        stream = environ["wsgi.input"]
+        if length:
+            body = stream.read(length)  # exactly the body: the connection may stay open
+        elif _chunked(environ) and environ.get("wsgi.input_terminated"):
+            body = stream.read(MAX_REQUEST_BYTES + 1)  # the server ends a chunked body
+        else:
+            body = b""
         if len(body) > MAX_REQUEST_BYTES:
             return "413 Content Too Large", (
                 f"rotcyl app: a request of more than {MAX_REQUEST_BYTES} bytes is refused"
@@ -351,7 +174,7 @@ class RequestGuard:
             return "the body is not JSON"
         if not isinstance(doc, dict):
             return f"the body is a JSON {type(doc).__name__}, not an object"
-        unknown = set(doc) - {"output", "outputs", "inputs", "state", "changedPropIds"}
+        unknown = set(doc) - FIELDS
         if unknown:
             return f"unknown fields {', '.join(sorted(map(quote, unknown)))}"
         output = doc.get("output")
@@ -373,9 +196,10 @@ class RequestGuard:
         why = _items_defect("outputs", [outputs] if isinstance(outputs, dict) else outputs, wanted)
         if why is not None:
             return why
-        changed = doc.get("changedPropIds", [])
-        if not isinstance(changed, list) or not all(isinstance(c, str) for c in changed):
-            return "changedPropIds is not a list of names"
+        for field in ("changedPropIds", "parsedChangedPropsIds"):
+            changed = doc.get(field, [])
+            if not isinstance(changed, list) or not all(isinstance(c, str) for c in changed):
+                return f"{field} is not a list of names"
         return None
 
 

@@ -206,9 +206,10 @@ def check_number(section: str, name: str, value: Any) -> Any:
         return value  # not a number key; or an optional one left unset
     where, allowed = key_text(section, name), _range_text(section, name)
     if kind is int:  # an integral float (a swept 1000.0) is pydantic's to take, 1.5 not
-        if not isinstance(value, int | float) or isinstance(value, bool):
+        number = value.item() if isinstance(value, np.integer | np.floating) else value
+        if not isinstance(number, int | float) or isinstance(number, bool):
             raise _not_a_number(where, value, allowed)
-        return value
+        return number
     if section == "stiffness" and isinstance(value, float) and value == math.inf:
         return value  # inf is the rigid limit, a stiffness's default
     plain_number(where, value, allowed)
@@ -246,17 +247,21 @@ def plain_number(where: str, value: Any, allowed: str = "a finite number") -> fl
     return number
 
 
-def number_array(where: str, raw: Any, allowed: str = "an array of finite numbers") -> np.ndarray:
+def number_array(
+    where: str, raw: Any, allowed: str = "an array of finite numbers", finite: bool = True
+) -> np.ndarray:
     """``raw`` as a float array when every element passes :func:`plain_number`.
 
     A numpy array of numbers is taken as it is; booleans, strings (``"1e-4"``) and other
     objects are refused as for a config key, rather than converted by ``np.asarray``.
+    With ``finite`` False, a NaN or an infinity is left for the caller to refuse (naming
+    the design it belongs to).
 
     Raises
     ------
     ConfigError
-        The first element of the wrong type, or a non-finite one; an array that is not
-        one of numbers (ragged, nested).
+        The first element of the wrong type, or (``finite``) a non-finite one; an array
+        that is not one of numbers (ragged, nested).
     """
     try:
         array = np.asarray(raw)
@@ -265,13 +270,19 @@ def number_array(where: str, raw: Any, allowed: str = "an array of finite number
     if array.dtype.kind not in "iuf":
         if array.dtype.kind != "O" and array.size:
             raise _not_a_number(where, array.flat[0].item(), allowed)
-        numbers = [plain_number(where, v, allowed) for v in array.flat]
+        numbers = [_one_number(where, v, allowed, finite) for v in array.flat]
         return np.array(numbers, dtype=float).reshape(array.shape)
     array = array.astype(float)
-    if not np.all(np.isfinite(array)):
+    if finite and not np.all(np.isfinite(array)):
         bad = array[~np.isfinite(array)].flat[0]
         raise ConfigError(f"{where} holds {bad!r}, which is not finite: allowed is {allowed}")
     return array
+
+
+def _one_number(where: str, value: Any, allowed: str, finite: bool) -> float:
+    if not finite and isinstance(value, float) and not math.isfinite(value):
+        return value
+    return plain_number(where, value, allowed)
 
 
 def reject_non_numbers(data: Mapping[str, Any]) -> None:

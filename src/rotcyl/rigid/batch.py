@@ -96,7 +96,8 @@ def _check_keys(values: Mapping[str, ArrayLike]) -> tuple[dict[str, FloatArray],
                 f"values key {key!r} cannot vary in simulate_many: allowed are the keys of "
                 f"[{'], ['.join(VARIABLE_SECTIONS)}] and {', '.join(VARIABLE_INITIAL)}"
             )
-        array = number_array(f"values[{key!r}]", raw, "an array of finite numbers")
+        # a NaN is refused below, naming its design
+        array = number_array(f"values[{key!r}]", raw, "an array of numbers", finite=False)
         if array.ndim != 1 or array.size == 0:
             raise ConfigError(
                 f"values[{key!r}] has shape {array.shape}: allowed is a non-empty 1-D array"

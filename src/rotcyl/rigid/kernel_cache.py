@@ -6,7 +6,7 @@ derivation cache folder; Python writes its bytecode and numba its machine code (
 into that folder's ``__pycache__``. Both are executed, so:
 
 * :func:`private_pycache` makes ``__pycache__`` mode 0700 whatever the umask, and clears
-  one that is not private (owned by another user, writable by its group or others, a
+  one that is not trusted (owned by another user, writable by its group or others, a
   link): its entries may have been planted. Files of our kernels are made 0600
   (:func:`seal`).
 * :func:`check_numba_cache` reads each compiled function's index and walks its data
@@ -36,9 +36,11 @@ from typing import Any
 PYCACHE = "__pycache__"
 
 
-def _private(info: os.stat_result) -> bool:
+def _trusted(info: os.stat_result) -> bool:
+    """Ours, a real folder, and never writable by its group or others (an older 0755 one
+    is trusted, then made 0700; a 0775 one could hold planted files)."""
     owner = not hasattr(os, "getuid") or info.st_uid == os.getuid()
-    return owner and stat.S_ISDIR(info.st_mode) and not info.st_mode & 0o077
+    return owner and stat.S_ISDIR(info.st_mode) and not info.st_mode & 0o022
 
 
 def private_pycache(folder: Path) -> bool:
@@ -57,7 +59,7 @@ def private_pycache(folder: Path) -> bool:
     except OSError:
         return False
     try:
-        if info is not None and not _private(info):
+        if info is not None and not _trusted(info):
             if stat.S_ISDIR(info.st_mode) and not stat.S_ISLNK(info.st_mode):
                 shutil.rmtree(cache)  # entries others could write: none is trusted
             else:
@@ -65,6 +67,7 @@ def private_pycache(folder: Path) -> bool:
             info = None
         if info is None:
             os.mkdir(cache, 0o700)
+        if info is None or stat.S_IMODE(info.st_mode) != 0o700:
             os.chmod(cache, 0o700)  # whatever the umask
     except OSError:
         return False
