@@ -3,8 +3,9 @@
 Layers, bottom to top (a module may import its own layer and those below, at module
 level; a result's views may import ``rotcyl.output`` inside a method, when called)::
 
-    0  arrays, config_text, columns, kinematics, progress, air (physics only)
-    1  parameters, config_sections, config_losses, config_checks
+    0  arrays, config_text, columns, columns_system, csv_table, kinematics, progress, air
+       (physics only)
+    1  parameters, config_sections, config_losses, config_checks, config_system
     2  results, lazy_columns, air.shop_air, loads
     3  rigid, mbs, conventional
     4  elastic
@@ -36,6 +37,8 @@ LAYERS: dict[str, int] = {
     "rotcyl.arrays": 0,
     "rotcyl.config_text": 0,
     "rotcyl.columns": 0,
+    "rotcyl.columns_system": 0,
+    "rotcyl.csv_table": 0,
     "rotcyl.kinematics": 0,
     "rotcyl.progress": 0,
     "rotcyl.air": 0,
@@ -43,6 +46,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.config_sections": 1,
     "rotcyl.config_checks": 1,
     "rotcyl.config_losses": 1,
+    "rotcyl.config_system": 1,
     "rotcyl.results": 2,
     "rotcyl.lazy_columns": 2,
     "rotcyl.air.shop_air": 2,

@@ -32,6 +32,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config_text import quote
+from rotcyl.csv_table import read_table
 from rotcyl.parameters import ConfigError
 
 _ANGLE_NAMES = ("angle", "phi", "theta", "crank_angle", "crank", "ca")
@@ -95,52 +96,6 @@ class IndicatorRecord:
         return int(self.pressure.size)
 
 
-def _delimiter(header: str) -> str | None:
-    """The header's delimiter: comma, semicolon or tab; None for spaces."""
-    for sep in (",", ";", "\t"):
-        if sep in header:
-            return sep
-    return None
-
-
-def _split(line: str, sep: str | None) -> list[str]:
-    cells = line.split(sep) if sep is not None else line.split()
-    if sep in (";", "\t"):  # a decimal comma goes with these delimiters
-        cells = [c.replace(",", ".") for c in cells]
-    return [c.strip() for c in cells]
-
-
-def _number(cell: str) -> float | None:
-    try:
-        return float(cell)
-    except ValueError:
-        return None
-
-
-def _name_and_unit(header: str) -> tuple[str, str]:
-    """``"angle [deg]"`` -> ("angle", "deg"); ``"p_bar"``, ``"p/bar"`` -> ("p", "bar"); no unit: ""."""
-    text = " ".join(header.strip().lower().split())
-    match = re.fullmatch(r"(.+?)\s*[\[(](.+)[\])]", text)
-    if match:
-        return match[1].strip(), match[2].strip()
-    if "/" in text:
-        name, unit = text.split("/", 1)
-        return name.strip(), unit.strip()
-    for sep in ("_", " "):
-        if sep in text:
-            name, unit = text.rsplit(sep, 1)
-            if _unit_kind(unit.strip()):
-                return name.strip(), unit.strip()
-    return text, ""
-
-
-def _bare_unit(cell: str) -> str:
-    """A units-row cell without its brackets: ``"[deg]"`` -> ``"deg"`` (``"bar(g)"`` kept)."""
-    text = " ".join(cell.strip().lower().split())
-    match = re.fullmatch(r"[\[(](.*)[\])]", text)
-    return match[1].strip() if match else text
-
-
 def _pressure_unit(unit: str) -> tuple[str, bool] | None:
     """``(unit, gauge)`` of a pressure unit (``"barg"`` -> ("bar", True)); None if not one."""
     if unit in _PRESSURE_UNITS:
@@ -194,31 +149,10 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
         One line naming the file and what is wrong with it.
     """
     where = f"measured file {quote(Path(path).name)}"
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    sep = _delimiter(lines[0])
-    header = _split(lines[0], sep)
-    if all(_number(c) is not None for c in header):
-        raise ConfigError(
-            f"{where} has no header row: allowed is a first row naming the columns, e.g. "
-            "'angle [deg],pressure [bar]'"
-        )
-    names, units = zip(*(_name_and_unit(h) for h in header), strict=True)
-    units = list(units)
-    body = lines[1:]
-    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
-        row = [_bare_unit(c) for c in _split(body[0], sep)]
-        if len(row) != len(header):
-            raise ConfigError(
-                f"{where}: the units row has {len(row)} cells, the header {len(header)}"
-            )
-        units = [u or r for u, r in zip(units, row, strict=True)]
-        body = body[1:]
+    table_text = read_table(
+        path, where, lambda unit: bool(_unit_kind(unit)), "angle [deg],pressure [bar]", MIN_ROWS
+    )
+    header, names, units = table_text.header, table_text.names, table_text.units
     columns: dict[str, int] = {}
     for j, name in enumerate(names):
         kind = _kind(name)
@@ -234,22 +168,7 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
             f"{where} has no angle or volume column: allowed names are 'angle' (phi, theta, "
             f"crank) or 'volume' (v) (found {', '.join(header)})"
         )
-    data = []
-    for k, line in enumerate(body):
-        cells = _split(line, sep)
-        if len(cells) != len(header):
-            raise ConfigError(
-                f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(header)}"
-            )
-        values = [_number(cells[j]) for j in columns.values()]
-        if any(v is None or not math.isfinite(v) for v in values):
-            raise ConfigError(
-                f"{where}: data row {k + 1} holds a value that is not a finite number"
-            )
-        data.append(values)
-    if len(data) < MIN_ROWS:
-        raise ConfigError(f"{where} has {len(data)} data rows: allowed is at least {MIN_ROWS}")
-    table = np.array(data, dtype=float)
+    table = table_text.numbers(list(columns.values()))
     out: dict[str, FloatArray | None] = {"angle": None, "volume": None}
     for i, (kind, j) in enumerate(columns.items()):
         unit = units[j].strip()
