@@ -35,8 +35,16 @@ SECTIONS: dict[str, type[BaseModel]] = {
     if name != "preset"
 }
 
-#: Sections a config may leave out entirely (the compressed-air drive).
-OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank", "leakage", "lines", "heat")
+#: Sections a config may leave out entirely (the compressed-air drive, the vehicle, control).
+OPTIONAL_SECTIONS: tuple[str, ...] = (
+    "pneumatics",
+    "tank",
+    "leakage",
+    "lines",
+    "heat",
+    "vehicle",
+    "control",
+)
 
 
 def _suggest(key: str, allowed: Iterable[str]) -> str:

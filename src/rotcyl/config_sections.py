@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.air.path_config import Heat, Leakage, Lines, check_needs_drive
 from rotcyl.config_losses import Bearings, Friction
+from rotcyl.config_system import Control, Load, Vehicle, check_system
 from rotcyl.config_text import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -141,14 +142,6 @@ class Environment(_Section):
     """Gravity along -z [m/s^2]; 0 for a horizontal plane of motion."""
 
     gravity: float = Field(ge=0.0, le=1000.0)
-
-
-class Load(_Section):
-    """Constant external torques [N m]; output torques resist forward (+phi) rotation."""
-
-    output1_torque: float
-    output2_torque: float
-    block_drive_torque: float
 
 
 class Initial(_Section):
@@ -307,6 +300,14 @@ class EngineConfig(_Section):
     leakage: Leakage | None = None
     lines: Lines | None = None
     heat: Heat | None = None
+    vehicle: Vehicle | None = None
+    control: Control | None = None
+
+    @model_validator(mode="after")
+    def _system(self) -> EngineConfig:
+        """Load laws, vehicle and control across sections (:func:`check_system`)."""
+        check_system(self)
+        return self
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:

@@ -51,6 +51,7 @@ from rotcyl.config_sections import (
     Stiffness,
     Transmission,
 )
+from rotcyl.config_system import resolve_files
 from rotcyl.config_text import (
     ConfigError,
     config_label,
@@ -174,7 +175,8 @@ def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -
     if path is None:
         return build_config({"preset": "paper"}, overrides)
     text = read_config_text(path)
-    return build_config(parse_toml(text, config_label(path)), overrides)
+    data = resolve_files(parse_toml(text, config_label(path)), Path(path).resolve().parent)
+    return build_config(data, overrides)
 
 
 def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
@@ -205,6 +207,8 @@ def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
 
 
 def _toml_value(value: Any) -> str:
+    if isinstance(value, list | tuple):  # a table of a load law or a control profile
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if value == "inf":
         return "inf"  # a rigid spring: TOML's own infinity
     if isinstance(value, str):

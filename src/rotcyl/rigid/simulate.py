@@ -28,6 +28,7 @@ from scipy.integrate import solve_ivp
 
 from rotcyl import kinematics
 from rotcyl.loads import reaction_columns
+from rotcyl.loads.system import system_of
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
@@ -373,6 +374,14 @@ def simulate_rigid(
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
     kernel = choose_kernel(config)
+    system = system_of(config, sim.t_end)
+    if system is not None:  # load laws, [vehicle], [control]: rotcyl.rigid.system_run
+        from rotcyl.rigid.system_run import simulate_rigid_system
+
+        return simulate_rigid_system(
+            config, rigid, system, kernel, method, t_eval, max_rhs_calls, progress,
+            **solver_options,
+        )
     if config.friction.any:
         from rotcyl.rigid.friction_run import simulate_with_friction
 
