@@ -65,7 +65,9 @@ def window_fraction_scalar(theta: float, start: float, end: float, ramp: float) 
     return 1.0
 
 
-def open_fractions(phi: ArrayLike, pneumatics: Pneumatics) -> tuple[FloatArray, FloatArray]:
+def open_fractions(
+    phi: ArrayLike, pneumatics: Pneumatics, admission_end: float | None = None
+) -> tuple[FloatArray, FloatArray]:
     """Supply and exhaust open fractions of both chambers at block angles φ.
 
     Parameters
@@ -74,6 +76,8 @@ def open_fractions(phi: ArrayLike, pneumatics: Pneumatics) -> tuple[FloatArray, 
         Block angle [rad].
     pneumatics : Pneumatics
         Valve windows and ramp.
+    admission_end : float, optional
+        Cut-off angle [rad] instead of ``pneumatics.admission_end`` (a controller's).
 
     Returns
     -------
@@ -81,17 +85,18 @@ def open_fractions(phi: ArrayLike, pneumatics: Pneumatics) -> tuple[FloatArray, 
         Shape ``(2, *phi.shape)``: chamber 1 then chamber 2, open fraction [-].
     """
     pn = pneumatics
+    cutoff = pn.admission_end if admission_end is None else admission_end
     if isinstance(phi, float):
         out = [
             [window_fraction_scalar(phi - tdc, start, end, pn.port_ramp) for tdc in TDC_ANGLES]
             for start, end in (
-                (pn.admission_start, pn.admission_end),
+                (pn.admission_start, cutoff),
                 (pn.exhaust_start, pn.exhaust_end),
             )
         ]
         return np.array(out[0]), np.array(out[1])
     phi = np.asarray(phi, dtype=float)
     theta = np.stack([phi - tdc for tdc in TDC_ANGLES])
-    supply = window_fraction(theta, pn.admission_start, pn.admission_end, pn.port_ramp)
+    supply = window_fraction(theta, pn.admission_start, cutoff, pn.port_ramp)
     exhaust = window_fraction(theta, pn.exhaust_start, pn.exhaust_end, pn.port_ramp)
     return supply, exhaust

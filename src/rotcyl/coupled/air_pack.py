@@ -222,8 +222,12 @@ class CompiledAir:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""
         return self._rhs(z, self.scale, mode, *self._tail)
 
-    def aux(self, z: FloatArray, mode: int) -> FloatArray:
-        """Net torque at rest [N m] and tank pressure [Pa] at the scaled state ``z``."""
+    def aux(self, z: FloatArray, mode: int, t: float = 0.0) -> FloatArray:
+        """Net torque at rest [N m] and tank pressure [Pa] at the scaled state ``z``.
+
+        ``t`` [s] is not used (no time-dependent loads: :mod:`rotcyl.coupled.system_engine`
+        has them).
+        """
         return self._aux(z, self.scale, mode, *self._tail)
 
     def diagnostics(
@@ -247,9 +251,12 @@ class CompiledAir:
             that the config has (the friction state aside: no compiled friction), each
             with the samples along axis 0: shape (samples,) or (samples, 2).
         """
-        ca = self._ca
         ys = np.ascontiguousarray(y.T, dtype=float)
-        table = self._diagnostics(ys, mode, *self._tail)
+        return self.fields_of(self._diagnostics(ys, mode, *self._tail), gap_names)
+
+    def fields_of(self, table: FloatArray, gap_names: tuple[str, ...]) -> dict[str, FloatArray]:
+        """The diagnostics table of the kernel (a row per sample) by key (:meth:`diagnostics`)."""
+        ca = self._ca
         ip = self.packed.ip
         fields = list(ca.DIAGNOSTICS)
         if ip[ca.I_TANK] != 0:

@@ -230,6 +230,9 @@ class AirDrive:
         volume_rate: FloatArray,
         strict: bool,
         omega: float | None = None,
+        *,
+        set_pressure: float | None = None,
+        cutoff: float | None = None,
     ) -> dict[str, Any]:
         """Write the air block's and the tank's time derivatives into ``dy``.
 
@@ -248,6 +251,12 @@ class AirDrive:
             solver trial iterates get ideal-gas values.
         omega : float, optional
             Block speed [rad/s]; needed by Annand's heat correlation (``[heat]``).
+        set_pressure : float, optional
+            The regulator's set pressure [Pa] (a controller's, ``[control]``): instead of
+            ``tank.regulator_pressure``; without a tank the supply is throttled to it
+            isenthalpically, p_s = min(set, supply_pressure).
+        cutoff : float, optional
+            The cut-off angle [rad] instead of ``pneumatics.admission_end``.
 
         Returns
         -------
@@ -267,7 +276,8 @@ class AirDrive:
             t_t = max(float(y[layout.t_tank]), 1.0)
             tank_state = self.gas.state(m_t / self.tank.volume, t_t, strict)
             p_tank = float(tank_state.p)
-            p_s = min(self.tank.regulator_pressure, p_tank)
+            p_set = self.tank.regulator_pressure if set_pressure is None else set_pressure
+            p_s = min(p_set, p_tank)
             h_s = float(tank_state.h)
             try:
                 t_s = float(self.gas.temperature_ph(p_s, h_s))
@@ -281,10 +291,18 @@ class AirDrive:
                 "m_tank": m_t,
                 "u_tank": float(tank_state.u),
             }
-        else:
+        elif set_pressure is None:
             p_s, h_s, t_s = pn.supply_pressure, self.h_supply, pn.supply_temperature
-
-        f_supply, f_exhaust = valve.open_fractions(phi, pn)
+        else:  # a regulator on the constant supply: isenthalpic from the supply state
+            p_s, h_s = min(set_pressure, pn.supply_pressure), self.h_supply
+            t_s = pn.supply_temperature
+            if p_s < pn.supply_pressure:
+                try:
+                    t_s = float(self.gas.temperature_ph(p_s, h_s))
+                except ValueError:
+                    if strict:
+                        raise
+        f_supply, f_exhaust = valve.open_fractions(phi, pn, cutoff)
         if self.vented:  # chamber 2's valves never open
             f_supply, f_exhaust = f_supply.copy(), f_exhaust.copy()
             f_supply[1] = f_exhaust[1] = 0.0

@@ -285,9 +285,12 @@ class ElasticPneumaticEngine(CoupledEngine):
         return mech + air
 
     def evaluate(
-        self, y: FloatArray, mode: Mode, strict: bool = False
+        self, y: FloatArray, mode: Mode, strict: bool = False, t: float = 0.0
     ) -> tuple[FloatArray, dict[str, Any]]:
         """Time derivative of the unscaled state and the diagnostic quantities.
+
+        ``t`` [s] is not used: the elastic engine has no time-dependent loads (a config
+        with load laws, ``[vehicle]`` or ``[control]`` is refused by :func:`make_engine`).
 
         Parameters
         ----------

@@ -59,9 +59,12 @@ from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
+from rotcyl.config_text import ConfigError
 from rotcyl.coupled.samples import Diagnostics
 from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState, breakaway_torque
+from rotcyl.loads.system import system_of
+from rotcyl.loads.system_kernel import D_ALPHA, N_DIAG
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -126,9 +129,9 @@ class CoupledEngine:
         self.n_states = self.scale.size
 
     def evaluate(
-        self, y: FloatArray, mode: Mode, strict: bool = False
+        self, y: FloatArray, mode: Mode, strict: bool = False, t: float = 0.0
     ) -> tuple[FloatArray, dict[str, Any]]:
-        """Time derivative of the unscaled state and the diagnostic quantities."""
+        """Time derivative of the unscaled state at time ``t`` [s] and the diagnostics."""
         raise NotImplementedError
 
     def dynamic_indices(self, mode: Mode) -> list[int]:
@@ -141,16 +144,21 @@ class CoupledEngine:
         """Result columns of the mechanism (base columns, energies) from sampled states."""
         raise NotImplementedError
 
-    def sampled_diagnostics(self, y: FloatArray, mode: Mode) -> Diagnostics | None:
+    def sampled_diagnostics(
+        self, y: FloatArray, mode: Mode, t: FloatArray | None = None
+    ) -> Diagnostics | None:
         """The strict diagnostics of sampled states from a compiled kernel, stacked by key.
 
-        ``y``: unscaled states, shape (n_states, samples). None (here): no compiled path,
+        ``y``: unscaled states, shape (n_states, samples), at times ``t`` [s] (the load laws
+        and the controller's profile depend on them). None (here): no compiled path,
         the samples are evaluated one by one with the numpy ``evaluate`` (see
         :func:`rotcyl.coupled.run.sampled_states`).
         """
         return None
 
-    def outside_gas(self, y: FloatArray, mode: Mode) -> tuple[str, float, float, str]:
+    def outside_gas(
+        self, y: FloatArray, mode: Mode, t: float = 0.0
+    ) -> tuple[str, float, float, str]:
         """The first chamber (or the tank) whose air is not a single-phase gas state.
 
         Parameters
@@ -168,7 +176,7 @@ class CoupledEngine:
             temperature [K], and why (see :meth:`rotcyl.air.gas.CoolPropAir.outside_gas`);
             ``("", nan, nan, "")`` when every state is a gas.
         """
-        _, d = self.evaluate(y, mode)
+        _, d = self.evaluate(y, mode, t=t)
         places = [
             (f"chamber {i + 1}", float(d["m"][i] / d["V"][i]), float(d["T"][i]), float(d["p"][i]))
             for i in (0, 1)
@@ -267,7 +275,7 @@ class CoupledEngine:
             aux = None
 
             def rhs(t: float, z: FloatArray) -> FloatArray:
-                dy, _ = self.evaluate(z * scale, mode)
+                dy, _ = self.evaluate(z * scale, mode, t=t)
                 return dy / scale
 
             dynamic = self.dynamic_indices(mode)
@@ -373,10 +381,10 @@ class CoupledEngine:
 
             def ev(t: float, z: FloatArray) -> float:
                 if aux is not None:
-                    a = aux(z, mode)
+                    a = aux(z, mode, t)
                     if a[2] > t_gas and a[3] > 0.0:
                         return 1.0
-                return -1.0 if self.outside_gas(z * scale, mode)[0] else 1.0
+                return -1.0 if self.outside_gas(z * scale, mode, t)[0] else 1.0
 
             ev.direction = -1.0  # type: ignore[attr-defined]
         elif name == "stall":
@@ -388,29 +396,33 @@ class CoupledEngine:
         elif name == "release" and aux is not None:
 
             def ev(t: float, z: FloatArray) -> float:
-                return float(aux(z, "held")[0]) - self.release_threshold
+                return float(aux(z, "held", t)[0]) - self.release_threshold
 
             ev.direction = 1.0  # type: ignore[attr-defined]
         elif name == "depleted" and aux is not None:
 
             def ev(t: float, z: FloatArray) -> float:
-                return float(aux(z, mode)[1]) - self.tank.minimum_pressure  # type: ignore[union-attr]
+                return float(aux(z, mode, t)[1]) - self.tank.minimum_pressure  # type: ignore[union-attr]
 
             ev.direction = -1.0  # type: ignore[attr-defined]
         elif name == "release":
 
             def ev(t: float, z: FloatArray) -> float:
-                _, d = self.evaluate(z * scale, "held")
+                _, d = self.evaluate(z * scale, "held", t=t)
                 return d["net_torque_at_rest"] - self.release_threshold
 
             ev.direction = 1.0  # type: ignore[attr-defined]
         elif name == "depleted":
 
             def ev(t: float, z: FloatArray) -> float:
-                _, d = self.evaluate(z * scale, mode)
+                _, d = self.evaluate(z * scale, mode, t=t)
                 return d["p_tank"] - self.tank.minimum_pressure  # type: ignore[union-attr]
 
             ev.direction = -1.0  # type: ignore[attr-defined]
+        elif name == "speed_error":
+            from rotcyl.coupled.system_engine import speed_error_event
+
+            ev = speed_error_event(self)
         else:
             raise ValueError(f"unknown event {name!r}")
         ev.terminal = True  # type: ignore[attr-defined]
@@ -449,11 +461,30 @@ class PneumaticEngine(CoupledEngine):
         #: "compiled" or "numpy": the right-hand side integrate uses (simulation.kernel)
         self.kernel = choose_kernel(config)
         self._compiled: CompiledAir | None = None
+        #: load laws, vehicle, controller (rotcyl.coupled.system_engine): their five states
+        #: follow the engine's, from ``sys_base``
+        self.system = system_of(config)
+        self.sys_base = self.n_states
+        if self.system is not None:
+            from rotcyl.coupled.system_engine import system_scale
+
+            if self.friction is not None:
+                raise ConfigError(
+                    "[friction] is invalid with load laws, [vehicle] or [control] on the "
+                    "compressed-air engine: allowed is one of the two"
+                )
+            self.scale = np.concatenate([self.scale, system_scale(self)])
+            self.n_states = self.scale.size
 
     def compiled_air(self) -> CompiledAir:
         """The numba right-hand side of this engine (built, or loaded from cache, once)."""
         if self._compiled is None:
-            self._compiled = CompiledAir(self)
+            if self.system is not None:
+                from rotcyl.coupled.system_engine import SystemAir
+
+                self._compiled = SystemAir(self)
+            else:
+                self._compiled = CompiledAir(self)
         return self._compiled
 
     def compiled_kernel(self, mode: Mode) -> tuple[Any, Any, Any] | None:
@@ -465,18 +496,20 @@ class PneumaticEngine(CoupledEngine):
         dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
         rhs, jac = air.solver_functions(code, dynamic)
 
-        last: list[Any] = [None, None]  # (mode and state bytes, aux) of the latest call
+        last: list[Any] = [None, None]  # (mode, time and state bytes, aux) of the latest call
 
-        def aux(z: FloatArray, which: Mode) -> FloatArray:
+        def aux(z: FloatArray, which: Mode, t: float = 0.0) -> FloatArray:
             # the events of one step ask at the same state: evaluate the kernel once
-            key = (which, z.tobytes())
+            key = (which, t, z.tobytes())
             if key != last[0]:
-                last[0], last[1] = key, air.aux(z, MODES[which])
+                last[0], last[1] = key, air.aux(z, MODES[which], t)
             return last[1]
 
         return rhs, jac, aux
 
-    def sampled_diagnostics(self, y: FloatArray, mode: Mode) -> Diagnostics | None:
+    def sampled_diagnostics(
+        self, y: FloatArray, mode: Mode, t: FloatArray | None = None
+    ) -> Diagnostics | None:
         """The compiled kernel's diagnostics of all samples in one call (None on numpy).
 
         The same keys and values (to rounding) as the numpy ``evaluate`` at each sample
@@ -487,6 +520,8 @@ class PneumaticEngine(CoupledEngine):
         if self.kernel != "compiled":
             return None
         names = tuple(self.drive.path.gap_names) if self.drive.path is not None else ()
+        if self.system is not None:
+            return self.compiled_air().diagnostics(y, MODES[mode], names, t)  # type: ignore[call-arg]
         return self.compiled_air().diagnostics(y, MODES[mode], names)
 
     def solver_facts(self) -> dict[str, Any]:
@@ -516,10 +551,12 @@ class PneumaticEngine(CoupledEngine):
         """φ, ω (not when held), the chambers' m and T, and the tank's."""
         air = [2, 3, 4, 5] + ([M_TANK, T_TANK] if self.tank is not None else [])
         air += self.drive.extra_dynamic(self.layout)  # line volumes and walls, if any
+        if self.system is not None and self.system.controlled:
+            air.append(self.sys_base)  # the controller's integral feeds back
         return air if mode == "held" else [PHI, OMEGA, *air]
 
     def evaluate(
-        self, y: FloatArray, mode: Mode, strict: bool = False
+        self, y: FloatArray, mode: Mode, strict: bool = False, t: float = 0.0
     ) -> tuple[FloatArray, dict[str, Any]]:
         """Time derivative of the unscaled state and the diagnostic quantities.
 
@@ -532,6 +569,8 @@ class PneumaticEngine(CoupledEngine):
         strict : bool
             Raise when a real-gas state lies outside the equation of state (always for
             sampled states); otherwise solver trial iterates get ideal-gas values.
+        t : float
+            Time [s], for the load laws and the controller's profile (:attr:`system`).
 
         Returns
         -------
@@ -544,8 +583,13 @@ class PneumaticEngine(CoupledEngine):
         omega = 0.0 if mode == "held" else float(y[OMEGA])
         volume, dvolume = self.geometry.volumes(phi)
         dy = np.zeros_like(y)
+        sys_diag, actuator = None, {}
+        if self.system is not None:  # the controller's actuator first: it sets the drive
+            sys_diag = np.zeros(N_DIAG)
+            u = self.system.actuator_at_into(t, omega, float(y[self.sys_base]), sys_diag)
+            actuator = self.system.drive_settings(u)
         diag = self.drive.rates(
-            y, dy, self.layout, phi, volume, dvolume * omega, strict, omega=omega
+            y, dy, self.layout, phi, volume, dvolume * omega, strict, omega=omega, **actuator
         )
         q_pneu = float(chamber.pneumatic_torque(diag["p"], dvolume, self.p_amb))
 
@@ -562,16 +606,25 @@ class PneumaticEngine(CoupledEngine):
                 j,
                 strict,
             )
+        q_sys = 0.0  # the system's generalised force on the block (vehicle, laws, drive)
+        if sys_diag is not None:
+            q_sys = self.system.shaft(  # type: ignore[union-attr]
+                t, omega, q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega, j,
+                mode == "free", y, dy, self.sys_base, sys_diag,
+            )
+            diag["system"] = sys_diag
         if mode == "free":
-            alpha = (q_mech + q_pneu + q_f - 0.5 * dj * omega**2 - dv - c * omega) / j
+            alpha = (q_mech + q_pneu + q_f + q_sys - 0.5 * dj * omega**2 - dv - c * omega) / j
+            if sys_diag is not None:
+                alpha = float(sys_diag[D_ALPHA])  # the kernel's: the vehicle's own algebra
             dy[PHI], dy[OMEGA] = omega, alpha
         else:
             alpha = 0.0
-            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu - q_f
+            hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu - q_f - q_sys
             dy[PHI] = omega
         dy[E_DISS] = c * omega**2 - q_f * omega
-        dy[W_EXT] = (q_mech + q_pneu + hold) * omega
-        net = q_mech + q_pneu - dv
+        dy[W_EXT] = (q_mech + q_pneu + q_sys + hold) * omega
+        net = q_mech + q_pneu + q_sys - dv
         diag.update(
             dV=dvolume,
             torque_pneumatic=q_pneu,
@@ -652,9 +705,18 @@ class PneumaticEngine(CoupledEngine):
         # the joint reactions, the gas force -(p1 - p2) A on the piston unit and a holding
         # torque (shaft held or prescribed) on the block included (rotcyl.loads)
         pressure = np.array(diags["p"], dtype=float).T
+        hold = np.array(diags["torque_hold"], dtype=float)
+        shafts: dict[str, FloatArray] = {}
+        if self.system is not None:  # the laws', the vehicle's and a drive's torques
+            table = np.asarray(diags["system"], dtype=float)
+            shafts = self.system.applied(table)
+            hold = hold + shafts.pop("torque_O")
+            z = y[self.sys_base : self.sys_base + self.system.n_states]
+            columns.update(self.system.columns(table, z, phi))
         applied = AppliedLoads(
             axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area,
-            torque_O=np.array(diags["torque_hold"], dtype=float),
+            torque_O=hold,
+            **shafts,
         )
         if self.friction is None:
             columns.update(reaction_columns(self.config, phi, omega, alpha, applied))

@@ -91,12 +91,12 @@ def sampled_states(
         if keep.size == 0:
             continue
         t, y = seg.t[keep], seg.y[:, keep]
-        compiled = engine.sampled_diagnostics(y, seg.mode)
+        compiled = engine.sampled_diagnostics(y, seg.mode, t)
         if compiled is None:
             diags = []
             for k in range(t.size):
                 try:
-                    diags.append(engine.evaluate(y[:, k], seg.mode, strict=True)[1])
+                    diags.append(engine.evaluate(y[:, k], seg.mode, strict=True, t=t[k])[1])
                 except ValueError as exc:
                     raise SolverError(f"solve_ivp failed: sampled state invalid ({exc})") from exc
             compiled = StackedDiagnostics(diags)
@@ -302,6 +302,9 @@ def make_engine(config: EngineConfig) -> CoupledEngine:
         return PneumaticEngine(config)
     if model == "elastic":
         from rotcyl.coupled.elastic_engine import ElasticPneumaticEngine
+        from rotcyl.loads.system import refuse
+
+        refuse(config, "elastic", "with [pneumatics]")
 
         if config.simulation.kernel == "compiled":  # the compiled air kernel is the rigid one's
             raise ConfigError(

@@ -75,9 +75,43 @@ class SystemLoads:
         """The system's states at t = 0: zero integral (u starts at u0 + K_p e) and no work."""
         return np.zeros(sk.N_STATES)
 
-    def actuator_at(self, t: float, w_block: float, w2: float, pi_state: float) -> float:
-        """u at one state (the numpy kernel; 0 without a controller)."""
-        return float(sk.actuator(t, w_block, w2, pi_state, self.sp, np.zeros(sk.N_DIAG)))
+    def actuator_at_into(self, t: float, omega: float, pi_state: float, d: FloatArray) -> float:
+        """u of a rigid mechanism at block speed ``omega`` (the numpy kernel), D_* into ``d``."""
+        return float(sk.actuator(t, omega, omega, pi_state, self.sp, d))
+
+    def drive_settings(self, u: float) -> dict[str, float]:
+        """The air drive's settings from the actuator ``u`` (``AirDrive.rates`` keywords)."""
+        if self.actuator == "supply_pressure":
+            return {"set_pressure": u}
+        if self.actuator == "cutoff":
+            return {"cutoff": u}
+        return {}
+
+    def shaft(
+        self,
+        t: float,
+        omega: float,
+        n_mech: float,
+        j: float,
+        free: bool,
+        y: FloatArray,
+        dy: FloatArray,
+        base: int,
+        d: FloatArray,
+    ) -> float:
+        """The system's generalised force on a rigid block [N m]; its state rates into ``dy[base:]``.
+
+        Free: the block's acceleration from :func:`~rotcyl.loads.system_kernel.shaft_1dof`
+        (in ``d[D_ALPHA]``); held or prescribed: at zero acceleration.
+        """
+        dz = np.zeros(sk.N_STATES)
+        u = float(d[sk.D_U])
+        if free:
+            sk.shaft_1dof(t, omega, n_mech, j, u, self.sp, dz, d)
+        else:
+            sk.force_1dof(t, omega, 0.0, u, self.sp, dz, d)
+        dy[base : base + sk.N_STATES] = dz
+        return float(d[sk.D_QSYS])
 
     def columns(
         self,
@@ -206,13 +240,18 @@ def system_of(config: EngineConfig, t_end: float | None = None) -> SystemLoads |
     return SystemLoads(config=config, sp=pack(config))
 
 
-def refuse(config: EngineConfig, model: str) -> None:
-    """Raise the one-line ConfigError of a model that cannot honour the system keys."""
+def refuse(config: EngineConfig, model: str, where: str = "", allowed: str = "") -> None:
+    """Raise the one-line ConfigError of a model that cannot honour the system keys.
+
+    ``where`` qualifies the model (``"with [pneumatics]"``); ``allowed`` says what runs them.
+    """
     if not has_system(config):
         return
+    qualifier = f" {where}" if where else ""
+    allowed = allowed or "simulation.model = 'rigid' (and 'elastic' without [pneumatics])"
     raise ConfigError(
-        f"simulation.model = {model!r} cannot honour {', '.join(system_keys(config))}: "
-        "allowed are 'rigid' and 'elastic' for load laws, [vehicle] and [control]"
+        f"simulation.model = {model!r}{qualifier} cannot honour "
+        f"{', '.join(system_keys(config))}: allowed is {allowed}"
     )
 
 

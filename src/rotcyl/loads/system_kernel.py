@@ -282,7 +282,8 @@ def force_1dof(t, omega, alpha, u, sp, dz, d):
     """The system's generalised force on the block [N m] at a given block acceleration.
 
     For a shaft held or driven at a prescribed speed (``alpha`` = 0 there): the same
-    formulas as :func:`shaft_1dof`, the vehicle's branch from its W at ``alpha``.
+    formulas as :func:`shaft_1dof`, the vehicle's branch from its W at ``alpha`` (kappa = 1
+    at rest, where no power flows).
     """
     q = _static_1dof(t, omega, u, sp, d)
     t_shaft = 0.0
@@ -292,7 +293,8 @@ def force_1dof(t, omega, alpha, u, sp, dz, d):
         r = road_load(omega, sp, d)
         ratio = sp[V_RADIUS] / sp[V_RATIO]
         w_wheel = sp[V_MASS] * ratio * ratio * alpha + r
-        branch = vehicle_branch(w_wheel)
+        # at rest no power flows through the final drive: no loss either way
+        branch = vehicle_branch(w_wheel) if omega != 0.0 else 0.0
         kappa = 1.0 if branch == 0.0 else sp[V_ETA] ** (-branch)
         t_shaft = sp[V_JDT] * alpha + kappa * w_wheel
     finish(omega, omega, alpha, kappa, w_wheel, t_shaft, dz, d, sp)
