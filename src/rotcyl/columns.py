@@ -18,6 +18,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from rotcyl.columns_system import RANGE_COLUMNS, SYSTEM_COLUMNS
+
 
 @dataclass(frozen=True)
 class Column:
@@ -154,6 +156,8 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         "enthalpy_from_supply": _c("J", _ENERGY, "enthalpy drawn from the supply since t = 0"),
         "enthalpy_to_ambient": _c("J", _ENERGY, "enthalpy discharged to ambient since t = 0"),
         "heat_wall_ambient": _c("J", _ENERGY, "heat from the ambient into both walls since t = 0"),
+        # load laws, vehicle and control (rotcyl.columns_system)
+        **{name: _c(*entry) for name, entry in SYSTEM_COLUMNS.items()},
     }
 )
 
@@ -383,6 +387,7 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "speed_rpm": _RPM,
             "frequency_hz": _c("Hz", "frequency", "frequency at the crossing"),
         },
+        "range.csv": {name: _c(*entry) for name, entry in RANGE_COLUMNS.items()},
     }
 )
 

@@ -429,6 +429,11 @@ class CoupledEngine:
         return ev
 
 
+def _never(t: float) -> bool:
+    """No grace: the speed error is judged at every time."""
+    return False
+
+
 class PneumaticEngine(CoupledEngine):
     """Right-hand side and bookkeeping of the coupled rigid engine.
 
@@ -465,6 +470,10 @@ class PneumaticEngine(CoupledEngine):
         #: follow the engine's, from ``sys_base``
         self.system = system_of(config)
         self.sys_base = self.n_states
+        #: the band [m/s or rad/s] and grace (a function of time) of the ``speed_error``
+        #: event (a range run sets them; rotcyl.coupled.system_engine.speed_error_event)
+        self.speed_tolerance = float("inf")
+        self.speed_grace: Any = _never
         if self.system is not None:
             from rotcyl.coupled.system_engine import system_scale
 

@@ -23,6 +23,7 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.arrays import FloatArray
+from rotcyl.config_system import check_run_coverage
 from rotcyl.config_text import ConfigError
 from rotcyl.coupled.engine import (
     IMPLICIT_METHODS,
@@ -343,6 +344,7 @@ def simulate_pneumatic(
     engine: CoupledEngine | None = None,
     last_revolution_samples: int = 720,
     progress: ProgressFn | None = None,
+    events: tuple[str, ...] = (),
     **solver_options: Any,
 ) -> PneumaticResult:
     """Run the compressed-air engine from ``config.initial``, on ``simulation.model``'s mechanism.
@@ -388,6 +390,10 @@ def simulate_pneumatic(
         Handed the fraction of ``t_end`` simulated [-] (:mod:`rotcyl.progress`), 1 when
         the run is assembled (a stall or depletion ends it early); it never changes the
         solve.
+    events : tuple of str
+        Further terminal events of the free segment (:meth:`CoupledEngine.integrate`, e.g.
+        ``"speed_error"`` of a range run); the one that ended the run is
+        ``solver["event"]``.
     **solver_options
         Passed to ``solve_ivp``.
 
@@ -415,6 +421,7 @@ def simulate_pneumatic(
     if method is None and eng.model_name == "elastic-pneumatic":
         method = sim.elastic_method if sim.elastic_method in IMPLICIT_METHODS else None
     t_end = sim.t_end if t_end is None else t_end
+    check_run_coverage(config, t_end)  # a load file or speed profile must reach the end
     output_dt = sim.output_dt if output_dt is None else output_dt
     method, rtol, atol = solver_settings(config, method, rtol, atol)
     t_eval = sample_times(t_end, output_dt)
@@ -485,11 +492,12 @@ def simulate_pneumatic(
                 method=method,
                 rtol=rtol,
                 atol=atol,
-                events=("stall", *tank_events),
+                events=("stall", *tank_events, *events),
                 progress=progress,
                 **solver_options,
             )
             segments.append(seg)
+            info["event"] = event
             if event == "stall":
                 info.update(
                     stalled=True,

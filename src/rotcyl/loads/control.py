@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config_system import Control, nominal_actuator
@@ -113,3 +114,56 @@ def pi_gains(
             f"needs K_p = {kp:.4g} < 0: allowed are poles faster than the plant's own"
         )
     return kp, ki
+
+
+def pi_step_error(
+    t: ArrayLike, inertia: float, damping: float, kp: float, ki: float
+) -> FloatArray:
+    """e(t) / e(0) after a step of the set speed, closed form (the loop of :func:`pi_gains`).
+
+    The plant J w' = u - b w - T_L from steady state, the PI unsaturated: J e'' + (b + K_p) e'
+    + K_i e = 0 with e(0) = 1 and e'(0) = -K_p / J (the proportional part jumps with the step).
+
+    Parameters
+    ----------
+    t : array_like
+        Time since the step [s].
+    inertia, damping, kp, ki : float
+        J [kg m^2], b [N m s/rad], K_p [N m s/rad], K_i [N m/rad].
+    """
+    t = np.asarray(t, dtype=float)
+    a, b, c = inertia, damping + kp, ki
+    disc = b * b - 4.0 * a * c
+    de0 = -kp / inertia
+    if abs(disc) <= 1e-12 * b * b:  # critical damping: a double root
+        r = -b / (2.0 * a)
+        return (1.0 + (de0 - r) * t) * np.exp(r * t)
+    if disc > 0.0:
+        r1 = (-b + math.sqrt(disc)) / (2.0 * a)
+        r2 = (-b - math.sqrt(disc)) / (2.0 * a)
+        c2 = (de0 - r1) / (r2 - r1)
+        return (1.0 - c2) * np.exp(r1 * t) + c2 * np.exp(r2 * t)
+    sigma, wd = -b / (2.0 * a), math.sqrt(-disc) / (2.0 * a)
+    return np.exp(sigma * t) * (np.cos(wd * t) + (de0 - sigma) / wd * np.sin(wd * t))
+
+
+def pi_settling_time(
+    inertia: float, damping: float, kp: float, ki: float, band: float = 0.02
+) -> float:
+    """Time after a step until the error stays within ``band`` of the step [s] (closed form).
+
+    Examples
+    --------
+    >>> kp, ki = pi_gains(2.0, 0.0, 5.0)
+    >>> round(pi_settling_time(2.0, 0.0, kp, ki), 3)
+    1.078
+    """
+    b = damping + kp
+    decay = b / (2.0 * inertia)  # the slowest envelope's rate (complex or double roots)
+    disc = b * b - 4.0 * inertia * ki
+    if disc > 0.0:
+        decay = (b - math.sqrt(disc)) / (2.0 * inertia)
+    horizon = 40.0 / decay
+    t = np.linspace(0.0, horizon, 400_001)
+    outside = np.flatnonzero(np.abs(pi_step_error(t, inertia, damping, kp, ki)) > band)
+    return float(t[min(outside[-1] + 1, t.size - 1)]) if outside.size else 0.0
