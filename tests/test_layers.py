@@ -3,9 +3,10 @@
 Layers, bottom to top (a module may import its own layer and those below, at module
 level; a result's views may import ``rotcyl.output`` inside a method, when called)::
 
-    0  arrays, config_text, columns, columns_system, csv_table, kinematics, progress, air
-       (physics only)
-    1  parameters, config_sections, config_losses, config_checks, config_system
+    0  arrays, config_text, columns, columns_system, csv_table, series_file, kinematics,
+       progress, air (physics only)
+    1  parameters, config_sections, config_losses, config_checks, config_system,
+       config_control
     2  results, lazy_columns, air.shop_air, loads
     3  rigid, mbs, conventional
     4  elastic
@@ -39,6 +40,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.columns": 0,
     "rotcyl.columns_system": 0,
     "rotcyl.csv_table": 0,
+    "rotcyl.series_file": 0,
     "rotcyl.kinematics": 0,
     "rotcyl.progress": 0,
     "rotcyl.air": 0,
@@ -47,6 +49,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.config_checks": 1,
     "rotcyl.config_losses": 1,
     "rotcyl.config_system": 1,
+    "rotcyl.config_control": 1,
     "rotcyl.results": 2,
     "rotcyl.lazy_columns": 2,
     "rotcyl.air.shop_air": 2,

@@ -73,8 +73,8 @@ def test_public_names_resolve_on_first_use():
 
     for name in rotcyl.__all__:
         value = getattr(rotcyl, name)
-        source = rotcyl._SOURCES[name]
-        assert value is getattr(sys.modules[source], name), name
+        module, _, attribute = rotcyl._SOURCES[name].partition(":")  # "module:attribute"
+        assert value is getattr(sys.modules[module], attribute or name), name
     assert rotcyl.__version__ == rotcyl.results.version()
     assert rotcyl.ConfigError is rotcyl.parameters.ConfigError
     assert rotcyl.api is sys.modules["rotcyl.api"]  # a sub-module, as before

@@ -48,6 +48,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         sweep,
         tank_run,
     )
+    from rotcyl.api import range_study as range  # noqa: A004 - the study's public name
     from rotcyl.parameters import ConfigError, EngineConfig, preset_config, preset_names
     from rotcyl.results import Outcome, OutputError, Run, SimulationResult
     from rotcyl.results import version as version
@@ -65,6 +66,7 @@ _SOURCES: dict[str, str] = {
         ),
         "rotcyl.api",
     ),
+    "range": "rotcyl.api:range_study",  # rotcyl.range; api.range_study (no builtin shadowed there)
     **dict.fromkeys(
         ("ConfigError", "EngineConfig", "preset_config", "preset_names"), "rotcyl.parameters"
     ),
@@ -82,7 +84,8 @@ def __getattr__(name: str) -> Any:
         return importlib.import_module("rotcyl.results").version()
     source = _SOURCES.get(name)
     if source is not None:
-        return getattr(importlib.import_module(source), name)
+        module, _, attribute = source.partition(":")
+        return getattr(importlib.import_module(module), attribute or name)
     try:
         return importlib.import_module(f"{__name__}.{name}")
     except ModuleNotFoundError as exc:
@@ -117,6 +120,7 @@ __all__ = [
     "preset_config",
     "preset_names",
     "pv_compare",
+    "range",
     "simulate",
     "simulate_many",
     "sensitivity",

@@ -24,7 +24,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.air.path_config import Heat, Leakage, Lines, check_needs_drive
 from rotcyl.config_losses import Bearings, Friction
-from rotcyl.config_system import Control, Load, Vehicle, check_system
+from rotcyl.config_control import Control
+from rotcyl.config_system import Load, Vehicle, check_system
 from rotcyl.config_text import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -304,10 +305,8 @@ class EngineConfig(_Section):
     control: Control | None = None
 
     @model_validator(mode="after")
-    def _system(self) -> EngineConfig:
-        """Load laws, vehicle and control across sections (:func:`check_system`)."""
-        check_system(self)
-        return self
+    def _system(self) -> EngineConfig:  # load laws, vehicle, control across sections
+        return check_system(self) or self
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:

@@ -57,9 +57,9 @@ from scipy.integrate import solve_ivp
 from rotcyl.air import chamber
 from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
+from rotcyl.config_text import ConfigError
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
-from rotcyl.config_text import ConfigError
 from rotcyl.coupled.samples import Diagnostics
 from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState, breakaway_torque

@@ -25,7 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_system import Control, nominal_actuator
+from rotcyl.config_control import Control
+from rotcyl.config_system import nominal_actuator
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.laws import offset
 from rotcyl.series_file import read_series

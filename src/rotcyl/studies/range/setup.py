@@ -25,7 +25,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from rotcyl.config_system import Control
+from rotcyl.config_control import Control
 from rotcyl.config_text import ConfigError, quote
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.control import pi_gains, pi_settling_time
