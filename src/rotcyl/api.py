@@ -23,6 +23,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
+from rotcyl.config_system import refuse_system
 from rotcyl.parameters import ConfigError, EngineConfig, preset_config
 from rotcyl.parameters import load_config as _load_config
 from rotcyl.progress import ProgressFn, progress_bar
@@ -274,8 +275,16 @@ def simulate_many(
 # --------------------------------------------------------------------------- the studies
 
 
-def _require_drive(config: EngineConfig, study: str, tank: bool = False) -> None:
-    """Refuse a config a compressed-air study cannot honour (one line, naming the key)."""
+def _require_drive(
+    config: EngineConfig, study: str, tank: bool = False, steady: bool = False
+) -> None:
+    """Refuse a config a compressed-air study cannot honour (one line, naming the key).
+
+    ``steady``: the study honours the loads of steady running (speed laws, a vehicle), not a
+    time series or a controller (:func:`rotcyl.config_system.refuse_system`); otherwise it
+    honours none of the system keys.
+    """
+    refuse_system(config, study, steady=steady)
     if config.pneumatics is None:
         raise ConfigError(
             f"{study} needs a [pneumatics] section: allowed is a compressed-air config "
@@ -298,6 +307,7 @@ def _require_rigid(config: EngineConfig, study: str) -> None:
 
 
 def _refuse_drive(config: EngineConfig, study: str) -> None:
+    refuse_system(config, study)
     if config.pneumatics is not None:
         raise ConfigError(
             f"[pneumatics] is not supported by {study}: allowed is a config without "
@@ -411,7 +421,7 @@ def operating_map(
     """
     from rotcyl.studies.opmap import operating_map as _map
 
-    _require_drive(config, "operating_map()")
+    _require_drive(config, "operating_map()", steady=True)
     _require_rigid(config, "operating_map()")
     total = _count(speeds) * _count(pressures)
     with progress_bar("map", total, "points", progress) as bar:
@@ -434,7 +444,7 @@ def _steady_cycle_run(config: EngineConfig, speed: float) -> Run:
     """
     from rotcyl.coupled.cycle import steady_cycle
 
-    _require_drive(config, "the steady-cycle study")
+    _require_drive(config, "the steady-cycle study", steady=True)
     _require_rigid(config, "the steady-cycle study")
     steady = steady_cycle(config.constant_supply(), speed)
     cycle = {
@@ -780,7 +790,7 @@ def tank_run(
     """
     from rotcyl.studies.tank.run import tank_run as _tank
 
-    _require_drive(config, "tank_run()", tank=True)
+    _require_drive(config, "tank_run()", tank=True, steady=True)
     _require_rigid(config, "tank_run()")
     with progress_bar("tank", _PERCENT, "%", progress) as bar:
         return _tank(config, method=method, progress=bar)
@@ -1059,6 +1069,7 @@ def slider_crank(
     """
     from rotcyl.studies.slider_crank import slider_crank_comparison
 
+    refuse_system(config, "slider_crank()")
     return slider_crank_comparison(
         config,
         rod_ratio,
@@ -1107,6 +1118,8 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     """
     from rotcyl.studies.balancing import balance as _balance
 
+    refuse_system(config, "balance()")
+
     return _balance(config, crank_only=crank_only)
 
 
@@ -1140,6 +1153,8 @@ def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:
     np.float64(0.44)
     """
     from rotcyl.studies.losses import losses as _losses
+
+    refuse_system(config, "losses()")
 
     return _losses(config, points=points)
 

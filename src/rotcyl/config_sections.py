@@ -23,8 +23,8 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.air.path_config import Heat, Leakage, Lines, check_needs_drive
-from rotcyl.config_losses import Bearings, Friction
 from rotcyl.config_control import Control
+from rotcyl.config_losses import Bearings, Friction
 from rotcyl.config_system import Load, Vehicle, check_system
 from rotcyl.config_text import ConfigError
 

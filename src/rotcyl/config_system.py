@@ -209,15 +209,26 @@ def has_system(config: EngineConfig) -> bool:
     return config.load.has_laws or config.vehicle is not None or config.control is not None
 
 
-def refuse_system(config: EngineConfig, who: str) -> None:
-    """Raise a one-line ConfigError when ``who`` (a function) cannot honour the system keys."""
-    if not has_system(config):
+def refuse_system(config: EngineConfig, who: str, steady: bool = False) -> None:
+    """Raise a one-line ConfigError when ``who`` (a function) cannot honour the system keys.
+
+    ``steady`` True: ``who`` works on steady running (cyclic steady states at a speed), which
+    honours the loads that depend on speed only (the torque-speed laws, a generator, the
+    vehicle's road load); it refuses a time series (``load.load_file``) and a ``[control]``.
+    """
+    used = system_keys(config)
+    if steady:
+        used = [k for k in used if k in ("load.load_file", "[control]")]
+    if not used:
         return
-    raise ConfigError(
-        f"{who} cannot honour {', '.join(system_keys(config))}: its engine response is that "
-        "of the constant loads; allowed is a config without load laws, [vehicle] and "
-        "[control] (rotcyl.simulate and rotcyl.range run them)"
+    allowed = (
+        "a config without load.load_file and [control] (rotcyl.simulate and rotcyl.range "
+        "run them)"
+        if steady
+        else "a config without load laws, [vehicle] and [control] (rotcyl.simulate and "
+        "rotcyl.range run them)"
     )
+    raise ConfigError(f"{who} cannot honour {', '.join(used)}: allowed is {allowed}")
 
 
 def system_keys(config: EngineConfig) -> list[str]:

@@ -194,6 +194,29 @@ class SystemLoads:
             refuse_outside(self.config, float(t[outside[0]]))
 
 
+def steady_torque(system: SystemLoads | None, omega: float) -> float:
+    """The system's torque resisting the block at steady speed ``omega`` [N m] (rigid mechanism).
+
+    The laws at their output's speed reduced to the block and the vehicle's road load
+    through its final drive (kappa R), at t = 0 and no controller: what a study of steady
+    running adds to the constant loads (:func:`rotcyl.config_system.refuse_system` with
+    ``steady``). 0 without a system.
+    """
+    if system is None:
+        return 0.0
+    d = np.zeros(sk.N_DIAG)
+    return -float(sk.force_1dof(0.0, float(omega), 0.0, 0.0, system.sp, np.zeros(sk.N_STATES), d))
+
+
+def steady_inertia(system: SystemLoads | None) -> float:
+    """The vehicle's inertia at output 2 while the engine drives it, J_dt + J_m / eta [kg m^2]."""
+    if system is None or system.config.vehicle is None:
+        return 0.0
+    v = system.config.vehicle
+    ratio = v.wheel_radius / v.final_drive_ratio
+    return v.drivetrain_inertia + v.mass * ratio * ratio / v.final_drive_efficiency
+
+
 def refuse_outside(config: EngineConfig, t: float) -> None:
     """The one-line error of an output speed beyond ``load.torque_speed_table`` at time ``t``."""
     table = config.load.torque_speed_table

@@ -31,6 +31,7 @@ from scipy.optimize import brentq
 
 from rotcyl.coupled.cycle import SteadyCycle, steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
+from rotcyl.loads.system import steady_torque
 from rotcyl.parameters import EngineConfig
 from rotcyl.rigid.simulate import SolverError
 
@@ -69,10 +70,15 @@ class OperatingPoint:
 
 
 def mechanical_work(engine: PneumaticEngine, omega: float) -> float:
-    """∮ (c ω - Q_mech) dφ over one revolution at the constant speed ω [J]."""
+    """∮ (c ω - Q_mech + T_sys) dφ over one revolution at the constant speed ω [J].
+
+    T_sys: the speed laws' and the vehicle's steady torque on the block
+    (:func:`rotcyl.loads.system.steady_torque`, 0 without them).
+    """
     phi = np.linspace(0.0, 2.0 * math.pi, QUADRATURE_POINTS, endpoint=False)
     terms = engine.rigid.terms(phi)
-    return float(np.mean(terms.c * omega - terms.Q) * 2.0 * math.pi)
+    system = 2.0 * math.pi * steady_torque(engine.system, omega)
+    return float(np.mean(terms.c * omega - terms.Q) * 2.0 * math.pi) + system
 
 
 def mean_hold_torque(engine: PneumaticEngine, steady: SteadyCycle) -> float:

@@ -32,14 +32,17 @@ too, and so is the speed ripple (mean speed and ω* differ at second order in it
 
 from __future__ import annotations
 
+import functools
 import os
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 
 from rotcyl.air.config import check_tank
 from rotcyl.air.gas import make_gas
+from rotcyl.loads.system import SystemLoads, steady_torque, system_of
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.progress import ProgressFn, part, report
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -156,7 +159,11 @@ def tank_averaged(
         raise ConfigError(f"workers = {workers!r} is invalid: allowed is >= 1")
     gas = make_gas(pneumatics.gas)
     rigid = RigidModel(config)
-    torque = load_torque(rigid)
+    constant = load_torque(rigid)
+    system = system_of(config)  # speed laws and a vehicle: a load that varies with the speed
+    torque: float | Callable[[float], float] = constant
+    if system is not None:
+        torque = functools.partial(_load_at, constant, system)
     m0 = float(gas.density(tank.initial_pressure, tank.initial_temperature)) * tank.volume
     s0 = supply_state(gas, tank, m0, tank.initial_temperature)
     p_s0, t_s0 = s0["p_supply"], s0["T_supply"]
@@ -167,7 +174,7 @@ def tank_averaged(
     pilot, eng = operating_point(config, p_s0, t_s0, rigid=rigid, samples_per_cycle=PILOT_SAMPLES)
     report(progress, PILOT_SHARE)
     t_amb = pneumatics.ambient_temperature
-    details: dict[str, Any] = {"load_torque": torque, "initial_supply": [p_s0, t_s0]}
+    details: dict[str, Any] = {"load_torque": constant, "initial_supply": [p_s0, t_s0]}
     if pilot is None:
         series, end = integrate_tank(gas, tank, t_amb, ConstantResponse(0.0, 0.0), torque)
         details.update(
@@ -223,6 +230,11 @@ def tank_averaged(
     )
     report(progress, 1.0)
     return _outcome(config, series, end, exergy, details)
+
+
+def _load_at(constant: float, system: SystemLoads, omega: float) -> float:
+    """The load torque on the block at steady speed ``omega`` [N m]: constant plus the system's."""
+    return constant + steady_torque(system, omega)
 
 
 def _outcome(

@@ -34,6 +34,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, Protocol
@@ -400,7 +401,7 @@ def integrate_tank(
     tank: Tank,
     ambient_temperature: float,
     response: EngineResponse,
-    load_torque: float,
+    load_torque: float | Callable[[float], float],
     *,
     samples: int = 401,
     rtol: float = 1e-9,
@@ -429,8 +430,10 @@ def integrate_tank(
         Temperature of the tank's surroundings T_a [K].
     response : EngineResponse
         The engine's speed and air flow at the supply state.
-    load_torque : float
-        Load torque on the block, T_load = -⟨Q_mech⟩ [N m]: power = T_load ω.
+    load_torque : float or callable
+        Load torque on the block, T_load = -⟨Q_mech⟩ [N m]: power = T_load ω; or T_load(ω)
+        for a load that depends on the speed (speed laws, a vehicle: the state then
+        integrates the power T_load(ω) ω instead of ω).
     samples : int
         Samples of the returned series, uniform in time (the end state is the last).
     rtol : float
@@ -466,7 +469,9 @@ def integrate_tank(
         return series, {**base, **end}
     t_scale = m0 / mdot0
     e_scale = m0 * max(abs(s0["h"]), abs(u0), 1.0)
-    scale = np.array([m0, t0, m0, speed0 * t_scale, e_scale, e_scale])
+    varying = callable(load_torque)
+    counter = abs(load_torque(speed0) * speed0) * t_scale if varying else speed0 * t_scale  # type: ignore[operator]
+    scale = np.array([m0, t0, m0, counter if counter > 0.0 else e_scale, e_scale, e_scale])
     g, t_amb = tank.heat_conductance, ambient_temperature
 
     def state(z: FloatArray) -> dict[str, float]:
@@ -480,7 +485,8 @@ def integrate_tank(
         dtemp = (-mdot * s["h"] + q + mdot * s["u"] + m * s["dudrho"] * mdot / tank.volume) / (
             m * s["cv"]
         )
-        dy = np.array([-mdot, dtemp, mdot, speed, mdot * s["h"], q])
+        work = load_torque(speed) * speed if varying else speed
+        dy = np.array([-mdot, dtemp, mdot, work, mdot * s["h"], q])
         return dy / scale
 
     def depleted(t: float, z: FloatArray) -> float:
@@ -559,7 +565,7 @@ def integrate_tank(
         "event": event,
         "run_time": t_end,
         "air_used": float(y_end[2]),
-        "shaft_work": float(load_torque * y_end[3]),
+        "shaft_work": float(y_end[3] if varying else load_torque * y_end[3]),  # type: ignore[operator]
         "heat_in": float(y_end[5]),
         "energy_residual": float(residual),
         "regulator_time": float(reg[0]) if reg.size else None,
@@ -570,7 +576,7 @@ def _series(
     gas: Gas,
     tank: Tank,
     response: EngineResponse,
-    load_torque: float,
+    load_torque: float | Callable[[float], float],
     t: FloatArray,
     mass_temperature: FloatArray,
 ) -> TankSeries:
@@ -589,6 +595,10 @@ def _series(
         p_supply=p_s,
         T_supply=t_s,
         speed=speed,
-        power=load_torque * speed,
+        power=(
+            np.array([load_torque(w) * w for w in speed])
+            if callable(load_torque)
+            else load_torque * speed
+        ),
         mass_flow=mdot,
     )

@@ -58,6 +58,7 @@ from scipy.optimize import brentq
 from rotcyl.air.config import Pneumatics
 from rotcyl.coupled.cycle import steady_cycle
 from rotcyl.coupled.engine import PneumaticEngine
+from rotcyl.loads.system import steady_inertia
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -257,7 +258,8 @@ def flywheel_stall_speed(engine: PneumaticEngine, point: OperatingPoint) -> floa
     torque = res["torque_pneumatic"] + terms.Q - terms.c * point.speed
     energy = cumulative_trapezoid(torque, phi, initial=0.0) - (terms.V - terms.V[0])
     energy -= energy[-1] * (phi - phi[0]) / (phi[-1] - phi[0])
-    return math.sqrt(2.0 * float(energy.mean() - energy.min()) / float(np.mean(terms.J)))
+    inertia = float(np.mean(terms.J)) + steady_inertia(engine.system)  # a vehicle turns along
+    return math.sqrt(2.0 * float(energy.mean() - energy.min()) / inertia)
 
 
 def load_torque(rigid: RigidModel) -> float:

@@ -164,7 +164,7 @@ def tank_full(config: EngineConfig, **options: Any) -> TankRun:
         p_supply=p_s,
         T_supply=np.asarray(engine.gas.temperature_ph(p_s, h_tank), dtype=float),
         speed=omega,
-        power=-engine.rigid.terms(phi).Q * omega,
+        power=-engine.rigid.terms(phi).Q * omega + _system_power(c),
         mass_flow=c["mdot_supply1"] + c["mdot_supply2"],
     )
     solver = {k: v for k, v in result.solver.items() if k != "stall_reason"}
@@ -187,6 +187,16 @@ def tank_full(config: EngineConfig, **options: Any) -> TankRun:
         details={"solver": solver, "air_drawn_counter": float(c["mass_supply"][-1])},
         result=result,
     )
+
+
+def _system_power(c: Any) -> Any:
+    """The power into the load laws and the vehicle [W] (0 without them, :mod:`rotcyl.loads.system`)."""
+    power = 0.0
+    if "power_load_law" in c:
+        power = power + c["power_load_law"]
+    if "torque_vehicle" in c:
+        power = power + c["torque_vehicle"] * c["omega_out2"]
+    return power
 
 
 def plot_tank_run(run: TankRun) -> Figure:
