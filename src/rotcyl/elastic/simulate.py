@@ -63,7 +63,8 @@ import numpy as np
 
 from rotcyl.elastic.kernel import IMPLICIT_METHODS, choose_kernel, solve_compiled
 from rotcyl.elastic.numeric import ElasticModel, FloatArray
-from rotcyl.loads import reaction_columns
+from rotcyl.loads import AppliedLoads, reaction_columns
+from rotcyl.loads.system import refuse, system_of
 from rotcyl.parameters import ConfigError, EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
@@ -323,7 +324,13 @@ def simulate_elastic(
             "simulation.model = 'rigid' (the friction laws act on the rigid mechanism's loads)"
         )
     sim = config.simulation
-    kernel = choose_kernel(config, formulation)
+    system = system_of(config, sim.t_end)
+    if system is not None and formulation != "deflection":
+        refuse(config, "elastic", "in the absolute formulation", "the deflection formulation")
+    if system is not None and config.simulation.kernel == "compiled":
+        refuse(config, "elastic", "with simulation.kernel = 'compiled'",
+               "simulation.kernel = 'auto' or 'numpy' (its numpy kernel runs them)")
+    kernel = "numpy" if system is not None else choose_kernel(config, formulation)
     check_revolutions(config.initial.omega_block, sim.t_end, max_rhs_calls, "elastic run")
     elastic = model if model is not None else ElasticModel(config)
     n = elastic.n
@@ -340,6 +347,12 @@ def simulate_elastic(
         if not np.all(np.isfinite(y0)):
             raise FloatingPointError("non-finite initial state")
         chosen, facts = choose_method(elastic, y0, method, model_jac)
+        if system is not None:  # load laws, vehicle, controller (rotcyl.elastic.system_run)
+            from rotcyl.elastic.system_run import system_functions
+
+            model_rhs, system_diagnostics = system_functions(elastic, system)
+            model_jac = None  # scipy's finite differences for an implicit method
+            y0 = np.concatenate((y0, system.initial_states()))
     except (OverflowError, FloatingPointError, ZeroDivisionError, np.linalg.LinAlgError) as exc:
         raise SolverError(
             f"elastic run failed: the initial state or its Jacobian is not finite ({exc}); "
@@ -360,7 +373,7 @@ def simulate_elastic(
         )
     else:
         options = dict(solver_options)
-        if chosen in IMPLICIT_METHODS:
+        if chosen in IMPLICIT_METHODS and model_jac is not None:
             options.setdefault("jac", model_jac)
         sol, wall = integrate(
             model_rhs,
@@ -384,7 +397,9 @@ def simulate_elastic(
     e_diss, w_ext = states[2 * n], states[2 * n + 1]
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported below
-            acc = np.array([model_rhs(0.0, y)[n : 2 * n] for y in states.T]).T
+            acc = np.array(
+                [model_rhs(t, y)[n : 2 * n] for t, y in zip(t_eval, states.T, strict=True)]
+            ).T
             if formulation == "deflection":
                 q, qd, qdd = elastic.to_absolute(states[:n], states[n : 2 * n], acc)
             else:
@@ -433,8 +448,15 @@ def simulate_elastic(
         "energy_elastic": energy["elastic"],
     }
     columns.update(shaking_from_coordinates(config, elastic.names, q, qd, qdd))
+    applied: dict[str, FloatArray] = {}
+    if system is not None:
+        diag = np.array([system_diagnostics(t, y) for t, y in zip(t_eval, states.T, strict=True)])
+        system.check_table(diag, t_eval)
+        theta2 = q[elastic.names.index("theta2")] if "theta2" in elastic.names else phi
+        columns.update(system.columns(diag, states[2 * n + 2 :], theta2))
+        applied = system.applied(diag)
     if n == 1:  # every spring rigid: the rigid mechanism's reactions (rotcyl.loads)
-        columns.update(reaction_columns(config, phi, omega, alpha))
+        columns.update(reaction_columns(config, phi, omega, alpha, AppliedLoads(**applied)))
     require_finite(columns, "elastic")
     solver = {
         "method": chosen,

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from exudyn import itemInterface as eii
 
+from rotcyl.loads.system import refuse
 from rotcyl.mbs.build import MbsModel, build_mbs
 from rotcyl.parameters import ConfigError
 from rotcyl.progress import ProgressFn
@@ -143,6 +144,7 @@ def simulate_compliant(
             "[friction] is invalid with simulation.model = 'mbs-compliant': allowed is "
             "simulation.model = 'rigid' (or the compressed-air run on it)"
         )
+    refuse(config, "mbs-compliant")  # no load laws, [vehicle] or [control] in Exudyn
     if config.simulation.kernel == "compiled":
         raise ConfigError(
             "simulation.kernel = 'compiled' is invalid with simulation.model = 'mbs-compliant': "

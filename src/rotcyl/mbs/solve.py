@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING, Any
 import exudyn
 import numpy as np
 
+from rotcyl.loads.system import refuse
 from rotcyl.mbs.build import MbsModel, build_mbs
 from rotcyl.mbs.outputs import constraint_violation, state_columns
 from rotcyl.parameters import ConfigError
@@ -441,6 +442,7 @@ def simulate_mbs(
         is off by more than :data:`ENERGY_FAILURE` (a step far too large);
         ``"mbs run refused: ..."`` when the run needs more than :data:`MAX_STEPS` steps.
     """
+    refuse(config, "mbs")  # no load laws, [vehicle] or [control] in the Exudyn model
     if config.friction.any:
         raise ConfigError(
             "[friction] is invalid with simulation.model = 'mbs': allowed is "

@@ -33,6 +33,7 @@ from pydantic import ValidationError
 from rotcyl.arrays import FloatArray
 from rotcyl.config_sections import RTOL_MIN, EngineConfig
 from rotcyl.config_text import ConfigError
+from rotcyl.loads.system import refuse
 from rotcyl.parameters import parameter_vector
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Outcome, Run, SimulationResult, sample_times, summary
@@ -265,6 +266,7 @@ def simulate_batch(
     SolverError
         A design whose integration fails (its index named).
     """
+    refuse(config, "rigid", "in simulate_many()", "one rotcyl.simulate() per design")
     configs = design_configs(config, values)
     arrays, n = _check_keys(values)
     sim = config.simulation

@@ -28,7 +28,7 @@ from scipy.integrate import solve_ivp
 
 from rotcyl import kinematics
 from rotcyl.loads import reaction_columns
-from rotcyl.loads.system import system_of
+from rotcyl.loads.system import refuse, system_of
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.results import SimulationResult, sample_times
@@ -377,6 +377,9 @@ def simulate_rigid(
     system = system_of(config, sim.t_end)
     if system is not None:  # load laws, [vehicle], [control]: rotcyl.rigid.system_run
         from rotcyl.rigid.system_run import simulate_rigid_system
+
+        if config.friction.any:
+            refuse(config, "rigid", "with [friction]", "[friction] or the system keys, not both")
 
         return simulate_rigid_system(
             config, rigid, system, kernel, method, t_eval, max_rhs_calls, progress,
