@@ -43,7 +43,7 @@ DEFAULT_GRACE = 10.0
 #: Natural frequency [rad/s] of the default controller's closed loop.
 CONTROL_BANDWIDTH = 1.0
 #: The averaged method holds while a revolution is this short a part of the fastest time
-#: scale of the loop (the integral time, the grace, the profile's sample spacing) [-].
+#: scale of the loop (the integral and tracking times, the profile's sample spacing) [-].
 AVERAGED_REVOLUTION_SHARE = 0.05
 
 Method = Literal["auto", "averaged", "full"]
@@ -269,7 +269,7 @@ def averaged_validity(setup: RangeSetup) -> tuple[bool, str]:
     omega = float(output_speed(cfg.vehicle, low - setup.tolerance))
     revolution = 2.0 * math.pi / omega
     integral_time = ctl.proportional_gain / ctl.integral_gain if ctl.integral_gain > 0 else math.inf
-    fastest = min(integral_time, setup.grace if setup.grace > 0 else math.inf, gap, ctl.tracking)
+    fastest = min(integral_time, gap, ctl.tracking)
     if not revolution <= AVERAGED_REVOLUTION_SHARE * fastest:
         return False, (
             f"a revolution ({revolution:.3g} s at the lowest speed) is not short against the "
@@ -305,9 +305,12 @@ def default_control(config: EngineConfig, profile: dict[str, Any]) -> tuple[Engi
     """``config`` with a PI on the regulator's set pressure tuned to its vehicle (module docstring).
 
     The limits: from 10 % of the regulator pressure's gauge above ambient up to
-    ``tank.regulator_pressure`` (the controller throttles below the regulator's setting).
+    ``tank.regulator_pressure`` (the controller throttles below the regulator's setting);
+    the bias u0: the set pressure whose mean torque carries the steady road load at the
+    profile's speed (a bumpless start).
     """
     from rotcyl.coupled.cycle import steady_cycle
+    from rotcyl.rigid.numeric import RigidModel
 
     tank, pn, vehicle = config.tank, config.pneumatics, config.vehicle
     assert tank is not None and pn is not None and vehicle is not None
@@ -339,14 +342,22 @@ def default_control(config: EngineConfig, profile: dict[str, Any]) -> tuple[Engi
             f"range() cannot tune its controller: the engine's torque at {omega:.4g} rad/s does "
             "not rise with the supply pressure; allowed is a config with a [control] section"
         )
-    from rotcyl.rigid.numeric import RigidModel
-
     j_engine = float(np.mean(RigidModel(config).terms(np.linspace(0, 2 * np.pi, 360)).J))
     ratio = vehicle.final_drive_ratio / vehicle.wheel_radius
     mass = vehicle.mass + (j_engine + vehicle.drivetrain_inertia) * ratio**2
     gain = k_torque * vehicle.final_drive_efficiency * ratio / mass  # [m/s^2 per Pa]
     kp, ki = pi_gains(1.0 / gain, 0.0, CONTROL_BANDWIDTH, 1.0)
-    tuned = draft.model_copy(update={"proportional_gain": kp, "integral_gain": ki})
+    # a bumpless start: u0 the set pressure whose mean torque carries the steady load
+    # (linear between the two cycles), so the run starts near its operating point
+    from rotcyl.loads.system import steady_torque, system_of
+    from rotcyl.studies.tank.response import load_torque
+
+    needed = load_torque(RigidModel(config)) + steady_torque(system_of(probe), omega)
+    u_star = pressures[0] - (torques[0] - needed) / k_torque
+    u_star = float(min(max(u_star, p_low), p_high))
+    tuned = draft.model_copy(
+        update={"proportional_gain": kp, "integral_gain": ki, "actuator_bias": u_star}
+    )
     run = config.model_copy(update={"control": tuned})
     run = run.with_values({})  # validated again as a whole
     facts = {
@@ -358,5 +369,6 @@ def default_control(config: EngineConfig, profile: dict[str, Any]) -> tuple[Engi
         "proportional_gain": kp,
         "integral_gain": ki,
         "settling_time_2pct_s": pi_settling_time(1.0 / gain, 0.0, kp, ki),
+        "steady_set_pressure_Pa": u_star,
     }
     return run, facts
