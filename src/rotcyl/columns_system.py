@@ -26,9 +26,15 @@ SYSTEM_COLUMNS: Mapping[str, tuple[str, str, str]] = {
     "vehicle_speed": _c("m/s", "velocity", "vehicle speed w_2 r_w / i_f"),
     "distance": _c("m", "length", "distance the vehicle covered since t = 0"),
     "vehicle_acceleration": _c("m/s^2", "acceleration", "vehicle acceleration dv/dt"),
-    "traction_force": _c("N", "force", "force of the driven wheels on the vehicle, m dv/dt + road load"),
-    "road_load": _c("N", "force", "rolling resistance, grade and aerodynamic drag, against the motion"),
-    "torque_vehicle": _c("N m", "torque", "torque of the final drive resisting output 2 (inertia included)"),
+    "traction_force": _c(
+        "N", "force", "force of the driven wheels on the vehicle, m dv/dt + road load"
+    ),
+    "road_load": _c(
+        "N", "force", "rolling resistance, grade and aerodynamic drag, against the motion"
+    ),
+    "torque_vehicle": _c(
+        "N m", "torque", "torque of the final drive resisting output 2 (inertia included)"
+    ),
     "power_traction": _c("W", "power", "traction force times vehicle speed"),
     "power_driveline_loss": _c("W", "power", "power lost in the final drive"),
     "work_vehicle": _c("J", "energy", "work output 2 did on the final drive since t = 0"),

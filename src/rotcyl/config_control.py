@@ -21,11 +21,14 @@ from rotcyl.series_file import read_series
 ACTUATOR_UNITS = {"supply_pressure": "Pa", "cutoff": "rad", "drive_torque": "N m"}
 
 
-class _Section(BaseModel):
+class Section(BaseModel):
+    """A frozen section that forbids unknown keys and non-finite numbers (as every section)."""
+
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
 
 
-def _finite_number(value: Any) -> bool:
+def finite_number(value: Any) -> bool:
+    """A finite int or float that is not a bool."""
     return (
         isinstance(value, int | float)
         and not isinstance(value, bool)
@@ -33,7 +36,32 @@ def _finite_number(value: Any) -> bool:
     )
 
 
-class Control(_Section):
+def pair_table(
+    key: str, value: Any, first: str, least: int, allowed: str
+) -> tuple[tuple[float, float], ...]:
+    """Rows [x, y] of finite numbers with strictly increasing x (``first`` names x), as floats.
+
+    Raises
+    ------
+    ValueError
+        One line naming ``key`` and saying what is ``allowed``.
+    """
+    if (
+        not isinstance(value, list | tuple)
+        or len(value) < least
+        or not all(
+            isinstance(r, list | tuple) and len(r) == 2 and all(finite_number(v) for v in r)
+            for r in value
+        )
+    ):
+        raise ValueError(f"{key} = {quote(value)} is invalid: {allowed}")
+    xs = [float(r[0]) for r in value]
+    if any(b <= a for a, b in zip(xs, xs[1:], strict=False)):
+        raise ValueError(f"{key} {first} {quote(xs)} do not increase: {allowed}")
+    return tuple((float(r[0]), float(r[1])) for r in value)
+
+
+class Control(Section):
     """A PI controller that makes a measured speed follow a profile (docs/system.md).
 
     u = clip(u0 + K_p e + I, u_min, u_max) with e = set speed - measured speed, and the
@@ -92,19 +120,7 @@ class Control(_Section):
         allowed = (
             "allowed is a list of rows [t, speed] of finite numbers with strictly increasing t"
         )
-        if (
-            not isinstance(value, list | tuple)
-            or len(value) < 1
-            or not all(
-                isinstance(r, list | tuple) and len(r) == 2 and all(_finite_number(v) for v in r)
-                for r in value
-            )
-        ):
-            raise ValueError(f"control.steps = {quote(value)} is invalid: {allowed}")
-        times = [float(r[0]) for r in value]
-        if any(b <= a for a, b in zip(times, times[1:], strict=False)):
-            raise ValueError(f"control.steps times {quote(times)} do not increase: {allowed}")
-        return tuple((float(r[0]), float(r[1])) for r in value)
+        return pair_table("control.steps", value, "times", 1, allowed)
 
     @field_validator("profile_file")
     @classmethod

@@ -17,13 +17,13 @@ folder of that file (:func:`resolve_files`).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import Field, field_validator
 
+from rotcyl.config_control import Section, finite_number, pair_table
 from rotcyl.config_text import ConfigError, quote
 from rotcyl.series_file import read_series
 
@@ -41,19 +41,7 @@ LAW_KEYS = (
 )
 
 
-class _Section(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
-
-
-def _finite_number(value: Any) -> bool:
-    return (
-        isinstance(value, int | float)
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
-
-
-class Load(_Section):
+class Load(Section):
     """Loads on the shafts: constant torques and, optionally, laws on one output.
 
     Every torque resists forward (+phi) rotation of its shaft, as ``output*_torque``
@@ -103,7 +91,7 @@ class Load(_Section):
         if (
             not isinstance(value, list | tuple)
             or not 1 <= len(value) <= 3
-            or not all(_finite_number(v) for v in value)
+            or not all(finite_number(v) for v in value)
         ):
             raise ValueError(
                 f"load.torque_speed = {quote(value)} is invalid: allowed is a list of 1 to 3 "
@@ -120,22 +108,7 @@ class Load(_Section):
             "allowed is a list of at least 2 rows [w, T] of finite numbers [rad/s, N m] "
             "with strictly increasing w"
         )
-        rows = value if isinstance(value, list | tuple) else None
-        if (
-            rows is None
-            or len(rows) < 2
-            or not all(
-                isinstance(r, list | tuple) and len(r) == 2 and all(_finite_number(v) for v in r)
-                for r in rows
-            )
-        ):
-            raise ValueError(f"load.torque_speed_table = {quote(value)} is invalid: {allowed}")
-        speeds = [float(r[0]) for r in rows]
-        if any(b <= a for a, b in zip(speeds, speeds[1:], strict=False)):
-            raise ValueError(
-                f"load.torque_speed_table speeds {quote(speeds)} do not increase: {allowed}"
-            )
-        return tuple((float(r[0]), float(r[1])) for r in rows)
+        return pair_table("load.torque_speed_table", value, "speeds", 2, allowed)
 
     @field_validator("load_file")
     @classmethod
@@ -155,7 +128,7 @@ class Load(_Section):
         )
 
 
-class Vehicle(_Section):
+class Vehicle(Section):
     """A road vehicle on output shaft 2 (docs/system.md, "Vehicle").
 
     Attributes
@@ -222,8 +195,7 @@ def refuse_system(config: EngineConfig, who: str, steady: bool = False) -> None:
     if not used:
         return
     allowed = (
-        "a config without load.load_file and [control] (rotcyl.simulate and rotcyl.range "
-        "run them)"
+        "a config without load.load_file and [control] (rotcyl.simulate and rotcyl.range run them)"
         if steady
         else "a config without load laws, [vehicle] and [control] (rotcyl.simulate and "
         "rotcyl.range run them)"
@@ -276,7 +248,9 @@ def check_system(config: EngineConfig) -> None:
     if ctl.actuator == "supply_pressure":
         assert pn is not None
         inlet = config.tank.initial_pressure if config.tank is not None else pn.supply_pressure
-        inlet_key = "tank.initial_pressure" if config.tank is not None else "pneumatics.supply_pressure"
+        inlet_key = (
+            "tank.initial_pressure" if config.tank is not None else "pneumatics.supply_pressure"
+        )
         if not ctl.actuator_max <= inlet:
             raise ValueError(
                 f"control.actuator_max = {ctl.actuator_max!r} is invalid for a supply pressure: "

@@ -157,9 +157,7 @@ def read_table(
         raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
     lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
     if not lines:
-        raise ConfigError(
-            f"{where} is empty: allowed is a header row and at least {min_rows} rows"
-        )
+        raise ConfigError(f"{where} is empty: allowed is a header row and at least {min_rows} rows")
     sep = delimiter(lines[0])
     header = split(lines[0], sep)
     if all(number(c) is not None for c in header):

@@ -42,16 +42,34 @@ TORQUE_UNITS = {
     **{u: 1e-3 for u in ("n mm", "nmm", "n.mm", "n*mm", "n·mm")},
 }
 #: SI factors of the vehicle-speed units [m/s].
-LINEAR_SPEED_UNITS = {"m/s": 1.0, "km/h": 1.0 / 3.6, "kmh": 1.0 / 3.6, "kph": 1.0 / 3.6,
-                      "mph": 0.44704}
+LINEAR_SPEED_UNITS = {
+    "m/s": 1.0,
+    "km/h": 1.0 / 3.6,
+    "kmh": 1.0 / 3.6,
+    "kph": 1.0 / 3.6,
+    "mph": 0.44704,
+}
 #: SI factors of the block-speed units [rad/s].
-ANGULAR_SPEED_UNITS = {"rad/s": 1.0, "rpm": math.pi / 30.0, "1/min": math.pi / 30.0,
-                       "r/min": math.pi / 30.0, "deg/s": math.pi / 180.0}
+ANGULAR_SPEED_UNITS = {
+    "rad/s": 1.0,
+    "rpm": math.pi / 30.0,
+    "1/min": math.pi / 30.0,
+    "r/min": math.pi / 30.0,
+    "deg/s": math.pi / 180.0,
+}
 
 _TIME_NAMES = ("t", "time")
 _TORQUE_NAMES = ("torque", "load", "load_torque", "moment")
-_SPEED_NAMES = ("speed", "v", "velocity", "vehicle_speed", "omega", "omega_block",
-                "block_speed", "n")
+_SPEED_NAMES = (
+    "speed",
+    "v",
+    "velocity",
+    "vehicle_speed",
+    "omega",
+    "omega_block",
+    "block_speed",
+    "n",
+)
 #: Rows a series needs at least [-].
 MIN_ROWS = 2
 
@@ -81,8 +99,10 @@ class Series:
 
 
 def _is_unit(unit: str) -> bool:
-    return any(unit in table for table in (TIME_UNITS, TORQUE_UNITS, LINEAR_SPEED_UNITS,
-                                           ANGULAR_SPEED_UNITS))
+    return any(
+        unit in table
+        for table in (TIME_UNITS, TORQUE_UNITS, LINEAR_SPEED_UNITS, ANGULAR_SPEED_UNITS)
+    )
 
 
 def _column(names: tuple[str, ...], wanted: tuple[str, ...]) -> int | None:
@@ -92,7 +112,9 @@ def _column(names: tuple[str, ...], wanted: tuple[str, ...]) -> int | None:
     return None
 
 
-def _factor(where: str, header: str, unit: str, tables: dict[str, dict[str, float]]) -> tuple[str, float]:
+def _factor(
+    where: str, header: str, unit: str, tables: dict[str, dict[str, float]]
+) -> tuple[str, float]:
     """(kind, SI factor) of ``unit`` among ``tables`` ({kind: {unit: factor}})."""
     allowed = " or ".join(", ".join(t) for t in tables.values())
     if not unit:
@@ -103,7 +125,9 @@ def _factor(where: str, header: str, unit: str, tables: dict[str, dict[str, floa
     for kind, table in tables.items():
         if unit in table:
             return kind, table[unit]
-    raise ConfigError(f"{where}: column {quote(header)} has the unit {quote(unit)}: allowed is {allowed}")
+    raise ConfigError(
+        f"{where}: column {quote(header)} has the unit {quote(unit)}: allowed is {allowed}"
+    )
 
 
 @functools.lru_cache(maxsize=32)
@@ -115,11 +139,12 @@ def _read(path: str, size: int, mtime_ns: int, what: str, label: str) -> Series:
     j_t = _column(table.names, _TIME_NAMES)
     j_v = _column(table.names, value_names)
     if j_t is None or j_v is None:
-        missing = "time ('t' or 'time')" if j_t is None else (
-            f"{what} ({', '.join(repr(n) for n in value_names)})")
-        raise ConfigError(
-            f"{where} has no {missing} column (found {', '.join(table.header)})"
+        missing = (
+            "time ('t' or 'time')"
+            if j_t is None
+            else (f"{what} ({', '.join(repr(n) for n in value_names)})")
         )
+        raise ConfigError(f"{where} has no {missing} column (found {', '.join(table.header)})")
     _, f_t = _factor(where, table.header[j_t], table.units[j_t], {"time": TIME_UNITS})
     tables = (
         {"torque": TORQUE_UNITS}
@@ -131,7 +156,9 @@ def _read(path: str, size: int, mtime_ns: int, what: str, label: str) -> Series:
     t, value = data[:, 0] * f_t, data[:, 1] * f_v
     if not np.all(np.diff(t) > 0.0):
         k = int(np.argmax(np.diff(t) <= 0.0)) + 2
-        raise ConfigError(f"{where}: the time of data row {k} does not increase: allowed are strictly increasing times")
+        raise ConfigError(
+            f"{where}: the time of data row {k} does not increase: allowed are strictly increasing times"
+        )
     if not t[0] <= 0.0:
         raise ConfigError(f"{where} starts at t = {t[0]:g} s: allowed is a first time <= 0 s")
     t.setflags(write=False)

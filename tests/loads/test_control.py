@@ -19,29 +19,22 @@ import rotcyl
 from rotcyl import ConfigError
 from rotcyl.loads.control import pi_gains, pi_settling_time, pi_step_error
 
-PLANT = [
-    "mass.piston_mass=0",
-    "mass.aux_stone_mass=0",
+PLANT = (
     "damping.block=0.4",
-    "damping.crank=0",
-    "damping.output=0",
-    "damping.piston=0",
     "load.output2_torque=1.0",
     "simulation.output_dt=0.002",
-]
+)
 
 
-def _inertia(cfg: rotcyl.EngineConfig) -> float:
-    m, ig = cfg.mass, cfg.transmission.gear_ratio
-    return (
-        m.block_inertia + m.piston_inertia + m.aux_stone_inertia + 4.0 * m.crank_inertia
-        + ig**2 * m.output1_inertia + m.output2_inertia
-    )
+@pytest.fixture
+def plant(constant_inertia: tuple[str, ...]) -> list[str]:
+    """The constant-inertia engine (conftest.py) with block damping b = 0.4 and T_L = 1 N m."""
+    return [*constant_inertia, *PLANT]
 
 
-def _controlled(kp: float, ki: float, extra: tuple[str, ...] = ()) -> list[str]:
+def _controlled(plant: list[str], kp: float, ki: float, extra: tuple[str, ...] = ()) -> list[str]:
     return [
-        *PLANT,
+        *plant,
         "control.actuator='drive_torque'",
         "control.measure='block_speed'",
         "control.steps=[[0, 20], [0.5, 25]]",
@@ -67,13 +60,18 @@ def test_the_closed_form_of_the_step_error_is_the_hand_derived_one() -> None:
 
 @pytest.mark.parametrize("zeta", [1.0, 0.6])
 @pytest.mark.parametrize("kernel", ["numpy", "compiled"])
-def test_pi_holds_a_speed_step_within_its_settling_time(zeta: float, kernel: str) -> None:
-    cfg0 = rotcyl.preset("paper", PLANT)
-    j = _inertia(cfg0)
+def test_pi_holds_a_speed_step_within_its_settling_time(
+    zeta: float, kernel: str, plant: list[str], hand_inertia
+) -> None:
+    cfg0 = rotcyl.preset("paper", plant)
+    j = hand_inertia(cfg0)
     kp, ki = pi_gains(j, 0.4, 8.0, zeta)
     settle = pi_settling_time(j, 0.4, kp, ki)
     cfg = rotcyl.preset(
-        "paper", _controlled(kp, ki, (f"simulation.t_end={0.5 + 3 * settle}", f"simulation.kernel='{kernel}'"))
+        "paper",
+        _controlled(
+            plant, kp, ki, (f"simulation.t_end={0.5 + 3 * settle}", f"simulation.kernel='{kernel}'")
+        ),
     )
     run = rotcyl.simulate(cfg)
     t, w = run.t, run["omega_block"]
@@ -89,17 +87,27 @@ def test_pi_holds_a_speed_step_within_its_settling_time(zeta: float, kernel: str
     assert run.summary["energy_balance_residual"] < 1e-9
 
 
-def test_anti_windup_settles_the_integral_against_its_limit() -> None:
-    cfg0 = rotcyl.preset("paper", PLANT)
-    j = _inertia(cfg0)
+def test_anti_windup_settles_the_integral_against_its_limit(plant: list[str], hand_inertia) -> None:
+    cfg0 = rotcyl.preset("paper", plant)
+    j = hand_inertia(cfg0)
     kp, ki = pi_gains(j, 0.4, 8.0, 1.0)
     b = 4.0  # J / b ~ 2 s: the saturated plant settles within the run
     u_max = b * 22.0 + 1.0  # enough for 22 rad/s only: the step to 25 saturates
     cfg = rotcyl.preset(
         "paper",
-        _controlled(kp, ki, (f"control.actuator_max={u_max}", "control.tracking_time=0.3",
-                             f"damping.block={b}", f"control.actuator_bias={b * 20.0 + 1.0}",
-                             "simulation.t_end=40", "simulation.output_dt=0.01")),
+        _controlled(
+            plant,
+            kp,
+            ki,
+            (
+                f"control.actuator_max={u_max}",
+                "control.tracking_time=0.3",
+                f"damping.block={b}",
+                f"control.actuator_bias={b * 20.0 + 1.0}",
+                "simulation.t_end=40",
+                "simulation.output_dt=0.01",
+            ),
+        ),
     )
     run = rotcyl.simulate(cfg)
     assert np.max(run["actuator_drive_torque"]) <= u_max + 1e-12
@@ -111,17 +119,27 @@ def test_anti_windup_settles_the_integral_against_its_limit() -> None:
     assert math.isclose(excess, ki * error * 0.3, rel_tol=1e-5)
 
 
-def test_a_profile_file_in_km_per_hour_drives_the_vehicle(tmp_path) -> None:
+def test_a_profile_file_in_km_per_hour_drives_the_vehicle(tmp_path, plant: list[str]) -> None:
     path = tmp_path / "cycle.csv"
     path.write_text("t [s],speed [km/h]\n0,21.6\n0.5,21.6\n1.0,25.2\n1.5,21.6\n")  # a closed cycle
     cfg = rotcyl.preset(
         "paper",
-        [*PLANT, "vehicle.mass=50", "vehicle.wheel_radius=0.3", "vehicle.final_drive_ratio=1",
-         "vehicle.rolling_resistance=0.01", "control.actuator='drive_torque'",
-         f"control.profile_file='{path}'", "control.profile_repeat=true",
-         "control.proportional_gain=1700", "control.integral_gain=17000",
-         "control.actuator_min=-500", "control.actuator_max=500", "simulation.t_end=3.0",
-         "initial.omega_block=20"],
+        [
+            *plant,
+            "vehicle.mass=50",
+            "vehicle.wheel_radius=0.3",
+            "vehicle.final_drive_ratio=1",
+            "vehicle.rolling_resistance=0.01",
+            "control.actuator='drive_torque'",
+            f"control.profile_file='{path}'",
+            "control.profile_repeat=true",
+            "control.proportional_gain=1700",
+            "control.integral_gain=17000",
+            "control.actuator_min=-500",
+            "control.actuator_max=500",
+            "simulation.t_end=3.0",
+            "initial.omega_block=20",
+        ],
     )
     run = rotcyl.simulate(cfg)
     # the profile repeats every 1.5 s: at 2.0 s it is 0.5 s into it again (21.6 km/h = 6 m/s)
@@ -140,10 +158,16 @@ def test_air_engine_holds_a_block_speed_on_either_kernel(actuator: str) -> None:
     }[actuator]
     kp, ki, low, high, bias = gains
     base = [
-        "initial.omega_block=200", "simulation.t_end=1.5", "simulation.output_dt=0.002",
-        f"control.actuator='{actuator}'", "control.measure='block_speed'", "control.speed=200",
-        f"control.proportional_gain={kp}", f"control.integral_gain={ki}",
-        f"control.actuator_min={low}", f"control.actuator_max={high}",
+        "initial.omega_block=200",
+        "simulation.t_end=1.5",
+        "simulation.output_dt=0.002",
+        f"control.actuator='{actuator}'",
+        "control.measure='block_speed'",
+        "control.speed=200",
+        f"control.proportional_gain={kp}",
+        f"control.integral_gain={ki}",
+        f"control.actuator_min={low}",
+        f"control.actuator_max={high}",
         f"control.actuator_bias={bias}",
     ]
     runs = [
@@ -164,28 +188,51 @@ def test_air_engine_holds_a_block_speed_on_either_kernel(actuator: str) -> None:
         (["control.speed=5", "control.steps=[[0, 5]]"], r"^control: both speed and steps given"),
         ([], r"^control: no profile given"),
         (["control.speed=5", "control.actuator_min=10"], r"^control\.actuator_min = 10"),
-        (["control.speed=5", "control.measure='block_speed'", "control.actuator='cutoff'"],
-         r"^control\.actuator = 'cutoff' needs a \[pneumatics\]"),
+        (
+            ["control.speed=5", "control.measure='block_speed'", "control.actuator='cutoff'"],
+            r"^control\.actuator = 'cutoff' needs a \[pneumatics\]",
+        ),
         (["control.speed=5"], r"^control\.measure = 'vehicle_speed' needs a \[vehicle\]"),
         (["control.steps=[[1, 5], [0, 6]]"], r"^control\.steps times .* do not increase"),
     ],
 )
 def test_bad_control_input_is_one_line_naming_the_key(overrides: list[str], match: str) -> None:
-    base = ["control.actuator='drive_torque'", "control.proportional_gain=1",
-            "control.integral_gain=1", "control.actuator_min=0", "control.actuator_max=5"]
+    base = [
+        "control.actuator='drive_torque'",
+        "control.proportional_gain=1",
+        "control.integral_gain=1",
+        "control.actuator_min=0",
+        "control.actuator_max=5",
+    ]
     with pytest.raises(ConfigError, match=match) as exc:
         rotcyl.preset("paper", [*base, *overrides])
     assert "\n" not in str(exc.value)
 
 
 def test_actuator_limits_are_checked_against_the_drive() -> None:
-    base = ["control.actuator='supply_pressure'", "control.measure='block_speed'",
-            "control.speed=100", "control.proportional_gain=1", "control.integral_gain=1"]
-    with pytest.raises(ConfigError, match=r"^control\.actuator_max = 700000.0 is invalid .* pneumatics\.supply_pressure"):
+    base = [
+        "control.actuator='supply_pressure'",
+        "control.measure='block_speed'",
+        "control.speed=100",
+        "control.proportional_gain=1",
+        "control.integral_gain=1",
+    ]
+    with pytest.raises(
+        ConfigError,
+        match=r"^control\.actuator_max = 700000.0 is invalid .* pneumatics\.supply_pressure",
+    ):
         rotcyl.preset("shop-air", [*base, "control.actuator_min=2e5", "control.actuator_max=7e5"])
     with pytest.raises(ConfigError, match=r"^control\.actuator_min = 50000.0 is invalid"):
         rotcyl.preset("shop-air", [*base, "control.actuator_min=5e4", "control.actuator_max=5e5"])
-    cut = ["control.actuator='cutoff'", "control.measure='block_speed'", "control.speed=100",
-           "control.proportional_gain=1", "control.integral_gain=1", "control.actuator_min=0.5"]
-    with pytest.raises(ConfigError, match=r"^control\.actuator_max = 4\.0 is invalid as pneumatics\.admission_end"):
+    cut = [
+        "control.actuator='cutoff'",
+        "control.measure='block_speed'",
+        "control.speed=100",
+        "control.proportional_gain=1",
+        "control.integral_gain=1",
+        "control.actuator_min=0.5",
+    ]
+    with pytest.raises(
+        ConfigError, match=r"^control\.actuator_max = 4\.0 is invalid as pneumatics\.admission_end"
+    ):
         rotcyl.preset("shop-air", [*cut, "control.actuator_max=4.0"])

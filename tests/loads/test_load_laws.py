@@ -19,43 +19,32 @@ import pytest
 import rotcyl
 from rotcyl import ConfigError
 
-#: A constant-inertia engine: massless piston unit and stone, no damping.
-CONSTANT = [
-    "mass.piston_mass=0",
-    "mass.aux_stone_mass=0",
-    "damping.block=0",
-    "damping.crank=0",
-    "damping.output=0",
-    "damping.piston=0",
-    "simulation.t_end=2.0",
-    "simulation.output_dt=0.01",
-]
+#: A constant-inertia engine (conftest.py) sampled for these runs.
+RUN = ("simulation.t_end=2.0", "simulation.output_dt=0.01")
 
 
-def _inertia(cfg: rotcyl.EngineConfig) -> float:
-    """J of the constant-inertia engine, summed by hand from the bodies."""
-    m, ig = cfg.mass, cfg.transmission.gear_ratio
-    return (
-        m.block_inertia
-        + m.piston_inertia
-        + m.aux_stone_inertia
-        + 4.0 * m.crank_inertia
-        + ig**2 * m.output1_inertia
-        + m.output2_inertia
-    )
+@pytest.fixture
+def still(constant_inertia: tuple[str, ...]) -> list[str]:
+    return [*constant_inertia, *RUN]
 
 
 @pytest.mark.parametrize("kernel", ["numpy", "compiled"])
 @pytest.mark.parametrize("output", [1, 2])
-def test_linear_law_runs_down_exponentially(kernel: str, output: int) -> None:
+def test_linear_law_runs_down_exponentially(
+    kernel: str, output: int, still: list[str], hand_inertia
+) -> None:
     b = 0.8
     cfg = rotcyl.preset(
         "paper",
-        [*CONSTANT, f"load.torque_speed=[0, {b}]", f"load.law_output={output}",
-         f"simulation.kernel='{kernel}'"],
+        [
+            *still,
+            f"load.torque_speed=[0, {b}]",
+            f"load.law_output={output}",
+            f"simulation.kernel='{kernel}'",
+        ],
     )
     run = rotcyl.simulate(cfg)
-    j = _inertia(cfg)
+    j = hand_inertia(cfg)
     ratio = cfg.transmission.gear_ratio if output == 1 else 1.0
     # T = b w_out on w_out = ratio w: the block sees ratio^2 b w
     expected = cfg.initial.omega_block * np.exp(-(ratio**2) * b * run.t / j)
@@ -67,22 +56,20 @@ def test_linear_law_runs_down_exponentially(kernel: str, output: int) -> None:
     assert run.summary["energy_balance_residual"] < 1e-9
 
 
-def test_table_equal_to_the_polynomial_gives_the_same_run() -> None:
+def test_table_equal_to_the_polynomial_gives_the_same_run(still: list[str]) -> None:
     b = 0.8
-    poly = rotcyl.simulate(rotcyl.preset("paper", [*CONSTANT, f"load.torque_speed=[0.5, {b}]"]))
+    poly = rotcyl.simulate(rotcyl.preset("paper", [*still, f"load.torque_speed=[0.5, {b}]"]))
     table = [[-10.0, 0.5 - 10.0 * b], [5.0, 0.5 + 5.0 * b], [40.0, 0.5 + 40.0 * b]]
-    tab = rotcyl.simulate(
-        rotcyl.preset("paper", [*CONSTANT, f"load.torque_speed_table={table}"])
-    )
+    tab = rotcyl.simulate(rotcyl.preset("paper", [*still, f"load.torque_speed_table={table}"]))
     # linear between rows that lie on the line: the same law, to the solver's tolerance
     assert np.max(np.abs(tab["omega_block"] - poly["omega_block"])) < 1e-8
 
 
-def test_kernels_agree_on_every_law_at_once(tmp_path) -> None:
+def test_kernels_agree_on_every_law_at_once(tmp_path, still: list[str]) -> None:
     path = tmp_path / "load.csv"
     path.write_text("time [ms],torque [N m]\n0,0.2\n1000,0.6\n3000,0.1\n")
     common = [
-        *CONSTANT,
+        *still,
         "load.torque_speed=[0.1, 0.05, 0.002]",
         "load.torque_speed_table=[[0, 0], [30, 0.4]]",
         f"load.load_file='{path}'",
@@ -99,44 +86,50 @@ def test_kernels_agree_on_every_law_at_once(tmp_path) -> None:
     assert max(r.summary["energy_balance_residual"] for r in runs) < 1e-8
 
 
-def test_time_series_from_a_file_with_units(tmp_path) -> None:
+def test_time_series_from_a_file_with_units(tmp_path, still: list[str], hand_inertia) -> None:
     path = tmp_path / "torque.csv"
     # a constant 2 N m, written in kN m against minutes, with a units row and comments
     path.write_text("# dynamometer ramp\ntime;torque\n[min];[kN m]\n0;0,002\n0,05;0,002\n")
-    cfg = rotcyl.preset("paper", [*CONSTANT, f"load.load_file='{path}'", "simulation.t_end=2.5"])
+    cfg = rotcyl.preset("paper", [*still, f"load.load_file='{path}'", "simulation.t_end=2.5"])
     run = rotcyl.simulate(cfg)
-    expected = cfg.initial.omega_block - 2.0 * run.t / _inertia(cfg)
+    expected = cfg.initial.omega_block - 2.0 * run.t / hand_inertia(cfg)
     assert np.max(np.abs(run["omega_block"] - expected)) < 1e-9
     assert np.allclose(run["torque_load_law"], 2.0)
 
 
-def test_generator_turns_the_kinetic_energy_into_electrical_energy() -> None:
+def test_generator_turns_the_kinetic_energy_into_electrical_energy(
+    still: list[str], hand_inertia
+) -> None:
     k, eta = 0.5, 0.85
     cfg = rotcyl.preset(
-        "paper", [*CONSTANT, f"load.generator_constant={k}", f"load.generator_efficiency={eta}"]
+        "paper", [*still, f"load.generator_constant={k}", f"load.generator_efficiency={eta}"]
     )
     run = rotcyl.simulate(cfg)
-    j = _inertia(cfg)
+    j = hand_inertia(cfg)
     taken = 0.5 * j * (cfg.initial.omega_block**2 - run["omega_block"] ** 2)
     assert np.allclose(run["energy_electrical"], eta * taken, rtol=1e-7, atol=1e-9)
     assert np.allclose(run["power_electrical"], eta * k * run["omega_block"] ** 2, rtol=1e-12)
 
 
-def test_table_refuses_speeds_outside_it_unless_asked() -> None:
+def test_table_refuses_speeds_outside_it_unless_asked(still: list[str], hand_inertia) -> None:
     table = "load.torque_speed_table=[[0, 0], [10, 1]]"  # the run starts at 20 rad/s
     with pytest.raises(ConfigError, match=r"^load\.torque_speed_table covers .* t = 0 s") as exc:
-        rotcyl.simulate(rotcyl.preset("paper", [*CONSTANT, table]))
+        rotcyl.simulate(rotcyl.preset("paper", [*still, table]))
     assert "\n" not in str(exc.value) and "torque_speed_extrapolate" in str(exc.value)
     run = rotcyl.simulate(
-        rotcyl.preset("paper", [*CONSTANT, table, "load.torque_speed_extrapolate=true"])
+        rotcyl.preset("paper", [*still, table, "load.torque_speed_extrapolate=true"])
     )
     # extrapolated as the end segment, T = 0.1 w: the exponential of b = 0.1
-    j = _inertia(run.config)
+    j = hand_inertia(run.config)
     assert math.isclose(run["omega_block"][-1], 20.0 * math.exp(-0.1 * 2.0 / j), rel_tol=1e-8)
 
 
 def test_laws_on_the_compressed_air_engine_keep_its_energy_balance() -> None:
-    base = ["simulation.t_end=0.2", "load.torque_speed=[0.2, 0.004]", "load.generator_constant=0.002"]
+    base = [
+        "simulation.t_end=0.2",
+        "load.torque_speed=[0.2, 0.004]",
+        "load.generator_constant=0.002",
+    ]
     runs = [
         rotcyl.simulate(rotcyl.preset("shop-air", [*base, f"simulation.kernel='{k}'"]))
         for k in ("numpy", "compiled")
@@ -170,7 +163,9 @@ def test_bad_law_input_is_one_line_naming_the_key(override: str, key: str) -> No
 def test_a_file_without_units_or_too_short_is_refused(tmp_path) -> None:
     path = tmp_path / "bad.csv"
     path.write_text("time,torque\n0,1\n1,1\n")
-    with pytest.raises(ConfigError, match=r"load\.load_file 'bad\.csv': column 'time' states no unit"):
+    with pytest.raises(
+        ConfigError, match=r"load\.load_file 'bad\.csv': column 'time' states no unit"
+    ):
         rotcyl.preset("paper", [f"load.load_file='{path}'"])
     path.write_text("time [s],torque [N m]\n0,1\n1,1\n")
     with pytest.raises(ConfigError, match=r"covers t <= 1 s: allowed is a file that reaches"):

@@ -29,15 +29,7 @@ import pytest
 import rotcyl
 from rotcyl import ConfigError
 
-CONSTANT = [
-    "mass.piston_mass=0",
-    "mass.aux_stone_mass=0",
-    "damping.block=0",
-    "damping.crank=0",
-    "damping.output=0",
-    "damping.piston=0",
-    "simulation.output_dt=0.01",
-]
+CONSTANT = ("simulation.output_dt=0.01",)  # with the constant-inertia engine (conftest.py)
 #: A light vehicle on the paper engine: m, r, i, J_dt.
 VEHICLE = [
     "vehicle.mass=80",
@@ -48,15 +40,7 @@ VEHICLE = [
 ]
 
 
-def _engine_inertia(cfg: rotcyl.EngineConfig) -> float:
-    m, ig = cfg.mass, cfg.transmission.gear_ratio
-    return (
-        m.block_inertia + m.piston_inertia + m.aux_stone_inertia + 4.0 * m.crank_inertia
-        + ig**2 * m.output1_inertia + m.output2_inertia
-    )
-
-
-def test_steady_speed_on_a_grade_takes_the_road_load_torque() -> None:
+def test_steady_speed_on_a_grade_takes_the_road_load_torque(constant_inertia) -> None:
     m, r, i, eta, crr, cda, grade, g = 80.0, 0.3, 2.5, 0.9, 0.012, 0.45, 0.06, 9.80665
     v = 20.0 * r / i  # the paper's 20 rad/s block speed
     theta = math.atan(grade)
@@ -64,10 +48,18 @@ def test_steady_speed_on_a_grade_takes_the_road_load_torque() -> None:
     torque = road * r / i / eta  # the engine drives: R / eta at output 2
     cfg = rotcyl.preset(
         "paper",
-        [*CONSTANT, *VEHICLE, f"vehicle.final_drive_efficiency={eta}",
-         f"vehicle.rolling_resistance={crr}", f"vehicle.drag_area={cda}",
-         f"vehicle.grade={grade}", f"load.block_drive_torque={torque}",
-         "vehicle.rolling_speed_scale=1e-4", "simulation.t_end=1.0"],
+        [
+            *constant_inertia,
+            *CONSTANT,
+            *VEHICLE,
+            f"vehicle.final_drive_efficiency={eta}",
+            f"vehicle.rolling_resistance={crr}",
+            f"vehicle.drag_area={cda}",
+            f"vehicle.grade={grade}",
+            f"load.block_drive_torque={torque}",
+            "vehicle.rolling_speed_scale=1e-4",
+            "simulation.t_end=1.0",
+        ],
     )
     run = rotcyl.simulate(cfg)
     assert np.max(np.abs(run["omega_block"] - 20.0)) < 1e-9
@@ -82,16 +74,25 @@ def test_steady_speed_on_a_grade_takes_the_road_load_torque() -> None:
 
 @pytest.mark.parametrize("kernel", ["numpy", "compiled"])
 @pytest.mark.parametrize("eta", [1.0, 0.8])
-def test_coasting_on_rolling_resistance_decelerates_linearly(kernel: str, eta: float) -> None:
+def test_coasting_on_rolling_resistance_decelerates_linearly(
+    kernel: str, eta: float, constant_inertia, hand_inertia
+) -> None:
     m, r, i, crr, g, jdt = 80.0, 0.3, 2.5, 0.015, 9.80665, 0.2
     cfg = rotcyl.preset(
         "paper",
-        [*CONSTANT, *VEHICLE, f"vehicle.final_drive_efficiency={eta}",
-         f"vehicle.rolling_resistance={crr}", "vehicle.rolling_speed_scale=1e-4",
-         "simulation.t_end=1.0", f"simulation.kernel='{kernel}'"],
+        [
+            *constant_inertia,
+            *CONSTANT,
+            *VEHICLE,
+            f"vehicle.final_drive_efficiency={eta}",
+            f"vehicle.rolling_resistance={crr}",
+            "vehicle.rolling_speed_scale=1e-4",
+            "simulation.t_end=1.0",
+            f"simulation.kernel='{kernel}'",
+        ],
     )
     run = rotcyl.simulate(cfg)
-    j = _engine_inertia(cfg)
+    j = hand_inertia(cfg)
     jm = m * (r / i) ** 2
     kappa = 1.0 / eta  # the engine's inertia drives the wheels while both coast
     decel = crr * m * g * kappa * (r / i) ** 2 / (j + jdt + kappa * jm)  # [m/s^2]
@@ -100,15 +101,24 @@ def test_coasting_on_rolling_resistance_decelerates_linearly(kernel: str, eta: f
     assert run.summary["energy_balance_residual"] < 1e-10
 
 
-def test_coasting_on_drag_alone_follows_one_over_one_plus_kt() -> None:
+def test_coasting_on_drag_alone_follows_one_over_one_plus_kt(
+    constant_inertia, hand_inertia
+) -> None:
     m, r, i, eta, cda, jdt = 80.0, 0.3, 2.5, 0.85, 0.6, 0.2
     cfg = rotcyl.preset(
         "paper",
-        [*CONSTANT, *VEHICLE, f"vehicle.final_drive_efficiency={eta}", f"vehicle.drag_area={cda}",
-         "initial.omega_block=200", "simulation.t_end=3.0"],
+        [
+            *constant_inertia,
+            *CONSTANT,
+            *VEHICLE,
+            f"vehicle.final_drive_efficiency={eta}",
+            f"vehicle.drag_area={cda}",
+            "initial.omega_block=200",
+            "simulation.t_end=3.0",
+        ],
     )
     run = rotcyl.simulate(cfg)
-    j = _engine_inertia(cfg)
+    j = hand_inertia(cfg)
     kappa = 1.0 / eta
     m_e = (j + jdt + kappa * m * (r / i) ** 2) * (i / r) ** 2 / kappa
     c = 0.5 * 1.2 * cda
@@ -117,25 +127,52 @@ def test_coasting_on_drag_alone_follows_one_over_one_plus_kt() -> None:
     assert np.max(np.abs(run["vehicle_speed"] / expected - 1.0)) < 1e-9
 
 
-def test_the_vehicle_energy_closes_and_the_traction_work_is_the_vehicle_energy() -> None:
-    m, r, i, crr, cda = 80.0, 0.3, 2.5, 0.01, 0.5
+def test_the_vehicle_energy_closes_and_the_traction_work_is_the_vehicle_energy(
+    constant_inertia,
+) -> None:
+    m, crr, cda = 80.0, 0.01, 0.5
     cfg = rotcyl.preset(
         "paper",
-        [*CONSTANT, *VEHICLE, "vehicle.final_drive_efficiency=0.9", f"vehicle.rolling_resistance={crr}",
-         f"vehicle.drag_area={cda}", "vehicle.grade=0.03", "load.block_drive_torque=15",
-         "mass.piston_mass=0.8", "simulation.t_end=2.0", "simulation.output_dt=0.001"],
+        [
+            *constant_inertia,
+            *CONSTANT,
+            *VEHICLE,
+            "vehicle.final_drive_efficiency=0.9",
+            f"vehicle.rolling_resistance={crr}",
+            f"vehicle.drag_area={cda}",
+            "vehicle.grade=0.03",
+            "load.block_drive_torque=15",
+            "mass.piston_mass=0.8",
+            "simulation.t_end=2.0",
+            "simulation.output_dt=0.001",
+        ],
     )
     run = rotcyl.simulate(cfg)
     assert run.summary["energy_balance_residual"] < 1e-9  # the engine's own, vehicle external
     v, t = run["vehicle_speed"], run.t
     # traction work = kinetic energy of the vehicle's mass + the road load's work
-    road_work = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (run["road_load"] * v)[1:]
-                                                  + 0.5 * np.diff(t) * (run["road_load"] * v)[:-1])])
+    road_work = np.concatenate(
+        [
+            [0.0],
+            np.cumsum(
+                0.5 * np.diff(t) * (run["road_load"] * v)[1:]
+                + 0.5 * np.diff(t) * (run["road_load"] * v)[:-1]
+            ),
+        ]
+    )
     expected = 0.5 * m * (v**2 - v[0] ** 2) + road_work
     assert np.max(np.abs(run["work_traction"] - expected)) < 1e-5 * np.max(np.abs(expected))
     # work into the final drive = traction work + drive-train kinetic energy + its losses
-    loss = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (run["power_driveline_loss"][1:]
-                                                                 + run["power_driveline_loss"][:-1]))])
+    loss = np.concatenate(
+        [
+            [0.0],
+            np.cumsum(
+                0.5
+                * np.diff(t)
+                * (run["power_driveline_loss"][1:] + run["power_driveline_loss"][:-1])
+            ),
+        ]
+    )
     w2 = run["omega_out2"]
     drive_train = 0.5 * 0.2 * (w2**2 - w2[0] ** 2)
     lhs = run["work_vehicle"]
@@ -144,13 +181,28 @@ def test_the_vehicle_energy_closes_and_the_traction_work_is_the_vehicle_energy()
 
 
 def test_elastic_model_with_stiff_shafts_follows_the_rigid_one() -> None:
-    common = [*VEHICLE, "vehicle.final_drive_efficiency=0.9", "vehicle.rolling_resistance=0.01",
-              "vehicle.drag_area=0.4", "load.block_drive_torque=8", "load.torque_speed=[0.1, 0.02]",
-              "load.law_output=1", "simulation.t_end=0.5", "simulation.output_dt=0.005"]
+    common = [
+        *VEHICLE,
+        "vehicle.final_drive_efficiency=0.9",
+        "vehicle.rolling_resistance=0.01",
+        "vehicle.drag_area=0.4",
+        "load.block_drive_torque=8",
+        "load.torque_speed=[0.1, 0.02]",
+        "load.law_output=1",
+        "simulation.t_end=0.5",
+        "simulation.output_dt=0.005",
+    ]
     rigid = rotcyl.simulate(rotcyl.preset("paper", common))
     elastic = rotcyl.simulate(
-        rotcyl.preset("paper", [*common, "simulation.model='elastic'", "stiffness.output2_shaft=1e7",
-                                "stiffness.output1_shaft=1e7"])
+        rotcyl.preset(
+            "paper",
+            [
+                *common,
+                "simulation.model='elastic'",
+                "stiffness.output2_shaft=1e7",
+                "stiffness.output1_shaft=1e7",
+            ],
+        )
     )
     assert elastic.summary["energy_balance_residual"] < 1e-8
     # the springs start deflected by the constant loads only (initial.springs =

@@ -52,7 +52,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--no-repeat", dest="repeat", action="store_false", help="run the profile file once"
     )
     p.add_argument("--workers", type=int, help="processes for the averaged engine's table")
-    p.add_argument("--out", required=True, help="output folder: new, empty, or an earlier rotcyl output")
+    p.add_argument(
+        "--out", required=True, help="output folder: new, empty, or an earlier rotcyl output"
+    )
     p.add_argument(
         "--overwrite",
         action="store_true",

@@ -91,14 +91,12 @@ def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, d
         alpha = dy[1]
         if sp[VEH_ON] != 0.0:
             jp = r0[0] + j_dt
-            branch = vehicle_branch(j_m * alpha + road)
-            kappa = 1.0 if branch == 0.0 else sp[V_ETA] ** (-branch)
+            kappa = drive_factor(j_m * alpha + road, sp)
             alpha = (alpha * (jp + j_m) + road - kappa * road) / (jp + kappa * j_m)
     else:
         alpha = 0.0
         if sp[VEH_ON] != 0.0 and omega != 0.0:
-            branch = vehicle_branch(road)
-            kappa = 1.0 if branch == 0.0 else sp[V_ETA] ** (-branch)
+            kappa = drive_factor(road, sp)
     w_wheel = j_m * alpha + road
     t_shaft = j_dt * alpha + kappa * w_wheel
     if mode == AIR_FREE:
@@ -117,27 +115,27 @@ def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, d
 
 
 @numba.njit(cache=True)
-def sys_rhs(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base):
-    """dz/dt of the scaled state z."""
-    y = z * scale
+def sys_scaled(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base):
+    """(dz/dt, aux) at the scaled state z."""
     dy = np.empty(z.size)
     aux = np.empty(4)
     diag = np.empty(AIR_D_LEAK + ip[AIR_I_NGAP])
     sd = np.empty(N_DIAG)
-    sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux, diag, sd)
-    return dy / scale
+    sys_eval(t, z * scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux,
+             diag, sd)
+    return dy / scale, aux
+
+
+@numba.njit(cache=True)
+def sys_rhs(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base):
+    """dz/dt of the scaled state z."""
+    return sys_scaled(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)[0]
 
 
 @numba.njit(cache=True)
 def sys_aux(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base):
     """Net torque at rest [N m], tank pressure [Pa], lowest T [K] and p [Pa] at z (events)."""
-    y = z * scale
-    dy = np.empty(z.size)
-    aux = np.empty(4)
-    diag = np.empty(AIR_D_LEAK + ip[AIR_I_NGAP])
-    sd = np.empty(N_DIAG)
-    sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux, diag, sd)
-    return aux
+    return sys_scaled(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)[1]
 
 
 @numba.njit(cache=True)
@@ -211,8 +209,9 @@ class SystemAir(CompiledAir):
             self.rhs(z, mode)
             self.jac(z, mode, np.arange(z.size, dtype=np.int64))
             self.aux(z, mode)
-        module.sys_diagnostics(np.zeros(1), np.ascontiguousarray(z[None, :] * self.scale), 0,
-                               *self._tail)
+        module.sys_diagnostics(
+            np.zeros(1), np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail
+        )
         self.compile_seconds = time.perf_counter() - start
 
     def solver_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any]:

@@ -53,7 +53,9 @@ def system_functions(elastic: ElasticModel, system: SystemLoads) -> tuple[Any, A
     j_m, j_dt = (sp[sk.V_MASS] * ratio * ratio, sp[sk.V_JDT]) if vehicle else (0.0, 0.0)
     outer = np.outer(h2, h2)
 
-    def evaluate(t: float, y: FloatArray, d: FloatArray, dz: FloatArray) -> tuple[FloatArray, float, float, float]:
+    def evaluate(
+        t: float, y: FloatArray, d: FloatArray, dz: FloatArray
+    ) -> tuple[FloatArray, float, float, float]:
         values = y[: 2 * n].tolist()
         m, f, p_diss, p_ext = dynamics(*values, *params)
         m, f = np.asarray(m, dtype=float), np.asarray(f, dtype=float).ravel().copy()
@@ -74,8 +76,7 @@ def system_functions(elastic: ElasticModel, system: SystemLoads) -> tuple[Any, A
         if vehicle:
             road = sk.road_load(w2, sp, d)
             acc = np.linalg.solve(m + (j_dt + j_m) * outer, f - road * h2)
-            branch = sk.vehicle_branch(j_m * float(h2 @ acc) + road)
-            kappa = 1.0 if branch == 0.0 else sp[sk.V_ETA] ** (-branch)
+            kappa = sk.drive_factor(j_m * float(h2 @ acc) + road, sp)
             if kappa != 1.0:
                 acc = np.linalg.solve(m + (j_dt + kappa * j_m) * outer, f - kappa * road * h2)
             a2 = float(h2 @ acc)

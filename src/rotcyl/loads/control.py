@@ -117,9 +117,7 @@ def pi_gains(
     return kp, ki
 
 
-def pi_step_error(
-    t: ArrayLike, inertia: float, damping: float, kp: float, ki: float
-) -> FloatArray:
+def pi_step_error(t: ArrayLike, inertia: float, damping: float, kp: float, ki: float) -> FloatArray:
     """e(t) / e(0) after a step of the set speed, closed form (the loop of :func:`pi_gains`).
 
     The plant J w' = u - b w - T_L from steady state, the PI unsaturated: J e'' + (b + K_p) e'

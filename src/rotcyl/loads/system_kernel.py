@@ -70,7 +70,7 @@ SYSTEM_KERNEL = (
     "set_speed",
     "measured_speed",
     "actuator",
-    "vehicle_branch",
+    "drive_factor",
     "finish",
     "_static_1dof",
     "shaft_1dof",
@@ -193,13 +193,13 @@ def actuator(t, w_block, w2, pi_state, sp, d):
     return u
 
 
-def vehicle_branch(w_wheel_side):
-    """kappa's branch from the sign of W: 1 driving, -1 driven, 0 at W = 0."""
+def drive_factor(w_wheel_side, sp):
+    """kappa from the sign of W: 1/eta while the engine drives the wheels, eta while they drive it."""
     if w_wheel_side > 0.0:
-        return 1.0
+        return 1.0 / sp[V_ETA]
     if w_wheel_side < 0.0:
-        return -1.0
-    return 0.0
+        return sp[V_ETA]
+    return 1.0
 
 
 def finish(w_out_law, w2, a2, kappa, w_wheel, t_shaft, dz, d, sp):
@@ -267,8 +267,7 @@ def shaft_1dof(t, omega, n_mech, j, u, sp, dz, d):
     j_m = sp[V_MASS] * ratio * ratio
     j_dt = sp[V_JDT]
     a0 = (n_mech + q - r) / (j + j_dt + j_m)
-    branch = vehicle_branch(j_m * a0 + r)
-    kappa = 1.0 if branch == 0.0 else sp[V_ETA] ** (-branch)
+    kappa = drive_factor(j_m * a0 + r, sp)
     alpha = (n_mech + q - kappa * r) / (j + j_dt + kappa * j_m)
     w_wheel = j_m * alpha + r
     t_shaft = j_dt * alpha + kappa * w_wheel
@@ -294,8 +293,7 @@ def force_1dof(t, omega, alpha, u, sp, dz, d):
         ratio = sp[V_RADIUS] / sp[V_RATIO]
         w_wheel = sp[V_MASS] * ratio * ratio * alpha + r
         # at rest no power flows through the final drive: no loss either way
-        branch = vehicle_branch(w_wheel) if omega != 0.0 else 0.0
-        kappa = 1.0 if branch == 0.0 else sp[V_ETA] ** (-branch)
+        kappa = drive_factor(w_wheel, sp) if omega != 0.0 else 1.0
         t_shaft = sp[V_JDT] * alpha + kappa * w_wheel
     finish(omega, omega, alpha, kappa, w_wheel, t_shaft, dz, d, sp)
     d[D_QSYS] = q - t_shaft

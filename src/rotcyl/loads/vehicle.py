@@ -63,7 +63,10 @@ def road_load(vehicle: Vehicle, speed: ArrayLike) -> FloatArray:
     weight = vehicle.mass * vehicle.gravity
     air = v + vehicle.wind_speed
     return (
-        vehicle.rolling_resistance * weight * math.cos(theta) * np.tanh(v / vehicle.rolling_speed_scale)
+        vehicle.rolling_resistance
+        * weight
+        * math.cos(theta)
+        * np.tanh(v / vehicle.rolling_speed_scale)
         + weight * math.sin(theta)
         + 0.5 * vehicle.air_density * vehicle.drag_area * air * np.abs(air)
     )

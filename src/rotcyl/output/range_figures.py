@@ -34,8 +34,13 @@ def plot_range(run: RangeResult) -> Figure:
     top.plot(t, s["vehicle_speed"] * kmh, color="C0", lw=1.0, label="vehicle speed")
     top.plot(t, s["set_vehicle_speed"] * kmh, color="k", ls="--", lw=0.9, label="set speed")
     band = run.tolerance * kmh
-    top.fill_between(t, (s["set_vehicle_speed"] * kmh) - band, (s["set_vehicle_speed"] * kmh) + band,
-                     color="0.85", label=f"tolerance ±{band:.3g} km/h")
+    top.fill_between(
+        t,
+        (s["set_vehicle_speed"] * kmh) - band,
+        (s["set_vehicle_speed"] * kmh) + band,
+        color="0.85",
+        label=f"tolerance ±{band:.3g} km/h",
+    )
     top.set_ylabel("speed [km/h]")
     top.set_title(f"Range ({run.method}): {run.distance / 1e3:.4g} km, stopped by {run.stop}")
     top.grid(True, alpha=0.3)

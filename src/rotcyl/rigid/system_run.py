@@ -102,7 +102,9 @@ def compiled_system_module(rigid: RigidModel, args: FloatArray) -> tuple[Any, fl
     seconds = 0.0
     if not getattr(module, "_rotcyl_warm", False):
         warm_up(module, 4 + sk.N_STATES, args)
-        module.table_1dof(*(np.zeros(1) for _ in range(4)), np.zeros(1), 1.0, args[len(SYMBOL_TABLE) + 5 :])
+        module.table_1dof(
+            *(np.zeros(1) for _ in range(4)), np.zeros(1), 1.0, args[len(SYMBOL_TABLE) + 5 :]
+        )
         module._rotcyl_warm = True
         seconds = time.perf_counter() - start
     return module, seconds
@@ -147,13 +149,29 @@ def simulate_rigid_system(
         args = np.concatenate([model_args(rigid), system.sp])
         module, seconds = compiled_system_module(rigid, args)
         y, facts = solve_module(
-            module, args, seconds, method, t_eval, y0, sim.rtol, sim.atol, max_rhs_calls,
-            progress, **solver_options,
+            module,
+            args,
+            seconds,
+            method,
+            t_eval,
+            y0,
+            sim.rtol,
+            sim.atol,
+            max_rhs_calls,
+            progress,
+            **solver_options,
         )
     else:
         sol, wall = integrate(
-            numpy_rhs(rigid, system), y0, t_eval, method, sim.rtol, sim.atol, max_rhs_calls,
-            progress=progress, **solver_options,
+            numpy_rhs(rigid, system),
+            y0,
+            t_eval,
+            method,
+            sim.rtol,
+            sim.atol,
+            max_rhs_calls,
+            progress=progress,
+            **solver_options,
         )
         y = sol.y
         facts = {"nfev": int(sol.nfev), "wall_time_s": wall, "kernel": "numpy"}
@@ -167,8 +185,16 @@ def simulate_rigid_system(
     applied = AppliedLoads(**system.applied(diag))
     reactions = reaction_columns(config, phi, omega, alpha, applied)
     columns = lazy_rigid_columns(
-        config, rigid, t_eval, phi, omega, e_diss, w_ext,
-        alpha=alpha, reactions=reactions, extra=system.columns(diag, z, phi),
+        config,
+        rigid,
+        t_eval,
+        phi,
+        omega,
+        e_diss,
+        w_ext,
+        alpha=alpha,
+        reactions=reactions,
+        extra=system.columns(diag, z, phi),
     )
     require_finite_blocks(columns, "rigid")
     return SimulationResult(
@@ -176,6 +202,5 @@ def simulate_rigid_system(
         config=config,
         t=t_eval,
         columns=columns,
-        solver={"method": method, "rtol": sim.rtol, "atol": sim.atol, **facts,
-                "system": True},
+        solver={"method": method, "rtol": sim.rtol, "atol": sim.atol, **facts, "system": True},
     )

@@ -27,14 +27,16 @@ SPEED = 20.0 / 3.6
 
 @pytest.fixture(scope="module")
 def full() -> rotcyl.studies.range.RangeResult:
-    return rotcyl.range(rotcyl.preset("pneumobil", TINY), speed=SPEED, method="full",
-                        output_dt=0.002, grace=1.0)
+    return rotcyl.range(
+        rotcyl.preset("pneumobil", TINY), speed=SPEED, method="full", output_dt=0.002, grace=1.0
+    )
 
 
 @pytest.fixture(scope="module")
 def averaged() -> rotcyl.studies.range.RangeResult:
-    return rotcyl.range(rotcyl.preset("pneumobil", TINY), speed=SPEED, method="averaged",
-                        workers=1, grace=1.0)
+    return rotcyl.range(
+        rotcyl.preset("pneumobil", TINY), speed=SPEED, method="averaged", workers=1, grace=1.0
+    )
 
 
 def test_full_range_closes_the_tank_and_integrates_the_speed(full) -> None:
@@ -72,12 +74,17 @@ def test_a_tank_that_cannot_hold_the_set_pressure_stops_on_the_speed_band() -> N
     # slows until it leaves the band, with the tank still above its minimum pressure
     cfg = rotcyl.preset(
         "pneumobil",
-        ["tank.volume=2e-3", "tank.initial_pressure=1e6", "pneumatics.gas='ideal'",
-         "tank.minimum_pressure=1.5e5"],
+        [
+            "tank.volume=2e-3",
+            "tank.initial_pressure=1e6",
+            "pneumatics.gas='ideal'",
+            "tank.minimum_pressure=1.5e5",
+        ],
     )
     runs = [
-        rotcyl.range(cfg, speed=10.0, method=m, tolerance=0.1, output_dt=0.005, grace=1.0,
-                     workers=1)
+        rotcyl.range(
+            cfg, speed=10.0, method=m, tolerance=0.1, output_dt=0.005, grace=1.0, workers=1
+        )
         for m in ("full", "averaged")
     ]
     for run in runs:
@@ -95,8 +102,14 @@ def test_range_result_views_and_files(full, tmp_path) -> None:
     assert summary["stop"] == "pressure" and summary["method"] == "full"
     assert full.message.startswith("range (full): ")
     folder = full.save(tmp_path / "out")
-    for name in ("range.csv", "summary.json", "timeseries.csv", "rotcyl.json", "config.toml",
-                 "figures/range.png"):
+    for name in (
+        "range.csv",
+        "summary.json",
+        "timeseries.csv",
+        "rotcyl.json",
+        "config.toml",
+        "figures/range.png",
+    ):
         assert (folder / name).exists(), name
     manifest = json.loads((folder / "rotcyl.json").read_text())
     documented = json.dumps(manifest)
@@ -106,7 +119,9 @@ def test_range_result_views_and_files(full, tmp_path) -> None:
 def test_method_auto_says_why_it_chose(tmp_path) -> None:
     cycle = tmp_path / "cycle.csv"
     cycle.write_text("t [s],v [km/h]\n0,0\n10,20\n20,0\n")
-    with pytest.raises(ConfigError, match=r"^method = 'averaged' is invalid here: the profile comes within"):
+    with pytest.raises(
+        ConfigError, match=r"^method = 'averaged' is invalid here: the profile comes within"
+    ):
         rotcyl.range(rotcyl.preset("pneumobil", TINY), profile=cycle, method="averaged")
 
 
@@ -142,9 +157,20 @@ def _parser() -> argparse.ArgumentParser:
 
 def test_command_line_writes_the_folder_and_prints_one_line(tmp_path, capsys) -> None:
     out = tmp_path / "range"
-    argv = ["pneumobil", "--speed", str(SPEED), "--method", "full", "--out", str(out),
-            "--no-figures", "--no-progress", "--output-dt", "0.01",
-            *(item for s in TINY for item in ("--set", s))]
+    argv = [
+        "pneumobil",
+        "--speed",
+        str(SPEED),
+        "--method",
+        "full",
+        "--out",
+        str(out),
+        "--no-figures",
+        "--no-progress",
+        "--output-dt",
+        "0.01",
+        *(item for s in TINY for item in ("--set", s)),
+    ]
     args = _parser().parse_args(argv)
     args.argv = ["range", *argv]
     assert range_command.run(args) == 0

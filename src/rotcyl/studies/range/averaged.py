@@ -74,15 +74,21 @@ DRAWN, ENTHALPY, HEAT, ANGLE = 3 + sk.N_STATES, 4 + sk.N_STATES, 5 + sk.N_STATES
 N_STATES = 7 + sk.N_STATES
 
 
-def node_point(task: tuple[EngineConfig, float, float, float, float]) -> tuple[float, float, int, bool]:
+def node_point(
+    task: tuple[EngineConfig, float, float, float, float],
+) -> tuple[float, float, int, bool]:
     """One node: (N [N m], m_rev [kg], revolutions, converged) at (w, p_s, T_s)."""
     config, omega, pressure, temperature, constant = task
     pn = config.pneumatics
     assert pn is not None
     drive = config.with_drive(
-        pn.model_copy(update={"supply_pressure": float(pressure), "supply_temperature": float(temperature)})
+        pn.model_copy(
+            update={"supply_pressure": float(pressure), "supply_temperature": float(temperature)}
+        )
     )
-    sc = steady_cycle(drive, float(omega), tol=CYCLE_TOL, max_cycles=MAX_CYCLES, samples_per_cycle=24)
+    sc = steady_cycle(
+        drive, float(omega), tol=CYCLE_TOL, max_cycles=MAX_CYCLES, samples_per_cycle=24
+    )
     return sc.metrics.shaft_work / TWO_PI - constant, sc.metrics.air_mass, sc.cycles, sc.converged
 
 
@@ -104,7 +110,11 @@ class MeanEngine:
     def __call__(self, omega: float, pressure: float, temperature: float) -> tuple[float, float]:
         """(N [N m], m_rev [kg]) at one point (clipped to the table's box)."""
         point = []
-        for x, nodes in ((omega, self.speeds), (pressure, self.pressures), (temperature, self.temperatures)):
+        for x, nodes in (
+            (omega, self.speeds),
+            (pressure, self.pressures),
+            (temperature, self.temperatures),
+        ):
             clipped = min(max(x, nodes[0]), nodes[-1])
             if clipped != x and abs(clipped - x) > 1e-9 * max(abs(x), 1.0):
                 self.outside += 1
@@ -145,14 +155,21 @@ def build_engine(
     w_set = float(output_speed(vehicle, 0.5 * (low + high)))
     probe = node_point((bare, w_set, p_hi, tank.initial_temperature, constant))
     flow = probe[1] * w_set / TWO_PI
-    path, _ = integrate_tank(gas, tank, pn.ambient_temperature, ConstantResponse(w_set, flow), 0.0,
-                             samples=101)
+    path, _ = integrate_tank(
+        gas, tank, pn.ambient_temperature, ConstantResponse(w_set, flow), 0.0, samples=101
+    )
     h = np.asarray(gas.state(path.m_tank / tank.volume, path.T_tank).h, dtype=float)
-    cold = [float(gas.temperature_ph(min(p, pt), hh)) for p in (p_lo, p_hi) for pt, hh in zip(path.p_tank, h, strict=True)]
+    cold = [
+        float(gas.temperature_ph(min(p, pt), hh))
+        for p in (p_lo, p_hi)
+        for pt, hh in zip(path.p_tank, h, strict=True)
+    ]
     t_lo, t_hi = min(cold), max(max(cold), tank.initial_temperature)
     span = t_hi - t_lo
     temperatures = (
-        np.array([t_hi]) if span < 0.2 else lobatto_nodes(t_lo - 0.25 * span, t_hi, TEMPERATURE_NODES)
+        np.array([t_hi])
+        if span < 0.2
+        else lobatto_nodes(t_lo - 0.25 * span, t_hi, TEMPERATURE_NODES)
     )
     tasks = [
         (bare, float(w), float(p), float(tk), constant)
@@ -221,9 +238,9 @@ def averaged_range(
         m = float(y[M])
         q = g * (t_amb - float(y[T]))
         out[M] = -mdot
-        out[T] = (-mdot * h + q + mdot * float(st.u) + m * float(st.dudrho) * mdot / tank.volume) / (
-            m * float(st.cv)
-        )
+        out[T] = (
+            -mdot * h + q + mdot * float(st.u) + m * float(st.dudrho) * mdot / tank.volume
+        ) / (m * float(st.cv))
         out[W] = alpha
         out[PI] = dz[sk.Z_PI]
         out[WORKS] = dz[sk.Z_PI + 1 :]
@@ -246,7 +263,10 @@ def averaged_range(
         return work[:N_STATES] / scale
 
     def depleted(t: float, z: FloatArray) -> float:
-        return float(gas.state(z[M] * scale[M] / tank.volume, z[T] * scale[T]).p) - tank.minimum_pressure
+        return (
+            float(gas.state(z[M] * scale[M] / tank.volume, z[T] * scale[T]).p)
+            - tank.minimum_pressure
+        )
 
     def speed_error(t: float, z: FloatArray) -> float:
         if setup.in_grace(t):
@@ -261,15 +281,23 @@ def averaged_range(
         ev.terminal, ev.direction = True, -1.0  # type: ignore[attr-defined]
     report(progress, 0.85)
     sol = solve_ivp(
-        rhs, (0.0, setup.max_time), y0 / scale, method="LSODA", rtol=1e-8, atol=1e-10,
-        events=(depleted, speed_error, stalled), dense_output=True,
+        rhs,
+        (0.0, setup.max_time),
+        y0 / scale,
+        method="LSODA",
+        rtol=1e-8,
+        atol=1e-10,
+        events=(depleted, speed_error, stalled),
+        dense_output=True,
     )
     if not sol.success:
         raise SolverError(f"solve_ivp failed: {sol.message} (range, averaged engine, LSODA)")
     stop = "max_time"
     t_end = float(sol.t[-1])
     z_end = sol.y[:, -1]
-    for name, te, ye in zip(("pressure", "speed", "stall"), sol.t_events, sol.y_events, strict=True):
+    for name, te, ye in zip(
+        ("pressure", "speed", "stall"), sol.t_events, sol.y_events, strict=True
+    ):
         if te.size:
             stop, t_end, z_end = name, float(te[0]), ye[0]
             break
@@ -286,8 +314,9 @@ def averaged_range(
     u_change = y_end[M] * float(st_end.u) - m0 * float(st0.u)
     energy_residual = (u_change + y_end[ENTHALPY] - y_end[HEAT]) / max(abs(y_end[ENTHALPY]), 1e-300)
     x0 = tank_exergy(gas, tank, pn.ambient_pressure, pn.ambient_temperature)
-    x_end = y_end[M] * closed_exergy(gas, y_end[M] / tank.volume, y_end[T], pn.ambient_pressure,
-                                     pn.ambient_temperature)
+    x_end = y_end[M] * closed_exergy(
+        gas, y_end[M] / tank.volume, y_end[T], pn.ambient_pressure, pn.ambient_temperature
+    )
     details = {
         **facts,
         "table": engine.to_dict(),
@@ -347,4 +376,3 @@ def _series(
         "power_traction": f_t * speed,
         "work_traction": ys[TRACTION].copy(),
     }
-

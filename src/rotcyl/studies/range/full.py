@@ -65,7 +65,10 @@ def full_range(setup: RangeSetup, progress: ProgressFn | None = None) -> RangeRe
     energy_residual, out_enthalpy = _tank_first_law(engine, run.t, c)
     x0 = tank_exergy(gas, tank, pn.ambient_pressure, pn.ambient_temperature)
     x_end = m_end * closed_exergy(
-        gas, m_end / tank.volume, float(c["T_tank"][-1]), pn.ambient_pressure,
+        gas,
+        m_end / tank.volume,
+        float(c["T_tank"][-1]),
+        pn.ambient_pressure,
         pn.ambient_temperature,
     )
     series = _series(run.t, c, cfg.control.actuator)
@@ -123,9 +126,22 @@ def _series(t: FloatArray, c: Any, actuator: str) -> dict[str, FloatArray]:
     """``range.csv`` from the full run's columns."""
     name = f"actuator_{actuator}"
     out = {"t": np.asarray(t, dtype=float).copy()}
-    for key in ("vehicle_speed", "set_vehicle_speed", "distance", "omega_block", name,
-                "p_tank", "T_tank", "m_tank", "p_supply", "T_supply", "traction_force",
-                "road_load", "power_traction", "work_traction"):
+    for key in (
+        "vehicle_speed",
+        "set_vehicle_speed",
+        "distance",
+        "omega_block",
+        name,
+        "p_tank",
+        "T_tank",
+        "m_tank",
+        "p_supply",
+        "T_supply",
+        "traction_force",
+        "road_load",
+        "power_traction",
+        "work_traction",
+    ):
         out[key] = np.asarray(c[key], dtype=float).copy()
     if not math.isfinite(float(out["distance"][-1])):  # pragma: no cover - checked by the run
         raise ValueError("non-finite distance")

@@ -140,7 +140,9 @@ def prepare(
             "is 'rigid' (the air drive with a vehicle and a controller)"
         )
     if method not in ("auto", "averaged", "full"):
-        raise ConfigError(f"method = {quote(method)} is invalid: allowed are 'auto', 'averaged', 'full'")
+        raise ConfigError(
+            f"method = {quote(method)} is invalid: allowed are 'auto', 'averaged', 'full'"
+        )
     if profile is not None and speed is not None:
         raise ConfigError("profile and speed are both given: allowed is one of them")
     tol = DEFAULT_TOLERANCE if tolerance is None else _positive("tolerance", tolerance, "m/s")
@@ -212,12 +214,16 @@ def prepare(
     )
     valid, why = averaged_validity(setup)
     if method == "averaged" and not valid:
-        raise ConfigError(f"method = 'averaged' is invalid here: {why}; allowed is 'full' or 'auto'")
+        raise ConfigError(
+            f"method = 'averaged' is invalid here: {why}; allowed is 'full' or 'auto'"
+        )
     chosen = "averaged" if (method == "averaged" or (method == "auto" and valid)) else "full"
     reason = (
         "the cycle-averaged engine holds: " + why
         if chosen == "averaged"
-        else ("asked for" if method == "full" else "the cycle-averaged engine does not hold: " + why)
+        else (
+            "asked for" if method == "full" else "the cycle-averaged engine does not hold: " + why
+        )
     )
     return RangeSetup(**{**setup.__dict__, "method": chosen, "method_reason": reason})
 
@@ -301,7 +307,9 @@ def default_max_time(config: EngineConfig) -> float:
     return float(min(0.5 * exergy / max(power, 1.0), 1.0e6))
 
 
-def default_control(config: EngineConfig, profile: dict[str, Any]) -> tuple[EngineConfig, dict[str, Any]]:
+def default_control(
+    config: EngineConfig, profile: dict[str, Any]
+) -> tuple[EngineConfig, dict[str, Any]]:
     """``config`` with a PI on the regulator's set pressure tuned to its vehicle (module docstring).
 
     The limits: from 10 % of the regulator pressure's gauge above ambient up to
