@@ -1,8 +1,9 @@
 """The result of a range run (:class:`RangeResult`) and its files.
 
 A saved range (``RangeResult.write_into``, ``rotcyl range --out DIR``) holds
-``summary.json``, ``range.csv`` (the series, :data:`SERIES_UNITS`), for the full method
-also the whole ``timeseries.csv``, and ``figures/range.png``.
+``summary.json``, ``range.csv`` (the series; units: :func:`series_units`), for the full
+method also the whole ``timeseries.csv``, and ``figures/range.png``
+(:mod:`rotcyl.studies.range.figures`).
 """
 
 from __future__ import annotations
@@ -187,7 +188,7 @@ class RangeResult(Saveable):
 
     def plot(self) -> Figure:
         """The range figure (``figures/range.png``): speed and set point, tank, distance."""
-        from rotcyl.output.range_figures import plot_range
+        from rotcyl.studies.range.figures import plot_range
 
         return plot_range(self)
 

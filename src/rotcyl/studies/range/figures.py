@@ -1,20 +1,18 @@
 """The figure of ``rotcyl range``: speed and set point, actuator and tank, distance.
 
-Object-oriented Matplotlib (``Figure`` on the Agg canvas), as :mod:`rotcyl.output.plotting`.
+Object-oriented Matplotlib (``Figure`` on the Agg canvas), as :mod:`rotcyl.output.plotting`,
+imported when a figure is drawn (never when the study runs).
 """
 
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from rotcyl.output.mplconfig import matplotlib_config_dir
-
-matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.output.plotting
-
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from rotcyl.studies.range.result import RangeResult
 
 _ACTUATOR_LABEL = {
@@ -26,6 +24,8 @@ _ACTUATOR_LABEL = {
 
 def plot_range(run: RangeResult) -> Figure:
     """Vehicle speed with its set point and band; actuator and tank pressure; distance."""
+    from rotcyl.output.plotting import Figure  # sets Matplotlib's config folder first
+
     s = run.series
     t = s["t"]
     fig = Figure(figsize=(7.5, 8.0), layout="constrained")
