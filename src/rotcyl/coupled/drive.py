@@ -218,7 +218,8 @@ class AirDrive:
             y[layout.t_tank] = self.tank.initial_temperature
         if self.path is not None:
             k = self.extra_offset(layout)
-            y[k:] = self.path.initial(self.p_supply_nominal, self.t_supply_nominal)
+            extra = self.path.initial(self.p_supply_nominal, self.t_supply_nominal)
+            y[k : k + extra.size] = extra  # states after these (a system's) are not the drive's
 
     def rates(
         self,

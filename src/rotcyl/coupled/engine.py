@@ -64,7 +64,7 @@ from rotcyl.coupled.samples import Diagnostics
 from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState, breakaway_torque
 from rotcyl.loads.system import system_of
-from rotcyl.loads.system_kernel import D_ALPHA, N_DIAG
+from rotcyl.loads.system_kernel import D_ALPHA, D_QREST, N_DIAG
 from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
 from rotcyl.rigid.numeric import FloatArray, RigidModel
@@ -633,7 +633,8 @@ class PneumaticEngine(CoupledEngine):
             dy[PHI] = omega
         dy[E_DISS] = c * omega**2 - q_f * omega
         dy[W_EXT] = (q_mech + q_pneu + q_sys + hold) * omega
-        net = q_mech + q_pneu + q_sys - dv
+        # at rest: the system's forces without the vehicle's inertia and drive losses
+        net = q_mech + q_pneu - dv + (0.0 if sys_diag is None else float(sys_diag[D_QREST]))
         diag.update(
             dV=dvolume,
             torque_pneumatic=q_pneu,
@@ -715,20 +716,21 @@ class PneumaticEngine(CoupledEngine):
         # torque (shaft held or prescribed) on the block included (rotcyl.loads)
         pressure = np.array(diags["p"], dtype=float).T
         hold = np.array(diags["torque_hold"], dtype=float)
-        shafts: dict[str, FloatArray] = {}
+        table = None
         if self.system is not None:  # the laws', the vehicle's and a drive's torques
             table = np.asarray(diags["system"], dtype=float)
-            shafts = self.system.applied(table)
-            hold = hold + shafts.pop("torque_O")
+            hold = hold + self.system.applied(table)["torque_O"]
             z = y[self.sys_base : self.sys_base + self.system.n_states]
             columns.update(self.system.columns(table, z, phi))
         applied = AppliedLoads(
             axial_piston=-(pressure[0] - pressure[1]) * self.geometry.piston_area,
             torque_O=hold,
-            **shafts,
         )
         if self.friction is None:
-            columns.update(reaction_columns(self.config, phi, omega, alpha, applied))
+            reactions = reaction_columns(self.config, phi, omega, alpha, applied)
+            if self.system is not None and table is not None:
+                reactions = self.system.with_shaft_torques(reactions, table)
+            columns.update(reactions)
             return columns
         # with friction: each sample's consistent reactions and the couples' losses
         states = list(diags["friction"])

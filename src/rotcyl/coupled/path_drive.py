@@ -50,11 +50,12 @@ def path_rates(
             raise ValueError("the air drive needs the block speed for Annand's heat correlation")
         omega = 0.0
     k = drive.extra_offset(layout)
+    end = k + path.n_extra  # a system's states (rotcyl.loads.system) may follow
     conductance = np.concatenate(
         [pn.supply_conductance * f_supply, pn.exhaust_conductance * f_exhaust]
     )
     res = path.rates(
-        y[k:],
+        y[k:end],
         mass,
         volume,
         state,
@@ -75,7 +76,7 @@ def path_rates(
     dy[layout.m_supply], dy[layout.m_exhaust] = res.valve_supply, res.valve_exhaust
     dy[layout.enthalpy], dy[layout.heat] = res.enthalpy_in, res.heat_in
     dy[layout.work] = (state.p - drive.p_amb) * volume_rate
-    dy[k:] = res.extra
+    dy[k:end] = res.extra
     valve_exhaust = res.valve_exhaust
     if drive.vented:  # chamber 2 held at ambient; its vent leaves to the ambient
         vent_m, vent_h = vent_chamber2(

@@ -8,13 +8,13 @@ numpy ``evaluate``; this module holds the rest:
   air module of :mod:`rotcyl.coupled.air_module`, the system kernel's source and the
   entry points of :data:`ENTRY_SOURCE`). An entry point sets the controller's actuator in
   a copy of the packed floats (``fp``: the regulator's set pressure, the supply pressure
-  throttled from the constant supply, or the cut-off angle), adds the system's forces to
-  the rigid terms handed to the air kernel (:func:`rotcyl.coupled.compiled_air.engine_rhs`,
-  unchanged) with the vehicle's inertia at kappa = 1, and corrects the block
-  acceleration, W_ext' and the holding torque to the vehicle's branch kappa afterwards:
-  with N' = a_1 (J + J_dt + J_m) + R the net torque of the kappa = 1 solve, the block
-  acceleration is a = (N' - kappa R) / (J + J_dt + kappa J_m), the same as
-  :func:`~rotcyl.loads.system_kernel.shaft_1dof`'s;
+  throttled from the constant supply, or the cut-off angle), lets the air kernel
+  (:func:`rotcyl.coupled.compiled_air.engine_rhs`, unchanged) compute the air and the
+  engine alone, and then redoes the shaft's equation with the system: the same
+  expressions, in the same order, as the numpy ``evaluate``
+  (:func:`~rotcyl.loads.system_kernel.shaft_1dof` in the free mode,
+  :func:`~rotcyl.loads.system_kernel.force_1dof` held or prescribed), so the two kernels
+  agree to rounding;
 * :func:`speed_error_event`, the terminal event of a range run (the measured speed
   further from its set point than the tolerance, once a grace time has passed).
 """
@@ -39,7 +39,8 @@ from rotcyl.coupled.compiled_air import engine_rhs as _engine_rhs
 from rotcyl.coupled.compiled_air import gas_temperature_ph as _gas_temperature_ph
 from rotcyl.coupled.compiled_air import D_ALPHA as AIR_D_ALPHA
 from rotcyl.coupled.compiled_air import D_HOLD as AIR_D_HOLD
-from rotcyl.coupled.compiled_air import D_J as AIR_D_J
+from rotcyl.coupled.compiled_air import D_NET as AIR_D_NET
+from rotcyl.coupled.compiled_air import D_QP as AIR_D_QP
 from rotcyl.coupled.compiled_air import D_LEAK as AIR_D_LEAK
 from rotcyl.coupled.compiled_air import F_ADM1 as AIR_F_ADM1
 from rotcyl.coupled.compiled_air import F_HS as AIR_F_HS
@@ -73,45 +74,27 @@ def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, d
     elif sp[CTRL] == CTRL_CUTOFF:
         fp2 = fp.copy()
         fp2[AIR_F_ADM1] = act
-    q = _static_1dof(t, omega, act, sp, sd)
-    road = 0.0
-    j_m = 0.0
-    j_dt = 0.0
-    if sp[VEH_ON] != 0.0:
-        road = road_load(omega, sp, sd)
-        ratio = sp[V_RADIUS] / sp[V_RATIO]
-        j_m = sp[V_MASS] * ratio * ratio
-        j_dt = sp[V_JDT]
-    r1 = r0.copy()
-    r1[0] = r0[0] + j_dt + j_m
-    r1[5] = r0[5] + q - road
-    _engine_rhs(y, mode, r1, fp2, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
-    kappa = 1.0
+    # the air and the engine alone; the shaft's equation is then redone with the system
+    _engine_rhs(y, mode, r0, fp2, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
+    j, dj, dv, c, q_mech = r0[0], r0[1], r0[3], r0[4], r0[5]
+    q_pneu = diag[AIR_D_QP]
+    dz = np.empty(N_STATES)
+    w_ext = ip[AIR_I_OFFSET] + 15
     if mode == AIR_FREE:
-        alpha = dy[1]
-        if sp[VEH_ON] != 0.0:
-            jp = r0[0] + j_dt
-            kappa = drive_factor(j_m * alpha + road, sp)
-            alpha = (alpha * (jp + j_m) + road - kappa * road) / (jp + kappa * j_m)
-    else:
-        alpha = 0.0
-        if sp[VEH_ON] != 0.0 and omega != 0.0:
-            kappa = drive_factor(road, sp)
-    w_wheel = j_m * alpha + road
-    t_shaft = j_dt * alpha + kappa * w_wheel
-    if mode == AIR_FREE:
+        n_mech = q_mech + q_pneu - 0.5 * dj * omega**2 - dv - c * omega
+        alpha = shaft_1dof(t, omega, n_mech, j, act, sp, dz, sd)
         dy[1] = alpha
-        dy[ip[AIR_I_OFFSET] + 15] += (road - t_shaft) * omega
+        dy[w_ext] = (q_mech + q_pneu + sd[D_QSYS] + 0.0) * omega
         diag[AIR_D_ALPHA] = alpha
     else:
-        diag[AIR_D_HOLD] += t_shaft - road
-    diag[AIR_D_J] = r0[0]
-    dz = np.empty(N_STATES)
-    finish(omega, omega, alpha, kappa, w_wheel, t_shaft, dz, sd, sp)
+        q_sys = force_1dof(t, omega, 0.0, act, sp, dz, sd)
+        hold = 0.5 * dj * omega**2 + dv + c * omega - q_mech - q_pneu - 0.0 - q_sys
+        dy[w_ext] = (q_mech + q_pneu + q_sys + hold) * omega
+        diag[AIR_D_HOLD] = hold
+    aux[0] = q_mech + q_pneu - dv + sd[D_QREST]
+    diag[AIR_D_NET] = aux[0]
     for k in range(N_STATES):
         dy[base + k] = dz[k]
-    sd[D_QSYS] = q - t_shaft
-    sd[D_ALPHA] = alpha
 
 
 @numba.njit(cache=True)

@@ -448,15 +448,19 @@ def simulate_elastic(
         "energy_elastic": energy["elastic"],
     }
     columns.update(shaking_from_coordinates(config, elastic.names, q, qd, qdd))
-    applied: dict[str, FloatArray] = {}
+    diag = None
     if system is not None:
         diag = np.array([system_diagnostics(t, y) for t, y in zip(t_eval, states.T, strict=True)])
         system.check_table(diag, t_eval)
         theta2 = q[elastic.names.index("theta2")] if "theta2" in elastic.names else phi
         columns.update(system.columns(diag, states[2 * n + 2 :], theta2))
-        applied = system.applied(diag)
     if n == 1:  # every spring rigid: the rigid mechanism's reactions (rotcyl.loads)
-        columns.update(reaction_columns(config, phi, omega, alpha, AppliedLoads(**applied)))
+        if system is None or diag is None:
+            columns.update(reaction_columns(config, phi, omega, alpha))
+        else:
+            drive = AppliedLoads(torque_O=system.applied(diag)["torque_O"])
+            reactions = reaction_columns(config, phi, omega, alpha, drive)
+            columns.update(system.with_shaft_torques(reactions, diag))
     require_finite(columns, "elastic")
     solver = {
         "method": chosen,

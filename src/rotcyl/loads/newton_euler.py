@@ -89,9 +89,6 @@ class AppliedLoads:
     torque_pinA, torque_pinB : array_like
         Couple BY the crank ON the piston unit (pin A) / the stone (pin B) [N m]; the
         crank feels the opposite.
-    torque_out1, torque_out2 : array_like
-        Torque resisting output shaft 1 / 2 besides ``load.output*_torque`` [N m] (the load
-        laws and the vehicle of :mod:`rotcyl.loads.system`).
     """
 
     axial_piston: ArrayLike = 0.0
@@ -100,8 +97,6 @@ class AppliedLoads:
     torque_E: ArrayLike = 0.0
     torque_pinA: ArrayLike = 0.0
     torque_pinB: ArrayLike = 0.0
-    torque_out1: ArrayLike = 0.0
-    torque_out2: ArrayLike = 0.0
 
 
 def _cross(ax: FloatArray, az: FloatArray, bx: FloatArray, bz: FloatArray) -> FloatArray:
@@ -197,8 +192,6 @@ def reactions(
     m_s = mass.aux_stone_inertia * alpha_a - tau_b
     t1 = ig * mass.output1_inertia * alpha_a + ld.output1_torque + dmp.output * ig * omega_a
     t2 = mass.output2_inertia * alpha_a + ld.output2_torque + dmp.output * omega_a
-    t1 = t1 + np.asarray(loads.torque_out1, dtype=float)
-    t2 = t2 + np.asarray(loads.torque_out2, dtype=float)
     shape = phi_a.shape
     out = {
         "force_O_x": fox,

@@ -161,21 +161,35 @@ class SystemLoads:
         return out
 
     def applied(self, diag: FloatArray) -> dict[str, FloatArray]:
-        """The system's torques on the shafts for the reactions (:class:`AppliedLoads` fields).
+        """The system's torques on the shafts [N m], for the reaction columns.
 
         ``torque_out1``/``torque_out2`` resist the outputs (the laws on ``load.law_output``,
         the vehicle's T_s on output 2); ``torque_O`` drives the block (a drive-torque
-        actuator), as a couple from the ground.
+        actuator), a couple from the ground (:class:`rotcyl.loads.AppliedLoads`).
         """
         law = diag[:, sk.D_TLAW]
         zero = np.zeros_like(law)
         on1 = self.config.load.has_laws and self.config.load.law_output == 1
-        out = {
+        on2 = self.config.load.has_laws and not on1
+        return {
             "torque_out1": law.copy() if on1 else zero,
-            "torque_out2": (zero if on1 or not self.config.load.has_laws else law)
-            + diag[:, sk.D_TVEH],
+            "torque_out2": (law if on2 else zero) + diag[:, sk.D_TVEH],
             "torque_O": diag[:, sk.D_U].copy() if self.actuator == "drive_torque" else zero,
         }
+
+    def with_shaft_torques(
+        self, reactions: dict[str, FloatArray], diag: FloatArray
+    ) -> dict[str, FloatArray]:
+        """``reactions`` with the system's output torques in ``torque_out1/2_shaft``.
+
+        The output shafts' torque balances are the only reactions an output load enters
+        (:func:`rotcyl.loads.newton_euler.reactions`: t_i = I_oi a_i + T_i + b_o w_i), so the
+        system's torques add to those two columns.
+        """
+        torques = self.applied(diag)
+        out = dict(reactions)
+        out["torque_out1_shaft"] = out["torque_out1_shaft"] + torques["torque_out1"]
+        out["torque_out2_shaft"] = out["torque_out2_shaft"] + torques["torque_out2"]
         return out
 
     def check_table(self, diag: FloatArray, t: FloatArray) -> None:

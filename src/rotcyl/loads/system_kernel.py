@@ -56,11 +56,13 @@ N_STATES = 5
 Z_PI, Z_LOAD, Z_ELEC, Z_VEHICLE, Z_WHEELS = 0, 1, 2, 3, 4
 
 # ----------------------------------------------------------------------- d: diagnostics
+# (D_QSYS: the system's generalised force on the block, inertia and efficiency included;
+# D_QREST: its part without them, q - R, the torque a held shaft feels)
 D_SET, D_MEAS, D_U, D_URAW = 0, 1, 2, 3
 D_TLAW, D_TGEN, D_PELEC, D_PLAW = 4, 5, 6, 7
 D_VSPEED, D_FROAD, D_FTRAC, D_TVEH, D_PVEH, D_PLOSS, D_VACC = 8, 9, 10, 11, 12, 13, 14
-D_QSYS, D_OUTSIDE, D_ALPHA = 15, 16, 17
-N_DIAG = 18
+D_QSYS, D_OUTSIDE, D_ALPHA, D_QREST = 15, 16, 17, 18
+N_DIAG = 19
 
 #: The functions a compiled module compiles with ``numba.njit``.
 SYSTEM_KERNEL = (
@@ -260,9 +262,11 @@ def shaft_1dof(t, omega, n_mech, j, u, sp, dz, d):
         alpha = (n_mech + q) / j
         finish(omega, omega, alpha, 1.0, 0.0, 0.0, dz, d, sp)
         d[D_QSYS] = q
+        d[D_QREST] = q
         d[D_ALPHA] = alpha
         return alpha
     r = road_load(omega, sp, d)
+    d[D_QREST] = q - r
     ratio = sp[V_RADIUS] / sp[V_RATIO]
     j_m = sp[V_MASS] * ratio * ratio
     j_dt = sp[V_JDT]
@@ -288,8 +292,10 @@ def force_1dof(t, omega, alpha, u, sp, dz, d):
     t_shaft = 0.0
     w_wheel = 0.0
     kappa = 1.0
+    d[D_QREST] = q
     if sp[VEH_ON] != 0.0:
         r = road_load(omega, sp, d)
+        d[D_QREST] = q - r
         ratio = sp[V_RADIUS] / sp[V_RATIO]
         w_wheel = sp[V_MASS] * ratio * ratio * alpha + r
         # at rest no power flows through the final drive: no loss either way

@@ -182,8 +182,8 @@ def simulate_rigid_system(
     diag = table_1dof(system, t_eval, omega, n_mech, terms.J, z[sk.Z_PI], True, module)
     system.check_table(diag, t_eval)
     alpha = diag[:, sk.D_ALPHA].copy()
-    applied = AppliedLoads(**system.applied(diag))
-    reactions = reaction_columns(config, phi, omega, alpha, applied)
+    drive = AppliedLoads(torque_O=system.applied(diag)["torque_O"])
+    reactions = system.with_shaft_torques(reaction_columns(config, phi, omega, alpha, drive), diag)
     columns = lazy_rigid_columns(
         config,
         rigid,
