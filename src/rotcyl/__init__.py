@@ -12,6 +12,7 @@ The package by role, imports running one way (top to bottom)::
     cli/                  argparse -> api -> the result's files -> one line
     app/                  the interactive page of `rotcyl app` (Dash), on the api
     api                   simulate() for every model, the studies by name
+    export/               to other tools: FMU, state space (A, B, C, D), netCDF/.mat/Parquet
     output/               writers and figures: the only place that writes files or imports Matplotlib
     studies/              compare, paper, modes, map, flywheel, starting torque, tank,
                           slider-crank side by side
@@ -30,7 +31,9 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         app_page,
         balance,
         compare,
+        export_fmu,
         flywheel,
+        linearise,
         load_config,
         losses,
         modes,
@@ -43,6 +46,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         sensitivity,
         simulate,
         simulate_many,
+        simulate_steps,
         slider_crank,
         starting_torque,
         sweep,
@@ -62,6 +66,8 @@ _SOURCES: dict[str, str] = {
             "modes", "operating_map", "optimize", "paper", "plot_mechanism", "preset",
             "pv_compare", "sensitivity", "simulate", "simulate_many", "slider_crank",
             "starting_torque", "sweep", "tank_run",
+            # export to other tools (rotcyl.export)
+            "export_fmu", "linearise", "simulate_steps",
         ),
         "rotcyl.api",
     ),
@@ -106,7 +112,9 @@ __all__ = [
     "animate",
     "balance",
     "compare",
+    "export_fmu",
     "flywheel",
+    "linearise",
     "load_config",
     "losses",
     "modes",
@@ -119,6 +127,7 @@ __all__ = [
     "pv_compare",
     "simulate",
     "simulate_many",
+    "simulate_steps",
     "sensitivity",
     "optimize",
     "sweep",

@@ -33,6 +33,8 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from numpy.typing import ArrayLike
 
     from rotcyl.app.page import AppPage
+    from rotcyl.export.fmu import FmuExport
+    from rotcyl.export.state_space import Linearisation
     from rotcyl.rigid.batch import RigidBatch
     from rotcyl.studies.animation import Animation
     from rotcyl.studies.balancing import BalanceStudy
@@ -1192,3 +1194,85 @@ def pv_compare(
 
     _require_drive(config, "pv_compare()")
     return _pv(config, measured_csv, speed=speed, chamber=chamber)
+
+
+# --------------------------------------------------------------------------- export to other tools
+
+
+def simulate_steps(
+    config: EngineConfig, steps: Sequence[tuple[float, Mapping[str, Any]]]
+) -> Run:
+    """One run whose config values change at given times (a load step, a pressure step).
+
+    ``steps`` is ``[(time [s], {"section.key": value}), ...]``: from each time on, the run
+    goes on from the state it reached under the changed values
+    (:func:`rotcyl.export.steps.simulate_steps`, which documents the rules).
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["simulation.t_end=0.2"])
+    >>> run = rotcyl.simulate_steps(cfg, [(0.1, {"load.output2_torque": 1.0})])
+    >>> bool(run["omega_block"][-1] < run["omega_block"][100])
+    True
+    """
+    from rotcyl.export.steps import simulate_steps as _simulate_steps
+
+    return _simulate_steps(config, steps)
+
+
+def export_fmu(
+    config: EngineConfig,
+    path: str | Path,
+    *,
+    outputs: Sequence[str] | None = None,
+    overwrite: bool = False,
+) -> FmuExport:
+    """The engine as an FMI 2.0 co-simulation FMU (pythonfmu; ``docs/export.md``).
+
+    Inputs ``load.output2_torque`` [N m] and, with an air drive, the supply pressure [Pa];
+    outputs the speeds, shaft torques and air flow; every numeric config key a parameter.
+    The FMU runs in a Python with rotcyl installed. See
+    :func:`rotcyl.export.fmu.export_fmu`.
+
+    Raises
+    ------
+    ConfigError
+        A model that cannot be exported (elastic without air, multibody), a bad output.
+    OutputError
+        A path that may not be written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile, rotcyl
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> fmu = rotcyl.export_fmu(rotcyl.preset("paper"), pathlib.Path(folder.name) / "e.fmu")
+    >>> fmu.model_identifier, [v.name for v in fmu.of("input")]
+    ('RotcylEngine', ['load.output2_torque'])
+    >>> folder.cleanup()
+    """
+    from rotcyl.export.fmu import export_fmu as _export_fmu
+
+    return _export_fmu(config, path, outputs=outputs, overwrite=overwrite)
+
+
+def linearise(config: EngineConfig, speed: float | None = None) -> Linearisation:
+    """The state-space model A, B, C, D about steady rotation at ``speed`` [rad/s].
+
+    States (block speed, spring deflections and rates), inputs (the ``[load]`` torques)
+    and outputs (speeds, shaft torques) are named; ``.system`` is a python-control
+    ``StateSpace`` when python-control is installed. See
+    :func:`rotcyl.export.state_space.linearise`.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> lin = rotcyl.linearise(rotcyl.preset("steel"), 50.0)
+    >>> lin.inputs
+    ('output1_torque', 'output2_torque', 'block_drive_torque')
+    >>> round(float(max(abs(lin.eigenvalues.imag))) / 6.283185307179586)
+    3469
+    """
+    from rotcyl.export.state_space import linearise as _linearise
+
+    return _linearise(config, speed)

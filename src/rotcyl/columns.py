@@ -223,6 +223,21 @@ _RPM = _c("rpm", "rotational speed", "block speed in revolutions per minute")
 #: above: ``timeseries.csv``, ``timeseries_rigid.csv``, ``timeseries_mbs.csv``).
 STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
     {
+        "state_space.csv": {  # rotcyl.export.state_space
+            "matrix": _c("-", "text", "A, B, C or D of z' = A z + B u, y = C z + D u"),
+            "row": _c("-", "text", "the entry's state (A, B) or output (C, D)"),
+            "column": _c("-", "text", "the entry's state (A, C) or input (B, D)"),
+            "value": _c("SI", "matrix entry", "the entry, in row unit per column unit (per s for A, B)"),
+            "row_unit": _c("-", "text", "unit of the row's quantity"),
+            "column_unit": _c("-", "text", "unit of the column's quantity"),
+        },
+        "eigenvalues.csv": {  # rotcyl.export.state_space
+            "number": _c("-", "count", "1, 2, ... by increasing magnitude"),
+            "real": _c("1/s", "rate", "real part of the eigenvalue of A"),
+            "imag": _c("1/s", "rate", "imaginary part of the eigenvalue of A"),
+            "frequency_hz": _c("Hz", "frequency", "|lambda| / 2 pi"),
+            "damping_ratio": _c("-", "fraction", "-Re lambda / |lambda|"),
+        },
         "map.csv": {
             "speed_rad_s": _c("rad/s", _SPEED, "prescribed block speed of the point"),
             "speed_rpm": _RPM,

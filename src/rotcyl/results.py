@@ -580,7 +580,11 @@ class Saveable:
         raise NotImplementedError
 
     def save(
-        self, folder: str | os.PathLike[str], overwrite: bool = False, figures: bool = True
+        self,
+        folder: str | os.PathLike[str],
+        overwrite: bool = False,
+        figures: bool = True,
+        **options: Any,
     ) -> Path:
         """Write the files the command line writes for this result into ``folder``.
 
@@ -588,6 +592,7 @@ class Saveable:
         (the rules of :mod:`rotcyl.output.folder`); it also gets ``rotcyl.json`` and the resolved
         ``config.toml``. ``figures=False`` (``--no-figures``) draws no figure: no ``.png``
         is written, every CSV and JSON file is the same, and report.html says so.
+        ``options`` go to the result's ``write_into`` (a run's ``format``).
 
         Returns
         -------
@@ -609,7 +614,7 @@ class Saveable:
             figures=figures,
         )
         with output_folder(plan) as tmp:
-            self.write_into(tmp, figures=figures)
+            self.write_into(tmp, figures=figures, **options)
             write_config_toml(tmp, self.config)
         return plan.target
 
@@ -736,10 +741,31 @@ class Run(Saveable):
 
         return run_animation(self.result, speed=speed, fps=fps, start=start, end=end)
 
-    def write_into(self, folder: Path, figures: bool = True) -> None:
+    def export(
+        self, path: str | os.PathLike[str], format: str | None = None, overwrite: bool = False
+    ) -> Path:
+        """Write the time series to one file: csv, parquet, netcdf (.nc) or mat (MATLAB).
+
+        ``format`` defaults to the one ``path``'s suffix names; an existing file is replaced
+        only with ``overwrite`` (:mod:`rotcyl.export.formats`: units and the config in it).
+        """
+        from rotcyl.export.formats import export_run
+
+        return export_run(self.result, path, format, overwrite)
+
+    def write_into(self, folder: Path, figures: bool = True, format: str = "csv") -> None:
         """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
-        ``rotcyl simulate``) into an existing folder (``figures`` False: no ``figures/``)."""
-        write_timeseries(folder / "timeseries.csv", self.result)
+        ``rotcyl simulate``) into an existing folder (``figures`` False: no ``figures/``).
+
+        ``format`` (``csv``, ``parquet``, ``netcdf``, ``mat``) writes the time series as
+        ``timeseries.csv`` (the default), ``.parquet``, ``.nc`` or ``.mat`` instead.
+        """
+        if format != "csv":
+            from rotcyl.export.formats import timeseries_name, write_timeseries_as
+
+            write_timeseries_as(folder / timeseries_name(format), self.result, format)
+        else:
+            write_timeseries(folder / "timeseries.csv", self.result)
         write_json(folder / "summary.json", self.summary)
         if not figures:
             return

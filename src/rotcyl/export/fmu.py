@@ -215,7 +215,12 @@ def _inputs(config: EngineConfig) -> list[FmuVariable]:
         what = "regulator set pressure (absolute)" if config.tank else "supply pressure (absolute)"
         out.append(
             FmuVariable(
-                key, "input", "Pa", float(getattr(getattr(config, section), name)), "continuous", what
+                key,
+                "input",
+                "Pa",
+                float(getattr(getattr(config, section), name)),
+                "continuous",
+                what,
             )
         )
     return out
@@ -347,9 +352,7 @@ def export_fmu(
     try:
         from pythonfmu import FmuBuilder
     except ImportError as exc:  # pragma: no cover - the test extra installs it
-        raise ImportError(
-            "export_fmu() needs pythonfmu: pip install 'rotcyl[fmu]'"
-        ) from exc
+        raise ImportError("export_fmu() needs pythonfmu: pip install 'rotcyl[fmu]'") from exc
     from rotcyl.export.fmu_slave import SPEC_FORMAT, SPEC_NAME
     from rotcyl.results import version
 

@@ -101,7 +101,9 @@ class EngineSlave(Fmi2Slave):
         for item in spec["inputs"]:
             self._register(item, Fmi2Causality.input, Fmi2Variability.continuous, None)
         for item in spec["outputs"]:
-            self._register(item, Fmi2Causality.output, Fmi2Variability.continuous, Fmi2Initial.exact)
+            self._register(
+                item, Fmi2Causality.output, Fmi2Variability.continuous, Fmi2Initial.exact
+            )
         for item in spec["parameters"]:
             variability = (
                 Fmi2Variability.fixed if item["variability"] == "fixed" else Fmi2Variability.tunable

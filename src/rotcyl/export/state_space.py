@@ -159,8 +159,12 @@ class Linearisation(Saveable):
             "rotcyl_version": version(),
             "speed": self.speed,
             "form": "z' = A z + B u, y = C z + D u (deviations from steady rotation)",
-            "states": [{"name": n, "unit": u} for n, u in zip(self.states, self.state_units, strict=True)],
-            "inputs": [{"name": n, "unit": u} for n, u in zip(self.inputs, self.input_units, strict=True)],
+            "states": [
+                {"name": n, "unit": u} for n, u in zip(self.states, self.state_units, strict=True)
+            ],
+            "inputs": [
+                {"name": n, "unit": u} for n, u in zip(self.inputs, self.input_units, strict=True)
+            ],
             "outputs": [
                 {"name": n, "unit": u} for n, u in zip(self.outputs, self.output_units, strict=True)
             ],
@@ -179,7 +183,9 @@ class Linearisation(Saveable):
         lam = self.eigenvalues
         osc = np.abs(lam[lam.imag > 0]) / (2 * np.pi)
         modes = (
-            f", modes {osc.min():.4g} to {osc.max():.4g} Hz" if osc.size else ", no oscillating mode"
+            f", modes {osc.min():.4g} to {osc.max():.4g} Hz"
+            if osc.size
+            else ", no oscillating mode"
         )
         return (
             f"state space at {self.speed:g} rad/s: {len(self.states)} states, "

@@ -30,7 +30,9 @@ def plot_state_space(lin: Linearisation) -> Figure:
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(11, 4.5), layout="constrained")
-    poles, gain, phase = fig.subplot_mosaic([["p", "g"], ["p", "f"]], width_ratios=[1, 1.6]).values()
+    poles, gain, phase = fig.subplot_mosaic(
+        [["p", "g"], ["p", "f"]], width_ratios=[1, 1.6]
+    ).values()
     lam = lin.eigenvalues
     poles.scatter(lam.real, lam.imag / (2 * np.pi), marker="x", color="C3")
     poles.axvline(0.0, color="0.6", lw=0.8)

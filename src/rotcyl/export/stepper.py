@@ -162,7 +162,10 @@ class Stepper:
             self._engine = make_engine(config)
             method = None
             sim = config.simulation
-            if self._engine.model_name == "elastic-pneumatic" and sim.elastic_method in IMPLICIT_METHODS:
+            if (
+                self._engine.model_name == "elastic-pneumatic"
+                and sim.elastic_method in IMPLICIT_METHODS
+            ):
                 method = sim.elastic_method
             self._settings = solver_settings(config, method, None, None)
         else:
@@ -182,9 +185,11 @@ class Stepper:
             added or removed).
         """
         old = self._config
-        if (config.pneumatics is None) != (old.pneumatics is None) or (
-            (config.tank is None) != (old.tank is None)
-        ) or config.simulation.model != old.simulation.model:
+        if (
+            (config.pneumatics is None) != (old.pneumatics is None)
+            or ((config.tank is None) != (old.tank is None))
+            or config.simulation.model != old.simulation.model
+        ):
             raise ConfigError(
                 "a continued run keeps its model: simulation.model, [pneumatics] and [tank] "
                 "cannot change between steps"
@@ -348,7 +353,5 @@ class Stepper:
                 self.stopped, self.stop_reason = True, "depleted"
         self.t = t if self.stopped else t_end
         result = assemble_result(eng, segments, {})
-        keep = np.isin(result.t, wanted) | (
-            (result.t == self.t) & self.stopped & (result.t > t0)
-        )
+        keep = np.isin(result.t, wanted) | ((result.t == self.t) & self.stopped & (result.t > t0))
         return _column_rows(result.columns, np.flatnonzero(keep))

@@ -65,9 +65,7 @@ def _check_steps(
     return out
 
 
-def simulate_steps(
-    config: EngineConfig, steps: Sequence[tuple[float, Mapping[str, Any]]]
-) -> Run:
+def simulate_steps(config: EngineConfig, steps: Sequence[tuple[float, Mapping[str, Any]]]) -> Run:
     """One run of ``config`` whose values change at the given times.
 
     Parameters
