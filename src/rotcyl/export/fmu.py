@@ -26,6 +26,7 @@ Variables, by FMI causality:
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import sys
@@ -385,6 +386,9 @@ def export_fmu(
         (folder / "requirements.txt").write_text(f"rotcyl=={version()}\n", encoding="utf-8")
         built = folder / target.name
         path_before = list(sys.path)
+        # the builder imports the script by its name: never an earlier export's module
+        sys.modules.pop(script.stem, None)
+        importlib.invalidate_caches()
         try:
             FmuBuilder.build_FMU(
                 script,
@@ -394,6 +398,7 @@ def export_fmu(
             )
         finally:
             sys.path[:] = path_before  # the builder leaves its script folder on sys.path
+            sys.modules.pop(script.stem, None)
         os.replace(built, target)
     return FmuExport(
         path=target,

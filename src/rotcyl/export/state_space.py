@@ -130,15 +130,19 @@ class Linearisation(Saveable):
         return out
 
     def to_pandas(self) -> pandas.DataFrame:
-        """The block matrix [[A, B], [C, D]]: rows states then outputs, columns states then inputs."""
+        """The block matrix [[A, B], [C, D]]: rows (state | output, name), columns
+        (state | input, name)."""
         import pandas as pd
 
         top = np.hstack([self.A, self.B])
         bottom = np.hstack([self.C, self.D])
+        # a state and an output may share a name (omega_block): the block is in the index
+        rows = [("state", n) for n in self.states] + [("output", n) for n in self.outputs]
+        cols = [("state", n) for n in self.states] + [("input", n) for n in self.inputs]
         frame = pd.DataFrame(
             np.vstack([top, bottom]),
-            index=pd.Index([*self.states, *self.outputs], name="row"),
-            columns=[*self.states, *self.inputs],
+            index=pd.MultiIndex.from_tuples(rows, names=["kind", "row"]),
+            columns=pd.MultiIndex.from_tuples(cols, names=["kind", "column"]),
         )
         frame.attrs["units"] = dict(
             zip(
@@ -370,7 +374,7 @@ def _outputs(
         ("d1", "omega_out1", "torque_out1_shaft", ig, mass.output1_inertia, "output1_shaft", 0),
         ("d2", "omega_out2", "torque_out2_shaft", 1.0, mass.output2_inertia, "output2_shaft", 1),
     )
-    for coord, speed_name, torque_name, ratio, *_ in shafts:
+    for coord, speed_name, _torque, ratio, *_ in shafts:
         row = ratio * unit(0)
         if coord in defl:
             row = row + unit(m + 1 + defl.index(coord))
