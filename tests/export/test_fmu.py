@@ -21,7 +21,6 @@ pytest.importorskip("fmpy")
 pytest.importorskip("pythonfmu")
 from fmpy.validation import validate_fmu  # noqa: E402
 
-
 _RUNNER = """
 import json, sys
 import numpy as np
