@@ -48,6 +48,9 @@ API_FUNCTIONS = (
     "balance",
     "losses",
     "pv_compare",
+    "simulate_steps",
+    "export_fmu",
+    "linearise",
 )
 
 
