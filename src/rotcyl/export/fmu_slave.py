@@ -25,7 +25,6 @@ last one ended) are logged to the master on one line and the step returns fmi2Er
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 from typing import Any
 from xml.etree.ElementTree import Element, SubElement
@@ -216,8 +215,3 @@ class EngineSlave(Fmi2Slave):
     def spec(self) -> dict[str, Any]:
         """The FMU's spec (a copy)."""
         return json.loads(json.dumps(self._spec))
-
-
-def finite(value: float) -> bool:
-    """Whether ``value`` is a finite number (a spec's start values)."""
-    return isinstance(value, int | float) and math.isfinite(value)
