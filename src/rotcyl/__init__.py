@@ -35,7 +35,9 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         animate,
         balance,
         compare,
+        export_fmu,
         flywheel,
+        linearise,
         load_config,
         losses,
         modes,
@@ -48,6 +50,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         sensitivity,
         simulate,
         simulate_many,
+        simulate_steps,
         slider_crank,
         starting_torque,
         sweep,
@@ -64,6 +67,8 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         SolverError,
         StallError,
     )
+    from rotcyl.export.fmu import FmuExport
+    from rotcyl.export.state_space import Linearisation
     from rotcyl.output.animation_plan import Animation
     from rotcyl.output.writers import version as version
     from rotcyl.results import Outcome, Run, Saveable, SimulationResult
@@ -89,10 +94,11 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
 _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         (
-            "animate", "balance", "compare", "flywheel", "load_config", "losses",
-            "modes", "operating_map", "optimize", "paper", "plot_mechanism", "preset",
-            "pv_compare", "sensitivity", "simulate", "simulate_many", "slider_crank",
-            "starting_torque", "sweep", "tank_run",
+            "animate", "balance", "compare", "export_fmu", "flywheel", "linearise",
+            "load_config", "losses", "modes", "operating_map", "optimize", "paper",
+            "plot_mechanism", "preset", "pv_compare", "sensitivity", "simulate",
+            "simulate_many", "simulate_steps", "slider_crank", "starting_torque", "sweep",
+            "tank_run",
         ),
         "rotcyl.api",
     ),
@@ -125,6 +131,8 @@ _SOURCES: dict[str, str] = {
     "SliderCrankComparison": "rotcyl.studies.slider_crank.study",
     "StartingTorque": "rotcyl.studies.starting.study",
     "TankRun": "rotcyl.studies.tank.balance",
+    "FmuExport": "rotcyl.export.fmu",
+    "Linearisation": "rotcyl.export.state_space",
 }
 
 
@@ -158,12 +166,14 @@ __all__ = [
     "ConfigError",
     "EngineConfig",
     "FlywheelStudy",
+    "FmuExport",
     "FrictionNotConverged",
+    "Linearisation",
     "LossBreakdown",
     "MbsSolverError",
     "ModesStudy",
-    "Optimum",
     "OperatingMap",
+    "Optimum",
     "Outcome",
     "OutputError",
     "PVComparison",
@@ -183,7 +193,9 @@ __all__ = [
     "app_page",
     "balance",
     "compare",
+    "export_fmu",
     "flywheel",
+    "linearise",
     "load_config",
     "losses",
     "modes",
@@ -198,6 +210,7 @@ __all__ = [
     "sensitivity",
     "simulate",
     "simulate_many",
+    "simulate_steps",
     "slider_crank",
     "starting_torque",
     "sweep",

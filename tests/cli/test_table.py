@@ -22,7 +22,7 @@ from rotcyl.cli.commands import MODULES, commands
 COMMAND_ORDER = (
     "simulate", "compare", "paper", "derive", "modes", "map", "flywheel", "tank",
     "starting-torque", "sweep", "sensitivity", "optimize", "app", "animate", "slider-crank",
-    "balance", "losses", "pv-compare", "presets", "show-config",
+    "balance", "losses", "pv-compare", "fmu", "linearise", "presets", "show-config",
 )  # fmt: skip
 
 _OUT = ("--no-figures", "--out", "--overwrite")
@@ -50,7 +50,9 @@ FLAGS: dict[str, set[str]] = {
     "sensitivity": {"--method", "--metric", "--n", "--seed", "--vary", "--workers", *_STUDY,
                     *_RUN},
     "show-config": {"preset"},
-    "simulate": {"--no-progress", *_RUN},
+    "simulate": {"--format", "--no-progress", *_RUN},
+    "fmu": {"--out", "--output", "--overwrite", "--set", "config"},
+    "linearise": {"--speed", *_RUN},
     "slider-crank": {"--gas-force", "--points", "--rod-inertia", "--rod-mass", "--rod-ratio",
                      "--speed", "--split", *_RUN},
     "starting-torque": {"--closed", "--points", "--pressure", *_RUN},
@@ -74,6 +76,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "starting-torque": {"closed": "ambient", "points": 721},
     "sweep": {"seed": 0, "study": "simulate", "workers": 1},
     "tank": {"method": "averaged"},
+    "simulate": {"format": "csv"},
 }  # fmt: skip
 
 

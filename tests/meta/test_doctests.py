@@ -21,6 +21,7 @@ import pytest
 import rotcyl
 import rotcyl.api
 import rotcyl.api.design
+import rotcyl.api.export
 import rotcyl.api.pictures
 import rotcyl.api.runs
 import rotcyl.api.studies
@@ -28,7 +29,13 @@ import rotcyl.app.page
 import rotcyl.config.parameters
 
 #: The modules of the front door (``rotcyl.api`` re-exports their functions).
-API_MODULES = (rotcyl.api.runs, rotcyl.api.studies, rotcyl.api.design, rotcyl.api.pictures)
+API_MODULES = (
+    rotcyl.api.runs,
+    rotcyl.api.studies,
+    rotcyl.api.design,
+    rotcyl.api.pictures,
+    rotcyl.api.export,
+)
 MODULES: tuple[ModuleType, ...] = tuple(
     dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
 )
@@ -55,6 +62,9 @@ API_FUNCTIONS = (
     "balance",
     "losses",
     "pv_compare",
+    "simulate_steps",
+    "export_fmu",
+    "linearise",
 )
 
 

@@ -14,6 +14,7 @@
               ``losses``, ``pv_compare``
 ``design``    ``sweep``, ``sensitivity``, ``optimize``
 ``pictures``  ``plot_mechanism``, ``animate``
+``export``    ``simulate_steps``, ``export_fmu``, ``linearise``
 ``checks``    what the functions share: the config a study needs
 
 Each function checks its arguments and calls its study's entry; none imports a model or a
@@ -21,6 +22,7 @@ study before it is called. The interactive page is :func:`rotcyl.app.page.app_pa
 """
 
 from rotcyl.api.design import optimize, sensitivity, sweep
+from rotcyl.api.export import export_fmu, linearise, simulate_steps
 from rotcyl.api.pictures import animate, plot_mechanism
 from rotcyl.api.runs import load_config, preset, simulate, simulate_many
 from rotcyl.api.studies import (
@@ -41,7 +43,9 @@ __all__ = [
     "animate",
     "balance",
     "compare",
+    "export_fmu",
     "flywheel",
+    "linearise",
     "load_config",
     "losses",
     "modes",
@@ -54,6 +58,7 @@ __all__ = [
     "sensitivity",
     "simulate",
     "simulate_many",
+    "simulate_steps",
     "slider_crank",
     "starting_torque",
     "sweep",

@@ -99,6 +99,9 @@ class Study(Command):
         ``message(result, args) -> str``: the line printed once the folder is in place.
     load : callable, optional
         ``load(args) -> config``: by default :func:`load_config` (CONFIG with --set).
+    save : callable, optional
+        ``save(args) -> options``: keywords of ``result.write_into`` beyond ``figures``
+        (e.g. ``{"format": "netcdf"}`` of ``rotcyl simulate --format``).
     """
 
     call: Callable[[argparse.Namespace, EngineConfig], Any] | None = None
@@ -107,6 +110,7 @@ class Study(Command):
     inputs: tuple[str, ...] = ("config",)
     message: Callable[[Any, argparse.Namespace], str] = result_message
     load: Callable[[argparse.Namespace], EngineConfig] | None = None
+    save: Callable[[argparse.Namespace], Values] | None = None
 
     def run(self, args: argparse.Namespace) -> int:
         if self.call is None:  # pragma: no cover - a declaration without a call
@@ -119,7 +123,8 @@ class Study(Command):
         read = [str(getattr(args, name)) for name in self.inputs if getattr(args, name) is not None]
         with output_folder(args, config, read) as tmp:
             result = self.call(args, config)
-            result.write_into(tmp, figures=figures(args))
+            options = {} if self.save is None else self.save(args)
+            result.write_into(tmp, figures=figures(args), **options)
         print(self.message(result, args))
         return 0
 

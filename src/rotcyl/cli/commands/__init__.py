@@ -31,6 +31,7 @@ MODULES = (
     "balance",
     "losses",
     "pv_compare",
+    "export",
     "presets",
 )
 

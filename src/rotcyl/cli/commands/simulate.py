@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 from rotcyl.cli.arguments import PROGRESS, progress, run_arguments
 from rotcyl.cli.command import Study
+from rotcyl.cli.commands.export import FORMAT
 from rotcyl.cli.library import api
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -46,8 +47,9 @@ COMMANDS = (
     Study(
         "simulate",
         help="one run: timeseries.csv, summary.json, figures/",
-        arguments=(*run_arguments(), PROGRESS),
+        arguments=(*run_arguments(), PROGRESS, FORMAT),
         call=lambda args, config: api.simulate(config, progress=progress(args)),
         message=message,
+        save=lambda args: {"format": args.format},
     ),
 )
