@@ -4,13 +4,13 @@ Layers, bottom to top (a module may import its own layer and those below, at mod
 level; a result's views may import ``rotcyl.output`` inside a method, when called)::
 
     0  arrays, config_text, columns, kinematics, progress, air (physics only)
-    1  parameters, config_sections, config_losses, config_checks
+    1  parameters, config_sections, config_losses, config_checks, config_parts, config_materials
     2  results, lazy_columns, air.shop_air, loads
     3  rigid, mbs, conventional
     4  elastic
     5  coupled
     6  studies
-    7  output
+    7  output (and studies.strength.figures, the strength study's figures)
     8  api
     9  cli, app (the interactive page), the package's face (rotcyl/__init__)
 
@@ -43,6 +43,8 @@ LAYERS: dict[str, int] = {
     "rotcyl.config_sections": 1,
     "rotcyl.config_checks": 1,
     "rotcyl.config_losses": 1,
+    "rotcyl.config_materials": 1,
+    "rotcyl.config_parts": 1,
     "rotcyl.results": 2,
     "rotcyl.lazy_columns": 2,
     "rotcyl.air.shop_air": 2,
@@ -53,6 +55,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.elastic": 4,
     "rotcyl.coupled": 5,
     "rotcyl.studies": 6,
+    "rotcyl.studies.strength.figures": 7,  # the strength study's figures (Matplotlib)
     "rotcyl.output": 7,
     "rotcyl.api": 8,
     "rotcyl.cli": 9,

@@ -33,6 +33,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         flywheel,
         load_config,
         losses,
+        materials,
         modes,
         operating_map,
         optimize,
@@ -45,12 +46,19 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         simulate_many,
         slider_crank,
         starting_torque,
+        strength,
+        strength_envelope,
         sweep,
         tank_run,
+        trade,
     )
     from rotcyl.parameters import ConfigError, EngineConfig, preset_config, preset_names
     from rotcyl.results import Outcome, OutputError, Run, SimulationResult
     from rotcyl.results import version as version
+    from rotcyl.studies.strength.envelope import StrengthEnvelope
+    from rotcyl.studies.strength.materials import MaterialList
+    from rotcyl.studies.strength.study import StrengthReport
+    from rotcyl.studies.strength.trade import TradeStudy
     __version__: str
 
 #: Where each public name is defined: ``import rotcyl`` loads none of them, the first use
@@ -71,6 +79,11 @@ _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         ("Outcome", "OutputError", "Run", "SimulationResult", "version"), "rotcyl.results"
     ),
+    **dict.fromkeys(("materials", "strength", "strength_envelope", "trade"), "rotcyl.api"),
+    "StrengthReport": "rotcyl.studies.strength.study",
+    "StrengthEnvelope": "rotcyl.studies.strength.envelope",
+    "TradeStudy": "rotcyl.studies.strength.trade",
+    "MaterialList": "rotcyl.studies.strength.materials",
 }
 
 
@@ -125,4 +138,12 @@ __all__ = [
     "slider_crank",
     "starting_torque",
     "tank_run",
+    "materials",
+    "strength",
+    "strength_envelope",
+    "trade",
+    "MaterialList",
+    "StrengthEnvelope",
+    "StrengthReport",
+    "TradeStudy",
 ]

@@ -47,6 +47,10 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.sensitivity import Sensitivity
     from rotcyl.studies.slider_crank import SliderCrankComparison
     from rotcyl.studies.starting import StartingTorque
+    from rotcyl.studies.strength.envelope import StrengthEnvelope
+    from rotcyl.studies.strength.materials import MaterialList
+    from rotcyl.studies.strength.study import StrengthReport
+    from rotcyl.studies.strength.trade import TradeStudy
     from rotcyl.studies.sweep_result import Sweep
     from rotcyl.studies.tank.run import TankRun
 
@@ -1192,3 +1196,116 @@ def pv_compare(
 
     _require_drive(config, "pv_compare()")
     return _pv(config, measured_csv, speed=speed, chamber=chamber)
+
+
+# --------------------------------------------------------------------------- strength study
+
+
+def strength(
+    config: EngineConfig, speed: float | None = None, *, criterion: str | None = None
+) -> StrengthReport:
+    """Every part of ``[parts]`` checked over one steady revolution: which fails first.
+
+    The loads are the reaction columns of the revolution at the operating point (a steady
+    cycle with ``[pneumatics]``, else the block held at ``initial.omega_block``); each part
+    gets its stress history, static and fatigue safety factors (Goodman by default), the
+    rod its buckling factor, the stones their Hertz contact and the bearings their rating
+    life or p, v, pv (:mod:`rotcyl.studies.strength`, ``docs/strength.md``).
+
+    Parameters
+    ----------
+    config : EngineConfig
+        With ``[parts]``; ``simulation.model = "rigid"``.
+    speed : float, optional
+        Block speed [rad/s] (default: the operating point).
+    criterion : {"goodman", "gerber", "soderberg"}, optional
+        Fatigue criterion (default ``parts.criterion``).
+
+    Raises
+    ------
+    ConfigError
+        Without ``[parts]``, a bad argument, or a part its check cannot honour.
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["initial.omega_block=20",
+    ...     "parts.block_bearing='rolling'", "parts.block_bearing_dynamic_rating=9950"])
+    >>> report = rotcyl.strength(cfg)
+    >>> report.shortest_life.part, round(report.shortest_life.life_hours, -3) > 1e6
+    ('block_bearing', True)
+    """
+    from rotcyl.studies.strength.study import strength as _strength
+
+    return _strength(config, speed, criterion=criterion)
+
+
+def strength_envelope(
+    config: EngineConfig,
+    speeds: Sequence[float],
+    pressures: Sequence[float] | None = None,
+    *,
+    margin: float = 1.5,
+    workers: int | None = None,
+) -> StrengthEnvelope:
+    """The safe operating envelope: the parts checked over speed x supply pressure.
+
+    Each point is a steady cycle at its speed [rad/s] and supply pressure [Pa abs] (without
+    ``[pneumatics]``: the speeds alone); each keeps the smallest safety factor of all parts,
+    the part that gives it and the shortest bearing life. The figure draws the contour of
+    ``margin``.
+
+    Raises
+    ------
+    ConfigError
+        A bad argument or a config without ``[parts]``.
+    """
+    from rotcyl.studies.strength.envelope import strength_envelope as _envelope
+
+    return _envelope(config, speeds, pressures, margin=margin, workers=workers)
+
+
+def trade(
+    config: EngineConfig,
+    materials: Mapping[str, Sequence[str]] | None = None,
+    *,
+    sets: str | Sequence[str] | Mapping[str, Mapping[str, str]] | None = None,
+    speed: float | None = None,
+    friction_from_materials: bool = True,
+) -> TradeStudy:
+    """Material trade study: every combination of part materials at the operating point.
+
+    Each option sets its parts' materials with ``mass.from_parts = true`` (and the friction
+    of its materials' pairs) and reports the moving mass, reduced inertia, mechanical
+    efficiency, smallest safety factor and shortest bearing life; the Pareto front is
+    marked. ``sets="paper"`` gives the paper's steel, prototype and bronze sets.
+
+    Raises
+    ------
+    ConfigError
+        No option, an unknown part, material or set, or a missing friction pair.
+    """
+    from rotcyl.studies.strength.trade import trade as _trade
+
+    return _trade(
+        config,
+        materials,
+        sets=sets,
+        speed=speed,
+        friction_from_materials=friction_from_materials,
+    )
+
+
+def materials(config: EngineConfig | None = None) -> MaterialList:
+    """The materials table: every shipped material with its sources (and ``config``'s own).
+
+    Examples
+    --------
+    >>> import rotcyl
+    >>> table = rotcyl.materials()
+    >>> table.to_pandas().loc["steel-42CrMo4", "fatigue_strength_pa"]  # 0.5 Sut
+    np.float64(550000000.0)
+    """
+    from rotcyl.studies.strength.materials import materials as _materials
+
+    return _materials(config)

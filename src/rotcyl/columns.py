@@ -51,6 +51,8 @@ _SPEED = "angular velocity"
 _ENERGY = "energy"
 _FORCE = "force"
 _TORQUE = "torque"
+_STRESS = "stress"
+_FACTOR = "safety factor"
 
 #: The columns of fixed name.
 COLUMNS: Mapping[str, Column] = MappingProxyType(
@@ -383,6 +385,96 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "speed_rpm": _RPM,
             "frequency_hz": _c("Hz", "frequency", "frequency at the crossing"),
         },
+        # the strength study (rotcyl.studies.strength)
+        "strength.csv": {
+            "part": _c("-", "text", "the part checked (rod, pin_A, ..., crank_bearing)"),
+            "check": _c("-", "text", "what is checked"),
+            "material": _c("-", "text", "the part's material (part / counterpart for a contact)"),
+            "section": _c("-", "text", "where the stresses are taken"),
+            "peak_force_n": _c("N", _FORCE, "largest force on the section over the revolution"),
+            "peak_moment_nm": _c("N m", _TORQUE, "largest bending moment on the section"),
+            "max_stress_pa": _c("Pa", _STRESS, "largest von Mises stress, contact or bearing pressure"),
+            "mean_stress_pa": _c("Pa", _STRESS, "von Mises mean stress at the worst point, with Kf"),
+            "alternating_stress_pa": _c(
+                "Pa", _STRESS, "von Mises alternating stress at the worst point, with Kf"
+            ),
+            "static_safety_factor": _c("-", _FACTOR, "yield strength / largest von Mises stress"),
+            "fatigue_safety_factor": _c("-", _FACTOR, "by the criterion of parts.criterion"),
+            "buckling_safety_factor": _c("-", _FACTOR, "critical load / peak compression"),
+            "contact_safety_factor": _c("-", _FACTOR, "1.79 Y of the weaker body / Hertz p0"),
+            "bearing_safety_factor": _c(
+                "-", _FACTOR, "plain: least of p, v, pv; rolling: C0/P0 and (L/L_req)^(1/p)"
+            ),
+            "safety_factor": _c("-", _FACTOR, "the smallest of the part's factors"),
+            "limited_by": _c("-", "text", "which factor is the smallest"),
+            "life_revolutions": _c("-", "count", "rolling bearing life L_n = a1 L10, revolutions"),
+            "life_hours": _c("h", "time", "rolling bearing life L_n at its speed"),
+        },
+        "stress_history.csv": {
+            "phi_rad": _c("rad", _ANGLE, "block angle over the revolution"),
+            "phi_deg": _c("deg", _ANGLE, "the same angle in degrees"),
+            "rod_force_1_n": _c("N", _FORCE, "axial force at the root of rod half 1, tension > 0"),
+            "rod_force_2_n": _c("N", _FORCE, "axial force at the root of rod half 2, tension > 0"),
+            "rod_moment_1_nm": _c("N m", _TORQUE, "bending moment at the root of rod half 1"),
+            "rod_moment_2_nm": _c("N m", _TORQUE, "bending moment at the root of rod half 2"),
+            "rod_stress_pa": _c("Pa", _STRESS, "largest normal stress at the rod's roots"),
+            "pin_A_force_n": _c("N", _FORCE, "magnitude of the stone's load on pin A"),
+            "pin_A_stress_pa": _c("Pa", _STRESS, "largest bending stress at pin A's root"),
+            "pin_B_force_n": _c("N", _FORCE, "magnitude of the stone's load on pin B"),
+            "pin_B_stress_pa": _c("Pa", _STRESS, "largest bending stress at pin B's root"),
+            "crank_web_A_stress_pa": _c("Pa", _STRESS, "largest corner stress of web arm A"),
+            "crank_web_B_stress_pa": _c("Pa", _STRESS, "largest corner stress of web arm B"),
+            "crank_shaft_stress_pa": _c("Pa", _STRESS, "largest von Mises stress of the shaft at E"),
+            "rod_stone_pressure_pa": _c("Pa", _STRESS, "Hertz peak pressure, rod stone's ends"),
+            "rod_stone_half_width_m": _c("m", "length", "Hertz half-width, rod stone's ends"),
+            "aux_stone_pressure_pa": _c("Pa", _STRESS, "Hertz peak pressure, aux stone's ends"),
+            "aux_stone_half_width_m": _c("m", "length", "Hertz half-width, aux stone's ends"),
+            "piston_1_pressure_pa": _c("Pa", _STRESS, "piston 1's skirt pressure on its bore"),
+            "piston_2_pressure_pa": _c("Pa", _STRESS, "piston 2's skirt pressure on its bore"),
+            "block_bearing_load_n": _c("N", _FORCE, "radial load of bearing O, |F_O|"),
+            "crank_bearing_load_n": _c("N", _FORCE, "radial load of bearing E, |F_E|"),
+        },
+        "envelope.csv": {
+            "speed_rad_s": _c("rad/s", _SPEED, "block speed of the point"),
+            "speed_rpm": _RPM,
+            "supply_pressure_pa": _c("Pa", "pressure", "absolute supply pressure (empty: none)"),
+            "status": _c("-", "status", "ok, not_converged or failed"),
+            "min_safety_factor": _c("-", _FACTOR, "smallest safety factor of all parts"),
+            "limiting_part": _c("-", "text", "the part of the smallest factor"),
+            "limiting_check": _c("-", "text", "the factor that is smallest"),
+            "holds_margin": _c("-", "flag", "1 where every part holds the margin"),
+            "shortest_life_hours": _c("h", "time", "shortest rolling-bearing life"),
+            "life_part": _c("-", "text", "the bearing of the shortest life"),
+            "reason": _c("-", "text", "why a point failed or did not converge"),
+        },
+        "trade.csv": {
+            "label": _c("-", "text", "the material set, or part=material items"),
+            "moving_mass_kg": _c("kg", "mass", "piston unit plus auxiliary stone"),
+            "reduced_inertia_kgm2": _c("kg m^2", "inertia", "mean reduced inertia J(phi)"),
+            "mechanical_efficiency": _c("-", "fraction", "simulated, at the operating point"),
+            "friction_guide": _c("-", "coefficient", "friction.guide from the materials"),
+            "friction_pin": _c("-", "coefficient", "friction.pin from the materials"),
+            "speed_rad_s": _c("rad/s", _SPEED, "block speed of the operating point"),
+            "min_safety_factor": _c("-", _FACTOR, "the weakest part's safety factor"),
+            "limiting_part": _c("-", "text", "the weakest part"),
+            "limiting_check": _c("-", "text", "its smallest factor"),
+            "shortest_life_hours": _c("h", "time", "shortest rolling-bearing life"),
+            "life_part": _c("-", "text", "the bearing of the shortest life"),
+            "pareto": _c("-", "flag", "1 on the Pareto front"),
+        },
+        "materials.csv": {
+            "name": _c("-", "text", "the material's name in [parts]"),
+            "origin": _c("-", "text", "shipped table or the config's [parts.materials]"),
+            "friction_class": _c("-", "text", "the surface's class in the friction pairs"),
+            "density_kg_m3": _c("kg/m^3", "density", "density"),
+            "youngs_modulus_pa": _c("Pa", _STRESS, "Young's modulus"),
+            "poisson_ratio": _c("-", "fraction", "Poisson's ratio"),
+            "yield_strength_pa": _c("Pa", _STRESS, "yield strength Sy"),
+            "ultimate_strength_pa": _c("Pa", _STRESS, "ultimate tensile strength Sut"),
+            "fatigue_strength_pa": _c("Pa", _STRESS, "rotating-beam fatigue strength Se'"),
+            "fatigue_cycles": _c("-", "count", "cycles of Se' (empty: an endurance limit)"),
+            "description": _c("-", "text", "grade and condition"),
+        },
     }
 )
 
@@ -394,6 +486,7 @@ _STUDY_PATTERNS: tuple[tuple[str, str, str, str, str], ...] = (
     ("campbell.csv", r"(\w+)_hz", "Hz", "frequency", "natural frequency of the {0} mode"),
     ("slider_crank.csv", r"tusi_power_loss_(\w+)", "W", "power", "Tusi friction loss in {0}"),
     ("slider_crank.csv", r"slider_power_loss_(\w+)", "W", "power", "slider-crank loss in {0}"),
+    ("envelope.csv", r"factor_(\w+)", "-", "safety factor", "smallest safety factor of {0}"),
 )
 
 

@@ -35,8 +35,8 @@ SECTIONS: dict[str, type[BaseModel]] = {
     if name != "preset"
 }
 
-#: Sections a config may leave out entirely (the compressed-air drive).
-OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank", "leakage", "lines", "heat")
+#: Sections a config may leave out entirely (the compressed-air drive, the parts).
+OPTIONAL_SECTIONS: tuple[str, ...] = ("pneumatics", "tank", "leakage", "lines", "heat", "parts")
 
 
 def _suggest(key: str, allowed: Iterable[str]) -> str:

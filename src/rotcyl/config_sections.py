@@ -24,6 +24,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from rotcyl.air.config import Pneumatics, Tank, check_tank
 from rotcyl.air.path_config import Heat, Leakage, Lines, check_needs_drive
 from rotcyl.config_losses import Bearings, Friction
+from rotcyl.config_parts import Parts, with_part_masses
 from rotcyl.config_text import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -86,6 +87,9 @@ class Mass(_Section):
     block_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
+    #: derive piston_mass, piston_inertia, aux_stone_mass and aux_stone_inertia from [parts]
+    #: (their dimensions and densities; rotcyl.config_parts.part_masses), replacing any value given
+    from_parts: bool = False
 
 
 class Transmission(_Section):
@@ -307,6 +311,13 @@ class EngineConfig(_Section):
     leakage: Leakage | None = None
     lines: Lines | None = None
     heat: Heat | None = None
+    parts: Parts | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _masses_from_parts(cls, data: Any) -> Any:
+        """``mass.from_parts = true``: the piston unit's and stones' masses from ``[parts]``."""
+        return with_part_masses(data)
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:
@@ -396,5 +407,9 @@ class EngineConfig(_Section):
         """
         data = self.model_dump(mode="python")
         data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
+        if data["parts"] is None:  # a config without [parts] reads and writes as before
+            del data["parts"]
+        if not data["mass"]["from_parts"]:
+            del data["mass"]["from_parts"]
         return data
 

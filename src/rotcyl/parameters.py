@@ -19,6 +19,7 @@ Data flow::
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -193,22 +194,31 @@ def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
     if with_preset and data.get("preset") is not None:
         lines.append(f'preset = "{data["preset"]}"')
     for section in SECTIONS:
-        if data[section] is None:
-            continue  # an absent optional section ([pneumatics], [tank])
-        lines.append("")
-        lines.append(f"[{section}]")
-        for key, value in data[section].items():
-            if value is None:
-                continue  # an optional key left unset (TOML has no null): its default
-            lines.append(f"{key} = {_toml_value(value)}")
+        if data.get(section) is None:
+            continue  # an absent optional section ([pneumatics], [tank], [parts])
+        _toml_table(lines, section, data[section])
     return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _toml_table(lines: list[str], name: str, table: Mapping[str, Any]) -> None:
+    """``[name]`` with its values, then each nested table (``[parts.materials.x]``)."""
+    if "." not in name or any(not isinstance(v, Mapping) for v in table.values()):
+        lines.append("")
+        lines.append(f"[{name}]")
+    for key, value in table.items():
+        if value is None or isinstance(value, Mapping):
+            continue  # an optional key left unset (TOML has no null): its default
+        lines.append(f"{key} = {_toml_value(value)}")
+    for key, value in table.items():
+        if isinstance(value, Mapping) and value:
+            _toml_table(lines, f"{name}.{key}", value)
 
 
 def _toml_value(value: Any) -> str:
     if value == "inf":
         return "inf"  # a rigid spring: TOML's own infinity
     if isinstance(value, str):
-        return f'"{value}"'
+        return json.dumps(value, ensure_ascii=False)  # a TOML basic string, quotes escaped
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -292,5 +302,5 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
             and field is not None
             and field.annotation is float
         )
-        data[section] = {**(data[section] or {}), key: float(value) if as_float else value}
+        data[section] = {**(data.get(section) or {}), key: float(value) if as_float else value}
     return build_config(data)
