@@ -48,6 +48,10 @@ API_FUNCTIONS = (
     "balance",
     "losses",
     "pv_compare",
+    "strength",
+    "strength_envelope",
+    "trade",
+    "materials",
 )
 
 

@@ -1259,6 +1259,18 @@ def strength_envelope(
     ------
     ConfigError
         A bad argument or a config without ``[parts]``.
+
+    Examples
+    --------
+    The paper's engine (no air drive: over speed alone) with a 6004 ball bearing at O; its
+    static factor C0 / P0 falls as the speed squared:
+
+    >>> import rotcyl
+    >>> cfg = rotcyl.preset("paper", ["parts.block_bearing='rolling'",
+    ...     "parts.block_bearing_dynamic_rating=9950", "parts.block_bearing_static_rating=5000"])
+    >>> env = rotcyl.strength_envelope(cfg, [10.0, 20.0, 40.0], margin=50)
+    >>> env.to_pandas()["min_safety_factor"].round(1).tolist()
+    [1466.7, 366.7, 91.7]
     """
     from rotcyl.studies.strength.envelope import strength_envelope as _envelope
 
@@ -1284,6 +1296,18 @@ def trade(
     ------
     ConfigError
         No option, an unknown part, material or set, or a missing friction pair.
+
+    Examples
+    --------
+    The paper's three material sets on the parts of ``docs/examples``:
+
+    >>> import rotcyl
+    >>> cfg = rotcyl.load_config("docs/examples/strength-paper-sets.toml")
+    >>> study = rotcyl.trade(cfg, sets="paper")
+    >>> study.to_pandas()["friction_pin"].tolist()  # the paper's f_B of each set
+    [0.08, 0.8, 0.1]
+    >>> round(study.options[1].moving_mass, 3)  # the prototype: PTFE pistons, copper stones
+    0.162
     """
     from rotcyl.studies.strength.trade import trade as _trade
 

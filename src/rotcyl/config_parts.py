@@ -149,10 +149,8 @@ class Parts(BaseModel):
             field = cls.model_fields.get(name)
             if field is None or name == "materials":
                 continue
-            numeric = "float" in str(field.annotation)
-            if numeric and value is not None and (
-                isinstance(value, bool) or not isinstance(value, int | float)
-            ):
+            number = isinstance(value, int | float) and not isinstance(value, bool)
+            if "float" in str(field.annotation) and value is not None and not number:
                 raise ValueError(
                     f"parts.{name} has the wrong type ({type(value).__name__} {value!r}): "
                     "expected a finite number"
@@ -256,8 +254,7 @@ class Parts(BaseModel):
         return key if getattr(self, key) else "material"
 
     def material_of(self, group: str) -> tuple[str, Material]:
-        """The material of ``group`` (``rod``, ``pin``, ..., ``plate``, ``cylinder``):
-        its name and values."""
+        """The name and values of the material of ``group`` (``rod``, ..., ``cylinder``)."""
         key = f"{group}_material"
         name = getattr(self, key, None) or self.material
         if name is None:
@@ -265,8 +262,7 @@ class Parts(BaseModel):
         return name, self.table().get(name, f"parts.{key}")
 
     def rod_segment(self) -> float:
-        """The free rod between a piston and the rod stone [m] (rod_length minus the
-        piston and the stone, halved)."""
+        """The free rod between a piston and the rod stone [m]: (rod - piston - stone) / 2."""
         lengths = (self.rod_length or 0.0, self.piston_length or 0.0, self.stone_length or 0.0)
         return 0.5 * (lengths[0] - lengths[1] - lengths[2])
 
@@ -278,7 +274,9 @@ class Parts(BaseModel):
 # --------------------------------------------------------------------------- masses
 
 
-def solid_cylinder(density: float, diameter: float, length: float, bore: float = 0.0) -> tuple[float, float]:
+def solid_cylinder(
+    density: float, diameter: float, length: float, bore: float = 0.0
+) -> tuple[float, float]:
     """Mass [kg] and inertia about a transverse axis through its centre [kg m^2] of a
     (hollow) cylinder: m = rho pi (D^2 - d^2) L / 4, I = m (3 (R^2 + r^2) + L^2) / 12."""
     mass = density * math.pi * (diameter**2 - bore**2) * length / 4.0
@@ -330,9 +328,8 @@ def part_masses(parts: Parts, bore: float) -> PartMasses:
             raise ValueError(
                 f"mass.from_parts = true needs the {group} in [parts]: missing key parts.{key}"
             )
-    assert parts.rod_length is not None and parts.rod_diameter is not None
-    assert parts.piston_length is not None and parts.stone_length is not None
-    assert parts.stone_width is not None and parts.stone_thickness is not None
+    assert None not in (parts.rod_length, parts.rod_diameter, parts.piston_length)
+    assert None not in (parts.stone_length, parts.stone_width, parts.stone_thickness)
     rho = {g: parts.material_of(g)[1].density for g in ("rod", "piston", "stone")}
     piston, piston_i = solid_cylinder(rho["piston"], bore, parts.piston_length)
     segment = parts.rod_segment()
@@ -357,10 +354,10 @@ def part_masses(parts: Parts, bore: float) -> PartMasses:
 
 
 def _plain(section: Any) -> dict[str, Any] | None:
-    if section is None:
-        return None
+    """A section as a dict (a model's ``from_parts`` too: it is left out of its dump)."""
     if isinstance(section, BaseModel):
-        return section.model_dump(exclude_unset=False)
+        flag = {"from_parts": section.from_parts} if hasattr(section, "from_parts") else {}
+        return {**section.model_dump(), **flag}
     return dict(section) if isinstance(section, Mapping) else None
 
 

@@ -10,6 +10,9 @@ line is :mod:`rotcyl.parameters`; :meth:`EngineConfig.with_values` calls it when
 
 The order of :data:`SPRINGS` is the order of the elastic model's coordinates: the elastic
 derivation cache key (``rotcyl.elastic.numeric.derivation_key``) hashes this file.
+
+Longer than 400 lines: it is every section model that :class:`EngineConfig` joins, with
+the cross-section checks, one place the loader and the elastic cache key read.
 """
 
 from __future__ import annotations
@@ -87,9 +90,8 @@ class Mass(_Section):
     block_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
-    #: derive piston_mass, piston_inertia, aux_stone_mass and aux_stone_inertia from [parts]
-    #: (their dimensions and densities; rotcyl.config_parts.part_masses), replacing any value given
-    from_parts: bool = False
+    #: the piston unit's and stones' masses from [parts] (rotcyl.config_parts.with_part_masses)
+    from_parts: bool = Field(default=False, exclude=True)  # to_dict writes it when true
 
 
 class Transmission(_Section):
@@ -316,8 +318,7 @@ class EngineConfig(_Section):
     @model_validator(mode="before")
     @classmethod
     def _masses_from_parts(cls, data: Any) -> Any:
-        """``mass.from_parts = true``: the piston unit's and stones' masses from ``[parts]``."""
-        return with_part_masses(data)
+        return with_part_masses(data)  # mass.from_parts = true: the masses from [parts]
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:
@@ -409,7 +410,6 @@ class EngineConfig(_Section):
         data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
         if data["parts"] is None:  # a config without [parts] reads and writes as before
             del data["parts"]
-        if not data["mass"]["from_parts"]:
-            del data["mass"]["from_parts"]
+        data["mass"].update({"from_parts": True} if self.mass.from_parts else {})
         return data
 

@@ -377,12 +377,9 @@ def check_bearings(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict
                     peak_force=rc.peak_load, peak_moment=math.nan, max_stress=math.nan,
                     bearing_factor=min(factors) if factors else None,
                     life_revolutions=rc.life_revolutions, life_hours=rc.life_hours,
-                    details={
-                        "equivalent_load_n": rc.equivalent_load, "life_exponent": rc.exponent,
-                        "reliability": get("reliability"), "a1": rc.a1,
-                        "static_factor": rc.static_factor, "life_factor": rc.life_factor,
-                        "speed_rad_s": speed,
-                    },
+                    details={"equivalent_load_n": rc.equivalent_load, "life_exponent": rc.exponent,
+                             "reliability": get("reliability"), "a1": rc.a1, "speed_rad_s": speed,
+                             "static_factor": rc.static_factor, "life_factor": rc.life_factor},
                 )
             )
         else:
@@ -395,11 +392,9 @@ def check_bearings(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict
                     part=key, check="plain", material="", section=f"bearing {joint}",
                     peak_force=float(np.max(load)), peak_moment=math.nan,
                     max_stress=pc.peak_pressure, bearing_factor=pc.factor,
-                    details={
-                        "sliding_speed_m_s": pc.sliding_speed, "peak_pv_pa_m_s": pc.peak_pv,
-                        "pressure_factor": pc.pressure_factor, "speed_factor": pc.speed_factor,
-                        "pv_factor": pc.pv_factor, "speed_rad_s": speed,
-                    },
+                    details={"sliding_speed_m_s": pc.sliding_speed, "peak_pv_pa_m_s": pc.peak_pv,
+                             "pressure_factor": pc.pressure_factor, "speed_factor": pc.speed_factor,
+                             "pv_factor": pc.pv_factor, "speed_rad_s": speed},
                 )
             )
     return rows, hist
