@@ -409,6 +409,10 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "limited_by": _c("-", "text", "which factor is the smallest"),
             "life_revolutions": _c("-", "count", "rolling bearing life L_n = a1 L10, revolutions"),
             "life_hours": _c("h", "time", "rolling bearing life L_n at its speed"),
+            "surface_factor": _c("-", "fraction", "Marin ka of the part's surface"),
+            "size_factor": _c("-", "fraction", "Marin kb of the part's size"),
+            "reliability_factor": _c("-", "fraction", "Marin ke of parts.reliability"),
+            "endurance_limit_pa": _c("Pa", _STRESS, "the part's endurance limit Se"),
         },
         "stress_history.csv": {
             "phi_rad": _c("rad", _ANGLE, "block angle over the revolution"),

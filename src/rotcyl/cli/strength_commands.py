@@ -244,7 +244,7 @@ def parse_materials(items: Sequence[str]) -> dict[str, list[str]]:
         if not sep or not part.strip() or not chosen:
             raise ConfigError(
                 f"--materials {item!r} is invalid: expected PART=M1,M2, e.g. "
-                "rod=steel-42CrMo4,aluminium-7075-T6"
+                "rod=steel-42CrMo4,aluminium-7075"
             )
         if part.strip() in out:
             raise ConfigError(f"--materials {part.strip()} is given twice: allowed is once per part")

@@ -131,7 +131,7 @@ def test_materials_prints_and_writes_the_table(tmp_path: Path, capsys) -> None:
     assert code == 0, err
     _documented(out)
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    entry = summary["materials"]["aluminium-7075-T6"]
+    entry = summary["materials"]["aluminium-7075"]
     assert entry["endurance_limit"] == 159e6 and "5e8 cycles" in entry["sources"]["endurance_limit"]
     assert not (out / "config.toml").exists()
     assert math.isclose(summary["materials"]["steel-42CrMo4"]["fatigue_strength_pa"], 550e6)

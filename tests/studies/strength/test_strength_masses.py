@@ -59,7 +59,7 @@ def test_piston_unit_by_hand() -> None:
 
 def test_a_material_change_moves_the_dynamics() -> None:
     steel = load_config(EXAMPLE)
-    light = load_config(EXAMPLE, ["parts.rod_material='aluminium-7075-T6'"])
+    light = load_config(EXAMPLE, ["parts.rod_material='aluminium-7075'"])
     assert light.mass.piston_mass < steel.mass.piston_mass
     ratio = (steel.mass.piston_mass - light.mass.piston_mass) / (7850 - 2810)
     assert ratio == pytest.approx(math.pi * 0.005**2 * 0.128, rel=1e-12)  # the rod's volume

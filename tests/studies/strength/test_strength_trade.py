@@ -17,7 +17,7 @@ SETS = "docs/examples/strength-paper-sets.toml"
 def study():
     return rotcyl.trade(
         load_config(SETS),
-        {"rod": ["steel-42CrMo4", "aluminium-7075-T6"], "pins": ["steel-42CrMo4", "titanium-Ti6Al4V"]},
+        {"rod": ["steel-42CrMo4", "aluminium-7075"], "pins": ["steel-42CrMo4", "titanium-Ti6Al4V"]},
         sets=["steel"],
     )
 
@@ -28,15 +28,15 @@ def test_every_combination_is_an_option(study) -> None:
         "steel",
         "rod=steel-42CrMo4,pins=steel-42CrMo4",
         "rod=steel-42CrMo4,pins=titanium-Ti6Al4V",
-        "rod=aluminium-7075-T6,pins=steel-42CrMo4",
-        "rod=aluminium-7075-T6,pins=titanium-Ti6Al4V",
+        "rod=aluminium-7075,pins=steel-42CrMo4",
+        "rod=aluminium-7075,pins=titanium-Ti6Al4V",
     ]
 
 
 def test_the_moving_mass_follows_the_rod_material(study) -> None:
     by = {o.label: o for o in study.options}
     steel = by["rod=steel-42CrMo4,pins=steel-42CrMo4"]
-    alu = by["rod=aluminium-7075-T6,pins=steel-42CrMo4"]
+    alu = by["rod=aluminium-7075,pins=steel-42CrMo4"]
     rod_volume = math.pi * 0.005**2 * 0.128  # the free rod of the example
     assert steel.moving_mass - alu.moving_mass == pytest.approx((7850 - 2810) * rod_volume, rel=1e-12)
     assert alu.reduced_inertia < steel.reduced_inertia

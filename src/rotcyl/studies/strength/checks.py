@@ -211,9 +211,8 @@ def check_rod(
 
 def check_pins(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict[str, FloatArray]]:
     """Both crank pins at their roots: bending (turning with the crank) and shear."""
-    assert parts.pin_diameter is not None and parts.pin_overhang is not None
-    sec = RoundSection(parts.pin_diameter)
-    arm = 0.5 * parts.pin_overhang
+    sec = RoundSection(parts.pin_diameter or math.nan)
+    arm = 0.5 * (parts.pin_overhang or math.nan)
     _, mat = parts.material_of("pin")
     rows, hist = [], {}
     for pin in ("A", "B"):
@@ -222,13 +221,13 @@ def check_pins(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict[str
         bending = stresses.round_bending(arm * f_par, arm * f_perp, sec.section_modulus)
         tau = sec.max_transverse_shear_factor * float(np.max(force)) / sec.area
         shear_static = mat.yield_strength / (math.sqrt(3.0) * tau) if tau > 0 else math.inf
-        length = parts.pin_length or parts.pin_overhang
+        length = parts.pin_length or 2.0 * arm
         rows.append(
             _round_check(
                 f"pin_{pin}", "bending+shear", "root at the crank web (load at mid-overhang)",
-                "pin", parts, bending, 0.0, 0.0, parts.pin_diameter, parts.pin_notch_factor,
+                "pin", parts, bending, 0.0, 0.0, sec.diameter, parts.pin_notch_factor,
                 float(np.max(force)), float(np.max(force)) * arm,
-                {"max_shear_pa": tau, "bearing_pressure_pa": float(np.max(force)) / (parts.pin_diameter * length)},
+                {"max_shear_pa": tau, "bearing_pressure_pa": float(np.max(force)) / (sec.diameter * length)},
                 shear_static,
             )
         )
@@ -239,8 +238,7 @@ def check_pins(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict[str
 
 def check_crank(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict[str, FloatArray]]:
     """The web arms at the shaft (corners) and the shaft at bearing E."""
-    assert parts.crank_web_width is not None and parts.crank_web_thickness is not None
-    assert parts.crank_shaft_diameter is not None
+    assert None not in (parts.crank_web_width, parts.crank_web_thickness, parts.crank_shaft_diameter)
     web = RectangleSection(parts.crank_web_width, parts.crank_web_thickness)
     size = fatigue.rectangle_diameter(parts.crank_web_width, parts.crank_web_thickness)
     corners = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
@@ -379,6 +377,8 @@ def check_bearings(rev: Revolution, parts: Parts) -> tuple[list[PartCheck], dict
                     life_revolutions=rc.life_revolutions, life_hours=rc.life_hours,
                     details={"equivalent_load_n": rc.equivalent_load, "life_exponent": rc.exponent,
                              "reliability": get("reliability"), "a1": rc.a1, "speed_rad_s": speed,
+                             "l10_revolutions": rc.life_revolutions / rc.a1,
+                             "l10_hours": rc.life_hours / rc.a1,
                              "static_factor": rc.static_factor, "life_factor": rc.life_factor},
                 )
             )

@@ -48,6 +48,10 @@ STRENGTH_COLUMNS: tuple[str, ...] = (
     "limited_by",
     "life_revolutions",
     "life_hours",
+    "surface_factor",
+    "size_factor",
+    "reliability_factor",
+    "endurance_limit_pa",
 )
 
 #: What the study assumes, in summary.json (the manual page explains each).
@@ -114,12 +118,14 @@ def json_number(value: Any) -> Any:
 
 
 def check_row(c: PartCheck) -> list[Any]:
-    """One row of ``strength.csv``."""
+    """One row of ``strength.csv`` (the Marin factors empty where no fatigue is checked)."""
+    marin = c.details.get("marin", {})
     return [
         c.part, c.check, c.material, c.section, c.peak_force, c.peak_moment, c.max_stress,
         c.mean_stress, c.alternating_stress, c.static_factor, c.fatigue_factor,
         c.buckling_factor, c.contact_factor, c.bearing_factor, c.safety_factor, c.limited_by,
-        c.life_revolutions, c.life_hours,
+        c.life_revolutions, c.life_hours, marin.get("surface"), marin.get("size"),
+        marin.get("reliability"), marin.get("endurance_limit"),
     ]
 
 
