@@ -80,3 +80,17 @@ def test_unknown_names_are_refused() -> None:
         rotcyl.trade(cfg, {"cylinders": ["pmma"]})
     with pytest.raises(rotcyl.ConfigError, match="needs materials or sets"):
         rotcyl.trade(cfg)
+
+
+def test_a_set_sets_only_the_parts_the_config_dimensions() -> None:
+    # no crank in [parts]: the set's crank material is left out, not a crank without a size
+    from rotcyl.parameters import build_config
+
+    doc = load_config(SETS).to_dict()
+    for key in [k for k in doc["parts"] if k.startswith("crank_") and "bearing" not in k]:
+        del doc["parts"][key]
+    bare = build_config(doc)
+    assert not bare.parts.has("crank")
+    study = rotcyl.trade(bare, sets=["bronze"])
+    assert "crank" not in study.options[0].materials and study.options[0].materials["stones"] == "bronze-C93200"
+    assert "crank_shaft" not in {o.limiting_part for o in study.options}

@@ -89,7 +89,18 @@ class TradeOption:
     pareto: bool = False
 
 
+#: The [parts] group of each part a material set names (cylinders and plate have none).
+GROUP_OF: dict[str, str] = {
+    "rod": "rod", "pins": "pin", "crank": "crank", "stones": "stone", "pistons": "piston",
+}
+
+
+def _dimensioned(parts: Parts, part: str) -> bool:
+    return part not in GROUP_OF or parts.has(GROUP_OF[part])
+
+
 def _options(
+    parts: Parts,
     table: MaterialTable,
     materials: Mapping[str, Sequence[str]] | None,
     sets: str | Sequence[str] | Mapping[str, Mapping[str, str]] | None,
@@ -108,10 +119,14 @@ def _options(
                 )
             entry = {k: v for k, v in table.sets[name].items() if k != "description"}
             out.append((name, entry))
+    # a set names every part; keep those the config dimensions (a material of a part
+    # without its keys would be a part without its size)
+    out = [(label, {p: m for p, m in chosen.items() if _dimensioned(parts, p)})
+           for label, chosen in out]
     if materials:
-        parts = list(materials)
-        for combo in itertools.product(*(list(materials[p]) for p in parts)):
-            chosen = dict(zip(parts, combo, strict=True))
+        varied = list(materials)
+        for combo in itertools.product(*(list(materials[p]) for p in varied)):
+            chosen = dict(zip(varied, combo, strict=True))
             out.append((",".join(f"{p}={m}" for p, m in chosen.items()), chosen))
     if not out:
         raise ConfigError("trade() needs materials or sets: allowed is at least one option")
@@ -305,7 +320,7 @@ def trade(
 
     started = time.perf_counter()
     parts = require_parts(config)
-    listed = _options(parts.table(), materials, sets)
+    listed = _options(parts, parts.table(), materials, sets)
     options = []
     phi = np.linspace(0.0, 2.0 * math.pi, 360, endpoint=False)
     for label, chosen in listed:
