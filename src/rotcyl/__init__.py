@@ -40,6 +40,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         linearise,
         load_config,
         losses,
+        materials,
         modes,
         operating_map,
         optimize,
@@ -53,8 +54,11 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         simulate_steps,
         slider_crank,
         starting_torque,
+        strength,
+        strength_envelope,
         sweep,
         tank_run,
+        trade,
     )
     from rotcyl.app.page import AppPage, app_page
     from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
@@ -86,6 +90,10 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.studies.pv_compare.study import PVComparison
     from rotcyl.studies.slider_crank.study import SliderCrankComparison
     from rotcyl.studies.starting.study import StartingTorque
+    from rotcyl.studies.strength.envelope import StrengthEnvelope
+    from rotcyl.studies.strength.materials import MaterialList
+    from rotcyl.studies.strength.study import StrengthReport
+    from rotcyl.studies.strength.trade import TradeStudy
     from rotcyl.studies.tank.balance import TankRun
     __version__: str
 
@@ -95,10 +103,10 @@ _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         (
             "animate", "balance", "compare", "export_fmu", "flywheel", "linearise",
-            "load_config", "losses", "modes", "operating_map", "optimize", "paper",
+            "load_config", "losses", "materials", "modes", "operating_map", "optimize", "paper",
             "plot_mechanism", "preset", "pv_compare", "sensitivity", "simulate",
-            "simulate_many", "simulate_steps", "slider_crank", "starting_torque", "sweep",
-            "tank_run",
+            "simulate_many", "simulate_steps", "slider_crank", "starting_torque", "strength",
+            "strength_envelope", "sweep", "tank_run", "trade",
         ),
         "rotcyl.api",
     ),
@@ -133,6 +141,10 @@ _SOURCES: dict[str, str] = {
     "TankRun": "rotcyl.studies.tank.balance",
     "FmuExport": "rotcyl.export.fmu",
     "Linearisation": "rotcyl.export.state_space",
+    "StrengthReport": "rotcyl.studies.strength.study",
+    "StrengthEnvelope": "rotcyl.studies.strength.envelope",
+    "TradeStudy": "rotcyl.studies.strength.trade",
+    "MaterialList": "rotcyl.studies.strength.materials",
 }
 
 
@@ -170,6 +182,7 @@ __all__ = [
     "FrictionNotConverged",
     "Linearisation",
     "LossBreakdown",
+    "MaterialList",
     "MbsSolverError",
     "ModesStudy",
     "OperatingMap",
@@ -187,8 +200,11 @@ __all__ = [
     "SolverError",
     "StallError",
     "StartingTorque",
+    "StrengthEnvelope",
+    "StrengthReport",
     "Sweep",
     "TankRun",
+    "TradeStudy",
     "animate",
     "app_page",
     "balance",
@@ -198,6 +214,7 @@ __all__ = [
     "linearise",
     "load_config",
     "losses",
+    "materials",
     "modes",
     "operating_map",
     "optimize",
@@ -213,6 +230,9 @@ __all__ = [
     "simulate_steps",
     "slider_crank",
     "starting_torque",
+    "strength",
+    "strength_envelope",
     "sweep",
     "tank_run",
+    "trade",
 ]

@@ -22,7 +22,8 @@ from rotcyl.cli.commands import MODULES, commands
 COMMAND_ORDER = (
     "simulate", "compare", "paper", "derive", "modes", "map", "flywheel", "tank",
     "starting-torque", "sweep", "sensitivity", "optimize", "app", "animate", "slider-crank",
-    "balance", "losses", "pv-compare", "fmu", "linearise", "presets", "show-config",
+    "balance", "losses", "pv-compare", "fmu", "linearise", "strength", "trade", "materials", "presets",
+    "show-config",
 )  # fmt: skip
 
 _OUT = ("--no-figures", "--out", "--overwrite")
@@ -53,6 +54,10 @@ FLAGS: dict[str, set[str]] = {
     "simulate": {"--format", "--no-progress", *_RUN},
     "fmu": {"--out", "--output", "--overwrite", "--set", "config"},
     "linearise": {"--speed", *_RUN},
+    "strength": {"--criterion", "--margin", "--pressures", "--speed", "--speeds", "--workers",
+                 *_RUN},
+    "trade": {"--keep-friction", "--materials", "--sets", "--speed", *_RUN},
+    "materials": {"config", "--set", *_OUT},
     "slider-crank": {"--gas-force", "--points", "--rod-inertia", "--rod-mass", "--rod-ratio",
                      "--speed", "--split", *_RUN},
     "starting-torque": {"--closed", "--points", "--pressure", *_RUN},
@@ -77,6 +82,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "sweep": {"seed": 0, "study": "simulate", "workers": 1},
     "tank": {"method": "averaged"},
     "simulate": {"format": "csv"},
+    "strength": {"margin": 1.5},
 }  # fmt: skip
 
 

@@ -24,6 +24,7 @@ import rotcyl.api.design
 import rotcyl.api.export
 import rotcyl.api.pictures
 import rotcyl.api.runs
+import rotcyl.api.strength
 import rotcyl.api.studies
 import rotcyl.app.page
 import rotcyl.config.parameters
@@ -35,6 +36,7 @@ API_MODULES = (
     rotcyl.api.design,
     rotcyl.api.pictures,
     rotcyl.api.export,
+    rotcyl.api.strength,
 )
 MODULES: tuple[ModuleType, ...] = tuple(
     dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
@@ -65,6 +67,10 @@ API_FUNCTIONS = (
     "simulate_steps",
     "export_fmu",
     "linearise",
+    "strength",
+    "strength_envelope",
+    "trade",
+    "materials",
 )
 
 

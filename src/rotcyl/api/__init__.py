@@ -15,6 +15,7 @@
 ``design``    ``sweep``, ``sensitivity``, ``optimize``
 ``pictures``  ``plot_mechanism``, ``animate``
 ``export``    ``simulate_steps``, ``export_fmu``, ``linearise``
+``strength``  ``strength``, ``strength_envelope``, ``trade``, ``materials``
 ``checks``    what the functions share: the config a study needs
 
 Each function checks its arguments and calls its study's entry; none imports a model or a
@@ -25,6 +26,7 @@ from rotcyl.api.design import optimize, sensitivity, sweep
 from rotcyl.api.export import export_fmu, linearise, simulate_steps
 from rotcyl.api.pictures import animate, plot_mechanism
 from rotcyl.api.runs import load_config, preset, simulate, simulate_many
+from rotcyl.api.strength import materials, strength, strength_envelope, trade
 from rotcyl.api.studies import (
     balance,
     compare,
@@ -48,6 +50,7 @@ __all__ = [
     "linearise",
     "load_config",
     "losses",
+    "materials",
     "modes",
     "operating_map",
     "optimize",
@@ -61,6 +64,9 @@ __all__ = [
     "simulate_steps",
     "slider_crank",
     "starting_torque",
+    "strength",
+    "strength_envelope",
     "sweep",
     "tank_run",
+    "trade",
 ]

@@ -10,6 +10,9 @@ line is :mod:`rotcyl.config.parameters`; :meth:`EngineConfig.with_values` calls 
 
 The order of :data:`SPRINGS` is the order of the elastic model's coordinates: the elastic
 derivation cache key (``rotcyl.elastic.numeric.derivation_key``) hashes this file.
+
+Longer than 400 lines: it is every section model that :class:`EngineConfig` joins, with
+the cross-section checks, one place the loader and the elastic cache key read.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from rotcyl.config.air import Pneumatics, Tank, check_tank
 from rotcyl.config.air_path import Heat, Leakage, Lines, check_needs_drive
 from rotcyl.config.losses import Bearings, Friction
+from rotcyl.config.parts import Parts, with_part_masses
 from rotcyl.errors import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -86,6 +90,8 @@ class Mass(_Section):
     block_unbalance: float = Field(default=0.0, ge=-10.0, le=10.0)
     output1_inertia: float = Field(ge=0.0)
     output2_inertia: float = Field(ge=0.0)
+    #: the piston unit's and stones' masses from [parts] (rotcyl.config_parts.with_part_masses)
+    from_parts: bool = Field(default=False, exclude=True)  # to_dict writes it when true
 
 
 class Transmission(_Section):
@@ -307,6 +313,12 @@ class EngineConfig(_Section):
     leakage: Leakage | None = None
     lines: Lines | None = None
     heat: Heat | None = None
+    parts: Parts | None = None
+
+    @model_validator(mode="before")
+    @classmethod
+    def _masses_from_parts(cls, data: Any) -> Any:
+        return with_part_masses(data)  # mass.from_parts = true: the masses from [parts]
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:
@@ -396,5 +408,8 @@ class EngineConfig(_Section):
         """
         data = self.model_dump(mode="python")
         data["stiffness"] = {k: "inf" if v == math.inf else v for k, v in data["stiffness"].items()}
+        if data["parts"] is None:  # a config without [parts] reads and writes as before
+            del data["parts"]
+        data["mass"].update({"from_parts": True} if self.mass.from_parts else {})
         return data
 

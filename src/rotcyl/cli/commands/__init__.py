@@ -32,6 +32,7 @@ MODULES = (
     "losses",
     "pv_compare",
     "export",
+    "strength",
     "presets",
 )
 
