@@ -31,6 +31,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         balance,
         compare,
         flywheel,
+        identify,
         load_config,
         losses,
         modes,
@@ -51,6 +52,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.parameters import ConfigError, EngineConfig, preset_config, preset_names
     from rotcyl.results import Outcome, OutputError, Run, SimulationResult
     from rotcyl.results import version as version
+    from rotcyl.studies.identify import Identification
     __version__: str
 
 #: Where each public name is defined: ``import rotcyl`` loads none of them, the first use
@@ -71,6 +73,8 @@ _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         ("Outcome", "OutputError", "Run", "SimulationResult", "version"), "rotcyl.results"
     ),
+    "identify": "rotcyl.api",
+    "Identification": "rotcyl.studies.identify",
 }
 
 
@@ -125,4 +129,6 @@ __all__ = [
     "slider_crank",
     "starting_torque",
     "tank_run",
+    "identify",
+    "Identification",
 ]

@@ -383,6 +383,22 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "speed_rpm": _RPM,
             "frequency_hz": _c("Hz", "frequency", "frequency at the crossing"),
         },
+        "fit.csv": {
+            "key": _c("-", "text", "fitted config key (RECORD:key: for that record only)"),
+            "unit": _c("-", "text", "SI unit of the key; the value columns are in it"),
+            "initial": _c("(unit)", "parameter", "start value: the config's"),
+            "estimate": _c("(unit)", "parameter", "least-squares estimate"),
+            "standard_error": _c("(unit)", "parameter", "standard error, sqrt of the covariance diagonal"),
+            "ci95_lower": _c("(unit)", "parameter", "95 % interval, lower end (t quantile)"),
+            "ci95_upper": _c("(unit)", "parameter", "95 % interval, upper end (t quantile)"),
+            "lower_bound": _c("(unit)", "parameter", "lower bound of the fit"),
+            "upper_bound": _c("(unit)", "parameter", "upper bound of the fit"),
+            "at_bound": _c("-", "flag", "1 where the estimate sits on a bound"),
+        },
+        "profile.csv": {
+            "value": _c("(unit)", "parameter", "value the profiled key is held at (fit.csv unit)"),
+            "delta": _c("-", "fraction", "(S - S_min) / s^2 of the fit with the key held"),
+        },
     }
 )
 
@@ -397,11 +413,57 @@ _STUDY_PATTERNS: tuple[tuple[str, str, str, str, str], ...] = (
 )
 
 
+#: Units of the identification channels that are not time-series columns.
+_CHANNEL_UNITS = {
+    "mean_torque": ("N m", _TORQUE, "mean shaft torque of a steady cycle"),
+    "air_flow": ("kg/s", "mass flow", "air flow of a steady cycle"),
+    "free_air_consumption": ("NL/min", "volume flow", "free-air consumption of a steady cycle"),
+    "p": ("Pa", "pressure", "absolute pressure of the record's chamber"),
+}
+_RESIDUAL_SUFFIXES = {
+    "measured": "measured",
+    "sigma": "noise standard deviation of",
+    "initial": "model at the start values:",
+    "fitted": "model at the estimates:",
+    "residual": "fitted minus measured:",
+}
+_RESIDUAL_X = {
+    "t": _c("s", "time", "time of the record's sample"),
+    "speed_rad_s": _c("rad/s", _SPEED, "block speed of the steady point"),
+    "angle_rad": _c("rad", _ANGLE, "angle from the chamber's TDC"),
+}
+
+
+def _residual_column(column: str) -> Column | None:
+    """A column of ``residuals_<record>.csv``: the abscissa, or ``<channel>_<suffix>``."""
+    if column in _RESIDUAL_X:
+        return _RESIDUAL_X[column]
+    channel, _, suffix = column.rpartition("_")
+    if suffix == "normalized":
+        return _c("-", "fraction", f"residual / sigma of {channel}")
+    if suffix not in _RESIDUAL_SUFFIXES:
+        return None
+    info = column_info(channel)
+    if info is not None:
+        unit, quantity, meaning = info.unit, info.quantity, info.meaning
+    elif channel in _CHANNEL_UNITS:
+        unit, quantity, meaning = _CHANNEL_UNITS[channel]
+    else:
+        return None
+    if channel == "phi_block":
+        meaning = "block angle from the record's first sample"
+    return _c(unit, quantity, f"{_RESIDUAL_SUFFIXES[suffix]} {meaning}")
+
+
 def file_column_info(file_name: str, column: str) -> Column | None:
     """The :class:`Column` of ``column`` in a CSV file rotcyl writes, or None."""
     name = file_name.rsplit("/", 1)[-1]
     if name.startswith("timeseries"):
         return column_info(column)
+    if name.startswith("residuals_"):
+        return _residual_column(column)
+    if name == "profile.csv" and "." in column:
+        return _c("(unit)", "parameter", f"{column} at the profile point (fit.csv unit)")
     table = STUDY_COLUMNS.get(name, {})
     if column in table:
         return table[column]

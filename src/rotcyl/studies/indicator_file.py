@@ -19,12 +19,17 @@ The reader is tolerant in form and strict in meaning:
 
 Anything else is refused with one :class:`~rotcyl.parameters.ConfigError` line naming the
 file and what is allowed.
+
+The form (delimiter, header, units row, comments, finite numbers) is read by
+:func:`read_table`, which the identification records (:mod:`rotcyl.studies.identify.records`)
+share; :func:`read_indicator` gives its columns their meaning.
 """
 
 from __future__ import annotations
 
 import math
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -117,8 +122,11 @@ def _number(cell: str) -> float | None:
         return None
 
 
-def _name_and_unit(header: str) -> tuple[str, str]:
-    """``"angle [deg]"`` -> ("angle", "deg"); ``"p_bar"``, ``"p/bar"`` -> ("p", "bar"); no unit: ""."""
+def _name_and_unit(header: str, unit_kind: Callable[[str], str]) -> tuple[str, str]:
+    """``"angle [deg]"`` -> ("angle", "deg"); ``"p_bar"``, ``"p/bar"`` -> ("p", "bar"); no unit: "".
+
+    A name is split at its last ``_`` or space only where ``unit_kind`` knows the tail.
+    """
     text = " ".join(header.strip().lower().split())
     match = re.fullmatch(r"(.+?)\s*[\[(](.+)[\])]", text)
     if match:
@@ -129,7 +137,7 @@ def _name_and_unit(header: str) -> tuple[str, str]:
     for sep in ("_", " "):
         if sep in text:
             name, unit = text.rsplit(sep, 1)
-            if _unit_kind(unit.strip()):
+            if unit_kind(unit.strip()):
                 return name.strip(), unit.strip()
     return text, ""
 
@@ -162,6 +170,22 @@ def _unit_kind(unit: str) -> str:
     return ""
 
 
+def unit_factor(unit: str) -> tuple[str, float, bool] | None:
+    """``(kind, SI factor, gauge)`` of an angle, volume or pressure unit; None if not one.
+
+    ``"deg"`` -> ("angle", pi/180, False); ``"barg"`` -> ("pressure", 1e5, True).
+    """
+    kind = _unit_kind(unit)
+    if kind == "angle":
+        return kind, _ANGLE_UNITS[unit], False
+    if kind == "volume":
+        return kind, _VOLUME_UNITS[unit], False
+    if kind == "pressure":
+        base, gauge = _pressure_unit(unit) or (unit, False)
+        return kind, _PRESSURE_UNITS[base], gauge
+    return None
+
+
 def _kind(name: str) -> str:
     key = name.replace(" ", "_")
     for kind, names in (
@@ -172,6 +196,113 @@ def _kind(name: str) -> str:
         if key in names:
             return kind
     return ""
+
+
+@dataclass(frozen=True)
+class Table:
+    """A measured CSV file as read, before its columns are interpreted.
+
+    Attributes
+    ----------
+    where : str
+        ``measured file 'NAME'``, the start of every message about the file.
+    header : tuple of str
+        The header cells as written.
+    names, units : tuple of str
+        Each column's name and unit (lower case, spaces collapsed; ``""``: no unit),
+        from the header or the units row.
+    lines : tuple of str
+        The data rows, unsplit.
+    comments : tuple of str
+        The comment lines (``#`` and the text after it removed), in order.
+    """
+
+    where: str
+    header: tuple[str, ...]
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    lines: tuple[str, ...]
+    comments: tuple[str, ...]
+    sep: str | None = None
+
+    def values(self, columns: list[int], min_rows: int = MIN_ROWS) -> FloatArray:
+        """The data of ``columns`` as floats, shape (rows, len(columns)).
+
+        Raises
+        ------
+        ConfigError
+            A row of another cell count than the header, a cell that is not a finite
+            number, or fewer than ``min_rows`` rows (one line naming the file).
+        """
+        where = self.where
+        data = []
+        for k, line in enumerate(self.lines):
+            cells = _split(line, self.sep)
+            if len(cells) != len(self.header):
+                raise ConfigError(
+                    f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(self.header)}"
+                )
+            values = [_number(cells[j]) for j in columns]
+            if any(v is None or not math.isfinite(v) for v in values):
+                raise ConfigError(
+                    f"{where}: data row {k + 1} holds a value that is not a finite number"
+                )
+            data.append(values)
+        if len(data) < min_rows:
+            raise ConfigError(f"{where} has {len(data)} data rows: allowed is at least {min_rows}")
+        return np.array(data, dtype=float).reshape(len(data), len(columns))
+
+
+def read_table(
+    path: str | Path, unit_kind: Callable[[str], str] | None = None, example: str = ""
+) -> Table:
+    """Read the header, units and rows of a measured CSV file (see the module docstring).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    unit_kind : callable, optional
+        ``unit -> kind`` (``""``: not a unit), used to split a name such as
+        ``p_bar`` into name and unit; default: the indicator record's units.
+    example : str
+        A header row shown in the message about a missing header.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file: unreadable, empty, no header row, a bad units row.
+    """
+    kind_of = unit_kind or _unit_kind
+    where = f"measured file {quote(Path(path).name)}"
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
+    rows = [ln for ln in text.splitlines() if ln.strip()]
+    comments = tuple(ln.lstrip()[1:] for ln in rows if ln.lstrip().startswith("#"))
+    lines = [ln for ln in rows if not ln.lstrip().startswith("#")]
+    if not lines:
+        raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
+    sep = _delimiter(lines[0])
+    header = _split(lines[0], sep)
+    if all(_number(c) is not None for c in header):
+        raise ConfigError(
+            f"{where} has no header row: allowed is a first row naming the columns, e.g. "
+            f"{example or repr('angle [deg],pressure [bar]')}"
+        )
+    names, units = zip(*(_name_and_unit(h, kind_of) for h in header), strict=True)
+    units = list(units)
+    body = lines[1:]
+    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
+        row = [_bare_unit(c) for c in _split(body[0], sep)]
+        if len(row) != len(header):
+            raise ConfigError(
+                f"{where}: the units row has {len(row)} cells, the header {len(header)}"
+            )
+        units = [u or r for u, r in zip(units, row, strict=True)]
+        body = body[1:]
+    return Table(where, tuple(header), tuple(names), tuple(units), tuple(body), comments, sep)
 
 
 def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord:
@@ -193,34 +324,10 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     ConfigError
         One line naming the file and what is wrong with it.
     """
-    where = f"measured file {quote(Path(path).name)}"
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
-    if not lines:
-        raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    sep = _delimiter(lines[0])
-    header = _split(lines[0], sep)
-    if all(_number(c) is not None for c in header):
-        raise ConfigError(
-            f"{where} has no header row: allowed is a first row naming the columns, e.g. "
-            "'angle [deg],pressure [bar]'"
-        )
-    names, units = zip(*(_name_and_unit(h) for h in header), strict=True)
-    units = list(units)
-    body = lines[1:]
-    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
-        row = [_bare_unit(c) for c in _split(body[0], sep)]
-        if len(row) != len(header):
-            raise ConfigError(
-                f"{where}: the units row has {len(row)} cells, the header {len(header)}"
-            )
-        units = [u or r for u, r in zip(units, row, strict=True)]
-        body = body[1:]
+    table = read_table(path)
+    where, header, units = table.where, table.header, list(table.units)
     columns: dict[str, int] = {}
-    for j, name in enumerate(names):
+    for j, name in enumerate(table.names):
         kind = _kind(name)
         if kind and kind not in columns:
             columns[kind] = j
@@ -234,26 +341,11 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
             f"{where} has no angle or volume column: allowed names are 'angle' (phi, theta, "
             f"crank) or 'volume' (v) (found {', '.join(header)})"
         )
-    data = []
-    for k, line in enumerate(body):
-        cells = _split(line, sep)
-        if len(cells) != len(header):
-            raise ConfigError(
-                f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(header)}"
-            )
-        values = [_number(cells[j]) for j in columns.values()]
-        if any(v is None or not math.isfinite(v) for v in values):
-            raise ConfigError(
-                f"{where}: data row {k + 1} holds a value that is not a finite number"
-            )
-        data.append(values)
-    if len(data) < MIN_ROWS:
-        raise ConfigError(f"{where} has {len(data)} data rows: allowed is at least {MIN_ROWS}")
-    table = np.array(data, dtype=float)
+    data = table.values(list(columns.values()))
     out: dict[str, FloatArray | None] = {"angle": None, "volume": None}
     for i, (kind, j) in enumerate(columns.items()):
         unit = units[j].strip()
-        out[kind] = table[:, i] * _factor(where, kind, header[j], unit)
+        out[kind] = data[:, i] * _factor(where, kind, header[j], unit)
     pressure = out.pop("pressure")
     assert pressure is not None
     p_unit = _pressure_unit(units[columns["pressure"]].strip())

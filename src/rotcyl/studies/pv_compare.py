@@ -230,16 +230,25 @@ def _csv(table: dict[str, FloatArray]) -> str:
     return "\n".join(rows) + "\n"
 
 
-def _simulated_revolution(
-    config: EngineConfig, speed: float | None, chamber: int
+def simulated_revolution(
+    config: EngineConfig,
+    speed: float | None,
+    chamber: int,
+    *,
+    tol: float = 1e-4,
+    samples: int = 720,
 ) -> tuple[float, str, FloatArray, FloatArray, FloatArray, float]:
-    """(speed, source, angle, volume, pressure, indicated work) of one simulated revolution."""
+    """(speed, source, angle, volume, pressure, indicated work) of one simulated revolution.
+
+    With ``speed``, the steady cycle at that speed to the relative change ``tol`` between
+    revolutions, sampled ``samples`` times; without, the free run's last revolution.
+    """
     from rotcyl.coupled.cycle import steady_cycle
     from rotcyl.coupled.run import simulate_pneumatic
 
     i = chamber
     if speed is not None:
-        sc = steady_cycle(config, speed, samples_per_cycle=720)
+        sc = steady_cycle(config, speed, tol=tol, samples_per_cycle=samples)
         run, source = sc.result, "steady_cycle"
     else:
         dense = simulate_pneumatic(config).last_revolution_result()
@@ -257,6 +266,13 @@ def _simulated_revolution(
     work = float(run[f"work_indicated{i}"][-1] - run[f"work_indicated{i}"][0])
     # one revolution: drop the last sample (it repeats the first angle)
     return float(speed), source, angle[:-1], run[f"V{i}"][:-1], run[f"p{i}"][:-1], work
+
+
+def pressure_at_angles(angle: FloatArray, pressure: FloatArray, at: FloatArray) -> FloatArray:
+    """The simulated pressure of a revolution (``angle`` in [0, 2π)) at the angles ``at``
+    [rad] (any range): linear interpolation, periodic in the angle [Pa]."""
+    order = np.argsort(angle)
+    return np.interp(np.mod(at, TWO_PI), angle[order], pressure[order], period=TWO_PI)
 
 
 def pv_compare(
@@ -308,15 +324,12 @@ def pv_compare(
     if record.angle is not None:
         revolutions = max(1.0, round(float(np.ptp(record.angle)) / TWO_PI))
     work_measured = loop_work(volume, record.pressure - pn.ambient_pressure) / revolutions
-    omega, source, angle, v_sim, p_sim, work_sim = _simulated_revolution(
+    omega, source, angle, v_sim, p_sim, work_sim = simulated_revolution(
         config if speed is None else config.constant_supply(), speed, chamber
     )
     at_measured = None
     if record.angle is not None:
-        order = np.argsort(angle)
-        at_measured = np.interp(
-            np.mod(record.angle, TWO_PI), angle[order], p_sim[order], period=TWO_PI
-        )
+        at_measured = pressure_at_angles(angle, p_sim, np.asarray(record.angle, dtype=float))
     return PVComparison(
         config=config,
         measured=record,
