@@ -42,10 +42,17 @@ from rotcyl.studies.identify.residuals import (
     steady_point,
 )
 
-#: Fewest parameter vectors of one call that a batchable record runs as one batch [-]: the
-#: stacked numpy right-hand side costs ~5 single compiled evaluations per call (measured on
-#: a 4 s coast-down: 0.18 s single, 0.8 s for a batch of 1 to 9), so fewer run one by one.
-BATCH_MIN = 4
+#: Fewest parameter vectors of one call that a batchable record runs as one batch [-]
+#: (``simulation.kernel = "numpy"``: 2). The stacked numpy right-hand side costs about as
+#: much per call for 1 to 64 designs, while a single run has the compiled kernel: measured
+#: on a 3 s paper coast-down, 90 ms a batch of 1 to 8 against 5 ms a single run; on a 4 s
+#: coast-down of the shop-air mechanism (gravity, unequal masses), 0.8 s against 0.18 s.
+#: From 8 vectors (a Jacobian of 4 parameters) the batch is the faster on the heavier runs.
+BATCH_MIN = 8
+
+
+def _batch_min(model: RecordModel) -> int:
+    return 2 if model.config.simulation.kernel == "numpy" else BATCH_MIN
 
 
 def _task(
@@ -146,7 +153,7 @@ class Evaluator:
         for r, model in enumerate(self.models):
             designs = [record_values(self.params, x, model.name) for x in xs]
             cols = slice(self.offsets[r], self.offsets[r + 1])
-            if model.batchable and len(designs) >= BATCH_MIN:
+            if model.batchable and len(designs) >= _batch_min(model):
                 out[:, cols] = predict_batch(model, designs)
                 self._count(len(designs))
             elif model.record.kind == "torque_speed":

@@ -205,9 +205,8 @@ def identify(
         prof = None
         if profile is not None:
             k = [q.key for q in params].index(profile)
-            prof = profile_of(
-                problem, best.x, k, float(unc.standard_error[k]), unc.s2, unc.quantile
-            )
+            s2 = 1.0 if absolute_sigma else unc.s2  # the scale of the covariance
+            prof = profile_of(problem, best.x, k, float(unc.standard_error[k]), s2, unc.quantile)
         fitted_model = evaluator(best.x[None, :])[0]
         evaluations, calls = evaluator.evaluations, evaluator.calls
     if progress is not None:
