@@ -17,12 +17,14 @@ TRUE = {
     "damping.block": 2.0,
     "load.output2_torque": 2.0,
 }
-#: A short record: 3 s from 20 rad/s down to 9 rad/s, 61 samples (a rigid run of a few
+#: A short record: 6 s from 20 rad/s down to 3.9 rad/s, 121 samples (a rigid run of a few
 #: milliseconds). The speed must fall far: over a narrow speed range a viscous loss b ω
-#: and a constant torque T look alike (the fit says so).
-SETTINGS = ["simulation.t_end=3", "simulation.output_dt=0.05"]
-#: The known flywheel of the second coast-down (output 2 carries 5 kg m^2 instead of 1).
-FLYWHEEL = {"mass.output2_inertia": 5.0}
+#: and a constant torque T look alike (the fit says so: over 3 s, down to 9 rad/s, the
+#: three keys come out strongly correlated).
+SETTINGS = ["simulation.t_end=6", "simulation.output_dt=0.05"]
+#: The known flywheel of the second coast-down (output 2 carries 10 kg m^2 instead of 1:
+#: the reduced inertia J goes from 8.25 to 17.25 kg m^2).
+FLYWHEEL = {"mass.output2_inertia": 10.0}
 
 
 def true_config(**extra: float):

@@ -11,7 +11,7 @@ scatters by 1/sqrt(2 * 19) = 16 % itself).
 from __future__ import annotations
 
 import numpy as np
-from conftest import FLYWHEEL, coastdown_csv
+from conftest import FLYWHEEL, TRUE, coastdown_csv
 
 import rotcyl
 
@@ -21,17 +21,38 @@ KEYS = ("mass.block_inertia", "damping.block")
 TRUTH = (1.0, 2.0)
 
 
-def test_intervals_cover_the_truth_and_errors_match_the_scatter(tmp_path, truth) -> None:
+def test_intervals_cover_the_truth_and_errors_match_the_scatter(tmp_path) -> None:
+    # 3 s records (61 samples) suffice for two keys: their correlation is about 0.9
+    truth = rotcyl.preset("paper", ["simulation.t_end=3", "simulation.output_dt=0.05"]).with_values(
+        TRUE
+    )
     # 10 % off: what is tested here is the statistics at the optimum, not the path to it
     start = truth.with_values({"mass.block_inertia": 1.1, "damping.block": 1.8})
     known_start = {"initial.omega_block": 20.0}  # the runs start at exactly 20 rad/s
     estimates, errors, covered = [], [], []
     for seed in range(REPEATS):
         records = [
-            (coastdown_csv(tmp_path / f"free{seed}.csv", truth, noise=SIGMA, seed=2 * seed,
-                           sigma_option=True), known_start),
-            (coastdown_csv(tmp_path / f"fly{seed}.csv", truth, FLYWHEEL, noise=SIGMA,
-                           seed=2 * seed + 1, sigma_option=True), known_start),
+            (
+                coastdown_csv(
+                    tmp_path / f"free{seed}.csv",
+                    truth,
+                    noise=SIGMA,
+                    seed=2 * seed,
+                    sigma_option=True,
+                ),
+                known_start,
+            ),
+            (
+                coastdown_csv(
+                    tmp_path / f"fly{seed}.csv",
+                    truth,
+                    FLYWHEEL,
+                    noise=SIGMA,
+                    seed=2 * seed + 1,
+                    sigma_option=True,
+                ),
+                known_start,
+            ),
         ]
         table = rotcyl.identify(start, records, dict.fromkeys(KEYS)).to_pandas()
         estimates.append(table.loc[list(KEYS), "estimate"].to_numpy())

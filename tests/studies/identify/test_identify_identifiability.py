@@ -13,14 +13,12 @@ import math
 
 import numpy as np
 import pytest
-from conftest import coastdown_csv
+from conftest import FLYWHEEL, coastdown_csv
 
 import rotcyl
 
 KEYS = {"mass.block_inertia": None, "damping.block": None}
 START = {"mass.block_inertia": 1.3, "damping.block": 1.4}
-#: A big known flywheel on output 2 (10 kg m^2 instead of 1): J 8.25 -> 17.25 kg m^2.
-BIG_FLYWHEEL = {"mass.output2_inertia": 10.0}
 
 
 def test_free_coastdown_alone_is_flagged(tmp_path, truth) -> None:
@@ -45,7 +43,7 @@ def test_free_coastdown_alone_is_flagged(tmp_path, truth) -> None:
 def test_with_the_added_inertia_record_it_is_identified(tmp_path, truth) -> None:
     records = [
         coastdown_csv(tmp_path / "free.csv", truth, noise=0.01, seed=1),
-        coastdown_csv(tmp_path / "fly.csv", truth, BIG_FLYWHEEL, noise=0.01, seed=2),
+        coastdown_csv(tmp_path / "fly.csv", truth, FLYWHEEL, noise=0.01, seed=2),
     ]
     ident = rotcyl.identify(truth.with_values(START), records, KEYS)
     assert ident.identifiable, ident.message
@@ -60,7 +58,9 @@ def test_a_key_the_records_do_not_depend_on(tmp_path, truth) -> None:
     """The bore does not enter the rigid mechanism: its column is zero."""
     free = coastdown_csv(tmp_path / "free.csv", truth, noise=0.01, seed=1)
     ident = rotcyl.identify(
-        truth, [(free, {"initial.omega_block": 20.0})], {"damping.block": None, "geometry.bore": None}
+        truth,
+        [(free, {"initial.omega_block": 20.0})],
+        {"damping.block": None, "geometry.bore": None},
     )
     assert not ident.identifiable
     finding = next(f for f in ident.uncertainty.findings if f.kind == "no_effect")

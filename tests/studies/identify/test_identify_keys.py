@@ -26,12 +26,18 @@ def record(tmp_path_factory, truth):
         ({"initial.springs": None}, "is not a number"),
         ({"pneumatics.dead_volume": None}, "the config has no [pneumatics] section"),
         ({"geometry.guide_length": None}, "has no value in the config"),
-        ({"mass.block_inertia": (-1.0, 2.0)}, "outside the valid range [0, inf) of mass.block_inertia"),
+        (
+            {"mass.block_inertia": (-1.0, 2.0)},
+            "outside the valid range [0, inf) of mass.block_inertia",
+        ),
         ({"transmission.gear_ratio": (0.0, 1.0)}, "outside the valid range (0, 1000]"),
         ({"mass.block_inertia": (2.0, 1.0)}, "allowed is low < high"),
         ({"mass.block_inertia": (2.0, 3.0)}, "the start value 1 lies outside the bounds (2, 3)"),
         ({"mass.block_inertia": "wide"}, "allowed is (low, high) or None"),
-        ({"nowhere:damping.block": None}, "names the record 'nowhere': allowed are the records 'coast'"),
+        (
+            {"nowhere:damping.block": None},
+            "names the record 'nowhere': allowed are the records 'coast'",
+        ),
         ({}, "fit is empty"),
     ],
 )
@@ -60,7 +66,10 @@ def test_a_record_scoped_key_changes_that_record_only(tmp_path, truth) -> None:
     b = coastdown_csv(tmp_path / "b.csv", truth, {"damping.block": 3.0})
     ident = rotcyl.identify(
         truth.with_values({"damping.block": 1.0}),
-        [(a, {"initial.omega_block": 20.0}), (b, {"initial.omega_block": 20.0, "damping.block": 2.5})],
+        [
+            (a, {"initial.omega_block": 20.0}),
+            (b, {"initial.omega_block": 20.0, "damping.block": 2.5}),
+        ],
         {"a:damping.block": None, "b:damping.block": None},
     )
     assert ident.values["a:damping.block"] == pytest.approx(2.0, rel=1e-6)

@@ -41,12 +41,23 @@ def test_units_are_converted_and_the_record_table_is_read(tmp_path) -> None:
 def test_options_win_over_the_file_and_sigma_columns_are_read(tmp_path) -> None:
     path = write_csv(
         tmp_path / "ts.csv",
-        {"speed [rad/s]": [60, 100], "torque [N m]": [8.0, 6.8], "sigma_torque [N m]": [0.1, 0.2],
-         "free_air [NL/min]": [300.0, 500.0]},
+        {
+            "speed [rad/s]": [60, 100],
+            "torque [N m]": [8.0, 6.8],
+            "sigma_torque [N m]": [0.1, 0.2],
+            "free_air [NL/min]": [300.0, 500.0],
+        },
         {"kind": "timeseries", "pneumatics.supply_pressure": 6e5},
     )
-    rec = read_record(path, {"kind": "torque_speed", "name": "brake", "sigma_free_air": 5.0,
-                             "pneumatics.supply_pressure": 7e5})
+    rec = read_record(
+        path,
+        {
+            "kind": "torque_speed",
+            "name": "brake",
+            "sigma_free_air": 5.0,
+            "pneumatics.supply_pressure": 7e5,
+        },
+    )
     assert (rec.kind, rec.name, rec.x_name) == ("torque_speed", "brake", "speed")
     torque, air = rec.channels
     assert (torque.name, air.name) == ("mean_torque", "free_air_consumption")
@@ -59,8 +70,9 @@ def test_an_encoder_record_is_fitted_in_angle(tmp_path, truth) -> None:
     and the initial speed is the fitter's derivative of it (then fitted)."""
     run = rotcyl.simulate(truth)
     angle = np.degrees(run["phi_block"]) + 123.0  # the encoder reads in degrees, offset
-    path = write_csv(tmp_path / "enc.csv", {"t [s]": run["t"], "encoder [deg]": angle},
-                     {"kind": "coastdown"})
+    path = write_csv(
+        tmp_path / "enc.csv", {"t [s]": run["t"], "encoder [deg]": angle}, {"kind": "coastdown"}
+    )
     rec = read_record(path)
     assert rec.channels[0].name == "phi_block"
     ident = rotcyl.identify(truth.with_values({"damping.block": 1.4}), [path], ["damping.block"])
@@ -70,9 +82,11 @@ def test_an_encoder_record_is_fitted_in_angle(tmp_path, truth) -> None:
 
 def test_a_timeseries_record_of_another_column(tmp_path, truth) -> None:
     run = rotcyl.simulate(truth)
-    path = write_csv(tmp_path / "torque.csv",
-                     {"t [s]": run["t"], "torque_out2_shaft [N m]": run["torque_out2_shaft"]},
-                     {"kind": "timeseries"})
+    path = write_csv(
+        tmp_path / "torque.csv",
+        {"t [s]": run["t"], "torque_out2_shaft [N m]": run["torque_out2_shaft"]},
+        {"kind": "timeseries"},
+    )
     ident = rotcyl.identify(truth.with_values({"damping.block": 2.6}), [path], ["damping.block"])
     assert ident.values["damping.block"] == pytest.approx(2.0, rel=1e-6)
 
@@ -90,7 +104,7 @@ def test_a_timeseries_record_of_another_column(tmp_path, truth) -> None:
 )
 def test_bad_files_are_refused_in_one_line(tmp_path, text, needle) -> None:
     path = tmp_path / "bad.csv"
-    path.write_text("# [record]\n# kind = \"coastdown\"\n" + text, encoding="utf-8")
+    path.write_text('# [record]\n# kind = "coastdown"\n' + text, encoding="utf-8")
     with pytest.raises(ConfigError) as err:
         read_record(path)
     message = str(err.value)
@@ -107,8 +121,11 @@ def test_a_file_without_a_kind_or_with_an_unknown_option(tmp_path) -> None:
 
 
 def test_fewer_points_than_parameters_is_refused(tmp_path, truth) -> None:
-    path = write_csv(tmp_path / "short.csv", {"t [s]": [0.0, 0.5], "omega [rad/s]": [20, 19]},
-                     {"kind": "coastdown"})
+    path = write_csv(
+        tmp_path / "short.csv",
+        {"t [s]": [0.0, 0.5], "omega [rad/s]": [20, 19]},
+        {"kind": "coastdown"},
+    )
     with pytest.raises(ConfigError) as err:
         rotcyl.identify(truth, [path], ["mass.block_inertia", "damping.block"])
     assert "has 2 measured values: allowed are at least as many as the parameters" in str(err.value)

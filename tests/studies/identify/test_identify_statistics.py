@@ -28,15 +28,25 @@ def _record(tmp_path, config, name: str, seed: int):
     run = rotcyl.simulate(config)
     t = run["t"]
     omega = run["omega_block"] + np.random.default_rng(seed).normal(0.0, SIGMA, t.size)
-    path = write_csv(tmp_path / f"{name}.csv", {"t [s]": t, "omega [rad/s]": omega},
-                     {"kind": "coastdown", "sigma": SIGMA, "initial.omega_block": 20.0})
+    path = write_csv(
+        tmp_path / f"{name}.csv",
+        {"t [s]": t, "omega [rad/s]": omega},
+        {"kind": "coastdown", "sigma": SIGMA, "initial.omega_block": 20.0},
+    )
     return path, t, omega
 
 
 @pytest.fixture(scope="module")
 def drive(tmp_path_factory):
-    cfg = rotcyl.preset("paper", ["simulation.t_end=2", "simulation.output_dt=0.02",
-                                  "environment.gravity=0", "load.block_drive_torque=3"])
+    cfg = rotcyl.preset(
+        "paper",
+        [
+            "simulation.t_end=2",
+            "simulation.output_dt=0.02",
+            "environment.gravity=0",
+            "load.block_drive_torque=3",
+        ],
+    )
     path, t, omega = _record(tmp_path_factory.mktemp("drive"), cfg, "drive", seed=11)
     return cfg, path, t, omega
 
@@ -45,8 +55,9 @@ def test_a_linear_model_against_its_closed_form(drive) -> None:
     cfg, path, t, omega = drive
     start = cfg.with_values({"load.block_drive_torque": 2.0})
     exact = rotcyl.identify(start, [path], ["load.block_drive_torque"], absolute_sigma=True)
-    scaled = rotcyl.identify(start, [path], ["load.block_drive_torque"],
-                             profile="load.block_drive_torque")
+    scaled = rotcyl.identify(
+        start, [path], ["load.block_drive_torque"], profile="load.block_drive_torque"
+    )
     t_hat = J * np.sum(t * (omega - 20.0)) / np.sum(t * t)
     se = J * SIGMA / np.sqrt(np.sum(t * t))
     residual = omega - (20.0 + t_hat * t / J)
@@ -60,7 +71,9 @@ def test_a_linear_model_against_its_closed_form(drive) -> None:
     q = stats.t.ppf(0.975, t.size - 1)
     assert scaled.uncertainty.quantile == pytest.approx(q)
     lower, upper = scaled.to_pandas().loc["load.block_drive_torque", ["ci95_lower", "ci95_upper"]]
-    assert (lower, upper) == pytest.approx((t_hat - q * np.sqrt(s2) * se, t_hat + q * np.sqrt(s2) * se), rel=1e-7)
+    assert (lower, upper) == pytest.approx(
+        (t_hat - q * np.sqrt(s2) * se, t_hat + q * np.sqrt(s2) * se), rel=1e-7
+    )
     # the profile of a linear model is a parabola whose 95 % interval is the Wald one; the
     # crossing is interpolated linearly between grid points 2/3 SE apart: 1 % of the SE
     prof = scaled.profile
@@ -71,14 +84,31 @@ def test_a_linear_model_against_its_closed_form(drive) -> None:
 
 
 def test_an_exponential_decay_against_its_derivative(tmp_path) -> None:
-    cfg = rotcyl.preset("paper", ["simulation.t_end=3", "simulation.output_dt=0.05",
-                                  "damping.block=2"])
+    cfg = rotcyl.preset(
+        "paper", ["simulation.t_end=3", "simulation.output_dt=0.05", "damping.block=2"]
+    )
     path, t, _ = _record(tmp_path, cfg, "decay", seed=12)
-    ident = rotcyl.identify(cfg.with_values({"damping.block": 1.4}), [path], ["damping.block"],
-                            absolute_sigma=True)
+    ident = rotcyl.identify(
+        cfg.with_values({"damping.block": 1.4}), [path], ["damping.block"], absolute_sigma=True
+    )
     b = ident.values["damping.block"]
     derivative = -(t / J) * 20.0 * np.exp(-b * t / J)
     se = SIGMA / np.sqrt(np.sum(derivative**2))
     # central differences with h = 4.6e-4 relative: truncation h^2 ~ 2e-7
     assert ident.uncertainty.standard_error[0] == pytest.approx(se, rel=1e-5)
     assert abs(b - 2.0) < 3 * se  # the estimate is as far from the truth as its noise allows
+
+
+def test_progress_counts_model_evaluations_up_to_one(drive) -> None:
+    from rotcyl.studies.identify import identify
+
+    cfg, path, _, _ = drive
+    seen: list[float] = []
+    identify(
+        cfg.with_values({"load.block_drive_torque": 2.0}),
+        [path],
+        ["load.block_drive_torque"],
+        progress=seen.append,
+    )
+    assert seen and seen[-1] == 1.0
+    assert all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))

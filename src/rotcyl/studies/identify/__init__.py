@@ -4,6 +4,7 @@ The study of ``rotcyl identify`` and :func:`rotcyl.identify`, one idea per modul
 
     records      what each kind of record file holds (coastdown, torque_speed, indicator,
                  timeseries), read in SI through the pv-compare reader
+    record_options  a record's [record] table and key=value options and overrides
     units        the units a record may state
     keys         the config keys to fit: checked, with units, bounds and scales
     residuals    the model's prediction of each record

@@ -150,17 +150,29 @@ class Evaluator:
         out = np.empty((xs.shape[0], self.size))
         tasks: list[tuple[int, int, int, RecordModel, dict[str, float]]] = []
         self.calls += 1
+        copies: list[tuple[int, list[int]]] = []  # (record, row of each vector's design)
         for r, model in enumerate(self.models):
-            designs = [record_values(self.params, x, model.name) for x in xs]
+            # one run per distinct design of this record: a key that cannot act on it
+            # (acts_on) leaves its design unchanged, so its columns come out exactly 0
+            seen: dict[tuple[tuple[str, float], ...], int] = {}
+            rows = []
+            for x in xs:
+                design = record_values(self.params, x, model.record)
+                rows.append(seen.setdefault(tuple(sorted(design.items())), len(seen)))
+            designs = [dict(items) for items in seen]
+            copies.append((r, rows))
+            first = [rows.index(j) for j in range(len(designs))]
             cols = slice(self.offsets[r], self.offsets[r + 1])
             if model.batchable and len(designs) >= _batch_min(model):
-                out[:, cols] = predict_batch(model, designs)
+                out[first, cols] = predict_batch(model, designs)
                 self._count(len(designs))
             elif model.record.kind == "torque_speed":
                 points = model.record.x.size
-                tasks += [(r, i, k, model, d) for i, d in enumerate(designs) for k in range(points)]
+                tasks += [
+                    (r, first[j], k, model, d) for j, d in enumerate(designs) for k in range(points)
+                ]
             else:
-                tasks += [(r, i, -1, model, d) for i, d in enumerate(designs)]
+                tasks += [(r, first[j], -1, model, d) for j, d in enumerate(designs)]
         for r, i, k, values in self._run(tasks):
             start = self.offsets[r]
             if k < 0:
@@ -169,6 +181,10 @@ class Evaluator:
                 points = self.models[r].record.x.size
                 out[i, start + k : self.offsets[r + 1] : points] = values
             self._count(1)
+        for r, rows in copies:
+            cols = slice(self.offsets[r], self.offsets[r + 1])
+            first = [rows.index(j) for j in rows]
+            out[:, cols] = out[first, cols]
         return out
 
     def _run(self, tasks: list[Any]) -> Any:

@@ -14,7 +14,7 @@ overrides come from a ``[record]`` table in the comment header, in TOML::
     ...
 
 or from the caller (``options``, the command line's ``FILE.csv:key=value,...``), which
-wins over the file. Dotted keys are config overrides; the others are options: ``kind``,
+wins over the file (:mod:`~rotcyl.studies.identify.record_options`). Dotted keys are config overrides; the others are options: ``kind``,
 ``name`` (default: the file's stem), ``sigma`` or ``sigma_<column>``, and for an
 indicator record ``speed`` [rad/s] and ``chamber`` (1 or 2).
 
@@ -39,7 +39,6 @@ not a finite number, a time, speed or angle that does not increase, a sigma <= 0
 from __future__ import annotations
 
 import re
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,13 +49,12 @@ import numpy as np
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import column_info
 from rotcyl.config_text import ConfigError, quote
+from rotcyl.studies.identify.record_options import record_table, split_options
 from rotcyl.studies.identify.units import allowed_units, si_unit, unit_kind
 from rotcyl.studies.indicator_file import Table, read_table
 
 Kind = Literal["coastdown", "torque_speed", "indicator", "timeseries"]
 KINDS: tuple[str, ...] = ("coastdown", "torque_speed", "indicator", "timeseries")
-#: Options a record may carry (besides ``sigma_<column>`` and dotted config keys).
-OPTIONS = ("kind", "name", "sigma", "speed", "chamber")
 
 _TIME = ("t", "time")
 _SPEED = ("omega", "omega_block", "speed", "n", "block_speed", "w")
@@ -65,7 +63,6 @@ _TORQUE = ("torque", "mean_torque", "shaft_torque")
 _FLOW = ("air_flow", "mass_flow", "mdot", "air_mass_flow")
 _FREE_AIR = ("free_air", "free_air_consumption", "air_consumption")
 _PRESSURE = ("pressure", "p")
-_TOML_LINE = re.compile(r"""^\s*(\[[^\]]*\]|[A-Za-z0-9_."'-]+\s*=.*)?\s*$""")
 
 
 @dataclass(frozen=True)
@@ -134,50 +131,6 @@ class Record:
     def points(self) -> int:
         """Measured values over all channels [-]."""
         return sum(int(c.values.size) for c in self.channels)
-
-
-def _record_table(table: Table) -> dict[str, Any]:
-    """The ``[record]`` table of the comment header (TOML), or {}."""
-    lines = [c[1:] if c.startswith(" ") else c for c in table.comments]
-    start = next((i for i, ln in enumerate(lines) if ln.strip() == "[record]"), None)
-    if start is None:
-        return {}
-    block = ["[record]"]
-    for ln in lines[start + 1 :]:
-        if ln.strip().startswith("[") or not _TOML_LINE.match(ln.split("#", 1)[0]):
-            break
-        block.append(ln)
-    try:
-        return dict(tomllib.loads("\n".join(block))["record"])
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{table.where}: its [record] table is not TOML: {exc}") from None
-
-
-def _flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for key, value in data.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, Mapping):
-            out.update(_flatten(value, f"{name}."))
-        else:
-            out[name] = value
-    return out
-
-
-def split_options(where: str, items: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``(options, overrides)`` of a record's key-value items: dotted keys are overrides."""
-    options, overrides = {}, {}
-    for key, value in _flatten(items).items():
-        if "." in key:
-            overrides[key] = value
-        elif key in OPTIONS or key.startswith("sigma_"):
-            options[key] = value
-        else:
-            raise ConfigError(
-                f"{where}: record option {quote(key)} is unknown: allowed are "
-                f"{', '.join(OPTIONS)}, sigma_<column> and config keys section.key"
-            )
-    return options, overrides
 
 
 def _find(table: Table, names: tuple[str, ...]) -> int | None:
@@ -333,7 +286,7 @@ def read_record(
         One line naming the file and what is wrong.
     """
     table = read_table(path, unit_kind, example="'t [s],omega [rpm]'")
-    file_options, file_overrides = split_options(table.where, _record_table(table))
+    file_options, file_overrides = split_options(table.where, record_table(table))
     given_options, given_overrides = split_options(table.where, options or {})
     opts = {**file_options, **given_options}
     overrides = {**file_overrides, **given_overrides}

@@ -180,13 +180,29 @@ def runs_batched(config: EngineConfig, keys: Sequence[str]) -> bool:
     )
 
 
+def acts_on(record: Record, key: str) -> bool:
+    """Whether the config key ``key`` can change the prediction of ``record`` at all.
+
+    Not on a coast-down: the keys of the air drive (dropped from its run). Not on a
+    steady-cycle record (prescribed speed): the initial state.
+    """
+    section = key.partition(".")[0]
+    if record.kind == "coastdown":
+        return section not in _DRIVE_SECTIONS
+    if record.kind in ("torque_speed", "indicator"):
+        return section != "initial"
+    return True
+
+
 def record_values(
-    params: Sequence[FitParameter], x: Sequence[float], record: str
+    params: Sequence[FitParameter], x: Sequence[float], record: Record
 ) -> dict[str, float]:
-    """The config values a parameter vector sets in one record (scoped keys last)."""
-    out = {p.config_key: float(v) for p, v in zip(params, x, strict=True) if p.record is None}
-    out |= {p.config_key: float(v) for p, v in zip(params, x, strict=True) if p.record == record}
-    return out
+    """The config values a parameter vector sets in one record: the keys that act on it,
+    the record's scoped keys last."""
+    pairs = list(zip(params, x, strict=True))
+    out = {p.config_key: float(v) for p, v in pairs if p.record is None}
+    out |= {p.config_key: float(v) for p, v in pairs if p.record == record.name}
+    return {k: v for k, v in out.items() if acts_on(record, k)}
 
 
 # --------------------------------------------------------------------------- predictions
