@@ -342,6 +342,7 @@ SECTIONS = {
     "presets": "sections.presets",
     "memory": "sections.memory",
     "helmholtz": "sections.helmholtz",
+    "identify": "sections.identify",
 }
 #: Not in the default run: ``legacy``, the earlier single-figure printout (:func:`main`).
 NOT_DEFAULT = ("legacy",)

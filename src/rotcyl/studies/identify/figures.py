@@ -82,13 +82,23 @@ def plot_correlation(ident: Identification) -> Figure:
     image = ax.imshow(np.nan_to_num(corr, nan=0.0), vmin=-1.0, vmax=1.0, cmap="RdBu_r")
     for i in range(p):
         for j in range(p):
-            text = "n/a" if not np.isfinite(corr[i, j]) else f"{corr[i, j]:+.3f}"
-            ax.text(j, i, text, ha="center", va="center", fontsize="small")
+            value = corr[i, j]
+            text = "n/a" if not np.isfinite(value) else f"{value:+.3f}"
+            dark = np.isfinite(value) and abs(value) > 0.6
+            ax.text(
+                j,
+                i,
+                text,
+                ha="center",
+                va="center",
+                fontsize="small",
+                color="white" if dark else "black",
+            )
     ax.set_xticks(range(p), keys, rotation=35, ha="right", fontsize="small")
     ax.set_yticks(range(p), keys, fontsize="small")
     fig.colorbar(image, ax=ax, label="correlation [-]")
     cond = ident.uncertainty.condition_number
-    ax.set_title(f"correlation of the estimates (condition number {cond:.3g})", fontsize="medium")
+    ax.set_title(f"correlation of the estimates\n(condition number {cond:.3g})", fontsize="medium")
     return fig
 
 
