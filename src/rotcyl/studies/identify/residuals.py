@@ -40,7 +40,6 @@ from rotcyl.arrays import FloatArray
 from rotcyl.config_text import ConfigError, quote
 from rotcyl.parameters import EngineConfig, build_config
 from rotcyl.results import SimulationResult
-from rotcyl.rigid.batch import VARIABLE_INITIAL, VARIABLE_SECTIONS
 from rotcyl.studies.identify.keys import FitParameter
 from rotcyl.studies.identify.records import Record
 
@@ -169,15 +168,11 @@ def record_model(config: EngineConfig, record: Record, keys: Sequence[str] = ())
 
 
 def runs_batched(config: EngineConfig, keys: Sequence[str]) -> bool:
-    """The rigid batch kernel runs this config and every key the fit varies."""
-    return (
-        config.pneumatics is None
-        and config.simulation.model == "rigid"
-        and not config.stiffness.finite()
-        and not config.friction.any
-        and config.simulation.kernel != "compiled"
-        and all(k.partition(".")[0] in VARIABLE_SECTIONS or k in VARIABLE_INITIAL for k in keys)
-    )
+    """The rigid batch kernel runs this config and every key the fit varies (the sweep's
+    rule: :func:`rotcyl.studies.sweep.batchable`)."""
+    from rotcyl.studies.sweep import batchable
+
+    return batchable(config, keys)
 
 
 def acts_on(record: Record, key: str) -> bool:
