@@ -48,6 +48,7 @@ API_FUNCTIONS = (
     "balance",
     "losses",
     "pv_compare",
+    "identify",
 )
 
 

@@ -14,6 +14,9 @@ is repeated from the previous optimum, until the σ change by less than
 :data:`SIGMA_RTOL` (at most :data:`SIGMA_PASSES` passes). One channel alone needs one pass
 (the weight of a lone channel does not move the optimum).
 
+A trial step whose run fails (a solver failure, or values the config refuses together)
+returns infinite residuals: least_squares rejects the step and shrinks its trust region.
+
 Multi-start. ``starts`` > 1 adds starts drawn by a Latin hypercube (scipy.stats.qmc, seeded)
 inside the bounds (an infinite side replaced by the start ± 3 scales for the draw); every
 start is fitted, the best is kept, and all local optima are reported.
@@ -30,6 +33,7 @@ from scipy.optimize import least_squares
 from scipy.stats import qmc
 
 from rotcyl.arrays import FloatArray
+from rotcyl.config_text import ConfigError
 from rotcyl.studies.identify.jacobian import Evaluator, jacobian
 from rotcyl.studies.identify.keys import FitParameter
 
@@ -144,7 +148,12 @@ class Problem:
             return x
 
         def fun(z: FloatArray) -> FloatArray:
-            return self.residuals(full(z))
+            if np.array_equal(z, z0):  # the start: its failure is the caller's error
+                return self.residuals(full(z))
+            try:
+                return self.residuals(full(z))
+            except (RuntimeError, ConfigError):  # a trial step the model cannot run:
+                return np.full(self.measured.size, np.inf)  # rejected, the region shrinks
 
         def jac(z: FloatArray) -> FloatArray:
             return self.weighted_jacobian(full(z), free_mask)[:, free_mask] * scale
