@@ -42,7 +42,7 @@ def _records(folder: Path) -> tuple[Any, list[tuple[Path, dict[str, float]]]]:
         run = rotcyl.simulate(truth.with_values({"mass.output2_inertia": inertia}))
         path = folder / f"{name}.csv"
         rows = ["t [s],omega [rad/s]"] + [
-            f"{t!r},{w!r}" for t, w in zip(run["t"].tolist(), run["omega_block"].tolist())
+            f"{t!r},{w!r}" for t, w in zip(run["t"].tolist(), run["omega_block"].tolist(), strict=True)
         ]
         path.write_text("\n".join(rows) + "\n", encoding="utf-8")
         records.append((path, {"kind": "coastdown", "mass.output2_inertia": inertia}))

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
-from conftest import FLYWHEEL, coastdown_csv
+from identify_helpers import FLYWHEEL, coastdown_csv
 
 import rotcyl
 from rotcyl.cli import identify_command

@@ -11,7 +11,7 @@ scatters by 1/sqrt(2 * 19) = 16 % itself).
 from __future__ import annotations
 
 import numpy as np
-from conftest import FLYWHEEL, TRUE, coastdown_csv
+from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
 
 import rotcyl
 

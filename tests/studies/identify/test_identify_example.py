@@ -28,7 +28,8 @@ def test_the_bench_records_read_as_the_manual_says() -> None:
 def test_the_free_coastdown_alone_is_refused_as_the_manual_shows() -> None:
     config = rotcyl.load_config(EXAMPLES / "identify-bench.toml")
     ident = rotcyl.identify(
-        config, [EXAMPLES / "identify" / "coastdown_free.csv"],
+        config,
+        [EXAMPLES / "identify" / "coastdown_free.csv"],
         {"mass.block_inertia": None, "damping.block": None},
     )
     assert not ident.identifiable

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import FLYWHEEL, coastdown_csv
+from identify_helpers import FLYWHEEL, coastdown_csv
 
 import rotcyl
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
-from conftest import coastdown_csv
+from identify_helpers import coastdown_csv
 
 import rotcyl
 from rotcyl import ConfigError

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import write_csv
+from identify_helpers import write_csv
 
 import rotcyl
 from rotcyl.studies.identify import read_record

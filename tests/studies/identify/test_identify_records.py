@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import coastdown_csv, write_csv
+from identify_helpers import coastdown_csv, write_csv
 
 import rotcyl
 from rotcyl import ConfigError

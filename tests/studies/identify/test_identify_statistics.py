@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import write_csv
+from identify_helpers import write_csv
 from scipy import stats
 
 import rotcyl
@@ -111,4 +111,4 @@ def test_progress_counts_model_evaluations_up_to_one(drive) -> None:
         progress=seen.append,
     )
     assert seen and seen[-1] == 1.0
-    assert all(0.0 <= a <= b <= 1.0 for a, b in zip(seen, seen[1:]))
+    assert all(0.0 <= a <= b <= 1.0 for a, b in zip(seen[:-1], seen[1:], strict=True))
