@@ -2,38 +2,23 @@
 
 A record is a CSV file read by the same parser as ``pv-compare``
 (:func:`rotcyl.studies.indicator_file.read_table`: a header naming the columns, a unit for
-every column in the header or a units row, ``#`` comments). Its kind, options and config
-overrides come from a ``[record]`` table in the comment header, in TOML::
+every column, ``#`` comments). Its kind, options (``kind``, ``name``, ``sigma``,
+``sigma_<column>``, ``speed``, ``chamber``) and config overrides come from a ``[record]``
+table in the comment header or from the caller, who wins
+(:mod:`~rotcyl.studies.identify.record_options`). The kinds and their columns (names
+matched case-insensitively; ``docs/identify.md`` has them all):
 
-    # [record]
-    # kind = "coastdown"
-    # sigma = 0.05                  # in the unit of the measured column
-    # mass.output2_inertia = 0.05   # a config override for this record only
-    t [s],omega [rpm]
-    0.00,1200.0
-    ...
-
-or from the caller (``options``, the command line's ``FILE.csv:key=value,...``), which
-wins over the file (:mod:`~rotcyl.studies.identify.record_options`). Dotted keys are config overrides; the others are options: ``kind``,
-``name`` (default: the file's stem), ``sigma`` or ``sigma_<column>``, and for an
-indicator record ``speed`` [rad/s] and ``chamber`` (1 or 2).
-
-The kinds and their columns (names matched case-insensitively):
-
-* ``coastdown``: time ``t``/``time``, and the block speed (``omega``, ``omega_block``,
-  ``speed``, ``n``) or an encoder angle (``angle``, ``phi``, ``phi_block``, ``theta``,
-  ``encoder``), never decreasing; the angle is compared as measured from its first sample;
-* ``torque_speed``: block ``speed`` (``omega``, ``n``) and the mean shaft ``torque``
-  (``mean_torque``, ``shaft_torque``), and/or the air flow (``air_flow``, ``mass_flow``,
-  ``mdot`` in kg/s, or ``free_air`` in NL/min): each row a steady cycle;
-* ``indicator``: ``angle`` from the chamber's TDC and ``pressure`` (what ``pv-compare``
-  reads; a volume column alone cannot be compared point by point), at the option ``speed``;
+* ``coastdown``: time ``t`` and the block speed (``omega``, ``n``, ...) or an encoder
+  angle (``angle``, ``encoder``, ...), never decreasing, compared from its first sample;
+* ``torque_speed``: block ``speed`` and the mean shaft ``torque`` and/or the air flow
+  (``air_flow`` in mass flow units, ``free_air`` in NL/min): each row a steady cycle;
+* ``indicator``: ``angle`` from the chamber's TDC and ``pressure`` at the option ``speed``;
 * ``timeseries``: time ``t`` and any columns of ``timeseries.csv`` by name and unit.
 
-A ``sigma`` column (one channel) or ``sigma_<column>`` columns give the measurement noise
-of each point; otherwise it is ``sigma`` of the options, or estimated from the residuals.
-Refused, in one line naming the file: no kind, a column without its unit, a value that is
-not a finite number, a time, speed or angle that does not increase, a sigma <= 0.
+A ``sigma`` column (one channel) or ``sigma_<column>`` columns give each value's noise;
+otherwise the option ``sigma``, or an estimate from the residuals. Refused, in one line
+naming the file: no kind, a column without its unit, a value that is not a number, a
+time, speed or angle that does not increase, a sigma <= 0.
 """
 
 from __future__ import annotations
@@ -63,6 +48,12 @@ _TORQUE = ("torque", "mean_torque", "shaft_torque")
 _FLOW = ("air_flow", "mass_flow", "mdot", "air_mass_flow")
 _FREE_AIR = ("free_air", "free_air_consumption", "air_consumption")
 _PRESSURE = ("pressure", "p")
+#: The model quantities each kind compares (a timeseries: any ``timeseries.csv`` column).
+_CHANNELS = {
+    "coastdown": ("omega_block", "phi_block"),
+    "torque_speed": ("mean_torque", "air_flow", "free_air_consumption"),
+    "indicator": ("p",),
+}
 
 
 @dataclass(frozen=True)
@@ -126,6 +117,43 @@ class Record:
     overrides: dict[str, Any] = field(default_factory=dict)
     speed: float | None = None
     chamber: int = 1
+
+    def __post_init__(self) -> None:
+        """Check a record however it was made (read from a file, or built in Python)."""
+        who = f"record {quote(self.name)}"
+        if self.kind not in KINDS:
+            raise ConfigError(
+                f"{who}: kind {self.kind!r} is invalid: allowed are {', '.join(KINDS)}"
+            )
+        x = np.asarray(self.x, dtype=float)
+        if x.ndim != 1 or x.size < 1 or not np.all(np.isfinite(x)) or np.any(np.diff(x) <= 0):
+            raise ConfigError(
+                f"{who}: x is invalid: allowed is a strictly increasing 1-D array of numbers"
+            )
+        if not self.channels:
+            raise ConfigError(f"{who} has no channel: allowed is at least one measured quantity")
+        allowed = _CHANNELS.get(self.kind)
+        for chan in self.channels:
+            known = chan.name in allowed if allowed else column_info(chan.name) is not None
+            if not known:
+                raise ConfigError(
+                    f"{who}: channel {quote(chan.name)} is not one a {self.kind} record compares"
+                )
+            values = np.asarray(chan.values, dtype=float)
+            sigma = None if chan.sigma is None else np.asarray(chan.sigma, dtype=float)
+            if values.shape != x.shape or not np.all(np.isfinite(values)):
+                raise ConfigError(
+                    f"{who}: channel {quote(chan.name)} is invalid: allowed are {x.size} finite values"
+                )
+            if sigma is not None and (sigma.shape != x.shape or not np.all(sigma > 0.0)):
+                raise ConfigError(
+                    f"{who}: the sigma of channel {quote(chan.name)} is invalid: allowed are "
+                    f"{x.size} values > 0"
+                )
+        if self.kind == "indicator" and not (self.speed is not None and self.speed > 0.0):
+            raise ConfigError(
+                f"{who} (indicator): speed = {self.speed!r} is invalid: allowed is > 0 [rad/s]"
+            )
 
     @property
     def points(self) -> int:
