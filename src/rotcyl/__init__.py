@@ -37,6 +37,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         compare,
         export_fmu,
         flywheel,
+        identify,
         linearise,
         load_config,
         losses,
@@ -83,6 +84,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.studies.design.sensitivity import Sensitivity
     from rotcyl.studies.design.sweep_result import Sweep
     from rotcyl.studies.flywheel.study import FlywheelStudy
+    from rotcyl.studies.identify import Identification, Record
     from rotcyl.studies.losses.study import LossBreakdown
     from rotcyl.studies.map.study import OperatingMap
     from rotcyl.studies.modes.study import ModesStudy
@@ -102,7 +104,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
 _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         (
-            "animate", "balance", "compare", "export_fmu", "flywheel", "linearise",
+            "animate", "balance", "compare", "export_fmu", "flywheel", "identify", "linearise",
             "load_config", "losses", "materials", "modes", "operating_map", "optimize", "paper",
             "plot_mechanism", "preset", "pv_compare", "sensitivity", "simulate",
             "simulate_many", "simulate_steps", "slider_crank", "starting_torque", "strength",
@@ -145,6 +147,8 @@ _SOURCES: dict[str, str] = {
     "StrengthEnvelope": "rotcyl.studies.strength.envelope",
     "TradeStudy": "rotcyl.studies.strength.trade",
     "MaterialList": "rotcyl.studies.strength.materials",
+    "Identification": "rotcyl.studies.identify",
+    "Record": "rotcyl.studies.identify",
 }
 
 
@@ -180,6 +184,7 @@ __all__ = [
     "FlywheelStudy",
     "FmuExport",
     "FrictionNotConverged",
+    "Identification",
     "Linearisation",
     "LossBreakdown",
     "MaterialList",
@@ -191,6 +196,7 @@ __all__ = [
     "OutputError",
     "PVComparison",
     "PaperCase",
+    "Record",
     "RigidBatch",
     "Run",
     "Saveable",
@@ -211,6 +217,7 @@ __all__ = [
     "compare",
     "export_fmu",
     "flywheel",
+    "identify",
     "linearise",
     "load_config",
     "losses",

@@ -22,8 +22,8 @@ from rotcyl.cli.commands import MODULES, commands
 COMMAND_ORDER = (
     "simulate", "compare", "paper", "derive", "modes", "map", "flywheel", "tank",
     "starting-torque", "sweep", "sensitivity", "optimize", "app", "animate", "slider-crank",
-    "balance", "losses", "pv-compare", "fmu", "linearise", "strength", "trade", "materials", "presets",
-    "show-config",
+    "balance", "losses", "pv-compare", "fmu", "linearise", "identify", "strength", "trade",
+    "materials", "presets", "show-config",
 )  # fmt: skip
 
 _OUT = ("--no-figures", "--out", "--overwrite")
@@ -54,6 +54,9 @@ FLAGS: dict[str, set[str]] = {
     "simulate": {"--format", "--no-progress", *_RUN},
     "fmu": {"--out", "--output", "--overwrite", "--set", "config"},
     "linearise": {"--speed", *_RUN},
+    "identify": {"--absolute-sigma", "--fit", "--initial-speed", "--kind", "--max-nfev",
+                 "--no-progress", "--profile", "--record", "--seed", "--sigma", "--starts",
+                 "--workers", *_RUN},
     "strength": {"--criterion", "--margin", "--pressures", "--speed", "--speeds", "--workers",
                  *_RUN},
     "trade": {"--keep-friction", "--materials", "--sets", "--speed", *_RUN},
@@ -83,6 +86,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "tank": {"method": "averaged"},
     "simulate": {"format": "csv"},
     "strength": {"margin": 1.5},
+    "identify": {"initial_speed": "fit", "max_nfev": 200, "seed": 0, "starts": 1, "workers": 1},
 }  # fmt: skip
 
 

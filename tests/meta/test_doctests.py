@@ -22,6 +22,7 @@ import rotcyl
 import rotcyl.api
 import rotcyl.api.design
 import rotcyl.api.export
+import rotcyl.api.identify
 import rotcyl.api.pictures
 import rotcyl.api.runs
 import rotcyl.api.strength
@@ -37,6 +38,7 @@ API_MODULES = (
     rotcyl.api.pictures,
     rotcyl.api.export,
     rotcyl.api.strength,
+    rotcyl.api.identify,
 )
 MODULES: tuple[ModuleType, ...] = tuple(
     dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
@@ -71,6 +73,7 @@ API_FUNCTIONS = (
     "strength_envelope",
     "trade",
     "materials",
+    "identify",
 )
 
 

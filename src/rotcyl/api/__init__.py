@@ -16,6 +16,7 @@
 ``pictures``  ``plot_mechanism``, ``animate``
 ``export``    ``simulate_steps``, ``export_fmu``, ``linearise``
 ``strength``  ``strength``, ``strength_envelope``, ``trade``, ``materials``
+``identify``  ``identify``
 ``checks``    what the functions share: the config a study needs
 
 Each function checks its arguments and calls its study's entry; none imports a model or a
@@ -24,6 +25,7 @@ study before it is called. The interactive page is :func:`rotcyl.app.page.app_pa
 
 from rotcyl.api.design import optimize, sensitivity, sweep
 from rotcyl.api.export import export_fmu, linearise, simulate_steps
+from rotcyl.api.identify import identify
 from rotcyl.api.pictures import animate, plot_mechanism
 from rotcyl.api.runs import load_config, preset, simulate, simulate_many
 from rotcyl.api.strength import materials, strength, strength_envelope, trade
@@ -47,6 +49,7 @@ __all__ = [
     "compare",
     "export_fmu",
     "flywheel",
+    "identify",
     "linearise",
     "load_config",
     "losses",
