@@ -1,18 +1,20 @@
 """Reading a small measured table from CSV: a header with units, then rows of numbers.
 
 The one reader of rotcyl's input tables: measured indicator records
-(:mod:`rotcyl.studies.indicator_file`), load time series (``load.load_file``) and speed
+(:mod:`rotcyl.studies.pv_compare.indicator_file`), identification records
+(:mod:`rotcyl.studies.identify.records`), load time series (``load.load_file``) and speed
 profiles (``control.profile_file``). It is tolerant in form and strict in meaning:
 
-* Lines starting with ``#`` and blank lines are skipped; the delimiter is the header's:
+* Lines starting with ``#`` and blank lines are skipped (the comment lines are kept apart,
+  for a caller that reads a table of options from them); the delimiter is the header's:
   a comma, semicolon, tab or spaces; with a semicolon or tab a decimal comma is read too.
 * The first row names the columns. A column's unit is stated either in the name
   (``time [s]``, ``torque (N m)``, ``p/bar``, ``speed_kmh``) or in a units row right below
   the header (a row that is not all numbers).
 
 What the columns mean and which units are allowed is the caller's: this module only
-splits the text. Every problem is one :class:`~rotcyl.config_text.ConfigError` line
-naming the file.
+splits the text. Every problem is one :class:`~rotcyl.errors.ConfigError` line naming the
+file.
 """
 
 from __future__ import annotations
@@ -26,7 +28,8 @@ from pathlib import Path
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_text import ConfigError, quote
+from rotcyl.config.text import quote
+from rotcyl.errors import ConfigError
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,8 @@ class CsvTable:
         The data rows' cells (every row has as many as the header).
     where : str
         How messages name the file (``"measured file 'x.csv'"``).
+    comments : tuple of str
+        The comment lines, ``#`` and what comes before it removed, in order.
     """
 
     header: tuple[str, ...]
@@ -52,6 +57,7 @@ class CsvTable:
     units: tuple[str, ...]
     rows: tuple[tuple[str, ...], ...]
     where: str
+    comments: tuple[str, ...] = ()
 
     def numbers(self, columns: Sequence[int]) -> FloatArray:
         """The ``columns`` (indices) as floats, shape (rows, len(columns)).
@@ -126,8 +132,8 @@ def bare_unit(cell: str) -> str:
 
 def read_table(
     path: str | Path,
-    where: str,
-    is_unit: Callable[[str], bool],
+    where: str | None,
+    is_unit: Callable[[str], object],
     example: str,
     min_rows: int,
 ) -> CsvTable:
@@ -137,10 +143,10 @@ def read_table(
     ----------
     path : str or Path
         The CSV file (UTF-8, a byte-order mark allowed).
-    where : str
-        How messages name the file.
+    where : str or None
+        How messages name the file (None: ``measured file 'NAME'``).
     is_unit : callable
-        Whether a word is a unit the caller knows (for names like ``p_bar``).
+        Whether a word is a unit the caller knows (for names like ``p_bar``; a true value).
     example : str
         A header the caller accepts, shown when the file has none.
     min_rows : int
@@ -151,11 +157,15 @@ def read_table(
     ConfigError
         Unreadable, empty, no header, a row of the wrong length, too few rows.
     """
+    if where is None:
+        where = f"measured file {quote(Path(path).name)}"
     try:
         text = Path(path).read_text(encoding="utf-8-sig")
     except (OSError, UnicodeDecodeError) as exc:
         raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
-    lines = [ln for ln in text.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
+    kept = [ln for ln in text.splitlines() if ln.strip()]
+    comments = tuple(ln.lstrip()[1:] for ln in kept if ln.lstrip().startswith("#"))
+    lines = [ln for ln in kept if not ln.lstrip().startswith("#")]
     if not lines:
         raise ConfigError(f"{where} is empty: allowed is a header row and at least {min_rows} rows")
     sep = delimiter(lines[0])
@@ -165,7 +175,7 @@ def read_table(
             f"{where} has no header row: allowed is a first row naming the columns, e.g. "
             f"{quote(example)}"
         )
-    names, units = zip(*(name_and_unit(h, is_unit) for h in header), strict=True)
+    names, units = zip(*(name_and_unit(h, lambda u: bool(is_unit(u))) for h in header), strict=True)
     unit_list = list(units)
     body = lines[1:]
     if body and not all(number(c) is not None for c in split(body[0], sep)):
@@ -192,4 +202,5 @@ def read_table(
         units=tuple(u.strip() for u in unit_list),
         rows=tuple(rows),
         where=where,
+        comments=comments,
     )

@@ -30,8 +30,9 @@ from typing import Literal
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_text import ConfigError, quote
+from rotcyl.config.text import quote
 from rotcyl.csv_table import read_table
+from rotcyl.errors import ConfigError
 
 #: SI factors of the time units [s].
 TIME_UNITS = {"s": 1.0, "sec": 1.0, "ms": 1e-3, "min": 60.0, "h": 3600.0}

@@ -55,21 +55,21 @@ from numpy.typing import ArrayLike
 from scipy.integrate import solve_ivp
 
 from rotcyl.air import chamber
-from rotcyl.air.config import Pneumatics, Tank
 from rotcyl.air.gas import CoolPropAir
-from rotcyl.config_text import ConfigError
+from rotcyl.config.air import Pneumatics, Tank
+from rotcyl.config.parameters import EngineConfig
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
 from rotcyl.coupled.samples import Diagnostics
+from rotcyl.errors import ConfigError, SolverError
 from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.loads.friction import COUPLES, FrictionLaw, FrictionState, breakaway_torque
 from rotcyl.loads.system import system_of
 from rotcyl.loads.system_kernel import D_ALPHA, D_QREST, N_DIAG
-from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, timed_rhs
+from rotcyl.rigid.columns import mechanism_columns
 from rotcyl.rigid.numeric import FloatArray, RigidModel
 from rotcyl.rigid.shaking import shaking_columns
-from rotcyl.rigid.simulate import SolverError, mechanism_columns
 
 Mode = Literal["free", "held", "prescribed"]
 
@@ -442,7 +442,7 @@ class PneumaticEngine(CoupledEngine):
     config : EngineConfig
         Mechanism, loads, simulation settings and the drive: ``[pneumatics]`` and,
         optionally, ``[tank]`` (a finite tank behind a regulator; constant supply
-        without it). Another drive: :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
+        without it). Another drive: :meth:`~rotcyl.config.parameters.EngineConfig.with_drive`.
     rigid : RigidModel, optional
         The compiled rigid model of ``config`` (compiled here if omitted).
     start_chambers : (array_like, array_like), optional
@@ -522,7 +522,7 @@ class PneumaticEngine(CoupledEngine):
         """The compiled kernel's diagnostics of all samples in one call (None on numpy).
 
         The same keys and values (to rounding) as the numpy ``evaluate`` at each sample
-        (``tests/test_compiled_columns.py``). Real-gas states are not checked here: the
+        (``tests/coupled/test_compiled_columns.py``). Real-gas states are not checked here: the
         ``gas_range`` event of :meth:`integrate` has ended the run at any state outside
         the gas region.
         """

@@ -23,8 +23,8 @@ import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_system import check_run_coverage
-from rotcyl.config_text import ConfigError
+from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.system import check_run_coverage
 from rotcyl.coupled.engine import (
     IMPLICIT_METHODS,
     CoupledEngine,
@@ -33,10 +33,9 @@ from rotcyl.coupled.engine import (
 )
 from rotcyl.coupled.path_columns import path_columns
 from rotcyl.coupled.samples import Diagnostics, StackedDiagnostics, concatenate
-from rotcyl.parameters import EngineConfig
+from rotcyl.errors import ConfigError, SolverError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
-from rotcyl.rigid.simulate import SolverError
 
 
 @dataclasses.dataclass(frozen=True)
@@ -368,7 +367,7 @@ def simulate_pneumatic(
         Mechanism, loads, initial state, simulation settings and the drive:
         ``[pneumatics]`` and, optionally, ``[tank]`` (a finite tank behind a regulator;
         the run also ends when it is depleted, ``solver["depleted"]``). Another drive:
-        :meth:`~rotcyl.parameters.EngineConfig.with_drive`.
+        :meth:`~rotcyl.config.parameters.EngineConfig.with_drive`.
     prescribed_speed : float, optional
         Hold the block at this constant speed [rad/s] instead (cycle analysis).
     t_end, output_dt : float, optional

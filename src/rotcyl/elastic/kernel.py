@@ -24,9 +24,9 @@ from __future__ import annotations
 from typing import Any
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_text import ConfigError
+from rotcyl.config.parameters import EngineConfig
 from rotcyl.elastic.numeric import ElasticModel
-from rotcyl.parameters import EngineConfig
+from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 
 #: Methods for which scipy is handed a Jacobian [-].
@@ -79,7 +79,7 @@ def solve_compiled(
     Raises
     ------
     SolverError
-        As :func:`rotcyl.rigid.simulate.integrate`.
+        As :func:`rotcyl.rigid.solve.integrate`.
     """
     from rotcyl.elastic.compiled_rhs import compiled_elastic, elastic_args, python_jacobian
     from rotcyl.rigid.compiled_solve import python_rhs

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_system import Load
+from rotcyl.config.system import Load
 from rotcyl.loads import system_kernel as sk
 from rotcyl.series_file import read_series
 
@@ -64,7 +64,7 @@ def law_torque(load: Load, t: ArrayLike, omega_out: ArrayLike) -> FloatArray:
 
     Examples
     --------
-    >>> from rotcyl.config_system import Load
+    >>> from rotcyl.config.system import Load
     >>> load = Load(output1_torque=0, output2_torque=0, block_drive_torque=0,
     ...             torque_speed=[1.0, 0.1], generator_constant=0.05)
     >>> float(law_torque(load, 0.0, 10.0))

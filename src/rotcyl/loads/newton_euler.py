@@ -47,7 +47,7 @@ from numpy.typing import ArrayLike
 
 from rotcyl import kinematics
 from rotcyl.arrays import FloatArray
-from rotcyl.parameters import EngineConfig
+from rotcyl.config.parameters import EngineConfig
 
 #: The reaction columns, in the multibody model's order (``rotcyl.mbs.outputs`` writes
 #: the same names from its constraint multipliers).
@@ -231,7 +231,7 @@ def self_stress(phi: ArrayLike) -> dict[str, FloatArray]:
 
     F_O = (-1, 0), F_E = (1, 0), F_A = -sin(phi) w, F_B = cos(phi) u, N_p = sin(phi),
     N_s = -cos(phi); no couple and no shaft torque (``reactions`` with X = 1 and every
-    load zero, minus that with X = 0, to round-off: ``tests/test_load_split.py``).
+    load zero, minus that with X = 0, to round-off: ``tests/loads/test_split.py``).
 
     Parameters
     ----------

@@ -20,13 +20,13 @@ from typing import Any
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_system import check_run_coverage, has_system, system_keys
-from rotcyl.config_text import ConfigError
+from rotcyl.config.sections import EngineConfig
+from rotcyl.config.system import check_run_coverage, has_system, system_keys
+from rotcyl.errors import ConfigError
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.control import pack_control
 from rotcyl.loads.laws import pack_laws
 from rotcyl.loads.vehicle import pack_vehicle
-from rotcyl.parameters import EngineConfig
 
 #: Names of the system's states (after a model's own), in the kernel's order.
 STATE_NAMES = ("pi_integral", "work_load_law", "energy_electrical", "work_vehicle", "work_traction")
@@ -213,7 +213,7 @@ def steady_torque(system: SystemLoads | None, omega: float) -> float:
 
     The laws at their output's speed reduced to the block and the vehicle's road load
     through its final drive (kappa R), at t = 0 and no controller: what a study of steady
-    running adds to the constant loads (:func:`rotcyl.config_system.refuse_system` with
+    running adds to the constant loads (:func:`rotcyl.config.system.refuse_system` with
     ``steady``). 0 without a system.
     """
     if system is None:

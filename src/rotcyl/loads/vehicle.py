@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_system import Vehicle
+from rotcyl.config.system import Vehicle
 from rotcyl.loads import system_kernel as sk
 
 
@@ -52,7 +52,7 @@ def road_load(vehicle: Vehicle, speed: ArrayLike) -> FloatArray:
 
     Examples
     --------
-    >>> from rotcyl.config_system import Vehicle
+    >>> from rotcyl.config.system import Vehicle
     >>> car = Vehicle(mass=100.0, wheel_radius=0.25, final_drive_ratio=4.0,
     ...               rolling_resistance=0.01, gravity=10.0)
     >>> round(float(road_load(car, 5.0)), 6)

@@ -11,11 +11,11 @@ sqrt(4N) times its tolerance, against sqrt(4) in a single run. The stacked solve
 runs at ``rtol / sqrt(N)`` and ``atol / sqrt(N)``: every design's local error is bounded at
 least as tightly as in its own run, and the batch is never the less accurate side. Designs
 are integrated in chunks of at most :data:`CHUNK` so that the tightened ``rtol`` stays
-above the floor ``solve_ivp`` applies (:data:`rotcyl.config_sections.RTOL_MIN`).
+above the floor ``solve_ivp`` applies (:data:`rotcyl.config.sections.RTOL_MIN`).
 
 Each design's result is built on demand (:meth:`RigidBatch.__getitem__`) with the same
 columns as :func:`rotcyl.rigid.simulate.simulate_rigid` writes
-(:func:`rotcyl.rigid.simulate.rigid_columns`).
+(:func:`rotcyl.rigid.columns.rigid_columns`).
 """
 
 from __future__ import annotations
@@ -31,14 +31,16 @@ from numpy.typing import ArrayLike
 from pydantic import ValidationError
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config_sections import RTOL_MIN, EngineConfig
-from rotcyl.config_text import ConfigError
+from rotcyl.config.parameters import parameter_vector
+from rotcyl.config.sections import RTOL_MIN, EngineConfig
+from rotcyl.errors import ConfigError
 from rotcyl.loads.system import refuse
-from rotcyl.parameters import parameter_vector
 from rotcyl.progress import ProgressFn
-from rotcyl.results import Outcome, Run, SimulationResult, sample_times, summary
+from rotcyl.results import Outcome, Run, SimulationResult, sample_times
+from rotcyl.rigid.columns import rigid_columns
 from rotcyl.rigid.numeric import RigidModel
-from rotcyl.rigid.simulate import MAX_RHS_CALLS, check_revolutions, integrate, rigid_columns
+from rotcyl.rigid.solve import MAX_RHS_CALLS, check_revolutions, integrate
+from rotcyl.summary import summary
 
 if TYPE_CHECKING:  # pragma: no cover - pandas is imported when a table is asked for
     import pandas

@@ -5,13 +5,13 @@ written once, beside its JSON entry in the derivation cache folder, as a small P
 module that numba compiles with ``cache=True``: a warm start loads machine code from that
 folder's ``__pycache__`` instead of compiling again (about 1 s cold). The module holds the
 same expressions as the numpy reference (``RigidModel.terms``), so the two agree to
-rounding; ``tests/test_compiled_terms.py`` checks it.
+rounding; ``tests/rigid/test_compiled_terms.py`` checks it.
 
 The module's functions, for compiled right-hand sides to call:
 
 ``terms(phi, p, u)``
     J, J', V, V', c and Q at the block angle ``phi`` [rad] (floats), with ``p`` the
-    parameter vector in :data:`~rotcyl.parameters.SYMBOL_TABLE` order and ``u`` the
+    parameter vector in :data:`~rotcyl.config.parameters.SYMBOL_TABLE` order and ``u`` the
     unbalance vector ``(r, U_c, U_b, g, on)`` of :func:`unbalance_vector`: when ``on`` is
     not 0, the counterweights' gravity V_U, V_U' is added to V and V', as
     ``RigidModel.terms`` does.
@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.parameters import SYMBOL_TABLE, EngineConfig, parameter_vector
+from rotcyl.config.parameters import SYMBOL_TABLE, EngineConfig, parameter_vector
 from rotcyl.rigid.numeric import (
     derivation_key,
     entry_field,

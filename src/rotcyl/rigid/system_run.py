@@ -20,10 +20,11 @@ from typing import Any
 import numpy as np
 
 from rotcyl.arrays import FloatArray
+from rotcyl.config.parameters import SYMBOL_TABLE
+from rotcyl.config.sections import EngineConfig
 from rotcyl.loads import AppliedLoads, reaction_columns
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.system import SystemLoads, kernel_text, njit_kernel_lines, table_1dof
-from rotcyl.parameters import SYMBOL_TABLE, EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult
 from rotcyl.rigid.numeric import RigidModel

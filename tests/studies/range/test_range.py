@@ -9,7 +9,6 @@ and the result's files and the command line.
 
 from __future__ import annotations
 
-import argparse
 import json
 import math
 
@@ -19,7 +18,7 @@ from scipy.integrate import trapezoid
 
 import rotcyl
 from rotcyl import ConfigError
-from rotcyl.cli import range_command
+from rotcyl.cli import main
 
 TINY = ["tank.volume=1e-4", "pneumatics.gas='ideal'"]
 SPEED = 20.0 / 3.6
@@ -149,12 +148,6 @@ def test_range_needs_a_tank_and_a_vehicle() -> None:
         rotcyl.range(no_vehicle, speed=5.0)
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rotcyl range")
-    range_command.add_arguments(parser)
-    return parser
-
-
 def test_command_line_writes_the_folder_and_prints_one_line(tmp_path, capsys) -> None:
     out = tmp_path / "range"
     argv = [
@@ -171,9 +164,7 @@ def test_command_line_writes_the_folder_and_prints_one_line(tmp_path, capsys) ->
         "0.01",
         *(item for s in TINY for item in ("--set", s)),
     ]
-    args = _parser().parse_args(argv)
-    args.argv = ["range", *argv]
-    assert range_command.run(args) == 0
+    assert main(["range", *argv]) == 0
     printed = capsys.readouterr().out
     assert printed.count("\n") == 1 and printed.startswith("range (full): ")
     assert (out / "range.csv").exists() and not (out / "figures" / "range.png").exists()
@@ -181,10 +172,11 @@ def test_command_line_writes_the_folder_and_prints_one_line(tmp_path, capsys) ->
     assert summary["stop"] == "pressure"
 
 
-def test_command_line_errors_name_the_flag(tmp_path) -> None:
-    args = _parser().parse_args(["pneumobil", "--speed", "-2", "--out", str(tmp_path / "o")])
-    with pytest.raises(ConfigError, match=r"^--speed -2\.0 is invalid"):
-        range_command.run(args)
+def test_command_line_errors_name_the_flag(tmp_path, capsys) -> None:
+    assert main(["range", "pneumobil", "--speed", "-2", "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert "--speed -2.0 is invalid" in err and err.count("\n") == 1
     assert not (tmp_path / "o").exists()  # a failed run leaves no folder behind
-    with pytest.raises(SystemExit):
-        _parser().parse_args(["pneumobil", "--speed", "5", "--profile", "a.csv", "--out", "x"])
+    argv = ["range", "pneumobil", "--speed", "5", "--profile", "a.csv", "--out", "x"]
+    assert main(argv) == 2
+    assert "--profile and --speed are both given" in capsys.readouterr().err

@@ -23,7 +23,7 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from rotcyl.parameters import EngineConfig
+from rotcyl.config.sections import EngineConfig
 from rotcyl.progress import ProgressFn
 from rotcyl.studies.range.result import STOPS, RangeResult
 from rotcyl.studies.range.setup import DEFAULT_GRACE, DEFAULT_TOLERANCE, Method, prepare

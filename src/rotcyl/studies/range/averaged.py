@@ -43,14 +43,14 @@ from scipy.integrate import solve_ivp
 from rotcyl.air.exergy import closed_exergy
 from rotcyl.air.gas import make_gas
 from rotcyl.arrays import FloatArray
+from rotcyl.config.sections import EngineConfig
 from rotcyl.coupled.cycle import steady_cycle
+from rotcyl.errors import SolverError
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.system import pack
 from rotcyl.loads.vehicle import output_speed
-from rotcyl.parameters import EngineConfig
 from rotcyl.progress import ProgressFn, report
 from rotcyl.rigid.numeric import RigidModel
-from rotcyl.rigid.simulate import SolverError
 from rotcyl.studies.range.result import RangeResult
 from rotcyl.studies.range.setup import RangeSetup, profile_speeds
 from rotcyl.studies.tank.balance import ConstantResponse, integrate_tank, tank_exergy

@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotcyl import results
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import file_column_info
-from rotcyl.parameters import EngineConfig
+from rotcyl.config.sections import EngineConfig
+from rotcyl.output import writers
 from rotcyl.results import Saveable, SimulationResult
 
 if TYPE_CHECKING:
@@ -149,7 +149,7 @@ class RangeResult(Saveable):
     def summary(self) -> dict[str, Any]:
         """The ``summary.json`` document."""
         return {
-            "rotcyl_version": results.version(),
+            "rotcyl_version": writers.version(),
             "method": self.method,
             "method_reason": self.method_reason,
             "distance_m": self.distance,
@@ -195,14 +195,14 @@ class RangeResult(Saveable):
     def write_into(self, folder: Path, figures: bool = True) -> None:
         """Write ``range.csv``, ``summary.json``, the full run's ``timeseries.csv`` and the figure."""
         folder = Path(folder)
-        results.write_text_atomic(folder / "range.csv", range_csv(self.series))
+        writers.write_text_atomic(folder / "range.csv", range_csv(self.series))
         if self.result is not None:
-            results.write_timeseries(folder / "timeseries.csv", self.result)
+            writers.write_timeseries(folder / "timeseries.csv", self.result)
         if figures:
             from rotcyl.output import plotting
 
             plotting.save(self.plot(), folder / "figures" / "range.png")
-        results.write_json(folder / "summary.json", self.summary)
+        writers.write_json(folder / "summary.json", self.summary)
 
 
 def _finite(value: float) -> float | None:

@@ -25,13 +25,14 @@ from typing import Any, Literal
 
 import numpy as np
 
-from rotcyl.config_control import Control
-from rotcyl.config_text import ConfigError, quote
+from rotcyl.config.control import Control
+from rotcyl.config.sections import EngineConfig
+from rotcyl.config.text import quote
+from rotcyl.errors import ConfigError
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.control import pi_gains, pi_settling_time
 from rotcyl.loads.system import pack
 from rotcyl.loads.vehicle import output_speed, road_load
-from rotcyl.parameters import EngineConfig
 from rotcyl.series_file import read_series
 
 #: Default speed band [m/s]: 2 mph, the drive-trace tolerance of chassis-dynamometer tests
