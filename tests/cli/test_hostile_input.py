@@ -1,9 +1,10 @@
 """Every file argument of every command, and every numeric flag, given hostile input.
 
 Enumerated from the command table (``rotcyl.cli.commands.commands()``): the positional
-CONFIG (or RUN_DIR|CONFIG) of each command and each file a study declares it reads
-(``Study.inputs``: ``--measured``, ``--designs``, ``--gas-force``), and each flag whose type
-declares its range (``positive_int``, ``bounded_float``) or is a plain number. A command
+CONFIG (or RUN_DIR|CONFIG) of each command, each file a study declares it reads
+(``Study.inputs``: ``--measured``, ``--designs``, ``--gas-force``) and each flag whose
+metavar names a file (``FILE``, ``FILE.csv``: ``--record``, ``--profile``), and each flag
+whose type declares its range (``positive_int``, ``bounded_float``) or is a plain number. A command
 added to the table is swept too; one with a required flag this file cannot fill fails
 :func:`test_every_command_can_be_called`, naming the flag.
 
@@ -39,15 +40,18 @@ REQUIRED = {
     "--speeds": "10:20:2",
     "--pressures": "3e5:4e5:2",
     "--cs": "0.05",
+    "--fit": "damping.block",
+    "--record": "record.csv",
 }
 #: Flags some commands need besides the required ones to reach their files.
 EXTRA = {
     "sweep": ["--vary", "mass.piston_mass=1:2:2"],
     "sensitivity": ["--vary", "mass.piston_mass=1:2"],
     "optimize": ["--vary", "mass.piston_mass=1:2"],
+    "trade": ["--sets", "paper"],
 }
 #: The config a command runs on when the hostile file is another of its inputs.
-VALID_CONFIG = {"pv-compare": "shop-air"}
+VALID_CONFIG = {"pv-compare": "shop-air", "range": "pneumobil", "identify": "shop-air"}
 MEASURED = "angle [deg],p [bar]\n" + "".join(f"{36 * i},{2 + 0.1 * i}\n" for i in range(10))
 GAS = "phi,force\n" + "".join(f"{i},{i}\n" for i in range(8))
 KINDS = ("directory", "device", "fifo", "huge", "binary", "nul", "empty", "long-cell")
@@ -94,6 +98,10 @@ def hostile(kind: str, folder: Path) -> str:
     return str(path)
 
 
+#: A study's input that is the parsed value of a flag (``--record FILE.csv:key=value``).
+PARSED_INPUTS = {"record_files": "record"}
+
+
 def file_arguments() -> list[tuple[str, str]]:
     """``(command, argument)`` of every file argument of the table."""
     found = []
@@ -101,9 +109,13 @@ def file_arguments() -> list[tuple[str, str]]:
         positional = [a for a in command.arguments if not a.flags[0].startswith("-")]
         if any(a.dest in ("config", "source") for a in positional):
             found.append((command.name, next(a.dest for a in positional if a.dest in ("config", "source"))))
-        for name in getattr(command, "inputs", ()):
-            if name != "config":
-                found.append((command.name, name))
+        names = [PARSED_INPUTS.get(n, n) for n in getattr(command, "inputs", ()) if n != "config"]
+        names += [
+            a.dest
+            for a in command.arguments
+            if a.dest != "out" and str(a.options.get("metavar", "")).startswith("FILE")
+        ]
+        found += [(command.name, name) for name in dict.fromkeys(names)]
     return found
 
 
@@ -159,6 +171,7 @@ def test_every_command_can_be_called() -> None:
         argv_of(name, {"measured": "m.csv"}, Path("out"))
     assert ("sweep", "designs") in file_arguments() and ("pv-compare", "measured") in file_arguments()
     assert ("slider-crank", "gas_force") in file_arguments() and ("animate", "source") in file_arguments()
+    assert ("identify", "record") in file_arguments() and ("range", "profile") in file_arguments()
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -172,6 +185,9 @@ def test_every_file_argument_refuses_a_hostile_file(
     if name == "pv-compare" and dest != "measured":
         (inputs / "m.csv").write_text(MEASURED)
         files["measured"] = str(inputs / "m.csv")
+    if name == "identify" and dest != "record":
+        (inputs / "r.csv").write_text(MEASURED)
+        files["record"] = str(inputs / "r.csv")
     work = tmp_path / "work"
     work.mkdir()
     err = refused_in_one_line(capsys, argv_of(name, files, work / "out"), work)

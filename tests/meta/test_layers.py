@@ -4,9 +4,9 @@ Layers, bottom to top. A module may import its own layer and those below, at eve
 at module level and inside functions alike (only imports for a type checker, under
 ``if TYPE_CHECKING:``, are left out)::
 
-     0  arrays, columns, kinematics, progress, errors, signals, lazy_columns,
-        air (the physics: gas, flow, chamber, ...)
-     1  config (the configuration)
+     0  arrays, columns, columns_system, kinematics, progress, errors, signals,
+        lazy_columns, air (the physics: gas, flow, chamber, ...)
+     1  config (the configuration), csv_table and series_file (the measured tables it reads)
      2  air.valve, air.path, air.shop_air (the physics on a config), loads
      3  output (what every result shares: folders, writers, plotting, the mechanism drawing,
         the animation)
@@ -15,7 +15,8 @@ at module level and inside functions alike (only imports for a type checker, und
      6  elastic
      7  coupled
      8  models (the choice of model)
-     9  studies (each a package: its computation, result, files and figures)
+     9  studies (each a package: its computation, result, files and figures), export (FMU,
+        state space)
     10  api
     11  cli, app (the interactive page), the package's face (rotcyl/__init__)
 
@@ -49,7 +50,10 @@ LAYERS: dict[str, int] = {
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
+    "rotcyl.columns_system": 0,
     "rotcyl.config": 1,
+    "rotcyl.csv_table": 1,
+    "rotcyl.series_file": 1,
     "rotcyl.air.valve": 2,
     "rotcyl.air.path": 2,
     "rotcyl.air.shop_air": 2,
@@ -65,6 +69,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.coupled": 7,
     "rotcyl.models": 8,
     "rotcyl.studies": 9,
+    "rotcyl.export": 9,
     "rotcyl.api": 10,
     "rotcyl.cli": 11,
     "rotcyl.app": 11,
@@ -328,7 +333,8 @@ def test_the_readme_layout_names_the_tree() -> None:
     assert packages - named_folders == set(), "packages missing from the README Layout"
     assert studies - named_folders == set(), "studies missing from the README Layout"
     assert top_files - named_files == set(), "modules missing from the README Layout"
-    existing = packages | studies | {"src", "rotcyl", "presets", "docs", "examples", "tests"}
+    existing = {p.parent.name for p in SRC.rglob("__init__.py")}
+    existing |= {"src", "rotcyl", "presets", "docs", "examples", "tests"}
     existing |= {p.name for p in (ROOT / "tests").iterdir() if p.is_dir()}
     assert named_folders - existing == set(), "the README Layout names folders that do not exist"
     every_file = {p.name for p in SRC.rglob("*.py")} | {

@@ -9,7 +9,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from rotcyl.api.checks import PERCENT, refuse_drive, require_drive, require_rigid
-from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.sections import EngineConfig
+from rotcyl.config.system import refuse_system
 from rotcyl.progress import progress_bar
 
 if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
@@ -24,7 +25,7 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.pv_compare.study import PVComparison
     from rotcyl.studies.slider_crank.study import SliderCrankComparison
     from rotcyl.studies.starting.study import StartingTorque
-    from rotcyl.studies.tank.run import TankRun
+    from rotcyl.studies.tank.balance import TankRun
 
 
 
@@ -118,7 +119,7 @@ def operating_map(
     """
     from rotcyl.studies.map.study import operating_map as _map
 
-    require_drive(config, "operating_map()")
+    require_drive(config, "operating_map()", steady=True)
     require_rigid(config, "operating_map()")
     total = _count(speeds) * _count(pressures)
     with progress_bar("map", total, "points", progress) as bar:
@@ -181,7 +182,7 @@ def tank_run(
     """
     from rotcyl.studies.tank.run import tank_run as _tank
 
-    require_drive(config, "tank_run()", tank=True)
+    require_drive(config, "tank_run()", tank=True, steady=True)
     require_rigid(config, "tank_run()")
     with progress_bar("tank", PERCENT, "%", progress) as bar:
         return _tank(config, method=method, progress=bar)
@@ -270,6 +271,7 @@ def slider_crank(
     """
     from rotcyl.studies.slider_crank.study import slider_crank_comparison
 
+    refuse_system(config, "slider_crank()")
     return slider_crank_comparison(
         config,
         rod_ratio,
@@ -312,6 +314,7 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     """
     from rotcyl.studies.balancing.study import balance as _balance
 
+    refuse_system(config, "balance()")
     return _balance(config, crank_only=crank_only)
 
 
@@ -341,6 +344,7 @@ def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:
     """
     from rotcyl.studies.losses.study import losses as _losses
 
+    refuse_system(config, "losses()")
     return _losses(config, points=points)
 
 

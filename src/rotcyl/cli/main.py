@@ -110,7 +110,8 @@ def as_flags(message: str, command: str | Command | None) -> str:
     parameters changed (an element index such as ``speeds[1]`` is kept): each ``NAME = ``
     that starts a clause, a parameter between two comparisons (``0 <= start <= end``) and
     a parameter with an underscore (``max_frames``) become the flag (``--from``,
-    ``--max-frames``).
+    ``--max-frames``); so does a parameter that starts the message with the file it names
+    (``profile 'speed.csv' is not a file``).
     """
     if message.startswith("override "):  # a config override is a --set item here
         return "--set " + message[len("override ") :].replace(
@@ -127,6 +128,8 @@ def as_flags(message: str, command: str | Command | None) -> str:
     if not flags:
         return message
     names = "|".join(sorted(map(re.escape, flags), key=len, reverse=True))
+    # "profile '/x/speed.csv' is not a file": a parameter that names a file
+    message = re.sub(rf"^({names}) (?=')", lambda m: f"{flags[m[1]]} ", message)
     if not re.match(rf"({names})(\[\d+\])? = ", message):
         return message
     message = re.sub(

@@ -19,6 +19,7 @@ Data flow::
 
 from __future__ import annotations
 
+import json
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
@@ -47,12 +48,12 @@ from rotcyl.config.sections import (
     Environment,
     Geometry,
     Initial,
-    Load,
     Mass,
     Simulation,
     Stiffness,
     Transmission,
 )
+from rotcyl.config.system import Load, resolve_files
 from rotcyl.config.text import (
     config_label,
     key_text,
@@ -125,9 +126,10 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
     ConfigError
         One line naming the offending key, its value and what is allowed.
     """
-    data = {
-        k: v for k, v in data.items() if not (k in OPTIONAL_SECTIONS and v is None)
-    }  # an absent drive, as to_dict() writes it
+    # an optional section given as None (as to_dict() writes an absent one) is absent, even
+    # where the preset has it: a config with its vehicle taken off reads back without it
+    dropped = [k for k, v in data.items() if k in OPTIONAL_SECTIONS and v is None]
+    data = {k: v for k, v in data.items() if k not in dropped}
     parsed = [parse_override(item) for item in overrides]
     for path, value in parsed:
         if path == ["preset"]:
@@ -138,7 +140,7 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
         if not isinstance(preset, str):
             raise ConfigError(f"preset must be a string: allowed are {', '.join(preset_names())}")
         base = parse_toml(preset_text(preset), f"preset {quote(preset)}")
-        data = _deep_merge(base, data)
+        data = _deep_merge({k: v for k, v in base.items() if k not in dropped}, data)
     for path, value in parsed:
         if path == ["preset"]:
             continue
@@ -182,6 +184,7 @@ def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -
             f"{config_label(path)} is empty: allowed is a TOML config, e.g. preset = \"paper\" "
             "and the keys it changes"
         )
+    data = resolve_files(data, Path(path).resolve().parent)
     return build_config(data, overrides)
 
 
@@ -198,25 +201,43 @@ def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
     """
     lines: list[str] = []
     data = config.to_dict()
-    if with_preset and data.get("preset") is not None:
+    if with_preset and data.get("preset") is not None and not _drops_a_section(data):
         lines.append(f'preset = "{data["preset"]}"')
     for section in SECTIONS:
-        if data[section] is None:
-            continue  # an absent optional section ([pneumatics], [tank])
-        lines.append("")
-        lines.append(f"[{section}]")
-        for key, value in data[section].items():
-            if value is None:
-                continue  # an optional key left unset (TOML has no null): its default
-            lines.append(f"{key} = {_toml_value(value)}")
+        if data.get(section) is None:
+            continue  # an absent optional section ([pneumatics], [tank], [parts])
+        _toml_table(lines, section, data[section])
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
+def _drops_a_section(data: Mapping[str, Any]) -> bool:
+    """Whether the config leaves out an optional section its preset has: a ``preset`` line
+    would bring it back on reading, so the text then stands alone."""
+    base = parse_toml(preset_text(data["preset"]), f"preset {quote(data['preset'])}")
+    return any(data.get(name) is None and name in base for name in OPTIONAL_SECTIONS)
+
+
+def _toml_table(lines: list[str], name: str, table: Mapping[str, Any]) -> None:
+    """``[name]`` with its values, then each nested table (``[parts.materials.x]``)."""
+    if "." not in name or any(not isinstance(v, Mapping) for v in table.values()):
+        lines.append("")
+        lines.append(f"[{name}]")
+    for key, value in table.items():
+        if value is None or isinstance(value, Mapping):
+            continue  # an optional key left unset (TOML has no null): its default
+        lines.append(f"{key} = {_toml_value(value)}")
+    for key, value in table.items():
+        if isinstance(value, Mapping) and value:
+            _toml_table(lines, f"{name}.{key}", value)
+
+
 def _toml_value(value: Any) -> str:
+    if isinstance(value, list | tuple):  # a table of a load law or a control profile
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if value == "inf":
         return "inf"  # a rigid spring: TOML's own infinity
     if isinstance(value, str):
-        return f'"{value}"'
+        return json.dumps(value, ensure_ascii=False)  # a TOML basic string, quotes escaped
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -301,5 +322,5 @@ def replace(config: EngineConfig, values: Mapping[str, Any]) -> EngineConfig:
             and number_type(field.annotation) is float
         ):
             value = float(check_number(section, key, value))  # an int beyond a float refused
-        data[section] = {**(data[section] or {}), key: value}
+        data[section] = {**(data.get(section) or {}), key: value}
     return build_config(data)

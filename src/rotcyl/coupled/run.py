@@ -24,6 +24,7 @@ from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.system import check_run_coverage
 from rotcyl.coupled.engine import (
     IMPLICIT_METHODS,
     CoupledEngine,
@@ -90,12 +91,12 @@ def sampled_states(
         if keep.size == 0:
             continue
         t, y = seg.t[keep], seg.y[:, keep]
-        compiled = engine.sampled_diagnostics(y, seg.mode)
+        compiled = engine.sampled_diagnostics(y, seg.mode, t)
         if compiled is None:
             diags = []
             for k in range(t.size):
                 try:
-                    diags.append(engine.evaluate(y[:, k], seg.mode, strict=True)[1])
+                    diags.append(engine.evaluate(y[:, k], seg.mode, strict=True, t=t[k])[1])
                 except ValueError as exc:
                     raise SolverError(f"solve_ivp failed: sampled state invalid ({exc})") from exc
             compiled = StackedDiagnostics(diags)
@@ -301,6 +302,9 @@ def make_engine(config: EngineConfig) -> CoupledEngine:
         return PneumaticEngine(config)
     if model == "elastic":
         from rotcyl.coupled.elastic_engine import ElasticPneumaticEngine
+        from rotcyl.loads.system import refuse
+
+        refuse(config, "elastic", "with [pneumatics]")
 
         if config.simulation.kernel == "compiled":  # the compiled air kernel is the rigid one's
             raise ConfigError(
@@ -339,6 +343,7 @@ def simulate_pneumatic(
     engine: CoupledEngine | None = None,
     last_revolution_samples: int = 720,
     progress: ProgressFn | None = None,
+    events: tuple[str, ...] = (),
     **solver_options: Any,
 ) -> PneumaticResult:
     """Run the compressed-air engine from ``config.initial``, on ``simulation.model``'s mechanism.
@@ -384,6 +389,10 @@ def simulate_pneumatic(
         Handed the fraction of ``t_end`` simulated [-] (:mod:`rotcyl.progress`), 1 when
         the run is assembled (a stall or depletion ends it early); it never changes the
         solve.
+    events : tuple of str
+        Further terminal events of the free segment (:meth:`CoupledEngine.integrate`, e.g.
+        ``"speed_error"`` of a range run); the one that ended the run is
+        ``solver["event"]``.
     **solver_options
         Passed to ``solve_ivp``.
 
@@ -411,6 +420,7 @@ def simulate_pneumatic(
     if method is None and eng.model_name == "elastic-pneumatic":
         method = sim.elastic_method if sim.elastic_method in IMPLICIT_METHODS else None
     t_end = sim.t_end if t_end is None else t_end
+    check_run_coverage(config, t_end)  # a load file or speed profile must reach the end
     output_dt = sim.output_dt if output_dt is None else output_dt
     method, rtol, atol = solver_settings(config, method, rtol, atol)
     t_eval = sample_times(t_end, output_dt)
@@ -481,11 +491,12 @@ def simulate_pneumatic(
                 method=method,
                 rtol=rtol,
                 atol=atol,
-                events=("stall", *tank_events),
+                events=("stall", *tank_events, *events),
                 progress=progress,
                 **solver_options,
             )
             segments.append(seg)
+            info["event"] = event
             if event == "stall":
                 info.update(
                     stalled=True,

@@ -50,6 +50,7 @@ import exudyn
 import numpy as np
 
 from rotcyl.errors import ConfigError, MbsSolverError
+from rotcyl.loads.system import refuse
 from rotcyl.mbs.build import MbsModel, build_mbs
 from rotcyl.mbs.outputs import constraint_violation, state_columns
 from rotcyl.progress import ProgressFn
@@ -431,6 +432,7 @@ def simulate_mbs(
         is off by more than :data:`ENERGY_FAILURE` (a step far too large);
         ``"mbs run refused: ..."`` when the run needs more than :data:`MAX_STEPS` steps.
     """
+    refuse(config, "mbs")  # no load laws, [vehicle] or [control] in the Exudyn model
     if config.friction.any:
         raise ConfigError(
             "[friction] is invalid with simulation.model = 'mbs': allowed is "

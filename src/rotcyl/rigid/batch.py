@@ -35,6 +35,7 @@ from rotcyl.config.checks import number_array
 from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
+from rotcyl.loads.system import refuse
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Outcome, Run, SimulationResult, sample_times
 from rotcyl.rigid.columns import rigid_columns
@@ -266,6 +267,7 @@ def simulate_batch(
     SolverError
         A design whose integration fails (its index named).
     """
+    refuse(config, "rigid", "in simulate_many()", "one rotcyl.simulate() per design")
     configs = design_configs(config, values)
     arrays, n = _check_keys(values)
     sim = config.simulation

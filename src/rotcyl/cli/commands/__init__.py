@@ -31,6 +31,10 @@ MODULES = (
     "balance",
     "losses",
     "pv_compare",
+    "export",
+    "identify",
+    "strength",
+    "range",
     "presets",
 )
 

@@ -17,12 +17,14 @@ The reader is tolerant in form and strict in meaning:
   needs a pressure column and an angle or volume column, and at least 8 rows of finite
   numbers; absolute pressures must be positive (at most :data:`MAX_PRESSURE`), volumes
   positive (at most :data:`MAX_VOLUME`), angles within :data:`MAX_REVOLUTIONS` revolutions.
-* The file is read by the rules of every input file
-  (:func:`rotcyl.config.text.read_input_text`: a regular UTF-8 file of at most 64 MiB, no
-  directory, device or pipe), every cell at most 256 characters.
 
 Anything else is refused with one :class:`~rotcyl.errors.ConfigError` line naming the
 file and what is allowed.
+
+The form (delimiter, header, units row, comments, finite numbers) is read by
+:func:`rotcyl.csv_table.read_table`, the one reader of rotcyl's measured tables (the
+identification records, load and speed files share it); :func:`read_indicator` gives its
+columns their meaning, and :func:`unit_factor` the SI factor of its units.
 """
 
 from __future__ import annotations
@@ -35,7 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config.text import MAX_TABLE_BYTES, check_cells, quote, read_input_text
+from rotcyl.config.text import quote
+from rotcyl.csv_table import read_table
 from rotcyl.errors import ConfigError
 
 _ANGLE_NAMES = ("angle", "phi", "theta", "crank_angle", "crank", "ca")
@@ -70,8 +73,6 @@ _GAUGE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(g\)|g|\s+gauge|_gauge|gauge)$")
 _ABSOLUTE = re.compile(r"^(?P<unit>[a-z]+?)\s*(?:\(a\)|a|\s+abs|_abs|abs)$")
 #: Rows a record needs at least.
 MIN_ROWS = 8
-#: Columns a record's header may have at most [-].
-MAX_COLUMNS = 64
 #: Largest absolute pressure of a record [Pa] (10 kbar: 100 times the largest supply).
 MAX_PRESSURE = 1.0e9
 #: Largest volume of a record [m^3] (ten times the largest dead volume of a config).
@@ -110,52 +111,6 @@ class IndicatorRecord:
         return int(self.pressure.size)
 
 
-def _delimiter(header: str) -> str | None:
-    """The header's delimiter: comma, semicolon or tab; None for spaces."""
-    for sep in (",", ";", "\t"):
-        if sep in header:
-            return sep
-    return None
-
-
-def _split(line: str, sep: str | None) -> list[str]:
-    cells = line.split(sep) if sep is not None else line.split()
-    if sep in (";", "\t"):  # a decimal comma goes with these delimiters
-        cells = [c.replace(",", ".") for c in cells]
-    return [c.strip() for c in cells]
-
-
-def _number(cell: str) -> float | None:
-    try:
-        return float(cell)
-    except ValueError:
-        return None
-
-
-def _name_and_unit(header: str) -> tuple[str, str]:
-    """``"angle [deg]"`` -> ("angle", "deg"); ``"p_bar"``, ``"p/bar"`` -> ("p", "bar"); no unit: ""."""
-    text = " ".join(header.strip().lower().split())
-    match = re.fullmatch(r"(.+?)\s*[\[(](.+)[\])]", text)
-    if match:
-        return match[1].strip(), match[2].strip()
-    if "/" in text:
-        name, unit = text.split("/", 1)
-        return name.strip(), unit.strip()
-    for sep in ("_", " "):
-        if sep in text:
-            name, unit = text.rsplit(sep, 1)
-            if _unit_kind(unit.strip()):
-                return name.strip(), unit.strip()
-    return text, ""
-
-
-def _bare_unit(cell: str) -> str:
-    """A units-row cell without its brackets: ``"[deg]"`` -> ``"deg"`` (``"bar(g)"`` kept)."""
-    text = " ".join(cell.strip().lower().split())
-    match = re.fullmatch(r"[\[(](.*)[\])]", text)
-    return match[1].strip() if match else text
-
-
 def _pressure_unit(unit: str) -> tuple[str, bool] | None:
     """``(unit, gauge)`` of a pressure unit (``"barg"`` -> ("bar", True)); None if not one."""
     if unit in _PRESSURE_UNITS:
@@ -175,6 +130,22 @@ def _unit_kind(unit: str) -> str:
     if _pressure_unit(unit) is not None:
         return "pressure"
     return ""
+
+
+def unit_factor(unit: str) -> tuple[str, float, bool] | None:
+    """``(kind, SI factor, gauge)`` of an angle, volume or pressure unit; None if not one.
+
+    ``"deg"`` -> ("angle", pi/180, False); ``"barg"`` -> ("pressure", 1e5, True).
+    """
+    kind = _unit_kind(unit)
+    if kind == "angle":
+        return kind, _ANGLE_UNITS[unit], False
+    if kind == "volume":
+        return kind, _VOLUME_UNITS[unit], False
+    if kind == "pressure":
+        base, gauge = _pressure_unit(unit) or (unit, False)
+        return kind, _PRESSURE_UNITS[base], gauge
+    return None
 
 
 def _kind(name: str) -> str:
@@ -208,50 +179,10 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     ConfigError
         One line naming the file and what is wrong with it.
     """
-    where = f"measured file {quote(Path(path).name or str(path))}"
-    allowed = (
-        f"allowed is a regular CSV file of at most {MAX_TABLE_BYTES} bytes: a header row and "
-        f"at least {MIN_ROWS} rows"
-    )
-    text = read_input_text(path, where, MAX_TABLE_BYTES, allowed, kind="CSV text")
-    numbered = [
-        (n, ln)
-        for n, ln in enumerate(text.splitlines(), start=1)
-        if ln.strip() and not ln.lstrip().startswith("#")
-    ]
-    if not numbered:
-        raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    sep = _delimiter(numbered[0][1])
-    rows = []
-    for n, ln in numbered:
-        cells = _split(ln, sep)
-        check_cells(cells, where, n)
-        rows.append(cells)
-    lines = [ln for _, ln in numbered]
-    header = rows[0]
-    if len(header) > MAX_COLUMNS:
-        raise ConfigError(
-            f"{where} has {len(header)} columns in its header: allowed are at most {MAX_COLUMNS}"
-        )
-    if all(_number(c) is not None for c in header):
-        raise ConfigError(
-            f"{where} has no header row: allowed is a first row naming the columns, e.g. "
-            "'angle [deg],pressure [bar]'"
-        )
-    names, units = zip(*(_name_and_unit(h) for h in header), strict=True)
-    units = list(units)
-    body = lines[1:]
-    if body and not all(_number(c) is not None for c in rows[1]):
-        row = [_bare_unit(c) for c in rows[1]]
-        if len(row) != len(header):
-            raise ConfigError(
-                f"{where}: the units row has {len(row)} cells, the header {len(header)}"
-            )
-        units = [u or r for u, r in zip(units, row, strict=True)]
-        body = body[1:]
-    first = len(lines) - len(body)  # the rows of data
+    table = read_table(path, None, _unit_kind, "angle [deg],pressure [bar]", MIN_ROWS)
+    where, header, units = table.where, table.header, table.units
     columns: dict[str, int] = {}
-    for j, name in enumerate(names):
+    for j, name in enumerate(table.names):
         kind = _kind(name)
         if kind and kind not in columns:
             columns[kind] = j
@@ -265,26 +196,12 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
             f"{where} has no angle or volume column: allowed names are 'angle' (phi, theta, "
             f"crank) or 'volume' (v) (found {quote(', '.join(header))})"
         )
-    data = []
-    for k, cells in enumerate(rows[first:]):
-        if len(cells) != len(header):
-            raise ConfigError(
-                f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(header)}"
-            )
-        values = [_number(cells[j]) for j in columns.values()]
-        if any(v is None or not math.isfinite(v) for v in values):
-            raise ConfigError(
-                f"{where}: data row {k + 1} holds a value that is not a finite number"
-            )
-        data.append(values)
-    if len(data) < MIN_ROWS:
-        raise ConfigError(f"{where} has {len(data)} data rows: allowed is at least {MIN_ROWS}")
-    table = np.array(data, dtype=float)
+    data = table.numbers(list(columns.values()))
     out: dict[str, FloatArray | None] = {"angle": None, "volume": None}
     for i, (kind, j) in enumerate(columns.items()):
         unit = units[j].strip()
         with np.errstate(over="ignore"):  # 1e308 bar is inf Pa, refused below
-            out[kind] = table[:, i] * _factor(where, kind, header[j], unit)
+            out[kind] = data[:, i] * _factor(where, kind, header[j], unit)
     pressure = out.pop("pressure")
     assert pressure is not None
     p_unit = _pressure_unit(units[columns["pressure"]].strip())
@@ -301,18 +218,6 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     return IndicatorRecord(
         path=str(path), angle=out["angle"], volume=out["volume"], pressure=pressure
     )
-
-
-def _check_range(where: str, what: str, values: FloatArray, high: float, unit: str) -> None:
-    """Refuse a value <= 0 or above ``high`` (after the unit: ``1e308 bar`` is inf Pa)."""
-    bad = ~((values > 0.0) & (values <= high))
-    if np.any(bad):
-        value = float(values[np.argmax(bad)])
-        state = "is <= 0" if value <= 0.0 else "is too large" if value <= math.inf else "is not finite"
-        raise ConfigError(
-            f"{where}: {what} {state} ({value:.6g} {unit}): allowed are values > 0 and at most "
-            f"{high:g} {unit}"
-        )
 
 
 def _factor(where: str, kind: str, header: str, unit: str) -> float:
@@ -336,3 +241,15 @@ def _factor(where: str, kind: str, header: str, unit: str) -> float:
             f"{where}: column {quote(header)} has the unit {quote(unit)}: allowed is {allowed}"
         )
     return table[key]
+
+
+def _check_range(where: str, what: str, values: FloatArray, high: float, unit: str) -> None:
+    """Refuse a value <= 0 or above ``high`` (after the unit: ``1e308 bar`` is inf Pa)."""
+    bad = ~((values > 0.0) & (values <= high))
+    if np.any(bad):
+        value = float(values[np.argmax(bad)])
+        state = "is <= 0" if value <= 0.0 else "is too large" if value <= math.inf else "is not finite"
+        raise ConfigError(
+            f"{where}: {what} {state} ({value:.6g} {unit}): allowed are values > 0 and at most "
+            f"{high:g} {unit}"
+        )
