@@ -15,7 +15,14 @@ import pytest
 
 import rotcyl
 from helpers import run
-from rotcyl.config.checks import OPTIONAL_SECTIONS, SECTIONS, number_keys, number_type
+from rotcyl.config.checks import (
+    OPTIONAL_SECTIONS,
+    SECTIONS,
+    number_choices,
+    number_keys,
+    number_type,
+)
+from rotcyl.config.materials import Material
 from rotcyl.config.parameters import build_config
 
 #: The preset whose sections hold each optional section (so the key is read at all).
@@ -133,3 +140,94 @@ def test_ranges_and_tables_refuse_what_a_key_refuses() -> None:
             rotcyl.simulate_many(cfg, {"mass.piston_mass": values})
     with pytest.raises(rotcyl.ConfigError, match="design 0: mass.piston_mass = inf"):
         rotcyl.simulate_many(cfg, {"mass.piston_mass": [float("inf")]})
+
+
+#: Every choice-of-numbers key (``Literal[1, 2]``), from the models.
+CHOICES = [
+    (s, k) for s, model in SECTIONS.items() for k, f in model.model_fields.items() if number_choices(f.annotation)
+]
+
+
+def test_the_choice_keys_are_found() -> None:
+    assert ("pneumatics", "active_chambers") in CHOICES and ("load", "law_output") in CHOICES
+
+
+@pytest.mark.parametrize(("section", "key"), CHOICES, ids=[f"{s}.{k}" for s, k in CHOICES])
+def test_a_choice_of_numbers_refuses_a_boolean(section: str, key: str) -> None:
+    """``load.law_output = true`` was taken as output 1 (True == 1 for a ``Literal[1, 2]``)."""
+    base = rotcyl.preset(BASE.get(section, "shop-air"))
+    for value in (True, False):
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            base.with_values({f"{section}.{key}": value})
+        _one_line(raised.value, section, key, f"wrong type (bool {value})")
+
+
+#: The number fields of a user material (``[parts.materials.NAME]``).
+MATERIAL = {
+    "density": 7800.0,
+    "youngs_modulus": 2.0e11,
+    "poisson_ratio": 0.3,
+    "yield_strength": 3.0e8,
+    "ultimate_strength": 5.0e8,
+}
+MATERIAL_KEYS = [
+    k for k, f in Material.model_fields.items() if number_type(f.annotation) is not None
+]
+
+
+@pytest.mark.parametrize("field", MATERIAL_KEYS)
+def test_every_number_of_a_user_material_takes_the_same_guard(field: str, tmp_path) -> None:
+    """A nested table's numbers (a material's properties) are refused as a section's key:
+    a boolean, a quoted number, a list, NaN and an integer beyond a float (which was an
+    OverflowError traceback)."""
+    base = rotcyl.preset("shop-air")
+    where = f"parts.materials.steel_x.{field}"
+    path = tmp_path / "c.toml"
+    for text, value, says in BAD:
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            base.with_values({"parts.materials": {"steel_x": {**MATERIAL, field: value}}})
+        message = str(raised.value)
+        assert where in message and says in message and "\n" not in message, message
+        table = "".join(f"{k} = {v!r}\n" for k, v in MATERIAL.items() if k != field)
+        path.write_text(f'preset = "shop-air"\n[parts.materials.steel_x]\n{table}{field} = {text}\n')
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            rotcyl.load_config(path)
+        assert where in str(raised.value) and says in str(raised.value), str(raised.value)
+    with pytest.raises(rotcyl.ConfigError, match=f"{where} = -1.0 is out of range"):
+        base.with_values({"parts.materials": {"steel_x": {**MATERIAL, field: -1.0}}})
+
+
+CONTROL = {
+    "control.actuator": "drive_torque",
+    "control.measure": "block_speed",
+    "control.actuator_min": -1000.0,
+    "control.actuator_max": 1000.0,
+    "control.proportional_gain": 5.0,
+    "control.integral_gain": 2.0,
+}
+#: Keys that hold a list (or table) of numbers, with a valid value and where a bad element goes.
+NUMBER_LISTS = (
+    ("load.torque_speed", [1.0, 0.1], (0,), {}),
+    ("load.torque_speed_table", [[0.0, 1.0], [10.0, 2.0]], (1, 1), {}),
+    ("control.steps", [[0.0, 20.0], [0.5, 25.0]], (1, 1), CONTROL),
+)
+
+
+@pytest.mark.parametrize(("key", "good", "at", "extra"), NUMBER_LISTS, ids=[k for k, *_ in NUMBER_LISTS])
+def test_the_numbers_of_a_list_key_take_the_same_guard(key: str, good: list, at: tuple, extra: dict) -> None:
+    """An element of a number list is refused in one line naming the key (an integer beyond
+    a float was an OverflowError traceback for ``control.steps``)."""
+    import copy
+
+    base = rotcyl.preset("shop-air")
+    assert base.with_values({**extra, key: good}) is not None
+    for _, value, _ in BAD:
+        bad = copy.deepcopy(good)
+        target = bad
+        for i in at[:-1]:
+            target = target[i]
+        target[at[-1]] = value
+        with pytest.raises(rotcyl.ConfigError) as raised:
+            base.with_values({**extra, key: bad})
+        message = str(raised.value)
+        assert key in message and "\n" not in message and len(message) < 400, message

@@ -14,11 +14,13 @@ import difflib
 import math
 import tomllib
 from collections.abc import Iterable, Mapping
-from typing import Any, get_args
+from typing import Any, Literal, get_args, get_origin
 
 import numpy as np
 from pydantic import BaseModel, ValidationError
 
+from rotcyl.config.numbers import not_a_number as _not_a_number
+from rotcyl.config.numbers import plain_number
 from rotcyl.config.sections import EngineConfig
 from rotcyl.config.text import key_text, quote
 from rotcyl.errors import ConfigError, escape_controls
@@ -126,6 +128,9 @@ _WRONG_TYPE = (
     "bool_parsing",
 )
 
+#: What a wrong type's key takes, by the first word of pydantic's error type.
+_EXPECTED = {"float": "a finite number", "int": "an integer", "string": "a string", "bool": "true or false"}
+
 
 def explain(exc: ValidationError) -> str:
     """The first error of a pydantic validation as one line naming the key and what is
@@ -151,7 +156,15 @@ def explain(exc: ValidationError) -> str:
                 f"expected {allowed}"
             )
         return f"{key} = {quote(value)} is out of range: allowed is {allowed}"
-    return f"{key}: {escape_controls(str(err['msg']))[:200]}"
+    if kind in _WRONG_TYPE:  # a nested key (a material's property)
+        expected = _EXPECTED.get(kind.split("_")[0], "a value of another type")
+        return f"{key} has the wrong type ({type(value).__name__} {quote(value)}): allowed is {expected}"
+    if kind.startswith(("greater", "less", "finite")):
+        return (
+            f"{key} = {quote(value)} is out of range: allowed is a value "
+            f"{escape_controls(str(err['msg'])).removeprefix('Input should be ')[:120]}"
+        )
+    return f"{key} = {quote(value)}: {escape_controls(str(err['msg']))[:200]}"
 
 
 _INF_WORDS = ("inf", "+inf", "infinity", "+infinity")
@@ -181,6 +194,18 @@ def number_type(annotation: Any) -> type | None:
     if len(args) == 1 and args[0] in (int, float) and type(None) in get_args(annotation):
         return args[0]
     return None
+
+
+def number_choices(annotation: Any) -> tuple[int, ...]:
+    """The numbers of a choice of numbers (``Literal[1, 2]``, optional or not), else ()."""
+    args = [a for a in get_args(annotation) if a is not type(None)]
+    if len(args) == 1 and get_origin(args[0]) is Literal:
+        args = list(get_args(args[0]))
+    elif get_origin(annotation) is not Literal:
+        return ()
+    if args and all(isinstance(a, int) and not isinstance(a, bool) for a in args):
+        return tuple(args)
+    return ()
 
 
 def number_keys() -> dict[str, tuple[str, ...]]:
@@ -226,80 +251,13 @@ def check_number(section: str, name: str, value: Any) -> Any:
     return value
 
 
-def _not_a_number(where: str, value: Any, allowed: str) -> ConfigError:
-    note = " (a number, not a quoted string)" if isinstance(value, str | np.str_) else ""
-    return ConfigError(
-        f"{where} has the wrong type ({type(value).__name__} {quote(value)}): "
-        f"allowed is {allowed}{note}"
-    )
-
-
-def plain_number(where: str, value: Any, allowed: str = "a finite number") -> float:
-    """``value`` as a float when it is a finite int or float (numpy's too), never a
-    boolean or a string: the type guard of a number outside a config mapping (a range's
-    end, a value of :func:`rotcyl.simulate_many`), worded as :func:`check_number`.
-
-    Raises
-    ------
-    ConfigError
-        ``{where} has the wrong type (bool True): allowed is ...``, or not finite.
-    """
-    if isinstance(value, np.generic) and value.dtype.kind in "iuf":
-        value = value.item()
-    if not isinstance(value, int | float) or isinstance(value, bool):
-        raise _not_a_number(where, value, allowed)
-    try:
-        number = float(value)
-    except OverflowError:  # an integer beyond the largest float
-        raise ConfigError(f"{where} = {quote(value)} is out of range: allowed is {allowed}") from None
-    if not math.isfinite(number):
-        raise ConfigError(f"{where} = {quote(value)} is not finite: allowed is {allowed}")
-    return number
-
-
-def number_array(
-    where: str, raw: Any, allowed: str = "an array of finite numbers", finite: bool = True
-) -> np.ndarray:
-    """``raw`` as a float array when every element passes :func:`plain_number`.
-
-    A numpy array of numbers is taken as it is; booleans, strings (``"1e-4"``) and other
-    objects are refused as for a config key, rather than converted by ``np.asarray``.
-    With ``finite`` False, a NaN or an infinity is left for the caller to refuse (naming
-    the design it belongs to).
-
-    Raises
-    ------
-    ConfigError
-        The first element of the wrong type, or (``finite``) a non-finite one; an array
-        that is not one of numbers (ragged, nested).
-    """
-    try:
-        array = np.asarray(raw)
-    except (TypeError, ValueError):  # ragged
-        raise ConfigError(f"{where} is invalid: allowed is {allowed}") from None
-    if array.dtype.kind not in "iuf":
-        if array.dtype.kind != "O" and array.size:
-            raise _not_a_number(where, array.flat[0].item(), allowed)
-        numbers = [_one_number(where, v, allowed, finite) for v in array.flat]
-        return np.array(numbers, dtype=float).reshape(array.shape)
-    array = array.astype(float)
-    if finite and not np.all(np.isfinite(array)):
-        bad = array[~np.isfinite(array)].flat[0]
-        raise ConfigError(f"{where} holds {bad!r}, which is not finite: allowed is {allowed}")
-    return array
-
-
-def _one_number(where: str, value: Any, allowed: str, finite: bool) -> float:
-    if not finite and isinstance(value, float) and not math.isfinite(value):
-        return value
-    return plain_number(where, value, allowed)
-
-
 def reject_non_numbers(data: Mapping[str, Any]) -> None:
     """Booleans are not numbers, nor numbers booleans; pydantic would coerce them silently.
 
     Every number key goes through :func:`check_number`, every boolean key must be
-    ``true`` or ``false``.
+    ``true`` or ``false``, and a key that takes one of a few numbers
+    (``pneumatics.active_chambers``, ``load.law_output``: :func:`number_choices`) refuses a
+    boolean.
     """
     for section, values in data.items():
         if section == "preset" or not isinstance(values, Mapping):
@@ -308,7 +266,34 @@ def reject_non_numbers(data: Mapping[str, Any]) -> None:
             field = SECTIONS[section].model_fields[name]
             if field.annotation is bool and not isinstance(value, bool):
                 raise ConfigError(f"{_wrong_type(section, name, value)}: expected true or false")
+            choices = number_choices(field.annotation)
+            if choices and isinstance(value, bool):  # True == 1: pydantic would take it
+                raise ConfigError(
+                    f"{_wrong_type(section, name, value)}: allowed is one of "
+                    f"{', '.join(map(str, choices))} (a number, not a boolean)"
+                )
             check_number(section, name, value)
+            _check_tables(section, name, field.annotation, value)
+
+
+def _check_tables(section: str, name: str, annotation: Any, value: Any) -> None:
+    """The number keys of the tables of a ``dict[str, Model]`` key (``[parts.materials.X]``)
+    through :func:`plain_number`, as the sections' own keys."""
+    args = get_args(annotation)
+    if get_origin(annotation) is not dict or len(args) != 2 or not isinstance(value, Mapping):
+        return
+    model = args[1]
+    if not (isinstance(model, type) and issubclass(model, BaseModel)):
+        return
+    for entry, table in value.items():
+        if not isinstance(table, Mapping):
+            continue
+        for key, item in table.items():
+            field = model.model_fields.get(key)
+            if field is None or number_type(field.annotation) is None:
+                continue
+            if item is not None or number_type(field.annotation) is field.annotation:
+                plain_number(key_text(section, name, entry, key), item)
 
 
 def parse_override(item: str) -> tuple[list[str], Any]:

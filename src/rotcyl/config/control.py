@@ -8,12 +8,12 @@ controller itself :mod:`rotcyl.loads.control`.
 
 from __future__ import annotations
 
-import math
 from pathlib import Path
 from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from rotcyl.config.numbers import is_finite_number
 from rotcyl.config.text import quote
 from rotcyl.series_file import read_series
 
@@ -28,12 +28,8 @@ class Section(BaseModel):
 
 
 def finite_number(value: Any) -> bool:
-    """A finite int or float that is not a bool."""
-    return (
-        isinstance(value, int | float)
-        and not isinstance(value, bool)
-        and math.isfinite(float(value))
-    )
+    """A finite int or float that is not a bool (:func:`rotcyl.config.numbers.plain_number`)."""
+    return is_finite_number(value)
 
 
 def pair_table(

@@ -31,7 +31,7 @@ from numpy.typing import ArrayLike
 from pydantic import ValidationError
 
 from rotcyl.arrays import FloatArray
-from rotcyl.config.checks import number_array
+from rotcyl.config.numbers import number_array
 from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError

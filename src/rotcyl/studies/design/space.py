@@ -77,14 +77,14 @@ class DesignSpace:
 def check_range(key: str, spec: object, strict: bool = False) -> tuple[float, float]:
     """``(low, high)`` of the range ``spec`` of ``key``: two finite numbers, low <= high
     (``strict``: low < high). A boolean or a string is not a number (the config's guard,
-    :func:`rotcyl.config.checks.plain_number`).
+    :func:`rotcyl.config.numbers.plain_number`).
 
     Raises
     ------
     ConfigError
         ``range of KEY = ... is invalid: allowed is LOW:HIGH with finite LOW < HIGH``.
     """
-    from rotcyl.config.checks import plain_number
+    from rotcyl.config.numbers import plain_number
     from rotcyl.config.text import quote
 
     order = "LOW < HIGH" if strict else "LOW <= HIGH"
@@ -197,7 +197,7 @@ def from_table(table: Mapping[str, ArrayLike]) -> DesignSpace:
     if not table:
         raise ConfigError("a designs table needs at least one column: allowed is KEY columns")
     arrays = {}
-    from rotcyl.config.checks import number_array
+    from rotcyl.config.numbers import number_array
     from rotcyl.config.text import quote
 
     for key, raw in table.items():
