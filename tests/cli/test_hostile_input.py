@@ -258,3 +258,57 @@ def test_refusals_are_fast(capsys: pytest.CaptureFixture[str], tmp_path: Path) -
     assert code == 2 and "wrong type" in err
     assert time.monotonic() - start < 5.0  # generous on a loaded machine; typically < 0.1 s
     assert not math.isnan(0.0)
+
+
+def text_flags() -> list[tuple[str, str]]:
+    """``(command, flag)`` of every flag that takes text (not a number, file or switch)."""
+    found = []
+    for command in commands():
+        for argument in command.arguments:
+            options = argument.options
+            flag = argument.flags[0]
+            if not flag.startswith("--") or argument.dest in ("out", "set"):
+                continue
+            if options.get("action") in ("store_true", "store_false") or "type" in options:
+                continue
+            if str(options.get("metavar", "")).startswith("FILE") or argument.dest in getattr(command, "inputs", ()):
+                continue
+            found.append((command.name, flag))
+    return found
+
+
+#: Text flags whose parsing is another change's (the objective's form is checked there).
+PARSED_ELSEWHERE = {("optimize", "--objective")}
+
+
+@pytest.mark.parametrize(
+    ("name", "flag"),
+    [
+        pytest.param(c, f, marks=pytest.mark.xfail(reason="the objective's form is checked by optimize"))
+        if (c, f) in PARSED_ELSEWHERE
+        else (c, f)
+        for c, f in text_flags()
+    ],
+    ids=[f"{c}{f}" for c, f in text_flags()],
+)
+def test_every_text_flag_cuts_a_long_value(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, run_dir: Path, name: str, flag: str
+) -> None:
+    """A 5000-character value of any text flag is refused in one short line: the value is
+    cut after 60 characters (README), never echoed whole."""
+    files: dict[str, str] = {}
+    if name == "animate":
+        files["source"] = str(run_dir)
+    if name in ("pv-compare", "identify"):
+        (tmp_path / "m.csv").write_text(MEASURED)
+        files["measured" if name == "pv-compare" else "record"] = str(tmp_path / "m.csv")
+    work = tmp_path / "work"
+    work.mkdir()
+    value = "x" * 5000
+    argv = argv_of(name, files, work / "out")
+    if flag in argv:  # a required flag: its valid value replaced
+        argv[argv.index(flag) + 1] = value
+    else:
+        argv += [flag, value]
+    err = refused_in_one_line(capsys, argv, work)
+    assert len(err) < 600, err

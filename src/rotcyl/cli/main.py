@@ -25,6 +25,7 @@ from typing import Any, NoReturn
 from rotcyl.cli import library as lib
 from rotcyl.cli.command import Command
 from rotcyl.cli.commands import commands
+from rotcyl.config.text import quote
 
 
 class Interrupted(KeyboardInterrupt):
@@ -64,6 +65,14 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+    def _check_value(self, action: argparse.Action, value: Any) -> None:
+        # argparse's own message repeats the whole value; a user value is cut at 60 characters
+        if action.choices is not None and value not in action.choices:
+            choices = ", ".join(map(repr, action.choices))
+            raise argparse.ArgumentError(
+                action, f"invalid choice: {quote(value)} (choose from {choices})"
+            )
 
 
 class _VersionAction(argparse.Action):

@@ -8,6 +8,7 @@ from pathlib import Path
 from rotcyl.cli.arguments import arg, positive_int
 from rotcyl.cli.command import Command, load_config
 from rotcyl.cli.library import ConfigError, app_page_module, preset_names
+from rotcyl.config.text import quote
 
 
 def serve(args: argparse.Namespace) -> int:
@@ -20,10 +21,15 @@ def serve(args: argparse.Namespace) -> int:
 
     try:
         page.serve(host=args.host, port=args.port, ready=ready)
+    except UnicodeError:  # a name the resolver cannot encode (a label over 63 characters)
+        raise ConfigError(
+            f"--host {quote(args.host)} is invalid: allowed is a host name or address of this "
+            "machine, e.g. 127.0.0.1"
+        ) from None
     except OSError as exc:
         raise ConfigError(
-            f"--port {args.port} on --host {args.host} cannot be served ({exc.strerror or exc}): "
-            "allowed is a free port, or 0 for any free one"
+            f"--port {args.port} on --host {quote(args.host)} cannot be served "
+            f"({exc.strerror or exc}): allowed is a free port, or 0 for any free one"
         ) from None
     return 0
 

@@ -19,6 +19,7 @@ from rotcyl.cli.arguments import (
 )
 from rotcyl.cli.command import Study, Values, written_to
 from rotcyl.cli.library import ConfigError, api
+from rotcyl.config.text import quote
 
 
 def each_design(args: argparse.Namespace) -> dict[str, Any]:
@@ -40,7 +41,7 @@ def check_study(args: argparse.Namespace) -> None:
         raise ConfigError("--study steady-cycle needs --speed W: allowed is a block speed > 0 rad/s")
     if not (math.isfinite(args.speed) and args.speed > 0.0):
         raise ConfigError(
-            f"--speed {args.speed!r} is invalid: allowed is a block speed > 0 rad/s "
+            f"--speed {quote(args.speed)} is invalid: allowed is a block speed > 0 rad/s "
             "for --study steady-cycle"
         )
 

@@ -26,6 +26,7 @@ from typing import Any
 from rotcyl.cli.arguments import PROGRESS, arg, positive_int, progress, run_arguments, seed
 from rotcyl.cli.command import Study, Values
 from rotcyl.cli.library import api
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 
 #: Library messages that name a Python argument in a phrase of their own, said as the flag.
@@ -55,7 +56,7 @@ def parse_record(text: str) -> tuple[str, dict[str, Any]]:
         key, eq, value = item.partition("=")
         if not eq or not key.strip():
             raise ConfigError(
-                f"--record {text!r} is invalid: allowed is FILE.csv[:key=value,...] "
+                f"--record {quote(text)} is invalid: allowed is FILE.csv[:key=value,...] "
                 "(e.g. coast.csv:mass.output2_inertia=0.05,sigma=0.1)"
             )
         options[key.strip()] = _value(value.strip())
@@ -74,7 +75,7 @@ def parse_fit(text: str) -> tuple[str, tuple[float, float] | None]:
         return key.strip(), (float(lo), float(hi))
     except ValueError:
         raise ConfigError(
-            f"--fit {text!r} is invalid: allowed is KEY or KEY=LO:HI (e.g. damping.block=0:0.1)"
+            f"--fit {quote(text)} is invalid: allowed is KEY or KEY=LO:HI (e.g. damping.block=0:0.1)"
         ) from None
 
 
@@ -85,7 +86,7 @@ def check(args: argparse.Namespace) -> Values:
     for text in args.fit:
         key, bounds = parse_fit(text)
         if key in fit:
-            raise ConfigError(f"--fit {key!r} is given twice: allowed is each key once")
+            raise ConfigError(f"--fit {quote(key)} is given twice: allowed is each key once")
         fit[key] = bounds
     return {"records": records, "fit_keys": fit, "record_files": [p for p, _ in records]}
 
@@ -122,7 +123,7 @@ def _sigma(text: str) -> float:
     except ValueError:
         value = math.nan
     if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"--sigma {text!r} is invalid: allowed is a number > 0")
+        raise argparse.ArgumentTypeError(f"--sigma {quote(text)} is invalid: allowed is a number > 0")
     return value
 
 

@@ -17,6 +17,7 @@ from typing import Any
 from rotcyl.cli.arguments import OUT, arg, bounded_float, workers
 from rotcyl.cli.command import Command, Study, Values, config_of, output_folder
 from rotcyl.cli.library import ConfigError, api
+from rotcyl.config.text import quote
 
 #: Largest envelope the command runs (``--speeds`` x ``--pressures``).
 MAX_ENVELOPE_POINTS = 2500
@@ -97,7 +98,7 @@ def parse_materials(items: Sequence[str]) -> dict[str, list[str]]:
         chosen = [n.strip() for n in names.split(",") if n.strip()]
         if not sep or not part.strip() or not chosen:
             raise ConfigError(
-                f"--materials {item!r} is invalid: expected PART=M1,M2, e.g. "
+                f"--materials {quote(item)} is invalid: expected PART=M1,M2, e.g. "
                 "rod=steel-42CrMo4,aluminium-7075"
             )
         if part.strip() in out:

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.results import SimulationResult
 from rotcyl.signals import dominant_frequency
@@ -80,7 +81,7 @@ def metric_values(
         if len(parts) == 3 and parts[0] == "signals" and parts[1] in result.columns:
             if parts[2] not in STATISTICS:
                 raise ConfigError(
-                    f"metric {path!r} is invalid: allowed statistics are {', '.join(STATISTICS)}"
+                    f"metric {quote(path)} is invalid: allowed statistics are {', '.join(STATISTICS)}"
                 )
             values.append(_signal(result, parts[1], parts[2]))
             continue
@@ -91,7 +92,7 @@ def metric_values(
             known = _numeric_paths(doc)
             shown = ", ".join(p for p in known if not p.startswith("signals."))
             raise ConfigError(
-                f"metric {path!r} is not a number of this run: allowed are "
+                f"metric {quote(path)} is not a number of this run: allowed are "
                 f"signals.<column>.<{'|'.join(STATISTICS)}> and {shown}"
             )
         values.append(float(value))

@@ -184,7 +184,7 @@ def fit_parameter(
             lower, upper = (float(b) for b in bounds)
         except (TypeError, ValueError):
             raise ConfigError(
-                f"{where} = {bounds!r} is invalid: allowed is (low, high) or None"
+                f"{where} = {quote(bounds)} is invalid: allowed is (low, high) or None"
             ) from None
         if not (lower < upper) or math.isnan(lower) or math.isnan(upper):
             raise ConfigError(f"{where} = ({lower:g}, {upper:g}) is invalid: allowed is low < high")
@@ -227,7 +227,7 @@ def parse_fit(
     out: list[FitParameter] = []
     for key, bounds in items.items():
         if not isinstance(key, str):
-            raise ConfigError(f"fit key {key!r} is invalid: allowed is a string 'section.key'")
+            raise ConfigError(f"fit key {quote(key)} is invalid: allowed is a string 'section.key'")
         record, colon, config_key = key.rpartition(":")
         if colon and record not in record_configs:
             names = ", ".join(map(quote, record_configs)) or "none"

@@ -125,7 +125,7 @@ class Record:
         who = f"record {quote(self.name)}"
         if self.kind not in KINDS:
             raise ConfigError(
-                f"{who}: kind {self.kind!r} is invalid: allowed are {', '.join(KINDS)}"
+                f"{who}: kind {quote(self.kind)} is invalid: allowed are {', '.join(KINDS)}"
             )
         x = np.asarray(self.x, dtype=float)
         if x.ndim != 1 or x.size < 1 or not np.all(np.isfinite(x)) or np.any(np.diff(x) <= 0):
@@ -154,7 +154,7 @@ class Record:
                 )
         if self.kind == "indicator" and not (self.speed is not None and self.speed > 0.0):
             raise ConfigError(
-                f"{who} (indicator): speed = {self.speed!r} is invalid: allowed is > 0 [rad/s]"
+                f"{who} (indicator): speed = {quote(self.speed)} is invalid: allowed is > 0 [rad/s]"
             )
 
     @property
@@ -206,7 +206,7 @@ def _sigma(
             sigma = np.full(n, float(value) * found[1])
         except (TypeError, ValueError):
             raise ConfigError(
-                f"{table.where}: sigma = {value!r} is invalid: allowed is a number > 0"
+                f"{table.where}: sigma = {quote(value)} is invalid: allowed is a number > 0"
             ) from None
     if not np.all(np.isfinite(sigma) & (sigma > 0.0)):
         raise ConfigError(
@@ -328,7 +328,7 @@ def read_record(
         )
     if chosen not in KINDS:
         raise ConfigError(
-            f"{table.where}: kind {chosen!r} is invalid: allowed are {', '.join(KINDS)}"
+            f"{table.where}: kind {quote(chosen)} is invalid: allowed are {', '.join(KINDS)}"
         )
     if sigma is not None and "sigma" not in opts:
         opts["sigma"] = sigma
@@ -374,12 +374,12 @@ def _record(
     if kind == "indicator":
         if not isinstance(speed, int | float) or isinstance(speed, bool) or not speed > 0:
             raise ConfigError(
-                f"{table.where} (indicator): speed = {speed!r} is invalid: allowed is the block "
+                f"{table.where} (indicator): speed = {quote(speed)} is invalid: allowed is the block "
                 "speed of the measurement > 0 [rad/s], as speed = ... in its [record] table"
             )
         if chamber not in (1, 2) or isinstance(chamber, bool):
             raise ConfigError(
-                f"{table.where}: chamber = {chamber!r} is invalid: allowed are 1 and 2"
+                f"{table.where}: chamber = {quote(chamber)} is invalid: allowed are 1 and 2"
             )
     return Record(
         name=name,

@@ -145,7 +145,7 @@ def record_model(config: EngineConfig, record: Record, keys: Sequence[str] = ())
             )
         if cfg.simulation.model != "rigid":
             raise ConfigError(
-                f"{who} ({kind}): simulation.model = {cfg.simulation.model!r} is invalid: "
+                f"{who} ({kind}): simulation.model = {quote(cfg.simulation.model)} is invalid: "
                 "allowed is 'rigid' (the steady cycle runs on the rigid model)"
             )
         return RecordModel(record, cfg.constant_supply())

@@ -61,7 +61,7 @@ def _integer(name: str, value: Any, low: int, high: int) -> int:
         or not low <= value <= high
     ):
         raise ConfigError(
-            f"{name} = {value!r} is invalid: allowed is an integer {low} <= {name} <= {high}"
+            f"{name} = {quote(value)} is invalid: allowed is an integer {low} <= {name} <= {high}"
         )
     return int(value)
 
@@ -78,7 +78,7 @@ def load_records(
         isinstance(sigma, int | float) and math.isfinite(sigma) and sigma > 0
     ):
         raise ConfigError(
-            f"sigma = {sigma!r} is invalid: allowed is a number > 0 (the column's unit)"
+            f"sigma = {quote(sigma)} is invalid: allowed is a number > 0 (the column's unit)"
         )
     ambient = config.pneumatics.ambient_pressure if config.pneumatics is not None else 101325.0
     out: list[Record] = []
@@ -162,7 +162,7 @@ def identify(
     seed = _integer("seed", seed, 0, 2**32 - 1)
     if initial_speed not in ("fit", "first"):
         raise ConfigError(
-            f"initial_speed = {initial_speed!r} is invalid: allowed are 'fit' and 'first'"
+            f"initial_speed = {quote(initial_speed)} is invalid: allowed are 'fit' and 'first'"
         )
     recs = load_records(config, records, kind, sigma)
     models = [record_model(config, r) for r in recs]
@@ -171,7 +171,7 @@ def identify(
         params += _initial_speed_parameters(models, params)
     if profile is not None and profile not in [p.key for p in params]:
         raise ConfigError(
-            f"profile = {profile!r} is invalid: allowed is one of the fitted keys "
+            f"profile = {quote(profile)} is invalid: allowed is one of the fitted keys "
             f"({', '.join(p.key for p in params)})"
         )
     models = [

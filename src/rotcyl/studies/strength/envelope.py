@@ -30,6 +30,7 @@ from numpy.typing import ArrayLike
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.sections import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError, SolverError
 from rotcyl.results import Saveable
 
@@ -221,7 +222,7 @@ def _check_margin(margin: float) -> float:
     if isinstance(margin, bool) or not isinstance(margin, int | float) or not (
         math.isfinite(margin) and margin > 0.0
     ):
-        raise ConfigError(f"margin = {margin!r} is invalid: allowed is a safety factor > 0")
+        raise ConfigError(f"margin = {quote(margin)} is invalid: allowed is a safety factor > 0")
     return float(margin)
 
 
@@ -270,13 +271,13 @@ def strength_envelope(
     require_parts(config)
     if config.simulation.model != "rigid":
         raise ConfigError(
-            f"simulation.model = {config.simulation.model!r} is invalid for "
+            f"simulation.model = {quote(config.simulation.model)} is invalid for "
             "strength_envelope(): allowed is 'rigid'"
         )
     margin = _check_margin(margin)
     speed_values = check_speeds(speeds)
     if workers is not None and not (_is_integer(workers) and workers >= 1):
-        raise ConfigError(f"workers = {workers!r} is invalid: allowed is an integer >= 1")
+        raise ConfigError(f"workers = {quote(workers)} is invalid: allowed is an integer >= 1")
     if config.pneumatics is None:
         if pressures is not None:
             raise ConfigError(

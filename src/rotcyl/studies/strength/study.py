@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parts import PartMasses, Parts, part_masses
 from rotcyl.config.sections import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.results import Saveable
 from rotcyl.studies.strength import checks
@@ -85,7 +86,7 @@ class StrengthReport(Saveable):
         for c in self.checks:
             if c.part == name:
                 return c
-        raise KeyError(f"no part {name!r}: checked are {', '.join(c.part for c in self.checks)}")
+        raise KeyError(f"no part {quote(name)}: checked are {', '.join(c.part for c in self.checks)}")
 
     @property
     def message(self) -> str:
@@ -220,7 +221,7 @@ def with_criterion(config: EngineConfig, criterion: str | None) -> EngineConfig:
         return config
     if criterion not in CRITERIA:
         raise ConfigError(
-            f"criterion = {criterion!r} is invalid: allowed are {', '.join(CRITERIA)}"
+            f"criterion = {quote(criterion)} is invalid: allowed are {', '.join(CRITERIA)}"
         )
     return config.with_values({"parts.criterion": criterion})
 

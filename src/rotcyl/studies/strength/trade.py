@@ -33,6 +33,7 @@ import numpy as np
 from rotcyl.config.materials import MATERIAL_PARTS, MaterialTable
 from rotcyl.config.parts import MATERIAL_KEYS, Parts
 from rotcyl.config.sections import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
 from rotcyl.results import Saveable
 
@@ -116,7 +117,7 @@ def _options(
         for name in sets:
             if name not in table.sets:
                 raise ConfigError(
-                    f"sets = {name!r} is unknown: allowed are 'paper' or {', '.join(table.sets)}"
+                    f"sets = {quote(name)} is unknown: allowed are 'paper' or {', '.join(table.sets)}"
                 )
             entry = {k: v for k, v in table.sets[name].items() if k != "description"}
             out.append((name, entry))
@@ -139,7 +140,7 @@ def _options(
         for part, name in chosen.items():
             if part not in MATERIAL_PARTS:
                 raise ConfigError(
-                    f"materials part {part!r} is unknown: allowed are {', '.join(MATERIAL_PARTS)}"
+                    f"materials part {quote(part)} is unknown: allowed are {', '.join(MATERIAL_PARTS)}"
                 )
             table.get(name, f"materials {part}")
     return out
@@ -172,8 +173,8 @@ def _friction_values(
                 f"{'/'.join(p.surfaces)}" for p in table.pairs if p.couple == couple
             )
             raise ConfigError(
-                f"no {couple} friction pair for {a} {names[0]!r} ({classes[0]}) on {b} "
-                f"{names[1]!r} ({classes[1]}): allowed are the pairs {known}, or "
+                f"no {couple} friction pair for {a} {quote(names[0])} ({classes[0]}) on {b} "
+                f"{quote(names[1])} ({classes[1]}): allowed are the pairs {known}, or "
                 "friction_from_materials=False (the config's [friction])"
             )
         values[key] = pair.coefficient
