@@ -177,7 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except OSError as exc:
         if lib.is_output_error(exc):
-            print(f"rotcyl: error: {exc}", file=sys.stderr)
+            print(f"rotcyl: error: {as_flags(str(exc), command)}", file=sys.stderr)
             return 2
         if not isinstance(exc, BrokenPipeError):
             raise

@@ -29,9 +29,11 @@ Variables, by FMI causality:
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import os
+import stat
 import sys
 import tempfile
 import zipfile
@@ -42,6 +44,7 @@ from typing import TYPE_CHECKING, Any
 
 from rotcyl.columns import column_info
 from rotcyl.config.sections import EngineConfig
+from rotcyl.config.text import PATH_LIMIT, quote
 from rotcyl.errors import ConfigError, OutputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -288,21 +291,42 @@ def _written_by_rotcyl(path: Path) -> bool:
 
 
 def _check_target(path: Path, overwrite: bool) -> None:
+    shown = quote(str(path), PATH_LIMIT)
     if path.suffix != ".fmu":
-        raise OutputError(f"path {str(path)!r} is invalid: allowed is a file name ending in .fmu")
-    if path.is_dir():
-        raise OutputError(f"path {str(path)!r} is a folder: allowed is a file name ending in .fmu")
-    if path.exists():
-        if not _written_by_rotcyl(path):
-            raise OutputError(
-                f"path {str(path)!r} exists and is not an FMU rotcyl wrote: allowed is a new "
-                "file, or an earlier rotcyl FMU with overwrite"
-            )
-        if not overwrite:
-            raise OutputError(
-                f"path {str(path)!r} exists (an earlier rotcyl FMU): allowed is a new file, or "
-                "overwrite=True (--overwrite) to replace it"
-            )
+        raise OutputError(f"path {shown} is invalid: allowed is a file name ending in .fmu")
+    try:
+        mode = path.stat().st_mode
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise OutputError(f"path {shown} cannot be written: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(mode):
+        raise OutputError(f"path {shown} is a folder: allowed is a file name ending in .fmu")
+    if not stat.S_ISREG(mode):  # a pipe would block the check below; a device is no FMU
+        raise OutputError(
+            f"path {shown} is not a regular file: allowed is a new file, or an earlier rotcyl "
+            "FMU with overwrite"
+        )
+    if not _written_by_rotcyl(path):
+        raise OutputError(
+            f"path {shown} exists and is not an FMU rotcyl wrote: allowed is a new "
+            "file, or an earlier rotcyl FMU with overwrite"
+        )
+    if not overwrite:
+        raise OutputError(
+            f"path {shown} exists (an earlier rotcyl FMU): allowed is a new file, or "
+            "overwrite=True (--overwrite) to replace it"
+        )
+
+
+def _missing_parents(path: Path) -> list[Path]:
+    """The folders above ``path`` that do not exist yet, nearest first."""
+    missing = []
+    for parent in path.parents:
+        if parent.exists():
+            break
+        missing.append(parent)
+    return missing
 
 
 def export_fmu(
@@ -359,7 +383,7 @@ def export_fmu(
         from pythonfmu import FmuBuilder
     except ImportError as exc:  # pragma: no cover - the test extra installs it
         raise ImportError("export_fmu() needs pythonfmu: pip install 'rotcyl[fmu]'") from exc
-    from rotcyl.export.fmu_slave import SPEC_FORMAT, SPEC_NAME
+    from rotcyl.export.fmu_slave import SPEC_FORMAT
     from rotcyl.output.writers import version
 
     target = Path(path).absolute()
@@ -381,7 +405,33 @@ def export_fmu(
         "outputs": [v.to_spec() for v in variables if v.causality == "output"],
         "parameters": [v.to_spec() for v in variables if v.causality == "parameter"],
     }
-    target.parent.mkdir(parents=True, exist_ok=True)
+    created = _missing_parents(target)
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        _build(target, spec, FmuBuilder)
+    except OSError as exc:  # a full disk, a read-only folder: nothing is left
+        for folder in created:
+            with contextlib.suppress(OSError):
+                folder.rmdir()
+        if isinstance(exc, OutputError):
+            raise
+        raise OutputError(
+            f"path {quote(str(target), PATH_LIMIT)} cannot be written: {exc.strerror or exc}"
+        ) from None
+    return FmuExport(
+        path=target,
+        model_identifier=MODEL_IDENTIFIER,
+        model=stepper.model,
+        variables=tuple(variables),
+        config=config,
+    )
+
+
+def _build(target: Path, spec: dict[str, Any], builder: Any) -> None:
+    """Build the FMU of ``spec`` in a temporary folder beside ``target``, then move it there."""
+    from rotcyl.export.fmu_slave import SPEC_NAME
+    from rotcyl.output.writers import version
+
     with tempfile.TemporaryDirectory(prefix=".rotcyl-fmu-", dir=target.parent) as tmp:
         folder = Path(tmp)
         script = folder / "rotcyl_engine_fmu.py"
@@ -395,7 +445,7 @@ def export_fmu(
         sys.modules.pop(script.stem, None)
         importlib.invalidate_caches()
         try:
-            FmuBuilder.build_FMU(
+            builder.build_FMU(
                 script,
                 dest=built,
                 project_files=[folder / SPEC_NAME, folder / "requirements.txt"],
@@ -405,10 +455,3 @@ def export_fmu(
             sys.path[:] = path_before  # the builder leaves its script folder on sys.path
             sys.modules.pop(script.stem, None)
         os.replace(built, target)
-    return FmuExport(
-        path=target,
-        model_identifier=MODEL_IDENTIFIER,
-        model=stepper.model,
-        variables=tuple(variables),
-        config=config,
-    )

@@ -33,7 +33,7 @@ FORMAT = arg(
 def fmu(args: argparse.Namespace) -> int:
     """``rotcyl fmu``: write the FMU at ``--out``, print one line."""
     config = load_config(args)
-    result = api.export_fmu(config, args.out, outputs=args.output, overwrite=args.overwrite)
+    result = api.export_fmu(config, args.path, outputs=args.output, overwrite=args.overwrite)
     print(result.message)
     return 0
 
@@ -46,7 +46,12 @@ COMMANDS = (
         help="the engine as an FMI 2.0 co-simulation FMU (inputs load torque, supply pressure)",
         arguments=(
             _CONFIG,
-            arg("--out", required=True, help="the FMU file to write (ending in .fmu)"),
+            arg(
+                "--out",
+                dest="path",  # export_fmu's parameter: its messages name it, said as --out
+                required=True,
+                help="the FMU file to write (ending in .fmu)",
+            ),
             arg(
                 "--overwrite",
                 action="store_true",
@@ -63,6 +68,7 @@ COMMANDS = (
             _SET,
         ),
         action=fmu,
+        flags=("path",),
     ),
     Study(
         "linearise",
