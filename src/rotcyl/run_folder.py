@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from rotcyl.config.parameters import EngineConfig, load_config
+from rotcyl.config.text import PATH_LIMIT, quote
 from rotcyl.errors import ConfigError
 from rotcyl.output.folder import CONFIG_NAME, rotcyl_output_defect
 from rotcyl.output.writers import read_timeseries
@@ -40,9 +41,9 @@ def read_output_folder(
     text = os.fspath(folder)
     defect = rotcyl_output_defect(path)
     if defect is not None:
-        raise ConfigError(f"{option} {text!r} is invalid: {defect}")
+        raise ConfigError(f"{option} {quote(text, PATH_LIMIT)} is invalid: {defect}")
     if not (path / CONFIG_NAME).is_file():
-        raise ConfigError(f"{option} {text!r} is invalid: it has no {CONFIG_NAME}")
+        raise ConfigError(f"{option} {quote(text, PATH_LIMIT)} is invalid: it has no {CONFIG_NAME}")
     config = load_config(path / CONFIG_NAME)
     if (path / "timeseries.csv").is_file():
         columns = read_timeseries(path / "timeseries.csv")
@@ -56,6 +57,6 @@ def read_output_folder(
     if (path / "modes.json").is_file():
         return config, None, json.loads((path / "modes.json").read_text(encoding="utf-8"))
     raise ConfigError(
-        f"{option} {text!r} is invalid: allowed is the folder of 'rotcyl simulate' "
+        f"{option} {quote(text, PATH_LIMIT)} is invalid: allowed is the folder of 'rotcyl simulate' "
         "(timeseries.csv) or of 'rotcyl modes' (modes.json)"
     )

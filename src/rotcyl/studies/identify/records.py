@@ -33,6 +33,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import column_info
+from rotcyl.config.numbers import is_finite_number, plain_number
 from rotcyl.config.text import quote
 from rotcyl.csv_table import CsvTable as Table
 from rotcyl.csv_table import read_table
@@ -202,12 +203,8 @@ def _sigma(
         if value is None:
             return None
         found = si_unit(table.units[column]) or (si, 1.0, False)
-        try:
-            sigma = np.full(n, float(value) * found[1])
-        except (TypeError, ValueError):
-            raise ConfigError(
-                f"{table.where}: sigma = {quote(value)} is invalid: allowed is a number > 0"
-            ) from None
+        allowed = "a number > 0 (a boolean or a quoted number is none)"
+        sigma = np.full(n, plain_number(f"{table.where}: sigma", value, allowed) * found[1])
     if not np.all(np.isfinite(sigma) & (sigma > 0.0)):
         raise ConfigError(
             f"{table.where}: a sigma of column {quote(table.header[column])} is <= 0: allowed are sigma > 0"
@@ -372,7 +369,8 @@ def _record(
         )
     speed, chamber = opts.get("speed"), opts.get("chamber", 1)
     if kind == "indicator":
-        if not isinstance(speed, int | float) or isinstance(speed, bool) or not speed > 0:
+        finite = isinstance(speed, int | float) and is_finite_number(speed)
+        if not finite or isinstance(speed, bool) or not speed > 0:
             raise ConfigError(
                 f"{table.where} (indicator): speed = {quote(speed)} is invalid: allowed is the block "
                 "speed of the measurement > 0 [rad/s], as speed = ... in its [record] table"
