@@ -187,7 +187,10 @@ def _write_netcdf(path: Path, result: Sampled) -> None:
         },
     )
     engine = _netcdf_engine()
-    _atomic(path, lambda tmp: ds.to_netcdf(tmp, engine=engine))  # type: ignore[call-overload]
+    # built in memory, then written as plain bytes: HDF5 writing into a full disk itself
+    # prints tracebacks from its finalisers and can crash the process at exit
+    encoded = bytes(ds.to_netcdf(engine=engine))  # type: ignore[call-overload]
+    _atomic(path, lambda tmp: tmp.write_bytes(encoded))
 
 
 def _write_mat(path: Path, result: Sampled) -> None:
