@@ -295,11 +295,18 @@ def _start_worker(config: EngineConfig) -> None:
     handlers) and, on Linux, is sent SIGTERM when its parent dies, so no worker is left
     orphaned even if the parent is killed outright.
     """
+    quiet_worker()
+    _worker_solver(config)
+
+
+def quiet_worker() -> None:
+    """Pool initializer of any study's workers: Ctrl-C ignored (the parent decides; a
+    worker's KeyboardInterrupt would print its traceback), SIGTERM and SIGHUP fatal, and
+    SIGTERM when the parent dies (:func:`_start_worker`)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, signal.SIG_DFL)
     _die_with_parent()
-    _worker_solver(config)
 
 
 def _die_with_parent() -> None:

@@ -198,13 +198,22 @@ def _run(tasks: list[Any], workers: int | None, progress: ProgressFn | None) -> 
             out.append(node_point(task))
             report(progress, 0.8 * len(out) / len(tasks))
         return out
+    from rotcyl.studies.map.point import quiet_worker
+
     ctx = multiprocessing.get_context(START_METHOD)
-    with ProcessPoolExecutor(max_workers=min(cpus, len(tasks)), mp_context=ctx) as pool:
+    pool = ProcessPoolExecutor(
+        max_workers=min(cpus, len(tasks)), mp_context=ctx, initializer=quiet_worker
+    )
+    try:
         futures = [pool.submit(node_point, task) for task in tasks]
         out = []
         for f in futures:
             out.append(f.result())
             report(progress, 0.8 * len(out) / len(tasks))
+    except BaseException:  # Ctrl-C: the points not started are dropped, not waited for
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     return out
 
 

@@ -368,8 +368,12 @@ def _run_columns(
             if progress is not None:
                 progress(len(out) / len(tasks))
         return out
+    from rotcyl.studies.map.point import quiet_worker
+
     pool = ProcessPoolExecutor(
-        max_workers=min(workers, len(tasks)), mp_context=multiprocessing.get_context(START_METHOD)
+        max_workers=min(workers, len(tasks)),
+        mp_context=multiprocessing.get_context(START_METHOD),
+        initializer=quiet_worker,  # Ctrl-C is the parent's: no worker tracebacks
     )
     try:
         futures = [pool.submit(response_column, **task) for task in tasks]
