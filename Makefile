@@ -1,11 +1,11 @@
-# rotcyl: the two README commands, plus the benchmarks.
+# rotcyl: the two README commands (paper, test), plus test-fast, docs, the benchmarks and lint.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 TSTAMP := $(VENV)/.installed-test
 
-.PHONY: paper test bench lint clean
+.PHONY: paper test test-fast docs bench lint clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -25,11 +25,19 @@ paper: $(STAMP)
 test: $(TSTAMP)
 	$(PY) -m pytest
 
+# the suite without the tests marked slow (the docs build, the wheel in a fresh venv, ...)
+test-fast: $(TSTAMP)
+	$(PY) -m pytest -m 'not slow'
+
+# the documentation site into site/ (--strict: a broken link or a warning fails)
+docs: $(TSTAMP)
+	$(VENV)/bin/mkdocs build --strict
+
 bench: $(TSTAMP)
 	$(PY) benchmarks/run.py $(BENCH_ARGS)
 
 lint: $(TSTAMP)
-	$(PY) -m ruff check src tests benchmarks
+	$(PY) -m ruff check src tests benchmarks docs
 
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) results .pytest_cache site

@@ -5,6 +5,9 @@ A user error is one line that names the key or argument and what is allowed:
 * :class:`ConfigError` (a ``ValueError``): a configuration or argument the library cannot
   honour; the command line exits with code 2;
 * :class:`OutputError` (an ``OSError``): an output folder or file that cannot be written;
+  exit code 2;
+* :class:`MissingExtraError` (a :class:`ConfigError` and an ``ImportError``): a feature
+  whose optional dependency is not installed, with the ``pip install`` that brings it;
   exit code 2.
 
 A failure of the numerics is never returned as a result:
@@ -55,6 +58,20 @@ class ConfigError(ValueError):
         super().__init__(text)
 
 
+class MissingExtraError(ConfigError, ImportError):
+    """A feature needs an optional dependency that is not installed (one line with the fix).
+
+    Attributes
+    ----------
+    extra : str
+        The extra of ``rotcyl`` that brings it (``"mbs"`` for ``pip install 'rotcyl[mbs]'``).
+    """
+
+    def __init__(self, message: str, extra: str = "") -> None:
+        super().__init__(message)
+        self.extra = extra
+
+
 class OutputError(OSError):
     """An output folder or file that cannot be written (a user error, exit code 2)."""
 
@@ -90,6 +107,7 @@ __all__ = [
     "ConfigError",
     "FrictionNotConverged",
     "MbsSolverError",
+    "MissingExtraError",
     "OutputError",
     "SolverError",
     "StallError",

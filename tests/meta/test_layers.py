@@ -47,6 +47,8 @@ LAYERS: dict[str, int] = {
     "rotcyl.kinematics": 0,
     "rotcyl.progress": 0,
     "rotcyl.errors": 0,
+    "rotcyl.extras": 0,
+    "rotcyl.metrics": 0,
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,

@@ -36,6 +36,11 @@ mechanism's outlines), :mod:`~rotcyl.app.figures` (Plotly figures),
 
 from __future__ import annotations
 
-from rotcyl.app.page import AppPage
+from rotcyl.extras import require
+
+require("app")  # Dash and plotly come with rotcyl[app]: the one-line hint if not
+require("app", "plotly")
+
+from rotcyl.app.page import AppPage  # noqa: E402 - after the check of the extra
 
 __all__ = ["AppPage"]

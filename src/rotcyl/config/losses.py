@@ -59,11 +59,13 @@ class Friction(_Section):
         Coefficient [-] and friction radius [m] of the bearing at O: torque
         mu r |F_O| against the block's rotation.
     crank_bearing, crank_bearing_radius : float
-        The same for the bearing at E, against the crank's rotation.
+        Coefficient [-] and friction radius [m] of the bearing at E, against the crank's
+        rotation.
     pin, pin_radius : float
-        Both crank pins in their stones, against each pin's relative rotation.
+        Coefficient [-] and friction radius [m] of both crank pins in their stones,
+        against each pin's relative rotation.
     guide : float
-        The piston unit and the stone sliding in their grooves: mu |N| against the
+        Coefficient [-] of the piston unit and the stone sliding in their grooves: mu |N| against the
         sliding speed, the normal load from the guide normal force and moment spread
         over ``geometry.guide_length``.
     piston_seal_force : float

@@ -13,8 +13,8 @@ their public names (``__all__``), so ``from rotcyl.config.parameters import ...`
 Data flow::
 
     preset TOML ─┐
-    user TOML ───┼─ deep merge ─> --set overrides ─> unknown-key check ─> EngineConfig
-    --set k=v ───┘
+    user TOML ───┼─ deep merge ─> --set overrides ─> unknown-key check ─> quantities
+    --set k=v ───┘    ("6 bar" -> 6e5, rotcyl.config.units) ─> number checks ─> EngineConfig
 """
 
 from __future__ import annotations
@@ -61,6 +61,7 @@ from rotcyl.config.text import (
     quote,
     read_config_text,
 )
+from rotcyl.config.units import read_quantities
 from rotcyl.errors import ConfigError
 
 __all__ = [
@@ -147,6 +148,7 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
         data = _deep_merge(data, {path[0]: {path[1]: value}})
     check_keys(data)
     data = read_infinite_stiffness(data)
+    data = read_quantities(data)  # "6 bar" -> 6e5: the one place a unit is read
     reject_non_numbers(data)
     try:
         return EngineConfig.model_validate(data)

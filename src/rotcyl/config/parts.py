@@ -77,7 +77,123 @@ MATERIAL_KEYS: dict[str, str] = {
 
 
 class Parts(BaseModel):
-    """Dimensions [m], materials and bearings of the parts (module docstring)."""
+    """Dimensions [m], materials and bearings of the parts (module docstring).
+
+    Attributes
+    ----------
+    material : str or None
+        Every part's material unless the part names its own (a name of ``rotcyl
+        materials`` or of ``[parts.materials]``).
+    surface : {"ground", "machined", "hot-rolled", "as-forged"}
+        Surface finish of the stressed parts (Marin factor ka).
+    reliability : float
+        Reliability of the fatigue strength [-] (Marin factor ke).
+    criterion : {"goodman", "gerber", "soderberg"}
+        Fatigue criterion.
+    required_life : float or None
+        The bearings' required life [h]; if given, it gives their life margin
+        (L/L_req)^(1/p).
+    piston_guide : {"stone", "pistons"}
+        Which part carries the piston unit's guide load: the rod stone in its groove, or
+        the pistons in their bores.
+    rod_diameter : float or None
+        Outer diameter of the rod's section [m].
+    rod_bore : float
+        Bore of a tubular rod [m]; 0: solid.
+    rod_length : float or None
+        Rod length from piston mid-plane to piston mid-plane [m].
+    rod_free_length : float or None
+        Buckling length between lateral supports [m]; default the free rod between a
+        piston and the stone.
+    rod_fixity : {"pinned", "fixed", "fixed-pinned", "fixed-free"}
+        The rod's end fixity for buckling (K = 1, 0.5, 0.699, 2).
+    rod_material : str or None
+        The rod's material.
+    rod_notch_factor : float
+        Fatigue stress-concentration factor Kf at the rod's root [-], >= 1.
+    piston_length : float or None
+        Axial length of a solid piston of the bore's diameter [m].
+    piston_material : str or None
+        The pistons' material.
+    pin_diameter : float or None
+        Diameter of both crank pins [m].
+    pin_overhang : float or None
+        Pin length from the web to the pin's end [m]; the stone's load acts at its middle.
+    pin_length : float or None
+        The pin's length in its stone, for the bearing pressure [m]; default the overhang.
+    pin_material : str or None
+        The pins' material.
+    pin_notch_factor : float
+        Fatigue stress-concentration factor Kf at the pin's root [-], >= 1.
+    crank_web_width : float or None
+        Width of the web arms' rectangular section, in the plane of the crank [m].
+    crank_web_thickness : float or None
+        Thickness of the web arms' section, along the axis [m].
+    crank_shaft_diameter : float or None
+        Diameter of the crankshaft at E [m].
+    crank_shaft_overhang : float or None
+        From the web's mid-plane to the centre of bearing E [m].
+    crank_material : str or None
+        The crank's material (web and shaft).
+    crank_notch_factor : float
+        Fatigue stress-concentration factor Kf of the web and shaft [-], >= 1.
+    stone_length : float or None
+        Each stone's length along its groove [m].
+    stone_width : float or None
+        Each stone's width across its groove [m].
+    stone_thickness : float or None
+        Each stone's thickness along y, the contact line [m].
+    stone_crown_radius : float or None
+        Radius of the stone's crowned flank in the plane of motion (Hertz contact) [m].
+    stone_material : str or None
+        The stones' material.
+    plate_material : str or None
+        The plate whose grooves the stones slide in (contact and friction pair).
+    cylinder_material : str or None
+        The cylinders (bore pressure with ``piston_guide = "pistons"``, friction pair).
+    block_bearing : {"rolling", "plain"} or None
+        The kind of bearing O (block); none: not checked.
+    block_bearing_dynamic_rating : float or None
+        Rolling: dynamic load rating C from the bearing's catalogue [N].
+    block_bearing_static_rating : float or None
+        Rolling: static load rating C0 from the catalogue [N].
+    block_bearing_elements : {"ball", "roller"}
+        Rolling elements: ISO 281's life exponent p = 3 (ball) or 10/3 (roller).
+    block_bearing_reliability : float
+        Rolling: required reliability of the life [-], 0.90 (L10) to 0.9995.
+    block_bearing_width : float or None
+        Plain: bearing width [m].
+    block_bearing_diameter : float or None
+        Plain: bearing bore diameter [m].
+    block_bearing_max_pressure : float or None
+        Plain: allowable mean pressure p [Pa].
+    block_bearing_max_speed : float or None
+        Plain: allowable sliding speed v [m/s].
+    block_bearing_max_pv : float or None
+        Plain: allowable product pv [Pa m/s].
+    crank_bearing : {"rolling", "plain"} or None
+        The kind of bearing E (crank); none: not checked.
+    crank_bearing_dynamic_rating : float or None
+        Rolling: dynamic load rating C from the bearing's catalogue [N].
+    crank_bearing_static_rating : float or None
+        Rolling: static load rating C0 from the catalogue [N].
+    crank_bearing_elements : {"ball", "roller"}
+        Rolling elements: ISO 281's life exponent p = 3 (ball) or 10/3 (roller).
+    crank_bearing_reliability : float
+        Rolling: required reliability of the life [-], 0.90 (L10) to 0.9995.
+    crank_bearing_width : float or None
+        Plain: bearing width [m].
+    crank_bearing_diameter : float or None
+        Plain: bearing bore diameter [m].
+    crank_bearing_max_pressure : float or None
+        Plain: allowable mean pressure p [Pa].
+    crank_bearing_max_speed : float or None
+        Plain: allowable sliding speed v [m/s].
+    crank_bearing_max_pv : float or None
+        Plain: allowable product pv [Pa m/s].
+    materials : table
+        User materials, ``[parts.materials.NAME]`` (:class:`rotcyl.config.materials.Material`).
+    """
 
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, strict=False)
 

@@ -76,7 +76,33 @@ class Geometry(_Section):
 
 
 class Mass(_Section):
-    """Masses [kg] and moments of inertia [kg m^2] of the bodies."""
+    """Masses [kg] and moments of inertia [kg m^2] of the bodies.
+
+    Attributes
+    ----------
+    block_inertia : float
+        Functional block (cylinders, valve plate) about O, I1 [kg m^2].
+    piston_mass : float
+        Piston unit: both pistons, the rod and the rod stone, m1 [kg].
+    piston_inertia : float
+        Piston unit about its centre of mass, I5 [kg m^2].
+    aux_stone_mass : float
+        Auxiliary stone in the block's second groove [kg].
+    aux_stone_inertia : float
+        Auxiliary stone about its centre of mass, I6 [kg m^2].
+    crank_inertia : float
+        Crankshaft about E, I4 [kg m^2].
+    crank_unbalance : float
+        Static moment of the crank about E toward pin A, with any counterweight [kg m];
+        0: its centre of mass on E.
+    block_unbalance : float
+        Static moment of the block about O along +u (toward cylinder 1), with any
+        counterweight [kg m]; 0: its centre of mass on O.
+    output1_inertia : float
+        Gearbox-side output shaft 1 about its axis, I2 [kg m^2].
+    output2_inertia : float
+        Plain output shaft 2 (on the block shaft, the flywheel's place), I3 [kg m^2].
+    """
 
     block_inertia: float = Field(ge=0.0)
     piston_mass: float = Field(ge=0.0)
@@ -95,7 +121,13 @@ class Mass(_Section):
 
 
 class Transmission(_Section):
-    """Gearbox: output-1 speed / block speed [-]."""
+    """Gearbox between the block and output shaft 1.
+
+    Attributes
+    ----------
+    gear_ratio : float
+        Output-1 speed / block speed, i_g [-].
+    """
 
     gear_ratio: float = Field(gt=0.0, le=1000.0)
 
@@ -105,6 +137,23 @@ class Damping(_Section):
 
     The spring dampers act on the rate of their spring's deflection and default to 0; they
     matter only where the matching ``[stiffness]`` value is finite.
+
+    Attributes
+    ----------
+    piston : float
+        The piston unit sliding in the block, on its sliding speed, b1 [N s/m].
+    block : float
+        Block bearings, on the block speed, b2 [N m s/rad].
+    crank : float
+        Crankshaft bearings, on the crank speed, b3 [N m s/rad].
+    output : float
+        Each output shaft's bearings, on its own speed, b4 [N m s/rad].
+    rod : float
+        Rod spring damper, on d/dt (x - s) (elastic model) [N s/m].
+    output1_shaft : float
+        Output-1 shaft damper, on d/dt (theta1 - i_g phi) (elastic model) [N m s/rad].
+    output2_shaft : float
+        Output-2 shaft damper, on d/dt (theta2 - phi) (elastic model) [N m s/rad].
     """
 
     piston: float = Field(ge=0.0)  # [N s/m] sliding of the piston unit in the block
@@ -144,13 +193,29 @@ class Stiffness(_Section):
 
 
 class Environment(_Section):
-    """Gravity along -z [m/s^2]; 0 for a horizontal plane of motion."""
+    """The engine's surroundings.
+
+    Attributes
+    ----------
+    gravity : float
+        Gravitational acceleration along -z [m/s^2]; 0 for a horizontal plane of motion.
+    """
 
     gravity: float = Field(ge=0.0, le=1000.0)
 
 
 class Load(_Section):
-    """Constant external torques [N m]; output torques resist forward (+phi) rotation."""
+    """Constant external torques [N m]; output torques resist forward (+phi) rotation.
+
+    Attributes
+    ----------
+    output1_torque : float
+        Torque resisting output shaft 1 [N m].
+    output2_torque : float
+        Torque resisting output shaft 2 [N m].
+    block_drive_torque : float
+        Torque driving the block, from the frame [N m].
+    """
 
     output1_torque: float
     output2_torque: float
@@ -163,6 +228,16 @@ class Initial(_Section):
     ``springs`` sets the elastic model's initial deflections: ``"quasi_static"`` (the
     deflections that carry the initial loads, with their rates, so the springs start on the
     slow motion) or ``"unstretched"`` (zero deflection and deflection rate).
+
+    Attributes
+    ----------
+    phi_block : float
+        Block angle at t = 0 [rad]; 0 is the top dead centre of cylinder 1.
+    omega_block : float
+        Block speed at t = 0 [rad/s].
+    springs : {"quasi_static", "unstretched"}
+        The elastic model's initial deflections: those that carry the initial loads, or
+        none.
     """
 
     phi_block: float
@@ -171,7 +246,33 @@ class Initial(_Section):
 
 
 class Simulation(_Section):
-    """Integration settings."""
+    """Integration settings.
+
+    Attributes
+    ----------
+    t_end : float
+        Simulated time [s].
+    output_dt : float
+        Sampling interval of the time series [s]; 0 < output_dt <= t_end.
+    rtol : float
+        Relative tolerance of the integrator [-].
+    atol : float
+        Absolute tolerance of the integrator, in the states' SI units [-].
+    model : {"rigid", "mbs", "elastic", "mbs-compliant"}
+        The model that runs: Lagrange (rigid), Exudyn multibody, the elastic model, or
+        the multibody model with compliant bearings.
+    method : {"DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"}
+        scipy's integrator of the reduced models (the air drive uses LSODA unless Radau
+        or BDF is chosen).
+    elastic_method : {"auto", "DOP853", "RK45", "RK23", "Radau", "BDF", "LSODA"}
+        The elastic model's integrator; ``"auto"`` picks Radau for a stiff, unexcited
+        spring and ``method`` otherwise.
+    kernel : {"auto", "compiled", "numpy"}
+        The right-hand side: compiled with numba, or the numpy reference; ``"auto"``
+        compiles where it can.
+    max_samples : int
+        Most output samples t_end / output_dt + 1 a run may keep [-] (memory bound).
+    """
 
     t_end: float = Field(gt=0.0, le=1.0e6)  # [s]
     output_dt: float = Field(gt=0.0)  # [s]

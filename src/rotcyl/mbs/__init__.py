@@ -20,11 +20,15 @@ Data flow::
     EngineConfig -> build_mbs -> MbsModel (Exudyn system) -> simulate_mbs -> SimulationResult
 """
 
-from rotcyl.errors import MbsSolverError
-from rotcyl.loads.newton_euler import REACTION_COLUMNS  # the names the reduced models share
-from rotcyl.mbs.analysis import ConstraintAnalysis, constraint_analysis
-from rotcyl.mbs.build import MbsModel, build_mbs
-from rotcyl.mbs.solve import default_step, simulate_mbs
+from rotcyl.extras import require
+
+require("mbs")  # Exudyn comes with rotcyl[mbs]: the one-line hint if it is not installed
+
+from rotcyl.errors import MbsSolverError  # noqa: E402 - after the check of the extra
+from rotcyl.loads.newton_euler import REACTION_COLUMNS  # noqa: E402
+from rotcyl.mbs.analysis import ConstraintAnalysis, constraint_analysis  # noqa: E402
+from rotcyl.mbs.build import MbsModel, build_mbs  # noqa: E402
+from rotcyl.mbs.solve import default_step, simulate_mbs  # noqa: E402
 
 __all__ = [
     "REACTION_COLUMNS",

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
+from rotcyl.extras import require
 from rotcyl.output.animation import MARK, animation_html, frames
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
 
@@ -42,7 +43,7 @@ def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
 
 
 def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
-    import imageio_ffmpeg
+    imageio_ffmpeg = require("video")  # the one-line hint without rotcyl[video]
 
     writer = None
     try:

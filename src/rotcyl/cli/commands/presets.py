@@ -18,7 +18,12 @@ def list_presets(_args: argparse.Namespace) -> int:
 
 
 def show_config(args: argparse.Namespace) -> int:
-    sys.stdout.write(preset_text(args.preset))
+    text = preset_text(args.preset)
+    if args.units:
+        from rotcyl.config.units import toml_in_units  # pint, only when asked for
+
+        text = toml_in_units(text, [u for u in args.units.split(",") if u.strip()])
+    sys.stdout.write(text)
     return 0
 
 
@@ -27,7 +32,15 @@ COMMANDS = (
     Command(
         "show-config",
         help="print a shipped preset as TOML",
-        arguments=(arg("preset", help="preset name (see 'rotcyl presets')"),),
+        arguments=(
+            arg("preset", help="preset name (see 'rotcyl presets')"),
+            arg(
+                "--units",
+                metavar="U1,U2",
+                help="write each value in the first of these units of its dimension, "
+                "e.g. bar,mm,rpm,degC,deg (the text reads back to the same config)",
+            ),
+        ),
         action=show_config,
     ),
 )

@@ -24,10 +24,10 @@ from rotcyl.studies.design.space import DesignSpace
 
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:  # pragma: no cover - a dependency of rotcyl
-        raise ConfigError("scheduler needs the 'distributed' package: pip install distributed") from None
+    from rotcyl.extras import require
+
+    require("dask")  # the one-line hint when the extra is not installed
+    from distributed import Client, LocalCluster
     if scheduler == "local":
         cluster = LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
