@@ -572,6 +572,10 @@ def file_column_info(file_name: str, column: str) -> Column | None:
     name = file_name.rsplit("/", 1)[-1]
     if name.startswith("timeseries"):
         return column_info(column)
+    if name in ("sweep.csv", "samples.csv", "history.csv", "sensitivity.csv"):
+        from rotcyl.metrics import design_column_info  # keys and metrics (rotcyl.metrics)
+
+        return design_column_info(name, column)
     if name.startswith("residuals_"):
         return _residual_column(column)
     if name == "profile.csv" and "." in column:

@@ -4,9 +4,10 @@ Layers, bottom to top. A module may import its own layer and those below, at eve
 at module level and inside functions alike (only imports for a type checker, under
 ``if TYPE_CHECKING:``, are left out)::
 
-     0  arrays, columns, kinematics, progress, errors, signals, lazy_columns,
+     0  arrays, kinematics, progress, errors, extras, signals, lazy_columns,
         air (the physics: gas, flow, chamber, ...)
-     1  config (the configuration)
+     1  config (the configuration), columns and metrics (units and meanings of the
+        columns, config keys and metric names)
      2  air.valve, air.path, air.shop_air (the physics on a config), loads
      3  output (what every result shares: folders, writers, plotting, the mechanism drawing,
         the animation)
@@ -43,16 +44,16 @@ SRC = ROOT / "src" / "rotcyl"
 
 LAYERS: dict[str, int] = {
     "rotcyl.arrays": 0,
-    "rotcyl.columns": 0,
+    "rotcyl.columns": 1,
     "rotcyl.kinematics": 0,
     "rotcyl.progress": 0,
     "rotcyl.errors": 0,
     "rotcyl.extras": 0,
-    "rotcyl.metrics": 0,
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
     "rotcyl.config": 1,
+    "rotcyl.metrics": 1,
     "rotcyl.air.valve": 2,
     "rotcyl.air.path": 2,
     "rotcyl.air.shop_air": 2,

@@ -8,6 +8,7 @@ the command's name, exit code 2).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -111,6 +112,25 @@ OUT = (
         action="store_true",
         help="draw no figures: no .png written, every CSV/JSON file the same; faster, less memory",
     ),
+    arg(
+        "--figure-format",
+        choices=["png", "svg", "pdf"],
+        default="png",
+        help="file format of the figures (default png)",
+    ),
+    arg(
+        "--dpi",
+        type=positive_int("--dpi", 30, 1200),
+        default=None,
+        help="resolution of the figures [dots per inch], 30 to 1200 (default 120)",
+    ),
+    arg(
+        "--style",
+        default=None,
+        metavar="STYLE",
+        help="Matplotlib style of the figures: a name (e.g. ggplot, seaborn-v0_8-paper) or "
+        "a .mplstyle file",
+    ),
 )
 
 
@@ -174,3 +194,27 @@ def progress(args: argparse.Namespace) -> bool:
 def figures(args: argparse.Namespace) -> bool:
     """Whether the command draws its figures (not ``--no-figures``)."""
     return not getattr(args, "no_figures", False)
+
+
+def figure_style(args: argparse.Namespace) -> contextlib.AbstractContextManager[None]:
+    """The context the command's figures are saved in: ``--figure-format``, ``--dpi`` and
+    ``--style`` (nothing to do without figures or with the defaults).
+
+    Raises
+    ------
+    ConfigError
+        A style Matplotlib does not have, named as ``--style``; call it before any work.
+    """
+    fmt = getattr(args, "figure_format", "png")
+    dpi = getattr(args, "dpi", None)
+    style = getattr(args, "style", None)
+    if not figures(args) or (fmt == "png" and dpi is None and style is None):
+        return contextlib.nullcontext()
+    from rotcyl.errors import ConfigError
+    from rotcyl.output.figure_options import check_figure_options, figure_options
+
+    try:
+        check_figure_options(fmt, dpi, style)
+    except ConfigError as exc:
+        raise ConfigError("--" + str(exc).replace(" = ", " ", 1)) from None
+    return figure_options(fmt, dpi, style)

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from rotcyl.cli import library as lib
-from rotcyl.cli.arguments import Arg, figures
+from rotcyl.cli.arguments import Arg, figure_style, figures
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.config.parameters import EngineConfig
@@ -117,6 +117,7 @@ class Study(Command):
             raise NotImplementedError(self.name)
         if self.check is not None:
             args = with_values(args, self.check(args))
+        style = figure_style(args)  # a bad --style is refused before any work
         config = (self.load or load_config)(args)
         if self.prepare is not None:
             args = with_values(args, self.prepare(args, config))
@@ -128,7 +129,8 @@ class Study(Command):
         with output_folder(args, config, read) as tmp:
             result = self.call(args, config)
             options = {} if self.save is None else self.save(args)
-            result.write_into(tmp, figures=figures(args), **options)
+            with style:
+                result.write_into(tmp, figures=figures(args), **options)
         print(self.message(result, args))
         return 0
 

@@ -61,6 +61,8 @@ def plot_state_space(lin: Linearisation) -> Figure:
 
 
 def write_state_space_figure(lin: Linearisation, path: Path) -> None:
-    """Draw :func:`plot_state_space` into ``path`` (PNG)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    plot_state_space(lin).savefig(path, dpi=110)
+    """Draw :func:`plot_state_space` into ``path`` (PNG, or the format of
+    :func:`rotcyl.output.figure_options.figure_options`)."""
+    from rotcyl.output.plotting import save
+
+    save(plot_state_space(lin), path)

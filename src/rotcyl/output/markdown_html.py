@@ -17,9 +17,14 @@ def _esc(value: object) -> str:
     return html.escape(str(value), quote=True)
 
 
+#: The media type of each figure format a page can show inline.
+IMAGE_TYPES = {".png": "image/png", ".svg": "image/svg+xml"}
+
+
 def image_uri(path: Path) -> str:
-    """The PNG file at ``path`` as a ``data:`` URI."""
-    return "data:image/png;base64," + base64.b64encode(path.read_bytes()).decode("ascii")
+    """The PNG or SVG file at ``path`` as a ``data:`` URI."""
+    kind = IMAGE_TYPES.get(path.suffix, "image/png")
+    return f"data:{kind};base64," + base64.b64encode(path.read_bytes()).decode("ascii")
 
 
 def _inline(text: str, folder: Path, used: set[str]) -> str:
@@ -33,7 +38,7 @@ def _inline(text: str, folder: Path, used: set[str]) -> str:
             target = (folder / m.group(2)).resolve()
             if (
                 target.is_file()
-                and target.suffix == ".png"
+                and target.suffix in IMAGE_TYPES
                 and target.is_relative_to(folder.resolve())
             ):
                 used.add(m.group(2))

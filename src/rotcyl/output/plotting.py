@@ -25,6 +25,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from rotcyl.lazy_columns import transient  # noqa: E402
+from rotcyl.output.figure_options import figure_path, saved_format  # noqa: E402
 from rotcyl.output.decimate import plot_line  # noqa: E402
 from rotcyl.output.sampled import Sampled  # noqa: E402
 
@@ -269,20 +270,26 @@ def plot_shaking(result: Sampled) -> Figure:
     return fig
 
 
-def save(fig: Figure, path: Path, dpi: int = 120) -> None:
-    """Save a figure (PNG) and release it."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+def save(fig: Figure, path: Path, dpi: int | None = None) -> Path:
+    """Save a figure and release it; returns the file written.
+
+    The format and resolution are those of :func:`rotcyl.output.figure_options.figure_options`
+    (PNG at 120 dpi outside it): ``x.png`` is written as ``x.svg`` or ``x.pdf`` in those
+    formats. ``dpi`` overrides the resolution.
+    """
+    fmt, default_dpi = saved_format()
+    target = figure_path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    # no date in SVG and PDF files, so that the same figure gives the same bytes
+    metadata = {"svg": {"Date": None}, "pdf": {"CreationDate": None}}.get(fmt)
+    fig.savefig(target, dpi=dpi or default_dpi, format=fmt, metadata=metadata)
     fig.clear()
+    return target
 
 
 def save_all(figures: dict[str, Figure], folder: Path) -> list[Path]:
     """Save each figure as ``folder / name`` (see :func:`save`); returns the paths."""
-    paths = []
-    for name, fig in figures.items():
-        save(fig, folder / name)
-        paths.append(folder / name)
-    return paths
+    return [save(fig, folder / name) for name, fig in figures.items()]
 
 
 def write_run_figures(result: Sampled, folder: Path) -> list[Path]:
@@ -303,8 +310,7 @@ def write_run_figures(result: Sampled, folder: Path) -> list[Path]:
     for name, make in makers.items():
         with transient(result.columns):
             figure = make(result)
-        save(figure, folder / name)
-        paths.append(folder / name)
+        paths.append(save(figure, folder / name))
     return paths
 
 

@@ -9,7 +9,7 @@ manifest lists it like every file. The page holds:
 - the summary table: every scalar of ``summary.json`` (and of the other JSON files, in
   folded sections), the signal metrics as one table with units;
 - a markdown report of the folder (``report.md``, ``comparison.md``) as HTML;
-- every figure (``*.png``) as a ``data:`` URI, click to zoom (wheel) and pan (drag);
+- every figure (``*.png``, ``*.svg``) as a ``data:`` URI, click to zoom (wheel) and pan (drag);
 - for a ``timeseries.csv``: an interactive waveform plot (choose the column, hover for
   the values, drag to zoom in time, double-click to reset) on at most
   :data:`WAVEFORM_POINTS` samples, every ``k``-th sample, the last one always kept;
@@ -317,7 +317,7 @@ def report_html(
             "<h2>Figures</h2><p id='no-figures'>Figures were not drawn: this folder was "
             "written with --no-figures (figures=False).</p>"
         )
-    pictures = [rel for rel in files if rel.endswith(".png") and rel not in used]
+    pictures = [rel for rel in files if rel.endswith((".png", ".svg")) and rel not in used]
     if pictures:
         parts.append("<h2>Figures</h2><div id='figures'>")
         for rel in pictures:

@@ -38,7 +38,7 @@ def fmu(args: argparse.Namespace) -> int:
     return 0
 
 
-_CONFIG, _OUT, _OVERWRITE, _NO_FIGURES, _SET = run_arguments()
+_CONFIG, _OUT, _OVERWRITE, _NO_FIGURES, *_FIGURE_OPTIONS, _SET = run_arguments()
 
 COMMANDS = (
     Command(

@@ -14,7 +14,7 @@ import argparse
 from collections.abc import Sequence
 from typing import Any
 
-from rotcyl.cli.arguments import OUT, arg, bounded_float, workers
+from rotcyl.cli.arguments import OUT, arg, bounded_float, figure_style, workers
 from rotcyl.cli.command import Command, Study, Values, config_of, output_folder
 from rotcyl.cli.library import ConfigError, api
 
@@ -129,7 +129,8 @@ def materials(args: argparse.Namespace) -> int:
         print(result.text())
         print(result.message)
         return 0
-    with output_folder(args, config, [args.config] if args.config else []) as tmp:
+    style = figure_style(args)
+    with output_folder(args, config, [args.config] if args.config else []) as tmp, style:
         result.write_into(tmp, figures=not args.no_figures)
     print(f"{result.message}; written to {args.out}")
     return 0

@@ -14,11 +14,13 @@ from typing import Any
 import numpy as np
 
 from rotcyl.errors import ConfigError
+from rotcyl.metrics import STATISTICS as METRIC_STATISTICS
 from rotcyl.results import SimulationResult
 from rotcyl.signals import dominant_frequency
 from rotcyl.summary import summary
 
-STATISTICS = ("mean", "min", "max", "amplitude", "frequency_hz")
+#: The statistics of ``signals.<column>.<statistic>`` (their units: :mod:`rotcyl.metrics`).
+STATISTICS = tuple(METRIC_STATISTICS)
 
 
 def _signal(result: SimulationResult, column: str, stat: str) -> float:

@@ -17,6 +17,7 @@ matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.output.plott
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.metrics import axis_label  # noqa: E402
 from rotcyl.output.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
@@ -46,13 +47,13 @@ def history_figure(opt: Optimum) -> Figure:
                 best.append((g, obj[sel].min() if sense == "min" else obj[sel].max()))
         bg, bv = zip(*best, strict=True)
         axes[0].step(bg, bv, where="post", color="tab:red", label="best feasible")
-    axes[0].set_ylabel(f"{metric} ({sense})")
+    axes[0].set_ylabel(f"{axis_label(metric)} ({sense})")
     axes[0].legend(fontsize=8)
     for ax, k in zip(axes[1:], keys, strict=True):
         ax.plot(gen, table[k].to_numpy(), ".", ms=3, color="tab:green")
         if opt.best is not None:
             ax.axhline(opt.best[k], color="tab:red", lw=0.8)
-        ax.set_ylabel(k)
+        ax.set_ylabel(axis_label(k))
     axes[-1].set_xlabel("generation")
     for ax in axes:
         ax.grid(True, alpha=0.3)

@@ -18,6 +18,7 @@ matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.output.plott
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.metrics import axis_label  # noqa: E402
 from rotcyl.output.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
@@ -43,8 +44,9 @@ def sensitivity_figure(study: Sensitivity) -> Figure:
             ax.annotate(k, (sx, sy), textcoords="offset points", xytext=(4, 4), fontsize=8)
         top = float(max(np.max(v["sigma"]), np.max(v["mu_star"]), 1e-300))
         ax.plot([0, top], [0, top], "k--", lw=0.6)
-        ax.set_xlabel("sigma (spread of the elementary effects)")
-        ax.set_ylabel("mu* (mean |elementary effect|)")
+        unit = axis_label(study.metric).removeprefix(study.metric).strip() or "[-]"
+        ax.set_xlabel(f"sigma (spread of the elementary effects) {unit}")
+        ax.set_ylabel(f"mu* (mean |elementary effect|) {unit}")
     ax.set_title(f"{study.method} sensitivity of {study.metric} ({len(study.sweep)} designs)")
     ax.grid(True, alpha=0.3)
     if study.method == "sobol":

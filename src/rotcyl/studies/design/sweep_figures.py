@@ -23,6 +23,7 @@ matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.output.plott
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.metrics import axis_label  # noqa: E402
 from rotcyl.output.plotting import save_all  # noqa: E402
 
 if TYPE_CHECKING:
@@ -61,9 +62,9 @@ def main_effects_figure(sweep: Sweep) -> Figure:
                         means.append(float(np.mean(y[sel, i])))
                 ax.plot(centres, means, "-o", color="tab:red", ms=3, label="bin mean")
             if i == len(metrics) - 1:
-                ax.set_xlabel(k)
+                ax.set_xlabel(axis_label(k))
             if j == 0:
-                ax.set_ylabel(m)
+                ax.set_ylabel(axis_label(m))
             ax.grid(True, alpha=0.3)
     fig.suptitle(f"main effects: {len(x)} designs ({sweep.space.kind})")
     return fig
@@ -85,9 +86,9 @@ def scatter_matrix_figure(sweep: Sweep) -> Figure:
             else:
                 ax.plot(data[:, j], data[:, i], ".", ms=2, alpha=0.4)
             if i == n - 1:
-                ax.set_xlabel(names[j], fontsize=7)
+                ax.set_xlabel(axis_label(names[j]), fontsize=7)
             if j == 0:
-                ax.set_ylabel(names[i], fontsize=7)
+                ax.set_ylabel(axis_label(names[i]), fontsize=7)
             ax.tick_params(labelsize=6)
     fig.suptitle("scatter matrix")
     return fig
@@ -121,8 +122,8 @@ def pareto_figure(sweep: Sweep) -> Figure:
     ax.plot(y[:, ia], y[:, ib], ".", ms=3, alpha=0.4, label="designs")
     pts = front[np.argsort(y[front, ia])]
     ax.plot(y[pts, ia], y[pts, ib], "-o", color="tab:red", ms=4, label=f"Pareto front ({len(pts)})")
-    ax.set_xlabel(f"{pa.lstrip('-')} ({'min' if sa < 0 else 'max'})")
-    ax.set_ylabel(f"{pb.lstrip('-')} ({'min' if sb < 0 else 'max'})")
+    ax.set_xlabel(f"{axis_label(pa.lstrip('-'))} ({'min' if sa < 0 else 'max'})")
+    ax.set_ylabel(f"{axis_label(pb.lstrip('-'))} ({'min' if sb < 0 else 'max'})")
     ax.grid(True, alpha=0.3)
     ax.legend()
     return fig

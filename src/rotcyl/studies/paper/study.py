@@ -241,7 +241,8 @@ class PaperCase(Saveable):
         if figures:
             self._write_figures(folder / "figures")
         write_json(folder / "summary.json", self.summary)
-        write_text_atomic(folder / "report.md", _markdown(self))
+        text = _markdown(self)
+        write_text_atomic(folder / "report.md", _in_figure_format(text) if figures else text)
 
     def _write_figures(self, figures: Path) -> None:
         """The report's figures into ``figures``."""
@@ -442,6 +443,14 @@ def _oscillating_setup(
                 },
             )
     return None
+
+
+def _in_figure_format(text: str) -> str:
+    """``report.md`` with its ``figures/*.png`` links in the format the figures are saved in."""
+    from rotcyl.output.figure_options import saved_format
+
+    fmt, _ = saved_format()
+    return text if fmt == "png" else re.sub(r"(figures/[\w.-]+)\.png\b", rf"\1.{fmt}", text)
 
 
 def _markdown(case: PaperCase) -> str:
