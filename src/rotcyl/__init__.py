@@ -68,6 +68,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         ConfigError,
         FrictionNotConverged,
         MbsSolverError,
+        MissingExtraError,
         OutputError,
         SolverError,
         StallError,
@@ -75,6 +76,7 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.export.fmu import FmuExport
     from rotcyl.export.state_space import Linearisation
     from rotcyl.output.animation_plan import Animation
+    from rotcyl.output.figure_options import figure_options
     from rotcyl.output.writers import version as version
     from rotcyl.results import Outcome, Run, Saveable, SimulationResult
     from rotcyl.rigid.batch import RigidBatch
@@ -118,12 +120,13 @@ _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         (
             "CacheEntryError", "ConfigError", "FrictionNotConverged", "MbsSolverError",
-            "OutputError", "SolverError", "StallError",
+            "MissingExtraError", "OutputError", "SolverError", "StallError",
         ),
         "rotcyl.errors",
     ),
     **dict.fromkeys(("Outcome", "Run", "Saveable", "SimulationResult"), "rotcyl.results"),
     "version": "rotcyl.output.writers",
+    "figure_options": "rotcyl.output.figure_options",
     # the result types of the studies and of animate, simulate_many
     "Animation": "rotcyl.output.animation_plan",
     "RigidBatch": "rotcyl.rigid.batch",
@@ -189,6 +192,7 @@ __all__ = [
     "LossBreakdown",
     "MaterialList",
     "MbsSolverError",
+    "MissingExtraError",
     "ModesStudy",
     "OperatingMap",
     "Optimum",
@@ -216,6 +220,7 @@ __all__ = [
     "balance",
     "compare",
     "export_fmu",
+    "figure_options",
     "flywheel",
     "identify",
     "linearise",

@@ -25,8 +25,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from rotcyl.lazy_columns import transient  # noqa: E402
-from rotcyl.output.figure_options import figure_path, saved_format  # noqa: E402
 from rotcyl.output.decimate import plot_line  # noqa: E402
+from rotcyl.output.figure_options import figure_path, saved_format  # noqa: E402
 from rotcyl.output.sampled import Sampled  # noqa: E402
 
 
