@@ -16,10 +16,9 @@
 #
 # Run it as a script (`python docs/examples/quickstart.py`, about 5 s once the
 # equations of motion are cached; the first run of a fresh installation also derives
-# them, a few seconds more) or open it as a notebook with jupytext
-# (`jupytext --to notebook docs/examples/quickstart.py`, or Jupyter with the jupytext
-# extension). Files go to the folder `OUT` below: the environment variable
-# `ROTCYL_QUICKSTART_OUT` if set, otherwise a new temporary folder.
+# them, a few seconds more) or open the same cells as the notebook
+# `docs/examples/quickstart.ipynb` in Jupyter. Files go to the folder `OUT` below: the
+# environment variable `ROTCYL_QUICKSTART_OUT` if set, otherwise a new temporary folder.
 
 # %%
 import os

@@ -368,6 +368,40 @@ def _gallery_index(entries: list[tuple[str, str, str]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+# --------------------------------------------------------------------------- the notebook
+
+NOTEBOOK = DOCS / "examples" / "quickstart.ipynb"
+
+
+def script_cells(text: str) -> list[tuple[str, str]]:
+    """The cells of a jupytext percent-format script: ``[("markdown" | "code", source)]``."""
+    body = text.split("# ---\n", 2)[2] if text.startswith("# ---\n") else text
+    cells = []
+    for chunk in re.split(r"^# %%", body, flags=re.M)[1:]:
+        header, _, rest = chunk.partition("\n")
+        rest = rest.strip("\n")
+        if header.strip() == "[markdown]":
+            lines = [ln[2:] if ln.startswith("# ") else ln.lstrip("#") for ln in rest.splitlines()]
+            cells.append(("markdown", "\n".join(lines)))
+        else:
+            cells.append(("code", rest))
+    return cells
+
+
+def notebook_from_script(path: Path = QUICKSTART) -> Any:
+    """The notebook of a percent-format script (``quickstart.ipynb`` is this of the quick
+    start; ``python docs/hooks/rotcyl_pages.py`` writes it again)."""
+    import nbformat
+
+    make = {"markdown": nbformat.v4.new_markdown_cell, "code": nbformat.v4.new_code_cell}
+    cells = [make[kind](source) for kind, source in script_cells(path.read_text(encoding="utf-8"))]
+    metadata = {
+        "kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
+        "language_info": {"name": "python"},
+    }
+    return nbformat.v4.new_notebook(cells=cells, metadata=metadata)
+
+
 def changelog_markdown() -> str:
     """The project's ``CHANGELOG.md`` (its first heading dropped: the page has its own)."""
     text = (DOCS.parent / "CHANGELOG.md").read_text(encoding="utf-8")
@@ -423,3 +457,9 @@ def on_post_build(config: Any) -> None:
     """Remove the gallery's working folders."""
     while _WORK:
         shutil.rmtree(_WORK.pop(), ignore_errors=True)
+
+
+if __name__ == "__main__":  # pragma: no cover - writes docs/examples/quickstart.ipynb
+    import nbformat
+
+    nbformat.write(notebook_from_script(), NOTEBOOK)

@@ -25,7 +25,7 @@ Also: Matplotlib is imported only by figure modules (the ``figures`` and ``*_fig
 modules, and output's plotting, mechanism, animation and animation_files), never as a side effect of
 importing another module (checked in a fresh interpreter); command-line flags
 (``"--x"``) appear only under ``cli/``; no import circle spans two packages but at most
-one; no module is over 800 lines; the README's "Layout" names the tree as it is.
+one; no module is over 800 lines; the layout page (docs/layout.md) names the tree as it is.
 """
 
 from __future__ import annotations
@@ -314,30 +314,33 @@ def test_modules_stay_readable() -> None:
     assert too_long == []
 
 
+#: The page of the documentation that names the tree (the README links to it).
+LAYOUT_PAGE = ROOT / "docs" / "layout.md"
+
+
 def _layout() -> str:
-    """The code block of the README's "Layout" section."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text.split("\n## Layout\n", 1)[1].split("\n## ", 1)[0]
-    return "\n".join(line for line in section.splitlines() if line.startswith("    "))
+    """The indented block of the layout page (``docs/layout.md``)."""
+    text = LAYOUT_PAGE.read_text(encoding="utf-8")
+    return "\n".join(line for line in text.splitlines() if line.startswith("    "))
 
 
-def test_the_readme_layout_names_the_tree() -> None:
+def test_the_layout_page_names_the_tree() -> None:
     """Every package and top-level module of ``src/rotcyl`` (and every study) is in the
-    README's Layout, and every folder and module the Layout names exists."""
+    layout page, and every folder and module it names exists."""
     layout = _layout()
     named_folders = set(re.findall(r"(?<![\w./-])([a-z_]+)/", layout))
     named_files = set(re.findall(r"(?<![\w./-])([a-z_]+\.py)\b", layout))
     packages = {p.parent.name for p in SRC.glob("*/__init__.py")}
     studies = {p.parent.name for p in (SRC / "studies").glob("*/__init__.py")}
     top_files = {p.name for p in SRC.glob("*.py")} - {"__init__.py"}
-    assert packages - named_folders == set(), "packages missing from the README Layout"
-    assert studies - named_folders == set(), "studies missing from the README Layout"
-    assert top_files - named_files == set(), "modules missing from the README Layout"
+    assert packages - named_folders == set(), "packages missing from docs/layout.md"
+    assert studies - named_folders == set(), "studies missing from docs/layout.md"
+    assert top_files - named_files == set(), "modules missing from docs/layout.md"
     existing = {p.parent.name for p in SRC.rglob("__init__.py")}
-    existing |= {"src", "rotcyl", "presets", "docs", "examples", "tests"}
+    existing |= {"src", "rotcyl", "presets", "docs", "examples", "tests", "hooks", "gallery"}
     existing |= {p.name for p in (ROOT / "tests").iterdir() if p.is_dir()}
-    assert named_folders - existing == set(), "the README Layout names folders that do not exist"
+    assert named_folders - existing == set(), "docs/layout.md names folders that do not exist"
     every_file = {p.name for p in SRC.rglob("*.py")} | {
         p.name for p in (ROOT / "docs").rglob("*.py")
     }
-    assert named_files - every_file == set(), "the README Layout names modules that do not exist"
+    assert named_files - every_file == set(), "docs/layout.md names modules that do not exist"

@@ -44,8 +44,8 @@ _QUANTITY = {
     "m/s^2": "an acceleration", "N/m": "a stiffness", "N m/rad": "a torsional stiffness",
     "kg m": "a static moment", "m/s": "a velocity", "kg/m^3": "a density", "h": "a time",
 }
-#: Characters a quantity string may hold: a number, then a unit.
-_QUANTITY_TEXT = re.compile(r"^\s*[-+]?(\d[\d_]*\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\d\s].*$")
+#: A quantity string: a number, then a unit that starts with a letter, ``%``, ``°`` or ``µ``.
+_QUANTITY_TEXT = re.compile(r"^\s*[-+]?(\d[\d_]*\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[A-Za-z%°µ].*$")
 
 
 @functools.cache
