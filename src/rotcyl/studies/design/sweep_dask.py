@@ -24,10 +24,7 @@ from rotcyl.studies.design.space import DesignSpace
 
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
-    from rotcyl.extras import require
-
-    require("dask")  # the one-line hint when the extra is not installed
-    from distributed import Client, LocalCluster
+    from distributed import Client, LocalCluster  # run_on_dask checked the extra
     if scheduler == "local":
         cluster = LocalCluster(
             n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
@@ -54,6 +51,9 @@ def run_on_dask(
     progress: ProgressFn | None,
 ) -> Iterator[tuple[int, list[float], str, str]]:
     """The rows of ``tasks`` (``(config, design, metrics, run, index)``) as they finish."""
+    from rotcyl.extras import require
+
+    require("dask")  # the one-line hint when the extra is not installed
     from distributed import as_completed
 
     from rotcyl.studies.design.sweep import batch_chunk, design_chunk
