@@ -270,6 +270,23 @@ def plot_shaking(result: Sampled) -> Figure:
     return fig
 
 
+#: Average width of a character of Matplotlib's default font (DejaVu Sans), as a fraction
+#: of the font size, with some margin (measured 0.52 to 0.56 on rotcyl's labels).
+CHARACTER_WIDTH = 0.6
+
+
+def wrap_to_width(text: str, width_in: float, fontsize_pt: float = 10.0) -> str:
+    """``text`` broken into lines that fit ``width_in`` inches at ``fontsize_pt`` points.
+
+    For titles and labels whose text is not known in advance (a result's message, a metric
+    name with its unit): they wrap instead of running off their figure.
+    """
+    import textwrap
+
+    chars = max(10, int(width_in * 72.0 / (CHARACTER_WIDTH * fontsize_pt)))
+    return "\n".join(textwrap.wrap(text, chars, break_on_hyphens=False)) or text
+
+
 def save(fig: Figure, path: Path, dpi: int | None = None) -> Path:
     """Save a figure and release it; returns the file written.
 

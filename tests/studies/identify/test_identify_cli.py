@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
-from identify_helpers import FLYWHEEL, coastdown_csv
 
 import rotcyl
+from identify_helpers import FLYWHEEL, coastdown_csv
 from rotcyl.cli.main import main
 
 

@@ -11,9 +11,9 @@ scatters by 1/sqrt(2 * 19) = 16 % itself).
 from __future__ import annotations
 
 import numpy as np
-from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
 
 import rotcyl
+from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
 
 SIGMA = 0.01
 REPEATS = 20

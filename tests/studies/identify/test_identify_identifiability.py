@@ -13,9 +13,9 @@ import math
 
 import numpy as np
 import pytest
-from identify_helpers import FLYWHEEL, coastdown_csv
 
 import rotcyl
+from identify_helpers import FLYWHEEL, coastdown_csv
 
 KEYS = {"mass.block_inertia": None, "damping.block": None}
 START = {"mass.block_inertia": 1.3, "damping.block": 1.4}

@@ -5,9 +5,9 @@ from __future__ import annotations
 import math
 
 import pytest
-from identify_helpers import coastdown_csv
 
 import rotcyl
+from identify_helpers import coastdown_csv
 from rotcyl.errors import ConfigError
 from rotcyl.studies.identify.keys import key_unit, valid_range
 

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from identify_helpers import write_csv
 
 import rotcyl
+from identify_helpers import write_csv
 from rotcyl.studies.identify.records import read_record
 from rotcyl.studies.identify.residuals import predict, record_model
 

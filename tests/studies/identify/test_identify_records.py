@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from identify_helpers import coastdown_csv, write_csv
 
 import rotcyl
+from identify_helpers import coastdown_csv, write_csv
 from rotcyl.errors import ConfigError
 from rotcyl.studies.identify.records import read_record
 

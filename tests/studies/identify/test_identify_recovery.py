@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
 
 import rotcyl
+from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
 
 #: The start: every fitted value 30 % off the truth.
 OFF = {"mass.block_inertia": 1.3, "damping.block": 1.4, "load.output2_torque": 2.6}
@@ -78,7 +78,6 @@ def test_indicator_record_of_the_air_drive(tmp_path) -> None:
     the dead volume from 30 % off. The steady cycle is converged to 1e-6 between
     revolutions, so the model's noise is ~1e-7 and 1e-6 is still the bound."""
     from identify_helpers import write_csv
-
     from rotcyl.studies.pv_compare.study import simulated_revolution
 
     truth = rotcyl.preset("shop-air")

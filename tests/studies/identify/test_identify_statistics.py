@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from identify_helpers import write_csv
 from scipy import stats
 
 import rotcyl
+from identify_helpers import write_csv
 
 J = 8.2528125
 SIGMA = 0.02

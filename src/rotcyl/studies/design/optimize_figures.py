@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from rotcyl.metrics import axis_label  # noqa: E402
-from rotcyl.output.plotting import save_all  # noqa: E402
+from rotcyl.output.plotting import save_all, wrap_to_width  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.design.optimize import Optimum
@@ -47,13 +47,13 @@ def history_figure(opt: Optimum) -> Figure:
                 best.append((g, obj[sel].min() if sense == "min" else obj[sel].max()))
         bg, bv = zip(*best, strict=True)
         axes[0].step(bg, bv, where="post", color="tab:red", label="best feasible")
-    axes[0].set_ylabel(f"{axis_label(metric)} ({sense})")
+    axes[0].set_ylabel(wrap_to_width(f"{axis_label(metric)} ({sense})", 2.0))
     axes[0].legend(fontsize=8)
     for ax, k in zip(axes[1:], keys, strict=True):
         ax.plot(gen, table[k].to_numpy(), ".", ms=3, color="tab:green")
         if opt.best is not None:
             ax.axhline(opt.best[k], color="tab:red", lw=0.8)
-        ax.set_ylabel(axis_label(k))
+        ax.set_ylabel(wrap_to_width(axis_label(k), 2.0))
     axes[-1].set_xlabel("generation")
     for ax in axes:
         ax.grid(True, alpha=0.3)

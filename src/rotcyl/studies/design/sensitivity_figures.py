@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from rotcyl.metrics import axis_label  # noqa: E402
-from rotcyl.output.plotting import save_all  # noqa: E402
+from rotcyl.output.plotting import save_all, wrap_to_width  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.design.sensitivity import Sensitivity
@@ -46,8 +46,10 @@ def sensitivity_figure(study: Sensitivity) -> Figure:
         ax.plot([0, top], [0, top], "k--", lw=0.6)
         unit = axis_label(study.metric).removeprefix(study.metric).strip() or "[-]"
         ax.set_xlabel(f"sigma (spread of the elementary effects) {unit}")
-        ax.set_ylabel(f"mu* (mean |elementary effect|) {unit}")
-    ax.set_title(f"{study.method} sensitivity of {study.metric} ({len(study.sweep)} designs)")
+        ax.set_ylabel(wrap_to_width(f"mu* (mean |elementary effect|) {unit}", 3.0))
+    width = fig.get_figwidth() - 1.0  # the axes' width, about
+    title = f"{study.method} sensitivity of {study.metric} ({len(study.sweep)} designs)"
+    ax.set_title(wrap_to_width(title, width, 12.0))
     ax.grid(True, alpha=0.3)
     if study.method == "sobol":
         ax.legend()

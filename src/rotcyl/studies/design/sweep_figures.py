@@ -24,7 +24,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from rotcyl.metrics import axis_label  # noqa: E402
-from rotcyl.output.plotting import save_all  # noqa: E402
+from rotcyl.output.plotting import save_all, wrap_to_width  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.design.sweep_result import Sweep
@@ -62,9 +62,9 @@ def main_effects_figure(sweep: Sweep) -> Figure:
                         means.append(float(np.mean(y[sel, i])))
                 ax.plot(centres, means, "-o", color="tab:red", ms=3, label="bin mean")
             if i == len(metrics) - 1:
-                ax.set_xlabel(axis_label(k))
+                ax.set_xlabel(wrap_to_width(axis_label(k), 3.0))
             if j == 0:
-                ax.set_ylabel(axis_label(m))
+                ax.set_ylabel(wrap_to_width(axis_label(m), 2.3))
             ax.grid(True, alpha=0.3)
     fig.suptitle(f"main effects: {len(x)} designs ({sweep.space.kind})")
     return fig
@@ -86,9 +86,9 @@ def scatter_matrix_figure(sweep: Sweep) -> Figure:
             else:
                 ax.plot(data[:, j], data[:, i], ".", ms=2, alpha=0.4)
             if i == n - 1:
-                ax.set_xlabel(axis_label(names[j]), fontsize=7)
+                ax.set_xlabel(wrap_to_width(axis_label(names[j]), 2.0, 7.0), fontsize=7)
             if j == 0:
-                ax.set_ylabel(axis_label(names[i]), fontsize=7)
+                ax.set_ylabel(wrap_to_width(axis_label(names[i]), 2.0, 7.0), fontsize=7)
             ax.tick_params(labelsize=6)
     fig.suptitle("scatter matrix")
     return fig

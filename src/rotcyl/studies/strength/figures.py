@@ -17,6 +17,8 @@ import numpy as np  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from rotcyl.output.plotting import wrap_to_width  # noqa: E402
+
 if TYPE_CHECKING:
     from rotcyl.studies.strength.envelope import StrengthEnvelope
     from rotcyl.studies.strength.study import StrengthReport
@@ -64,7 +66,7 @@ def plot_stress_histories(report: StrengthReport) -> Figure:
         axis.legend(loc="best", fontsize="small")
     axes[-1].set_xlabel("block angle from the start of the revolution [deg]")
     axes[-1].set_xlim(0.0, 360.0)
-    fig.suptitle(report.message, fontsize="small")
+    fig.suptitle(wrap_to_width(report.message, 8.0, 8.5), fontsize="small")
     return fig
 
 
@@ -115,7 +117,7 @@ def plot_envelope(env: StrengthEnvelope) -> Figure:
             axis.set_ylabel("supply pressure [bar abs]")
     left.set_title(f"safety factor; the margin {env.margin:g} dashed", fontsize="medium")
     right.set_title("shortest rolling-bearing life", fontsize="medium")
-    fig.suptitle(env.message, fontsize="small")
+    fig.suptitle(wrap_to_width(env.message, 11.0, 8.5), fontsize="small")
     return fig
 
 
@@ -174,5 +176,5 @@ def plot_trade(trade: TradeStudy) -> Figure:
             axis.set_yscale("log")
     axis.grid(True, alpha=0.3)
     axis.legend(loc="best", fontsize="small")
-    axis.set_title(trade.message, fontsize="small")
+    axis.set_title(wrap_to_width(trade.message, 7.5, 8.5), fontsize="small")
     return fig
