@@ -1,8 +1,9 @@
 """The docstring examples of the front door run, and every public function has one.
 
 Each docstring with examples in :mod:`rotcyl.api` (its modules), :mod:`rotcyl.app.page` (``app_page``),
-:mod:`rotcyl.config.parameters` and the
-module that defines :class:`rotcyl.EngineConfig` (``with_values``) is one test, run by
+:mod:`rotcyl.config.parameters`, the
+module that defines :class:`rotcyl.EngineConfig` (``with_values``), the key and metric
+registries, the extras and the figure options is one test, run by
 :class:`doctest.DocTestRunner` with ``ELLIPSIS``. Examples too slow for a doctest (over
 about 5 s) carry ``# doctest: +SKIP`` and say why in the docstring; they still count as
 examples.
@@ -28,7 +29,11 @@ import rotcyl.api.runs
 import rotcyl.api.strength
 import rotcyl.api.studies
 import rotcyl.app.page
+import rotcyl.config.keys
 import rotcyl.config.parameters
+import rotcyl.extras
+import rotcyl.metrics
+import rotcyl.output.figure_options
 
 #: The modules of the front door (``rotcyl.api`` re-exports their functions).
 API_MODULES = (
@@ -41,7 +46,19 @@ API_MODULES = (
     rotcyl.api.identify,
 )
 MODULES: tuple[ModuleType, ...] = tuple(
-    dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
+    dict.fromkeys(
+        (
+            *API_MODULES,
+            rotcyl.app.page,
+            rotcyl.config.parameters,
+            sys.modules[rotcyl.EngineConfig.__module__],
+            # the units and the options of the outputs (issue 23)
+            rotcyl.config.keys,
+            rotcyl.metrics,
+            rotcyl.extras,
+            rotcyl.output.figure_options,
+        )
+    )
 )
 
 #: The public functions of the front door (checked against its source below).
