@@ -86,6 +86,7 @@ nav:
       - Measured indicator data: studies/pv-compare.md
       - Identification: identify.md
       - Strength: strength.md
+      - Vehicle, loads, control and range: system.md
       - Export to other tools: export.md
   - Quality:
       - Validation: validation.md

@@ -18,6 +18,8 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 
+from rotcyl.columns_system import RANGE_COLUMNS, SYSTEM_COLUMNS
+
 
 @dataclass(frozen=True)
 class Column:
@@ -156,6 +158,8 @@ COLUMNS: Mapping[str, Column] = MappingProxyType(
         "enthalpy_from_supply": _c("J", _ENERGY, "enthalpy drawn from the supply since t = 0"),
         "enthalpy_to_ambient": _c("J", _ENERGY, "enthalpy discharged to ambient since t = 0"),
         "heat_wall_ambient": _c("J", _ENERGY, "heat from the ambient into both walls since t = 0"),
+        # load laws, vehicle and control (rotcyl.columns_system)
+        **{name: _c(*entry) for name, entry in SYSTEM_COLUMNS.items()},
     }
 )
 
@@ -510,6 +514,7 @@ STUDY_COLUMNS: Mapping[str, Mapping[str, Column]] = MappingProxyType(
             "value": _c("(unit)", "parameter", "value the profiled key is held at (fit.csv unit)"),
             "delta": _c("-", "fraction", "(S - S_min) / s^2 of the fit with the key held"),
         },
+        "range.csv": {name: _c(*entry) for name, entry in RANGE_COLUMNS.items()},
     }
 )
 

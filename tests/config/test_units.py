@@ -15,7 +15,7 @@ import pytest
 
 import rotcyl
 from helpers import run, write_config
-from rotcyl.config.keys import key_docs
+from rotcyl.config.keys import key_docs, unit_for
 from rotcyl.config.units import _pint_unit, registry, toml_in_units
 
 
@@ -107,12 +107,63 @@ def test_every_number_key_has_a_unit_pint_reads() -> None:
     ureg = registry()
     numbers = [d for d in key_docs().values() if d.kind in ("number", "integer")]
     assert len(numbers) > 100
+    docs = key_docs()
     for doc in numbers:
         assert doc.unit, doc.key
-        quantity = ureg.Quantity(1.0, _pint_unit(doc.unit))
-        # an SI unit: its value in base units is 1 (h, the bearing life, is the exception)
-        factor = quantity.to_base_units().magnitude
-        assert factor == pytest.approx(3600.0 if doc.unit == "h" else 1.0), doc.key
+        # a unit that follows a choice of its section: every combination of the choices
+        words = sorted({w for w in docs if w.startswith(f"{doc.section}.")
+                        and f"{w.split('.')[1]} unit" in doc.unit})
+        combos: list[dict[str, str]] = [{}]
+        for word in words:
+            combos = [{**c, word.split(".")[1]: v} for c in combos for v, _ in docs[word].choice_units]
+            assert docs[word].choice_units, word
+        for values in combos:
+            unit = unit_for(doc, values)
+            assert unit, (doc.key, values)
+            quantity = ureg.Quantity(1.0, _pint_unit(unit))
+            # an SI unit: its value in base units is 1 (h, the bearing life, is the exception)
+            factor = quantity.to_base_units().magnitude
+            assert factor == pytest.approx(3600.0 if unit == "h" else 1.0), (doc.key, values)
+
+
+#: The pneumobil preset with a [control] whose units follow its actuator and measure.
+CONTROL = {
+    "control.actuator": "supply_pressure",
+    "control.measure": "vehicle_speed",
+    "control.proportional_gain": 1.37e6,
+    "control.integral_gain": 6.9e5,
+    "control.actuator_min": 1.5e5,
+    "control.actuator_max": 6.0e5,
+}
+
+
+@pytest.mark.parametrize(
+    ("changes", "key", "si"),
+    [
+        ({"control.speed": "20 km/h"}, "speed", 20.0 / 3.6),
+        ({"control.speed": 5.0, "control.actuator_min": "1.5 bar"}, "actuator_min", 1.5e5),
+        # K_p in bar per (km/h): 1 bar / (1/3.6 m/s) = 3.6e5 Pa s/m
+        ({"control.speed": 5.0, "control.proportional_gain": "1 bar/(km/h)"},
+         "proportional_gain", 3.6e5),
+        ({"control.speed": 5.0, "control.integral_gain": "2 bar/m"}, "integral_gain", 2.0e5),
+    ],
+)
+def test_a_unit_that_follows_the_controls_choices(changes, key, si) -> None:
+    cfg = rotcyl.preset("pneumobil").with_values({**CONTROL, **changes})
+    assert getattr(cfg.control, key) == pytest.approx(si, rel=1e-15)
+
+
+def test_a_unit_that_follows_a_choice_checks_that_choice() -> None:
+    block = {**CONTROL, "control.measure": "block_speed"}
+    cfg = rotcyl.preset("pneumobil").with_values({**block, "control.speed": "600 rpm"})
+    assert cfg.control.speed == pytest.approx(600.0 * 2.0 * math.pi / 60.0, rel=1e-15)
+    with pytest.raises(rotcyl.ConfigError, match=r"control.speed = '20 km/h' has the wrong "
+                       r"dimension: expected an angular velocity in rad/s"):
+        rotcyl.preset("pneumobil").with_values({**block, "control.speed": "20 km/h"})
+    torque = {**CONTROL, "control.actuator": "drive_torque", "control.speed": 5.0}
+    with pytest.raises(rotcyl.ConfigError, match=r"control.actuator_min = '1.5 bar' has the "
+                       r"wrong dimension: expected a torque in N m"):
+        rotcyl.preset("pneumobil").with_values({**torque, "control.actuator_min": "1.5 bar"})
 
 
 @pytest.mark.parametrize("preset", ["shop-air", "pneumobil", "steel", "tribo-steel"])

@@ -4,10 +4,11 @@ Layers, bottom to top. A module may import its own layer and those below, at eve
 at module level and inside functions alike (only imports for a type checker, under
 ``if TYPE_CHECKING:``, are left out)::
 
-     0  arrays, kinematics, progress, errors, extras, signals, lazy_columns,
-        air (the physics: gas, flow, chamber, ...)
+     0  arrays, columns_system, kinematics, progress, errors, extras, signals,
+        lazy_columns, air (the physics: gas, flow, chamber, ...)
      1  config (the configuration), columns and metrics (units and meanings of the
-        columns, config keys and metric names)
+        columns, config keys and metric names), csv_table and series_file (the measured
+        tables it reads)
      2  air.valve, air.path, air.shop_air (the physics on a config), loads
      3  output (what every result shares: folders, writers, plotting, the mechanism drawing,
         the animation)
@@ -52,8 +53,11 @@ LAYERS: dict[str, int] = {
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
+    "rotcyl.columns_system": 0,
     "rotcyl.config": 1,
     "rotcyl.metrics": 1,
+    "rotcyl.csv_table": 1,
+    "rotcyl.series_file": 1,
     "rotcyl.air.valve": 2,
     "rotcyl.air.path": 2,
     "rotcyl.air.shop_air": 2,

@@ -15,20 +15,22 @@
 ``design``    ``sweep``, ``sensitivity``, ``optimize``
 ``pictures``  ``plot_mechanism``, ``animate``
 ``export``    ``simulate_steps``, ``export_fmu``, ``linearise``
-``strength``  ``strength``, ``strength_envelope``, ``trade``, ``materials``
-``identify``  ``identify``
+``parts``     ``strength``, ``strength_envelope``, ``trade``, ``materials``
+``calibration`` ``identify``
+``range``     ``range_study`` (``rotcyl.range``)
 ``checks``    what the functions share: the config a study needs
 
 Each function checks its arguments and calls its study's entry; none imports a model or a
 study before it is called. The interactive page is :func:`rotcyl.app.page.app_page`.
 """
 
+from rotcyl.api.calibration import identify
 from rotcyl.api.design import optimize, sensitivity, sweep
 from rotcyl.api.export import export_fmu, linearise, simulate_steps
-from rotcyl.api.identify import identify
+from rotcyl.api.parts import materials, strength, strength_envelope, trade
 from rotcyl.api.pictures import animate, plot_mechanism
+from rotcyl.api.range import range_study
 from rotcyl.api.runs import load_config, preset, simulate, simulate_many
-from rotcyl.api.strength import materials, strength, strength_envelope, trade
 from rotcyl.api.studies import (
     balance,
     compare,
@@ -61,6 +63,7 @@ __all__ = [
     "plot_mechanism",
     "preset",
     "pv_compare",
+    "range_study",
     "sensitivity",
     "simulate",
     "simulate_many",

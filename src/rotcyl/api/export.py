@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from rotcyl.config.sections import EngineConfig
+from rotcyl.config.system import refuse_system
 from rotcyl.results import Run
 
 if TYPE_CHECKING:  # pragma: no cover - the export modules are imported when called
@@ -36,6 +37,8 @@ def simulate_steps(
     True
     """
     from rotcyl.export.steps import simulate_steps as _simulate_steps
+
+    refuse_system(config, "simulate_steps()")
 
     return _simulate_steps(config, steps)
 
@@ -72,6 +75,8 @@ def export_fmu(
     """
     from rotcyl.export.fmu import export_fmu as _export_fmu
 
+    refuse_system(config, "export_fmu()")
+
     return _export_fmu(config, path, outputs=outputs, overwrite=overwrite)
 
 
@@ -93,5 +98,7 @@ def linearise(config: EngineConfig, speed: float | None = None) -> Linearisation
     3469
     """
     from rotcyl.export.state_space import linearise as _linearise
+
+    refuse_system(config, "linearise()")
 
     return _linearise(config, speed)

@@ -6,6 +6,11 @@ one declaration of a key's unit: :func:`key_docs` reads it (with the bounds and 
 the pydantic fields), the configuration page of the documentation is made from it, and a
 quantity given with a unit (``"6 bar"``, :mod:`rotcyl.config.units`) is checked against
 it. ``[-]`` is a dimensionless number.
+
+A key whose unit follows a choice of its section writes that choice's key in its bracket:
+``[actuator unit]`` is the unit of the chosen ``control.actuator``, whose own entry gives
+each choice its unit (``"supply_pressure"`` ... ``[Pa]``); :func:`unit_for` resolves it
+against the section's values (``[actuator unit/(measure unit)]`` -> ``Pa/(m/s)``).
 """
 
 from __future__ import annotations
@@ -26,6 +31,10 @@ from rotcyl.config.checks import OPTIONAL_SECTIONS, SECTIONS
 
 #: A unit in brackets at the end of a sentence or clause: ``[m]``, ``[m^3/(s Pa)]``, ``[-]``.
 _UNIT = re.compile(r"\[([^\[\]]+)\]")
+#: The first bracketed unit after a quoted choice, before any other quoted text.
+_CHOICE_UNIT = re.compile(r'^[^"\[]*\[([^\[\]]+)\]')
+#: A unit word that stands for the unit a choice key selects: ``actuator unit``.
+_CHOICE_WORD = re.compile(r"\b([a-z_]+) unit\b")
 _ATTRIBUTES = re.compile(r"^Attributes\n-+\n(.*?)(?=^\S[^\n]*\n-{3,}\n|\Z)", re.S | re.M)
 
 
@@ -49,6 +58,9 @@ class KeyDoc:
         gives it).
     meaning : str
         The docstring's description, on one line.
+    choice_units : tuple of (str, str)
+        A choice key's ``(choice, unit)`` pairs, when its description gives each choice a
+        unit (the unit of the keys that name it, ``[actuator unit]``); else empty.
     """
 
     section: str
@@ -58,6 +70,7 @@ class KeyDoc:
     allowed: str
     default: str
     meaning: str
+    choice_units: tuple[tuple[str, str], ...] = ()
 
     @property
     def key(self) -> str:
@@ -165,6 +178,19 @@ def _default(field: Any) -> str:
     return str(value)
 
 
+def _choice_units(text: str, choices: tuple[Any, ...]) -> tuple[tuple[str, str], ...]:
+    """``(choice, unit)`` of a choice key whose text gives every choice a bracketed unit
+    (``"vehicle_speed"`` [m/s] ...) before the next quoted choice; else empty."""
+    pairs = []
+    for choice in choices:
+        head, quoted, tail = text.partition(f'"{choice}"')
+        match = _CHOICE_UNIT.match(tail) if quoted else None
+        if match is None:
+            return ()
+        pairs.append((str(choice), match.group(1).strip()))
+    return tuple(pairs)
+
+
 def _describe(
     section: str, name: str, field: Any, text: str, group: tuple[str, ...] = ()
 ) -> KeyDoc:
@@ -180,7 +206,9 @@ def _describe(
         allowed = _bounds(field)
     group = group or (name,)
     unit = unit_in(text, group.index(name), len(group)) if kind in ("number", "integer") else None
-    return KeyDoc(section, name, kind, unit, allowed, _default(field), " ".join(text.split()))
+    choices = _choice_units(text, get_args(plain)) if kind == "choice" else ()
+    meaning = " ".join(text.split())
+    return KeyDoc(section, name, kind, unit, allowed, _default(field), meaning, choices)
 
 
 @functools.cache
@@ -211,6 +239,43 @@ def unit_of_key(section: str, name: str) -> str | None:
     return doc.unit if doc is not None else None
 
 
+def unit_for(doc: KeyDoc, values: Mapping[str, Any]) -> str | None:
+    """The SI unit of a number key in a section holding ``values``.
+
+    A unit that names a choice key of its section (``[actuator unit]``) takes the unit of
+    the choice made in ``values`` (else that key's default); None when the choice is not
+    made (or not one the choice key knows), for the section's own check to report.
+
+    Examples
+    --------
+    >>> from rotcyl.config.keys import key_docs, unit_for
+    >>> doc = key_docs()["control.proportional_gain"]
+    >>> unit_for(doc, {"actuator": "supply_pressure", "measure": "vehicle_speed"})
+    'Pa/(m/s)'
+    >>> unit_for(key_docs()["control.speed"], {"measure": "block_speed"})
+    'rad/s'
+    """
+    unit = doc.unit
+    if unit is None or not _CHOICE_WORD.search(unit):
+        return unit
+    docs = key_docs()
+    resolved: dict[str, str] = {}
+    for word in set(_CHOICE_WORD.findall(unit)):
+        choice = docs.get(f"{doc.section}.{word}")
+        if choice is None or not choice.choice_units:
+            return None
+        made = values.get(word, choice.default.strip('"'))
+        units = dict(choice.choice_units)
+        if not isinstance(made, str) or made not in units:
+            return None
+        resolved[word] = units[made]
+    return _CHOICE_WORD.sub(
+        lambda m: resolved[m.group(1)] if " " not in resolved[m.group(1)] or unit == m.group(0)
+        else f"({resolved[m.group(1)]})",
+        unit,
+    )
+
+
 def section_docs() -> dict[str, str]:
     """``{section: first line of its model's docstring}``, optional sections marked."""
     out = {}
@@ -221,4 +286,4 @@ def section_docs() -> dict[str, str]:
     return out
 
 
-__all__ = ["KeyDoc", "attribute_entries", "attribute_texts", "key_docs", "section_docs", "unit_in", "unit_of_key", "units_in"]
+__all__ = ["KeyDoc", "attribute_entries", "attribute_texts", "key_docs", "section_docs", "unit_for", "unit_in", "unit_of_key", "units_in"]

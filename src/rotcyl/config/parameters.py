@@ -46,12 +46,12 @@ from rotcyl.config.sections import (
     Environment,
     Geometry,
     Initial,
-    Load,
     Mass,
     Simulation,
     Stiffness,
     Transmission,
 )
+from rotcyl.config.system import Load, resolve_files
 from rotcyl.config.text import (
     config_label,
     key_text,
@@ -125,9 +125,10 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
     ConfigError
         One line naming the offending key, its value and what is allowed.
     """
-    data = {
-        k: v for k, v in data.items() if not (k in OPTIONAL_SECTIONS and v is None)
-    }  # an absent drive, as to_dict() writes it
+    # an optional section given as None (as to_dict() writes an absent one) is absent, even
+    # where the preset has it: a config with its vehicle taken off reads back without it
+    dropped = [k for k, v in data.items() if k in OPTIONAL_SECTIONS and v is None]
+    data = {k: v for k, v in data.items() if k not in dropped}
     parsed = [parse_override(item) for item in overrides]
     for path, value in parsed:
         if path == ["preset"]:
@@ -138,7 +139,7 @@ def build_config(data: Mapping[str, Any], overrides: Iterable[str] = ()) -> Engi
         if not isinstance(preset, str):
             raise ConfigError(f"preset must be a string: allowed are {', '.join(preset_names())}")
         base = parse_toml(preset_text(preset), f"preset {quote(preset)}")
-        data = _deep_merge(base, data)
+        data = _deep_merge({k: v for k, v in base.items() if k not in dropped}, data)
     for path, value in parsed:
         if path == ["preset"]:
             continue
@@ -177,7 +178,8 @@ def load_config(path: str | Path | None = None, overrides: Iterable[str] = ()) -
     if path is None:
         return build_config({"preset": "paper"}, overrides)
     text = read_config_text(path)
-    return build_config(parse_toml(text, config_label(path)), overrides)
+    data = resolve_files(parse_toml(text, config_label(path)), Path(path).resolve().parent)
+    return build_config(data, overrides)
 
 
 def preset_config(name: str, overrides: Iterable[str] = ()) -> EngineConfig:
@@ -193,13 +195,20 @@ def to_toml(config: EngineConfig, with_preset: bool = True) -> str:
     """
     lines: list[str] = []
     data = config.to_dict()
-    if with_preset and data.get("preset") is not None:
+    if with_preset and data.get("preset") is not None and not _drops_a_section(data):
         lines.append(f'preset = "{data["preset"]}"')
     for section in SECTIONS:
         if data.get(section) is None:
             continue  # an absent optional section ([pneumatics], [tank], [parts])
         _toml_table(lines, section, data[section])
     return "\n".join(lines).lstrip("\n") + "\n"
+
+
+def _drops_a_section(data: Mapping[str, Any]) -> bool:
+    """Whether the config leaves out an optional section its preset has: a ``preset`` line
+    would bring it back on reading, so the text then stands alone."""
+    base = parse_toml(preset_text(data["preset"]), f"preset {quote(data['preset'])}")
+    return any(data.get(name) is None and name in base for name in OPTIONAL_SECTIONS)
 
 
 def _toml_table(lines: list[str], name: str, table: Mapping[str, Any]) -> None:
@@ -217,6 +226,8 @@ def _toml_table(lines: list[str], name: str, table: Mapping[str, Any]) -> None:
 
 
 def _toml_value(value: Any) -> str:
+    if isinstance(value, list | tuple):  # a table of a load law or a control profile
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
     if value == "inf":
         return "inf"  # a rigid spring: TOML's own infinity
     if isinstance(value, str):

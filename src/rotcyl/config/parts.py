@@ -29,6 +29,9 @@ User materials go in ``[parts.materials.NAME]`` (:class:`rotcyl.config_materials
 :func:`part_masses`: two solid pistons of the bore's diameter at +-rod_length/2 from the
 rod stone, the free rod between them and the stone (rod_length - piston_length -
 stone_length in all), and two rectangular stones with the pin's bore through them.
+
+Longer than 400 lines: the section documents each of its ~60 keys with its unit (the one
+declaration the configuration page and the unit parser read), beside its group checks.
 """
 
 from __future__ import annotations

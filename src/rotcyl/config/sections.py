@@ -26,8 +26,10 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from rotcyl.config.air import Pneumatics, Tank, check_tank
 from rotcyl.config.air_path import Heat, Leakage, Lines, check_needs_drive
+from rotcyl.config.control import Control
 from rotcyl.config.losses import Bearings, Friction
 from rotcyl.config.parts import Parts, with_part_masses
+from rotcyl.config.system import Load, Vehicle, check_system
 from rotcyl.errors import ConfigError
 
 #: Springs of the elastic model, in the order of its generalised coordinates.
@@ -202,24 +204,6 @@ class Environment(_Section):
     """
 
     gravity: float = Field(ge=0.0, le=1000.0)
-
-
-class Load(_Section):
-    """Constant external torques [N m]; output torques resist forward (+phi) rotation.
-
-    Attributes
-    ----------
-    output1_torque : float
-        Torque resisting output shaft 1 [N m].
-    output2_torque : float
-        Torque resisting output shaft 2 [N m].
-    block_drive_torque : float
-        Torque driving the block, from the frame [N m].
-    """
-
-    output1_torque: float
-    output2_torque: float
-    block_drive_torque: float
 
 
 class Initial(_Section):
@@ -420,6 +404,13 @@ class EngineConfig(_Section):
     @classmethod
     def _masses_from_parts(cls, data: Any) -> Any:
         return with_part_masses(data)  # mass.from_parts = true: the masses from [parts]
+
+    vehicle: Vehicle | None = None
+    control: Control | None = None
+
+    @model_validator(mode="after")
+    def _system(self) -> EngineConfig:  # load laws, vehicle, control across sections
+        return check_system(self) or self
 
     @model_validator(mode="after")
     def _drive(self) -> EngineConfig:

@@ -20,10 +20,11 @@ from __future__ import annotations
 import functools
 import math
 import re
+import tomllib
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from rotcyl.config.keys import key_docs
+from rotcyl.config.keys import key_docs, unit_for
 from rotcyl.config.text import key_text, quote
 from rotcyl.errors import ConfigError
 
@@ -150,7 +151,10 @@ def read_quantities(data: Mapping[str, Any]) -> dict[str, Any]:
             doc = docs.get(f"{section}.{name}")
             if doc is None or doc.unit is None or not looks_like_quantity(value):
                 continue
-            number = to_si(section, name, value, doc.unit)
+            unit = unit_for(doc, values)
+            if unit is None:  # a unit that follows a choice not made: the section reports it
+                continue
+            number = to_si(section, name, value, unit)
             fixed[name] = int(number) if doc.kind == "integer" and number.is_integer() else number
         out[section] = fixed
     return out
@@ -220,6 +224,10 @@ def toml_in_units(text: str, units: Iterable[str]) -> str:
     """
     shown = display_units(units)
     docs = key_docs()
+    try:
+        data: Mapping[str, Any] = tomllib.loads(text)
+    except tomllib.TOMLDecodeError:
+        data = {}
     section = ""
     lines = []
     for line in text.splitlines(keepends=True):
@@ -230,12 +238,14 @@ def toml_in_units(text: str, units: Iterable[str]) -> str:
             section = table["name"]
         match = _TOML_LINE.match(body)
         doc = docs.get(f"{section}.{match['key']}") if match else None
-        if match and doc is not None and doc.unit is not None:
+        values = data.get(section, {})
+        unit = unit_for(doc, values if isinstance(values, Mapping) else {}) if doc else None
+        if match and unit is not None:
             try:
                 value = float(match["value"].replace("_", ""))
             except ValueError:
                 value = math.nan
-            written = display_text(value, doc.unit, shown)
+            written = display_text(value, unit, shown)
             if written is not None:
                 head = f'{match["lead"]}"{written}"'
                 rest = match["rest"]

@@ -18,6 +18,7 @@ from __future__ import annotations
 from typing import Any
 
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.loads.system import refuse, system_of
 from rotcyl.progress import ProgressFn
 from rotcyl.results import SimulationResult, sample_times
 from rotcyl.rigid.kernel import choose_kernel, solve_compiled
@@ -73,6 +74,17 @@ def simulate_rigid(
     t_eval = sample_times(sim.t_end, sim.output_dt)
     y0 = [config.initial.phi_block, config.initial.omega_block, 0.0, 0.0]
     kernel = choose_kernel(config)
+    system = system_of(config, sim.t_end)
+    if system is not None:  # load laws, [vehicle], [control]: rotcyl.rigid.system_run
+        from rotcyl.rigid.system_run import simulate_rigid_system
+
+        if config.friction.any:
+            refuse(config, "rigid", "with [friction]", "[friction] or the system keys, not both")
+
+        return simulate_rigid_system(
+            config, rigid, system, kernel, method, t_eval, max_rhs_calls, progress,
+            **solver_options,
+        )
     if config.friction.any:
         from rotcyl.rigid.friction_run import simulate_with_friction
 

@@ -2,7 +2,7 @@
 
 A record states the unit of every column (``omega [rpm]``, ``torque [N m]``, ``p [barg]``);
 the identification compares in SI, in the units of :mod:`rotcyl.columns`. Angles,
-volumes and pressures are the indicator reader's (:func:`rotcyl.studies.indicator_file.unit_factor`,
+volumes and pressures are the indicator reader's (:func:`rotcyl.studies.pv_compare.indicator_file.unit_factor`,
 gauge pressures included); this table adds time, speed, torque, force, power, energy,
 mass flow, length, temperature and mass. A unit is matched lower case with its spaces
 collapsed, so ``N m``, ``Nm``, ``N.m`` and ``N·m`` are one unit.
