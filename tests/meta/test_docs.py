@@ -148,6 +148,7 @@ def test_every_study_has_a_gallery_script(pages: ModuleType) -> None:
         "paper_case", "compare_models", "modes_campbell", "operating_map", "flywheel_sizing",
         "tank_run", "starting_torque", "design_sweep", "slider_crank", "balancing",
         "friction_losses", "pv_measured", "strength_check", "state_space", "identify_bench",
+        "vehicle_range",
     ):
         assert study in scripts, study
     for path in pages.gallery_scripts():

@@ -80,8 +80,14 @@ COMMANDS: dict[str, list[str]] = {
     "materials": ["materials"],
     "linearise": ["linearise", "steel", "--speed", "20"],
 }
-#: The long ones (a tank to depletion, the strength of the parts over a grid).
-SLOW = {"tank": ["tank", "pneumobil"]}
+#: The long ones (a tank to depletion; the vehicle's range on a 0.1 L tank, every revolution).
+SLOW = {
+    "tank": ["tank", "pneumobil"],
+    "range": [
+        "range", "pneumobil", "--speed", "5.56", "--method", "full", "--output-dt", "0.01",
+        "--grace", "1", "--set", "tank.volume=1e-4", "--set", "pneumatics.gas='ideal'",
+    ],
+}
 
 
 def _text_off_figure(fig) -> list[str]:

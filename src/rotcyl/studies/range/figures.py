@@ -45,11 +45,15 @@ def plot_range(run: RangeResult) -> Figure:
     top.set_title(f"Range ({run.method}): {run.distance / 1e3:.4g} km, stopped by {run.stop}")
     top.grid(True, alpha=0.3)
     top.legend(loc="best", fontsize="small")
+    units = []
     for name, (label, factor) in _ACTUATOR_LABEL.items():
         if name in s:
             mid.plot(t, s[name] * factor, color="C3", lw=1.0, label=label)
+            units.append(label[label.index("[") :])
     mid.plot(t, s["p_supply"] * 1e-6, color="C1", lw=0.9, ls=":", label="supply pressure [MPa]")
-    mid.set_ylabel("actuator, supply")
+    # the axis names the unit of each curve on it (one unit when the actuator is a pressure)
+    shown = units if units and units != ["[MPa]"] else []
+    mid.set_ylabel(f"actuator {', '.join(shown)}, supply [MPa]" if shown else "actuator, supply [MPa]")
     twin = mid.twinx()
     twin.plot(t, s["p_tank"] * 1e-6, color="C2", lw=1.2, label="tank pressure [MPa]")
     twin.set_ylabel("tank pressure [MPa]", color="C2")
