@@ -41,9 +41,13 @@ QUICKSTART = DOCS / "examples" / "quickstart.py"
 SCRIPT_TIMEOUT = 600
 
 
+#: A Sphinx role of a docstring (``:mod:`rotcyl.x```, ``:func:`f```): its name in code.
+_ROLE = re.compile(r":(?:mod|func|class|meth|attr|data|obj):`~?([^`]+)`")
+
+
 def _cell(text: Any) -> str:
-    """Text for a markdown table cell: one line, pipes escaped."""
-    return " ".join(str(text).split()).replace("|", "\\|")
+    """Text for a markdown table cell: one line, pipes escaped, docstring roles as code."""
+    return _ROLE.sub(r"`\1`", " ".join(str(text).split())).replace("|", "\\|")
 
 
 def _code(text: str) -> str:
