@@ -108,8 +108,8 @@ def _summary_paths(doc: dict, prefix: str = "") -> list[str]:
 
 
 def test_every_number_a_metric_can_name_has_a_unit_and_meaning() -> None:
-    """Each number of the summaries of the models, the drive, the air path, a tank, friction
-    and the steady cycle (what ``sweep``, ``sensitivity`` and ``optimize`` accept) is in
+    """Each number of the summaries of the models, the drive, the air path, a tank, friction,
+    the steady cycle and a system (vehicle, load law, controller) (what ``sweep``, ``sensitivity`` and ``optimize`` accept) is in
     :data:`rotcyl.metrics.SUMMARY_METRICS` or its patterns."""
     from rotcyl.api.design import _steady_cycle_run
 
@@ -122,12 +122,23 @@ def test_every_number_a_metric_can_name_has_a_unit_and_meaning() -> None:
             rotcyl.load_config(ROOT / "docs/examples/shop-air-losses.toml", ["simulation.t_end=0.2"])
         ),
         "steady": _steady_cycle_run(rotcyl.preset("shop-air"), 150.0),
+        # the engine in a system: a vehicle, a generator on output 1 and a PI on the supply
+        "system": rotcyl.simulate(
+            rotcyl.preset("pneumobil", ["simulation.t_end=0.05", "pneumatics.gas='ideal'"]).with_values(
+                {
+                    "control.actuator": "supply_pressure", "control.speed": "20 km/h",
+                    "control.proportional_gain": 1.37e6, "control.integral_gain": 6.9e5,
+                    "control.actuator_min": "1.5 bar", "control.actuator_max": "6 bar",
+                    "load.law_output": 1, "load.generator_constant": 0.01,
+                }
+            )
+        ),
     }
     missing = sorted(
         {f"{name}: {p}" for name, r in runs.items() for p in _summary_paths(r.summary) if metrics.metric_info(p) is None}
     )
     assert missing == []
-    for column in runs["air"].column_names:
+    for column in [*runs["air"].column_names, *runs["system"].column_names]:
         for stat in metrics.STATISTICS:
             assert metrics.metric_info(f"signals.{column}.{stat}") is not None, column
 
