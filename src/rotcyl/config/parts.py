@@ -154,45 +154,25 @@ class Parts(BaseModel):
         The plate whose grooves the stones slide in (contact and friction pair).
     cylinder_material : str or None
         The cylinders (bore pressure with ``piston_guide = "pistons"``, friction pair).
-    block_bearing : {"rolling", "plain"} or None
-        The kind of bearing O (block); none: not checked.
-    block_bearing_dynamic_rating : float or None
+    block_bearing, crank_bearing : {"rolling", "plain"} or None
+        The kind of bearing O (block) / E (crank); none: not checked.
+    block_bearing_dynamic_rating, crank_bearing_dynamic_rating : float or None
         Rolling: dynamic load rating C from the bearing's catalogue [N].
-    block_bearing_static_rating : float or None
+    block_bearing_static_rating, crank_bearing_static_rating : float or None
         Rolling: static load rating C0 from the catalogue [N].
-    block_bearing_elements : {"ball", "roller"}
+    block_bearing_elements, crank_bearing_elements : {"ball", "roller"}
         Rolling elements: ISO 281's life exponent p = 3 (ball) or 10/3 (roller).
-    block_bearing_reliability : float
+    block_bearing_reliability, crank_bearing_reliability : float
         Rolling: required reliability of the life [-], 0.90 (L10) to 0.9995.
-    block_bearing_width : float or None
+    block_bearing_width, crank_bearing_width : float or None
         Plain: bearing width [m].
-    block_bearing_diameter : float or None
+    block_bearing_diameter, crank_bearing_diameter : float or None
         Plain: bearing bore diameter [m].
-    block_bearing_max_pressure : float or None
+    block_bearing_max_pressure, crank_bearing_max_pressure : float or None
         Plain: allowable mean pressure p [Pa].
-    block_bearing_max_speed : float or None
+    block_bearing_max_speed, crank_bearing_max_speed : float or None
         Plain: allowable sliding speed v [m/s].
-    block_bearing_max_pv : float or None
-        Plain: allowable product pv [Pa m/s].
-    crank_bearing : {"rolling", "plain"} or None
-        The kind of bearing E (crank); none: not checked.
-    crank_bearing_dynamic_rating : float or None
-        Rolling: dynamic load rating C from the bearing's catalogue [N].
-    crank_bearing_static_rating : float or None
-        Rolling: static load rating C0 from the catalogue [N].
-    crank_bearing_elements : {"ball", "roller"}
-        Rolling elements: ISO 281's life exponent p = 3 (ball) or 10/3 (roller).
-    crank_bearing_reliability : float
-        Rolling: required reliability of the life [-], 0.90 (L10) to 0.9995.
-    crank_bearing_width : float or None
-        Plain: bearing width [m].
-    crank_bearing_diameter : float or None
-        Plain: bearing bore diameter [m].
-    crank_bearing_max_pressure : float or None
-        Plain: allowable mean pressure p [Pa].
-    crank_bearing_max_speed : float or None
-        Plain: allowable sliding speed v [m/s].
-    crank_bearing_max_pv : float or None
+    block_bearing_max_pv, crank_bearing_max_pv : float or None
         Plain: allowable product pv [Pa m/s].
     materials : table
         User materials, ``[parts.materials.NAME]`` (:class:`rotcyl.config.materials.Material`).
