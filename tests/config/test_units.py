@@ -195,3 +195,19 @@ def test_show_config_units_on_the_command_line(capsys) -> None:
     assert "# [m] paper preset value" in out  # comments are kept
     code, out, err = run(capsys, "show-config", "shop-air", "--units", "furlongs2")
     assert code == 2 and "unit 'furlongs2' is unknown" in err
+
+
+def test_show_config_units_writes_the_controls_values_in_their_choices_units() -> None:
+    """A [control] in bar and km/h (its units follow actuator and measure) reads back."""
+    text = rotcyl.config.parameters.preset_text("pneumobil") + (
+        '\n[control]\nactuator = "supply_pressure"\nspeed = 5.0\nproportional_gain = 1.37e6\n'
+        "integral_gain = 6.9e5\nactuator_min = 1.5e5\nactuator_max = 6.0e5\n"
+    )
+    shown = toml_in_units(text, ["bar", "km/h"])
+    control = tomllib.loads(shown)["control"]
+    assert control["actuator_min"] == "1.5 bar" and control["actuator_max"] == "6 bar"
+    assert control["speed"] == "18 km / h"  # 5 m/s = 18 km/h
+    assert control["proportional_gain"] == 1.37e6  # no unit given fits Pa/(m/s): SI kept
+    again = rotcyl.config.parameters.build_config(tomllib.loads(shown))
+    assert again.control.speed == pytest.approx(5.0, rel=1e-14)
+    assert again.control.actuator_min == pytest.approx(1.5e5, rel=1e-14)
