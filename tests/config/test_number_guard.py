@@ -3,8 +3,9 @@
 The keys are enumerated from the config models (``rotcyl.config.checks.number_keys``), so
 a key added later is swept too. Each bad value must be refused with one line naming the
 key, in a TOML file, a ``--set`` item and ``EngineConfig.with_values`` alike: a boolean
-and a quoted number have the wrong type (pydantic would turn ``true`` into 1.0 and
-``"1e-4"`` into 1e-4), a table or an array is no number, a NaN, an infinity (but for a
+and a quoted number without a unit have the wrong type (pydantic would turn ``true`` into
+1.0 and ``"0.5"`` into 0.5; a quantity with its unit, ``"6 bar"``, is read by
+:mod:`rotcyl.config.units`), a table or an array is no number, a NaN, an infinity (but for a
 stiffness, whose ``inf`` is the rigid limit) and an integer beyond the largest float are
 out of range.
 """
@@ -31,8 +32,8 @@ BASE = {section: "shop-air" for section in OPTIONAL_SECTIONS} | {"tank": "pneumo
 BAD = (
     ("true", True, "wrong type (bool True)"),
     ("false", False, "wrong type (bool False)"),
-    ('"1e-4"', "1e-4", "wrong type (str '1e-4')"),
-    ('"6 bar"', "6 bar", "wrong type (str '6 bar')"),
+    ('"0.5"', "0.5", "wrong type (str '0.5')"),
+    ('"abc"', "abc", "wrong type (str 'abc')"),
     ("[1.0]", [1.0], "wrong type (list [1.0])"),
     ("{ a = 1 }", {"a": 1}, "wrong type (dict"),
     ("nan", float("nan"), "nan"),
@@ -84,7 +85,7 @@ def test_every_bad_value_of_every_number_key_is_one_line(section: str, key: str,
             build_config(_data(section, key, float("inf")))
 
 
-@pytest.mark.parametrize("value", ["true", '"1e-4"'])
+@pytest.mark.parametrize("value", ["true", '"0.5"'])
 @pytest.mark.parametrize(
     "item",
     ["leakage.piston_gap_width", "lines.supply_volume", "heat.wall_heat_capacity",

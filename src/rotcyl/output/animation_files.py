@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, BinaryIO
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
+from rotcyl.extras import require
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES, HTML_HEAD, MARK
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -45,7 +46,7 @@ def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
 
 
 def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
-    import imageio_ffmpeg
+    imageio_ffmpeg = require("video")  # the one-line hint without rotcyl[video]
 
     from rotcyl.output.animation import frames
 

@@ -146,10 +146,8 @@ def _quiet_workers() -> Iterator[None]:
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
     address = check_scheduler(scheduler)
-    try:
-        from distributed import Client, LocalCluster
-    except ImportError:  # pragma: no cover - a dependency of rotcyl
-        raise ConfigError("scheduler needs the 'distributed' package: pip install distributed") from None
+    from distributed import Client, LocalCluster  # run_on_dask checked the extra
+
     if address is None:
         with _quiet_workers():
             cluster = LocalCluster(
@@ -178,6 +176,9 @@ def run_on_dask(
     progress: ProgressFn | None,
 ) -> Iterator[tuple[int, list[float], str, str]]:
     """The rows of the designs ``todo`` as they finish."""
+    from rotcyl.extras import require
+
+    require("dask")  # the one-line hint when the extra is not installed
     from distributed import as_completed
 
     from rotcyl.rigid.batch import CHUNK
