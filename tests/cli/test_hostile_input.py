@@ -100,6 +100,8 @@ def hostile(kind: str, folder: Path) -> str:
 
 #: A study's input that is the parsed value of a flag (``--record FILE.csv:key=value``).
 PARSED_INPUTS = {"record_files": "record"}
+#: Flags that take a name or a file (``--style ggplot`` or ``--style mine.mplstyle``).
+NAME_OR_FILE = {"style"}
 
 
 def file_arguments() -> list[tuple[str, str]]:
@@ -114,6 +116,7 @@ def file_arguments() -> list[tuple[str, str]]:
             a.dest
             for a in command.arguments
             if a.dest != "out" and str(a.options.get("metavar", "")).startswith("FILE")
+            or a.dest in NAME_OR_FILE
         ]
         found += [(command.name, name) for name in dict.fromkeys(names)]
     return found
@@ -143,6 +146,8 @@ def argv_of(name: str, files: dict[str, str], out: Path) -> list[str]:
                 raise AssertionError(f"{name} {flag}: add a valid value to REQUIRED")
             argv += [flag, REQUIRED[flag]]
     extra = [] if "designs" in files else EXTRA.get(name, [])  # --designs or --vary
+    if name == "range" and "profile" not in files:
+        extra = ["--speed", "8"]  # --profile or --speed
     return argv + extra
 
 

@@ -16,9 +16,11 @@ restored when the block ends, so nothing outlasts the call.
 from __future__ import annotations
 
 import contextlib
+import os
 from collections.abc import Iterator
 from pathlib import Path
 
+from rotcyl.config.text import MAX_CONFIG_BYTES, PATH_LIMIT, quote, read_input_text
 from rotcyl.errors import ConfigError
 
 #: The formats a figure may be written in (``--figure-format``).
@@ -53,12 +55,38 @@ def check_figure_options(format: str = "png", dpi: int | None = None, style: str
     if style is not None and style != "default":
         import matplotlib.style
 
-        if style not in matplotlib.style.available and not Path(style).is_file():
-            shown = ", ".join(sorted(matplotlib.style.available)[:8])
-            raise ConfigError(
-                f"style = {style!r} is invalid: allowed are 'default', a Matplotlib style "
-                f"({shown}, ...: matplotlib.style.available) or a .mplstyle file"
-            )
+        if style in matplotlib.style.available:
+            return
+        shown = ", ".join(sorted(matplotlib.style.available)[:8])
+        allowed = (
+            f"allowed are 'default', a Matplotlib style ({shown}, ...: "
+            "matplotlib.style.available) or a .mplstyle file"
+        )
+        if not os.path.lexists(style):  # no such style nor file (a name too long is neither)
+            raise ConfigError(f"style = {quote(style)} is invalid: {allowed}")
+        # a file by the rules of every input file (a pipe would hang Matplotlib's reader)
+        label = f"style {quote(style, PATH_LIMIT)}"
+        read_input_text(style, label, MAX_CONFIG_BYTES, allowed)
+        _check_style_file(style, label, allowed)
+
+
+def _check_style_file(path: str, label: str, allowed: str) -> None:
+    """Refuse a style file Matplotlib would read with warnings (a line without a colon, an
+    unknown key, a bad value) or that sets nothing."""
+    import warnings
+
+    import matplotlib
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        params = matplotlib.rc_params_from_file(
+            path, fail_on_error=False, use_default_template=False
+        )
+    if caught:
+        why = str(caught[0].message).splitlines()[0] if str(caught[0].message) else "unreadable"
+        raise ConfigError(f"{label} is not a Matplotlib style ({quote(why, 120)}): {allowed}")
+    if not params:
+        raise ConfigError(f"{label} sets no Matplotlib setting: {allowed}")
 
 
 @contextlib.contextmanager

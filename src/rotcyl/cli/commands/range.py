@@ -9,7 +9,15 @@ from __future__ import annotations
 
 import argparse
 
-from rotcyl.cli.arguments import OUT, PROGRESS, arg, bounded_float, positive_int, progress
+from rotcyl.cli.arguments import (
+    OUT,
+    PROGRESS,
+    arg,
+    bounded_float,
+    figure_style,
+    positive_int,
+    progress,
+)
 from rotcyl.cli.command import Command, load_config, output_folder
 from rotcyl.cli.library import ConfigError, api, folder
 
@@ -18,6 +26,7 @@ def range_(args: argparse.Namespace) -> int:
     """Run the range study into ``--out``; print its line."""
     if args.profile is not None and args.speed is not None:
         raise ConfigError("--profile and --speed are both given: allowed is one of them")
+    style = figure_style(args)  # --style, --dpi, --figure-format checked before any work
     config = load_config(args)
     inputs = [args.config] + ([args.profile] if args.profile else [])
     with output_folder(args, None, inputs) as tmp:
@@ -34,7 +43,8 @@ def range_(args: argparse.Namespace) -> int:
             workers=args.workers,
             progress=progress(args),
         )
-        result.write_into(tmp, figures=not args.no_figures)
+        with style:
+            result.write_into(tmp, figures=not args.no_figures)
         folder.write_config_toml(tmp, result.config)
     print(f"{result.message}; written to {args.out}")
     return 0
