@@ -178,7 +178,7 @@ def tank_run(
     >>> import rotcyl
     >>> run = rotcyl.tank_run(rotcyl.preset("pneumobil"))  # doctest: +SKIP
     >>> run.message  # doctest: +SKIP
-    'tank run (averaged): 125.9 s until depleted at 0.8 MPa; shaft work 57.46 kJ = ...'
+    'tank run (averaged): 137 s until depleted at 0.8 MPa; shaft work 81.88 kJ = ...'
     """
     from rotcyl.studies.tank.run import tank_run as _tank
 
