@@ -56,7 +56,7 @@ index      content
 =========  ==========================================================================
 
 The numba functions (:func:`state`, :func:`entropy`, :func:`temperature_ph`,
-:func:`density_pt`) use only numpy, math and numba, and no other rotcyl module, so that
+:func:`flash_ph`, :func:`density_pt`) use only numpy, math and numba, and no other rotcyl module, so that
 a caller that digests this file's text knows when its own numba cache is stale. They are
 compiled with numpy's error model: a division by zero gives inf or NaN, not an
 exception. They hold for the single-phase gas (and the supercritical fluid); above
@@ -539,12 +539,8 @@ def density_pt(p: float, t: float, hp: np.ndarray, rho_guess: float) -> float:
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> float:
-    """Newton on (ρ, T) for p(ρ, T) = p, h(ρ, T) = h from T = ``t_start`` (NaN: failed)."""
-    t = t_start
-    rho = _density(p, t, hp, -1.0, 1e-6, False)  # a start on the gas branch
-    if not (rho > 0.0):
-        rho = p / (hp[3] * t)
+def _ph_iterate(p: float, h: float, hp: np.ndarray, rho: float, t: float) -> tuple[float, float]:
+    """Newton on (ρ, T) for p(ρ, T) = p, h(ρ, T) = h from (``rho``, ``t``): (T, ρ), NaN: failed."""
     polish = False
     for _ in range(60):
         pp, hh, pr, pt, hr, ht = _p_h_jacobian(rho, t, hp)
@@ -552,11 +548,11 @@ def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> float:
         fh = hh - h
         det = pr * ht - pt * hr
         if not (det != 0.0 and math.isfinite(det)):
-            return math.nan
+            return math.nan, math.nan
         drho = -(fp * ht - pt * fh) / det
         dt = -(pr * fh - hr * fp) / det
         if polish:
-            return t + dt
+            return t + dt, rho + drho
         scale = 1.0
         if drho < -0.5 * rho:
             scale = min(scale, -0.5 * rho / drho)
@@ -570,7 +566,50 @@ def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> float:
         t += dt
         if abs(drho) <= STEP_TOL * rho and abs(dt) <= STEP_TOL * t:
             polish = True
-    return math.nan
+    return math.nan, math.nan
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _ph_newton(p: float, h: float, hp: np.ndarray, t_start: float) -> tuple[float, float]:
+    """:func:`_ph_iterate` from T = ``t_start`` and the gas density there: (T, ρ)."""
+    rho = _density(p, t_start, hp, -1.0, 1e-6, False)  # a start on the gas branch
+    if not (rho > 0.0):
+        rho = p / (hp[3] * t_start)
+    return _ph_iterate(p, h, hp, rho, t_start)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def flash_ph(
+    p: float, h: float, hp: np.ndarray, t_guess: float, rho_near: float, t_near: float
+) -> tuple[float, float]:
+    """:func:`temperature_ph`, with the density, and from a solution nearby when one is known.
+
+    Parameters
+    ----------
+    p, h, hp, t_guess
+        As :func:`temperature_ph` [Pa, J/kg, -, K].
+    rho_near, t_near : float
+        Density [kg/m^3] and temperature [K] of the flash of a nearby (p, h), e.g. the
+        previous call's; non-positive: none. Newton starts there, which saves the gas
+        density at ``t_guess`` and most iterations; where that fails, as
+        :func:`temperature_ph`.
+
+    Returns
+    -------
+    T, rho : float
+        Temperature [K] and density [kg/m^3], to round-off (the same polish), NaN if no
+        start converges.
+    """
+    if not (p > 0.0 and t_guess > 0.0):
+        return math.nan, math.nan
+    if rho_near > 0.0 and t_near > 0.0:
+        t, rho = _ph_iterate(p, h, hp, rho_near, t_near)
+        if not math.isnan(t):
+            return t, rho
+    t, rho = _ph_newton(p, h, hp, t_guess)
+    if math.isnan(t):
+        t, rho = _ph_newton(p, h, hp, max(2.0 * t_guess, 2.0 * hp[1]))
+    return t, rho
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -602,9 +641,4 @@ def temperature_ph(p: float, h: float, hp: np.ndarray, t_guess: float) -> float:
         of state; whether that state is the stable gas (and not, for a (p, h) inside the
         dome, a metastable one) is the caller's check.
     """
-    if not (p > 0.0 and t_guess > 0.0):
-        return math.nan
-    t = _ph_newton(p, h, hp, t_guess)
-    if math.isnan(t):
-        t = _ph_newton(p, h, hp, max(2.0 * t_guess, 2.0 * hp[1]))
-    return t
+    return flash_ph(p, h, hp, t_guess, -1.0, -1.0)[0]

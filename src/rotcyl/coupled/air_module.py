@@ -11,14 +11,19 @@ this module writes one module per rigid derivation (and air kernel), beside the 
   :func:`~rotcyl.coupled.compiled_air.scaled_rhs`, ``aux_at``, ``scaled_jac`` and
   ``diagnostics_table`` (see :data:`ENTRY_SOURCE`),
 
+* the compiled BDF stepper (:mod:`rotcyl.coupled.implicit_bdf`, its source) and the three
+  hooks it calls, on the air kernel (:data:`STEPPER_HOOKS`): the whole step loop of a run
+  in machine code (:mod:`rotcyl.coupled.bdf_solve` drives it),
+
 all compiled by numba with ``cache=True``, so a new process loads machine code instead of
 compiling.
 
 Stale machine code: numba's cache checks only the source file of a cached function (its
 modification time and size), not the files of the functions it calls. The derivation's
-source is in the generated file, and so is the sha256 of ``compiled_air.py`` (a comment
-line, :func:`kernel_digest`): a changed derivation or a changed air kernel gives a
-different text, the file is rewritten and numba compiles again
+source is in the generated file, and so are the stepper's source and the sha256 of
+``compiled_air.py`` and ``implicit_bdf.py`` (a comment line, :func:`kernel_digest`): a
+changed derivation, air kernel or stepper gives a different text, the file is rewritten
+and numba compiles again
 (``tests/coupled/test_compiled_air.py``).
 """
 
@@ -26,10 +31,12 @@ from __future__ import annotations
 
 import functools
 import hashlib
+import inspect
 from pathlib import Path
 from types import ModuleType
 
-from rotcyl.rigid.compiled_solve import load_module
+from rotcyl.coupled import implicit_bdf
+from rotcyl.rigid.compiled_solve import load_module, njit_lines
 from rotcyl.rigid.compiled_terms import module_text
 from rotcyl.rigid.numeric import derivation_key
 
@@ -41,6 +48,8 @@ from rotcyl.coupled.compiled_air import aux_at as _aux_at
 from rotcyl.coupled.compiled_air import diagnostics_table as _diagnostics_table
 from rotcyl.coupled.compiled_air import scaled_jac as _scaled_jac
 from rotcyl.coupled.compiled_air import scaled_rhs as _scaled_rhs
+from rotcyl.coupled.compiled_air import scaled_rhs_into as _scaled_rhs_into
+from rotcyl.coupled.compiled_air import tank_pressure as _tank_pressure
 
 
 @numba.njit(cache=True)
@@ -84,17 +93,110 @@ def diagnostics(ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     return _diagnostics_table(ys, mode, rigs, fp, ip, elem, enodes, gapf, gapi, gp)
 '''
 
+#: The stepper's hooks (:mod:`rotcyl.coupled.implicit_bdf`) on the air kernel, after the
+#: stepper's source (they replace its placeholders). ``args`` is the tuple ``(scale, mode,
+#: dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp, y, dy, diag,
+#: last_aux, last_z, memo)``: ``codes`` the events (:data:`EVENT_CODES`), ``limits`` the release
+#: threshold [N m], the minimum tank pressure [Pa] and the highest condensing temperature
+#: of the air [K]; then the right-hand side's scratch (unscaled state and rate, the
+#: diagnostics), what it leaves for the gas-range check (the event quantities and the
+#: scaled state of its latest call) and the regulator flash's start (``memo``, see
+#: :func:`rotcyl.coupled.compiled_air.gas_temperature_ph`).
+STEPPER_HOOKS = '''
+import math
+
+#: Relative distance [-] within which the state of the latest right-hand side stands for
+#: the state of an event check, and the margin [-] by which its coldest air must then be
+#: warmer than the condensing limit (the two are 1e-6 apart: far beyond the sensitivity
+#: of any temperature of the air to the state).
+NEAR_STATE = 1e-6
+GAS_MARGIN = 1e-3
+
+
+@numba.njit(cache=True)
+def ode_rhs(t, z, args, out):
+    \"\"\"dz/dt of the scaled state z into out; its state and event quantities kept in args.\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    y, dy, diag, last_aux, last_z, memo = args[14:]
+    r = rig(z[0] * scale[0], p, u)
+    _scaled_rhs_into(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi, gp, y, dy, diag,
+                     last_aux, memo, out)
+    for i in range(z.size):
+        last_z[i] = z[i]
+
+
+@numba.njit(cache=True)
+def ode_jac(t, z, args, out):
+    \"\"\"The forward-difference Jacobian of ode_rhs into out.\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    j = jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
+    for i in range(out.shape[0]):
+        for k in range(out.shape[1]):
+            out[i, k] = j[i, k]
+
+
+@numba.njit(cache=True)
+def _near_last(z, dynamic, last_z):
+    \"\"\"Whether the latest right-hand side's state is within NEAR_STATE of z.\"\"\"
+    for j in dynamic:
+        if not abs(last_z[j] - z[j]) <= NEAR_STATE * max(abs(z[j]), 1.0):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def ode_events(t, z, args, g):
+    \"\"\"The events at z into g: 0 stall (the block speed), 1 release (net torque at rest
+    above the threshold, held), 2 depleted (tank pressure above its minimum), 3 gas range
+    (1 where all air is warmer than the condensing limit at p > 0, else NaN: CoolProp's
+    phase test, in Python). The gas range reads the latest right-hand side where its state
+    is near z (the stepper's last Newton iterate) and its air warmer by GAS_MARGIN.\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    last_aux, last_z = args[17], args[18]
+    for k in range(codes.size):
+        code = codes[k]
+        if code == 0:
+            g[k] = z[1] * scale[1]
+        elif code == 1:
+            g[k] = aux(z, scale, 1, p, u, fp, ip, elem, enodes, gapf, gapi, gp)[0] - limits[0]
+        elif code == 2:
+            # the latest right-hand side's tank pressure where its sign is certain (only
+            # the sign counts between steps), else the pressure at z
+            near = _near_last(z, dynamic, last_z)
+            if near and abs(last_aux[1] - limits[1]) > GAS_MARGIN * limits[1]:
+                g[k] = last_aux[1] - limits[1]
+            else:
+                g[k] = _tank_pressure(z, scale, fp, ip, gp) - limits[1]
+        else:
+            if (
+                _near_last(z, dynamic, last_z)
+                and last_aux[2] > limits[2] * (1.0 + GAS_MARGIN)
+                and last_aux[3] > 0.0
+            ):
+                g[k] = 1.0
+                continue
+            a = aux(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
+            g[k] = 1.0 if (a[2] > limits[2] and a[3] > 0.0) else math.nan
+'''
+
+#: The events the stepper's hooks know, by name: their codes in ``args`` and directions.
+EVENT_CODES = {"stall": 0, "release": 1, "depleted": 2, "gas_range": 3}
+EVENT_DIRECTIONS = {"stall": -1.0, "release": 1.0, "depleted": -1.0, "gas_range": -1.0}
+
 
 @functools.lru_cache(maxsize=1)
 def kernel_digest() -> str:
-    """sha256 (hex) of the air kernel's source file :mod:`rotcyl.coupled.compiled_air`.
+    """sha256 (hex) of the air kernel's and the stepper's source files.
 
-    Memoised per process: a running process has imported (and compiled) that file once,
-    so a later edit of it does not change the kernel this process runs.
+    :mod:`rotcyl.coupled.compiled_air`, then :mod:`rotcyl.coupled.implicit_bdf`. Memoised
+    per process: a running process has imported (and compiled) those files once, so a
+    later edit of them does not change the kernel this process runs.
     """
     from rotcyl.coupled import compiled_air
 
-    return hashlib.sha256(Path(compiled_air.__file__).read_bytes()).hexdigest()
+    digest = hashlib.sha256(Path(compiled_air.__file__).read_bytes())
+    digest.update(Path(implicit_bdf.__file__).read_bytes())
+    return digest.hexdigest()
 
 
 def air_module_text(derivation: dict[str, object], digest: str | None = None) -> str:
@@ -111,8 +213,12 @@ def air_module_text(derivation: dict[str, object], digest: str | None = None) ->
     return "\n".join(
         [
             module_text(derivation),
-            f"# rotcyl.coupled.compiled_air sha256: {digest}",
+            f"# rotcyl.coupled.compiled_air + implicit_bdf sha256: {digest}",
             ENTRY_SOURCE,
+            inspect.getsource(implicit_bdf),
+            STEPPER_HOOKS,
+            njit_lines(implicit_bdf.KERNEL),
+            "",
         ]
     )
 
@@ -131,7 +237,9 @@ def air_module(derivation: dict[str, object], key: str | None = None) -> ModuleT
     -------
     module
         With ``rig``, ``rhs``, ``aux``, ``jac``, ``diagnostics`` (see :data:`ENTRY_SOURCE`),
-        compiled on their first call (or loaded from numba's cache).
+        the stepper's functions (:data:`rotcyl.coupled.implicit_bdf.KERNEL`) and hooks
+        (:data:`STEPPER_HOOKS`), compiled on their first call (or loaded from numba's
+        cache).
     """
     key = derivation_key() if key is None else key
     # the kernel's digest in the name too: checkouts with different kernels sharing one

@@ -186,6 +186,7 @@ class CompiledAir:
         self._ca = ca
         data = getattr(engine.rigid, "_data", None)
         module = air_module(data if data is not None else load_derivation())
+        self._module = module
         self._rhs, self._aux, self._jac = module.rhs, module.aux, module.jac
         self._diagnostics = module.diagnostics
         self.p, self.u = parameters(engine.config), unbalance_vector(engine.config)
@@ -195,6 +196,8 @@ class CompiledAir:
         # the kernels' trailing arguments, bound once: p, u, then the packed arrays
         self._tail = (self.p, self.u, *self._args)
         z = engine.initial_state(0.3, 1.0) / self.scale
+        self._warm_state = z
+        self._stepper_loaded = False
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)
             self.jac(z, mode, np.arange(z.size, dtype=np.int64))
@@ -217,6 +220,71 @@ class CompiledAir:
             return f_jac(z, scale, mode, dynamic, *tail)
 
         return fun, jac
+
+    def stepper(
+        self,
+        mode: int,
+        dynamic: np.ndarray,
+        events: tuple[str, ...],
+        limits: tuple[float, float],
+    ) -> tuple[Any, tuple[Any, ...], FloatArray]:
+        """The compiled BDF stepper's module, its hooks' arguments and the events' directions.
+
+        Parameters
+        ----------
+        mode : int
+            0 free, 1 held, 2 prescribed.
+        dynamic : ndarray
+            The Jacobian's non-zero columns.
+        events : tuple of str
+            Names of :data:`rotcyl.coupled.air_module.EVENT_CODES`, in order.
+        limits : (float, float)
+            Release threshold [N m] and minimum tank pressure [Pa].
+
+        The first call in a process loads (or compiles) the stepper, timed into
+        :attr:`compile_seconds`.
+        """
+        from rotcyl.air.helmholtz import max_condensing_temperature
+        from rotcyl.coupled.air_module import EVENT_CODES, EVENT_DIRECTIONS
+
+        t_gas = max_condensing_temperature("Air") if self.packed.gp.size else np.inf
+        codes = np.array([EVENT_CODES[name] for name in events], dtype=np.int64)
+        n = self.scale.size
+        args = (
+            self.scale,
+            int(mode),
+            np.ascontiguousarray(dynamic, dtype=np.int64),
+            codes,
+            np.array([*limits, t_gas], dtype=float),
+            *self._tail,
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(self._ca.D_LEAK + int(self.packed.ip[self._ca.I_NGAP])),
+            np.zeros(4),
+            np.full(n, np.nan),  # no right-hand side yet
+            np.zeros(2),  # no regulator flash yet
+        )
+        directions = np.array([EVENT_DIRECTIONS[name] for name in events], dtype=float)
+        if not self._stepper_loaded:
+            start = time.perf_counter()
+            self._warm_stepper(args)
+            self.compile_seconds += time.perf_counter() - start
+            self._stepper_loaded = True
+        return self._module, args, directions
+
+    def _warm_stepper(self, args: tuple[Any, ...]) -> None:
+        """Compile (or load) the stepper's functions with a two-step run from the start state."""
+        from rotcyl.coupled.bdf_solve import solve_bdf
+
+        z = self._warm_state
+        full = (*args[:3], np.arange(4, dtype=np.int64), *args[4:])  # every event code
+        with np.errstate(all="ignore"):
+            try:
+                solve_bdf(self._module, z, (0.0, 1e-6), np.array([1e-6]), full,
+                          np.array([-1.0, 1.0, -1.0, -1.0]), 1e-3, 1e-6,
+                          slow_event=lambda k, t, y: 1.0, dynamic=args[2])  # fmt: skip
+            except RuntimeError:
+                pass  # a state the model cannot take: compiled all the same
 
     def rhs(self, z: FloatArray, mode: int) -> FloatArray:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""

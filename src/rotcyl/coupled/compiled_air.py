@@ -43,7 +43,7 @@ from rotcyl.air.gas import R_AIR
 #: numba's cache sees only this file's changes, not those of the functions it calls: a
 #: test fails when helmholtz.py changes and this line does not, and editing this line
 #: recompiles the kernel.
-HELMHOLTZ_SHA256 = "e972060b22be388e07c323684d43b7941df42a22eeeec2c61692e3057596b640"
+HELMHOLTZ_SHA256 = "8ae3c66334fb8eb8fc1ec1a0ea87d9bd23c95a9b391b7d7ca3d4d7bcfa9a0fc3"
 
 #: Modes of the shaft (``mode`` argument): free, held, prescribed.
 FREE, HELD, PRESCRIBED = 0, 1, 2
@@ -150,16 +150,26 @@ def gas_state(
 
 
 @numba.njit(cache=True)
-def gas_temperature_ph(p: float, h: float, t_guess: float, fp: np.ndarray, gp: np.ndarray) -> float:
+def gas_temperature_ph(
+    p: float, h: float, t_guess: float, fp: np.ndarray, gp: np.ndarray, memo: np.ndarray
+) -> float:
     """T [K] at p [Pa] and h [J/kg] (the regulator's isenthalpic outlet).
 
     Ideal gas: h / c_p. Real gas: :func:`rotcyl.air.helmholtz.temperature_ph` from
     ``t_guess`` [K]; where that flash fails (a wild trial iterate of the implicit solver),
-    ``t_guess``, as the numpy path's non-strict evaluation does.
+    ``t_guess``, as the numpy path's non-strict evaluation does. ``memo`` is empty, or
+    the density and temperature of the flash of the call before (0: none), where Newton
+    starts (:func:`rotcyl.air.helmholtz.flash_ph`: the same temperature to round-off, in
+    two or three iterations instead of about eight) and which it then holds this one's.
     """
     if gp.size == 0:
         return h / fp[F_CP]
-    t = _hz.temperature_ph(p, h, gp, t_guess)
+    if memo.size == 0:
+        t = _hz.temperature_ph(p, h, gp, t_guess)
+    else:
+        t, rho = _hz.flash_ph(p, h, gp, t_guess, memo[0], memo[1])
+        if math.isfinite(t):
+            memo[0], memo[1] = rho, t
     return t if math.isfinite(t) else t_guess
 
 
@@ -292,6 +302,7 @@ def engine_rhs(
     dy: np.ndarray,
     aux: np.ndarray,
     diag: np.ndarray,
+    memo: np.ndarray,
 ) -> None:
     """Write dy/dt of the unscaled state ``y`` into ``dy`` (the numpy ``evaluate``'s).
 
@@ -313,6 +324,8 @@ def engine_rhs(
         Out: the diagnostics of the numpy ``evaluate`` at ``y`` (SI), at the ``D_*``
         indices (:data:`DIAGNOSTICS`; ``D_LEAK + ip[I_NGAP]`` entries); entries of
         sections the config lacks are left as they were.
+    memo : ndarray
+        Empty, or the regulator flash's start, kept between calls (:func:`gas_temperature_ph`).
     """
     off = ip[I_OFFSET]
     p_amb, t_amb = fp[F_PAMB], fp[F_TAMB]
@@ -349,7 +362,7 @@ def engine_rhs(
         t_t = max(y[off + 17], 1.0)
         p_tank, u_t, h_s, cv_t, dudrho_t = gas_state(m_t / fp[F_TANK_V], t_t, fp, gp)
         p_s = min(fp[F_TANK_REG], p_tank)
-        t_s = gas_temperature_ph(p_s, h_s, t_t, fp, gp)
+        t_s = gas_temperature_ph(p_s, h_s, t_t, fp, gp, memo)
     else:
         p_s, h_s, t_s = fp[F_PS], fp[F_HS], fp[F_TS]
     ramp = fp[F_RAMP]
@@ -673,8 +686,52 @@ def scaled_rhs(
     dy = np.empty(z.size)
     aux = np.empty(4)
     diag = np.empty(D_LEAK + ip[I_NGAP])
-    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
+    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, np.zeros(0))
     return dy / scale
+
+
+@numba.njit(cache=True)
+def scaled_rhs_into(
+    z: np.ndarray,
+    scale: np.ndarray,
+    mode: int,
+    rig: np.ndarray,
+    fp: np.ndarray,
+    ip: np.ndarray,
+    elem: np.ndarray,
+    enodes: np.ndarray,
+    gapf: np.ndarray,
+    gapi: np.ndarray,
+    gp: np.ndarray,
+    y: np.ndarray,
+    dy: np.ndarray,
+    diag: np.ndarray,
+    aux: np.ndarray,
+    memo: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """:func:`scaled_rhs` into ``out``, with the event quantities into ``aux``.
+
+    ``y``, ``dy`` (the state's size) and ``diag`` (``D_LEAK + ip[I_NGAP]``) are scratch,
+    ``memo`` the regulator flash's start (:func:`gas_temperature_ph`): the compiled
+    stepper's right-hand side, which allocates little and starts each flash from the last.
+    """
+    for i in range(z.size):
+        y[i] = z[i] * scale[i]
+    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, memo)
+    for i in range(z.size):
+        out[i] = dy[i] / scale[i]
+
+
+@numba.njit(cache=True)
+def tank_pressure(z: np.ndarray, scale: np.ndarray, fp: np.ndarray, ip: np.ndarray, gp: np.ndarray) -> float:
+    """The tank pressure [Pa] at the scaled state z, as :func:`engine_rhs` has it (0 without a tank)."""
+    if ip[I_TANK] == 0:
+        return 0.0
+    off = ip[I_OFFSET]
+    m_t = max(z[off + 16] * scale[off + 16], fp[F_MFLOOR])
+    t_t = max(z[off + 17] * scale[off + 17], 1.0)
+    return gas_state(m_t / fp[F_TANK_V], t_t, fp, gp)[0]
 
 
 @numba.njit(cache=True)
@@ -696,7 +753,7 @@ def aux_at(
     dy = np.empty(z.size)
     aux = np.empty(4)
     diag = np.empty(D_LEAK + ip[I_NGAP])
-    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
+    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, np.zeros(0))
     return aux
 
 
@@ -751,12 +808,16 @@ def diagnostics_table(
     """The diagnostics of :func:`engine_rhs` at many unscaled states, one row each.
 
     ``ys``: states, shape (samples, n_states); ``rigs``: the rigid terms at each, shape
-    (samples, 6). Entries of sections the config lacks are 0.
+    (samples, 6). Entries of sections the config lacks are 0. The regulator flash of
+    each sample starts from the sample's before (:func:`gas_temperature_ph`).
     """
     n = ys.shape[0]
     out = np.zeros((n, D_LEAK + ip[I_NGAP]))
     dy = np.empty(ys.shape[1])
     aux = np.empty(4)
+    memo = np.zeros(2)  # each sample's regulator flash starts from the one before
     for k in range(n):
-        engine_rhs(ys[k], mode, rigs[k], fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, out[k])
+        engine_rhs(
+            ys[k], mode, rigs[k], fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, out[k], memo
+        )
     return out

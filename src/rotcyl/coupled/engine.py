@@ -261,6 +261,50 @@ class CoupledEngine:
             CoolProp state leaves the gas region.
         """
         scale = self.scale
+        # CoolProp air: stop where a state leaves the single-phase gas region (an event
+        # checked at every accepted step; CoolProp would go on with two-phase states)
+        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
+        if method == "BDF" and self.compiled_stepper_ready():
+            t, z, event, t_stop, z_event = self._integrate_compiled(
+                y0, t_span, t_eval, mode, names, rtol, atol, progress, options
+            )
+        else:
+            t, z, event, t_stop, z_event = self._integrate_scipy(
+                y0, t_span, t_eval, mode, names, method, rtol, atol, progress, options
+            )
+        if event is not None:
+            if event == "gas_range":
+                self._refuse_state(t_stop, z_event * scale, mode, z[:, -1] * scale)
+            if t.size == 0 or t[-1] < t_stop:
+                t = np.append(t, t_stop)
+                z = np.column_stack([z, z_event])
+        else:
+            t_stop = float(t_span[1])
+        y = z * scale[:, None]
+        if not np.all(np.isfinite(y)):
+            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
+        lay = self.layout
+        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
+            raise SolverError(
+                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
+            )
+        return Segment(t=t, y=y, mode=mode), event, t_stop
+
+    def _integrate_scipy(
+        self,
+        y0: FloatArray,
+        t_span: tuple[float, float],
+        t_eval: FloatArray,
+        mode: Mode,
+        names: tuple[str, ...],
+        method: str,
+        rtol: float,
+        atol: float,
+        progress: ProgressFn | None,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
+        """``solve_ivp``: samples, scaled states, the event, its time and state (or None)."""
+        scale = self.scale
         kernel = self.compiled_kernel(mode)
         if kernel is not None:  # the numba right-hand side and Jacobian (simulation.kernel)
             rhs, jac, aux = kernel
@@ -283,9 +327,6 @@ class CoupledEngine:
                     out[:, j] = (rhs(t, zj) - f0) / step
                 return out
 
-        # CoolProp air: stop where a state leaves the single-phase gas region (an event
-        # checked at every accepted step; CoolProp would go on with two-phase states)
-        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         funcs = [self._event(name, mode, aux) for name in names]
         try:
             sol = solve_ivp(
@@ -304,27 +345,30 @@ class CoupledEngine:
             raise SolverError(f"solve_ivp failed: {exc} (method {method})") from exc
         if sol.status == -1 or not sol.success:
             raise SolverError(f"solve_ivp failed: {sol.message} (method {method})")
-        t, z = sol.t, sol.y
-        event, t_stop = None, float(t_span[1])
         if sol.status == 1:
             for name, te, ye in zip(names, sol.t_events, sol.y_events, strict=True):
                 if te.size:
-                    if name == "gas_range":
-                        self._refuse_state(float(te[0]), ye[0] * scale, mode, z[:, -1] * scale)
-                    event, t_stop = name, float(te[0])
-                    if t.size == 0 or t[-1] < t_stop:
-                        t = np.append(t, t_stop)
-                        z = np.column_stack([z, ye[0]])
-                    break
-        y = z * scale[:, None]
-        if not np.all(np.isfinite(y)):
-            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
-        lay = self.layout
-        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
-            raise SolverError(
-                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
-            )
-        return Segment(t=t, y=y, mode=mode), event, t_stop
+                    return sol.t, sol.y, name, float(te[0]), ye[0]
+        return sol.t, sol.y, None, float(t_span[1]), None
+
+    def compiled_stepper_ready(self) -> bool:
+        """Whether ``method = "BDF"`` runs in the compiled stepper (False here: solve_ivp)."""
+        return False
+
+    def _integrate_compiled(
+        self,
+        y0: FloatArray,
+        t_span: tuple[float, float],
+        t_eval: FloatArray,
+        mode: Mode,
+        names: tuple[str, ...],
+        rtol: float,
+        atol: float,
+        progress: ProgressFn | None,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
+        """The compiled BDF stepper (:mod:`rotcyl.coupled.bdf_solve`), as :meth:`_integrate_scipy`."""
+        raise NotImplementedError
 
     def _refuse_state(self, t: float, y: FloatArray, mode: Mode, before: FloatArray) -> None:
         """Raise the one-line error of a state that left the gas region at time ``t`` [s].
@@ -476,6 +520,67 @@ class PneumaticEngine(CoupledEngine):
             return last[1]
 
         return rhs, jac, aux
+
+    def compiled_stepper_ready(self) -> bool:
+        """Whether ``method = "BDF"`` runs in the compiled stepper: on the compiled kernel."""
+        return self.kernel == "compiled"
+
+    def _integrate_compiled(
+        self,
+        y0: FloatArray,
+        t_span: tuple[float, float],
+        t_eval: FloatArray,
+        mode: Mode,
+        names: tuple[str, ...],
+        rtol: float,
+        atol: float,
+        progress: ProgressFn | None,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
+        """scipy's BDF compiled with the kernel (:mod:`rotcyl.coupled.bdf_solve`).
+
+        The events are the compiled hooks' (:data:`rotcyl.coupled.air_module.EVENT_CODES`);
+        the gas-range check asks CoolProp (:meth:`outside_gas`) only where the kernel
+        finds air colder than the highest condensing temperature.
+        """
+        from rotcyl.coupled.bdf_solve import solve_bdf
+
+        unknown = sorted(set(options) - {"max_step", "first_step"})
+        if unknown:
+            raise ValueError(
+                f"solver option {unknown[0]!r} is invalid for method 'BDF' on the compiled "
+                "kernel: allowed are max_step, first_step"
+            )
+        air = self.compiled_air()
+        limits = (
+            self.release_threshold,
+            self.tank.minimum_pressure if self.tank is not None else 0.0,
+        )
+        dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
+        module, args, directions = air.stepper(MODES[mode], dynamic, names, limits)
+        scale = self.scale
+
+        def gas_value(k: int, t: float, z: FloatArray) -> float:
+            return -1.0 if self.outside_gas(z * scale, mode)[0] else 1.0
+
+        sol = solve_bdf(
+            module,
+            y0 / scale,
+            t_span,
+            t_eval,
+            args,
+            directions,
+            rtol,
+            atol,
+            max_step=float(options.get("max_step", np.inf)),
+            first_step=options.get("first_step"),
+            progress=progress,
+            slow_event=gas_value,
+            dynamic=dynamic,
+        )
+        if sol.event < 0:
+            return sol.t, sol.z, None, float(t_span[1]), None
+        return sol.t, sol.z, names[sol.event], sol.t_event, sol.z_event
 
     def sampled_diagnostics(self, y: FloatArray, mode: Mode) -> Diagnostics | None:
         """The compiled kernel's diagnostics of all samples in one call (None on numpy).

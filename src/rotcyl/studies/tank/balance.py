@@ -31,8 +31,6 @@ exergy functions are the reference that summary is measured against.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -271,13 +269,9 @@ class TankRun(Saveable):
 
 def tank_csv(series: TankSeries) -> str:
     """The ``tank.csv`` text: a header row (:data:`SERIES_COLUMNS`), then one row per sample."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(list(SERIES_COLUMNS))
-    data = np.column_stack(list(series.columns().values()))
-    for row in data:
-        writer.writerow([repr(float(v)) for v in row])
-    return buf.getvalue()
+    data = np.column_stack(list(series.columns().values())).tolist()
+    rows = (",".join(map(repr, row)) for row in data)  # repr: reads back to the same double
+    return ",".join(SERIES_COLUMNS) + "\n" + "".join(row + "\n" for row in rows)
 
 
 def tank_message(run: TankRun) -> str:

@@ -153,15 +153,14 @@ def tank_full(config: EngineConfig, **options: Any) -> TankRun:
             f"about {estimate:.3g} s at the air use so far (or method='averaged')"
         )
     phi, omega = c["phi_block"], c["omega_block"]
-    p_s = c["p_supply"]
-    h_tank = engine.gas.state(c["m_tank"] / tank.volume, c["T_tank"]).h
     series = TankSeries(
         t=result.t.copy(),
         p_tank=c["p_tank"],
         T_tank=c["T_tank"],
         m_tank=c["m_tank"],
-        p_supply=p_s,
-        T_supply=np.asarray(engine.gas.temperature_ph(p_s, h_tank), dtype=float),
+        p_supply=c["p_supply"],
+        # the regulator outlet T(p_s, h_tank) the run's kernel computed at each sample
+        T_supply=np.asarray(c["T_supply"], dtype=float),
         speed=omega,
         power=-engine.rigid.terms(phi).Q * omega,
         mass_flow=c["mdot_supply1"] + c["mdot_supply2"],
