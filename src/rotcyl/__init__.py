@@ -36,7 +36,6 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         balance,
         compare,
         export_fmu,
-        flywheel,
         identify,
         linearise,
         load_config,
@@ -44,25 +43,24 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         materials,
         modes,
         operating_map,
-        optimize,
         paper,
         plot_mechanism,
-        preset,
         pv_compare,
-        sensitivity,
-        simulate,
-        simulate_many,
         simulate_steps,
-        slider_crank,
         starting_torque,
         strength,
         strength_envelope,
-        sweep,
         tank_run,
         trade,
     )
+    from rotcyl.api import range_study as range  # noqa: A004 - the study's public name
+    from rotcyl.api.design import optimize, sensitivity, sweep
+    from rotcyl.api.runs import preset, simulate, simulate_many
+    from rotcyl.api.studies import flywheel, slider_crank
     from rotcyl.app.page import AppPage, app_page
-    from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
+    from rotcyl.config.parameters import preset_config
+    from rotcyl.config.sections import EngineConfig
+    from rotcyl.config.text import preset_names
     from rotcyl.errors import (
         CacheEntryError,
         ConfigError,
@@ -84,12 +82,14 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.studies.design.sensitivity import Sensitivity
     from rotcyl.studies.design.sweep_result import Sweep
     from rotcyl.studies.flywheel.study import FlywheelStudy
-    from rotcyl.studies.identify import Identification, Record
+    from rotcyl.studies.identify.records import Record
+    from rotcyl.studies.identify.result import Identification
     from rotcyl.studies.losses.study import LossBreakdown
     from rotcyl.studies.map.study import OperatingMap
     from rotcyl.studies.modes.study import ModesStudy
     from rotcyl.studies.paper.study import PaperCase
     from rotcyl.studies.pv_compare.study import PVComparison
+    from rotcyl.studies.range.result import RangeResult
     from rotcyl.studies.slider_crank.study import SliderCrankComparison
     from rotcyl.studies.starting.study import StartingTorque
     from rotcyl.studies.strength.envelope import StrengthEnvelope
@@ -115,6 +115,7 @@ _SOURCES: dict[str, str] = {
     "app_page": "rotcyl.app.page",
     "AppPage": "rotcyl.app.page",
     **dict.fromkeys(("EngineConfig", "preset_config", "preset_names"), "rotcyl.config.parameters"),
+    "range": "rotcyl.api:range_study",  # rotcyl.range; api.range_study (no builtin shadowed there)
     **dict.fromkeys(
         (
             "CacheEntryError", "ConfigError", "FrictionNotConverged", "MbsSolverError",
@@ -149,6 +150,7 @@ _SOURCES: dict[str, str] = {
     "MaterialList": "rotcyl.studies.strength.materials",
     "Identification": "rotcyl.studies.identify",
     "Record": "rotcyl.studies.identify",
+    "RangeResult": "rotcyl.studies.range",
 }
 
 
@@ -160,7 +162,8 @@ def __getattr__(name: str) -> Any:
         return importlib.import_module("rotcyl.output.writers").version()
     source = _SOURCES.get(name)
     if source is not None:
-        return getattr(importlib.import_module(source), name)
+        module, _, attribute = source.partition(":")
+        return getattr(importlib.import_module(module), attribute or name)
     try:
         return importlib.import_module(f"{__name__}.{name}")
     except ModuleNotFoundError as exc:
@@ -174,6 +177,7 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "RangeResult",
     "Animation",
     "AppPage",
     "BalanceStudy",
@@ -232,6 +236,7 @@ __all__ = [
     "preset_names",
     "pv_compare",
     "sensitivity",
+    "range",
     "simulate",
     "simulate_many",
     "simulate_steps",

@@ -23,7 +23,7 @@ COMMAND_ORDER = (
     "simulate", "compare", "paper", "derive", "modes", "map", "flywheel", "tank",
     "starting-torque", "sweep", "sensitivity", "optimize", "app", "animate", "slider-crank",
     "balance", "losses", "pv-compare", "fmu", "linearise", "identify", "strength", "trade",
-    "materials", "presets", "show-config",
+    "materials", "range", "presets", "show-config",
 )  # fmt: skip
 
 _OUT = ("--no-figures", "--out", "--overwrite")
@@ -59,6 +59,8 @@ FLAGS: dict[str, set[str]] = {
                  "--workers", *_RUN},
     "strength": {"--criterion", "--margin", "--pressures", "--speed", "--speeds", "--workers",
                  *_RUN},
+    "range": {"--grace", "--max-time", "--method", "--no-progress", "--no-repeat", "--output-dt",
+              "--profile", "--speed", "--tolerance", "--workers", *_RUN},
     "trade": {"--keep-friction", "--materials", "--sets", "--speed", *_RUN},
     "materials": {"config", "--set", *_OUT},
     "slider-crank": {"--gas-force", "--points", "--rod-inertia", "--rod-mass", "--rod-ratio",
@@ -86,6 +88,7 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "tank": {"method": "averaged"},
     "simulate": {"format": "csv"},
     "strength": {"margin": 1.5},
+    "range": {"method": "auto", "repeat": True},
     "identify": {"initial_speed": "fit", "max_nfev": 200, "seed": 0, "starts": 1, "workers": 1},
 }  # fmt: skip
 

@@ -171,3 +171,18 @@ def test_replace_validates(paper_config):
     assert c.mass.piston_mass == 2.0 and paper_config.mass.piston_mass == 1.0
     with pytest.raises(ConfigError):
         replace(paper_config, {"mass.piston_mass": -2.0})
+
+
+def test_a_section_dropped_from_a_preset_stays_dropped() -> None:
+    # every value of a resolved config is written: resolving it again from its preset
+    # must not bring back an optional section taken off in Python
+    bare = preset_config("pneumobil").model_copy(update={"vehicle": None, "control": None})
+    changed = bare.with_values({"load.output2_torque": 0.5})
+    assert changed.vehicle is None and changed.preset == "pneumobil"
+    assert changed.load.output2_torque == 0.5
+    text = to_toml(bare)
+    assert "preset =" not in text and "[vehicle]" not in text
+    assert build_config(tomllib.loads(text)).to_dict() == {**bare.to_dict(), "preset": None}
+    kept = preset_config("pneumobil")  # nothing dropped: the preset line stays
+    assert to_toml(kept).startswith('preset = "pneumobil"')
+    assert build_config(tomllib.loads(to_toml(kept))) == kept

@@ -82,7 +82,8 @@ def rigid_case(tmp_path_factory: pytest.TempPathFactory) -> tuple:
 
 @pytest.fixture(scope="module")
 def tank_case(tmp_path_factory: pytest.TempPathFactory) -> tuple:
-    # the pneumobil from rest, tank and regulator; tight tolerances so that the step-by-step
+    # the pneumobil's engine from rest, tank and regulator (no vehicle: an FMU takes no
+    # system); tight tolerances so that the step-by-step
     # and the one-piece integrations agree far inside the 1e-6 the check asks for
     cfg = rotcyl.preset(
         "pneumobil",
@@ -92,7 +93,7 @@ def tank_case(tmp_path_factory: pytest.TempPathFactory) -> tuple:
             "simulation.rtol=1e-9",
             "simulation.atol=1e-11",
         ],
-    )
+    ).model_copy(update={"vehicle": None})  # the engine on its tank, loaded by a torque input
     path = tmp_path_factory.mktemp("fmu") / "tank.fmu"
     return cfg, rotcyl.export_fmu(cfg, path)
 

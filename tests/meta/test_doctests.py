@@ -20,12 +20,13 @@ import pytest
 
 import rotcyl
 import rotcyl.api
+import rotcyl.api.calibration
 import rotcyl.api.design
 import rotcyl.api.export
-import rotcyl.api.identify
+import rotcyl.api.parts
 import rotcyl.api.pictures
+import rotcyl.api.range
 import rotcyl.api.runs
-import rotcyl.api.strength
 import rotcyl.api.studies
 import rotcyl.app.page
 import rotcyl.config.parameters
@@ -37,8 +38,9 @@ API_MODULES = (
     rotcyl.api.design,
     rotcyl.api.pictures,
     rotcyl.api.export,
-    rotcyl.api.strength,
-    rotcyl.api.identify,
+    rotcyl.api.parts,
+    rotcyl.api.calibration,
+    rotcyl.api.range,
 )
 MODULES: tuple[ModuleType, ...] = tuple(
     dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
@@ -74,6 +76,7 @@ API_FUNCTIONS = (
     "trade",
     "materials",
     "identify",
+    "range_study",
 )
 
 

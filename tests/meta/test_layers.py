@@ -4,9 +4,9 @@ Layers, bottom to top. A module may import its own layer and those below, at eve
 at module level and inside functions alike (only imports for a type checker, under
 ``if TYPE_CHECKING:``, are left out)::
 
-     0  arrays, columns, kinematics, progress, errors, signals, lazy_columns,
-        air (the physics: gas, flow, chamber, ...)
-     1  config (the configuration)
+     0  arrays, columns, columns_system, kinematics, progress, errors, signals,
+        lazy_columns, air (the physics: gas, flow, chamber, ...)
+     1  config (the configuration), csv_table and series_file (the measured tables it reads)
      2  air.valve, air.path, air.shop_air (the physics on a config), loads
      3  output (what every result shares: folders, writers, plotting, the mechanism drawing,
         the animation)
@@ -50,7 +50,10 @@ LAYERS: dict[str, int] = {
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
+    "rotcyl.columns_system": 0,
     "rotcyl.config": 1,
+    "rotcyl.csv_table": 1,
+    "rotcyl.series_file": 1,
     "rotcyl.air.valve": 2,
     "rotcyl.air.path": 2,
     "rotcyl.air.shop_air": 2,

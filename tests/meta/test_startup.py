@@ -59,7 +59,7 @@ def test_light_paths_load_no_heavy_library(body):
 
 
 def test_an_unknown_preset_is_still_one_line_exit_2(capsys):
-    from rotcyl.cli import main
+    from rotcyl.cli.main import main
 
     assert main(["show-config", "no-such"]) == 2
     err = capsys.readouterr().err
@@ -73,8 +73,8 @@ def test_public_names_resolve_on_first_use():
 
     for name in rotcyl.__all__:
         value = getattr(rotcyl, name)
-        source = rotcyl._SOURCES[name]
-        assert value is getattr(sys.modules[source], name), name
+        module, _, attribute = rotcyl._SOURCES[name].partition(":")  # "module:attribute"
+        assert value is getattr(sys.modules[module], attribute or name), name
     assert rotcyl.__version__ == rotcyl.output.writers.version()
     assert rotcyl.ConfigError is rotcyl.errors.ConfigError
     assert rotcyl.api is sys.modules["rotcyl.api"]  # a sub-module, as before
@@ -84,7 +84,7 @@ def test_public_names_resolve_on_first_use():
 
 
 def test_version_flag_still_prints_the_version(capsys):
-    from rotcyl.cli import main
+    from rotcyl.cli.main import main
 
     with pytest.raises(SystemExit) as info:
         main(["--version"])

@@ -199,7 +199,9 @@ def kernel_digest() -> str:
     return digest.hexdigest()
 
 
-def air_module_text(derivation: dict[str, object], digest: str | None = None) -> str:
+def air_module_text(
+    derivation: dict[str, object], digest: str | None = None, hooks: str = STEPPER_HOOKS
+) -> str:
     """The source of the generated air module for ``derivation``.
 
     Parameters
@@ -208,6 +210,9 @@ def air_module_text(derivation: dict[str, object], digest: str | None = None) ->
         A loaded rigid derivation (:func:`rotcyl.rigid.numeric.load_derivation`).
     digest : str, optional
         The air kernel's digest written into the text (default :func:`kernel_digest`).
+    hooks : str
+        The stepper's hooks (default :data:`STEPPER_HOOKS`, on the air kernel; a system's
+        module has its own, :data:`rotcyl.coupled.system_engine.STEPPER_HOOKS`).
     """
     digest = kernel_digest() if digest is None else digest
     return "\n".join(
@@ -216,7 +221,7 @@ def air_module_text(derivation: dict[str, object], digest: str | None = None) ->
             f"# rotcyl.coupled.compiled_air + implicit_bdf sha256: {digest}",
             ENTRY_SOURCE,
             inspect.getsource(implicit_bdf),
-            STEPPER_HOOKS,
+            hooks,
             njit_lines(implicit_bdf.KERNEL),
             "",
         ]

@@ -249,7 +249,6 @@ class CompiledAir:
 
         t_gas = max_condensing_temperature("Air") if self.packed.gp.size else np.inf
         codes = np.array([EVENT_CODES[name] for name in events], dtype=np.int64)
-        n = self.scale.size
         args = (
             self.scale,
             int(mode),
@@ -257,12 +256,7 @@ class CompiledAir:
             codes,
             np.array([*limits, t_gas], dtype=float),
             *self._tail,
-            np.zeros(n),
-            np.zeros(n),
-            np.zeros(self._ca.D_LEAK + int(self.packed.ip[self._ca.I_NGAP])),
-            np.zeros(4),
-            np.full(n, np.nan),  # no right-hand side yet
-            np.zeros(2),  # no regulator flash yet
+            *self.stepper_scratch(),
         )
         directions = np.array([EVENT_DIRECTIONS[name] for name in events], dtype=float)
         if not self._stepper_loaded:
@@ -272,12 +266,26 @@ class CompiledAir:
             self._stepper_loaded = True
         return self._module, args, directions
 
+    def stepper_scratch(self) -> tuple[FloatArray, ...]:
+        """The hooks' scratch after the kernel's arguments (:data:`~rotcyl.coupled.air_module.STEPPER_HOOKS`)."""
+        n = self.scale.size
+        return (
+            np.zeros(n),
+            np.zeros(n),
+            np.zeros(self._ca.D_LEAK + int(self.packed.ip[self._ca.I_NGAP])),
+            np.zeros(4),
+            np.full(n, np.nan),  # no right-hand side yet
+            np.zeros(2),  # no regulator flash yet
+        )
+
     def _warm_stepper(self, args: tuple[Any, ...]) -> None:
         """Compile (or load) the stepper's functions with a two-step run from the start state."""
         from rotcyl.coupled.bdf_solve import solve_bdf
 
         z = self._warm_state
-        full = (*args[:3], np.arange(4, dtype=np.int64), *args[4:])  # every event code
+        # every event code, and scratch of its own (the run's starts afresh)
+        scratch = self.stepper_scratch()
+        full = (*args[:3], np.arange(4, dtype=np.int64), *args[4 : -len(scratch)], *scratch)
         with np.errstate(all="ignore"):
             try:
                 solve_bdf(self._module, z, (0.0, 1e-6), np.array([1e-6]), full,
@@ -290,8 +298,12 @@ class CompiledAir:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""
         return self._rhs(z, self.scale, mode, *self._tail)
 
-    def aux(self, z: FloatArray, mode: int) -> FloatArray:
-        """Net torque at rest [N m] and tank pressure [Pa] at the scaled state ``z``."""
+    def aux(self, z: FloatArray, mode: int, t: float = 0.0) -> FloatArray:
+        """Net torque at rest [N m] and tank pressure [Pa] at the scaled state ``z``.
+
+        ``t`` [s] is not used (no time-dependent loads: :mod:`rotcyl.coupled.system_engine`
+        has them).
+        """
         return self._aux(z, self.scale, mode, *self._tail)
 
     def diagnostics(
@@ -315,9 +327,12 @@ class CompiledAir:
             that the config has (the friction state aside: no compiled friction), each
             with the samples along axis 0: shape (samples,) or (samples, 2).
         """
-        ca = self._ca
         ys = np.ascontiguousarray(y.T, dtype=float)
-        table = self._diagnostics(ys, mode, *self._tail)
+        return self.fields_of(self._diagnostics(ys, mode, *self._tail), gap_names)
+
+    def fields_of(self, table: FloatArray, gap_names: tuple[str, ...]) -> dict[str, FloatArray]:
+        """The diagnostics table of the kernel (a row per sample) by key (:meth:`diagnostics`)."""
+        ca = self._ca
         ip = self.packed.ip
         fields = list(ca.DIAGNOSTICS)
         if ip[ca.I_TANK] != 0:

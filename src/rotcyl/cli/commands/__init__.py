@@ -34,6 +34,7 @@ MODULES = (
     "export",
     "identify",
     "strength",
+    "range",
     "presets",
 )
 

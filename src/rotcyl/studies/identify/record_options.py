@@ -20,8 +20,8 @@ from collections.abc import Mapping
 from typing import Any
 
 from rotcyl.config.text import quote
+from rotcyl.csv_table import CsvTable as Table
 from rotcyl.errors import ConfigError
-from rotcyl.studies.pv_compare.indicator_file import Table
 
 #: Options a record may carry (besides ``sigma_<column>`` and dotted config keys).
 OPTIONS = ("kind", "name", "sigma", "speed", "chamber")

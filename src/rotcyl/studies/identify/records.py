@@ -1,7 +1,7 @@
 """Measured records of an identification: what each kind of file holds, read in SI.
 
 A record is a CSV file read by the same parser as ``pv-compare``
-(:func:`rotcyl.studies.indicator_file.read_table`: a header naming the columns, a unit for
+(:func:`rotcyl.csv_table.read_table`: a header naming the columns, a unit for
 every column, ``#`` comments). Its kind, options (``kind``, ``name``, ``sigma``,
 ``sigma_<column>``, ``speed``, ``chamber``) and config overrides come from a ``[record]``
 table in the comment header or from the caller, who wins
@@ -34,10 +34,11 @@ import numpy as np
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import column_info
 from rotcyl.config.text import quote
+from rotcyl.csv_table import CsvTable as Table
+from rotcyl.csv_table import read_table
 from rotcyl.errors import ConfigError
 from rotcyl.studies.identify.record_options import record_table, split_options
 from rotcyl.studies.identify.units import allowed_units, si_unit, unit_kind
-from rotcyl.studies.pv_compare.indicator_file import Table, read_table
 
 Kind = Literal["coastdown", "torque_speed", "indicator", "timeseries"]
 KINDS: tuple[str, ...] = ("coastdown", "torque_speed", "indicator", "timeseries")
@@ -193,7 +194,7 @@ def _sigma(
     """The noise of channel ``column``: a sigma column, else an option, else None."""
     name = table.names[column].replace(" ", "_")
     j = _find(table, (f"sigma_{name}",) + (("sigma",) if single else ()))
-    n = len(table.lines)
+    n = len(table.rows)
     if j is not None:
         sigma = _si(table, j, si, 0.0, data(j))
     else:
@@ -314,7 +315,7 @@ def read_record(
     ConfigError
         One line naming the file and what is wrong.
     """
-    table = read_table(path, unit_kind, example="'t [s],omega [rpm]'")
+    table = read_table(path, None, unit_kind, "t [s],omega [rpm]", 1)
     file_options, file_overrides = split_options(table.where, record_table(table))
     given_options, given_overrides = split_options(table.where, options or {})
     opts = {**file_options, **given_options}
@@ -333,10 +334,10 @@ def read_record(
         opts["sigma"] = sigma
     x_col, x_name, x_si, chans = _channels(table, chosen)
     columns = [x_col, *(j for j, _, _ in chans)]
-    data = table.values(columns, min_rows=1)
+    data = table.numbers(columns)
 
     def raw(j: int) -> FloatArray:
-        return table.values([j], min_rows=1)[:, 0]
+        return table.numbers([j])[:, 0]
 
     x = _si(table, x_col, x_si, 0.0, data[:, 0])
     _increasing(table, {"t": "time", "speed": "speed", "angle": "angle"}[x_name], x)

@@ -21,15 +21,15 @@ Anything else is refused with one :class:`~rotcyl.errors.ConfigError` line namin
 file and what is allowed.
 
 The form (delimiter, header, units row, comments, finite numbers) is read by
-:func:`read_table`, which the identification records (:mod:`rotcyl.studies.identify.records`)
-share; :func:`read_indicator` gives its columns their meaning.
+:func:`rotcyl.csv_table.read_table`, the one reader of rotcyl's measured tables (the
+identification records, load and speed files share it); :func:`read_indicator` gives its
+columns their meaning, and :func:`unit_factor` the SI factor of its units.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -37,6 +37,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.text import quote
+from rotcyl.csv_table import read_table
 from rotcyl.errors import ConfigError
 
 _ANGLE_NAMES = ("angle", "phi", "theta", "crank_angle", "crank", "ca")
@@ -100,55 +101,6 @@ class IndicatorRecord:
         return int(self.pressure.size)
 
 
-def _delimiter(header: str) -> str | None:
-    """The header's delimiter: comma, semicolon or tab; None for spaces."""
-    for sep in (",", ";", "\t"):
-        if sep in header:
-            return sep
-    return None
-
-
-def _split(line: str, sep: str | None) -> list[str]:
-    cells = line.split(sep) if sep is not None else line.split()
-    if sep in (";", "\t"):  # a decimal comma goes with these delimiters
-        cells = [c.replace(",", ".") for c in cells]
-    return [c.strip() for c in cells]
-
-
-def _number(cell: str) -> float | None:
-    try:
-        return float(cell)
-    except ValueError:
-        return None
-
-
-def _name_and_unit(header: str, unit_kind: Callable[[str], str]) -> tuple[str, str]:
-    """``"angle [deg]"`` -> ("angle", "deg"); ``"p_bar"``, ``"p/bar"`` -> ("p", "bar"); no unit: "".
-
-    A name is split at its last ``_`` or space only where ``unit_kind`` knows the tail.
-    """
-    text = " ".join(header.strip().lower().split())
-    match = re.fullmatch(r"(.+?)\s*[\[(](.+)[\])]", text)
-    if match:
-        return match[1].strip(), match[2].strip()
-    if "/" in text:
-        name, unit = text.split("/", 1)
-        return name.strip(), unit.strip()
-    for sep in ("_", " "):
-        if sep in text:
-            name, unit = text.rsplit(sep, 1)
-            if unit_kind(unit.strip()):
-                return name.strip(), unit.strip()
-    return text, ""
-
-
-def _bare_unit(cell: str) -> str:
-    """A units-row cell without its brackets: ``"[deg]"`` -> ``"deg"`` (``"bar(g)"`` kept)."""
-    text = " ".join(cell.strip().lower().split())
-    match = re.fullmatch(r"[\[(](.*)[\])]", text)
-    return match[1].strip() if match else text
-
-
 def _pressure_unit(unit: str) -> tuple[str, bool] | None:
     """``(unit, gauge)`` of a pressure unit (``"barg"`` -> ("bar", True)); None if not one."""
     if unit in _PRESSURE_UNITS:
@@ -198,113 +150,6 @@ def _kind(name: str) -> str:
     return ""
 
 
-@dataclass(frozen=True)
-class Table:
-    """A measured CSV file as read, before its columns are interpreted.
-
-    Attributes
-    ----------
-    where : str
-        ``measured file 'NAME'``, the start of every message about the file.
-    header : tuple of str
-        The header cells as written.
-    names, units : tuple of str
-        Each column's name and unit (lower case, spaces collapsed; ``""``: no unit),
-        from the header or the units row.
-    lines : tuple of str
-        The data rows, unsplit.
-    comments : tuple of str
-        The comment lines (``#`` and the text after it removed), in order.
-    """
-
-    where: str
-    header: tuple[str, ...]
-    names: tuple[str, ...]
-    units: tuple[str, ...]
-    lines: tuple[str, ...]
-    comments: tuple[str, ...]
-    sep: str | None = None
-
-    def values(self, columns: list[int], min_rows: int = MIN_ROWS) -> FloatArray:
-        """The data of ``columns`` as floats, shape (rows, len(columns)).
-
-        Raises
-        ------
-        ConfigError
-            A row of another cell count than the header, a cell that is not a finite
-            number, or fewer than ``min_rows`` rows (one line naming the file).
-        """
-        where = self.where
-        data = []
-        for k, line in enumerate(self.lines):
-            cells = _split(line, self.sep)
-            if len(cells) != len(self.header):
-                raise ConfigError(
-                    f"{where}: data row {k + 1} has {len(cells)} cells, the header {len(self.header)}"
-                )
-            values = [_number(cells[j]) for j in columns]
-            if any(v is None or not math.isfinite(v) for v in values):
-                raise ConfigError(
-                    f"{where}: data row {k + 1} holds a value that is not a finite number"
-                )
-            data.append(values)
-        if len(data) < min_rows:
-            raise ConfigError(f"{where} has {len(data)} data rows: allowed is at least {min_rows}")
-        return np.array(data, dtype=float).reshape(len(data), len(columns))
-
-
-def read_table(
-    path: str | Path, unit_kind: Callable[[str], str] | None = None, example: str = ""
-) -> Table:
-    """Read the header, units and rows of a measured CSV file (see the module docstring).
-
-    Parameters
-    ----------
-    path : str or Path
-        The CSV file.
-    unit_kind : callable, optional
-        ``unit -> kind`` (``""``: not a unit), used to split a name such as
-        ``p_bar`` into name and unit; default: the indicator record's units.
-    example : str
-        A header row shown in the message about a missing header.
-
-    Raises
-    ------
-    ConfigError
-        One line naming the file: unreadable, empty, no header row, a bad units row.
-    """
-    kind_of = unit_kind or _unit_kind
-    where = f"measured file {quote(Path(path).name)}"
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{where} cannot be read: {exc.__class__.__name__}: {exc}") from None
-    rows = [ln for ln in text.splitlines() if ln.strip()]
-    comments = tuple(ln.lstrip()[1:] for ln in rows if ln.lstrip().startswith("#"))
-    lines = [ln for ln in rows if not ln.lstrip().startswith("#")]
-    if not lines:
-        raise ConfigError(f"{where} is empty: allowed is a header row and at least {MIN_ROWS} rows")
-    sep = _delimiter(lines[0])
-    header = _split(lines[0], sep)
-    if all(_number(c) is not None for c in header):
-        raise ConfigError(
-            f"{where} has no header row: allowed is a first row naming the columns, e.g. "
-            f"{example or repr('angle [deg],pressure [bar]')}"
-        )
-    names, units = zip(*(_name_and_unit(h, kind_of) for h in header), strict=True)
-    units = list(units)
-    body = lines[1:]
-    if body and not all(_number(c) is not None for c in _split(body[0], sep)):
-        row = [_bare_unit(c) for c in _split(body[0], sep)]
-        if len(row) != len(header):
-            raise ConfigError(
-                f"{where}: the units row has {len(row)} cells, the header {len(header)}"
-            )
-        units = [u or r for u, r in zip(units, row, strict=True)]
-        body = body[1:]
-    return Table(where, tuple(header), tuple(names), tuple(units), tuple(body), comments, sep)
-
-
 def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord:
     """Read a measured indicator record (see the module docstring).
 
@@ -324,8 +169,8 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
     ConfigError
         One line naming the file and what is wrong with it.
     """
-    table = read_table(path)
-    where, header, units = table.where, table.header, list(table.units)
+    table = read_table(path, None, _unit_kind, "angle [deg],pressure [bar]", MIN_ROWS)
+    where, header, units = table.where, table.header, table.units
     columns: dict[str, int] = {}
     for j, name in enumerate(table.names):
         kind = _kind(name)
@@ -341,7 +186,7 @@ def read_indicator(path: str | Path, ambient_pressure: float) -> IndicatorRecord
             f"{where} has no angle or volume column: allowed names are 'angle' (phi, theta, "
             f"crank) or 'volume' (v) (found {', '.join(header)})"
         )
-    data = table.values(list(columns.values()))
+    data = table.numbers(list(columns.values()))
     out: dict[str, FloatArray | None] = {"angle": None, "volume": None}
     for i, (kind, j) in enumerate(columns.items()):
         unit = units[j].strip()

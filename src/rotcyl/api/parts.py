@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.system import refuse_system
 
 if TYPE_CHECKING:  # pragma: no cover - the study is imported when called
     from rotcyl.studies.strength.envelope import StrengthEnvelope
@@ -56,6 +57,8 @@ def strength(
     """
     from rotcyl.studies.strength.study import strength as _strength
 
+    refuse_system(config, "strength()")
+
     return _strength(config, speed, criterion=criterion)
 
 
@@ -93,6 +96,8 @@ def strength_envelope(
     """
     from rotcyl.studies.strength.envelope import strength_envelope as _envelope
 
+    refuse_system(config, "strength_envelope()")
+
     return _envelope(config, speeds, pressures, margin=margin, workers=workers)
 
 
@@ -129,6 +134,8 @@ def trade(
     0.162
     """
     from rotcyl.studies.strength.trade import trade as _trade
+
+    refuse_system(config, "trade()")
 
     return _trade(
         config,
