@@ -1,7 +1,9 @@
 """The pneumobil tank run, ``rotcyl tank pneumobil --method full``, to depletion.
 
-One fresh ``rotcyl`` process, timed once (a run takes minutes, so no repeats), with ``simulation.t_end`` set beyond the run
-(the preset's 5 s is the start-up), killed after :data:`TIMEOUT`. Its baseline, the numpy
+The compiled BDF stepper against solve_ivp's LSODA (both on the compiled kernel): one
+fresh ``rotcyl`` process each, timed once (a run takes minutes, so no repeats), with
+``simulation.t_end`` set beyond the run (the preset's 5 s is the start-up), killed after
+:data:`TIMEOUT`; both results printed. Its baseline, the numpy
 kernel, would take tens of minutes for the whole run, so the ratio is measured on the same
 engine and tank over the first :data:`SLICE` seconds (the start from rest and the first
 revolutions at speed, CoolProp air on both sides): ``rotcyl simulate pneumobil``, fresh
@@ -10,6 +12,7 @@ processes, kernel compiled against numpy, interleaved.
 
 from __future__ import annotations
 
+import json
 import subprocess
 from collections.abc import Callable
 
@@ -46,21 +49,46 @@ def run(ctx: Context) -> None:
 
 
 def _full(ctx: Context) -> None:
-    """One row, one side, one repeat."""
-    print(f"tank: rotcyl tank pneumobil --method full (one run, timeout {TIMEOUT / 60:.0f} min)",
-          flush=True)
+    """The full run on the compiled BDF stepper against solve_ivp's LSODA, one run each.
+
+    Both on the compiled kernel, in fresh processes after a short warm-up run of each (the
+    disk caches filled), the new side first; both results printed (run time, shaft work,
+    air used), the ratio old / new.
+    """
+    print(f"tank: rotcyl tank pneumobil --method full, compiled BDF stepper vs solve_ivp "
+          f"LSODA (one run each, timeout {TIMEOUT / 60:.0f} min)", flush=True)
     row = Row("tank", "rotcyl tank pneumobil --method full, to depletion (end to end)",
-              "kernel auto, 1 run", timing="end to end", target="<= 3 min")
-    args = ctx.rotcyl("tank", "pneumobil", "--method", "full", "--set",
-                      f"simulation.t_end={T_END}", "--out", str(ctx.work / "tank"),
-                      "--overwrite", "--no-progress")
-    try:
-        row.a_times = [run_command(args, ctx.env, timeout=TIMEOUT)]
-        row.met = row.a_median <= 180.0
-        row.this_run = f"{row.a_median / 60:.1f} min"
-    except subprocess.TimeoutExpired:
-        row.this_run = f"> {TIMEOUT / 60:.0f} min (killed)"
-        row.met = False
-    row.note = "a single run (too long for repeats)"
+              "method BDF (compiled stepper)", "method LSODA (solve_ivp)",
+              timing="end to end", target="<= 30 s")
+    results = {}
+    for side, method in (("a", "BDF"), ("b", "LSODA")):
+        out = ctx.work / f"tank-full-{method}"
+        warm = ctx.rotcyl("simulate", "pneumobil", "--set", "simulation.t_end=0.05", "--set",
+                          f"simulation.method={method}", "--out", str(out), "--overwrite",
+                          "--no-progress", "--no-figures")
+        run_command(warm, ctx.env)
+        args = ctx.rotcyl("tank", "pneumobil", "--method", "full", "--set",
+                          f"simulation.t_end={T_END}", "--set", f"simulation.method={method}",
+                          "--out", str(out), "--overwrite", "--no-progress")
+        try:
+            setattr(row, f"{side}_times", [run_command(args, ctx.env, timeout=TIMEOUT)])
+        except subprocess.TimeoutExpired:
+            print(f"  {method}: > {TIMEOUT / 60:.0f} min (killed)", flush=True)
+            continue
+        doc = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+        results[method] = doc
+        print(f"  {method}: {doc['run_time_s']:.4f} s to depletion, {doc['shaft_work_J']:.1f} J "
+              f"shaft work, {doc['air_used_kg']:.5f} kg air "
+              f"({getattr(row, side + '_times')[0]:.1f} s wall)", flush=True)
+    if row.a_times:
+        row.met = row.a_median <= 30.0
+    if len(results) == 2:
+        new, old = results["BDF"], results["LSODA"]
+        row.note = (
+            f"one run each; run time {new['run_time_s']:.4f} vs {old['run_time_s']:.4f} s, "
+            f"shaft work {new['shaft_work_J']:.1f} vs {old['shaft_work_J']:.1f} J"
+        )
+    else:
+        row.note = "one run each (too long for repeats)"
     print_row(finish(row))
     ctx.rows.append(row)

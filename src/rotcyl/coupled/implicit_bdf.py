@@ -52,11 +52,12 @@ ROOT_FAILED = 5
 #: Slots of the ``info`` array: time and time of the step before [s], |h| [s], order,
 #: equal steps taken, LU up to date (1) [-], rhs and Jacobian evaluations, LU
 #: factorisations, accepted steps, next output sample, event index (-1: none) [-], event
-#: time [s], Newton tolerance, the Newton iteration's last contraction rate (-1: unknown) [-].
+#: time [s], Newton tolerance, the Newton iteration's last contraction rate (-1: unknown) [-],
+#: the c = h / alpha of the iteration matrix I - c J the LU factors hold [s].
 T_NOW, T_OLD, H_ABS, ORDER, N_EQUAL, LU_OK = 0, 1, 2, 3, 4, 5
 NFEV, NJEV, NLU, N_STEPS, I_OUT, I_EVENT, T_EVENT, NEWTON_TOL = 6, 7, 8, 9, 10, 11, 12, 13
-RATE = 14
-INFO_SIZE = 15
+RATE, C_LU = 14, 15
+INFO_SIZE = 16
 
 MAX_ORDER = 5
 NEWTON_MAXITER = 4
@@ -265,7 +266,10 @@ def _newton(
             break
         for i in range(n):
             dy[i] = c * f[i] - psi[i] - d[i]
-        _iteration_solve(lu, piv, jac, c, dyn, rest, dy, tmp)
+        # the matrix the factors hold (a stale c after a failed error test, as scipy's
+        # LU): its rows outside the block with the same c, so that x solves one matrix
+        # I - c_lu J and the linear invariants of the system (mass counters) hold
+        _iteration_solve(lu, piv, jac, info[C_LU], dyn, rest, dy, tmp)
         dy_norm = _scaled_norm(1.0, dy, scale)
         rate = -1.0
         if dy_norm_old >= 0.0:
@@ -350,6 +354,7 @@ def _step(
                         lu[i, j] = -c * jac[dyn[i], dyn[j]]
                     lu[i, i] += 1.0
                 _lu_factor(lu, piv, nd)
+                info[C_LU] = c
                 info[NLU] += 1.0
                 lu_ok = True
             converged, n_iter = _newton(
