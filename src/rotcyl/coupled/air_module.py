@@ -48,7 +48,6 @@ from rotcyl.coupled.compiled_air import aux_at as _aux_at
 from rotcyl.coupled.compiled_air import diagnostics_table as _diagnostics_table
 from rotcyl.coupled.compiled_air import scaled_jac as _scaled_jac
 from rotcyl.coupled.compiled_air import scaled_rhs as _scaled_rhs
-from rotcyl.coupled.compiled_air import scaled_rhs_into as _scaled_rhs_into
 from rotcyl.coupled.compiled_air import tank_pressure as _tank_pressure
 
 
@@ -105,6 +104,8 @@ def diagnostics(ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
 STEPPER_HOOKS = '''
 import math
 
+from rotcyl.coupled.compiled_air import engine_rhs as _engine_rhs
+
 #: Relative distance [-] within which the state of the latest right-hand side stands for
 #: the state of an event check, and the margin [-] by which its coldest air must then be
 #: warmer than the condensing limit (the two are 1e-6 apart: far beyond the sensitivity
@@ -119,9 +120,12 @@ def ode_rhs(t, z, args, out):
     scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
     y, dy, diag, last_aux, last_z, memo = args[14:]
     r = rig(z[0] * scale[0], p, u)
-    _scaled_rhs_into(z, scale, mode, r, fp, ip, elem, enodes, gapf, gapi, gp, y, dy, diag,
-                     last_aux, memo, out)
     for i in range(z.size):
+        y[i] = z[i] * scale[i]
+    # few allocations; each regulator flash starts from the last (memo)
+    _engine_rhs(y, mode, r, fp, ip, elem, enodes, gapf, gapi, gp, dy, last_aux, diag, memo)
+    for i in range(z.size):
+        out[i] = dy[i] / scale[i]
         last_z[i] = z[i]
 
 

@@ -329,3 +329,69 @@ def _after_slow_step(
         i_out += 1
     info[bdf.I_OUT] = float(i_out)
     return bdf.EVENT
+
+
+def integrate_engine(
+    engine: Any,
+    y0: FloatArray,
+    t_span: tuple[float, float],
+    t_eval: FloatArray,
+    mode: str,
+    names: tuple[str, ...],
+    rtol: float,
+    atol: float,
+    progress: ProgressFn | None,
+    options: dict[str, Any],
+) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
+    """:meth:`rotcyl.coupled.engine.CoupledEngine.integrate` on the compiled BDF stepper.
+
+    The samples, scaled states, the event, its time and state (or None), as the engine's
+    ``_integrate_scipy``; the stepper's counters added to ``engine.stepper_counts``.
+
+    The events are the compiled hooks' (:data:`rotcyl.coupled.air_module.EVENT_CODES`);
+    the gas-range check asks CoolProp (the engine's ``outside_gas``) only where the kernel
+    finds air colder than the highest condensing temperature.
+    """
+    from rotcyl.coupled.air_pack import MODES
+
+    unknown = sorted(set(options) - {"max_step", "first_step"})
+    if unknown:
+        raise ValueError(
+            f"solver option {unknown[0]!r} is invalid for method 'BDF' on the compiled "
+            "kernel: allowed are max_step, first_step"
+        )
+    air = engine.compiled_air()
+    limits = (
+        engine.release_threshold,
+        engine.tank.minimum_pressure if engine.tank is not None else 0.0,
+    )
+    dynamic = np.array(engine.dynamic_indices(mode), dtype=np.int64)
+    module, args, directions = air.stepper(MODES[mode], dynamic, names, limits)
+    scale = engine.scale
+
+    def gas_value(k: int, t: float, z: FloatArray) -> float:
+        return -1.0 if engine.outside_gas(z * scale, mode, t)[0] else 1.0
+
+    sol = solve_bdf(
+        module,
+        y0 / scale,
+        t_span,
+        t_eval,
+        args,
+        directions,
+        rtol,
+        atol,
+        max_step=float(options.get("max_step", np.inf)),
+        first_step=options.get("first_step"),
+        progress=progress,
+        slow_event=gas_value,
+        dynamic=dynamic,
+    )
+    counts = engine.stepper_counts
+    counts["steps"] += sol.nsteps
+    counts["nfev"] += sol.nfev
+    counts["njev"] += sol.njev
+    counts["nlu"] += sol.nlu
+    if sol.event < 0:
+        return sol.t, sol.z, None, float(t_span[1]), None
+    return sol.t, sol.z, names[sol.event], sol.t_event, sol.z_event

@@ -155,12 +155,10 @@ def gas_temperature_ph(
 ) -> float:
     """T [K] at p [Pa] and h [J/kg] (the regulator's isenthalpic outlet).
 
-    Ideal gas: h / c_p. Real gas: :func:`rotcyl.air.helmholtz.temperature_ph` from
-    ``t_guess`` [K]; where that flash fails (a wild trial iterate of the implicit solver),
-    ``t_guess``, as the numpy path's non-strict evaluation does. ``memo`` is empty, or
-    the density and temperature of the flash of the call before (0: none), where Newton
-    starts (:func:`rotcyl.air.helmholtz.flash_ph`: the same temperature to round-off, in
-    two or three iterations instead of about eight) and which it then holds this one's.
+    Ideal gas: h / c_p. Real gas: :func:`rotcyl.air.helmholtz.flash_ph` from ``t_guess``
+    [K], or from ``memo`` (density, temperature of the call before; empty or 0: none),
+    which then holds this one's (the same T to round-off in fewer iterations); where the
+    flash fails (a wild trial iterate), ``t_guess``, as the numpy non-strict evaluation.
     """
     if gp.size == 0:
         return h / fp[F_CP]
@@ -688,39 +686,6 @@ def scaled_rhs(
     diag = np.empty(D_LEAK + ip[I_NGAP])
     engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, np.zeros(0))
     return dy / scale
-
-
-@numba.njit(cache=True)
-def scaled_rhs_into(
-    z: np.ndarray,
-    scale: np.ndarray,
-    mode: int,
-    rig: np.ndarray,
-    fp: np.ndarray,
-    ip: np.ndarray,
-    elem: np.ndarray,
-    enodes: np.ndarray,
-    gapf: np.ndarray,
-    gapi: np.ndarray,
-    gp: np.ndarray,
-    y: np.ndarray,
-    dy: np.ndarray,
-    diag: np.ndarray,
-    aux: np.ndarray,
-    memo: np.ndarray,
-    out: np.ndarray,
-) -> None:
-    """:func:`scaled_rhs` into ``out``, with the event quantities into ``aux``.
-
-    ``y``, ``dy`` (the state's size) and ``diag`` (``D_LEAK + ip[I_NGAP]``) are scratch,
-    ``memo`` the regulator flash's start (:func:`gas_temperature_ph`): the compiled
-    stepper's right-hand side, which allocates little and starts each flash from the last.
-    """
-    for i in range(z.size):
-        y[i] = z[i] * scale[i]
-    engine_rhs(y, mode, rig, fp, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, memo)
-    for i in range(z.size):
-        out[i] = dy[i] / scale[i]
 
 
 @numba.njit(cache=True)

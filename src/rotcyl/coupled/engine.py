@@ -272,8 +272,10 @@ class CoupledEngine:
         # checked at every accepted step; CoolProp would go on with two-phase states)
         names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         if method == "BDF" and self.compiled_stepper_ready(names):
-            t, z, event, t_stop, z_event = self._integrate_compiled(
-                y0, t_span, t_eval, mode, names, rtol, atol, progress, options
+            from rotcyl.coupled.bdf_solve import integrate_engine
+
+            t, z, event, t_stop, z_event = integrate_engine(
+                self, y0, t_span, t_eval, mode, names, rtol, atol, progress, options
             )
         else:
             t, z, event, t_stop, z_event = self._integrate_scipy(
@@ -362,21 +364,6 @@ class CoupledEngine:
         """Whether ``method = "BDF"`` with ``events`` runs in the compiled stepper (False
         here: solve_ivp)."""
         return False
-
-    def _integrate_compiled(
-        self,
-        y0: FloatArray,
-        t_span: tuple[float, float],
-        t_eval: FloatArray,
-        mode: Mode,
-        names: tuple[str, ...],
-        rtol: float,
-        atol: float,
-        progress: ProgressFn | None,
-        options: dict[str, Any],
-    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
-        """The compiled BDF stepper (:mod:`rotcyl.coupled.bdf_solve`), as :meth:`_integrate_scipy`."""
-        raise NotImplementedError
 
     def _refuse_state(self, t: float, y: FloatArray, mode: Mode, before: FloatArray) -> None:
         """Raise the one-line error of a state that left the gas region at time ``t`` [s].
@@ -571,68 +558,6 @@ class PneumaticEngine(CoupledEngine):
         from rotcyl.coupled.air_module import EVENT_CODES
 
         return self.kernel == "compiled" and all(name in EVENT_CODES for name in events)
-
-    def _integrate_compiled(
-        self,
-        y0: FloatArray,
-        t_span: tuple[float, float],
-        t_eval: FloatArray,
-        mode: Mode,
-        names: tuple[str, ...],
-        rtol: float,
-        atol: float,
-        progress: ProgressFn | None,
-        options: dict[str, Any],
-    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
-        """scipy's BDF compiled with the kernel (:mod:`rotcyl.coupled.bdf_solve`).
-
-        The events are the compiled hooks' (:data:`rotcyl.coupled.air_module.EVENT_CODES`);
-        the gas-range check asks CoolProp (:meth:`outside_gas`) only where the kernel
-        finds air colder than the highest condensing temperature.
-        """
-        from rotcyl.coupled.bdf_solve import solve_bdf
-
-        unknown = sorted(set(options) - {"max_step", "first_step"})
-        if unknown:
-            raise ValueError(
-                f"solver option {unknown[0]!r} is invalid for method 'BDF' on the compiled "
-                "kernel: allowed are max_step, first_step"
-            )
-        air = self.compiled_air()
-        limits = (
-            self.release_threshold,
-            self.tank.minimum_pressure if self.tank is not None else 0.0,
-        )
-        dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
-        module, args, directions = air.stepper(MODES[mode], dynamic, names, limits)
-        scale = self.scale
-
-        def gas_value(k: int, t: float, z: FloatArray) -> float:
-            return -1.0 if self.outside_gas(z * scale, mode, t)[0] else 1.0
-
-        sol = solve_bdf(
-            module,
-            y0 / scale,
-            t_span,
-            t_eval,
-            args,
-            directions,
-            rtol,
-            atol,
-            max_step=float(options.get("max_step", np.inf)),
-            first_step=options.get("first_step"),
-            progress=progress,
-            slow_event=gas_value,
-            dynamic=dynamic,
-        )
-        counts = self.stepper_counts
-        counts["steps"] += sol.nsteps
-        counts["nfev"] += sol.nfev
-        counts["njev"] += sol.njev
-        counts["nlu"] += sol.nlu
-        if sol.event < 0:
-            return sol.t, sol.z, None, float(t_span[1]), None
-        return sol.t, sol.z, names[sol.event], sol.t_event, sol.z_event
 
     def sampled_diagnostics(
         self, y: FloatArray, mode: Mode, t: FloatArray | None = None

@@ -1,5 +1,9 @@
 """scipy's BDF for numba: variable order 1-5 (NDF), dense output, terminal events.
 
+Longer than 400 lines: one algorithm, the text of one generated module (its step, Newton
+iteration, LU, dense output, event roots and loop call one another as numba globals and
+are compiled together, :data:`KERNEL`), so it is kept in one file.
+
 This module is the *source* of a compiled stepper, as :mod:`rotcyl.rigid.explicit_rk` is:
 its functions are written in the subset of Python numba compiles, and they call three
 globals this module does not define, ``ode_rhs(t, z, args, out)``, ``ode_jac(t, z, args,
@@ -26,9 +30,10 @@ Events are ``solve_ivp``'s: the sign change of each event function between two a
 steps in its direction (``find_active_events``), the root by Brent's method on the dense
 output to 4 eps (``solve_event_equation``), the earliest root ending the run (every event
 here is terminal), with the samples up to it. What differs is rounding: the LU
-factorisation and the dot products are this module's loops, not LAPACK's and BLAS's, so
-a run agrees with ``solve_ivp(method="BDF")`` to rounding on a step, which then grows as
-the solver's global error does.
+factorisation and the dot products are this module's loops, not LAPACK's and BLAS's,
+and only the block of the iteration matrix on the Jacobian's non-zero columns is
+factorised, so a run agrees with ``solve_ivp(method="BDF")`` to rounding on a step; where
+rounding tips a Newton or step decision the two part by their local errors (below rtol).
 
 An event function may answer NaN: the value needs Python (the CoolProp phase test of
 :meth:`rotcyl.coupled.engine.CoupledEngine.outside_gas`). :func:`bdf_advance` then pauses
