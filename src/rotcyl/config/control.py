@@ -77,7 +77,7 @@ class Control(Section):
     measure : str
         ``"vehicle_speed"`` [m/s] (needs ``[vehicle]``) or ``"block_speed"`` [rad/s].
     speed : float or None
-        A constant set speed (in the measure's unit).
+        A constant set speed [measure unit]: m/s or rad/s, as ``measure``.
     steps : tuple of (float, float) or None
         Rows (t [s], speed): the set speed from each t on (before the first: its speed).
     profile_file : str or None
@@ -85,11 +85,11 @@ class Control(Section):
     profile_repeat : bool
         Repeat the file's profile (a drive cycle) instead of requiring it to cover the run.
     proportional_gain : float
-        K_p [actuator unit per speed unit].
+        K_p [actuator unit/(measure unit)], e.g. Pa per m/s.
     integral_gain : float
-        K_i [actuator unit per speed unit and second].
+        K_i [actuator unit/(measure unit s)], e.g. Pa per m.
     actuator_min, actuator_max : float
-        Limits of u [actuator unit].
+        Limits of u [actuator unit]: Pa, rad or N m, as ``actuator``.
     actuator_bias : float or None
         u0 [actuator unit]; default the config's own value of the actuator
         (``pneumatics.supply_pressure`` or ``tank.regulator_pressure``,

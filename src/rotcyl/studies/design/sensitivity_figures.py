@@ -18,7 +18,8 @@ matplotlib_config_dir()  # before Matplotlib is imported, as rotcyl.output.plott
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from rotcyl.output.plotting import save_all  # noqa: E402
+from rotcyl.metrics import axis_label  # noqa: E402
+from rotcyl.output.plotting import save_all, wrap_to_width  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.design.sensitivity import Sensitivity
@@ -43,9 +44,12 @@ def sensitivity_figure(study: Sensitivity) -> Figure:
             ax.annotate(k, (sx, sy), textcoords="offset points", xytext=(4, 4), fontsize=8)
         top = float(max(np.max(v["sigma"]), np.max(v["mu_star"]), 1e-300))
         ax.plot([0, top], [0, top], "k--", lw=0.6)
-        ax.set_xlabel("sigma (spread of the elementary effects)")
-        ax.set_ylabel("mu* (mean |elementary effect|)")
-    ax.set_title(f"{study.method} sensitivity of {study.metric} ({len(study.sweep)} designs)")
+        unit = axis_label(study.metric).removeprefix(study.metric).strip() or "[-]"
+        ax.set_xlabel(f"sigma (spread of the elementary effects) {unit}")
+        ax.set_ylabel(wrap_to_width(f"mu* (mean |elementary effect|) {unit}", 3.0))
+    width = fig.get_figwidth() - 1.0  # the axes' width, about
+    title = f"{study.method} sensitivity of {study.metric} ({len(study.sweep)} designs)"
+    ax.set_title(wrap_to_width(title, width, 12.0))
     ax.grid(True, alpha=0.3)
     if study.method == "sobol":
         ax.legend()
