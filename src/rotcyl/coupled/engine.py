@@ -269,6 +269,52 @@ class CoupledEngine:
             CoolProp state leaves the gas region.
         """
         scale = self.scale
+        # CoolProp air: stop where a state leaves the single-phase gas region (an event
+        # checked at every accepted step; CoolProp would go on with two-phase states)
+        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
+        if method == "BDF" and self.compiled_stepper_ready(names):
+            from rotcyl.coupled.bdf_solve import integrate_engine
+
+            t, z, event, t_stop, z_event = integrate_engine(
+                self, y0, t_span, t_eval, mode, names, rtol, atol, progress, options
+            )
+        else:
+            t, z, event, t_stop, z_event = self._integrate_scipy(
+                y0, t_span, t_eval, mode, names, method, rtol, atol, progress, options
+            )
+        if event is not None:
+            if event == "gas_range":
+                self._refuse_state(t_stop, z_event * scale, mode, z[:, -1] * scale)
+            if t.size == 0 or t[-1] < t_stop:
+                t = np.append(t, t_stop)
+                z = np.column_stack([z, z_event])
+        else:
+            t_stop = float(t_span[1])
+        y = z * scale[:, None]
+        if not np.all(np.isfinite(y)):
+            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
+        lay = self.layout
+        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
+            raise SolverError(
+                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
+            )
+        return Segment(t=t, y=y, mode=mode), event, t_stop
+
+    def _integrate_scipy(
+        self,
+        y0: FloatArray,
+        t_span: tuple[float, float],
+        t_eval: FloatArray,
+        mode: Mode,
+        names: tuple[str, ...],
+        method: str,
+        rtol: float,
+        atol: float,
+        progress: ProgressFn | None,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray, str | None, float, FloatArray | None]:
+        """``solve_ivp``: samples, scaled states, the event, its time and state (or None)."""
+        scale = self.scale
         kernel = self.compiled_kernel(mode)
         if kernel is not None:  # the numba right-hand side and Jacobian (simulation.kernel)
             rhs, jac, aux = kernel
@@ -291,9 +337,6 @@ class CoupledEngine:
                     out[:, j] = (rhs(t, zj) - f0) / step
                 return out
 
-        # CoolProp air: stop where a state leaves the single-phase gas region (an event
-        # checked at every accepted step; CoolProp would go on with two-phase states)
-        names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         funcs = [self._event(name, mode, aux) for name in names]
         # the solver's and numpy's warnings (LSODA's convergence failures, an overflow) are
         # not printed: a failure reports the first of them in its one line
@@ -315,27 +358,16 @@ class CoupledEngine:
                 raise SolverError(f"solve_ivp failed: {exc} (method {method}){warned(caught)}") from exc
         if sol.status == -1 or not sol.success:
             raise SolverError(f"solve_ivp failed: {sol.message} (method {method}){warned(caught)}")
-        t, z = sol.t, sol.y
-        event, t_stop = None, float(t_span[1])
         if sol.status == 1:
             for name, te, ye in zip(names, sol.t_events, sol.y_events, strict=True):
                 if te.size:
-                    if name == "gas_range":
-                        self._refuse_state(float(te[0]), ye[0] * scale, mode, z[:, -1] * scale)
-                    event, t_stop = name, float(te[0])
-                    if t.size == 0 or t[-1] < t_stop:
-                        t = np.append(t, t_stop)
-                        z = np.column_stack([z, ye[0]])
-                    break
-        y = z * scale[:, None]
-        if not np.all(np.isfinite(y)):
-            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
-        lay = self.layout
-        if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
-            raise SolverError(
-                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
-            )
-        return Segment(t=t, y=y, mode=mode), event, t_stop
+                    return sol.t, sol.y, name, float(te[0]), ye[0]
+        return sol.t, sol.y, None, float(t_span[1]), None
+
+    def compiled_stepper_ready(self, events: tuple[str, ...]) -> bool:
+        """Whether ``method = "BDF"`` with ``events`` runs in the compiled stepper (False
+        here: solve_ivp)."""
+        return False
 
     def _refuse_state(self, t: float, y: FloatArray, mode: Mode, before: FloatArray) -> None:
         """Raise the one-line error of a state that left the gas region at time ``t`` [s].
@@ -470,6 +502,8 @@ class PneumaticEngine(CoupledEngine):
         #: "compiled" or "numpy": the right-hand side integrate uses (simulation.kernel)
         self.kernel = choose_kernel(config)
         self._compiled: CompiledAir | None = None
+        #: the compiled BDF stepper's counters over this engine's runs (rotcyl.coupled.bdf_solve)
+        self.stepper_counts = {"steps": 0, "nfev": 0, "njev": 0, "nlu": 0}
         #: load laws, vehicle, controller (rotcyl.coupled.system_engine): their five states
         #: follow the engine's, from ``sys_base``
         self.system = system_of(config)
@@ -520,6 +554,15 @@ class PneumaticEngine(CoupledEngine):
 
         return rhs, jac, aux
 
+    def compiled_stepper_ready(self, events: tuple[str, ...]) -> bool:
+        """Whether ``method = "BDF"`` with ``events`` runs in the compiled stepper: on the
+        compiled kernel, with the events its hooks know
+        (:data:`rotcyl.coupled.air_module.EVENT_CODES`; a range run's speed error is
+        solve_ivp's)."""
+        from rotcyl.coupled.air_module import EVENT_CODES
+
+        return self.kernel == "compiled" and all(name in EVENT_CODES for name in events)
+
     def sampled_diagnostics(
         self, y: FloatArray, mode: Mode, t: FloatArray | None = None
     ) -> Diagnostics | None:
@@ -542,6 +585,9 @@ class PneumaticEngine(CoupledEngine):
         facts: dict[str, Any] = {"kernel": self.kernel}
         if self._compiled is not None:
             facts["compile_seconds"] = self._compiled.compile_seconds
+        if self.stepper_counts["steps"]:
+            facts["integrator"] = "compiled BDF"
+            facts.update({f"bdf_{k}": v for k, v in self.stepper_counts.items()})
         return facts
 
     def initial_state(self, phi0: float, omega0: float) -> FloatArray:

@@ -55,8 +55,10 @@ from rotcyl.coupled.compiled_air import I_TANK as AIR_I_TANK
 
 
 @numba.njit(cache=True)
-def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux, diag, sd):
-    """dy/dt of the unscaled state y (engine and system) at time t; sd: the system's diagnostics."""
+def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux, diag, sd,
+             memo):
+    """dy/dt of the unscaled state y (engine and system) at time t; sd: the system's diagnostics,
+    memo: the tank regulator flash's start (empty: none; _engine_rhs)."""
     phi = y[0]
     omega = 0.0 if mode == AIR_HELD else y[1]
     r0 = rig(phi, p, u)
@@ -69,13 +71,14 @@ def sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, d
         else:
             p_s = min(act, fp[AIR_F_PS])
             if p_s < fp[AIR_F_PS]:
-                fp2[AIR_F_TS] = _gas_temperature_ph(p_s, fp[AIR_F_HS], fp[AIR_F_TS], fp, gp)
+                fp2[AIR_F_TS] = _gas_temperature_ph(p_s, fp[AIR_F_HS], fp[AIR_F_TS], fp, gp,
+                                                    np.zeros(0))
             fp2[AIR_F_PS] = p_s
     elif sp[CTRL] == CTRL_CUTOFF:
         fp2 = fp.copy()
         fp2[AIR_F_ADM1] = act
     # the air and the engine alone; the shaft's equation is then redone with the system
-    _engine_rhs(y, mode, r0, fp2, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag)
+    _engine_rhs(y, mode, r0, fp2, ip, elem, enodes, gapf, gapi, gp, dy, aux, diag, memo)
     j, dj, dv, c, q_mech = r0[0], r0[1], r0[3], r0[4], r0[5]
     q_pneu = diag[AIR_D_QP]
     dz = np.empty(N_STATES)
@@ -105,7 +108,7 @@ def sys_scaled(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp
     diag = np.empty(AIR_D_LEAK + ip[AIR_I_NGAP])
     sd = np.empty(N_DIAG)
     sys_eval(t, z * scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, aux,
-             diag, sd)
+             diag, sd, np.zeros(0))
     return dy / scale, aux
 
 
@@ -145,10 +148,100 @@ def sys_diagnostics(ts, ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp
     system = np.zeros((n, N_DIAG))
     dy = np.empty(ys.shape[1])
     aux = np.empty(4)
+    memo = np.zeros(2)  # each sample's regulator flash starts from the one before
     for k in range(n):
         sys_eval(ts[k], ys[k], mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy,
-                 aux, out[k], system[k])
+                 aux, out[k], system[k], memo)
     return out, system
+'''
+
+#: The compiled stepper's hooks (:mod:`rotcyl.coupled.implicit_bdf`) on the system's
+#: entry points, as :data:`rotcyl.coupled.air_module.STEPPER_HOOKS` are on the air
+#: kernel's: ``args`` is ``(scale, mode, dynamic, codes, limits, p, u, fp, ip, elem,
+#: enodes, gapf, gapi, gp, sp, base, y, dy, diag, last_aux, last_z, memo, sd, last_t)``,
+#: ``sd`` the system's diagnostics (scratch) and ``last_t`` the time of the latest
+#: right-hand side (the system depends on time).
+STEPPER_HOOKS = '''
+import math
+
+#: As rotcyl.coupled.air_module.STEPPER_HOOKS: the state of the latest right-hand side
+#: stands for an event check's within NEAR_STATE (at the same time), where its coldest air
+#: is warmer than the condensing limit by GAS_MARGIN.
+NEAR_STATE = 1e-6
+GAS_MARGIN = 1e-3
+
+
+@numba.njit(cache=True)
+def ode_rhs(t, z, args, out):
+    \"\"\"dz/dt of the scaled state z at time t into out; its state and events kept in args.\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    sp, base, y, dy, diag, last_aux, last_z, memo, sd, last_t = args[14:]
+    for i in range(z.size):
+        y[i] = z[i] * scale[i]
+    sys_eval(t, y, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base, dy, last_aux,
+             diag, sd, memo)
+    for i in range(z.size):
+        out[i] = dy[i] / scale[i]
+        last_z[i] = z[i]
+    last_t[0] = t
+
+
+@numba.njit(cache=True)
+def ode_jac(t, z, args, out):
+    \"\"\"The forward-difference Jacobian of the system's right-hand side into out.\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    sp, base = args[14], args[15]
+    j = sys_jac(t, z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)
+    for i in range(out.shape[0]):
+        for k in range(out.shape[1]):
+            out[i, k] = j[i, k]
+
+
+@numba.njit(cache=True)
+def _near_last(t, z, dynamic, last_z, last_t):
+    \"\"\"Whether the latest right-hand side was at t (t < 0: any time) and within NEAR_STATE
+    of z.\"\"\"
+    if t >= 0.0 and last_t[0] != t:
+        return False
+    for j in dynamic:
+        if not abs(last_z[j] - z[j]) <= NEAR_STATE * max(abs(z[j]), 1.0):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def ode_events(t, z, args, g):
+    \"\"\"The events at (t, z) into g, as rotcyl.coupled.air_module.STEPPER_HOOKS's: 0 stall,
+    1 release, 2 depleted, 3 gas range (NaN: CoolProp's phase test, in Python).\"\"\"
+    scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
+    sp, base = args[14], args[15]
+    last_aux, last_z, last_t = args[19], args[20], args[23]
+    for k in range(codes.size):
+        code = codes[k]
+        if code == 0:
+            g[k] = z[1] * scale[1]
+        elif code == 1:
+            a = sys_aux(t, z, scale, 1, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)
+            g[k] = a[0] - limits[0]
+        elif code == 2:
+            # the tank pressure is the tank state's alone (at any time): the latest
+            # right-hand side's where its sign is certain, else the pressure at z
+            if _near_last(-1.0, z, dynamic, last_z, last_t) and (
+                abs(last_aux[1] - limits[1]) > GAS_MARGIN * limits[1]
+            ):
+                g[k] = last_aux[1] - limits[1]
+            else:
+                g[k] = _tank_pressure(z, scale, fp, ip, gp) - limits[1]
+        else:
+            if (
+                _near_last(t, z, dynamic, last_z, last_t)
+                and last_aux[2] > limits[2] * (1.0 + GAS_MARGIN)
+                and last_aux[3] > 0.0
+            ):
+                g[k] = 1.0
+                continue
+            a = sys_aux(t, z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)
+            g[k] = 1.0 if (a[2] > limits[2] and a[3] > 0.0) else math.nan
 '''
 
 
@@ -157,7 +250,13 @@ def system_air_text(derivation: dict[str, object]) -> str:
     from rotcyl.coupled.air_module import air_module_text
 
     return "\n".join(
-        [air_module_text(derivation), kernel_text(), njit_kernel_lines(), ENTRY_SOURCE, ""]
+        [
+            air_module_text(derivation, hooks=STEPPER_HOOKS),
+            kernel_text(),
+            njit_kernel_lines(),
+            ENTRY_SOURCE,
+            "",
+        ]
     )
 
 
@@ -188,6 +287,8 @@ class SystemAir(CompiledAir):
         sp = np.ascontiguousarray(engine.system.sp, dtype=float)
         self._tail = (self.p, self.u, *self._args, sp, int(engine.sys_base))
         z = engine.initial_state(0.3, 1.0) / self.scale
+        self._warm_state = z
+        self._stepper_loaded = False
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)
             self.jac(z, mode, np.arange(z.size, dtype=np.int64))
@@ -196,6 +297,11 @@ class SystemAir(CompiledAir):
             np.zeros(1), np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail
         )
         self.compile_seconds = time.perf_counter() - start
+
+    def stepper_scratch(self) -> tuple[FloatArray, ...]:
+        """The hooks' scratch (:data:`STEPPER_HOOKS`): the air kernel's, the system's
+        diagnostics and the time of the latest right-hand side."""
+        return (*super().stepper_scratch(), np.zeros(sk.N_DIAG), np.full(1, np.nan))
 
     def solver_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any]:
         """``fun(t, z)`` and ``jac(t, z)`` in ``mode`` for scipy's solvers."""
