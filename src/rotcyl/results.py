@@ -147,12 +147,16 @@ def _gravity_energy(config: EngineConfig | None) -> float:
 
 
 def sample_times(t_end: float, output_dt: float) -> FloatArray:
-    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s]."""
+    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s].
+
+    The last sample is ``t_end`` exactly: a multiple of dt within 1e-9 dt of it (t_end / dt
+    is seldom exact in binary) is moved onto it, a shorter last interval is kept.
+    """
     n = int(np.floor(t_end / output_dt + 1e-9))
     t = output_dt * np.arange(n + 1)
     if t_end - t[-1] > 1e-9 * output_dt:
         t = np.append(t, t_end)
-    t[-1] = min(t[-1], t_end)
+    t[-1] = t_end
     return t
 
 

@@ -150,12 +150,14 @@ def simulate_compliant(
         )
     sim = config.simulation
     h = solve._fit_step(sim.output_dt, step if step is not None else solve.default_step(config))
-    n_steps = solve._check_budget(config, h, f"the step {h:.3g} s")
+    solve._check_budget(config, h, f"the step {h:.3g} s")
+    segments = solve.step_segments(config, h)
+    n_steps = sum(steps for _, _, steps in segments)
     t_grid = sample_times(sim.t_end, sim.output_dt)
     start = time.perf_counter()
     model = build_compliant(config)
     recorder = solve._Recorder(model, t_grid, tol=1e-6 * h, progress=progress)
-    stats = solve._solve(model, recorder, [(0.0, sim.t_end, n_steps)])
+    stats = solve._solve(model, recorder, segments)
     wall = time.perf_counter() - start
     q, v, a, lam = recorder.q, recorder.v, recorder.a, recorder.lam
     if recorder.next_sample != t_grid.size or not np.all(np.isfinite(lam)):

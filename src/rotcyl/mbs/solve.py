@@ -297,6 +297,22 @@ def _check_budget(config: EngineConfig, h: float, why: str) -> int:
     return n_steps
 
 
+def step_segments(config: EngineConfig, h: float) -> list[tuple[float, float, int]]:
+    """The fixed-step solves ``(t_start, t_stop, steps)`` that land on every sample.
+
+    Whole samples at the step ``h`` (a divisor of ``output_dt``), then, when t_end is not
+    a whole number of samples, the shorter rest in as many steps of at most ``h``.
+    """
+    sim = config.simulation
+    per_sample = round(sim.output_dt / h)
+    n_full = int(np.floor(sim.t_end / sim.output_dt + 1e-9))
+    segments = [(0.0, n_full * sim.output_dt, n_full * per_sample)]
+    rest = sim.t_end - segments[0][1]
+    if rest > 1e-9 * sim.output_dt:  # t_end is not a whole number of samples
+        segments.append((segments[0][1], sim.t_end, max(1, math.ceil(rest / h * (1.0 - 1e-12)))))
+    return segments
+
+
 def _run(config: EngineConfig, h: float, progress: ProgressFn | None = None) -> SimulationResult:
     """One fixed-step solve at step ``h`` (a divisor of ``output_dt``), checked.
 
@@ -304,13 +320,7 @@ def _run(config: EngineConfig, h: float, progress: ProgressFn | None = None) -> 
     """
     sim = config.simulation
     t_grid = sample_times(sim.t_end, sim.output_dt)
-    per_sample = round(sim.output_dt / h)
-    n_full = int(np.floor(sim.t_end / sim.output_dt + 1e-9))
-    segments = [(0.0, n_full * sim.output_dt, n_full * per_sample)]
-    rest = sim.t_end - segments[0][1]
-    if rest > 1e-9 * sim.output_dt:  # t_end is not a whole number of samples
-        segments.append((segments[0][1], sim.t_end, max(1, math.ceil(rest / h * (1.0 - 1e-12)))))
-
+    segments = step_segments(config, h)
     start = time.perf_counter()
     model = build_mbs(config)
     recorder = _Recorder(model, t_grid, tol=1e-6 * h, progress=progress)

@@ -127,8 +127,12 @@ def rk_start(y0, t_end, args, rtol, atol, max_step, first_step, order, y, f, inf
     return 0
 
 
-def _dense_rk(t_old, h, y_old, K, P, t_eval, info, out):
-    """Samples of ``t_eval`` in (t_old, t_old + h] from ``y_old + h K^T P x^k`` (RK23, RK45)."""
+def _dense_rk(t_old, t_new, h, y_old, K, P, t_eval, info, out):
+    """Samples of ``t_eval`` in (t_old, t_new] from ``y_old + h K^T P x^k`` (RK23, RK45).
+
+    ``t_new`` is the step's end as the stepper holds it (``t_end`` exactly on the last
+    step), not ``t_old + h``, which can round below it and leave the last sample unfilled.
+    """
     n = y_old.size
     m = t_eval.size
     nq = P.shape[1]
@@ -140,7 +144,6 @@ def _dense_rk(t_old, h, y_old, K, P, t_eval, info, out):
             for r in range(ns):
                 s += K[r, i] * P[r, j]
             q[i, j] = s
-    t_new = t_old + h
     i_out = int(info[I_OUT])
     while i_out < m and t_eval[i_out] <= t_new:
         x = (t_eval[i_out] - t_old) / h
@@ -156,9 +159,12 @@ def _dense_rk(t_old, h, y_old, K, P, t_eval, info, out):
 
 
 def _dense_dop853(
-    t_old, h, y_old, y, f, K, A, C, D, n_stages, t_eval, args, info, max_calls, bad, out
+    t_old, t_new, h, y_old, y, f, K, A, C, D, n_stages, t_eval, args, info, max_calls, bad, out
 ):
-    """Samples in (t_old, t_old + h] from DOP853's 7th-order interpolant; 0 or a status."""
+    """Samples in (t_old, t_new] from DOP853's 7th-order interpolant; 0 or a status.
+
+    ``t_new`` is the step's end as the stepper holds it (as in :func:`_dense_rk`).
+    """
     n = y_old.size
     m = t_eval.size
     n_ext = K.shape[0]
@@ -184,7 +190,6 @@ def _dense_dop853(
             for r in range(n_ext):
                 acc += D[k, r] * K[r, i]
             F[3 + k, i] = h * acc
-    t_new = t_old + h
     i_out = int(info[I_OUT])
     while i_out < m and t_eval[i_out] <= t_new:
         x = (t_eval[i_out] - t_old) / h
@@ -343,6 +348,7 @@ def rk_advance(
             if kind == KIND_DOP853:
                 status = _dense_dop853(
                     t_old,
+                    t,
                     h,
                     y_old,
                     y,
@@ -362,7 +368,7 @@ def rk_advance(
                 if status != 0:
                     return status
             else:
-                _dense_rk(t_old, h, y_old, K, P, t_eval, info, out)
+                _dense_rk(t_old, t, h, y_old, K, P, t_eval, info, out)
         if t - t_end >= 0.0:
             return FINISHED
         if t >= t_pause:
