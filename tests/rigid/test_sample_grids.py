@@ -37,7 +37,6 @@ def grid_settings(max_examples: int) -> settings:
     )
 
 
-
 @st.composite
 def grids(draw: st.DrawFn, longest: float) -> tuple[float, float]:
     """A t_end in (0, longest] and an output_dt in (0, t_end], both arbitrary floats.
@@ -82,9 +81,21 @@ def test_compiled_stepper_fills_every_sample(rigid_module, method: str, grid) ->
 CASES = [
     ("rigid, compiled", "paper", {"simulation.kernel": "compiled"}),
     ("rigid, numpy", "paper", {"simulation.kernel": "numpy"}),
-    ("rigid, RK45 compiled", "paper", {"simulation.kernel": "compiled", "simulation.method": "RK45"}),
-    ("elastic rigid springs, compiled", "paper", {"simulation.model": "elastic", "simulation.kernel": "compiled"}),
-    ("elastic rigid springs, numpy", "paper", {"simulation.model": "elastic", "simulation.kernel": "numpy"}),
+    (
+        "rigid, RK45 compiled",
+        "paper",
+        {"simulation.kernel": "compiled", "simulation.method": "RK45"},
+    ),
+    (
+        "elastic rigid springs, compiled",
+        "paper",
+        {"simulation.model": "elastic", "simulation.kernel": "compiled"},
+    ),
+    (
+        "elastic rigid springs, numpy",
+        "paper",
+        {"simulation.model": "elastic", "simulation.kernel": "numpy"},
+    ),
     (
         "elastic soft rod, compiled DOP853",
         "paper",
@@ -94,7 +105,11 @@ CASES = [
     ("mbs-compliant", "paper", {"simulation.model": "mbs-compliant"}),
     ("air, compiled", "shop-air", {"simulation.kernel": "compiled"}),
     ("air, numpy", "shop-air", {"simulation.kernel": "numpy"}),
-    ("air on the elastic model", "shop-air", {"simulation.model": "elastic", "stiffness.rod": 1.0e7}),
+    (
+        "air on the elastic model",
+        "shop-air",
+        {"simulation.model": "elastic", "stiffness.rod": 1.0e7},
+    ),
 ]
 
 
