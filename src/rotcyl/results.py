@@ -290,6 +290,40 @@ class Run(Saveable):
         """See :meth:`SimulationResult.energy_balance_residual`."""
         return self.result.energy_balance_residual()
 
+    @property
+    def message(self) -> str:
+        """What ``rotcyl simulate`` prints, without the folder: the run, and with the air
+        drive its outcome (a stall, the last revolution's metrics) on further lines."""
+        return self.describe()
+
+    def describe(self, where: str = "") -> str:
+        """:attr:`message` with ``where`` (e.g. ``" written to DIR"``) after the run's length."""
+        lines = [
+            f"{self.model} run of {float(self.t[-1]):g} s{where} "
+            f"(energy balance residual {self.energy_balance_residual():.2e})"
+        ]
+        if self.config.pneumatics is None:
+            return lines[0]
+        if self.outcome.stalled:
+            reason = self.outcome.stall_reason or "the block speed fell to zero"
+            lines.append(f"stalled at t = {self.outcome.stall_time:g} s: {reason}")
+        cycle = self.summary.get("cycle", {})
+        if cycle.get("complete"):
+            efficiency = cycle.get("exergy_efficiency")
+            shown = (
+                f"exergy efficiency {efficiency:.3g}"
+                if efficiency is not None
+                else f"no efficiency ({cycle.get('efficiency_reason') or 'not steady'})"
+            )
+            lines.append(
+                f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
+                f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
+                f"air {cycle['free_air_consumption']:.4g} NL/min, {shown}"
+            )
+        else:
+            lines.append("no complete revolution: no cycle metrics")
+        return "\n".join(lines)
+
     def to_pandas(self) -> pandas.DataFrame:
         """The columns as a DataFrame indexed by ``t`` [s] (units in :attr:`units`)."""
         import pandas as pd

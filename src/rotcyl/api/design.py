@@ -4,6 +4,7 @@
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -22,7 +23,12 @@ if TYPE_CHECKING:  # pragma: no cover - the studies are imported when called
     from rotcyl.studies.design.sensitivity import Sensitivity
     from rotcyl.studies.design.sweep_result import Sweep
 
-
+#: Said when no design of the simulate study gives a cycle metric (e.g. an efficiency of a
+#: revolution that is not steady): the study that gives it for every design.
+STEADY_CYCLE_HINT = (
+    "the steady-cycle study gives the cycle metrics of every design at a held speed "
+    "(study='steady-cycle', speed=W [rad/s])"
+)
 
 
 def _steady_cycle_run(config: EngineConfig, speed: float) -> Run:
@@ -57,6 +63,25 @@ def _study(study: str, speed: float | None) -> Any:
             raise ConfigError(f"study 'steady-cycle' needs speed > 0 [rad/s]: got {speed!r}")
         return functools.partial(_steady_cycle_run, speed=float(speed))
     raise ConfigError(f"study {study!r} is invalid: allowed are 'simulate' and 'steady-cycle'")
+
+
+def _checked(config: EngineConfig, metrics: Sequence[str], study: str, speed: float | None) -> Any:
+    """The run of each design (:func:`_study`), once no metric is one the study cannot give."""
+    from rotcyl.studies.design.metrics import check_study_metrics
+
+    run = _study(study, speed)
+    check_study_metrics(config, metrics, study)
+    return run
+
+
+def _announce(line: str) -> None:
+    """One line on stderr, before a long study runs."""
+    print(f"rotcyl: {line}", file=sys.stderr, flush=True)
+
+
+def _hint(study: str, metric: str) -> str:
+    """What to say when no design gives ``metric``: the steady-cycle study, for a cycle one."""
+    return STEADY_CYCLE_HINT if study == "simulate" and metric.startswith("cycle.") else ""
 
 
 def sweep(
@@ -149,12 +174,13 @@ def sweep(
         space = draw(vary or {}, sample, n, seed)
     else:
         space = grid(vary or {})  # type: ignore[arg-type]
+    run = _checked(config, metrics, study, speed)
     with progress_bar("sweep", float(len(space)), "designs", progress) as bar:
         return run_sweep(
             config,
             space,
             metrics,
-            _study(study, speed),
+            run,
             workers=workers,
             journal=Path(journal) if journal is not None else None,
             resume=resume,
@@ -176,6 +202,7 @@ def sensitivity(
     study: str = "simulate",
     speed: float | None = None,
     progress: bool = False,
+    announce: bool = True,
 ) -> Sensitivity:
     """Global sensitivity of one metric to config keys (SALib), each design run by :func:`simulate`.
 
@@ -195,6 +222,10 @@ def sensitivity(
         N above.
     study, speed
         What runs for each design, as in :func:`sweep`.
+    announce : bool
+        Print one line on stderr before the designs run: how many model runs the study
+        takes and, from the first one's time, about how long (an air config's Sobol'
+        study of one key at n = 256 is 768 runs of its whole ``simulation.t_end``).
 
     Returns
     -------
@@ -219,17 +250,20 @@ def sensitivity(
     from rotcyl.studies.design.sensitivity import run_sensitivity, samples
 
     count = len(samples(vary, method, n, seed))
+    run = _checked(config, [metric], study, speed)
     with progress_bar("sensitivity", float(count), "designs", progress) as bar:
         return run_sensitivity(
             config,
             vary,
             metric,
-            _study(study, speed),
+            run,
             method=method,
             n=n,
             seed=seed,
             workers=workers,
             progress=bar,
+            announce=_announce if announce else None,
+            hint=_hint(study, metric),
         )
 
 
@@ -296,14 +330,18 @@ def optimize(
     >>> round(opt.best["mass.output2_inertia"], 4), round(opt.best_metrics["signals.omega_block.max"], 5)
     (2.7472, 20.2)
     """
-    from rotcyl.studies.design.optimize import run_optimize
+    from rotcyl.studies.design.optimize import parse_constraint, parse_objective, run_optimize
 
+    metric = parse_objective(objective)[1]
+    named = [metric, *(parse_constraint(c).metric for c in constraints)]
+    run = _checked(config, named, study, speed)
     with progress_bar("optimize", float(maxiter + 1), "generations", progress) as bar:
         return run_optimize(
             config,
             vary,
             objective,
-            _study(study, speed),
+            run,
+            hint=_hint(study, metric),
             constraints=constraints,
             popsize=popsize,
             maxiter=maxiter,

@@ -97,6 +97,24 @@ def build_parser(table: Sequence[Command] | None = None) -> argparse.ArgumentPar
     return parser
 
 
+#: Keyword arguments the library's messages suggest, in the words of the command line.
+KEYWORDS = (
+    (re.compile(r"study='steady-cycle', speed=W"), "--study steady-cycle --speed W"),
+    (re.compile(r"study='([\w-]+)'"), r"--study \1"),
+    (re.compile(r"\boverwrite=True"), "--overwrite"),
+    (re.compile(r"\bfigures=False"), "--no-figures"),
+    (re.compile(r"\bmethod='full'"), "--method full"),
+)
+
+
+def keywords_as_flags(message: str) -> str:
+    """The keyword arguments a library message suggests (``study='steady-cycle',
+    speed=W``, ``overwrite=True``) as the command line's flags."""
+    for pattern, flag in KEYWORDS:
+        message = pattern.sub(flag, message)
+    return message
+
+
 #: The Python parameters of each command's options, as the library's messages name them.
 FLAGS: dict[str, tuple[str, ...]] = {c.name: c.flags for c in commands() if c.flags}
 
@@ -161,7 +179,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"rotcyl: interrupted by {signal.Signals(signum).name}", file=sys.stderr)
         return 128 + int(signum)
     except lib.ConfigError as exc:
-        print(f"rotcyl: error: {as_flags(str(exc), command)}", file=sys.stderr)
+        print(f"rotcyl: error: {keywords_as_flags(as_flags(str(exc), command))}", file=sys.stderr)
         return 2
     except OSError as exc:
         if lib.is_output_error(exc):
@@ -173,7 +191,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except RuntimeError as exc:
-        print(f"rotcyl: failed: {exc}", file=sys.stderr)
+        print(f"rotcyl: failed: {keywords_as_flags(str(exc))}", file=sys.stderr)
         return 1
 
 

@@ -200,6 +200,17 @@ def render_frame(anim: Animation, index: int, dpi: int = 80) -> np.ndarray:
     return _join(render(mech, dpi), RunPanel(anim).at(index, dpi))
 
 
+def frame_figure(anim: Animation, index: int = 0, dpi: int = 80) -> Figure:
+    """Frame ``index`` of ``anim`` as a Matplotlib figure (the image, no axes)."""
+    image = render_frame(anim, index, dpi=dpi)
+    height, width = image.shape[:2]
+    fig = Figure(figsize=(width / dpi, height / dpi), dpi=dpi)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.imshow(image)
+    ax.set_axis_off()
+    return fig
+
+
 def _png(image: np.ndarray) -> bytes:
     from PIL import Image
 

@@ -21,6 +21,7 @@ import numpy as np
 from rotcyl.errors import ConfigError, OutputError
 from rotcyl.output.animation import MARK, animation_html, frames
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
+from rotcyl.output.folder import replace_hint
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
@@ -135,7 +136,7 @@ def check_target(
         if not overwrite:
             raise OutputError(
                 f"{option} {text!r} is refused: it holds an earlier rotcyl animation: "
-                "add --overwrite to replace it"
+                f"{replace_hint(option)}"
             )
     return target
 

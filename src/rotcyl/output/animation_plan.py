@@ -105,6 +105,42 @@ class Animation:
         )
         return f"mode shapes at {self.speed_rad_s:g} rad/s: {head}, one period each; {slow}"
 
+    @property
+    def summary(self) -> dict[str, Any]:
+        """What is shown: kind, frames, rate, duration, time scale and the modes."""
+        doc: dict[str, Any] = {
+            "kind": self.kind,
+            "frame_count": self.frame_count,
+            "fps": self.fps,
+            "duration_s": self.duration,
+            "message": self.message,
+        }
+        if self.kind == "run":
+            doc.update(
+                real_time_factor=self.speed,
+                t_start=float(self.frame_times[0]),
+                t_end=float(self.frame_times[-1]),
+            )
+        else:
+            doc.update(
+                speed_rad_s=self.speed_rad_s,
+                modes=[{k: v for k, v in m.items() if k != "shape"} for m in self.modes],
+            )
+        return doc
+
+    def to_pandas(self) -> Any:
+        """One row per frame: its time [s] (the modes: phase [rad]) and what it shows."""
+        import pandas as pd
+
+        index = pd.Index(np.asarray(self.frame_times), name="t" if self.kind == "run" else "phase")
+        return pd.DataFrame({k: np.asarray(v) for k, v in self.frames.items()}, index=index)
+
+    def plot(self, index: int = 0, dpi: int = 80) -> Any:
+        """Frame ``index`` as a Matplotlib figure."""
+        from rotcyl.output.animation import frame_figure
+
+        return frame_figure(self, index, dpi=dpi)
+
     def to_html(self, dpi: int = 80) -> str:
         """The animation as one self-contained HTML page (frames embedded as PNG)."""
         from rotcyl.output.animation import animation_html

@@ -282,7 +282,7 @@ def _plan(
                 raise _refuse(option, text, f"it is not empty and {defect}; choose a new folder")
             if not overwrite:
                 raise _refuse(
-                    option, text, "it holds an earlier rotcyl output: add --overwrite to replace it"
+                    option, text, f"it holds an earlier rotcyl output: {replace_hint(option)}"
                 )
             replace = True
         if not os.access(resolved, os.W_OK | os.X_OK):
@@ -299,6 +299,14 @@ def _plan(
         argv=tuple(argv),
         config_source=config_source,
     )
+
+
+def replace_hint(option: str) -> str:
+    """How to replace an earlier rotcyl output, in the words of the interface that named it:
+    ``add --overwrite`` for a command-line option (``--out``), else ``overwrite=True``."""
+    if option.startswith("--"):
+        return "add --overwrite to replace it"
+    return "pass overwrite=True to replace it"
 
 
 def _existing_ancestor(path: Path) -> Path:

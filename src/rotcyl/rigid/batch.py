@@ -24,6 +24,7 @@ import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -35,7 +36,7 @@ from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
-from rotcyl.results import Outcome, Run, SimulationResult, sample_times
+from rotcyl.results import Outcome, Run, Saveable, SimulationResult, sample_times
 from rotcyl.rigid.columns import rigid_columns
 from rotcyl.rigid.numeric import RigidModel
 from rotcyl.rigid.solve import MAX_RHS_CALLS, check_revolutions, integrate
@@ -158,11 +159,13 @@ def _design(config: EngineConfig, arrays: Mapping[str, FloatArray], i: int) -> E
 
 
 @dataclass(frozen=True)
-class RigidBatch:
+class RigidBatch(Saveable):
     """Rigid runs of N designs that share sample times and solver settings.
 
     ``batch[i]`` is the i-th design's :class:`~rotcyl.results.Run`, with the columns and
-    methods of a single rigid run (``rotcyl.simulate``); ``len(batch)`` is N.
+    methods of a single rigid run (``rotcyl.simulate``); ``len(batch)`` is N. Like every
+    result it has ``to_pandas()`` (one row per design), ``plot()``, ``summary``,
+    ``message`` and ``save(folder)`` (``batch.csv``, ``summary.json``, the figure).
 
     Attributes
     ----------
@@ -176,6 +179,9 @@ class RigidBatch:
         Shape (N, 4, samples): phi [rad], omega [rad/s], E_diss [J], W_ext [J].
     solver : dict
         Method, the tolerances asked and applied, evaluations and wall time [s].
+    base : EngineConfig, optional
+        The config the designs vary (``config.toml`` of a saved batch); the first design's
+        when not given.
     """
 
     configs: list[EngineConfig]
@@ -184,6 +190,55 @@ class RigidBatch:
     states: FloatArray
     solver: dict[str, Any] = field(default_factory=dict)
     model: RigidModel | None = field(default=None, repr=False, compare=False)
+    base: EngineConfig | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def config(self) -> EngineConfig:
+        """The config the designs vary."""
+        return self.base if self.base is not None else self.configs[0]
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document: the designs, the varied keys' ranges, the solver."""
+        return {
+            "designs": len(self),
+            "keys": {
+                k: {"min": float(np.min(v)), "max": float(np.max(v))} for k, v in self.values.items()
+            },
+            "t_end": float(self.t[-1]),
+            "samples": int(self.t.size),
+            "solver": dict(self.solver),
+            "message": self.message,
+        }
+
+    @property
+    def message(self) -> str:
+        """One line: the designs, their length and the solve."""
+        n, keys = len(self), ", ".join(self.values)
+        wall = self.solver.get("wall_time_s")
+        return (
+            f"{n} rigid design{'s' if n != 1 else ''} of {float(self.t[-1]):g} s ({keys}) "
+            f"integrated together by {self.solver.get('method', 'solve_ivp')}"
+            + (f" in {wall:.3g} s" if wall is not None else "")
+        )
+
+    def plot(self, column: str = "omega_block") -> Any:
+        """The block speed (or the block angle, ``column="phi_block"``) of every design
+        against time: a matplotlib Figure, no pyplot state."""
+        from rotcyl.rigid.batch_figures import plot_batch
+
+        return plot_batch(self, column)
+
+    def write_into(self, folder: Path, figures: bool = True) -> None:
+        """``batch.csv`` (:meth:`to_pandas`), ``summary.json`` and ``figures/batch.png``."""
+        from rotcyl.output.writers import write_json, write_text_atomic
+
+        write_text_atomic(folder / "batch.csv", self.to_pandas().to_csv())
+        write_json(folder / "summary.json", self.summary)
+        if figures:
+            from rotcyl.output.plotting import save
+
+            save(self.plot(), folder / "figures" / "batch.png")
 
     def __len__(self) -> int:
         return len(self.configs)
@@ -306,6 +361,7 @@ def simulate_batch(
             "wall_time_s": wall,
         },
         model=model,
+        base=config,
     )
 
 

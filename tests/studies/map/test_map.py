@@ -167,7 +167,8 @@ def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
     )
     assert code == 0, stderr
     assert stdout.startswith("map of 2 points (2 speeds x 1 pressure) in ")
-    assert " on 2 workers written; peak power " in stdout and stdout.count("\n") == 1
+    assert " on 2 workers; peak power " in stdout and stdout.count("\n") == 1
+    assert stdout.rstrip().endswith(f"; written to {out}")
     assert stderr == ""  # no progress bar: stderr is not a terminal here
     rows = list(csv.DictReader(io.StringIO((out / "map.csv").read_text())))
     assert tuple(rows[0]) == CSV_COLUMNS and len(rows) == 2

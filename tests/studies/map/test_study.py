@@ -72,8 +72,9 @@ def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     api_doc = json.loads((folder / "summary.json").read_text())
     cli_doc = json.loads((out / "summary.json").read_text())
     assert drop_wall_times(api_doc) == drop_wall_times(cli_doc)
-    assert cli_doc["message"] == line
-    assert drop_wall_times(result.message) == drop_wall_times(line)
+    assert f"{cli_doc['message']}; written to {out}" == line  # the library says nothing of files
+    assert "written" not in result.message
+    assert drop_wall_times(f"{result.message}; written to {out}") == drop_wall_times(line)
     assert result.summary["message"] == result.message
     with pytest.raises(OSError, match="folder"):  # a second save: refused, not overwritten
         result.save(tmp / "x")

@@ -14,7 +14,7 @@ from rotcyl.cli.arguments import (
     run_arguments,
     workers,
 )
-from rotcyl.cli.command import Study, Values
+from rotcyl.cli.command import Study, Values, written_to
 from rotcyl.cli.library import ConfigError, api
 
 #: Default cap on the points of ``rotcyl map`` (``--max-points``): about 15 min on 2 cores.
@@ -98,6 +98,7 @@ COMMANDS = (
         ),
         check=check,
         call=call,
+        message=written_to,
         flags=("speeds", "pressures", "workers", "tol"),
     ),
 )

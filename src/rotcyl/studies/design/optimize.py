@@ -10,7 +10,11 @@ without the gradient polish (metrics of simulations are not smooth to round-off)
 Constraints enter as an exact penalty: the objective of a design plus
 :data:`PENALTY` times its violations, each relative to its bound (or absolute for a
 bound of 0); with a penalty weight above the objective's sensitivity the constrained
-optimum is the penalised one. A design whose run fails counts as infeasible.
+optimum is the penalised one. A metric a design cannot give (its run failed, or the
+efficiency of a revolution that is not steady) is a violation of 1 (an objective it
+cannot give counts as 0 besides), so such a design is infeasible and ranked by how much
+it lacks; if no design of the first generation gives the objective, the optimisation
+stops there with the reason (one line).
 
 The history (every design evaluated, its metrics, its penalised objective) and the best
 feasible design, written as a config file that ``rotcyl simulate`` runs, are saved.
@@ -66,11 +70,19 @@ class Constraint:
 def parse_constraint(text: str) -> Constraint:
     """``"cycle.shaft_power>=500"`` as a :class:`Constraint`."""
     match = _CONSTRAINT.match(text)
+    allowed = "allowed is METRIC>=NUMBER or METRIC<=NUMBER with a finite NUMBER"
     if match is None:
+        raise ConfigError(f"constraint {quote(text)} is invalid: {allowed}")
+    try:
+        bound = float(match.group(3))
+    except ValueError:  # "1-2", "1e", "+-3": the characters of a number, not one
         raise ConfigError(
-            f"constraint {quote(text)} is invalid: allowed is METRIC>=NUMBER or METRIC<=NUMBER"
-        )
-    return Constraint(match.group(1), match.group(2), float(match.group(3)))
+            f"constraint {quote(text)} is invalid: {quote(match.group(3))} is not a number; "
+            f"{allowed}"
+        ) from None
+    if not math.isfinite(bound):
+        raise ConfigError(f"constraint {quote(text)} is invalid: {allowed}")
+    return Constraint(match.group(1), match.group(2), bound)
 
 
 def parse_objective(text: str) -> tuple[str, str]:
@@ -155,7 +167,13 @@ class Optimum(Saveable):
         }
 
     @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document."""
+        return self.to_dict()
+
+    @property
     def message(self) -> str:
+        """The one line the CLI prints: the best design, or why none is feasible."""
         if self.best is None:
             return f"no feasible design in {self.history.shape[0]} evaluations"
         design = ", ".join(f"{k} = {v:.6g}" for k, v in self.best.items())
@@ -198,6 +216,7 @@ def run_optimize(
     seed: int = 0,
     workers: int = 1,
     progress: ProgressFn | None = None,
+    hint: str = "",
 ) -> Optimum:
     """Optimise ``objective`` over ``bounds`` (module docstring).
 
@@ -209,6 +228,15 @@ def run_optimize(
         Generations at most.
     tol : float
         scipy's relative convergence tolerance of the population's objective spread.
+    hint : str
+        Said after the reason when no design of the first generation gives the
+        objective (e.g. the study that would).
+
+    Raises
+    ------
+    ConfigError
+        Bad objective, constraints, bounds or settings; a metric that is not one; no
+        design of the first generation gives the objective.
     """
     from scipy.optimize import differential_evolution
 
@@ -232,41 +260,50 @@ def run_optimize(
         nonlocal generation
         designs = np.atleast_2d(x.T)  # (S, K)
         space = from_table({k: designs[:, j] for j, k in enumerate(keys)})
-        sweep = run_sweep(config, space, metrics, run, workers=workers)
+        try:
+            sweep = run_sweep(config, space, metrics, run, workers=workers)
+        except (TypeError, ValueError) as exc:  # scipy would replace them by its own words
+            raise _Stop(exc) from exc
         f = np.empty(len(designs))
         for i in range(len(designs)):
             vals = dict(zip(metrics, sweep.values[i], strict=True))
-            obj = sign * vals[metric]
-            viol = sum(c.violation(vals[c.metric]) for c in cons)
-            bad = sweep.status[i] != "ok" or not math.isfinite(obj) or not math.isfinite(viol)
-            f[i] = math.inf if bad else obj + PENALTY * viol * max(1.0, abs(obj))
+            f[i] = penalised_objective(sign * vals[metric], [(c, vals[c.metric]) for c in cons])
             rows.append(np.array([*designs[i], *sweep.values[i], f[i], generation]))
+        if generation == 0 and not np.any(np.isfinite(sweep.values[:, 0])):
+            why = next((r for r in sweep.reason if r), "")
+            raise _Stop(
+                ConfigError(
+                    f"no design of the first generation ({len(designs)} designs) gives "
+                    f"{metric}: {why}" + (f"; {hint}" if hint else "")
+                )
+            )
         generation += 1
         if progress is not None:
             progress(min(1.0, generation / (maxiter + 1)))
         return f
 
-    res = differential_evolution(
-        penalised,
-        [tuple(map(float, bounds[k])) for k in keys],
-        popsize=popsize,
-        maxiter=maxiter,
-        tol=tol,
-        seed=seed,
-        polish=False,
-        vectorized=True,
-        updating="deferred",
-    )
+    try:
+        res = differential_evolution(
+            penalised,
+            [tuple(map(float, bounds[k])) for k in keys],
+            popsize=popsize,
+            maxiter=maxiter,
+            tol=tol,
+            seed=seed,
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+        )
+    except _Stop as stop:
+        raise stop.error from None
     history = np.array(rows)
     m = len(metrics)
     best, best_metrics = None, {}
     feasible = [
         r
         for r in history
-        if math.isfinite(r[len(keys) + m])
-        and all(
-            c.violation(r[len(keys) + metrics.index(c.metric)]) == 0.0 for c in cons
-        )
+        if all(math.isfinite(v) for v in r[len(keys) : len(keys) + m])
+        and all(c.violation(r[len(keys) + metrics.index(c.metric)]) == 0.0 for c in cons)
     ]
     if feasible:
         top = min(feasible, key=lambda r: sign * r[len(keys)])
@@ -285,3 +322,35 @@ def run_optimize(
         converged=bool(res.success),
         message_text=str(res.message),
     )
+
+
+class _Stop(Exception):
+    """Carries an error out of scipy's optimiser, which rewords a TypeError or ValueError."""
+
+    def __init__(self, error: Exception) -> None:
+        super().__init__(str(error))
+        self.error = error
+
+
+def penalised_objective(objective: float, constraints: Sequence[tuple[Constraint, float]]) -> float:
+    """``objective + PENALTY * violation * max(1, |objective|)`` of one design.
+
+    Parameters
+    ----------
+    objective : float
+        The signed objective (minimised); ``nan`` when the design cannot give it.
+    constraints : sequence of (Constraint, float)
+        Each constraint with the design's value of its metric (``nan``: cannot give it).
+
+    Returns
+    -------
+    float
+        Finite: a metric the design cannot give is a violation of 1 (the objective then
+        counts as 0), so an infeasible design is still ranked by how much it lacks.
+    """
+    violation = 0.0
+    if not math.isfinite(objective):
+        objective, violation = 0.0, 1.0
+    for constraint, value in constraints:
+        violation += 1.0 if not math.isfinite(value) else constraint.violation(value)
+    return objective + PENALTY * violation * max(1.0, abs(objective))

@@ -11,7 +11,15 @@
 
 The designs run through :func:`rotcyl.studies.design.sweep.run_sweep` (batched rigid kernel or
 process pool); :func:`analyse` takes any vectorised function instead, which is how an
-analytic test function (Ishigami's) checks the estimators.
+analytic test function (Ishigami's) checks the estimators. The indices need every design,
+so the study stops at the first design that fails, and before the others run it says
+how many model runs it takes and, from the first one's time, about how long.
+
+A small sample gives indices that mean nothing (S1 = 1.25 with an interval of 0.7 from
+N = 8): :func:`sample_warning` says so when an interval is wider than
+:data:`WIDEST_INTERVAL` (a Sobol' index is a share of the variance, so a 95 % half-width
+above a tenth of it cannot rank keys), or for Morris when mu*'s interval is wider than
+half the largest mu*; it is in the message and in summary.json.
 """
 
 from __future__ import annotations
@@ -29,12 +37,15 @@ from rotcyl.errors import ConfigError
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Saveable
 from rotcyl.studies.design.space import from_table
-from rotcyl.studies.design.sweep import RunFn, Sweep, run_sweep
+from rotcyl.studies.design.sweep import DesignFailed, RunFn, Sweep, batchable, run_sweep
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 METHODS = ("sobol", "morris")
+#: Widest 95 % half-width of a Sobol' index that still ranks keys [-] (a tenth of the
+#: variance); for Morris, of mu* relative to the largest mu*.
+WIDEST_INTERVAL = {"sobol": 0.1, "morris": 0.5}
 #: Columns of sensitivity.csv per method.
 INDEX_COLUMNS = {
     "sobol": ("S1", "S1_conf", "ST", "ST_conf"),
@@ -141,6 +152,16 @@ class Sensitivity(Saveable):
     values: dict[str, FloatArray]
     sweep: Sweep = field(repr=False)
 
+    @property
+    def warning(self) -> str:
+        """'' when the intervals are narrow enough to rank keys, else why not (one line)."""
+        return sample_warning(self.method, self.n, self.values)
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document."""
+        return self.to_dict()
+
     def to_pandas(self) -> pandas.DataFrame:
         """One row per key, one column per index."""
         import pandas as pd
@@ -161,6 +182,7 @@ class Sensitivity(Saveable):
                 for i, key in enumerate(self.bounds)
             },
             "confidence": "95 % bootstrap intervals (half widths, *_conf)",
+            "warning": self.warning or None,
             "sweep": self.sweep.to_dict(),
         }
 
@@ -171,9 +193,10 @@ class Sensitivity(Saveable):
         top = ", ".join(
             f"{list(self.bounds)[i]} {main} {self.values[main][i]:.3g}" for i in order[:3]
         )
+        warning = f"; {self.warning}" if self.warning else ""
         return (
             f"{self.method} sensitivity of {self.metric} over {len(self.sweep)} designs "
-            f"({len(self.bounds)} keys): {top}"
+            f"({len(self.bounds)} keys): {top}{warning}"
         )
 
     def plot(self) -> Any:
@@ -195,6 +218,38 @@ class Sensitivity(Saveable):
             write_sensitivity_figures(self, folder / "figures")
 
 
+def sample_warning(method: str, n: int, values: Mapping[str, FloatArray]) -> str:
+    """Why indices of ``method`` from base sample ``n`` do not mean much ('' if they do).
+
+    Parameters
+    ----------
+    method : {"sobol", "morris"}
+    n : int
+        The base sample (trajectories for Morris).
+    values : mapping
+        The indices (:data:`INDEX_COLUMNS`).
+    """
+    if method == "sobol":
+        widths = {name: float(np.max(values[f"{name}_conf"])) for name in ("S1", "ST")}
+        name, width = max(widths.items(), key=lambda item: item[1])
+        if not width > WIDEST_INTERVAL["sobol"]:
+            return ""
+        return (
+            f"the sample is too small for these indices to mean much: an {name} interval is "
+            f"+-{width:.2g} (wider than {WIDEST_INTERVAL['sobol']:g}) at n = {n}; a larger "
+            "n (a power of 2) narrows it as 1/sqrt(n)"
+        )
+    top = float(np.max(values["mu_star"]))
+    width = float(np.max(values["mu_star_conf"]))
+    if not (top > 0.0 and width > WIDEST_INTERVAL["morris"] * top):
+        return ""
+    return (
+        f"the sample is too small for these indices to mean much: a mu_star interval is "
+        f"+-{width:.3g}, more than half the largest mu_star {top:.3g}, at n = {n} "
+        "trajectories; more trajectories narrow it"
+    )
+
+
 def run_sensitivity(
     config: EngineConfig,
     bounds: Mapping[str, Sequence[float]],
@@ -206,25 +261,61 @@ def run_sensitivity(
     seed: int = 0,
     workers: int = 1,
     progress: ProgressFn | None = None,
+    announce: Callable[[str], None] | None = None,
+    hint: str = "",
 ) -> Sensitivity:
     """Run the method's designs on ``config`` and estimate the indices of ``metric``.
+
+    Parameters
+    ----------
+    announce : callable, optional
+        Handed one line before the designs run: how many model runs the study takes and,
+        when they run one by one, about how long (from the first design's time).
+    hint : str
+        Said after the reason when a design cannot give ``metric`` (e.g. the study that
+        would).
 
     Raises
     ------
     ConfigError
         Bad keys, ranges, n or metric.
     RuntimeError
-        A design failed (the indices need every design): its index and reason named.
+        A design failed (the indices need every design): its index and reason named;
+        the study stops at that design.
     """
     x = samples(bounds, method, n, seed)
     space = from_table({k: x[:, j] for j, k in enumerate(bounds)})
-    sweep = run_sweep(config, space, [metric], run, workers=workers, progress=progress)
-    failed = [i for i, s in enumerate(sweep.status) if s != "ok"]
-    if failed:
-        raise RuntimeError(
-            f"sensitivity needs every design: design {failed[0]} failed ({sweep.reason[failed[0]]})"
-            f"; {len(failed)} of {len(sweep)} failed: narrow the ranges"
+    count = len(space)
+    keys = f"{len(bounds)} key{'s' if len(bounds) != 1 else ''}"
+    runs = f"{method} sensitivity of {metric}: {count} model runs (N = {n}, {keys})"
+
+    def estimate(seconds: float) -> None:
+        if announce is not None:
+            rest = count - 1  # the first ran alone; the others share the workers
+            total = seconds * (1 + rest / max(1, min(workers, rest)))
+            announce(
+                f"{runs}; the first took {seconds:.3g} s, so about {duration(total)} "
+                f"on {workers} worker{'s' if workers != 1 else ''}"
+            )
+
+    if announce is not None and batchable(config, bounds):
+        announce(f"{runs}, integrated together (batched rigid kernel)")
+    try:
+        sweep = run_sweep(
+            config,
+            space,
+            [metric],
+            run,
+            workers=workers,
+            progress=progress,
+            require_all=True,
+            first_done=estimate,
         )
+    except DesignFailed as failed:
+        raise RuntimeError(
+            f"sensitivity needs every design: design {failed.index} of {count} failed "
+            f"({failed.reason}); narrow the ranges" + (f", or: {hint}" if hint else "")
+        ) from None
     values = indices(bounds, method, x, sweep.values[:, 0], seed)
     return Sensitivity(
         config=config,
@@ -236,3 +327,13 @@ def run_sensitivity(
         values=values,
         sweep=sweep,
     )
+
+
+def duration(seconds: float) -> str:
+    """``seconds`` [s] for a person: ``40 s``, ``12 min``, ``1 h 5 min``."""
+    if seconds < 90.0:
+        return f"{seconds:.2g} s"
+    minutes = round(seconds / 60.0)
+    if minutes < 60:
+        return f"{minutes} min"
+    return f"{minutes // 60} h {minutes % 60} min"

@@ -87,7 +87,7 @@ def _check_count(n: int) -> None:
     if not 1 <= n <= MAX_DESIGNS:
         raise ConfigError(
             f"the sweep has {n} designs: allowed are 1 to {MAX_DESIGNS} (fewer values per key, "
-            "or a smaller --n)"
+            "or fewer sampled designs)"
         )
 
 
@@ -152,7 +152,7 @@ def sample(
     lows, highs = [], []
     for key, spec in vary.items():
         if len(spec) != 2:
-            raise ConfigError(f"{key} needs LOW:HIGH with --sample: allowed is two numbers")
+            raise ConfigError(f"{key} needs a range to sample: allowed is two numbers LOW, HIGH")
         lo, hi = float(spec[0]), float(spec[1])
         _check_range(key, lo, hi)
         lows.append(lo)

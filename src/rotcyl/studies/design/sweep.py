@@ -16,8 +16,11 @@ that does not name a number is refused with the paths that do.
 Journal (:mod:`rotcyl.studies.design.journal`). With ``journal``, every finished design's
 row is appended to that CSV file as it finishes; ``resume=True`` reads it back and runs
 only the designs it lacks; the final table is the same as an uninterrupted sweep's. A
-design that fails (its config refused, its run failed) gets status ``failed`` and its
-one-line reason; the sweep goes on. On the batch path a solver failure stops the sweep.
+design that fails (its config refused, its run failed, or a metric it cannot give, such
+as the efficiency of a revolution that is not steady) gets status ``failed`` and its
+one-line reason (the metrics it did give are kept); the sweep goes on, unless
+``require_all`` (a sensitivity study needs every design). On the batch path a solver
+failure stops the sweep.
 """
 
 from __future__ import annotations
@@ -36,11 +39,36 @@ from rotcyl.progress import ProgressFn
 from rotcyl.results import Run
 from rotcyl.rigid.batch import CHUNK, VARIABLE_INITIAL, VARIABLE_SECTIONS, simulate_batch
 from rotcyl.studies.design.journal import Journal, fingerprint, read_journal, row_text
-from rotcyl.studies.design.metrics import metric_values
+from rotcyl.studies.design.metrics import DesignMetrics, design_metrics
 from rotcyl.studies.design.space import DesignSpace
 from rotcyl.studies.design.sweep_result import TAIL, Sweep
 
 RunFn = Callable[[EngineConfig], Run]
+Row = tuple[list[float], str, str]
+
+
+class DesignFailed(RuntimeError):
+    """A design failed in a sweep that needs every design (``require_all``).
+
+    Attributes ``index`` (the design's number) and ``reason`` (its one-line reason).
+    """
+
+    def __init__(self, index: int, reason: str) -> None:
+        super().__init__(f"design {index} failed: {reason}")
+        self.index, self.reason = index, reason
+
+
+class _Rows(dict[int, Row]):
+    """The finished rows by design number; with ``require_all`` a failed one stops the sweep."""
+
+    def __init__(self, rows: dict[int, Row], require_all: bool) -> None:
+        super().__init__(rows)
+        self.require_all = require_all
+
+    def __setitem__(self, index: int, row: Row) -> None:
+        super().__setitem__(index, row)
+        if self.require_all and row[1] != "ok":
+            raise DesignFailed(index, row[2])
 
 
 # --------------------------------------------------------------------------- running
@@ -81,6 +109,8 @@ def run_sweep(
     pareto: Sequence[str] = (),
     scheduler: str | None = None,
     progress: ProgressFn | None = None,
+    require_all: bool = False,
+    first_done: Callable[[float], None] | None = None,
 ) -> Sweep:
     """Run every design of ``space`` on ``config`` and reduce each run to ``metrics``.
 
@@ -108,12 +138,19 @@ def run_sweep(
         (:mod:`rotcyl.studies.design.sweep_dask`).
     progress : callable, optional
         Handed the fraction of designs done [-].
+    require_all : bool
+        Stop at the first failed design (:class:`DesignFailed`) instead of going on.
+    first_done : callable, optional
+        Handed the wall time [s] of the first design run one by one (the pool path runs
+        it in this process before the others), e.g. to estimate the whole sweep's.
 
     Raises
     ------
     ConfigError
         Bad metrics, a journal that is not this sweep's, or a config error of the first
         design (a later design's config error is its row's reason).
+    DesignFailed
+        With ``require_all``: the first design that failed, and why.
     """
     metrics = tuple(metrics)
     if not metrics:
@@ -138,6 +175,7 @@ def run_sweep(
     start = time.perf_counter()
     execution = "batch" if batchable(config, space.keys) else "pool"
     book = Journal(journal, header, print_, fresh=not done and not (journal and journal.exists()))
+    done = _Rows(done, require_all)
     try:
         if todo and scheduler is not None:
             from rotcyl.studies.design.sweep_dask import run_on_dask
@@ -150,7 +188,9 @@ def run_sweep(
             if execution == "batch":
                 _run_batches(config, space, metrics, todo, done, book, progress)
             else:
-                _run_pool(config, space, metrics, run, todo, done, book, workers, progress)
+                _run_pool(
+                    config, space, metrics, run, todo, done, book, workers, progress, first_done
+                )
     except ConfigError:
         book.close()
         book.discard_if_empty()  # nothing ran: no interrupted sweep to resume
@@ -216,7 +256,7 @@ def batch_chunk(
     except ConfigError:
         pass  # find the refused designs one by one (below)
     else:
-        return [(i, metric_values(batch.result(j), metrics), "ok", "") for j, i in enumerate(indices)]
+        return [(i, *_status(design_metrics(batch.result(j), metrics))) for j, i in enumerate(indices)]
     rows: dict[int, tuple[int, list[float], str, str]] = {}
     good: list[int] = []
     for j, i in enumerate(indices):
@@ -230,7 +270,7 @@ def batch_chunk(
         sub = values[good]
         batch = simulate_batch(config, {k: sub[:, m] for m, k in enumerate(keys)}, chunk=CHUNK)
         for b, j in enumerate(good):
-            rows[j] = (indices[j], metric_values(batch.result(b), metrics), "ok", "")
+            rows[j] = (indices[j], *_status(design_metrics(batch.result(b), metrics)))
     return [rows[j] for j in range(len(indices))]
 
 
@@ -250,7 +290,12 @@ def _design_row(
         result = run(config.with_values(design))
     except (ConfigError, RuntimeError, ValueError) as exc:
         return i, [math.nan] * len(metrics), "failed", str(exc).splitlines()[0]
-    return i, metric_values(result.result, metrics, result.summary), "ok", ""
+    return i, *_status(design_metrics(result.result, metrics, result.summary))
+
+
+def _status(got: DesignMetrics) -> Row:
+    """A run's row: ``ok``, or ``failed`` with the reason of a metric it could not give."""
+    return got.values, "failed" if got.reason else "ok", got.reason
 
 
 def _run_pool(
@@ -263,9 +308,13 @@ def _run_pool(
     book: Journal,
     workers: int,
     progress: ProgressFn | None,
+    first_done: Callable[[float], None] | None = None,
 ) -> None:
     tasks = [(config, space.design(i), metrics, run, i) for i in todo]
+    start = time.perf_counter()
     first = _design_row(tasks[0])  # in this process: a bad metric path raises here, once
+    if first_done is not None:
+        first_done(time.perf_counter() - start)
     _record(first, space, done, book)
     if progress is not None:
         progress(1 / len(todo))

@@ -118,10 +118,16 @@ class Sweep(Saveable):
         }
 
     @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document (without the table)."""
+        return self.to_dict()
+
+    @property
     def message(self) -> str:
-        """The one line the CLI prints."""
+        """The one line the CLI prints (with the first failed design's reason)."""
         c = self.counts()
         rate = self.to_dict()["designs_per_minute"]
+        first = next((i for i, s in enumerate(self.status) if s != "ok"), None)
         return (
             f"sweep of {len(self)} designs ({self.space.kind}, {len(self.space.keys)} keys) "
             f"in {self.wall_time:.1f} s ({self.execution}, {self.workers} worker"
@@ -129,6 +135,7 @@ class Sweep(Saveable):
             + (f", {rate:,.0f} designs/min" if rate else "")
             + (f", {self.resumed} resumed" if self.resumed else "")
             + f"): {c['ok']} ok, {c['failed']} failed"
+            + (f" (design {first}: {self.reason[first]})" if first is not None else "")
         )
 
     def plot(self) -> Any:

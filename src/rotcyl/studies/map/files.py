@@ -154,7 +154,6 @@ def map_message(opmap: OperatingMap) -> str:
         f"map of {len(opmap.points)} point{'s' if len(opmap.points) != 1 else ''} "
         f"({n_w} speed{'s' if n_w != 1 else ''} x {n_p} pressure{'s' if n_p != 1 else ''}) "
         f"in {opmap.wall_time:.1f} s on {opmap.workers} worker{'s' if opmap.workers != 1 else ''}"
-        " written"
     )
     peak = _best(opmap.points, "shaft_power")
     if peak is not None:

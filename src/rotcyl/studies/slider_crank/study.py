@@ -165,6 +165,33 @@ class SliderCrankComparison(Saveable):
         frame.attrs["units"] = dict(CSV_COLUMNS)
         return frame
 
+    def plot(self, kind: str = "side_force") -> Any:
+        """A figure of the comparison (a matplotlib Figure, no pyplot state).
+
+        Parameters
+        ----------
+        kind : {"side_force", "friction_loss", "shaking_orders", "inertia_torque"}
+            The figure of ``figures/<kind>.png``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown ``kind`` (one line).
+        """
+        from rotcyl.studies.slider_crank import figures as slider_figures
+
+        makers = {
+            "side_force": slider_figures.plot_side_force,
+            "friction_loss": slider_figures.plot_friction,
+            "shaking_orders": slider_figures.plot_shaking_orders,
+            "inertia_torque": slider_figures.plot_inertia_torque,
+        }
+        if kind not in makers:
+            raise ConfigError(
+                f"kind = {kind!r} is invalid: allowed are " + ", ".join(map(repr, makers))
+            )
+        return makers[kind](self)
+
     def write_into(self, folder: Path, figures: bool = True) -> None:
         """Write ``slider_crank.csv``, ``summary.json`` and ``figures/*.png`` into ``folder``."""
         from rotcyl.output.writers import write_json, write_text_atomic

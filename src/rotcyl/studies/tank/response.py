@@ -319,7 +319,8 @@ def response_column(
                 raise SolverError(
                     f"the engine stalls at the regulator pressure {pressure_high:.6g} Pa at a "
                     f"supply temperature of {temperature:.6g} K: the cycle-averaged tank run "
-                    "covers a stall only below the regulator (try --method full)"
+                    "covers a stall only below the regulator (the full run covers it: "
+                    "method='full')"
                 )
             low = float(brentq(hold, pressure_min, pressure_high, xtol=xtol))
             stalled = True
