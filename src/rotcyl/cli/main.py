@@ -97,6 +97,27 @@ def build_parser(table: Sequence[Command] | None = None) -> argparse.ArgumentPar
     return parser
 
 
+#: The command of each function of the API that a library message may name.
+API_COMMANDS = {
+    "simulate": "simulate",
+    "compare": "compare",
+    "modes": "modes",
+    "operating_map": "map",
+    "flywheel": "flywheel",
+    "tank_run": "tank",
+    "starting_torque": "starting-torque",
+    "paper": "paper",
+    "sweep": "sweep",
+    "sensitivity": "sensitivity",
+    "optimize": "optimize",
+    "slider_crank": "slider-crank",
+    "balance": "balance",
+    "losses": "losses",
+    "pv_compare": "pv-compare",
+    "animate": "animate",
+    "app_page": "app",
+}
+
 #: Keyword arguments the library's messages suggest, in the words of the command line.
 KEYWORDS = (
     (re.compile(r"study='steady-cycle', speed=W"), "--study steady-cycle --speed W"),
@@ -141,6 +162,13 @@ def as_flags(message: str, command: str | Command | None) -> str:
     # "operating_map() needs a [pneumatics] section ... (e.g. rotcyl.preset('shop-air'))"
     message = re.sub(r"^[A-Za-z_]\w*\(\) needs ", f"rotcyl {command.name} needs ", message)
     message = re.sub(r"\brotcyl\.preset\('([\w.-]+)'\)", r"the preset \1", message)
+    # "not supported by modes(): ... (simulate() runs the drive)": each function is the
+    # command that runs it; a function inside the library is the command that ran
+    message = re.sub(
+        r"(?<![\w.])([A-Za-z_]\w*)\(\)",
+        lambda m: f"rotcyl {API_COMMANDS.get(m[1], command.name)}",
+        message,
+    )
     flags = command.flag_names()
     if not flags:
         return message
@@ -191,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except RuntimeError as exc:
-        print(f"rotcyl: failed: {keywords_as_flags(str(exc))}", file=sys.stderr)
+        print(f"rotcyl: failed: {keywords_as_flags(as_flags(str(exc), command))}", file=sys.stderr)
         return 1
 
 
