@@ -377,9 +377,11 @@ def slider_crank_comparison(
     tl = tusi_loads(config, angle, omega, 0.0, f_t, split)
     j_t = RigidModel(config).terms(angle).J
     torque_t = -tl.reactions["shaft_torque"]
+    # the shaking force BY the frame ON the engine, as timeseries.csv's shaking_force_x/z
+    # (docs/conventions.md): the bearing reactions at O and E
     shake_t = (
-        -(tl.reactions["force_O_x"] + tl.reactions["force_E_x"]),
-        -(tl.reactions["force_O_z"] + tl.reactions["force_E_z"]),
+        tl.reactions["force_O_x"] + tl.reactions["force_E_x"],
+        tl.reactions["force_O_z"] + tl.reactions["force_E_z"],
     )
     loss_t = friction_tusi(config, tl, omega)
 
@@ -399,7 +401,9 @@ def slider_crank_comparison(
     mo = sl.motion
     j_s = model.terms(angle).J
     torque_s = -sl.shaft_torque
-    shake_s = (-(sl.force_O[0] + f_s), -(sl.force_O[1] + sl.side_force))
+    # BY the frame ON the engine: the main bearing, the cylinder wall and, the cylinder
+    # being the frame, the gas force on the piston (its head feels the opposite)
+    shake_s = (sl.force_O[0] + f_s, sl.force_O[1] + sl.side_force)
     loss_s = friction_slider(config, sl, omega)
 
     # indicated power: the gas force's power on each engine's piston, averaged
