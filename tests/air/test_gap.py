@@ -45,12 +45,13 @@ def test_laminar_limit_is_compressible_poiseuille() -> None:
     for p_u, p_d in ((6.0e5, 1.0e5), (3.0e5, 2.9e5), (1.2e5, 1.0e5)):
         exact = w * h**3 * (p_u**2 - p_d**2) / (24.0 * sutherland(t) * R * t * length)
         got = float(gaps.mass_flow([p_u], [t], [p_d], [t])[0])
-        # the blend ṁ_lam ṁ_ent / hypot deviates by ½ (ṁ_lam/ṁ_ent)^2 from ṁ_lam
+        # the entrance in series takes a share of the pressure drop of the order of
+        # ṁ_lam/ṁ_ent (two resistances in series: ṁ ≈ ṁ_lam (1 - ṁ_lam/ṁ_ent))
         ratio = float(
             gaps.laminar([p_u], [t], [p_d], [t])[0] / gaps.entrance([p_u], [t], [p_d], [t])[0]
         )
         assert ratio < 1e-2
-        assert got == pytest.approx(exact, rel=ratio**2 + 1e-12)
+        assert got == pytest.approx(exact, rel=ratio + 1e-12)
 
 
 def test_choked_limit_is_iso6358_of_the_nozzle() -> None:
@@ -63,7 +64,7 @@ def test_choked_limit_is_iso6358_of_the_nozzle() -> None:
         ent = float(gaps.entrance([p_u], [t], [p_d], [t])[0])
         lam = float(gaps.laminar([p_u], [t], [p_d], [t])[0])
         assert ent == pytest.approx(exact, rel=1e-12)  # the conductance is the nozzle's
-        assert got == pytest.approx(exact, rel=(ent / lam) ** 2)
+        assert got == pytest.approx(exact, rel=ent / lam)  # the gap in series: first order
 
 
 def test_continuity_from_laminar_to_choked() -> None:
@@ -73,20 +74,29 @@ def test_continuity_from_laminar_to_choked() -> None:
     gaps = GapSet(np.full(lengths.size, 1e-5), np.full(lengths.size, 0.1), lengths, 0.8, 0.528)
     p_u = np.full(lengths.size, 6.0e5)
     mdot = gaps.mass_flow(p_u, t, np.full(lengths.size, 1.0e5), t)
-    assert np.all(np.diff(mdot) < 0.0)  # a longer gap passes less
+    # a longer gap passes less; while the gap's own drop leaves its mouth below b p_u
+    # the entrance stays choked and passes its choked flow whatever the length
+    lam_full, ent_full = gaps.laminar(p_u, t, 1.0e5, t), gaps.entrance(p_u, t, 1.0e5, t)
+    k = lam_full / (6.0e5**2 - 1.0e5**2)
+    choked = np.sqrt(1.0e5**2 + ent_full / k) <= 0.528 * 6.0e5
+    assert 0 < choked.sum() < lengths.size
+    np.testing.assert_allclose(mdot[choked], ent_full[choked], rtol=1e-14)
+    assert np.all(np.diff(mdot) <= 8.0 * np.spacing(mdot[:-1]))
+    assert np.all(np.diff(mdot[~choked]) < 0.0)
     # smooth in ln L: neighbouring samples (Δ ln L = 3.7e-3) differ by at most that fraction
     assert np.max(np.abs(np.diff(np.log(mdot)))) < 4e-3
     lam, ent = gaps.laminar(p_u, t, 1.0e5, t), gaps.entrance(p_u, t, 1.0e5, t)
-    assert np.all(mdot < np.minimum(lam, ent)) and np.all(
-        mdot > np.minimum(lam, ent) / math.sqrt(2)
-    )
+    # in series the flow is below each part's alone, and above half the smaller (two
+    # equal linear resistances in series pass half; the compressible parts, more)
+    assert np.all(mdot <= np.minimum(lam, ent) * (1.0 + 1e-14))
+    assert np.all(mdot > 0.5 * np.minimum(lam, ent))
     # in the downstream pressure, through the choking ratio and the laminar region to 0
     g1 = GapSet([1e-5], [0.1], [1e-4], 0.8, 0.528)
 
     def largest_jump(n: int) -> float:
         p_d = np.linspace(0.05e5, 6.0e5, n)
         m = g1.mass_flow(np.full(n, 6.0e5), t, p_d, t)
-        assert np.all(np.diff(m) <= 0.0) and m[-1] == 0.0
+        assert np.all(np.diff(m) <= 8.0 * np.spacing(m[:-1])) and m[-1] == 0.0  # choked: flat
         return float(np.max(np.abs(np.diff(m))))
 
     # continuous (and Lipschitz: the ISO region is C¹, p_u² - p_d² smooth): halving the
@@ -133,9 +143,15 @@ def test_leaking_closed_chamber_empties_as_the_isothermal_closed_form() -> None:
     ratio = c0 * np.exp(-2.0 * a * p_a * seg.t)
     exact = p_a * (1.0 + ratio) / (1.0 - ratio)
     assert p1[-1] < 0.5 * p0  # it did empty a good part
-    # error budget: the gap's entrance blend ½ (ṁ_lam/ṁ_ent)² <= 1e-4 here, the wall's
-    # finite h ~ 1e-5, the solver 1e-9
-    assert np.max(np.abs(p1 - exact) / (exact - p_a)) < 3e-4
+    # error budget: the gap's entrance in series takes a share of the flow that the
+    # closed form (the gap alone) leaves out, largest at p0; the wall's finite h ~ 1e-5,
+    # the solver 1e-9
+    gap = GapSet([h], [w], [length], 0.8, 0.528)
+    share = 1.0 - float(
+        gap.mass_flow([p0], [t_wall], [p_a], [t_wall])[0] / gap.laminar([p0], [t_wall], [p_a], [t_wall])[0]
+    )
+    assert 0.0 < share < 1e-3
+    assert np.max(np.abs(p1 - exact) / (exact - p_a)) < share + 1e-4
 
 
 def test_piston_gap_carries_the_couette_drag_of_the_moving_skirt() -> None:

@@ -251,3 +251,19 @@ def test_real_gas_kernel_falls_back_to_the_ideal_gas_outside_the_equation() -> N
     np.testing.assert_allclose(
         ca.gas_state(50.0, 250.0, fp, gp)[0], float(gas.state(50.0, 250.0).p), rtol=1e-13
     )
+
+
+def test_kernel_records_the_gap_file_it_compiles() -> None:
+    """The compiled kernel compiles rotcyl/air/gap.py's series_flow: as for helmholtz.py,
+    numba's cache of compiled_air.py does not see a change of it, so its digest is pinned."""
+    import hashlib
+    from pathlib import Path
+
+    from rotcyl.air import gap
+    from rotcyl.coupled import compiled_air
+
+    digest = hashlib.sha256(Path(gap.__file__).read_bytes()).hexdigest()
+    assert compiled_air.GAP_SHA256 == digest, (
+        "rotcyl/air/gap.py changed: set GAP_SHA256 in "
+        f"rotcyl/coupled/compiled_air.py to {digest}"
+    )

@@ -351,7 +351,7 @@ class AirPath:
         if self.gaps is not None:
             f, t = self.gap_from, self.gap_to
             lam = self.gaps.laminar(pres[f], tmp[f], pres[t], tmp[t])
-            mdot_gap = self.gaps.blend(lam, iso[k_iso:])
+            mdot_gap = self.gaps.series(pres[f], tmp[f], pres[t], tmp[t], lam, iso[k_iso:])
             moving = self.gap_piston >= 0
             if volume_rate is not None and np.any(moving):
                 # the skirt moves away from the head (towards the back) while V_i grows

@@ -34,6 +34,7 @@ import math
 import numba
 import numpy as np
 
+from rotcyl.air import gap as _gap
 from rotcyl.air import helmholtz as _hz
 from rotcyl.air.flow import RHO_REF, T_REF
 from rotcyl.air.gap import K_REF, MU_REF, SUTHERLAND_K, SUTHERLAND_MU
@@ -44,6 +45,12 @@ from rotcyl.air.gas import R_AIR
 #: test fails when helmholtz.py changes and this line does not, and editing this line
 #: recompiles the kernel.
 HELMHOLTZ_SHA256 = "e972060b22be388e07c323684d43b7941df42a22eeeec2c61692e3057596b640"
+
+#: sha256 of :mod:`rotcyl.air.gap`, whose :func:`~rotcyl.air.gap.series_flow` is compiled
+#: here: pinned for the same reason as helmholtz.py's (a test checks it).
+GAP_SHA256 = "bd2e467712bf97ffc0db77bc4f4aefd460ec26e91485c61a2a9684e3859fdb3b"
+#: The gap law of :mod:`rotcyl.air.gap`, the very function, compiled.
+series_flow = numba.njit(cache=True)(_gap.series_flow)
 
 #: Modes of the shaft (``mode`` argument): free, held, prescribed.
 FREE, HELD, PRESCRIBED = 0, 1, 2
@@ -569,7 +576,16 @@ def _path(
         )
         ent_flow = mdot[e]
         den = math.hypot(lam, ent_flow)
-        blended = lam * abs(ent_flow) / den if den > 0.0 else 0.0
+        guess = abs(lam * ent_flow) / den if den > 0.0 else 0.0
+        forward = pres[f] >= pres[t]
+        p_up, p_dn = (pres[f], pres[t]) if forward else (pres[t], pres[f])
+        k_lam = w * h**3.0 / (24.0 * _sutherland(t_up, MU_REF, SUTHERLAND_MU) * R_AIR * t_up * ell)
+        m_choked = elem[0, e] * RHO_REF * p_up * math.sqrt(T_REF / t_up)
+        blended = series_flow(
+            p_up, p_dn, k_lam, m_choked, elem[1, e], elem[2, e], elem[3, e], elem[4, e], guess
+        )
+        if not forward:
+            blended = -blended
         if any_moving:
             piston = gapi[0, g]
             speed = vrate[piston] / area_p if piston >= 0 else 0.0
