@@ -335,3 +335,12 @@ def test_the_readme_layout_names_the_tree() -> None:
         p.name for p in (ROOT / "docs").rglob("*.py")
     }
     assert named_files - every_file == set(), "the README Layout names modules that do not exist"
+
+
+def test_the_readme_layout_names_each_entry_once() -> None:
+    """Each folder or module the Layout lists (at the start of its line) is listed once."""
+    from collections import Counter
+
+    entries = re.findall(r"^ {4,}([a-z_]+/|[a-z_]+\.py)(?=\s)", _layout(), re.M)
+    twice = sorted(name for name, count in Counter(entries).items() if count > 1)
+    assert twice == []

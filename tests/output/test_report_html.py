@@ -163,3 +163,15 @@ def test_markdown_report_becomes_html(tmp_path) -> None:
     assert "<ul><li>one</li><li>two link (" in out
     assert "<pre>x &lt; 1</pre>" in out
     assert "href" not in out
+
+
+def test_the_waveform_says_in_words_what_it_shows() -> None:
+    """"Every 1. sample of 1002" was the review's slip: all samples, or the k-th in English."""
+    from rotcyl.output.report_html import sampled_text
+
+    assert sampled_text(1, 1002, 1002) == "All 1002 samples."
+    assert sampled_text(2, 6001, 3001) == "Every 2nd sample of 6001 (3001 shown, the last one always)."
+    assert sampled_text(3, 6001, 2001).startswith("Every 3rd sample of 6001")
+    assert sampled_text(11, 22001, 2001).startswith("Every 11th sample")
+    assert sampled_text(21, 42001, 2001).startswith("Every 21st sample")
+    assert sampled_text(112, 200001, 1787).startswith("Every 112th sample")

@@ -282,7 +282,9 @@ def slider_crank(
     )
 
 
-def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
+def balance(
+    config: EngineConfig, crank_only: bool = False, counterweight_radius: float | None = None
+) -> BalanceStudy:
     """The counterweights that cancel the rotating shaking force, verified by a re-run.
 
     The crank counterweight (``mass.crank_unbalance``, against the order-2 force of
@@ -312,7 +314,7 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
     """
     from rotcyl.studies.balancing.study import balance as _balance
 
-    return _balance(config, crank_only=crank_only)
+    return _balance(config, crank_only=crank_only, counterweight_radius=counterweight_radius)
 
 
 def losses(config: EngineConfig, *, points: int = 720) -> LossBreakdown:

@@ -217,6 +217,15 @@ def _picked_rows(path: Path) -> tuple[list[str], list[list[str]], int, int]:
     return header, picked, count, step
 
 
+def sampled_text(step: int, count: int, shown: int) -> str:
+    """What the waveform plot shows of the file: ``All 1002 samples.`` or ``Every 3rd
+    sample of 6001 (2001 shown, the last one always).``"""
+    if step <= 1:
+        return f"All {count} samples."
+    suffix = "th" if 10 <= step % 100 <= 20 else {1: "st", 2: "nd", 3: "rd"}.get(step % 10, "th")
+    return f"Every {step}{suffix} sample of {count} ({shown} shown, the last one always)."
+
+
 def _waveform_section(path: Path) -> str:
     header, picked, count, step = _picked_rows(path)
     if "t" not in header or not picked:
@@ -246,7 +255,7 @@ def _waveform_section(path: Path) -> str:
     )
     return (
         f"<h2>Waveforms ({_esc(path.name)})</h2>"
-        f"<p>Every {step}. sample of {count} ({len(picked)} shown). Hover for values, "
+        f"<p>{sampled_text(step, count, len(picked))} Hover for values, "
         "drag to zoom in time, double-click to reset.</p>"
         f"<label>column <select id='wave-column'>{options}</select></label>"
         "<canvas id='wave'></canvas><div id='wave-readout'></div>"

@@ -374,3 +374,55 @@ def test_balance_runs_the_model_the_config_asks_for() -> None:
     run = rotcyl.simulate(cfg)
     assert run.model == "mbs-compliant"
     np.testing.assert_array_equal(study.before["omega_block"], run["omega_block"])
+
+
+@pytest.mark.parametrize("radius", [None, 0.05])
+def test_the_counterweights_inertia_is_in_the_balanced_config(
+    tmp_path: Path, capsys, radius
+) -> None:
+    """A counterweight of static moment U at radius ρ is a mass |U|/ρ with inertia |U| ρ
+    about its axis (default ρ = r): balanced.toml adds it to mass.crank_inertia (the crank
+    counterweight -(m_p - m_s) r) and mass.block_inertia (the block one -m_p e), and the
+    balanced rigid run's reduced inertia grows by 4 ΔI_c + ΔI_b (J = I_b + 4 I_c + ...)."""
+    import tomllib
+
+    sets = ["simulation.t_end=0.4", "mass.aux_stone_mass=0.4", "geometry.piston_com_offset=0.01"]
+    cfg = rotcyl.preset("paper", sets)
+    r, m = cfg.geometry.crank_radius, cfg.mass
+    rho = r if radius is None else radius
+    d_crank = abs(-(m.piston_mass - m.aux_stone_mass) * r) * rho  # [kg m^2]
+    d_block = abs(-m.piston_mass * 0.01) * rho
+    argv = ["balance", "paper", *[a for s in sets for a in ("--set", s)], "--no-figures"]
+    if radius is not None:
+        argv += ["--counterweight-radius", str(radius)]
+    code, _, err = run(capsys, *argv, "--out", str(tmp_path / "b"))
+    assert code == 0, err
+    balanced = tomllib.loads((tmp_path / "b" / "balanced.toml").read_text(encoding="utf-8"))
+    assert balanced["mass"]["crank_inertia"] == pytest.approx(m.crank_inertia + d_crank, rel=1e-12)
+    assert balanced["mass"]["block_inertia"] == pytest.approx(m.block_inertia + d_block, rel=1e-12)
+    doc = json.loads((tmp_path / "b" / "summary.json").read_text(encoding="utf-8"))
+    assert doc["counterweights"]["radius"] == pytest.approx(rho)
+    assert doc["counterweights"]["crank_inertia_added"] == pytest.approx(d_crank, rel=1e-12)
+    study = rotcyl.balance(cfg, counterweight_radius=radius)
+    # J(phi) = J0 + 4 m_p r e cos(phi) (README): the runs reach other angles, so compare J0
+    j0 = [
+        run["reduced_inertia"] - 4.0 * m.piston_mass * r * 0.01 * np.cos(run["phi_block"])
+        for run in (study.before, study.after)
+    ]
+    assert max(np.ptp(j) for j in j0) < 1e-14 * j0[0][0]
+    assert j0[1][0] - j0[0][0] == pytest.approx(4.0 * d_crank + d_block, rel=1e-9)
+    # the crank counterweight alone leaves the block as configured
+    only = rotcyl.balance(cfg, crank_only=True, counterweight_radius=radius)
+    assert only.balanced_config.mass.block_inertia == m.block_inertia
+    assert only.balanced_config.mass.crank_inertia == pytest.approx(m.crank_inertia + d_crank)
+
+
+def test_a_counterweight_radius_must_be_positive(capsys, tmp_path: Path) -> None:
+    with pytest.raises(rotcyl.ConfigError, match=r"counterweight_radius = 0\.0 is invalid"):
+        rotcyl.balance(rotcyl.preset("paper"), counterweight_radius=0.0)
+    argv = ["balance", "paper", "--counterweight-radius", "-1", "--out", str(tmp_path / "x")]
+    with pytest.raises(SystemExit) as exit_:  # argparse's own one line, exit code 2
+        run(capsys, *argv)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "--counterweight-radius '-1' is invalid" in err
+    assert len(err.strip().splitlines()) == 1

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rotcyl.cli.arguments import arg, run_arguments
+from rotcyl.cli.arguments import arg, bounded_float, run_arguments
 from rotcyl.cli.command import Study, written_to
 from rotcyl.cli.library import api
 
@@ -19,8 +19,19 @@ COMMANDS = (
                 help="add the crank counterweight only (keep mass.block_unbalance as "
                 "configured)",
             ),
+            arg(
+                "--counterweight-radius",
+                type=bounded_float("--counterweight-radius", 1e-6, 100.0),
+                default=None,
+                metavar="R",
+                help="radius of the counterweights about their axes [m] (default: the crank "
+                "radius); each adds |U| R to its body's inertia in balanced.toml",
+            ),
         ),
-        call=lambda args, config: api.balance(config, crank_only=args.crank_only),
+        call=lambda args, config: api.balance(
+            config, crank_only=args.crank_only, counterweight_radius=args.counterweight_radius
+        ),
         message=written_to,
+        flags=("counterweight_radius",),
     ),
 )

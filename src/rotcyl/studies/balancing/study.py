@@ -32,6 +32,16 @@ Then the engine runs twice, as configured and with those counterweights (the
 configured ones replaced), and the shaking orders of the two last revolutions are
 compared. The shaking moment is reported too: a counterweight changes it only through the
 crank's momentum about O and the weights' moments; it cannot cancel the inertia torques.
+
+A counterweight is a mass, and a mass off an axis has an inertia about it. The static
+moment U alone does not fix it: a point mass |U|/ρ at the radius ρ has I = |U| ρ about
+its axis (a real counterweight, spread out, a little more). The balanced config adds
+that inertia, at the counterweight radius ρ (default: the crank radius r, the crank's own
+reach), to ``mass.crank_inertia`` and ``mass.block_inertia`` for the static moment each
+counterweight adds, so the balanced run and ``balanced.toml`` carry it (every model
+reads those keys as the body's whole inertia, counterweight included; the multibody
+model places its point mass within them). It changes the speed's response to torques,
+not the shaking force, which is set by the first moment alone.
 """
 
 from __future__ import annotations
@@ -39,6 +49,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from dataclasses import replace as replace_weights
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -76,12 +87,20 @@ class Counterweights:
     block_unbalance : float
         Static moment about O along +u of the block counterweight that cancels the
         order-1 force, -m_p e [kg m] (``mass.block_unbalance``).
+    radius : float
+        The counterweights' radius ρ about their axes [m] (module docstring).
+    crank_inertia_added, block_inertia_added : float
+        |ΔU| ρ of the static moment each adds to the configured one [kg m^2]: what the
+        balanced config adds to ``mass.crank_inertia`` and ``mass.block_inertia``.
     """
 
     crank_unbalance: float
     crank_closed_form: float
     offset_term: float
     block_unbalance: float
+    radius: float = 0.0
+    crank_inertia_added: float = 0.0
+    block_inertia_added: float = 0.0
 
     def to_dict(self) -> dict[str, float]:
         """The fields as a dict."""
@@ -90,22 +109,42 @@ class Counterweights:
             "crank_closed_form": self.crank_closed_form,
             "offset_term": self.offset_term,
             "block_unbalance": self.block_unbalance,
+            "radius": self.radius,
+            "crank_inertia_added": self.crank_inertia_added,
+            "block_inertia_added": self.block_inertia_added,
         }
 
 
-def counterweights(config: EngineConfig) -> Counterweights:
+def counterweights(config: EngineConfig, radius: float | None = None) -> Counterweights:
     """The counterweights, from the first moment of the sliders sampled over a revolution.
 
     Parameters
     ----------
     config : EngineConfig
         Geometry and masses.
+    radius : float, optional
+        The counterweights' radius ρ about their axes [m]; default the crank radius r.
 
     Returns
     -------
     Counterweights
-        The crank one (projection on exp(2 i phi)) and the block one (on exp(i phi)).
+        The crank one (projection on exp(2 i phi)) and the block one (on exp(i phi)),
+        with the inertia |ΔU| ρ each adds.
+
+    Raises
+    ------
+    ConfigError
+        A radius that is not a finite number > 0.
     """
+    from rotcyl.errors import ConfigError
+
+    rho = config.geometry.crank_radius if radius is None else radius
+    if (
+        isinstance(rho, bool)
+        or not isinstance(rho, int | float)
+        or not (math.isfinite(rho) and rho > 0.0)
+    ):
+        raise ConfigError(f"counterweight_radius = {rho!r} is invalid: allowed is a radius > 0 [m]")
     geo, mass = config.geometry, config.mass
     r, e = geo.crank_radius, geo.piston_com_offset
     phi = 2.0 * math.pi * np.arange(MOMENT_POINTS) / MOMENT_POINTS
@@ -130,11 +169,15 @@ def counterweights(config: EngineConfig) -> Counterweights:
     sz = m_p * piston.z + m_s * stone.z
     # the offset's own share: the piston unit's centre of mass relative to pin A
     ox, oz = m_p * (piston.x - pin_a.x), m_p * (piston.z - pin_a.z)
+    crank, block = -along(2, sx, sz), -along(1, sx, sz)
     return Counterweights(
-        crank_unbalance=-along(2, sx, sz),
+        crank_unbalance=crank,
         crank_closed_form=-(m_p - m_s) * r,
         offset_term=-along(2, ox, oz),
-        block_unbalance=-along(1, sx, sz),
+        block_unbalance=block,
+        radius=float(rho),
+        crank_inertia_added=abs(crank - mass.crank_unbalance) * rho,
+        block_inertia_added=abs(block - mass.block_unbalance) * rho,
     )
 
 
@@ -302,7 +345,9 @@ class BalanceStudy(Saveable):
             write_balance_figures(self, folder / "figures")
 
 
-def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
+def balance(
+    config: EngineConfig, crank_only: bool = False, counterweight_radius: float | None = None
+) -> BalanceStudy:
     """Find the counterweights, run the engine with and without them, compare the orders.
 
     Parameters
@@ -311,6 +356,9 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
         Any config :func:`rotcyl.api.simulate` runs (every model takes counterweights).
     crank_only : bool
         Add the crank counterweight only (keep ``mass.block_unbalance`` as configured).
+    counterweight_radius : float, optional
+        Radius ρ of the counterweights about their axes [m] (default the crank radius):
+        each adds |ΔU| ρ to its body's inertia in the balanced config.
 
     Returns
     -------
@@ -323,10 +371,16 @@ def balance(config: EngineConfig, crank_only: bool = False) -> BalanceStudy:
         A counterweight beyond the range of its key.
     """
     start = time.perf_counter()
-    weights = counterweights(config)
-    values = {"mass.crank_unbalance": weights.crank_unbalance}
+    weights = counterweights(config, counterweight_radius)
+    values = {
+        "mass.crank_unbalance": weights.crank_unbalance,
+        "mass.crank_inertia": config.mass.crank_inertia + weights.crank_inertia_added,
+    }
     if not crank_only:
         values["mass.block_unbalance"] = weights.block_unbalance
+        values["mass.block_inertia"] = config.mass.block_inertia + weights.block_inertia_added
+    elif weights.block_inertia_added:
+        weights = replace_weights(weights, block_inertia_added=0.0)
     balanced = replace(config, values)
     after = _run(balanced)
     before = _run(config)
