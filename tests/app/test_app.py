@@ -20,6 +20,7 @@ Oracles:
 from __future__ import annotations
 
 import math
+import re
 import subprocess
 import sys
 
@@ -70,7 +71,12 @@ def test_a_moved_slider_sets_its_key_in_si_units() -> None:
         "mass.piston_mass": 0.0,  # log10 [kg]
     }
     got = controls.overrides(cfg, moved)
-    assert got.keys() == {"geometry.stroke", "pneumatics.supply_pressure", "pneumatics.admission_end", "mass.piston_mass"}
+    assert got.keys() == {
+        "geometry.stroke",
+        "pneumatics.supply_pressure",
+        "pneumatics.admission_end",
+        "mass.piston_mass",
+    }
     assert got["geometry.stroke"] == pytest.approx(0.090, rel=1e-15)
     assert got["pneumatics.supply_pressure"] == pytest.approx(8.0e5, rel=1e-15)
     assert got["pneumatics.admission_end"] == pytest.approx(math.pi / 2.0, rel=1e-15)
@@ -124,7 +130,9 @@ def test_every_frame_draws_the_joints_at_the_closed_form_kinematics(paper_view) 
         np.testing.assert_allclose(drawn, expected, rtol=0.0, atol=5.0001e-5)
     # the frames span the first revolution at 25 rad/s (constant speed: phi = 25 t), the
     # end interpolated linearly between 1 ms samples of a straight line: round-off only
-    np.testing.assert_allclose(angles[-1] - angles[0], 2 * math.pi * (1 - 1 / figures.FRAMES), rtol=1e-9)
+    np.testing.assert_allclose(
+        angles[-1] - angles[0], 2 * math.pi * (1 - 1 / figures.FRAMES), rtol=1e-9
+    )
     np.testing.assert_allclose(times[-1], 2 * math.pi * (1 - 1 / figures.FRAMES) / 25.0, rtol=1e-9)
 
 
@@ -197,10 +205,15 @@ def test_the_api_page_serves_the_named_preset_first() -> None:
 # ------------------------------------------------------------------ command line
 
 
-@pytest.mark.parametrize("args, says", [(["--port", "70000"], "--port"), (["no-such.toml"], "no-such.toml")])
+@pytest.mark.parametrize(
+    "args, says", [(["--port", "70000"], "--port"), (["no-such.toml"], "no-such.toml")]
+)
 def test_bad_arguments_are_one_line_exit_2(args: list[str], says: str) -> None:
     proc = subprocess.run(
-        [sys.executable, "-m", "rotcyl.cli", "app", *args], capture_output=True, text=True, timeout=120
+        [sys.executable, "-m", "rotcyl.cli", "app", *args],
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     assert proc.returncode == 2
     assert says in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
@@ -220,3 +233,73 @@ def test_a_port_in_use_is_one_line_exit_2() -> None:
         )
     assert proc.returncode == 2
     assert f"--port {port}" in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+
+
+# ------------------------------------------------------------------ entries, messages, downloads
+
+
+def test_each_entry_shows_and_sets_its_slider_in_display_units() -> None:
+    """The entry's value is the slider's in the display unit (kg, not log10 kg); a typed
+    value sets the slider exactly (no snapping) inside its range and clips outside it."""
+    for c in controls.CONTROLS:
+        for position in np.linspace(c.low, c.high, 7):
+            shown = c.shown(position)
+            assert shown == (10.0**position if c.log else position)
+            assert c.position_of(shown) == pytest.approx(position, abs=1e-12)
+            assert c.entry_text(position) == pytest.approx(shown, rel=1e-3)
+        assert c.position_of(c.shown(c.high) * 10.0 + 1.0) == c.high
+        assert c.position_of(-1e9) == c.low
+    stroke = next(c for c in controls.CONTROLS if c.key == "geometry.stroke")
+    assert stroke.value(stroke.position_of(80.5)) == pytest.approx(0.0805)  # exact, not 80 or 81
+    mass = next(c for c in controls.CONTROLS if c.key == "mass.piston_mass")
+    assert mass.value(mass.position_of(0.3)) == pytest.approx(0.3)
+
+
+def test_a_refused_window_is_said_in_the_sliders_degrees() -> None:
+    page = rotcyl.app_page("shop-air")
+    with pytest.raises(rotcyl.ConfigError) as refused:
+        page.view("shop-air", {"pneumatics.admission_end": 330.0})
+    shown = controls.in_slider_units(str(refused.value))
+    assert "[170, 350] deg" in shown and "[0, 330] deg" in shown
+    assert " rad" not in shown
+    assert not re.search(r"\d\.\d{5,}", shown), shown  # no radians to 16 digits
+    # a key of a degree slider: its value in degrees
+    text = controls.in_slider_units("pneumatics.admission_end = 3.490658503988659 is invalid")
+    assert text == "pneumatics.admission_end = 200 deg is invalid"
+
+
+def test_the_downloads_are_the_run_shown(tmp_path) -> None:
+    """config.toml runs again to the same run, bit for bit; timeseries.csv is its columns."""
+    import csv
+    import io
+
+    page = rotcyl.app_page("paper")
+    moved = {"initial.omega_block": 30.0, "geometry.piston_com_offset": 5.0}
+    view = page.view("paper", moved)
+    name, text = page.download("config.toml", "paper", moved)
+    assert name == "config.toml"
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    again = rotcyl.simulate(rotcyl.load_config(path))
+    # every value resolved (the preset it came from is named in a comment, not a key)
+    assert again.config.model_dump(exclude={"preset"}) == view.config.model_dump(exclude={"preset"})
+    np.testing.assert_array_equal(again["omega_block"], view.run["omega_block"])
+    name, text = page.download("timeseries.csv", "paper", moved)
+    rows = list(csv.reader(io.StringIO(text)))
+    assert name == "timeseries.csv" and rows[0] == view.run.column_names
+    assert len(rows) - 1 == view.run.t.size
+    np.testing.assert_array_equal([float(r[2]) for r in rows[1:]], view.run["omega_block"])
+    with pytest.raises(rotcyl.ConfigError, match="what = 'x.txt' is invalid"):
+        page.download("x.txt", "paper", moved)
+
+
+def test_an_untouched_entry_shows_the_config_value_not_the_snapped_slider() -> None:
+    """shop-air's 0.25 kg piston unit sits between the log slider's steps (10^-0.6 =
+    0.2512 kg): the entry shows 0.25, the value that runs."""
+    cfg = rotcyl.preset("shop-air")
+    shown = controls.entries(cfg)
+    assert shown["mass.piston_mass"] == 0.25 and shown["mass.block_inertia"] == 0.003
+    assert shown["geometry.stroke"] == 75.0 and shown["pneumatics.admission_end"] == 120.0
+    mass = next(c for c in controls.CONTROLS if c.key == "mass.piston_mass")
+    assert mass.entry_text(controls.positions(cfg)["mass.piston_mass"]) == 0.2512
+    assert controls.entries(rotcyl.preset("paper"))["pneumatics.supply_pressure"] is None

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import select
 import shutil
 import signal
@@ -282,9 +283,108 @@ def test_an_invalid_combination_shows_the_config_error(tab: Page) -> None:
     assert tab.text("error") == message
     with pytest.raises(rotcyl.ConfigError) as refused:
         rotcyl.preset("shop-air").with_values({"pneumatics.admission_end": math.radians(330.0)})
-    assert message == str(refused.value)
+    # the library's line, its valve angles in the sliders' degrees
+    from rotcyl.app.controls import in_slider_units
+
+    assert message == in_slider_units(str(refused.value))
+    assert "the admission window [0, 330] deg" in message and "[170, 350] deg" in message
+    assert " rad" not in message and not re.search(r"\d\.\d{5,}", message), message
     assert "Traceback" not in tab.page.inner_text("body")
     assert tab.text("number-shaft_power") == ""
+
+
+def entry_value(tab: Page, slider: str) -> str:
+    return tab.page.input_value(f"#{slider}-entry")
+
+
+def test_a_typed_number_sets_its_slider_and_the_numbers_equal_the_api(tab: Page) -> None:
+    """The entry beside the stroke slider takes 80.5 mm (between the slider's 1 mm steps):
+    the slider moves there and the run is the API's for 0.0805 m exactly."""
+    entry = tab.page.locator("#slider-geometry-stroke-entry")
+    assert entry.input_value() == "75"
+    entry.fill("80.5")
+    entry.press("Enter")
+    tab.page.wait_for_function(
+        "() => { const t = document.querySelector('#slider-geometry-stroke [role=slider]');"
+        " return t !== null && t.getAttribute('aria-valuenow') === '80.5'; }",
+        timeout=ANSWER,
+    )
+    expected = api_numbers("paper", {"geometry.stroke": 0.0805})
+    tab.wait_for_text("number-piston_speed_max", lambda text: text == expected["piston_speed_max"])
+    tab.settled()
+    for name, value in expected.items():
+        assert tab.text(f"number-{name}") == value, name
+    # a log slider's entry is in kg: 0.3 kg typed is 0.3 kg run
+    mass = tab.page.locator("#slider-mass-piston-mass-entry")
+    assert float(mass.input_value()) == 1.0
+    mass.fill("0.3")
+    mass.press("Enter")
+    expected = api_numbers("paper", {"geometry.stroke": 0.0805, "mass.piston_mass": 0.3})
+    tab.wait_for_text("number-inertia_min", lambda text: text == expected["inertia_min"])
+    # out of range: the slider's end, in the entry too
+    entry.fill("500")
+    entry.press("Enter")
+    tab.page.wait_for_function(
+        "() => { const e = document.querySelector('#slider-geometry-stroke-entry');"
+        " return e !== null && e.value === '200'; }",
+        timeout=ANSWER,
+    )
+    tab.settled()
+
+
+def test_a_slider_value_is_readable_without_focus_and_covers_no_label(tab: Page) -> None:
+    """Moved by the keyboard, then left: the entry beside it shows the value; nothing
+    drawn over the slider's marks (no tooltip)."""
+    tab.press("ArrowRight", "slider-initial-omega-block", 4)
+    tab.page.locator("#base").focus()  # focus elsewhere
+    tab.page.wait_for_function(
+        "() => { const e = document.querySelector('#slider-initial-omega-block-entry');"
+        " return e !== null && e.value === '24'; }",
+        timeout=ANSWER,
+    )
+    assert tab.slider_value("slider-initial-omega-block") == 24.0
+    tab.settled()
+    overlaps = tab.page.evaluate(
+        """() => {
+        const boxes = s => Array.from(document.querySelectorAll(s))
+            .filter(e => e.offsetParent !== null).map(e => e.getBoundingClientRect());
+        const labels = boxes('.control label, .control .dash-slider-mark, .control [class*=mark]');
+        const tips = boxes('[role=tooltip], [class*=tooltip]');
+        const hit = (a, b) => a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom;
+        return tips.filter(t => labels.some(l => hit(t, l))).length;
+    }"""
+    )
+    assert overlaps == 0
+
+
+@pytest.mark.parametrize("what", ["config.toml", "timeseries.csv"])
+def test_the_run_shown_downloads(tab: Page, tmp_path: Path, what: str) -> None:
+    """The buttons save the run on the page: its config (which simulate runs again to the
+    same numbers) and its time series (the same samples)."""
+    import csv
+    import io
+
+    tab.press("ArrowRight", "slider-initial-omega-block", 10)  # 30 rad/s
+    expected = api_numbers("paper", {"initial.omega_block": 30.0})
+    tab.wait_for_text("number-omega_mean", lambda text: text == expected["omega_mean"])
+    tab.settled()
+    button = "#download-config-button" if what == "config.toml" else "#download-timeseries-button"
+    with tab.page.expect_download(timeout=ANSWER) as info:
+        tab.page.click(button)
+    download = info.value
+    assert download.suggested_filename == what
+    path = tmp_path / what
+    download.save_as(path)
+    if what == "config.toml":
+        run = rotcyl.simulate(rotcyl.load_config(path))
+        assert f"{np.mean(run['omega_block']):.6g}" == expected["omega_mean"]
+        assert f"{run.t[-1]:.6g}" == expected["t_end"]
+    else:
+        rows = list(csv.reader(io.StringIO(path.read_text(encoding="utf-8"))))
+        assert rows[0][:3] == ["t", "phi_block", "omega_block"]
+        omega = np.array([float(r[2]) for r in rows[1:]])
+        assert f"{np.mean(omega):.6g}" == expected["omega_mean"]
+        assert f"{float(rows[-1][0]):.6g}" == expected["t_end"]
 
 
 def test_the_server_stops_on_sigterm_and_leaves_no_process() -> None:

@@ -1,8 +1,9 @@
 """The page's sliders: which config key each moves, its range and its display unit.
 
 A slider shows a value in a display unit (mm, MPa, degrees, or the decade of a mass on a
-log scale); :class:`Control` converts between the slider position and the SI value of
-its config key. Only the sliders the user moved away from the base config's value become
+log scale); :class:`Control` converts between the slider position, the value its number
+entry shows and types (in the display unit, a mass in kg also on a log slider) and the SI
+value of its config key. Only the sliders the user moved away from the base config's value become
 overrides (:func:`overrides`), so an untouched slider never changes a config, not even by
 rounding to its step or clipping to its range.
 
@@ -80,6 +81,36 @@ class Control:
         shown = 10.0**position if self.log else position
         return shown / self.scale
 
+    @property
+    def entry_id(self) -> str:
+        """The id of the number entry beside the slider (``slider-section-key-entry``)."""
+        return self.dom_id + "-entry"
+
+    def shown(self, position: float) -> float:
+        """The display value at the slider ``position`` (what the entry shows)."""
+        return 10.0**position if self.log else position
+
+    def position_of(self, shown: float) -> float:
+        """The slider position of a typed display value: not snapped to the steps (an entry
+        is exact), clipped to the slider's range (a value <= 0 of a log slider: its low end)."""
+        raw = math.log10(shown) if self.log and shown > 0.0 else (self.low if self.log else shown)
+        return min(max(raw, self.low), self.high)
+
+    def entry_text(self, position: float) -> float:
+        """The display value at ``position``, rounded for the entry: 4 significant digits on
+        a log slider, the step's decimals and two more on a linear one."""
+        return self._rounded(self.shown(position))
+
+    def entry_of(self, value: float) -> float:
+        """The entry of the SI ``value`` itself (a base config's value, which the slider
+        shows snapped to its steps): 0.25 kg, not the slider's 10^-0.6 = 0.2512 kg."""
+        return self._rounded(value * self.scale)
+
+    def _rounded(self, shown: float) -> float:
+        if self.log:
+            return float(f"{shown:.4g}")
+        return round(shown, max(0, -math.floor(math.log10(self.step))) + 2)
+
     def marks(self) -> dict[float, str]:
         """Labels under the slider: its ends (and each decade of a log slider)."""
         if self.log:
@@ -119,6 +150,16 @@ def positions(config: EngineConfig) -> dict[str, float | None]:
     for control in CONTROLS:
         value = _get(config, control.key)
         found[control.key] = None if value is None else control.position(value)
+    return found
+
+
+def entries(config: EngineConfig) -> dict[str, float | None]:
+    """Each entry's value for ``config``: its own value in the display unit (None: the
+    config has no such section)."""
+    found: dict[str, float | None] = {}
+    for control in CONTROLS:
+        value = _get(config, control.key)
+        found[control.key] = None if value is None else control.entry_of(value)
     return found
 
 
@@ -167,3 +208,24 @@ def run_config(config: EngineConfig, moved: Mapping[str, float]) -> EngineConfig
     t_end = run_length(changed.initial.omega_block)
     dt = min(changed.simulation.output_dt, t_end / (REVOLUTIONS * SAMPLES_PER_REVOLUTION))
     return changed.with_values({"simulation.t_end": t_end, "simulation.output_dt": dt})
+
+
+def in_slider_units(message: str) -> str:
+    """A config message in the units of the page's sliders: the valve angles in degrees.
+
+    ``pneumatics.admission_end = 3.49066 ...`` becomes ``pneumatics.admission_end = 200
+    deg ...`` and a window ``[2.96706, 6.10865] rad = [170, 350] deg`` becomes
+    ``[170, 350] deg``; other text is kept.
+    """
+    import re
+
+    message = re.sub(r"\[[^\]]*\] rad = (\[[^\]]*\] deg)", r"\1", message)
+    for control in CONTROLS:
+        if control.unit != "deg":
+            continue
+        message = re.sub(
+            rf"\b{re.escape(control.key)} = (-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)(?![\d.eE]| deg)",
+            lambda m, c=control: f"{c.key} = {float(m[1]) * c.scale:.4g} deg",
+            message,
+        )
+    return message

@@ -1,11 +1,16 @@
-"""The Dash page: layout, the two callbacks, and a local server.
+"""The Dash page: layout, its callbacks, and a local server.
 
 ``AppPage(configs)`` builds the page for one or more base configs (a dropdown chooses
-one; its values set the sliders). The first callback resets the sliders when the base
-changes; the second runs the config the sliders give and redraws every figure and the
-table. A config the project refuses (:class:`~rotcyl.errors.ConfigError`) or a
-failed solve shows its one-line message in the page; nothing reaches the browser as a
-traceback (the server runs without Dash's debug mode).
+one; its values set the sliders). Each slider has a number entry beside it, in the
+slider's display unit, that shows its value at all times (no tooltip over the marks) and
+takes a typed value (exact, not snapped to the steps). The first callback keeps sliders
+and entries together and resets them when the base changes; the second runs the config
+the sliders give and redraws every figure and the table; two buttons download the
+config that ran (``config.toml``, which ``rotcyl simulate`` runs again) and its
+``timeseries.csv``. A config the project refuses (:class:`~rotcyl.errors.ConfigError`)
+or a failed solve shows its one-line message in the page, with the valve angles in the
+sliders' degrees (:func:`~rotcyl.app.controls.in_slider_units`); nothing reaches the
+browser as a traceback (the server runs without Dash's debug mode).
 
 :meth:`AppPage.serve` runs the page on a threaded WSGI server bound to 127.0.0.1 by
 default; ``port = 0`` takes a free port (the URL is passed to ``ready``).
@@ -14,6 +19,7 @@ default; ``port = 0`` takes a free port (the URL is passed to ``ready``).
 from __future__ import annotations
 
 import logging
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -21,7 +27,14 @@ import dash
 from dash import Input, Output, State, dcc, html
 
 from rotcyl.app import figures
-from rotcyl.app.controls import CONTROLS, overrides, positions, run_config
+from rotcyl.app.controls import (
+    CONTROLS,
+    entries,
+    in_slider_units,
+    overrides,
+    positions,
+    run_config,
+)
 from rotcyl.app.view import NUMBERS, AppView, compute_view
 from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
 from rotcyl.errors import ConfigError
@@ -59,6 +72,8 @@ class AppPage:
             raise ConfigError("configs is empty: allowed is at least one base config")
         self.configs = dict(configs)
         self.names = list(self.configs) + [p for p in presets if p not in self.configs]
+        self._last: tuple[tuple[Any, ...], AppView] | None = None  # the view shown last
+        self._lock = threading.Lock()
         self.dash = dash.Dash(__name__, title="rotcyl", update_title=None)
         self.dash.layout = self._layout()
         self._callbacks()
@@ -81,20 +96,58 @@ class AppPage:
         ConfigError
             The combination is refused; RuntimeError: the solver failed.
         """
+        key = (base, *(moved.get(c.key) for c in CONTROLS))
+        with self._lock:
+            if self._last is not None and self._last[0] == key:
+                return self._last[1]
         config = self.base(base)
-        return compute_view(run_config(config, overrides(config, moved)))
+        view = compute_view(run_config(config, overrides(config, moved)))
+        with self._lock:
+            self._last = (key, view)
+        return view
+
+    def download(self, what: str, base: str, moved: Mapping[str, float | None]) -> tuple[str, str]:
+        """``(file name, text)`` of the run the page shows: ``config.toml`` (the config
+        that ran, its run length included: ``rotcyl simulate config.toml`` runs it again)
+        or ``timeseries.csv`` (its columns, as ``rotcyl simulate`` writes them).
+
+        Raises
+        ------
+        ConfigError
+            An unknown ``what``, or a combination the config refuses.
+        """
+        from rotcyl.output.folder import config_toml
+        from rotcyl.output.writers import timeseries_csv
+
+        view = self.view(base, moved)
+        if what == "config.toml":
+            return what, config_toml(view.config)
+        if what == "timeseries.csv":
+            return what, timeseries_csv(view.run.result)
+        raise ConfigError(f"what = {what!r} is invalid: allowed are 'config.toml', 'timeseries.csv'")
 
     # ----------------------------------------------------------------- layout
 
-    def _slider(self, control: Any, position: float | None) -> html.Div:
+    def _slider(self, control: Any, position: float | None, typed: float | None) -> html.Div:
+        at = control.low if position is None else position
+        head = html.Div(
+            [
+                html.Label(f"{control.label} [{control.unit}]", htmlFor=control.entry_id),
+                dcc.Input(
+                    id=control.entry_id, type="number", debounce=True, step="any",
+                    value=control.entry_text(at) if typed is None else typed,
+                    disabled=position is None,
+                    style={"width": "88px"},  # no min/max: a value outside is clipped, shown
+                ),
+            ],
+            style={"display": "flex", "justifyContent": "space-between", "alignItems": "center"},
+        )
         return html.Div(
             [
-                html.Label(f"{control.label} [{'log10 ' if control.log else ''}{control.unit}]",
-                           htmlFor=control.dom_id),
+                head,
                 dcc.Slider(
                     id=control.dom_id, min=control.low, max=control.high, step=control.step,
-                    value=control.low if position is None else position, disabled=position is None,
-                    marks=control.marks(), tooltip={"placement": "bottom", "always_visible": False},
+                    value=at, disabled=position is None, marks=control.marks(),
                     allow_direct_input=False,
                 ),
             ],
@@ -104,7 +157,7 @@ class AppPage:
 
     def _layout(self) -> html.Div:
         first = next(iter(self.configs))
-        start = positions(self.configs[first])
+        start, typed = positions(self.configs[first]), entries(self.configs[first])
         graphs = [
             dcc.Graph(id=name, style={"height": "380px"}, config={"displaylogo": False})
             for name, _ in GRAPHS
@@ -123,7 +176,7 @@ class AppPage:
                                 html.Label("base config", htmlFor="base"),
                                 dcc.Dropdown(id="base", options=self.names, value=first,
                                              clearable=False),
-                                *[self._slider(c, start[c.key]) for c in CONTROLS],
+                                *[self._slider(c, start[c.key], typed[c.key]) for c in CONTROLS],
                             ],
                             style={"width": "330px", "flex": "none", "padding": "8px"},
                         ),
@@ -133,6 +186,16 @@ class AppPage:
                                 html.Div(id="error", role="alert",
                                          style={"color": "#a00000", "whiteSpace": "pre-wrap"}),
                                 html.Table(html.Tbody(rows), id="numbers"),
+                                html.Div(
+                                    [
+                                        html.Button("download config.toml", id="download-config-button"),
+                                        html.Button("download timeseries.csv", id="download-timeseries-button",
+                                                    style={"marginLeft": "8px"}),
+                                        dcc.Download(id="download-config"),
+                                        dcc.Download(id="download-timeseries"),
+                                    ],
+                                    style={"margin": "6px 0"},
+                                ),
                                 html.Div(id="notes"),
                                 dcc.Loading(
                                     html.Div(graphs, id="graphs", style={
@@ -153,19 +216,59 @@ class AppPage:
 
     def _callbacks(self) -> None:
         sliders = [c.dom_id for c in CONTROLS]
+        entry_ids = [c.entry_id for c in CONTROLS]
+        n = len(CONTROLS)
 
         @self.dash.callback(
-            [Output(s, "value") for s in sliders] + [Output(s, "disabled") for s in sliders],
+            [Output(s, "value") for s in sliders]
+            + [Output(s, "disabled") for s in sliders]
+            + [Output(e, "value") for e in entry_ids]
+            + [Output(e, "disabled") for e in entry_ids],
             Input("base", "value"),
+            [Input(s, "value") for s in sliders],
+            [Input(e, "value") for e in entry_ids],
             prevent_initial_call=True,
         )
-        def reset(base: str) -> list[Any]:
-            try:
-                start = positions(self.base(base))
-            except ConfigError:
-                return [dash.no_update] * (2 * len(CONTROLS))
-            values = [c.low if start[c.key] is None else start[c.key] for c in CONTROLS]
-            return values + [start[c.key] is None for c in CONTROLS]
+        def controls(base: str, *values: Any) -> list[Any]:
+            """The base resets sliders and entries; a slider sets its entry; a typed number
+            sets its slider (a value out of range: the range's end, in both)."""
+            keep = [dash.no_update] * (4 * n)
+            trigger = dash.ctx.triggered_id
+            if trigger == "base":
+                try:
+                    config = self.base(base)
+                except ConfigError:
+                    return keep
+                start, typed = positions(config), entries(config)
+                at = [c.low if start[c.key] is None else start[c.key] for c in CONTROLS]
+                off = [start[c.key] is None for c in CONTROLS]
+                shown = [
+                    c.entry_text(p) if typed[c.key] is None else typed[c.key]
+                    for c, p in zip(CONTROLS, at, strict=True)
+                ]
+                return at + off + shown + off
+            out = list(keep)
+            if trigger in sliders:
+                i = sliders.index(trigger)
+                if values[i] is not None:
+                    out[2 * n + i] = CONTROLS[i].entry_text(float(values[i]))
+            elif trigger in entry_ids:
+                i = entry_ids.index(trigger)
+                typed = values[n + i]
+                if typed is None:  # emptied or not a number: show the slider's value again
+                    out[2 * n + i] = CONTROLS[i].entry_text(float(values[i]))
+                    return out
+                position = CONTROLS[i].position_of(float(typed))
+                out[i] = position
+                if CONTROLS[i].shown(position) != float(typed):
+                    out[2 * n + i] = CONTROLS[i].entry_text(position)
+            return out
+
+        for button, target, what in (
+            ("download-config-button", "download-config", "config.toml"),
+            ("download-timeseries-button", "download-timeseries", "timeseries.csv"),
+        ):
+            self._download_callback(button, target, what, sliders)
 
         outputs = (
             [Output(name, "figure") for name, _ in GRAPHS]
@@ -190,6 +293,7 @@ class AppPage:
                 style["opacity"] = 0.35
                 blank = [""] * len(NUMBERS)
                 message = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+                message = in_slider_units(message)
                 return [dash.no_update] * len(GRAPHS) + blank + [
                     "not run: the values are refused", message, "", style]
             style["opacity"] = 1.0
@@ -197,6 +301,22 @@ class AppPage:
             status = f"{view.run.model} run of {view.numbers['t_end']:.4g} s"
             notes = [html.P(line) for line in view.notes]
             return [make(view) for _, make in GRAPHS] + shown + [status, "", notes, style]
+
+    def _download_callback(self, button: str, target: str, what: str, sliders: list[str]) -> None:
+        @self.dash.callback(
+            Output(target, "data"),
+            Input(button, "n_clicks"),
+            State("base", "value"),
+            [State(s, "value") for s in sliders],
+            prevent_initial_call=True,
+        )
+        def download(_clicks: int, base: str, *values: Any) -> Any:
+            moved = {c.key: v for c, v in zip(CONTROLS, values, strict=True)}
+            try:
+                name, text = self.download(what, base, moved)
+            except (ConfigError, RuntimeError, ValueError):
+                return dash.no_update  # a refused combination: its message is shown already
+            return dcc.send_string(text, name)
 
     # ----------------------------------------------------------------- serving
 

@@ -201,12 +201,19 @@ class Pneumatics(_Section):
         if not self.allow_overlap and arcs_overlap(*windows["admission"], *windows["exhaust"]):
             raise ValueError(
                 "pneumatics.exhaust_start/exhaust_end: the exhaust window "
-                f"[{self.exhaust_start!r}, {self.exhaust_end!r}] overlaps the admission window "
-                f"[{self.admission_start!r}, {self.admission_end!r}] and would connect a chamber "
+                f"{_arc(self.exhaust_start, self.exhaust_end)} overlaps the admission window "
+                f"{_arc(self.admission_start, self.admission_end)} and would connect a chamber "
                 "to supply and exhaust at once; allowed are disjoint (touching) windows, or set "
                 "pneumatics.allow_overlap = true"
             )
         return self
+
+
+def _arc(start: float, end: float) -> str:
+    """A valve window for a message: ``[2.96706, 6.10865] rad = [170, 350] deg``."""
+    return (
+        f"[{start:.6g}, {end:.6g}] rad = [{math.degrees(start):.4g}, {math.degrees(end):.4g}] deg"
+    )
 
 
 class Tank(_Section):
