@@ -35,7 +35,7 @@ from rotcyl.app.controls import (
     positions,
     run_config,
 )
-from rotcyl.app.view import NUMBERS, AppView, compute_view
+from rotcyl.app.view import NUMBERS, AppView, compute_view, download_text
 from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
 from rotcyl.errors import ConfigError
 
@@ -107,24 +107,9 @@ class AppPage:
         return view
 
     def download(self, what: str, base: str, moved: Mapping[str, float | None]) -> tuple[str, str]:
-        """``(file name, text)`` of the run the page shows: ``config.toml`` (the config
-        that ran, its run length included: ``rotcyl simulate config.toml`` runs it again)
-        or ``timeseries.csv`` (its columns, as ``rotcyl simulate`` writes them).
-
-        Raises
-        ------
-        ConfigError
-            An unknown ``what``, or a combination the config refuses.
-        """
-        from rotcyl.output.folder import config_toml
-        from rotcyl.output.writers import timeseries_csv
-
-        view = self.view(base, moved)
-        if what == "config.toml":
-            return what, config_toml(view.config)
-        if what == "timeseries.csv":
-            return what, timeseries_csv(view.run.result)
-        raise ConfigError(f"what = {what!r} is invalid: allowed are 'config.toml', 'timeseries.csv'")
+        """``(file name, text)`` of ``what`` of the run the page shows
+        (:func:`~rotcyl.app.view.download_text`); ConfigError: a refused combination."""
+        return download_text(self.view(base, moved), what)
 
     # ----------------------------------------------------------------- layout
 

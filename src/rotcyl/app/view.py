@@ -2,8 +2,8 @@
 
 :func:`compute_view` runs :func:`rotcyl.simulate` on the config the sliders give
 (:func:`rotcyl.app.controls.run_config`) and reads the numbers of the page's table from
-the run's columns and, with ``[pneumatics]``, from its cycle metrics. Pure: no Dash,
-no files.
+the run's columns and, with ``[pneumatics]``, from its cycle metrics, and the texts of
+the files the page downloads (:func:`download_text`). Pure: no Dash, no files.
 """
 
 from __future__ import annotations
@@ -127,3 +127,36 @@ def compute_view(config: EngineConfig) -> AppView:
     """
     run = api.simulate(config)
     return AppView(config=config, run=run, numbers=_numbers(run), notes=_notes(run))
+
+
+def _config_text(view: AppView) -> str:
+    from rotcyl.output.folder import config_toml
+
+    return config_toml(view.config)
+
+
+def _timeseries_text(view: AppView) -> str:
+    from rotcyl.output.writers import timeseries_csv
+
+    return timeseries_csv(view.run.result)
+
+
+#: The files the page downloads: name -> its text from the view shown.
+DOWNLOADS = {"config.toml": _config_text, "timeseries.csv": _timeseries_text}
+
+
+def download_text(view: AppView, what: str) -> tuple[str, str]:
+    """``(file name, text)`` of the run ``view`` shows: ``config.toml`` (the config that
+    ran, its run length included: ``rotcyl simulate config.toml`` runs it again) or
+    ``timeseries.csv`` (its columns, as ``rotcyl simulate`` writes them).
+
+    Raises
+    ------
+    ConfigError
+        An unknown ``what``.
+    """
+    if what not in DOWNLOADS:
+        from rotcyl.errors import ConfigError
+
+        raise ConfigError(f"what = {what!r} is invalid: allowed are {', '.join(DOWNLOADS)}")
+    return what, DOWNLOADS[what](view)

@@ -200,31 +200,22 @@ class RigidBatch(Saveable):
     @property
     def summary(self) -> dict[str, Any]:
         """The ``summary.json`` document: the designs, the varied keys' ranges, the solver."""
-        return {
-            "designs": len(self),
-            "keys": {
-                k: {"min": float(np.min(v)), "max": float(np.max(v))} for k, v in self.values.items()
-            },
-            "t_end": float(self.t[-1]),
-            "samples": int(self.t.size),
-            "solver": dict(self.solver),
-            "message": self.message,
-        }
+        keys = {k: {"min": float(np.min(v)), "max": float(np.max(v))} for k, v in self.values.items()}
+        doc = {"designs": len(self), "keys": keys, "t_end": float(self.t[-1])}
+        return {**doc, "samples": int(self.t.size), "solver": dict(self.solver), "message": self.message}
 
     @property
     def message(self) -> str:
         """One line: the designs, their length and the solve."""
-        n, keys = len(self), ", ".join(self.values)
-        wall = self.solver.get("wall_time_s")
+        n, wall = len(self), self.solver.get("wall_time_s")
         return (
-            f"{n} rigid design{'s' if n != 1 else ''} of {float(self.t[-1]):g} s ({keys}) "
-            f"integrated together by {self.solver.get('method', 'solve_ivp')}"
-            + (f" in {wall:.3g} s" if wall is not None else "")
+            f"{n} rigid design{'s' if n != 1 else ''} of {float(self.t[-1]):g} s "
+            f"({', '.join(self.values)}) integrated together by "
+            f"{self.solver.get('method', 'solve_ivp')}" + (f" in {wall:.3g} s" if wall else "")
         )
 
     def plot(self, column: str = "omega_block") -> Any:
-        """The block speed (or the block angle, ``column="phi_block"``) of every design
-        against time: a matplotlib Figure, no pyplot state."""
+        """``column`` (omega_block or phi_block) of every design against time (a Figure)."""
         from rotcyl.rigid.batch_figures import plot_batch
 
         return plot_batch(self, column)
