@@ -34,7 +34,7 @@ FLAGS: dict[str, set[str]] = {
     "animate": {"--dpi", "--fps", "--frames-per-period", "--from", "--max-frames", "--modes",
                 "--out", "--overwrite", "--set", "--speed", "--to", "source"},
     "app": {"--host", "--port", "--set", "config"},
-    "balance": {"--crank-only", *_RUN},
+    "balance": {"--counterweight-radius", "--crank-only", *_RUN},
     "compare": {"--no-progress", *_RUN},
     "derive": {"--latex", "--model"},
     "flywheel": {"--cs", "--no-progress", "--speed", *_RUN},
