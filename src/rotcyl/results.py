@@ -128,7 +128,8 @@ class SimulationResult:
             if e0 is None:
                 e0 = total[0]
             for held, values in zip(
-                peaks, (total - e0, *(c[k] for k in names if k != "energy_potential")),
+                peaks,
+                (total - e0, *(c[k] for k in names if k != "energy_potential")),
                 strict=True,
             ):
                 held.append(float(np.max(np.abs(values))))
@@ -176,7 +177,11 @@ class Saveable:
         raise NotImplementedError
 
     def save(
-        self, folder: str | os.PathLike[str], overwrite: bool = False, figures: bool = True
+        self,
+        folder: str | os.PathLike[str],
+        overwrite: bool = False,
+        figures: bool = True,
+        **options: Any,
     ) -> Path:
         """Write the files the command line writes for this result into ``folder``.
 
@@ -184,6 +189,7 @@ class Saveable:
         (the rules of :mod:`rotcyl.output.folder`); it also gets ``rotcyl.json`` and the resolved
         ``config.toml``. ``figures=False`` (``--no-figures``) draws no figure: no ``.png``
         is written, every CSV and JSON file is the same, and report.html says so.
+        ``options`` go to the result's ``write_into`` (a run's ``format``).
 
         Returns
         -------
@@ -205,7 +211,7 @@ class Saveable:
             figures=figures,
         )
         with output_folder(plan) as tmp:
-            self.write_into(tmp, figures=figures)
+            self.write_into(tmp, figures=figures, **options)
             write_config_toml(tmp, self.config)
         return plan.target
 
@@ -302,26 +308,10 @@ class Run(Saveable):
             f"{self.model} run of {float(self.t[-1]):g} s{where} "
             f"(energy balance residual {self.energy_balance_residual():.2e})"
         ]
-        if self.config.pneumatics is None:
-            return lines[0]
-        if self.outcome.stalled:
-            reason = self.outcome.stall_reason or "the block speed fell to zero"
-            lines.append(f"stalled at t = {self.outcome.stall_time:g} s: {reason}")
-        cycle = self.summary.get("cycle", {})
-        if cycle.get("complete"):
-            efficiency = cycle.get("exergy_efficiency")
-            shown = (
-                f"exergy efficiency {efficiency:.3g}"
-                if efficiency is not None
-                else f"no efficiency ({cycle.get('efficiency_reason') or 'not steady'})"
-            )
-            lines.append(
-                f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
-                f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
-                f"air {cycle['free_air_consumption']:.4g} NL/min, {shown}"
-            )
-        else:
-            lines.append("no complete revolution: no cycle metrics")
+        if self.config.pneumatics is not None:
+            from rotcyl.summary import outcome_lines
+
+            lines += outcome_lines(self.summary, self.outcome)
         return "\n".join(lines)
 
     def to_pandas(self) -> pandas.DataFrame:
@@ -366,10 +356,31 @@ class Run(Saveable):
 
         return run_animation(self.result, speed=speed, fps=fps, start=start, end=end)
 
-    def write_into(self, folder: Path, figures: bool = True) -> None:
+    def export(
+        self, path: str | os.PathLike[str], format: str | None = None, overwrite: bool = False
+    ) -> Path:
+        """Write the time series to one file: csv, parquet, netcdf (.nc) or mat (MATLAB).
+
+        ``format`` defaults to the one ``path``'s suffix names; an existing file is replaced
+        only with ``overwrite`` (:mod:`rotcyl.output.formats`: units and the config in it).
+        """
+        from rotcyl.output.formats import export_run
+
+        return export_run(self.result, path, format, overwrite)
+
+    def write_into(self, folder: Path, figures: bool = True, format: str = "csv") -> None:
         """Write ``timeseries.csv``, ``summary.json`` and ``figures/`` (the files of
-        ``rotcyl simulate``) into an existing folder (``figures`` False: no ``figures/``)."""
-        write_timeseries(folder / "timeseries.csv", self.result)
+        ``rotcyl simulate``) into an existing folder (``figures`` False: no ``figures/``).
+
+        ``format`` (``csv``, ``parquet``, ``netcdf``, ``mat``) writes the time series as
+        ``timeseries.csv`` (the default), ``.parquet``, ``.nc`` or ``.mat`` instead.
+        """
+        if format != "csv":
+            from rotcyl.output.formats import timeseries_name, write_timeseries_as
+
+            write_timeseries_as(folder / timeseries_name(format), self.result, format)
+        else:
+            write_timeseries(folder / "timeseries.csv", self.result)
         write_json(folder / "summary.json", self.summary)
         if not figures:
             return

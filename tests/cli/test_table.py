@@ -22,7 +22,8 @@ from rotcyl.cli.commands import MODULES, commands
 COMMAND_ORDER = (
     "simulate", "compare", "paper", "derive", "modes", "map", "flywheel", "tank",
     "starting-torque", "sweep", "sensitivity", "optimize", "app", "animate", "slider-crank",
-    "balance", "losses", "pv-compare", "presets", "show-config",
+    "balance", "losses", "pv-compare", "fmu", "linearise", "identify", "strength", "trade",
+    "materials", "range", "presets", "show-config",
 )  # fmt: skip
 
 _OUT = ("--no-figures", "--out", "--overwrite")
@@ -50,7 +51,18 @@ FLAGS: dict[str, set[str]] = {
     "sensitivity": {"--method", "--metric", "--n", "--seed", "--vary", "--workers", *_STUDY,
                     *_RUN},
     "show-config": {"preset"},
-    "simulate": {"--no-progress", *_RUN},
+    "simulate": {"--format", "--no-progress", *_RUN},
+    "fmu": {"--out", "--output", "--overwrite", "--set", "config"},
+    "linearise": {"--speed", *_RUN},
+    "identify": {"--absolute-sigma", "--fit", "--initial-speed", "--kind", "--max-nfev",
+                 "--no-progress", "--profile", "--record", "--seed", "--sigma", "--starts",
+                 "--workers", *_RUN},
+    "strength": {"--criterion", "--margin", "--pressures", "--speed", "--speeds", "--workers",
+                 *_RUN},
+    "range": {"--grace", "--max-time", "--method", "--no-progress", "--no-repeat", "--output-dt",
+              "--profile", "--speed", "--tolerance", "--workers", *_RUN},
+    "trade": {"--keep-friction", "--materials", "--sets", "--speed", *_RUN},
+    "materials": {"config", "--set", *_OUT},
     "slider-crank": {"--gas-force", "--points", "--rod-inertia", "--rod-mass", "--rod-ratio",
                      "--speed", "--split", *_RUN},
     "starting-torque": {"--closed", "--points", "--pressure", *_RUN},
@@ -74,6 +86,10 @@ DEFAULTS: dict[str, dict[str, Any]] = {
     "starting-torque": {"closed": "ambient", "points": 721},
     "sweep": {"seed": 0, "study": "simulate", "workers": 1},
     "tank": {"method": "averaged"},
+    "simulate": {"format": "csv"},
+    "strength": {"margin": 1.5},
+    "range": {"method": "auto", "repeat": True},
+    "identify": {"initial_speed": "fit", "max_nfev": 200, "seed": 0, "starts": 1, "workers": 1},
 }  # fmt: skip
 
 

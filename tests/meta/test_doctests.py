@@ -20,15 +20,28 @@ import pytest
 
 import rotcyl
 import rotcyl.api
+import rotcyl.api.calibration
 import rotcyl.api.design
+import rotcyl.api.export
+import rotcyl.api.parts
 import rotcyl.api.pictures
+import rotcyl.api.range
 import rotcyl.api.runs
 import rotcyl.api.studies
 import rotcyl.app.page
 import rotcyl.config.parameters
 
 #: The modules of the front door (``rotcyl.api`` re-exports their functions).
-API_MODULES = (rotcyl.api.runs, rotcyl.api.studies, rotcyl.api.design, rotcyl.api.pictures)
+API_MODULES = (
+    rotcyl.api.runs,
+    rotcyl.api.studies,
+    rotcyl.api.design,
+    rotcyl.api.pictures,
+    rotcyl.api.export,
+    rotcyl.api.parts,
+    rotcyl.api.calibration,
+    rotcyl.api.range,
+)
 MODULES: tuple[ModuleType, ...] = tuple(
     dict.fromkeys((*API_MODULES, rotcyl.app.page, rotcyl.config.parameters, sys.modules[rotcyl.EngineConfig.__module__]))
 )
@@ -55,6 +68,15 @@ API_FUNCTIONS = (
     "balance",
     "losses",
     "pv_compare",
+    "simulate_steps",
+    "export_fmu",
+    "linearise",
+    "strength",
+    "strength_envelope",
+    "trade",
+    "materials",
+    "identify",
+    "range_study",
 )
 
 

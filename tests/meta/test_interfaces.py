@@ -115,8 +115,21 @@ LIBRARY_CASES: list[tuple[str, Callable[[Path], Any], type[Exception], str]] = [
     ("constraint bound", lambda _: rotcyl.optimize(rotcyl.preset("paper"), {"mass.piston_mass": (1, 2)}, "max:signals.omega_block.max", constraints=["signals.omega_block.max>=1-2"]), rotcyl.ConfigError, "is not a number"),
     ("modes of an air config", lambda _: rotcyl.modes(rotcyl.preset("shop-air")), rotcyl.ConfigError, "pneumatics"),
     ("animation into an earlier file", lambda tmp: _animate_twice(tmp), OSError, "overwrite=True"),
+    ("FMU onto an earlier FMU", lambda tmp: _fmu_twice(tmp), OSError, "overwrite=True"),
+    ("a fitted key that is none", lambda tmp: rotcyl.identify(rotcyl.preset("paper"), [(_coastdown(tmp), {"kind": "coastdown"})], {"geometry.nope": (0, 1)}), rotcyl.ConfigError, "not a config key"),
     ("starting torque closed", lambda _: rotcyl.starting_torque(rotcyl.preset("shop-air"), closed="open"), rotcyl.ConfigError, "closed"),
 ]  # fmt: skip
+
+
+def _coastdown(tmp: Path) -> Path:
+    path = tmp / "coast.csv"
+    path.write_text("t [s],omega [rad/s]\n0,20\n0.1,19\n0.2,18\n", encoding="utf-8")
+    return path
+
+
+def _fmu_twice(tmp: Path) -> Any:
+    rotcyl.export_fmu(rotcyl.preset("paper"), tmp / "e.fmu")
+    return rotcyl.export_fmu(rotcyl.preset("paper"), tmp / "e.fmu")
 
 
 def _animate_twice(tmp: Path) -> Any:
@@ -151,6 +164,7 @@ CLI_CASES: list[tuple[str, list[str], int, str]] = [
     ("constraint bound", ["optimize", "paper", "--vary", "mass.piston_mass=1:2", "--objective", "max:signals.omega_block.max", "--constraint", "signals.omega_block.max>=1-2", "--out", "{tmp}/x"], 2, "is not a number"),
     ("modes of an air config", ["modes", "shop-air", "--out", "{tmp}/x"], 2, "pneumatics"),
     ("sensitivity n", ["sensitivity", "paper", "--vary", "mass.piston_mass=1:2", "--metric", "signals.omega_block.max", "--n", "3", "--out", "{tmp}/x"], 2, "--n"),
+    ("FMU onto an earlier FMU", ["fmu", "paper", "--out", "{tmp}/e.fmu"], 2, "--out '"),
     ("animate into an earlier file", ["animate", "{tmp}/run", "--speed", "0.1", "--fps", "10", "--out", "{tmp}/m.html"], 2, "add --overwrite"),
 ]  # fmt: skip
 
@@ -164,6 +178,7 @@ def earlier(tmp_path_factory) -> Path:
     assert main(["simulate", "paper", "--set", "simulation.t_end=0.05", "--out", f"{tmp}/run"]) == 0
     argv = ["animate", f"{tmp}/run", "--speed", "0.1", "--fps", "10", "--out", f"{tmp}/m.html"]
     assert main(argv) == 0
+    assert main(["fmu", "paper", "--out", f"{tmp}/e.fmu"]) == 0
     return tmp
 
 

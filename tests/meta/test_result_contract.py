@@ -23,6 +23,8 @@ import pytest
 import rotcyl
 from rotcyl.results import Saveable
 
+ROOT = Path(__file__).resolve().parents[2]
+
 #: Exported names that are not results: errors, the config, the app page, a run's parts.
 NOT_RESULTS = {
     "CacheEntryError",
@@ -37,6 +39,10 @@ NOT_RESULTS = {
     "Outcome",  # how a run ended: Run.outcome
     "SimulationResult",  # a run's columns: Run.result
     "Saveable",  # the base class of the results
+    "Record",  # a measured record: an input of identify(), not a result
+    # the description of the .fmu file export_fmu() writes (the FMU itself is the output;
+    # export_fmu(path) is its save): it has to_pandas, summary and message
+    "FmuExport",
 }
 
 
@@ -61,6 +67,23 @@ def _pv_file(folder: Path) -> Path:
         encoding="utf-8",
     )
     return path
+
+
+def _coastdown(folder: Path) -> Path:
+    """A coast-down of the paper's engine as a measured record (the model's own samples)."""
+    run = rotcyl.simulate(
+        short("paper", "simulation.t_end=0.5", "simulation.output_dt=0.05", "damping.block=0.05")
+    )
+    path = folder / "coast.csv"
+    rows = ["t [s],omega [rad/s]"]
+    rows += [
+        f"{t!r},{w!r}" for t, w in zip(run["t"].tolist(), run["omega_block"].tolist(), strict=True)
+    ]
+    path.write_text("\n".join(rows), encoding="utf-8")
+    return path
+
+
+_BEARING = ["parts.block_bearing='rolling'", "parts.block_bearing_dynamic_rating=9950"]
 
 
 #: One cheap case of each result type: ``build(tmp_path) -> result``.
@@ -119,6 +142,29 @@ BUILDERS: dict[str, Callable[[Path], Any]] = {
         "max:signals.omega_block.max",
         popsize=3,
         maxiter=2,
+    ),
+    "StrengthReport": lambda _: rotcyl.strength(
+        short("paper", "initial.omega_block=20", *_BEARING)
+    ),
+    "StrengthEnvelope": lambda _: rotcyl.strength_envelope(
+        short("paper", *_BEARING, "parts.block_bearing_static_rating=5000"), [10.0, 20.0], margin=50
+    ),
+    "TradeStudy": lambda _: rotcyl.trade(
+        rotcyl.load_config(ROOT / "docs" / "examples" / "strength-paper-sets.toml"), sets="paper"
+    ),
+    "MaterialList": lambda _: rotcyl.materials(rotcyl.preset("paper")),
+    "Linearisation": lambda _: rotcyl.linearise(rotcyl.preset("steel"), 50.0),
+    "Identification": lambda tmp: rotcyl.identify(
+        short("paper", "simulation.t_end=0.5", "simulation.output_dt=0.05", "damping.block=0.03"),
+        [(_coastdown(tmp), {"kind": "coastdown", "initial.omega_block": 20.0})],
+        {"damping.block": (0.0, 1.0)},
+    ),
+    "RangeResult": lambda _: rotcyl.range(
+        rotcyl.preset("pneumobil", ["tank.volume=1e-4", "pneumatics.gas='ideal'"]),
+        speed=20.0 / 3.6,
+        method="averaged",
+        workers=1,
+        grace=1.0,
     ),
 }
 

@@ -11,11 +11,9 @@ sqrt(4N) times its tolerance, against sqrt(4) in a single run. The stacked solve
 runs at ``rtol / sqrt(N)`` and ``atol / sqrt(N)``: every design's local error is bounded at
 least as tightly as in its own run, and the batch is never the less accurate side. Designs
 are integrated in chunks of at most :data:`CHUNK` so that the tightened ``rtol`` stays
-above the floor ``solve_ivp`` applies (:data:`rotcyl.config.sections.RTOL_MIN`).
+above ``solve_ivp``'s floor (:data:`~rotcyl.config.sections.RTOL_MIN`).
 
-Each design's result is built on demand (:meth:`RigidBatch.__getitem__`) with the same
-columns as :func:`rotcyl.rigid.simulate.simulate_rigid` writes
-(:func:`rotcyl.rigid.columns.rigid_columns`).
+Each design's result is built on demand (:meth:`RigidBatch.__getitem__`), columns as a run's.
 """
 
 from __future__ import annotations
@@ -35,6 +33,7 @@ from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
+from rotcyl.loads.system import refuse
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Outcome, Run, Saveable, SimulationResult, sample_times
 from rotcyl.rigid.columns import rigid_columns
@@ -313,6 +312,7 @@ def simulate_batch(
     SolverError
         A design whose integration fails (its index named).
     """
+    refuse(config, "rigid", "in simulate_many()", "one rotcyl.simulate() per design")
     configs = design_configs(config, values)
     arrays, n = _check_keys(values)
     sim = config.simulation
