@@ -4,9 +4,11 @@ Layers, bottom to top. A module may import its own layer and those below, at eve
 at module level and inside functions alike (only imports for a type checker, under
 ``if TYPE_CHECKING:``, are left out)::
 
-     0  arrays, columns, columns_system, kinematics, progress, errors, signals,
+     0  arrays, columns_system, kinematics, progress, errors, extras, signals,
         lazy_columns, air (the physics: gas, flow, chamber, ...)
-     1  config (the configuration), csv_table and series_file (the measured tables it reads)
+     1  config (the configuration), columns and metrics (units and meanings of the
+        columns, config keys and metric names), csv_table and series_file (the measured
+        tables it reads)
      2  air.valve, air.path, air.shop_air (the physics on a config), loads
      3  output (what every result shares: folders, writers, plotting, the mechanism drawing,
         the animation)
@@ -24,7 +26,7 @@ Also: Matplotlib is imported only by figure modules (the ``figures`` and ``*_fig
 modules, and output's plotting, mechanism, animation and animation_files), never as a side effect of
 importing another module (checked in a fresh interpreter); command-line flags
 (``"--x"``) appear only under ``cli/``; no import circle spans two packages but at most
-one; no module is over 800 lines; the README's "Layout" names the tree as it is.
+one; no module is over 800 lines; the layout page (docs/layout.md) names the tree as it is.
 """
 
 from __future__ import annotations
@@ -43,15 +45,17 @@ SRC = ROOT / "src" / "rotcyl"
 
 LAYERS: dict[str, int] = {
     "rotcyl.arrays": 0,
-    "rotcyl.columns": 0,
+    "rotcyl.columns": 1,
     "rotcyl.kinematics": 0,
     "rotcyl.progress": 0,
     "rotcyl.errors": 0,
+    "rotcyl.extras": 0,
     "rotcyl.signals": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
     "rotcyl.columns_system": 0,
     "rotcyl.config": 1,
+    "rotcyl.metrics": 1,
     "rotcyl.csv_table": 1,
     "rotcyl.series_file": 1,
     "rotcyl.air.valve": 2,
@@ -314,37 +318,40 @@ def test_modules_stay_readable() -> None:
     assert too_long == []
 
 
+#: The page of the documentation that names the tree (the README links to it).
+LAYOUT_PAGE = ROOT / "docs" / "layout.md"
+
+
 def _layout() -> str:
-    """The code block of the README's "Layout" section."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text.split("\n## Layout\n", 1)[1].split("\n## ", 1)[0]
-    return "\n".join(line for line in section.splitlines() if line.startswith("    "))
+    """The indented block of the layout page (``docs/layout.md``)."""
+    text = LAYOUT_PAGE.read_text(encoding="utf-8")
+    return "\n".join(line for line in text.splitlines() if line.startswith("    "))
 
 
-def test_the_readme_layout_names_the_tree() -> None:
+def test_the_layout_page_names_the_tree() -> None:
     """Every package and top-level module of ``src/rotcyl`` (and every study) is in the
-    README's Layout, and every folder and module the Layout names exists."""
+    layout page, and every folder and module it names exists."""
     layout = _layout()
     named_folders = set(re.findall(r"(?<![\w./-])([a-z_]+)/", layout))
     named_files = set(re.findall(r"(?<![\w./-])([a-z_]+\.py)\b", layout))
     packages = {p.parent.name for p in SRC.glob("*/__init__.py")}
     studies = {p.parent.name for p in (SRC / "studies").glob("*/__init__.py")}
     top_files = {p.name for p in SRC.glob("*.py")} - {"__init__.py"}
-    assert packages - named_folders == set(), "packages missing from the README Layout"
-    assert studies - named_folders == set(), "studies missing from the README Layout"
-    assert top_files - named_files == set(), "modules missing from the README Layout"
+    assert packages - named_folders == set(), "packages missing from docs/layout.md"
+    assert studies - named_folders == set(), "studies missing from docs/layout.md"
+    assert top_files - named_files == set(), "modules missing from docs/layout.md"
     existing = {p.parent.name for p in SRC.rglob("__init__.py")}
-    existing |= {"src", "rotcyl", "presets", "docs", "examples", "tests"}
+    existing |= {"src", "rotcyl", "presets", "docs", "examples", "tests", "hooks", "gallery"}
     existing |= {p.name for p in (ROOT / "tests").iterdir() if p.is_dir()}
-    assert named_folders - existing == set(), "the README Layout names folders that do not exist"
+    assert named_folders - existing == set(), "docs/layout.md names folders that do not exist"
     every_file = {p.name for p in SRC.rglob("*.py")} | {
         p.name for p in (ROOT / "docs").rglob("*.py")
     }
-    assert named_files - every_file == set(), "the README Layout names modules that do not exist"
+    assert named_files - every_file == set(), "docs/layout.md names modules that do not exist"
 
 
-def test_the_readme_layout_names_each_entry_once() -> None:
-    """Each folder or module the Layout lists (at the start of its line) is listed once."""
+def test_the_layout_page_names_each_entry_once() -> None:
+    """Each folder or module the layout page lists (at the start of its line) is listed once."""
     from collections import Counter
 
     entries = re.findall(r"^ {4,}([a-z_]+/|[a-z_]+\.py)(?=\s)", _layout(), re.M)

@@ -22,11 +22,13 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from rotcyl.errors import ConfigError
+from rotcyl.metrics import STATISTICS as METRIC_STATISTICS
 from rotcyl.results import SimulationResult
 from rotcyl.signals import dominant_frequency
 from rotcyl.summary import summary
 
-STATISTICS = ("mean", "min", "max", "amplitude", "frequency_hz")
+#: The statistics of ``signals.<column>.<statistic>`` (their units: :mod:`rotcyl.metrics`).
+STATISTICS = tuple(METRIC_STATISTICS)
 #: Metrics only the steady-cycle study gives (``rotcyl simulate`` has no such key).
 STEADY_CYCLE_ONLY = ("cycle.converged", "cycle.cycles")
 #: Summary sections of ``rotcyl simulate`` the steady-cycle study does not give.
