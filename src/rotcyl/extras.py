@@ -32,7 +32,7 @@ from rotcyl.errors import MissingExtraError
 EXTRAS: dict[str, tuple[str, str]] = {
     "mbs": ("exudyn", "the multibody model (simulation.model = 'mbs' or 'mbs-compliant')"),
     "app": ("dash", "the interactive page (rotcyl app)"),
-    "dask": ("distributed", "a sweep on a Dask scheduler (--scheduler)"),
+    "dask": ("distributed", "a sweep on a Dask scheduler"),
     "video": ("imageio_ffmpeg", "an .mp4 animation"),
 }
 

@@ -109,6 +109,10 @@ SUMMARY_METRICS: Mapping[str, Column] = MappingProxyType(
         "solver.depleted": _m("-", "flag", "1 when the tank was depleted"),
         "solver.stuck": _m("-", "flag", "1 when friction held the engine at rest"),
         "solver.release_time": _m("s", "time", "when the held start was released"),
+        "solver.stall_time": _m("s", "time", "when the run stalled (null: it did not)"),
+        "solver.prescribed_speed": _m(
+            "rad/s", "angular velocity", "the held block speed of a steady cycle (null: free)"
+        ),
         "solver.f_fast_hz": _m("Hz", "frequency", "fastest natural frequency at the start"),
         "solver.f_slow_hz": _m("Hz", "frequency", "the slow motion's frequency"),
         "solver.stiffness_ratio": _m("-", _F, "f_fast / f_slow"),

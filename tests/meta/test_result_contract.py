@@ -28,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 #: Exported names that are not results: errors, the config, the app page, a run's parts.
 NOT_RESULTS = {
     "CacheEntryError",
+    "MissingExtraError",
     "ConfigError",
     "FrictionNotConverged",
     "MbsSolverError",

@@ -23,6 +23,7 @@ import numpy as np
 
 from rotcyl.errors import ConfigError
 from rotcyl.metrics import STATISTICS as METRIC_STATISTICS
+from rotcyl.metrics import metric_info
 from rotcyl.results import SimulationResult
 from rotcyl.signals import dominant_frequency
 from rotcyl.summary import summary
@@ -86,7 +87,9 @@ def _numeric_paths(doc: Any, prefix: str = "") -> list[str]:
             if k == "parameters":
                 continue
             out += _numeric_paths(v, f"{prefix}{k}.")
-    elif doc is None or (isinstance(doc, int | float)):
+    elif isinstance(doc, int | float) or (doc is None and metric_info(prefix.rstrip(".")) is not None):
+        # a null is a number this run did not give only where the registry has a number
+        # (``cycle.exergy_efficiency`` of an unsteady revolution; not ``solver.event``)
         out.append(prefix.rstrip("."))
     return out
 
