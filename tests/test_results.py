@@ -80,8 +80,11 @@ def test_output_folder_replaces_its_own_output_when_asked(tmp_path):
     target = tmp_path / "out"
     with output_folder(plan_output(target)) as tmp:
         (tmp / "old.txt").write_text("old")
-    with pytest.raises(OutputError, match="--overwrite"):
+    # in the words of the interface that named the folder: a Python argument or --out
+    with pytest.raises(OutputError, match="pass overwrite=True"):
         plan_output(target)
+    with pytest.raises(OutputError, match="add --overwrite"):
+        plan_output(target, option="--out")
     with output_folder(plan_output(target, overwrite=True)) as tmp:
         (tmp / "new.txt").write_text("new")
     assert sorted(p.name for p in target.iterdir()) == ["new.txt", "report.html", "rotcyl.json"]

@@ -128,7 +128,8 @@ class SimulationResult:
             if e0 is None:
                 e0 = total[0]
             for held, values in zip(
-                peaks, (total - e0, *(c[k] for k in names if k != "energy_potential")),
+                peaks,
+                (total - e0, *(c[k] for k in names if k != "energy_potential")),
                 strict=True,
             ):
                 held.append(float(np.max(np.abs(values))))
@@ -147,12 +148,16 @@ def _gravity_energy(config: EngineConfig | None) -> float:
 
 
 def sample_times(t_end: float, output_dt: float) -> FloatArray:
-    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s]."""
+    """Uniform sample grid 0, dt, 2 dt, ... up to and including ``t_end`` [s].
+
+    The last sample is ``t_end`` exactly: a multiple of dt within 1e-9 dt of it (t_end / dt
+    is seldom exact in binary) is moved onto it, a shorter last interval is kept.
+    """
     n = int(np.floor(t_end / output_dt + 1e-9))
     t = output_dt * np.arange(n + 1)
     if t_end - t[-1] > 1e-9 * output_dt:
         t = np.append(t, t_end)
-    t[-1] = min(t[-1], t_end)
+    t[-1] = t_end
     return t
 
 
@@ -290,6 +295,24 @@ class Run(Saveable):
     def energy_balance_residual(self) -> float:
         """See :meth:`SimulationResult.energy_balance_residual`."""
         return self.result.energy_balance_residual()
+
+    @property
+    def message(self) -> str:
+        """What ``rotcyl simulate`` prints, without the folder: the run, and with the air
+        drive its outcome (a stall, the last revolution's metrics) on further lines."""
+        return self.describe()
+
+    def describe(self, where: str = "") -> str:
+        """:attr:`message` with ``where`` (e.g. ``" written to DIR"``) after the run's length."""
+        lines = [
+            f"{self.model} run of {float(self.t[-1]):g} s{where} "
+            f"(energy balance residual {self.energy_balance_residual():.2e})"
+        ]
+        if self.config.pneumatics is not None:
+            from rotcyl.summary import outcome_lines
+
+            lines += outcome_lines(self.summary, self.outcome)
+        return "\n".join(lines)
 
     def to_pandas(self) -> pandas.DataFrame:
         """The columns as a DataFrame indexed by ``t`` [s] (units in :attr:`units`)."""

@@ -7,13 +7,15 @@ computed without ever holding a run's lazy columns whole.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rotcyl.lazy_columns import LazyColumns
 from rotcyl.output.writers import version
-from rotcyl.results import SimulationResult
+
+if TYPE_CHECKING:  # pragma: no cover
+    from rotcyl.results import Outcome, SimulationResult
 from rotcyl.signals import signal_metrics, signal_metrics_consuming
 
 
@@ -88,3 +90,30 @@ def _friction_losses(result: SimulationResult) -> dict[str, Any]:
         "total_j": total,
         "method": "trapezoidal rule over the samples of power_loss_<couple>",
     }
+
+
+def outcome_lines(summary: Mapping[str, Any], outcome: Outcome) -> list[str]:
+    """The lines an air-driven run's message adds: a stall, the last revolution's metrics.
+
+    ``summary`` is the run's ``summary.json`` document, ``outcome`` its
+    :class:`~rotcyl.results.Outcome`.
+    """
+    lines = []
+    if outcome.stalled:
+        reason = outcome.stall_reason or "the block speed fell to zero"
+        lines.append(f"stalled at t = {outcome.stall_time:g} s: {reason}")
+    cycle = summary.get("cycle", {})
+    if not cycle.get("complete"):
+        return [*lines, "no complete revolution: no cycle metrics"]
+    efficiency = cycle.get("exergy_efficiency")
+    shown = (
+        f"exergy efficiency {efficiency:.3g}"
+        if efficiency is not None
+        else f"no efficiency ({cycle.get('efficiency_reason') or 'not steady'})"
+    )
+    lines.append(
+        f"last revolution: {cycle['omega_mean']:.4g} rad/s, mean torque "
+        f"{cycle['mean_torque']:.4g} N m, shaft power {cycle['shaft_power']:.4g} W, "
+        f"air {cycle['free_air_consumption']:.4g} NL/min, {shown}"
+    )
+    return lines

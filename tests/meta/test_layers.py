@@ -348,3 +348,12 @@ def test_the_layout_page_names_the_tree() -> None:
         p.name for p in (ROOT / "docs").rglob("*.py")
     }
     assert named_files - every_file == set(), "docs/layout.md names modules that do not exist"
+
+
+def test_the_layout_page_names_each_entry_once() -> None:
+    """Each folder or module the layout page lists (at the start of its line) is listed once."""
+    from collections import Counter
+
+    entries = re.findall(r"^ {4,}([a-z_]+/|[a-z_]+\.py)(?=\s)", _layout(), re.M)
+    twice = sorted(name for name, count in Counter(entries).items() if count > 1)
+    assert twice == []

@@ -315,7 +315,7 @@ def _check_target(path: Path, overwrite: bool) -> None:
     if not overwrite:
         raise OutputError(
             f"path {shown} exists (an earlier rotcyl FMU): allowed is a new file, or "
-            "overwrite=True (--overwrite) to replace it"
+            "overwrite=True to replace it"
         )
 
 

@@ -11,11 +11,9 @@ sqrt(4N) times its tolerance, against sqrt(4) in a single run. The stacked solve
 runs at ``rtol / sqrt(N)`` and ``atol / sqrt(N)``: every design's local error is bounded at
 least as tightly as in its own run, and the batch is never the less accurate side. Designs
 are integrated in chunks of at most :data:`CHUNK` so that the tightened ``rtol`` stays
-above the floor ``solve_ivp`` applies (:data:`rotcyl.config.sections.RTOL_MIN`).
+above ``solve_ivp``'s floor (:data:`~rotcyl.config.sections.RTOL_MIN`).
 
-Each design's result is built on demand (:meth:`RigidBatch.__getitem__`) with the same
-columns as :func:`rotcyl.rigid.simulate.simulate_rigid` writes
-(:func:`rotcyl.rigid.columns.rigid_columns`).
+Each design's result is built on demand (:meth:`RigidBatch.__getitem__`), columns as a run's.
 """
 
 from __future__ import annotations
@@ -24,6 +22,7 @@ import math
 import time
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -37,7 +36,7 @@ from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
 from rotcyl.loads.system import refuse
 from rotcyl.progress import ProgressFn
-from rotcyl.results import Outcome, Run, SimulationResult, sample_times
+from rotcyl.results import Outcome, Run, Saveable, SimulationResult, sample_times
 from rotcyl.rigid.columns import rigid_columns
 from rotcyl.rigid.numeric import RigidModel
 from rotcyl.rigid.solve import MAX_RHS_CALLS, check_revolutions, integrate
@@ -158,11 +157,13 @@ def _design(config: EngineConfig, arrays: Mapping[str, FloatArray], i: int) -> E
 
 
 @dataclass(frozen=True)
-class RigidBatch:
+class RigidBatch(Saveable):
     """Rigid runs of N designs that share sample times and solver settings.
 
     ``batch[i]`` is the i-th design's :class:`~rotcyl.results.Run`, with the columns and
-    methods of a single rigid run (``rotcyl.simulate``); ``len(batch)`` is N.
+    methods of a single rigid run (``rotcyl.simulate``); ``len(batch)`` is N. Like every
+    result it has ``to_pandas()`` (one row per design), ``plot()``, ``summary``,
+    ``message`` and ``save(folder)`` (``batch.csv``, ``summary.json``, the figure).
 
     Attributes
     ----------
@@ -176,6 +177,9 @@ class RigidBatch:
         Shape (N, 4, samples): phi [rad], omega [rad/s], E_diss [J], W_ext [J].
     solver : dict
         Method, the tolerances asked and applied, evaluations and wall time [s].
+    base : EngineConfig, optional
+        The config the designs vary (``config.toml`` of a saved batch); the first design's
+        when not given.
     """
 
     configs: list[EngineConfig]
@@ -184,6 +188,46 @@ class RigidBatch:
     states: FloatArray
     solver: dict[str, Any] = field(default_factory=dict)
     model: RigidModel | None = field(default=None, repr=False, compare=False)
+    base: EngineConfig | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def config(self) -> EngineConfig:
+        """The config the designs vary."""
+        return self.base if self.base is not None else self.configs[0]
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document: the designs, the varied keys' ranges, the solver."""
+        keys = {k: {"min": float(np.min(v)), "max": float(np.max(v))} for k, v in self.values.items()}
+        doc = {"designs": len(self), "keys": keys, "t_end": float(self.t[-1])}
+        return {**doc, "samples": int(self.t.size), "solver": dict(self.solver), "message": self.message}
+
+    @property
+    def message(self) -> str:
+        """One line: the designs, their length and the solve."""
+        n, wall = len(self), self.solver.get("wall_time_s")
+        return (
+            f"{n} rigid design{'s' if n != 1 else ''} of {float(self.t[-1]):g} s "
+            f"({', '.join(self.values)}) integrated together by "
+            f"{self.solver.get('method', 'solve_ivp')}" + (f" in {wall:.3g} s" if wall else "")
+        )
+
+    def plot(self, column: str = "omega_block") -> Any:
+        """``column`` (omega_block or phi_block) of every design against time (a Figure)."""
+        from rotcyl.rigid.batch_figures import plot_batch
+
+        return plot_batch(self, column)
+
+    def write_into(self, folder: Path, figures: bool = True) -> None:
+        """``batch.csv`` (:meth:`to_pandas`), ``summary.json`` and ``figures/batch.png``."""
+        from rotcyl.output.writers import write_json, write_text_atomic
+
+        write_text_atomic(folder / "batch.csv", self.to_pandas().to_csv())
+        write_json(folder / "summary.json", self.summary)
+        if figures:
+            from rotcyl.output.plotting import save
+
+            save(self.plot(), folder / "figures" / "batch.png")
 
     def __len__(self) -> int:
         return len(self.configs)
@@ -307,6 +351,7 @@ def simulate_batch(
             "wall_time_s": wall,
         },
         model=model,
+        base=config,
     )
 
 

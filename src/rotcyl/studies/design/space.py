@@ -105,7 +105,7 @@ def _check_count(n: int) -> None:
     if not 1 <= n <= MAX_DESIGNS:
         raise ConfigError(
             f"the sweep has {n} designs: allowed are 1 to {MAX_DESIGNS} (fewer values per key, "
-            "or a smaller --n)"
+            "or fewer sampled designs)"
         )
 
 
@@ -170,7 +170,7 @@ def sample(
     lows, highs = [], []
     for key, spec in vary.items():
         if len(spec) != 2:
-            raise ConfigError(f"{key} needs LOW:HIGH with --sample: allowed is two numbers")
+            raise ConfigError(f"{key} needs a range to sample: allowed is two numbers LOW, HIGH")
         lo, hi = check_range(key, spec)
         lows.append(lo)
         highs.append(hi)

@@ -16,8 +16,11 @@ that does not name a number is refused with the paths that do.
 Journal (:mod:`rotcyl.studies.design.journal`). With ``journal``, every finished design's
 row is appended to that CSV file as it finishes; ``resume=True`` reads it back and runs
 only the designs it lacks; the final table is the same as an uninterrupted sweep's. A
-design that fails (its config refused, its run failed) gets status ``failed`` and its
-one-line reason; the sweep goes on. On the batch path a solver failure stops the sweep.
+design that fails (its config refused, its run failed, or a metric it cannot give, such
+as the efficiency of a revolution that is not steady) gets status ``failed`` and its
+one-line reason (the metrics it did give are kept); the sweep goes on, unless
+``require_all`` (a sensitivity study needs every design). On the batch path a solver
+failure stops the sweep.
 """
 
 from __future__ import annotations
@@ -36,11 +39,23 @@ from rotcyl.progress import ProgressFn
 from rotcyl.results import Run
 from rotcyl.rigid.batch import CHUNK, VARIABLE_INITIAL, VARIABLE_SECTIONS, simulate_batch
 from rotcyl.studies.design.journal import Journal, fingerprint, journal_rows, row_text
-from rotcyl.studies.design.metrics import metric_values
+from rotcyl.studies.design.metrics import DesignMetrics, design_metrics
 from rotcyl.studies.design.space import DesignSpace
 from rotcyl.studies.design.sweep_result import TAIL, Sweep
 
 RunFn = Callable[[EngineConfig], Run]
+Row = tuple[list[float], str, str]
+
+
+class DesignFailed(RuntimeError):
+    """A design failed in a sweep that needs every design (``require_all``).
+
+    Attributes ``index`` (the design's number) and ``reason`` (its one-line reason).
+    """
+
+    def __init__(self, index: int, reason: str) -> None:
+        super().__init__(f"design {index} failed: {reason}")
+        self.index, self.reason = index, reason
 
 
 # --------------------------------------------------------------------------- running
@@ -81,6 +96,8 @@ def run_sweep(
     pareto: Sequence[str] = (),
     scheduler: str | None = None,
     progress: ProgressFn | None = None,
+    require_all: bool = False,
+    first_done: Callable[[float], None] | None = None,
 ) -> Sweep:
     """Run every design of ``space`` on ``config`` and reduce each run to ``metrics``.
 
@@ -108,12 +125,19 @@ def run_sweep(
         (:mod:`rotcyl.studies.design.sweep_dask`).
     progress : callable, optional
         Handed the fraction of designs done [-].
+    require_all : bool
+        Stop at the first failed design (:class:`DesignFailed`) instead of going on.
+    first_done : callable, optional
+        Handed the wall time [s] of the first design run one by one (the pool path runs
+        it in this process before the others), e.g. to estimate the whole sweep's.
 
     Raises
     ------
     ConfigError
         Bad metrics, a journal that is not this sweep's, or a config error of the first
         design (a later design's config error is its row's reason).
+    DesignFailed
+        With ``require_all``: the first design that failed, and why.
     """
     metrics = tuple(metrics)
     if not metrics:
@@ -130,7 +154,7 @@ def run_sweep(
     n, m = len(space), len(metrics)
     print_ = fingerprint(config, space, metrics)
     header = ",".join(["design", *space.keys, *metrics, *TAIL]) + "\n"
-    rows = Rows(n, m)
+    rows = Rows(n, m, require_all)
     if journal is not None and resume and journal.exists():
         for row in journal_rows(journal, print_, space, metrics, header):
             rows.put(*row)
@@ -157,7 +181,9 @@ def run_sweep(
             if execution == "batch":
                 _run_batches(config, space, metrics, todo, rows, book, progress)
             else:
-                _run_pool(config, space, metrics, run, todo, rows, book, workers, progress)
+                _run_pool(
+                    config, space, metrics, run, todo, rows, book, workers, progress, first_done
+                )
     except BaseException:
         book.close()
         book.discard_if_empty()  # nothing ran: no interrupted sweep to resume
@@ -189,12 +215,15 @@ class Rows:
     ----------
     n, m : int
         Designs and metrics [-].
+    require_all : bool
+        A failed row stops the sweep (:class:`DesignFailed`).
     """
 
-    def __init__(self, n: int, m: int) -> None:
+    def __init__(self, n: int, m: int, require_all: bool = False) -> None:
         self.values = np.full((n, m), math.nan)
         self.have = np.zeros(n, dtype=bool)
         self.failed: dict[int, str] = {}
+        self.require_all = require_all
 
     def put(self, i: int, vals: Sequence[float], status: str, reason: str) -> None:
         """Record design ``i``'s row (a later row of a design replaces an earlier one)."""
@@ -204,6 +233,8 @@ class Rows:
             self.failed.pop(i, None)
         else:
             self.failed[i] = reason
+            if self.require_all:
+                raise DesignFailed(i, reason)
 
     def row(self, i: int) -> tuple[list[float], str, str]:
         """``(metrics, status, reason)`` of design ``i``."""
@@ -257,7 +288,7 @@ def batch_chunk(
     except ConfigError:
         pass  # find the refused designs one by one (below)
     else:
-        return [(i, metric_values(batch.result(j), metrics), "ok", "") for j, i in enumerate(indices)]
+        return [(i, *_status(design_metrics(batch.result(j), metrics))) for j, i in enumerate(indices)]
     rows: dict[int, tuple[int, list[float], str, str]] = {}
     good: list[int] = []
     for j, i in enumerate(indices):
@@ -271,7 +302,7 @@ def batch_chunk(
         sub = values[good]
         batch = simulate_batch(config, {k: sub[:, m] for m, k in enumerate(keys)}, chunk=CHUNK)
         for b, j in enumerate(good):
-            rows[j] = (indices[j], metric_values(batch.result(b), metrics), "ok", "")
+            rows[j] = (indices[j], *_status(design_metrics(batch.result(b), metrics)))
     return [rows[j] for j in range(len(indices))]
 
 
@@ -291,7 +322,12 @@ def _design_row(
         result = run(config.with_values(design))
     except (ConfigError, RuntimeError, ValueError) as exc:
         return i, [math.nan] * len(metrics), "failed", str(exc).splitlines()[0]
-    return i, metric_values(result.result, metrics, result.summary), "ok", ""
+    return i, *_status(design_metrics(result.result, metrics, result.summary))
+
+
+def _status(got: DesignMetrics) -> Row:
+    """A run's row: ``ok``, or ``failed`` with the reason of a metric it could not give."""
+    return got.values, "failed" if got.reason else "ok", got.reason
 
 
 def tasks_of(
@@ -316,8 +352,12 @@ def _run_pool(
     book: Journal,
     workers: int,
     progress: ProgressFn | None,
+    first_done: Callable[[float], None] | None = None,
 ) -> None:
+    start = time.perf_counter()
     first = _design_row(next(tasks_of(config, space, metrics, run, todo[:1])))
+    if first_done is not None:
+        first_done(time.perf_counter() - start)
     _record(first, space, rows, book)  # in this process: a bad metric path raises here, once
     if progress is not None:
         progress(1 / len(todo))

@@ -150,7 +150,7 @@ def check_key(config: EngineConfig, key: str, who: str = "fit") -> float:
         names = [f"{s}.{k}" for s, m in SECTIONS.items() for k in m.model_fields]
         close = get_close_matches(key, names, n=1)
         hint = f"; did you mean {quote(close[0])}?" if close else ""
-        raise ConfigError(f"{where} is not a config key{hint} (allowed: section.key, as --set)")
+        raise ConfigError(f"{where} is not a config key{hint} (allowed: section.key, e.g. geometry.bore)")
     if section in _NOT_FITTED:
         raise ConfigError(
             f"{where} is a solver setting: allowed are keys of the engine's sections "

@@ -165,6 +165,33 @@ class SliderCrankComparison(Saveable):
         frame.attrs["units"] = dict(CSV_COLUMNS)
         return frame
 
+    def plot(self, kind: str = "side_force") -> Any:
+        """A figure of the comparison (a matplotlib Figure, no pyplot state).
+
+        Parameters
+        ----------
+        kind : {"side_force", "friction_loss", "shaking_orders", "inertia_torque"}
+            The figure of ``figures/<kind>.png``.
+
+        Raises
+        ------
+        ConfigError
+            An unknown ``kind`` (one line).
+        """
+        from rotcyl.studies.slider_crank import figures as slider_figures
+
+        makers = {
+            "side_force": slider_figures.plot_side_force,
+            "friction_loss": slider_figures.plot_friction,
+            "shaking_orders": slider_figures.plot_shaking_orders,
+            "inertia_torque": slider_figures.plot_inertia_torque,
+        }
+        if kind not in makers:
+            raise ConfigError(
+                f"kind = {kind!r} is invalid: allowed are " + ", ".join(map(repr, makers))
+            )
+        return makers[kind](self)
+
     def write_into(self, folder: Path, figures: bool = True) -> None:
         """Write ``slider_crank.csv``, ``summary.json`` and ``figures/*.png`` into ``folder``."""
         from rotcyl.output.writers import write_json, write_text_atomic
@@ -350,9 +377,11 @@ def slider_crank_comparison(
     tl = tusi_loads(config, angle, omega, 0.0, f_t, split)
     j_t = RigidModel(config).terms(angle).J
     torque_t = -tl.reactions["shaft_torque"]
+    # the shaking force BY the frame ON the engine, as timeseries.csv's shaking_force_x/z
+    # (docs/conventions.md): the bearing reactions at O and E
     shake_t = (
-        -(tl.reactions["force_O_x"] + tl.reactions["force_E_x"]),
-        -(tl.reactions["force_O_z"] + tl.reactions["force_E_z"]),
+        tl.reactions["force_O_x"] + tl.reactions["force_E_x"],
+        tl.reactions["force_O_z"] + tl.reactions["force_E_z"],
     )
     loss_t = friction_tusi(config, tl, omega)
 
@@ -372,7 +401,9 @@ def slider_crank_comparison(
     mo = sl.motion
     j_s = model.terms(angle).J
     torque_s = -sl.shaft_torque
-    shake_s = (-(sl.force_O[0] + f_s), -(sl.force_O[1] + sl.side_force))
+    # BY the frame ON the engine: the main bearing, the cylinder wall and, the cylinder
+    # being the frame, the gas force on the piston (its head feels the opposite)
+    shake_s = (sl.force_O[0] + f_s, sl.force_O[1] + sl.side_force)
     loss_s = friction_slider(config, sl, omega)
 
     # indicated power: the gas force's power on each engine's piston, averaged

@@ -21,6 +21,7 @@ from rotcyl.output.plotting import wrap_to_width  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.strength.envelope import StrengthEnvelope
+    from rotcyl.studies.strength.materials import MaterialList
     from rotcyl.studies.strength.study import StrengthReport
     from rotcyl.studies.strength.trade import TradeStudy
 
@@ -177,4 +178,44 @@ def plot_trade(trade: TradeStudy) -> Figure:
     axis.grid(True, alpha=0.3)
     axis.legend(loc="best", fontsize="small")
     axis.set_title(wrap_to_width(trade.message, 7.5, 8.5), fontsize="small")
+    return fig
+
+
+def plot_materials(materials: MaterialList) -> Figure:
+    """Strength against density, log-log, each material labelled (a materials chart).
+
+    The strength is the fatigue strength Se' where the table gives one, else the yield
+    strength (an open marker); a line of constant specific strength S / rho runs through
+    the best material, so that the lightest part for a given stress lies along it.
+    """
+    rows = materials.rows()
+    rho = np.array([r[3] for r in rows], dtype=float)
+    se = np.array([r[8] for r in rows], dtype=float)
+    yield_ = np.array([r[6] for r in rows], dtype=float)
+    fatigue = np.isfinite(se) & (se > 0.0)
+    strength = np.where(fatigue, se, yield_)
+    fig = Figure(figsize=(8.5, 5.5), layout="constrained")
+    axis = fig.subplots()
+    classes = sorted({r[2] or "other" for r in rows})
+    for k, name in enumerate(classes):
+        on = np.array([(r[2] or "other") == name for r in rows])
+        colour = f"C{k % 10}"
+        axis.plot(rho[on & fatigue], strength[on & fatigue] / 1e6, "o", color=colour, label=name)
+        axis.plot(rho[on & ~fatigue], strength[on & ~fatigue] / 1e6, "o", mfc="none",
+                  color=colour)
+    for r, x, y in zip(rows, rho, strength, strict=True):
+        axis.annotate(r[0], (x, y / 1e6), fontsize="xx-small", xytext=(3, 3),
+                      textcoords="offset points")
+    good = np.isfinite(strength) & (strength > 0.0) & (rho > 0.0)
+    if good.any():
+        best = float(np.max(strength[good] / rho[good]))
+        span = np.array([rho[good].min() * 0.8, rho[good].max() * 1.25])
+        axis.plot(span, best * span / 1e6, "k:", lw=1.0, label=f"S / rho = {best:.3g} m2/s2")
+    axis.set_xscale("log")
+    axis.set_yscale("log")
+    axis.set_xlabel("density [kg/m3]")
+    axis.set_ylabel("fatigue strength Se' (open: yield strength) [MPa]")
+    axis.grid(True, which="both", alpha=0.3)
+    axis.legend(loc="best", fontsize="x-small")
+    axis.set_title(materials.message, fontsize="small")
     return fig

@@ -3,7 +3,7 @@
 The table itself (values, sources, friction pairs, the paper's sets) is read by
 :mod:`rotcyl.config_materials`; :func:`materials` returns it as a :class:`MaterialList`
 with the usual views: a DataFrame, a text table for the terminal, ``summary.json`` with
-every value's source, and ``save(folder)``.
+every value's source, a materials chart (strength against density) and ``save(folder)``.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from rotcyl.results import Saveable
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
+    from matplotlib.figure import Figure
 
 #: Columns of ``materials.csv``.
 CSV_COLUMNS: tuple[str, ...] = (
@@ -117,17 +118,23 @@ class MaterialList(Saveable):
         frame.attrs["units"] = units_of("materials.csv", CSV_COLUMNS)
         return frame
 
-    def plot(self) -> None:
-        """The table has no figure (``rotcyl materials`` writes none)."""
-        return None
+    def plot(self) -> Figure:
+        """The figure ``figures/materials.png``: strength against density, labelled."""
+        from rotcyl.studies.strength.figures import plot_materials
+
+        return plot_materials(self)
 
     def write_into(self, folder: Path, figures: bool = True) -> None:
-        """Write ``materials.csv`` and ``summary.json``."""
+        """Write ``materials.csv``, ``summary.json`` and ``figures/materials.png``."""
         from rotcyl.output.writers import write_json, write_text_atomic
         from rotcyl.studies.strength.files import csv_text
 
         write_text_atomic(Path(folder) / "materials.csv", csv_text(CSV_COLUMNS, self.rows()))
         write_json(Path(folder) / "summary.json", self.summary)
+        if figures:
+            from rotcyl.output import plotting
+
+            plotting.save(self.plot(), Path(folder) / "figures" / "materials.png")
 
     def save(
         self, folder: str | os.PathLike[str], overwrite: bool = False, figures: bool = True
