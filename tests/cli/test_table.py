@@ -26,7 +26,8 @@ COMMAND_ORDER = (
     "materials", "range", "presets", "show-config",
 )  # fmt: skip
 
-_OUT = ("--no-figures", "--out", "--overwrite")
+#: every command that writes figures takes their options (added after the recording)
+_OUT = ("--no-figures", "--out", "--overwrite", "--figure-format", "--dpi", "--style")
 _RUN = ("config", "--set", *_OUT)
 _STUDY = ("--study", "--speed", "--no-progress")
 
@@ -50,7 +51,7 @@ FLAGS: dict[str, set[str]] = {
     "pv-compare": {"--chamber", "--measured", "--speed", *_RUN},
     "sensitivity": {"--method", "--metric", "--n", "--seed", "--vary", "--workers", *_STUDY,
                     *_RUN},
-    "show-config": {"preset"},
+    "show-config": {"preset", "--units"},
     "simulate": {"--format", "--no-progress", *_RUN},
     "fmu": {"--out", "--output", "--overwrite", "--set", "config"},
     "linearise": {"--speed", *_RUN},
@@ -130,6 +131,8 @@ def test_each_command_help_lists_the_same_flags(command, capsys) -> None:
         for a in parser._actions
         if not (a.default is None or a.default is False or a.default in ([], argparse.SUPPRESS))
     }
+    if "--figure-format" in options:  # the figure options' own default (added since)
+        assert defaults.pop("figure_format") == "png"
     assert defaults == DEFAULTS.get(command, {})
 
 
