@@ -332,6 +332,7 @@ def bench_pneumatics() -> None:
 SECTIONS = {
     "derivation": "sections.derivation",
     "rigid": "sections.rigid",
+    "public": "sections.public",
     "mbs": "sections.mbs",
     "elastic": "sections.elastic",
     "cycle": "sections.cycle",

@@ -21,6 +21,12 @@ Memory against time, for ``n`` samples (one column is ``8 n`` bytes):
   pass and keep them all: the eager memory, at the eager cost;
 * inside ``with columns.transient():`` (each figure of ``rotcyl simulate``) a column read is
   dropped at the end of the block.
+
+All of the above is for a long run. A *short* run (at most :data:`SHORT_RUN_VALUES`
+values in all, e.g. 20 001 samples of 35 columns: 5.6 MB) computes every column together
+the first time any derived column is needed and keeps them: its finiteness check, its
+summary, its CSV and a user's reads then share one computation instead of paying a pass
+each.
 """
 
 from __future__ import annotations
@@ -32,6 +38,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rotcyl.arrays import FloatArray
+
+#: Values (samples x columns) of a short run at most [-] (32 MB): one whose columns are
+#: all computed together on first need and kept (:class:`LazyColumns`, ``keep_values``).
+SHORT_RUN_VALUES = 1 << 22
 
 #: A group's formulas: block inputs by name -> columns by name (sample by sample).
 GroupFn = Callable[..., Mapping[str, FloatArray]]
@@ -68,6 +78,14 @@ class LazyColumns(Mapping[str, FloatArray]):
         The formulas of every other column of ``order``.
     chunk : int
         Samples per block [-].
+    keep_values : int
+        A run of at most this many values in all (samples x columns) is *short*: the first
+        read of any derived column computes every column (one pass per group) and keeps
+        them all, so that a short run's columns are computed once whatever reads them
+        (its finiteness check, summary, CSV and figures); 0 keeps only what is read.
+    together : callable, optional
+        ``fn(**block)`` -> every group's columns at once (the same numbers as the groups',
+        sharing what they have in common), used by :meth:`fill`.
     """
 
     def __init__(
@@ -77,6 +95,8 @@ class LazyColumns(Mapping[str, FloatArray]):
         inputs: Mapping[str, FloatArray],
         groups: Sequence[ColumnGroup],
         chunk: int,
+        keep_values: int = 0,
+        together: GroupFn | None = None,
     ) -> None:
         self._order = tuple(order)
         self._stored = dict(stored)
@@ -94,6 +114,8 @@ class LazyColumns(Mapping[str, FloatArray]):
         missing = [c for c in self._order if c not in self._stored and c not in self._group_of]
         if missing:
             raise ValueError(f"no formula for columns {missing}")
+        self._short = self._n * len(self._order) <= keep_values
+        self._together = together
 
     # ------------------------------------------------------------------ Mapping
 
@@ -103,6 +125,8 @@ class LazyColumns(Mapping[str, FloatArray]):
             return held
         if name not in self._group_of:
             raise KeyError(name)
+        if self._short:
+            return self.fill()[name]
         value = self._pass(self._group_of[name], (name,), 0, self._n)[name]
         self._cache[name] = value
         return value
@@ -142,6 +166,11 @@ class LazyColumns(Mapping[str, FloatArray]):
         """Samples of every column [-]."""
         return self._n
 
+    @property
+    def short(self) -> bool:
+        """A short run: every column is computed together on first need and kept."""
+        return self._short
+
     def held(self, name: str) -> FloatArray | None:
         """The column if it is held (stored from the start, or computed and kept), else None."""
         if name in self._stored:
@@ -151,18 +180,28 @@ class LazyColumns(Mapping[str, FloatArray]):
     def fill(self) -> dict[str, FloatArray]:
         """Compute and keep every missing column; all columns by name, in order."""
         missing = [c for c in self._order if self.held(c) is None]
-        self._cache.update(self.compute(missing))
-        return {c: self[c] for c in self._order}
+        if missing and self._together is not None:
+            every = ColumnGroup(tuple(missing), self._together)
+            self._cache.update(self._pass(every, tuple(missing), 0, self._n))
+        elif missing:
+            self._cache.update(self._compute(missing, 0, self._n))
+        return {c: self._stored[c] if c in self._stored else self._cache[c] for c in self._order}
 
     def compute(
         self, names: Sequence[str], start: int = 0, stop: int | None = None
     ) -> dict[str, FloatArray]:
         """``names`` over samples ``start:stop``, one pass per group, nothing kept.
 
-        A held column is returned as it is (sliced for a part of the run).
+        A held column is returned as it is (sliced for a part of the run); a short run's
+        columns are all computed and kept first (:attr:`short`).
         """
         stop = self._n if stop is None else min(int(stop), self._n)
         start = max(0, min(int(start), stop))
+        if self._short:
+            self.fill()
+        return self._compute(names, start, stop)
+
+    def _compute(self, names: Sequence[str], start: int, stop: int) -> dict[str, FloatArray]:
         out: dict[str, FloatArray] = {}
         pending: dict[int, tuple[ColumnGroup, list[str]]] = {}
         for name in names:
@@ -181,6 +220,8 @@ class LazyColumns(Mapping[str, FloatArray]):
     def blocks(self, names: Sequence[str], chunk: int | None = None) -> Iterator[dict[str, FloatArray]]:
         """``names`` a block of samples at a time (every group once per block), nothing kept."""
         chunk = self._chunk if chunk is None else max(1, int(chunk))
+        if self._short:
+            self.fill()
         for start in range(0, self._n, chunk):
             yield self._block(names, start, min(start + chunk, self._n))
 
@@ -197,6 +238,9 @@ class LazyColumns(Mapping[str, FloatArray]):
     def transient(self) -> Iterator[None]:
         """Columns first computed inside the ``with`` block are dropped at its end (those
         held before it stay): a figure reads what it draws without keeping it."""
+        if self._short:  # a short run keeps its columns
+            yield
+            return
         before = set(self._cache)
         try:
             yield

@@ -9,7 +9,7 @@ written by :mod:`rotcyl.summary` and :mod:`rotcyl.output.writers`, its figures d
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -236,15 +236,28 @@ class Run(Saveable):
     ----------
     result : SimulationResult
         The sampled columns and solver facts.
-    summary : dict
-        The ``summary.json`` document.
+    summary_source : dict or callable
+        The ``summary.json`` document, or a picklable callable without arguments that
+        computes it (:attr:`summary` calls it on first access and keeps the document).
     outcome : Outcome
         Stall and depletion.
     """
 
     result: SimulationResult
-    summary: dict[str, Any] = field(repr=False)
+    summary_source: Mapping[str, Any] | Callable[[], Mapping[str, Any]] = field(
+        repr=False, compare=False
+    )
     outcome: Outcome = Outcome()
+
+    @property
+    def summary(self) -> dict[str, Any]:
+        """The ``summary.json`` document: computed on first access, then kept."""
+        held = self.__dict__.get("_summary")
+        if held is None:
+            source = self.summary_source
+            held = dict(source() if callable(source) else source)
+            object.__setattr__(self, "_summary", held)  # a cache: the run stays frozen
+        return held
 
     # ------------------------------------------------------------------ the data
 

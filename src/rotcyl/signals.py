@@ -1,86 +1,105 @@
-"""Signal metrics of a sampled column: its range, mean, RMS and dominant frequency.
+"""Signal metrics of sampled columns: range, mean and dominant frequency, many at once.
 
-:func:`signal_metrics` gives summary.json's numbers of one column; the dominant frequency
-is the peak of a Hann-windowed spectrum, refined by a centred search on the continuous
-spectrum (:func:`dominant_frequency`), computed in blocks so that a long run is never
-copied whole (:func:`signal_metrics_consuming` uses its column up instead).
+:func:`signal_metrics` gives summary.json's numbers of one column, :func:`metrics_of` those
+of many columns of one time grid (a run's summary: one batched spectrum for all of them).
+
+The dominant frequency of a signal x on the step dt is the frequency f in [0, fs/2] at
+which the magnitude of the discrete-time Fourier transform of the Hann-windowed,
+mean-removed signal, Y(f) = sum_j y_j w_j exp(-2 pi i f j dt), is largest (0 for a
+constant signal). It is found in three steps:
+
+1. the coarse spectrum: one real FFT of all the signals together, zero-padded to
+   ``N = next_fast_len(SPECTRUM_PADDING n)`` samples, gives |Y| at the bins k / (N dt);
+2. the candidates: the local maxima of the coarse magnitude within
+   :data:`CANDIDATE_SHARE` of the largest (at most :data:`MAX_CANDIDATES` per signal; the
+   Hann window's scalloping loss between bins is at most 15 % at one bin spacing, so the
+   bin nearest the true peak is always among them);
+3. the refinement: about each candidate bin k, with f = (k + d) / (N dt) and |d| <= 1,
+   exp(-2 pi i d (j - c) / N) is a Taylor series in d (c = (n - 1) / 2 the centre, the
+   terms summed until they fall below 1e-17 of their first): Y is then a polynomial in d
+   whose coefficients are the moments sum_j z_j ((j - c) / c)^m of the modulated signal
+   z_j = y_j w_j exp(-2 pi i k j / N), computed for every candidate in one matrix product
+   per block of samples. Its squared magnitude is maximised on [-1, 1] (d >= -k) by a
+   grid of :data:`REFINE_GRID` points and a safeguarded Newton iteration on its derivative
+   to 1e-13 of a bin; the best candidate's frequency is the answer (the lower one of
+   equals).
+
+The refinement converges on the derivative, not on values: the frequency is exact to
+rounding (about 1e-13 of a bin), where a value search is limited to the square root of
+the machine precision. Memory: the signals are windowed in one array of their own size;
+the FFT holds about one more column per signal; the refinement holds blocks only.
 """
 
 from __future__ import annotations
 
-import cmath
 import math
-from collections.abc import Callable
+from collections.abc import Sequence
 
 import numpy as np
 
 from rotcyl.arrays import FloatArray
 
+#: Zero-padding of the coarse spectrum: its length is ``next_fast_len`` of this many times
+#: the samples [-] (1: none beyond the FFT's fast length; candidates are then one bin
+#: apart, the refinement's bracket one bin each side).
+SPECTRUM_PADDING = 1
+#: A local maximum of the coarse magnitude is refined if it is at least this share of the
+#: largest [-]: the Hann window loses at most 15 % of a peak between two bins, so a peak
+#: that could be the largest always passes (0.7: room for two peaks' interference).
+CANDIDATE_SHARE = 0.7
+#: Candidates refined per signal at most (the loudest ones) [-].
+MAX_CANDIDATES = 8
+#: Values of the zero-padded signals of one FFT call at most [-] (4 MB) ...
+FFT_VALUES = 1 << 19
+#: Multiply-adds of one matrix product of the refinement at most [-]: below OpenBLAS's
+#: threshold of 65536 x 4 for running a product on one thread.
+SINGLE_THREAD_PRODUCT = 1 << 17
+#: Samples per block of the refinement's products at most [-] ...
+SPECTRUM_BLOCK = 1 << 14
+#: ... and values of a block's modulated candidates at most (8 MB of complex values) [-].
+BLOCK_VALUES = 1 << 19
+#: Points of the grid on which the refinement starts, over its bracket of two bins [-].
+REFINE_GRID = 17
+#: The refinement stops when its Newton step is below this share of a bin [-].
+REFINE_TOLERANCE = 1e-13
+#: The refinement's series is taken about the bin nearest the interpolated peak on a grid
+#: this many times finer than the coarse spectrum's, over one fine bin each side [-] ...
+REFINE_FINENESS = 8
+#: ... and moved on by two fine bins at most this many times while the largest lies at an
+#: end of that bracket inside the candidate's (enough to cover its two coarse bins) [-].
+REFINE_SHIFTS = 10
+#: Newton iterations of the refinement at most [-] (it converges in about 5; bisection
+#: steps, if any, halve the bracket of 1/8 bin each time: 1e-13 in 40).
+REFINE_ITERATIONS = 60
+
 
 def _taylor_terms(reach: float) -> int:
     """Terms of the series of exp(a), |a| <= ``reach`` [-], until a term falls below 1e-17."""
     terms, size = 1, 1.0
-    while size >= 1e-17 and terms < 60:
+    while size >= 1e-17 and terms < 80:
         size *= reach / terms
         terms += 1
     return terms
 
 
-def _horner_magnitude(moments: list[complex], fc: float) -> Callable[[float], float]:
-    """``f -> -|sum_m moments[m] (-2 pi i (f - fc))^m / m!|``, a Horner sum [-]."""
-
-    def neg_mag(f: float) -> float:
-        a = -2j * math.pi * (f - fc)
-        total = moments[-1]
-        for m in range(len(moments) - 2, -1, -1):
-            total = moments[m] + a / (m + 1) * total
-        return -abs(total)
-
-    return neg_mag
+def _flat(low: float, high: float, n: int) -> bool:
+    """Fewer than 4 samples, or a peak-to-peak of at most 1e-9 of the largest |x|."""
+    if n < 4:
+        return True
+    peak = max(abs(low), abs(high))
+    return high - low <= 1e-9 * max(peak, 1e-300)
 
 
-def _windowed_magnitude(
-    yw: FloatArray, tt: FloatArray, lo: float, hi: float
-) -> Callable[[float], float]:
-    """``f -> -|sum yw exp(-2 pi i f tt)|`` for f in [lo, hi] [Hz], cheap to evaluate.
-
-    About the bracket's centre f_c, exp(-2 pi i f t) = exp(-2 pi i f_c t) exp(-2 pi i d tau)
-    exp(-2 pi i d t_c) with d = f - f_c and tau = t - t_c; the last factor has modulus 1,
-    and the middle one is a Taylor series in a = -2 pi i d tau, |a| <= pi (hi - lo) max|tau|
-    (pi/8 for the bracket of dominant_frequency), summed until its terms fall below 1e-17:
-    the moments sum(yw exp(-2 pi i f_c t) tau^m) are computed once, and each evaluation is a
-    Horner sum of a few terms instead of n complex exponentials (equal to rounding).
-    """
-    fc = 0.5 * (lo + hi)
-    tc = 0.5 * float(tt[-1])
-    tau = tt - tc
-    reach = math.pi * (hi - lo) * float(np.max(np.abs(tau)))
-    if reach > 1.0:  # not the bracket of one padded bin: evaluate directly
-        return lambda f: -float(np.abs(np.dot(yw, np.exp(-2j * np.pi * f * tt))))
-    z = yw * np.exp(-2j * np.pi * fc * tt)
-    terms = _taylor_terms(reach)
-    # one power of tau at a time (a long column: no terms x n array), real products (a
-    # complex-by-real BLAS product is slow on a busy machine)
-    re, im = np.ascontiguousarray(z.real), np.ascontiguousarray(z.imag)
-    del z
-    power = np.ones_like(tau)
-    moments = []
-    for m in range(terms):
-        if m:
-            power *= tau
-        moments.append(complex(float(power @ re), float(power @ im)))
-
-    return _horner_magnitude(moments, fc)
-
-
-#: Zero-padding of the coarse spectrum of :func:`dominant_frequency`: its FFT length is the
-#: power of two at or above this many times the samples [-].
-SPECTRUM_PADDING = 8
-#: Largest FFT buffer of the coarse spectrum [complex values] (2 MB): a longer padded
-#: spectrum is taken as more interleaved parts of this length, each folded (below).
-SPECTRUM_BUFFER = 1 << 17
-#: Samples per block of the window, the twiddles and the refinement's products [-].
-SPECTRUM_BLOCK = 1 << 15
+def _range_metrics(x: FloatArray) -> dict[str, float]:
+    """mean, min, max and amplitude (half of peak-to-peak) of one column."""
+    low, high = float(np.min(x)), float(np.max(x))
+    return {
+        "mean": float(np.mean(x)),
+        "min": low,
+        "max": high,
+        "amplitude": float(0.5 * (high - low)),
+        "frequency_hz": 0.0,
+    }
 
 
 def _hann_in_place(y: FloatArray) -> None:
@@ -98,163 +117,319 @@ def _hann_in_place(y: FloatArray) -> None:
         y[s:e] *= 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
 
 
-def _padded_spectrum_peak(yw: FloatArray, nfft: int) -> int:
-    """The bin k, 1 <= k <= nfft / 2, of the largest |rfft(yw, nfft)| (the first of equals).
+def _fft_length(n: int) -> int:
+    from scipy import fft  # lazy: keeps `import rotcyl` light
 
-    The zero-padded transform is taken as ``P`` interleaved transforms of length
-    ``L = nfft / P``: bin ``P m + r`` is bin ``m`` of the length-``L`` FFT of
-    ``g_r[j] = yw[j] exp(-2 pi i r j / nfft)`` folded modulo ``L`` (the sum of ``g_r`` over
-    ``j = i, i + L, ...``; exact, since ``exp(-2 pi i m j / L)`` has period ``L`` in ``j``),
-    each done in place in one buffer of ``L`` complex values, so that no array of ``nfft``
-    values is ever held. ``P`` is :data:`SPECTRUM_PADDING` while ``L`` >= ``yw.size`` (no
-    fold: the bins are those of the one padded FFT, bit for bit), more for a longer signal
-    so that ``L`` stays :data:`SPECTRUM_BUFFER` (a 600 000-sample column: 2 MB, not 16 MB,
-    and pocketfft's plan and work copy of the same size each); the folded parts' bins agree
-    with the one FFT's to rounding, so the largest is the same bin but for a tie within
-    rounding (none in the tests' signals and runs, which compare the whole summary).
+    return int(fft.next_fast_len(max(SPECTRUM_PADDING * n, 2), real=True))
+
+
+def _candidates(power: FloatArray) -> np.ndarray:
+    """The bins of one coarse spectrum's local maxima worth refining (module docstring,
+    step 2), the loudest :data:`MAX_CANDIDATES` of them; ``power`` is |Y|^2 at the bins."""
+    m = power
+    local = m >= CANDIDATE_SHARE**2 * float(np.max(m))
+    local[1:] &= m[1:] >= m[:-1]
+    local[:-1] &= m[:-1] >= m[1:]
+    bins = np.flatnonzero(local)
+    if bins.size > MAX_CANDIDATES:
+        loud = np.argsort(-m[bins], kind="stable")[:MAX_CANDIDATES]
+        bins = np.sort(bins[loud])
+    return bins
+
+
+def _unit_phases(bins: np.ndarray, start: int, length: int, size: int) -> np.ndarray:
+    """exp(-2 pi i k j / N) for every bin k of ``bins`` and j = start .. start + length - 1:
+    shape (bins, length), from two short tables (j = start + a s + b) and their products,
+    each exponent reduced modulo N in integers first (exact), so every entry is within two
+    roundings of the exponential itself."""
+    side = max(1, math.isqrt(length))
+    rows = -(-length // side)
+    k = bins.astype(np.int64)[:, None]
+    scale = -2.0 * math.pi / size
+    coarse = np.exp(1j * scale * ((k * (start + side * np.arange(rows))) % size))
+    fine = np.exp(1j * scale * ((k * np.arange(side)) % size))
+    both = coarse[:, :, None] * fine[:, None, :]
+    return both.reshape(bins.size, rows * side)[:, :length]
+
+
+def _moments(
+    windowed: Sequence[FloatArray], rows: np.ndarray, bins: np.ndarray, size: int, terms: int
+) -> np.ndarray:
+    """sum_j z_j v_j^m, m < ``terms``, of every candidate (module docstring, step 3):
+    shape (candidates, terms), complex, z_j the candidate's signal modulated to its bin and
+    v_j = (j - c) / c.
+
+    The sums are matrix products over pieces of :data:`SINGLE_THREAD_PRODUCT` multiply-adds
+    at most (one batched ``matmul`` call per block of samples): OpenBLAS runs a larger
+    product on all its threads, which on a busy machine costs tens of times the work.
+    """
+    n = windowed[0].size
+    count = rows.size
+    centre = 0.5 * (n - 1)
+    inner = max(16, SINGLE_THREAD_PRODUCT // (2 * count * terms))
+    block = min(SPECTRUM_BLOCK, max(512, BLOCK_VALUES // max(count, 1)))
+    block = max(inner, block - block % inner)
+    out = np.zeros((count, terms), dtype=complex)
+    parts = np.zeros((2 * count, block))
+    powers = np.zeros((terms, block))  # v^m, one contiguous row per power
+    for s in range(0, n, block):
+        e = min(s + block, n)
+        length = e - s
+        phases = _unit_phases(bins, s, length, size)
+        for c, r in enumerate(rows):
+            y = windowed[r][s:e]
+            np.multiply(y, phases[c].real, out=parts[c, :length])
+            np.multiply(y, phases[c].imag, out=parts[count + c, :length])
+        del phases
+        v = (np.arange(s, e, dtype=float) - centre) / centre
+        powers[0, :length] = 1.0
+        for m in range(1, terms):
+            np.multiply(powers[m - 1, :length], v, out=powers[m, :length])
+        if length < block:  # the last block: no products beyond its samples
+            parts[:, length:] = 0.0
+            powers[:, length:] = 0.0
+        pieces = -(-length // inner)
+        used = pieces * inner
+        left = parts[:, :used].reshape(2 * count, pieces, inner).transpose(1, 0, 2)
+        right = powers[:, :used].reshape(terms, pieces, inner).transpose(1, 2, 0)
+        both = np.matmul(left, right).sum(axis=0)
+        out += both[:count] + 1j * both[count:]
+    return out
+
+
+def _polynomial(coef: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """q(d), q'(d), q''(d) of q(d) = sum_m coef[:, m] d^m, row by row (Horner); ``d`` of
+    shape (candidates,) or (candidates, points)."""
+    extra = (slice(None),) + (None,) * (d.ndim - 1)
+    q = np.zeros(d.shape, dtype=complex)
+    dq = np.zeros(d.shape, dtype=complex)
+    ddq = np.zeros(d.shape, dtype=complex)
+    for m in range(coef.shape[1] - 1, -1, -1):
+        ddq = ddq * d + 2.0 * dq
+        dq = dq * d + q
+        q = q * d + coef[extra + (m,)]
+    return q, dq, ddq
+
+
+def _slope(coef: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """|q|^2, its first and its second derivative in d."""
+    q, dq, ddq = _polynomial(coef, d)
+    value = q.real**2 + q.imag**2
+    first = 2.0 * (dq.real * q.real + dq.imag * q.imag)
+    second = 2.0 * (dq.real**2 + dq.imag**2 + ddq.real * q.real + ddq.imag * q.imag)
+    return value, first, second
+
+
+def _maximise(
+    coef: np.ndarray, low: np.ndarray, high: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(d, |q(d)|^2) of the largest |q| on [low, high] for every row (module docstring)."""
+    count = coef.shape[0]
+    span = np.linspace(0.0, 1.0, REFINE_GRID)[None, :]
+    grid = low[:, None] + (high - low)[:, None] * span
+    value, first, _ = _slope(coef, grid)
+    best = np.argmax(value, axis=1)
+    index = np.arange(count)
+    x = grid[index, best]
+    # the bracket of the root of the slope: the grid neighbours of the best point
+    a = grid[index, np.maximum(best - 1, 0)]
+    b = grid[index, np.minimum(best + 1, REFINE_GRID - 1)]
+    slope_at = first[index, best]
+    at_low = (best == 0) & (slope_at <= 0.0)  # the largest at an end: that end
+    at_high = (best == REFINE_GRID - 1) & (slope_at >= 0.0)
+    a = np.where(best == 0, x, a)
+    b = np.where(best == REFINE_GRID - 1, x, b)
+    done = at_low | at_high
+    for _ in range(REFINE_ITERATIONS):
+        if np.all(done):
+            break
+        _, first, second = _slope(coef, x)
+        a = np.where(first > 0.0, np.maximum(a, x), a)
+        b = np.where(first < 0.0, np.minimum(b, x), b)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = x - first / second
+        ok = (second < 0.0) & (newton >= a) & (newton <= b)
+        step = np.where(ok, newton, 0.5 * (a + b))
+        converged = (ok & (np.abs(newton - x) <= REFINE_TOLERANCE)) | (b - a <= REFINE_TOLERANCE)
+        x = np.where(done, x, step)
+        done |= converged | (first == 0.0)
+    value, _, _ = _slope(coef, x)
+    return x, value
+
+
+def _refine(
+    windowed: Sequence[FloatArray],
+    rows: np.ndarray,
+    centres: np.ndarray,
+    size: int,
+    low: np.ndarray,
+    high: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """(d, |Y|^2) of the largest |Y((centre + d) / (size dt))| for d in [low, high] within
+    [-1, 1], for every candidate (its signal ``rows``, its bin ``centres`` of a spectrum of
+    ``size`` points; module docstring, step 3)."""
+    n = windowed[0].size
+    scale = 2.0 * math.pi * 0.5 * (n - 1) / size  # |2 pi d c / size| for |d| <= 1
+    terms = _taylor_terms(scale)
+    moments = _moments(windowed, rows, centres, size, terms)
+    m = np.arange(terms)
+    factorial = np.cumprod(np.concatenate([[1.0], np.arange(1.0, terms)]))
+    coef = moments * ((-1j * scale) ** m / factorial)[None, :]
+    return _maximise(coef, low, high)
+
+
+def _interpolated(power: FloatArray, bins: np.ndarray) -> FloatArray:
+    """The peak's offset from each bin [bins], |offset| <= 1/2: the vertex of the parabola
+    through the logarithms of |Y|^2 (``power``) at the bin and its two neighbours (the
+    spectrum of a real signal is even about 0 and about the end, so the edges have their
+    mirror)."""
+    magnitude = power
+    last = magnitude.size - 1
+    tiny = 1e-300
+    left = np.log(np.maximum(magnitude[np.abs(bins - 1)], tiny))
+    right = np.log(np.maximum(magnitude[last - np.abs(last - bins - 1)], tiny))
+    here = np.log(np.maximum(magnitude[bins], tiny))
+    curve = left - 2.0 * here + right
+    safe = np.where(curve < 0.0, curve, -1.0)
+    offset = np.where(curve < 0.0, 0.5 * (left - right) / safe, 0.0)
+    return np.clip(offset, -0.5, 0.5)
+
+
+def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArray:
+    """Dominant frequency of every windowed signal [Hz] (module docstring).
+
+    Parameters
+    ----------
+    windowed : sequence of ndarray
+        Each signal with its mean removed, times the Hann window ``np.hanning(n)``; all of
+        one length n >= 4.
+    dt : float
+        Sampling interval [s].
+
+    Returns
+    -------
+    ndarray, shape (signals,)
+        The frequency of the largest |Y(f)| on [0, 1 / (2 dt)] of each [Hz].
     """
     from scipy import fft  # lazy: keeps `import rotcyl` light
 
-    n = yw.size
-    pad = max(SPECTRUM_PADDING, nfft // SPECTRUM_BUFFER)
-    length = nfft // pad
-    half = nfft // 2
-    block = min(SPECTRUM_BLOCK, length)  # divides ``length``: no block straddles a fold
-    buffer = np.empty(length, dtype=complex)
-    twiddle = np.empty(min(block, n), dtype=complex)
-    best, best_k = -1.0, 1
-    folded = length < n
-    for r in range(pad):
-        scale = -2j * np.pi * r / nfft
-        buffer[min(n, length) :] = 0.0
-        # folded parts (many): exp(scale j) = exp(scale (j - s)) exp(scale s), one table of
-        # a block's exponentials per part (a rounding or two apart: the bins stay those of
-        # the one padded FFT); unfolded parts: each sample's exponential, as the one FFT's
-        base = np.exp(np.arange(block, dtype=float) * scale) if folded else None
-        for s in range(0, n, block):
-            e = min(s + block, n)
-            w = twiddle[: e - s]
-            if base is None:
-                np.multiply(np.arange(s, e, dtype=float), scale, out=w)
-                np.exp(w, out=w)
-            else:
-                np.multiply(base[: e - s], cmath.exp(scale * s), out=w)
-            w *= yw[s:e]
-            o = s % length
-            if s < length:
-                buffer[o : o + e - s] = w
-            else:
-                buffer[o : o + e - s] += w
-        spectrum = fft.fft(buffer, overwrite_x=True)  # in place: shares ``buffer``
-        low, high = (1 if r == 0 else 0), (half - r) // pad  # bins 1 <= pad m + r <= half
-        magnitude = np.abs(spectrum[low : high + 1])
-        m = int(np.argmax(magnitude))
-        value, bin_k = float(magnitude[m]), pad * (low + m) + r
-        del spectrum, magnitude
-        if value > best or (value == best and bin_k < best_k):
-            best, best_k = value, bin_k
-    return best_k
+    count = len(windowed)
+    if count == 0:
+        return np.zeros(0)
+    n = windowed[0].size
+    size = _fft_length(n)
+    found, starts = [], []
+    # a few signals' spectra at a time (one FFT call over a zero-padded block of them):
+    # about one column of memory per signal
+    per_call = max(1, FFT_VALUES // size)
+    for first in range(0, count, per_call):
+        part = windowed[first : first + per_call]
+        padded = np.zeros((len(part), size))
+        for row, y in enumerate(part):
+            padded[row, :n] = y
+        spectrum = fft.rfft(padded, axis=-1, overwrite_x=True)
+        del padded
+        power = spectrum.real**2 + spectrum.imag**2  # |Y|^2: the same maxima, no roots
+        del spectrum
+        for row in range(len(part)):
+            bins = _candidates(power[row])
+            found.append(bins)
+            starts.append(_interpolated(power[row], bins))
+        del power
+    rows = np.concatenate([np.full(b.size, r) for r, b in enumerate(found)])
+    bins = np.concatenate(found).astype(np.int64)
+    # on the grid REFINE_FINENESS times finer: the bracket of each candidate, and the fine
+    # bin nearest its interpolated peak, about which the series needs fewer terms
+    fine = REFINE_FINENESS * size
+    lowest = REFINE_FINENESS * np.maximum(bins - 1, 0)
+    highest = REFINE_FINENESS * (bins + 1)
+    centres = np.rint(REFINE_FINENESS * (bins + np.concatenate(starts))).astype(np.int64)
+    offset = np.zeros(bins.size)
+    value = np.zeros(bins.size)
+    todo = np.arange(bins.size)
+    for _ in range(REFINE_SHIFTS):
+        low = np.maximum(-1.0, (lowest - centres)[todo].astype(float))
+        high = np.minimum(1.0, (highest - centres)[todo].astype(float))
+        d, v = _refine(windowed, rows[todo], centres[todo], fine, low, high)
+        offset[todo], value[todo] = d, v
+        # the largest at an end of the series' bracket inside the candidate's: move on
+        near = 1e-9
+        down = (d <= low + near) & (centres[todo] - 1 > lowest[todo])
+        up = (d >= high - near) & (centres[todo] + 1 < highest[todo])
+        down &= ~up
+        centres[todo[down]] -= 2
+        centres[todo[up]] += 2
+        todo = todo[down | up]
+        if todo.size == 0:
+            break
+    freq = (centres + offset) / (fine * dt)
+    out = np.zeros(count)
+    best = np.full(count, -1.0)
+    for i in np.argsort(freq, kind="stable"):  # the lower frequency of equal peaks
+        r = rows[i]
+        if value[i] > best[r]:
+            best[r], out[r] = value[i], max(float(freq[i]), 0.0)
+    return out
 
 
-def _windowed_magnitude_in_place(
-    yw: FloatArray, dt: float, lo: float, hi: float
-) -> Callable[[float], float]:
-    """:func:`_windowed_magnitude` on the grid ``tt = arange(n) dt``, bit for bit, holding
-    three of the signal's sizes: ``yw`` is overwritten (it becomes the real part of ``z``),
-    and ``tt``, ``tau`` and ``z`` are only ever a block long (each sample's value is the
-    same expression of the same numbers; the dot products are over the whole arrays).
+def metrics_of(
+    t: FloatArray, columns: Sequence[FloatArray], consume: Sequence[bool] | None = None
+) -> list[dict[str, float]]:
+    """:func:`signal_metrics` of each column of one time grid, their spectra refined together.
+
+    Parameters
+    ----------
+    t : ndarray
+        Uniform sample times [s].
+    columns : sequence of ndarray
+        Columns of ``len(t)`` samples each.
+    consume : sequence of bool, optional
+        Per column: True gives the float64 column up (its memory becomes its windowed
+        signal, no copy); default False for all (the columns are not changed).
+
+    Returns
+    -------
+    list of dict
+        mean, min, max, amplitude and frequency_hz of each column, in order.
     """
-    n = yw.size
-    tc = 0.5 * float((n - 1) * dt)
-    tau_ends = np.array([0.0, float(n - 1)]) * dt - tc  # tau is monotonic: max at an end
-    reach = math.pi * (hi - lo) * float(np.max(np.abs(tau_ends)))
-    if reach > 1.0:
-        return _windowed_magnitude(yw, np.arange(n) * dt, lo, hi)
-    fc = 0.5 * (lo + hi)
-    terms = _taylor_terms(reach)
-    re, im = yw, np.empty(n)
-    for s in range(0, n, SPECTRUM_BLOCK):
-        e = min(s + SPECTRUM_BLOCK, n)
-        z = re[s:e] * np.exp(-2j * np.pi * fc * (np.arange(s, e) * dt))
-        im[s:e] = z.imag
-        re[s:e] = z.real
-    power = np.ones(n)
-    moments = []
-    for m in range(terms):
-        if m:
-            for s in range(0, n, SPECTRUM_BLOCK):
-                e = min(s + SPECTRUM_BLOCK, n)
-                power[s:e] *= np.arange(s, e) * dt - tc
-        moments.append(complex(float(power @ re), float(power @ im)))
-    del power, im
-
-    return _horner_magnitude(moments, fc)
-
-
-def _flat(x: FloatArray) -> bool:
-    """Fewer than 4 samples, or a peak-to-peak of at most 1e-9 of the largest |x|."""
-    if x.size < 4:
-        return True
-    low, high = float(np.min(x)), float(np.max(x))
-    peak = max(abs(low), abs(high))
-    return float(np.ptp(x)) <= 1e-9 * max(peak, 1e-300)
-
-
-def _centred_frequency(yw: FloatArray, dt: float) -> float:
-    """:func:`dominant_frequency` of ``yw`` = x - mean(x) on the step ``dt`` [s]; ``yw`` is
-    used up (windowed and overwritten in place)."""
-    n = yw.size
-    _hann_in_place(yw)
-    nfft = 1 << int(math.ceil(math.log2(SPECTRUM_PADDING * n)))
-    k = _padded_spectrum_peak(yw, nfft)
-    df = 1.0 / (nfft * dt)
-    lo, hi = max(k * df - df, 0.0), k * df + df
-    neg_mag = _windowed_magnitude_in_place(yw, dt, lo, hi)
-
-    from scipy.optimize import minimize_scalar  # lazy: keeps `import rotcyl` light
-
-    best = minimize_scalar(
-        neg_mag, bounds=(lo, hi), method="bounded", options={"xatol": 1e-9 * max(hi, 1.0)}
-    )
-    return float(best.x)
+    arrays = [np.asarray(x, dtype=float) for x in columns]
+    out = [_range_metrics(x) for x in arrays]
+    moving = [i for i, m in enumerate(out) if not _flat(m["min"], m["max"], arrays[i].size)]
+    if not moving:
+        return out
+    given = consume if consume is not None else [False] * len(arrays)
+    windowed = []
+    for i in moving:
+        if given[i] and arrays[i] is columns[i] and arrays[i].flags.writeable:
+            y = arrays[i]
+            y -= out[i]["mean"]
+        else:
+            y = arrays[i] - out[i]["mean"]
+        _hann_in_place(y)
+        windowed.append(y)
+    del arrays
+    freqs = dominant_frequencies(windowed, float(t[1] - t[0]))
+    for row, i in enumerate(moving):
+        out[i]["frequency_hz"] = float(freqs[row])
+    return out
 
 
 def dominant_frequency(t: FloatArray, x: FloatArray) -> float:
     """Dominant frequency of a uniformly sampled signal with its mean removed [Hz].
 
-    A Hann-windowed FFT zero-padded to :data:`SPECTRUM_PADDING` times the samples finds the
-    peak (computed in interleaved parts, :func:`_padded_spectrum_peak`, so a long column
-    needs a few of its own sizes of memory); the peak of the windowed discrete Fourier
-    transform is then refined continuously between the neighbouring bins.
-    Returns 0 for a constant signal.
+    The frequency of the largest magnitude of the Hann-windowed signal's discrete-time
+    Fourier transform on [0, 1 / (2 dt)], to rounding (module docstring). Returns 0 for a
+    constant signal.
     """
-    x = np.asarray(x, dtype=float)
-    if _flat(x):
-        return 0.0
-    return _centred_frequency(x - x.mean(), float(t[1] - t[0]))
+    return signal_metrics(t, x)["frequency_hz"]
 
 
 def signal_metrics(t: FloatArray, x: FloatArray) -> dict[str, float]:
-    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz].
-
-    :func:`signal_metrics_consuming` of a copy of ``x`` (the copy is the one column the
-    mean-removed signal takes anyway).
-    """
-    return signal_metrics_consuming(t, np.array(x, dtype=float))
+    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz]."""
+    return metrics_of(t, [np.asarray(x, dtype=float)])[0]
 
 
 def signal_metrics_consuming(t: FloatArray, x: FloatArray) -> dict[str, float]:
-    """mean, min, max, amplitude (half of peak-to-peak) and dominant frequency [Hz] of a
-    float64 column the caller gives up: its memory becomes the windowed signal (no copy;
-    a summary of a long run holds one column and the spectrum's few buffers at a time)."""
-    metrics = {
-        "mean": float(np.mean(x)),
-        "min": float(np.min(x)),
-        "max": float(np.max(x)),
-        "amplitude": float(0.5 * np.ptp(x)),
-        "frequency_hz": 0.0,
-    }
-    if not _flat(x):
-        x -= x.mean()
-        metrics["frequency_hz"] = _centred_frequency(x, float(t[1] - t[0]))
-    return metrics
+    """:func:`signal_metrics` of a float64 column the caller gives up: its memory becomes
+    the windowed signal (no copy; the same numbers)."""
+    return metrics_of(t, [x], consume=[True])[0]

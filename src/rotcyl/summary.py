@@ -14,7 +14,7 @@ import numpy as np
 from rotcyl.lazy_columns import LazyColumns
 from rotcyl.output.writers import version
 from rotcyl.results import SimulationResult
-from rotcyl.signals import signal_metrics, signal_metrics_consuming
+from rotcyl.signals import metrics_of
 
 
 def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) -> dict[str, Any]:
@@ -38,33 +38,41 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
     return out
 
 
-#: Derived columns a summary of lazy columns computes in one pass of their group [-]: each
-#: is a column of memory while it waits for its metrics; fewer passes cost more time.
+#: Values of the columns a summary windows at once [-] (4 MB): a short run's columns go
+#: through one spectrum together (20 001 samples: 26 columns a batch), a long run's a
+#: few at a time (never fewer than :data:`SUMMARY_COLUMNS_PER_PASS`).
+SUMMARY_BATCH_VALUES = 1 << 19
+#: Lazy columns computed per pass of their group at least [-]: each is a column of memory
+#: while it waits for its metrics; fewer passes cost more time.
 SUMMARY_COLUMNS_PER_PASS = 2
 
 
 def signals(result: SimulationResult) -> dict[str, dict[str, float]]:
-    """summary.json's ``signals``: :func:`signal_metrics` of every column but ``t``.
+    """summary.json's ``signals``: :func:`~rotcyl.signals.signal_metrics` of every column
+    but ``t``, computed in batches of columns that share one spectrum computation
+    (:func:`~rotcyl.signals.metrics_of`).
 
-    Lazy columns (a rigid run) are summarised without ever holding them all: held columns
-    as they are, the others computed :data:`SUMMARY_COLUMNS_PER_PASS` at a time in a pass
-    of their group and used up by :func:`signal_metrics_consuming` (the same numbers).
+    Lazy columns that are not held (a long rigid run) are computed a batch at a time in
+    one pass of their group and used up by the spectrum (windowed in place); held columns
+    are copied into the batch's window.
     """
     names = [n for n in result.column_names if n != "t"]
     columns = result.columns
-    if not isinstance(columns, LazyColumns):
-        return {name: signal_metrics(result.t, columns[name]) for name in names}
+    n = len(result.t)
+    per_batch = max(SUMMARY_COLUMNS_PER_PASS, SUMMARY_BATCH_VALUES // max(n, 1))
+    lazy = isinstance(columns, LazyColumns)
+    order = [n for group in columns.groups_of(names) for n in group] if lazy else names
     out: dict[str, dict[str, float]] = {}
-    for group in columns.groups_of(names):
-        for i in range(0, len(group), SUMMARY_COLUMNS_PER_PASS):
-            part = group[i : i + SUMMARY_COLUMNS_PER_PASS]
-            held = columns.held(part[0]) if len(part) == 1 else None
-            if held is not None:
-                out[part[0]] = signal_metrics(result.t, held)
-                continue
+    for i in range(0, len(order), per_batch):
+        part = order[i : i + per_batch]
+        if lazy and any(columns.held(k) is None for k in part):
             computed = columns.compute(part)
-            for name in part:
-                out[name] = signal_metrics_consuming(result.t, computed.pop(name))
+            owned = {k: columns.held(k) is None for k in part}
+            values = [computed.pop(k) for k in part]
+            metrics = metrics_of(result.t, values, consume=[owned[k] for k in part])
+        else:
+            metrics = metrics_of(result.t, [columns[k] for k in part])
+        out.update(zip(part, metrics, strict=True))
     return {name: out[name] for name in names}
 
 

@@ -2,14 +2,12 @@
 
 Oracle: :func:`rotcyl.rigid.columns.rigid_columns` (every column over the run at once, in
 blocks, as before the columns became lazy) on the same integrated states, and the summary,
-energy balance, CSV and DataFrame built from those eager columns. The spectrum's pieces
-(window, folded FFT parts, refinement in place) are checked against numpy's window, the
-one padded FFT and the whole-array refinement.
+energy balance, CSV and DataFrame built from those eager columns; the summary's window in
+blocks against numpy's window. A short run keeps every column once computed; the rest
+holds for a long one.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
@@ -74,9 +72,35 @@ def test_lazy_columns_equal_the_eager_columns(preset, overrides):
     assert run.energy_balance_residual() == eager.energy_balance_residual()
 
 
-def test_reading_keeps_one_column_and_the_summary_and_csv_keep_none():
+@pytest.fixture()
+def long_run(monkeypatch):
+    """Every run counts as long (SHORT_RUN_VALUES 0): columns computed when read only."""
+    from rotcyl.rigid import lazy_run
+
+    monkeypatch.setattr(lazy_run, "SHORT_RUN_VALUES", 0)
+
+
+def test_a_short_run_computes_its_columns_once_and_keeps_them():
     config = preset_config("paper", OFFSET_GRAVITY)
-    run = rotcyl.simulate(config)  # summary and shaking orders computed
+    run = rotcyl.simulate(config)
+    columns = run.result.columns
+    assert isinstance(columns, LazyColumns) and columns.short
+    # the finiteness check computed every column, together, and kept them
+    assert all(columns.held(n) is not None for n in columns)
+    x = run["piston_x"]
+    assert run["piston_x"] is x
+    eager = _eager(run.result)
+    for name, values in eager.columns.items():
+        assert np.array_equal(columns[name], values), name  # bit for bit
+    assert timeseries_csv(run.result) == timeseries_csv(eager)
+    assert summary(run.result) | {"rotcyl_version": 0} == summary(eager) | {"rotcyl_version": 0}
+    assert run["piston_x"] is x  # nothing recomputed
+
+
+def test_reading_keeps_one_column_and_the_summary_and_csv_keep_none(long_run):
+    config = preset_config("paper", OFFSET_GRAVITY)
+    run = rotcyl.simulate(config)
+    run.summary  # noqa: B018 - summary and shaking orders computed
     columns = run.result.columns
     assert isinstance(columns, LazyColumns)
     stored = ["t", "phi_block", "omega_block", "energy_dissipated", "work_external"]
@@ -129,42 +153,7 @@ def test_window_in_blocks_is_numpys_hanning():
         assert np.array_equal(y, expect), n
 
 
-def test_refinement_in_place_is_the_whole_array_refinement():
-    rng = np.random.default_rng(11)
-    for n in (16, 999, 40_000, 70_001):
-        dt = rng.uniform(1e-4, 1e-2)
-        yw = rng.normal(size=n) * np.hanning(n)
-        nfft = 1 << math.ceil(math.log2(8 * n))
-        df = 1.0 / (nfft * dt)
-        lo = rng.uniform(df, 0.4 / dt)
-        whole = signals._windowed_magnitude(yw, np.arange(n) * dt, lo - df, lo + df)
-        blocks = signals._windowed_magnitude_in_place(yw.copy(), dt, lo - df, lo + df)
-        for f in np.linspace(lo - df, lo + df, 7):
-            assert blocks(f) == whole(f)  # bit for bit
-
-
-@pytest.mark.parametrize("n", [300_001, 131_073])
-def test_folded_spectrum_parts_find_the_bin_of_the_one_padded_fft(monkeypatch, n):
-    """Past SPECTRUM_BUFFER (2^17) values a part is folded: the same bin as 8 parts of
-    2^ceil(log2 n) values (unfolded: SPECTRUM_BUFFER raised), and as the padded rfft."""
-    from scipy import fft
-
-    rng = np.random.default_rng(n)
-    t = np.arange(n) * 1e-3
-    for _ in range(3):
-        x = np.sin(2 * np.pi * rng.uniform(0.5, 450.0) * t) + 0.7 * np.cos(
-            2 * np.pi * rng.uniform(0.5, 450.0) * t) + 0.05 * rng.normal(size=n)
-        yw = (x - x.mean()) * np.hanning(n)
-        nfft = 1 << math.ceil(math.log2(8 * n))
-        folded = signals._padded_spectrum_peak(yw, nfft)
-        spectrum = np.abs(fft.rfft(yw, nfft))
-        assert folded == 1 + int(np.argmax(spectrum[1 : nfft // 2 + 1]))
-        with monkeypatch.context() as m:
-            m.setattr(signals, "SPECTRUM_BUFFER", nfft)
-            assert signals._padded_spectrum_peak(yw, nfft) == folded
-
-
-def test_saving_a_run_with_figures_keeps_no_derived_column(tmp_path):
+def test_saving_a_run_with_figures_keeps_no_derived_column(tmp_path, long_run):
     run = rotcyl.simulate(preset_config("paper", OFFSET_GRAVITY))
     x = run["piston_x"]  # read before: stays held
     folder = run.save(tmp_path / "out")

@@ -44,9 +44,9 @@ def test_dominant_frequency_holds_a_few_columns(n):
     x = 2.0 + np.sin(2.0 * np.pi * 3.3 * t) + 0.1 * np.cos(2.0 * np.pi * 41.0 * t)
     dominant_frequency(t[:64], x[:64])  # the lazy scipy imports, not counted below
     peak, f = _peak_above_start(lambda: signal_metrics(t, x)["frequency_hz"])
-    # at once: the windowed signal and the sample index (2 columns), the FFT buffer of
-    # L = 2^ceil(log2 n) < 2 n complex values (< 4), its half magnitude (<= 1): < 7; the
-    # refinement holds the signal, the times and a complex exponential (<= 6)
+    # at once: the windowed copy of the signal (1 column), the zero-padded FFT input of
+    # next_fast_len(n) values (1) and its half spectrum (1), then |Y|^2 (0.5); the
+    # refinement holds blocks only (measured: 3.0 columns)
     assert peak < 8 * 8 * n, f"{peak / (8 * n):.1f} columns"
     assert f == pytest.approx(3.3, rel=1e-6)  # the closed form: the louder sinusoid
 
@@ -129,10 +129,10 @@ def test_consuming_metrics_hold_two_columns_and_the_spectrum_parts():
     expect = signal_metrics(t, x)
     dominant_frequency(t[:64], x[:64])  # the lazy scipy imports, not counted below
     peak, metrics = _peak_above_start(lambda: signal_metrics_consuming(t, x))
-    # the column itself becomes the windowed signal, then the real part of the refinement's
-    # products; besides it: their imaginary part and the powers of tau (2 columns), or the
-    # FFT part of 2^17 complex values (0.4 column), its half magnitude (0.1) and blocks
-    # (measured: 2.2 columns; the eager dominant_frequency held >= 7 besides the column)
+    # the column itself becomes the windowed signal (the window is applied in blocks);
+    # besides it: the zero-padded FFT input and its half spectrum (2 columns), then |Y|^2
+    # (0.5, after the input is freed) and the refinement's blocks (measured: 2.0 columns;
+    # the eager dominant_frequency held >= 7 besides the column)
     assert peak < 2.5 * 8 * n, f"{peak / (8 * n):.1f} columns"
     assert metrics == expect  # bit for bit
 
@@ -181,10 +181,9 @@ def test_summary_of_lazy_columns_holds_a_pass_and_one_spectrum():
     signals(run_of(64))  # the lazy scipy imports, not counted below
     result = run_of(n)
     peak, out = _peak_above_start(lambda: signals(result))
-    # SUMMARY_COLUMNS_PER_PASS = 2 computed columns, one of them used up by its metrics
-    # (2 more columns, or the FFT part: 0.9 column of 300 001 samples, its half
-    # magnitude 0.2 and blocks); a held column: its centred copy and the same
-    # (measured: 4.4 columns)
+    # SUMMARY_COLUMNS_PER_PASS = 2 computed columns, used up as their windowed signals,
+    # and one signal's spectrum at a time (2 columns: the zero-padded input and its half
+    # spectrum); a held column: its windowed copy and the same (measured: 4.0 columns)
     assert summaries.SUMMARY_COLUMNS_PER_PASS == 2
     assert peak < 5.0 * 8 * n, f"{peak / (8 * n):.1f} columns"
     eager = {"phi": phi, **first(phi), **second(phi)}

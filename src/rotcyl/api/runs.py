@@ -114,7 +114,8 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     Returns
     -------
     Run
-        Columns, the ``summary.json`` document and the typed outcome.
+        Columns, the ``summary.json`` document (computed when first read, then kept) and
+        the typed outcome.
 
     Raises
     ------
@@ -138,22 +139,35 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
     >>> air.model, air.outcome.stalled, air.units["p1"]
     ('rigid-pneumatic', False, 'Pa')
     """
+    import functools
+
     from rotcyl.models import select
 
     simulation = select(config)  # refuses a config no model can run, before any work
     with progress_bar("simulate", config.simulation.t_end, "s", progress) as bar:
         result = simulation(config, progress=bar)
+    outcome = Outcome()
+    if config.pneumatics is not None:
+        outcome = Outcome(
+            stalled=bool(result.solver.get("stalled")),
+            stall_time=result.solver.get("stall_time"),
+            stall_reason=result.solver.get("stall_reason"),
+            depleted=bool(result.solver.get("depleted")),
+        )
+    # the summary (its spectra, shaking orders and cycle) is computed when first read
+    return Run(result, functools.partial(run_summary, result, outcome), outcome)
+
+
+def run_summary(result: SimulationResult, outcome: Outcome) -> dict[str, Any]:
+    """The ``summary.json`` document of a run of :func:`simulate` (its ``summary``,
+    computed when first read): the signals, the shaking orders and, with
+    ``[pneumatics]``, the cycle of the last revolution, the stall and the air balances."""
+    config = result.config
     if config.pneumatics is None:
-        return Run(result, summary(result, {"shaking": _shaking(result)}), Outcome())
+        return summary(result, {"shaking": _shaking(result)})
     from rotcyl.coupled.run import forward_part
 
     cycle = _pneumatic_cycle(forward_part(result), config)
-    outcome = Outcome(
-        stalled=bool(result.solver.get("stalled")),
-        stall_time=result.solver.get("stall_time"),
-        stall_reason=result.solver.get("stall_reason"),
-        depleted=bool(result.solver.get("depleted")),
-    )
     extra: dict[str, Any] = {"stalled": outcome.stalled, "cycle": cycle}
     extra["shaking"] = _shaking(result)
     if config.tank is not None:
@@ -163,7 +177,7 @@ def simulate(config: EngineConfig, *, progress: bool = False) -> Run:
         from rotcyl.coupled.path_columns import system_balance_residuals
 
         extra["air_balance"] = {**balance_residuals(result), **system_balance_residuals(result)}
-    return Run(result, summary(result, extra), outcome)
+    return summary(result, extra)
 
 
 def simulate_many(

@@ -112,6 +112,7 @@ def reactions(
     radial_E: ArrayLike = 0.0,
     applied: AppliedLoads | None = None,
     include_residual: bool = False,
+    motions: tuple[kinematics.PointMotion, kinematics.PointMotion] | None = None,
 ) -> dict[str, FloatArray]:
     """Every joint reaction of the rigid mechanism at the given motion.
 
@@ -129,6 +130,11 @@ def reactions(
     include_residual : bool
         Also return ``block_moment_residual`` [N m]: the block's moment balance, the
         equation of motion (zero when ``alpha`` solves it).
+    motions : tuple of PointMotion, optional
+        The ground-frame motion of the piston unit's centre of mass and of the auxiliary
+        stone at these samples (:func:`rotcyl.kinematics.piston_com`,
+        :func:`~rotcyl.kinematics.aux_stone_com`) when the caller has them already (the
+        same numbers); computed here by default.
 
     Returns
     -------
@@ -150,8 +156,11 @@ def reactions(
     ux, uz, wx, wz = c, s_, -s_, c
     s_rod, s_dot, _ = kinematics.stroke_coordinate(phi_a, omega_a, alpha_a, r)
     a_coord = -2.0 * r * s_
-    piston = kinematics.piston_com(phi_a, omega_a, alpha_a, r, e)
-    stone = kinematics.aux_stone_com(phi_a, omega_a, alpha_a, r)
+    if motions is None:
+        piston = kinematics.piston_com(phi_a, omega_a, alpha_a, r, e)
+        stone = kinematics.aux_stone_com(phi_a, omega_a, alpha_a, r)
+    else:
+        piston, stone = motions
 
     f_u = np.asarray(loads.axial_piston, dtype=float) - dmp.piston * s_dot
     f_w = np.asarray(loads.axial_stone, dtype=float)

@@ -8,6 +8,7 @@ failed write leaves nothing half-written; output folders as a whole are built by
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -23,9 +24,10 @@ from rotcyl.lazy_columns import column_blocks
 from rotcyl.output.sampled import Sampled
 
 
+@functools.lru_cache(maxsize=1)
 def version() -> str:
-    """The installed rotcyl version."""
-    from importlib import metadata  # 35 ms of start-up: paid when a result is summarised
+    """The installed rotcyl version (read once per process: 35 ms of package metadata)."""
+    from importlib import metadata
 
     try:
         return metadata.version("rotcyl")

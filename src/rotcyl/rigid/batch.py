@@ -193,8 +193,10 @@ class RigidBatch:
 
     def __getitem__(self, i: int) -> Run:
         """The i-th design's run: the columns, summary and methods of ``rotcyl.simulate``."""
+        import functools
+
         result = self.result(i)
-        return Run(result, summary(result), Outcome())
+        return Run(result, functools.partial(summary, result), Outcome())
 
     def result(self, i: int) -> SimulationResult:
         """The i-th design's sampled columns (what :meth:`__getitem__` wraps)."""

@@ -24,13 +24,22 @@ from rotcyl.rigid.solve import require_finite
 
 
 def mechanism_columns(
-    config: EngineConfig, t: FloatArray, phi: FloatArray, omega: FloatArray, alpha: FloatArray
+    config: EngineConfig,
+    t: FloatArray,
+    phi: FloatArray,
+    omega: FloatArray,
+    alpha: FloatArray,
+    piston: kinematics.PointMotion | None = None,
 ) -> dict[str, FloatArray]:
-    """Kinematic columns of timeseries.csv from the block motion (rigid mechanism)."""
+    """Kinematic columns of timeseries.csv from the block motion (rigid mechanism);
+    ``piston`` is :func:`rotcyl.kinematics.piston_com` at these samples if the caller has
+    it already (the same numbers)."""
     geo = config.geometry
     rot = kinematics.body_rotations(phi, omega, alpha, config.transmission.gear_ratio)
     s, _, _ = kinematics.stroke_coordinate(phi, omega, alpha, geo.crank_radius)
-    com = kinematics.piston_com(phi, omega, alpha, geo.crank_radius, geo.piston_com_offset)
+    com = piston if piston is not None else kinematics.piston_com(
+        phi, omega, alpha, geo.crank_radius, geo.piston_com_offset
+    )
     return {
         "t": t,
         "phi_block": phi,

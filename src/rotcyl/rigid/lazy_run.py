@@ -21,9 +21,10 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from rotcyl import kinematics
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import EngineConfig
-from rotcyl.lazy_columns import ColumnGroup, LazyColumns
+from rotcyl.lazy_columns import SHORT_RUN_VALUES, ColumnGroup, LazyColumns
 from rotcyl.loads import REACTION_COLUMNS, reaction_columns
 from rotcyl.results import BASE_COLUMNS
 from rotcyl.rigid import pointwise
@@ -102,6 +103,26 @@ def lazy_rigid_columns(
     def loads(phi: FloatArray, omega: FloatArray, **b: FloatArray) -> dict[str, FloatArray]:
         return reaction_columns(config, phi, omega, accel(phi, omega, b))
 
+    def every(phi: FloatArray, omega: FloatArray, **b: FloatArray) -> dict[str, FloatArray]:
+        """Every group's formulas on one block, the terms at phi and phi'' computed once."""
+        terms = rigid.terms(phi)
+        given = b.get("alpha")
+        alpha = eom_alpha(terms, omega) if given is None else given
+        out = {"energy_kinetic": 0.5 * terms.J * omega**2, "energy_potential": terms.V,
+               "reduced_inertia": terms.J}
+        if given is None:
+            out["alpha_block"] = alpha
+        geo = config.geometry
+        motions = (
+            kinematics.piston_com(phi, omega, alpha, geo.crank_radius, geo.piston_com_offset),
+            kinematics.aux_stone_com(phi, omega, alpha, geo.crank_radius),
+        )
+        out.update(mechanism_columns(config, phi, phi, omega, alpha, piston=motions[0]))
+        out.update(shaking_columns(config, phi, omega, alpha, motions=motions))
+        if reactions is None:
+            out.update(reaction_columns(config, phi, omega, alpha, motions=motions))
+        return out
+
     stored: dict[str, FloatArray] = {"t": t, "phi_block": phi, "omega_block": omega}
     if alpha is not None:
         stored["alpha_block"] = alpha
@@ -123,7 +144,8 @@ def lazy_rigid_columns(
         "t", "phi_block", "omega_block", "alpha_block", *MECHANISM_COLUMNS, *ENERGY_COLUMNS,
         *SHAKING_COLUMNS, *reaction_names, *(k for k in (extra or {}) if k not in reaction_names),
     )
-    return LazyColumns(order, stored, inputs, groups, pointwise.CHUNK_SAMPLES)
+    return LazyColumns(order, stored, inputs, groups, pointwise.CHUNK_SAMPLES, SHORT_RUN_VALUES,
+                       together=_quiet(every))
 
 
 def require_finite_blocks(columns: LazyColumns, what: str) -> None:

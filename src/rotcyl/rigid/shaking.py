@@ -47,6 +47,7 @@ def shaking_columns(
     *,
     piston_stroke: tuple[ArrayLike, ArrayLike, ArrayLike] | None = None,
     output_accelerations: tuple[ArrayLike, ArrayLike] | None = None,
+    motions: tuple[kinematics.PointMotion, kinematics.PointMotion] | None = None,
 ) -> dict[str, FloatArray]:
     """Shaking force [N] and moment about O [N m] from the motion (module docstring).
 
@@ -64,6 +65,11 @@ def shaking_columns(
     output_accelerations : tuple of array_like, optional
         Angular accelerations of output shafts 1 and 2 [rad/s^2] when their shafts are
         elastic; default gear_ratio * alpha and alpha.
+    motions : tuple of PointMotion, optional
+        The ground-frame motion of the piston unit's centre of mass and of the auxiliary
+        stone at these samples (:func:`rotcyl.kinematics.piston_com`,
+        :func:`~rotcyl.kinematics.aux_stone_com`) when the caller has them already (the
+        same numbers; not with ``piston_stroke``); computed here by default.
 
     Returns
     -------
@@ -74,7 +80,9 @@ def shaking_columns(
     mass, geo = config.mass, config.geometry
     r, e, g = geo.crank_radius, geo.piston_com_offset, config.environment.gravity
     m_p, m_s, u_c = mass.piston_mass, mass.aux_stone_mass, mass.crank_unbalance
-    if piston_stroke is None:
+    if motions is not None:
+        piston = motions[0]
+    elif piston_stroke is None:
         piston = kinematics.piston_com(phi, omega, alpha, r, e)
     else:
         x, xd, xdd = (np.asarray(v, dtype=float) for v in piston_stroke)
@@ -86,7 +94,7 @@ def shaking_columns(
             q * u[0], q * u[1], xd * u[0] + q * omega * w[0], xd * u[1] + q * omega * w[1],
             a1 * u[0] + a2 * w[0], a1 * u[1] + a2 * w[1],
         )  # fmt: skip
-    stone = kinematics.aux_stone_com(phi, omega, alpha, r)
+    stone = kinematics.aux_stone_com(phi, omega, alpha, r) if motions is None else motions[1]
     if output_accelerations is None:
         acc1, acc2 = config.transmission.gear_ratio * alpha, alpha
     else:
