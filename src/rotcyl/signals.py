@@ -176,11 +176,10 @@ def _moments(
         e = min(s + block, n)
         length = e - s
         phases = _unit_phases(bins, s, length, size)
-        for c, r in enumerate(rows):
-            y = windowed[r][s:e]
-            np.multiply(y, phases[c].real, out=parts[c, :length])
-            np.multiply(y, phases[c].imag, out=parts[count + c, :length])
-        del phases
+        stacked = np.stack([windowed[r][s:e] for r in rows])
+        np.multiply(stacked, phases.real, out=parts[:count, :length])
+        np.multiply(stacked, phases.imag, out=parts[count:, :length])
+        del phases, stacked
         v = (np.arange(s, e, dtype=float) - centre) / centre
         powers[0, :length] = 1.0
         for m in range(1, terms):

@@ -337,3 +337,43 @@ def test_command_line_from_a_config(capsys, tmp_path) -> None:
         capsys, "animate", str(tmp_path), "--set", "a.b=1", "--out", str(tmp_path / "x.gif")
     )
     assert code == 2 and "--set is invalid with a folder" in err
+
+
+def test_every_frame_equals_a_full_draw_of_its_state(air_run) -> None:
+    """Frames after the first redraw only what moves over a kept background (blitting):
+    the mechanism equals plot_mechanism drawn afresh at the frame's angle and pressures,
+    the side panel a full draw of the same panel at that frame, to the pixel."""
+    from rotcyl.output.animation import (
+        MechanismPanel,
+        RunPanel,
+        _drawn_angle,
+        _pressures,
+        frames,
+        render,
+    )
+
+    anim = run_animation(air_run.result, speed=0.2, fps=25)
+    drawn = list(frames(anim, DPI))
+    reference = RunPanel(anim)
+    reference.at(0, DPI)  # its layout, as the animation's
+    for k in (1, anim.frame_count // 2, anim.frame_count - 1):
+        fig = rotcyl.plot_mechanism(air_run.config, _drawn_angle(anim, k), detail=False,
+                                    pressures=_pressures(anim, k))
+        mechanism = render(fig, DPI)
+        reference.blit = None  # a full draw of frame k
+        side = reference.at(k, DPI)
+        np.testing.assert_array_equal(left(drawn[k], mechanism), mechanism)
+        np.testing.assert_array_equal(drawn[k][: side.shape[0], mechanism.shape[1]:][
+            :, : side.shape[1]], side)
+    assert not np.array_equal(drawn[1], drawn[-1])  # it moves
+    panel = MechanismPanel(anim)
+    assert np.array_equal(panel.at(0, DPI), left(drawn[0], mechanism))
+
+
+def test_frames_report_their_progress(paper_run) -> None:
+    from rotcyl.output.animation import frames
+
+    anim = run_animation(paper_run.result, speed=0.5, fps=10)
+    seen: list[float] = []
+    assert len(list(frames(anim, DPI, seen.append))) == anim.frame_count
+    assert seen == [pytest.approx((k + 1) / anim.frame_count) for k in range(anim.frame_count)]

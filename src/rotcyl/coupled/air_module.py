@@ -59,6 +59,12 @@ def rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
 
 
 @numba.njit(cache=True)
+def rhs_t(t, z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
+    """rhs with the time first and jac_t's arguments (odeint passes both the same)."""
+    return rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
+
+
+@numba.njit(cache=True)
 def aux(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     """Net torque at rest [N m] and tank pressure [Pa] at the scaled state z."""
     r = rig(z[0] * scale[0], p, u)
@@ -72,6 +78,12 @@ def jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
     r = rig(z[0] * scale[0], p, u)
     r_phi = rig((z[0] + step) * scale[0], p, u)
     return _scaled_jac(z, scale, mode, r, r_phi, dynamic, fp, ip, elem, enodes, gapf, gapi, gp)
+
+
+@numba.njit(cache=True)
+def jac_t(t, z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
+    """jac with the time first (odeint's call with its extra arguments)."""
+    return jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
 @numba.njit(cache=True)

@@ -187,6 +187,7 @@ class CompiledAir:
         data = getattr(engine.rigid, "_data", None)
         module = air_module(data if data is not None else load_derivation())
         self._rhs, self._aux, self._jac = module.rhs, module.aux, module.jac
+        self._rhs_t, self._jac_t = module.rhs_t, module.jac_t
         self._diagnostics = module.diagnostics
         self.p, self.u = parameters(engine.config), unbalance_vector(engine.config)
         self.packed = pack(engine)
@@ -195,10 +196,13 @@ class CompiledAir:
         # the kernels' trailing arguments, bound once: p, u, then the packed arrays
         self._tail = (self.p, self.u, *self._args)
         z = engine.initial_state(0.3, 1.0) / self.scale
+        every = np.arange(z.size, dtype=np.int64)
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)
-            self.jac(z, mode, np.arange(z.size, dtype=np.int64))
+            self.jac(z, mode, every)
             self.aux(z, mode)
+            self._rhs_t(0.0, z, self.scale, mode, every, *self._tail)
+            self._jac_t(0.0, z, self.scale, mode, every, *self._tail)
         self._diagnostics(np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail)
         self.compile_seconds = time.perf_counter() - start
 
@@ -217,6 +221,13 @@ class CompiledAir:
             return f_jac(z, scale, mode, dynamic, *tail)
 
         return fun, jac
+
+    def lsoda_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any, tuple[Any, ...]]:
+        """``(fun, jac, args)`` in ``mode`` for ``odeint(fun, ..., args=args, Dfun=jac,
+        tfirst=True)``: the compiled entry points themselves, called from LSODA's loop with
+        no Python function between (:mod:`rotcyl.coupled.lsoda_loop`); the same values as
+        :meth:`solver_functions` (both take the same arguments, ``dynamic`` among them)."""
+        return self._rhs_t, self._jac_t, (self.scale, mode, dynamic, *self._tail)
 
     def rhs(self, z: FloatArray, mode: int) -> FloatArray:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""

@@ -60,6 +60,8 @@ from rotcyl.config.air import Pneumatics, Tank
 from rotcyl.config.parameters import EngineConfig
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
+from rotcyl.coupled.lsoda_loop import OPTIONS as LSODA_OPTIONS
+from rotcyl.coupled.lsoda_loop import lsoda_segment
 from rotcyl.coupled.samples import Diagnostics
 from rotcyl.errors import SolverError
 from rotcyl.loads import AppliedLoads, reaction_columns
@@ -287,6 +289,13 @@ class CoupledEngine:
         # checked at every accepted step; CoolProp would go on with two-phase states)
         names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         funcs = [self._event(name, mode, aux) for name in names]
+        if not funcs and progress is None and method == "LSODA" and set(options) <= LSODA_OPTIONS:
+            # nothing to locate: LSODA's own step loop (rotcyl.coupled.lsoda_loop), calling
+            # the compiled kernel itself where there is one
+            fun, dfun, args = self.lsoda_functions(mode) or (rhs, jac, ())
+            t, z = lsoda_segment(fun, dfun, t_span, y0 / scale, t_eval, rtol, atol, args,
+                                 **options)
+            return self._segment(t, z, mode, method), None, float(t_span[1])
         try:
             sol = solve_ivp(
                 timed_rhs(rhs, float(t_span[1]), progress),
@@ -316,6 +325,12 @@ class CoupledEngine:
                         t = np.append(t, t_stop)
                         z = np.column_stack([z, ye[0]])
                     break
+        return self._segment(t, z, mode, method), event, t_stop
+
+    def _segment(self, t: FloatArray, z: FloatArray, mode: Mode, method: str) -> Segment:
+        """The samples ``z`` (scaled state) at ``t`` as a segment, checked: finite, and
+        every chamber's mass and temperature > 0 (else a SolverError)."""
+        scale = self.scale
         y = z * scale[:, None]
         if not np.all(np.isfinite(y)):
             raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
@@ -324,7 +339,7 @@ class CoupledEngine:
             raise SolverError(
                 f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
             )
-        return Segment(t=t, y=y, mode=mode), event, t_stop
+        return Segment(t=t, y=y, mode=mode)
 
     def _refuse_state(self, t: float, y: FloatArray, mode: Mode, before: FloatArray) -> None:
         """Raise the one-line error of a state that left the gas region at time ``t`` [s].
@@ -354,6 +369,12 @@ class CoupledEngine:
         ``aux(z, mode)`` gives the net torque at rest [N m] and the tank pressure [Pa]
         (the events). None here: the numpy ``evaluate`` (a subclass may compile).
         """
+        return None
+
+    def lsoda_functions(self, mode: Mode) -> tuple[Any, Any, tuple[Any, ...]] | None:
+        """``(rhs, jac, args)`` of the compiled kernel for ``odeint``
+        (:meth:`rotcyl.coupled.air_pack.CompiledAir.lsoda_functions`), or None: the
+        functions of :meth:`integrate` (a subclass with a compiled kernel gives them)."""
         return None
 
     def _event(self, name: str, mode: Mode, aux: Any = None) -> Any:
@@ -476,6 +497,14 @@ class PneumaticEngine(CoupledEngine):
             return last[1]
 
         return rhs, jac, aux
+
+    def lsoda_functions(self, mode: Mode) -> tuple[Any, Any, tuple[Any, ...]] | None:
+        """The compiled kernel's ``(rhs, jac, args)`` for ``odeint`` when ``self.kernel``
+        is "compiled" (:meth:`CoupledEngine.lsoda_functions`)."""
+        if self.kernel != "compiled":
+            return None
+        dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
+        return self.compiled_air().lsoda_functions(MODES[mode], dynamic)
 
     def sampled_diagnostics(self, y: FloatArray, mode: Mode) -> Diagnostics | None:
         """The compiled kernel's diagnostics of all samples in one call (None on numpy).

@@ -21,14 +21,23 @@ from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from rotcyl.output.mplconfig import matplotlib_config_dir
+from rotcyl.progress import ProgressFn, report
 
 matplotlib_config_dir()
 
 import numpy as np  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from rotcyl.output.mechanism import plot_mechanism  # noqa: E402
+from rotcyl.output.mechanism import (  # noqa: E402
+    draw_moving_parts,
+    draw_static_parts,
+    plot_mechanism,
+    sketch_dimensions,
+    sketch_title,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
@@ -81,6 +90,87 @@ def _pressures(anim: Animation, k: int) -> tuple[float, float] | None:
     return None
 
 
+def _sorted(artists: list[Artist]) -> list[Artist]:
+    """In the order a full draw draws them: by zorder, then as added."""
+    return sorted(artists, key=lambda a: a.get_zorder())
+
+
+class Blitter:
+    """A figure drawn once whole, then frame by frame only in its moving artists.
+
+    The first frame is a full draw (its layout is computed then and kept); the figure is
+    then drawn once more without its moving artists, and that background is kept. A
+    frame restores the background and draws the moving artists over it in the order a
+    full draw would (:func:`_sorted`): the same pixels as a full draw of the frame,
+    without redrawing the axes, ticks, labels or long curves each time.
+    """
+
+    def __init__(self, fig: Figure) -> None:
+        self.fig = fig
+        self.canvas = FigureCanvasAgg(fig)
+        self.backgrounds: dict[str, object] = {}
+        self.dpi: int | None = None
+
+    def full(self, dpi: int) -> np.ndarray:
+        """A full draw at ``dpi``; the layout is computed and then kept."""
+        self.fig.set_dpi(dpi)
+        self.canvas.draw()
+        if self.fig.get_layout_engine() is not None:
+            self.fig.set_layout_engine("none")
+        self.dpi = dpi
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+    def keep_background(self, name: str = "") -> None:
+        """Draw the figure as it now is (without its moving artists) and keep it as the
+        background ``name``."""
+        self.canvas.draw()
+        self.backgrounds[name] = self.canvas.copy_from_bbox(self.fig.bbox)
+
+    def frame(self, artists: list[tuple[Axes | Figure, Artist]], name: str = "") -> np.ndarray:
+        """The background ``name`` with ``artists`` (each with the axes or figure it is
+        in) drawn."""
+        self.canvas.restore_region(self.backgrounds[name])
+        for owner, artist in sorted(artists, key=lambda pair: pair[1].get_zorder()):
+            owner.draw_artist(artist)
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+class MechanismPanel:
+    """:func:`rotcyl.output.mechanism.plot_mechanism` (whole engine) drawn once; each frame
+    redraws the parts that move with the block over the static plate, ground axes and
+    axes frame (:class:`Blitter`)."""
+
+    def __init__(self, anim: Animation) -> None:
+        self.anim = anim
+        self.config = anim.config
+        self.blit: Blitter | None = None
+
+    def at(self, k: int, dpi: int) -> np.ndarray:
+        phi, pressures = _drawn_angle(self.anim, k), _pressures(self.anim, k)
+        if self.blit is None or self.blit.dpi != dpi:
+            fig = plot_mechanism(self.config, phi, detail=False, pressures=pressures)
+            self.blit = Blitter(fig)
+            image = self.blit.full(dpi)
+            self.ax = fig.axes[0]
+            self.title = fig.texts[0]  # the suptitle
+            for artist in self._drawn():
+                artist.remove()
+            draw_static_parts(self.ax, self.config)
+            self.title.set_text("")
+            self.blit.keep_background()
+            return image
+        moving = draw_moving_parts(self.ax, self.config, phi, pressures)
+        self.title.set_text(sketch_title(self.config, sketch_dimensions(self.config), phi))
+        image = self.blit.frame([(self.ax, a) for a in moving] + [(self.blit.fig, self.title)])
+        for artist in moving:
+            artist.remove()
+        return image
+
+    def _drawn(self) -> list[Artist]:
+        """The artists the sketch added to the axes (patches, lines, texts)."""
+        return [*self.ax.patches, *self.ax.lines, *self.ax.texts]
+
+
 class RunPanel:
     """The time and p-V panels of a run, drawn once; :meth:`at` moves the markers."""
 
@@ -97,6 +187,8 @@ class RunPanel:
         speed.grid(True, alpha=0.3)
         (self.speed_dot,) = speed.plot([], [], "o", color="C3", ms=6, gid="marker:omega_block")
         self.markers: list[tuple[object, str, str | None]] = [(self.speed_dot, "omega_block", None)]
+        self.legends: list[tuple[Axes, Artist]] = []
+        self.blit: Blitter | None = None
         if air:
             pressure, loop = axes[1], axes[2]
             for i, colour in ((1, "C0"), (2, "C1")):
@@ -109,11 +201,11 @@ class RunPanel:
                 self.markers += [(dot, f"p{i}", None), (pv, f"p{i}", f"V{i}")]
             pressure.set_xlabel("t [s]")
             pressure.set_ylabel("chamber pressure [bar abs]")
-            pressure.legend(loc="upper right", fontsize="small")
+            self.legends.append((pressure, pressure.legend(loc="upper right", fontsize="small")))
             pressure.grid(True, alpha=0.3)
             loop.set_xlabel("chamber volume [cm³]")
             loop.set_ylabel("pressure [bar abs]")
-            loop.legend(loc="upper right", fontsize="small")
+            self.legends.append((loop, loop.legend(loc="upper right", fontsize="small")))
             loop.grid(True, alpha=0.3)
         self.title = self.fig.suptitle("", fontsize=10)
 
@@ -128,7 +220,40 @@ class RunPanel:
         self.title.set_text(
             f"t = {t:.4f} s, real-time factor {self.anim.speed:g} ({self.anim.fps} fps)"
         )
-        return _render_fixed(self.fig, dpi)
+        # the markers and the title move, and a full draw draws the axes' spines (cheap
+        # lines) over a marker at an edge, and a legend over a marker that reaches it: the
+        # spines are drawn again each frame, the legends only when a marker touches one
+        # (over a background without them, "bare"); the rest is drawn once (Blitter)
+        markers: list[tuple[Axes | Figure, Artist]] = [
+            (line.axes, line) for line, _, _ in self.markers  # type: ignore[attr-defined]
+        ]
+        spines = [(ax, spine) for ax in self.fig.axes for spine in ax.spines.values()]
+        title: list[tuple[Axes | Figure, Artist]] = [(self.fig, self.title)]
+        if self.blit is None or self.blit.dpi != dpi:
+            self.blit = Blitter(self.fig)
+            image = self.blit.full(dpi)
+            for _, artist in markers + title + spines:
+                artist.set_visible(False)
+            self.blit.keep_background("spineless")
+            for _, artist in self.legends:
+                artist.set_visible(False)
+            self.blit.keep_background("bare")
+            for _, artist in markers + title + spines + self.legends:
+                artist.set_visible(True)
+            return image
+        if self._touches_a_legend(markers):
+            return self.blit.frame(markers + spines + self.legends + title, "bare")
+        return self.blit.frame(markers + spines + title, "spineless")
+
+    def _touches_a_legend(self, markers: list[tuple[Axes | Figure, Artist]]) -> bool:
+        """Whether a marker's extent overlaps a legend's (in pixels)."""
+        renderer = self.blit.canvas.get_renderer()  # type: ignore[union-attr]
+        legends = [legend.get_window_extent(renderer) for _, legend in self.legends]
+        return any(
+            marker.get_window_extent(renderer).overlaps(legend)
+            for _, marker in markers
+            for legend in legends
+        )
 
 
 class ModesPanel:
@@ -175,18 +300,21 @@ class ModesPanel:
         return _render_fixed(self.fig, dpi)
 
 
-def frames(anim: Animation, dpi: int = 80) -> Iterator[np.ndarray]:
-    """Every frame of ``anim`` in order, as RGB arrays of one size."""
+def frames(
+    anim: Animation, dpi: int = 80, progress: ProgressFn | None = None
+) -> Iterator[np.ndarray]:
+    """Every frame of ``anim`` in order, as RGB arrays of one size; ``progress`` is handed
+    the fraction of the frames drawn [-] (:mod:`rotcyl.progress`)."""
     if anim.kind == "modes":
         modes = ModesPanel(anim)
         for k in range(anim.frame_count):
             yield _join(modes.at(k, dpi), None)
+            report(progress, (k + 1) / anim.frame_count)
         return
-    panel = RunPanel(anim)
+    panel, mechanism = RunPanel(anim), MechanismPanel(anim)
     for k in range(anim.frame_count):
-        phi = _drawn_angle(anim, k)
-        mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, k))
-        yield _join(render(mech, dpi), panel.at(k, dpi))
+        yield _join(mechanism.at(k, dpi), panel.at(k, dpi))
+        report(progress, (k + 1) / anim.frame_count)
 
 
 def render_frame(anim: Animation, index: int, dpi: int = 80) -> np.ndarray:
@@ -229,7 +357,12 @@ _PLAYER_JS = """
 """
 
 
-def animation_player(anim: Animation, dpi: int = 80, element_id: str | None = None) -> str:
+def animation_player(
+    anim: Animation,
+    dpi: int = 80,
+    element_id: str | None = None,
+    progress: ProgressFn | None = None,
+) -> str:
     """An HTML fragment that plays ``anim`` (frames embedded as PNG, inline script); its
     element id is ``element_id`` or a new random one (several players on one page)."""
     import json
@@ -237,7 +370,7 @@ def animation_player(anim: Animation, dpi: int = 80, element_id: str | None = No
 
     element_id = element_id or f"rotcyl-animation-{uuid.uuid4().hex[:12]}"
 
-    encoded = [base64.b64encode(_png(f)).decode("ascii") for f in frames(anim, dpi)]
+    encoded = [base64.b64encode(_png(f)).decode("ascii") for f in frames(anim, dpi, progress)]
     data = json.dumps(encoded).replace("&", "&amp;").replace("'", "&#39;")
     first = encoded[0]
     script = _PLAYER_JS % {"id": element_id, "fps": anim.fps}
@@ -259,12 +392,12 @@ def _escape(text: str) -> str:
     return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
 
 
-def animation_html(anim: Animation, dpi: int = 80) -> str:
+def animation_html(anim: Animation, dpi: int = 80, progress: ProgressFn | None = None) -> str:
     """``anim`` as one self-contained HTML page."""
     return (
         "<!DOCTYPE html>\n<html lang='en'><head><meta charset='utf-8'>"
         f"<meta name='generator' content='{MARK} animate'>"
         "<title>rotcyl animation</title></head>"
         "<body style='font-family:sans-serif'>"
-        f"{animation_player(anim, dpi)}</body></html>\n"
+        f"{animation_player(anim, dpi, progress=progress)}</body></html>\n"
     )

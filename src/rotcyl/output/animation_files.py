@@ -14,22 +14,38 @@ import os
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
 from rotcyl.output.animation import MARK, animation_html, frames
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
+from rotcyl.progress import ProgressFn
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
 
 
-def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
+#: Frames, evenly spaced, whose colours make a GIF's one palette [-].
+PALETTE_FRAMES = 6
+
+
+def gif_images(rgb: list[np.ndarray]) -> list[Any]:
+    """The frames as palette images of one palette of 256 colours: Pillow's maximum
+    coverage quantization of :data:`PALETTE_FRAMES` frames stacked, each frame then mapped
+    to its nearest colours without dithering (a plot has few colours: about 0.3 levels of
+    255 from the drawing on average; a palette per frame costs 50 ms a frame)."""
     from PIL import Image
 
-    images = [Image.fromarray(f) for f in frames(anim, dpi)]
+    picks = np.unique(np.linspace(0, len(rgb) - 1, min(PALETTE_FRAMES, len(rgb))).round())
+    sample = Image.fromarray(np.concatenate([rgb[int(k)] for k in picks], axis=0))
+    palette = sample.quantize(256, method=Image.Quantize.MAXCOVERAGE)
+    return [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in rgb]
+
+
+def _write_gif(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
+    images = gif_images(list(frames(anim, dpi, progress)))
     images[0].save(
         path,
         format="GIF",
@@ -41,12 +57,12 @@ def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
     )
 
 
-def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
+def _write_mp4(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
     import imageio_ffmpeg
 
     writer = None
     try:
-        for image in frames(anim, dpi):
+        for image in frames(anim, dpi, progress):
             if writer is None:
                 writer = imageio_ffmpeg.write_frames(
                     str(path),
@@ -66,11 +82,11 @@ def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
             writer.close()
 
 
-def _write_html(anim: Animation, path: Path, dpi: int) -> None:
-    path.write_text(animation_html(anim, dpi), encoding="utf-8")
+def _write_html(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
+    path.write_text(animation_html(anim, dpi, progress), encoding="utf-8")
 
 
-_WRITERS: dict[str, Callable[[Animation, Path, int], None]] = {
+_WRITERS: dict[str, Callable[[Animation, Path, int, ProgressFn | None], None]] = {
     "gif": _write_gif,
     "mp4": _write_mp4,
     "html": _write_html,
@@ -141,12 +157,17 @@ def check_target(
 
 
 def write_animation(
-    anim: Animation, path: str | os.PathLike[str], overwrite: bool = False, dpi: int = 80
+    anim: Animation,
+    path: str | os.PathLike[str],
+    overwrite: bool = False,
+    dpi: int = 80,
+    progress: ProgressFn | None = None,
 ) -> Path:
     """Write ``anim`` to ``path`` by its suffix (see the module docstring); returns it.
 
     The file is built as a temporary sibling and renamed into place; on any failure the
-    temporary is removed and ``path`` is left as it was.
+    temporary is removed and ``path`` is left as it was. ``progress`` is handed the
+    fraction of the frames drawn [-] (:mod:`rotcyl.progress`).
     """
     target = check_target(path, overwrite)
     suffix = target.suffix.lower().lstrip(".")
@@ -158,7 +179,7 @@ def write_animation(
     os.close(fd)
     tmp = Path(tmp_name)
     try:
-        _WRITERS[suffix](anim, tmp, dpi)
+        _WRITERS[suffix](anim, tmp, dpi, progress)
         mask = os.umask(0o022)
         os.umask(mask)
         os.chmod(tmp, 0o666 & ~mask)

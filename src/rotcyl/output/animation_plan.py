@@ -122,9 +122,16 @@ class Animation:
 
         return render_frame(self, index, dpi=dpi)
 
-    def save(self, path: str | os.PathLike[str], overwrite: bool = False, dpi: int = 80) -> Path:
+    def save(
+        self,
+        path: str | os.PathLike[str],
+        overwrite: bool = False,
+        dpi: int = 80,
+        progress: bool = False,
+    ) -> Path:
         """Write the animation to ``path``: ``.gif`` (Pillow), ``.mp4`` (H.264 through the
-        ffmpeg of imageio-ffmpeg) or ``.html`` (self-contained page).
+        ffmpeg of imageio-ffmpeg) or ``.html`` (self-contained page). ``progress`` draws
+        a bar of the frames drawn on stderr, only when stderr is a terminal.
 
         An existing file is replaced only with ``overwrite`` and only when rotcyl wrote
         it; the file is written to a temporary sibling and renamed into place.
@@ -137,8 +144,10 @@ class Animation:
             A path rotcyl may not write (one line).
         """
         from rotcyl.output.animation_files import write_animation
+        from rotcyl.progress import progress_bar
 
-        return write_animation(self, path, overwrite=overwrite, dpi=dpi)
+        with progress_bar("animate", float(self.frame_count), "frames", progress) as bar:
+            return write_animation(self, path, overwrite=overwrite, dpi=dpi, progress=bar)
 
 
 def _check_rate(fps: int) -> int:

@@ -38,9 +38,11 @@ from rotcyl.output.mplconfig import matplotlib_config_dir
 matplotlib_config_dir()
 
 import numpy as np  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.patches import Arc, Circle, FancyArrowPatch, Polygon  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Arc, Circle, FancyArrowPatch, Patch, Polygon  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from rotcyl import kinematics  # noqa: E402
@@ -163,12 +165,6 @@ def _box(
     return Polygon(np.array(corners), closed=True, **style)
 
 
-def _segment_distance(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    ab = b - a
-    t = float(np.clip(np.dot(p - a, ab) / max(float(np.dot(ab, ab)), 1e-300), 0.0, 1.0))
-    return float(np.linalg.norm(p - (a + t * ab)))
-
-
 def _label_spot(
     point: np.ndarray,
     distance: float,
@@ -176,16 +172,23 @@ def _label_spot(
     points: list[np.ndarray],
     circle: tuple[np.ndarray, float],
 ) -> np.ndarray:
-    """The spot at ``distance`` from ``point`` farthest from the drawn lines and points."""
+    """The spot at ``distance`` from ``point`` farthest from the drawn lines and points:
+    of 24 spots around it, the first whose clearance (its distance to the nearest segment,
+    point or the circle's line) is the largest (ties within 1e-12: the first)."""
+    angles = np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False)
+    spots = point + distance * np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    gaps = []
+    for a, b in segments:
+        ab = b - a
+        t = np.clip(((spots - a) @ ab) / max(float(ab @ ab), 1e-300), 0.0, 1.0)
+        gaps.append(np.hypot(*(spots - (a + t[:, None] * ab)).T))
+    gaps += [np.hypot(*(spots - q).T) for q in points]
+    gaps.append(np.abs(np.hypot(*(spots - circle[0]).T) - circle[1]))
+    clearance = np.min(gaps, axis=0)
     best, best_clearance = point, -1.0
-    for angle in np.linspace(0.0, 2.0 * math.pi, 24, endpoint=False):
-        spot = point + distance * np.array([math.cos(angle), math.sin(angle)])
-        gaps = [_segment_distance(spot, a, b) for a, b in segments]
-        gaps += [float(np.linalg.norm(spot - q)) for q in points]
-        gaps.append(abs(float(np.linalg.norm(spot - circle[0])) - circle[1]))
-        clearance = min(gaps)
-        if clearance > best_clearance + 1e-12:
-            best, best_clearance = spot, clearance
+    for spot, value in zip(spots, clearance.tolist(), strict=True):
+        if value > best_clearance + 1e-12:
+            best, best_clearance = spot, value
     return best
 
 
@@ -260,13 +263,41 @@ def plot_mechanism(
     if zoom is not None:
         _draw(zoom, d, phi, detail=True)
         zoom.set_title("detail: plate, grooves, stones and crank", fontsize=10)
-    fig.suptitle(
+    fig.suptitle(sketch_title(config, d, phi), fontsize=11)
+    return fig
+
+
+def sketch_title(config: EngineConfig, d: SketchDimensions, phi: float) -> str:
+    """The figure title of :func:`plot_mechanism` at block angle ``phi`` [rad]."""
+    return (
         f"stroke S = {1e3 * config.geometry.stroke:g} mm (r = |OE| = S/4 = "
         f"{1e3 * d.crank_radius:g} mm), bore {1e3 * d.bore:g} mm, "
-        f"φ = {math.degrees(phi):g}°",
-        fontsize=11,
+        f"φ = {math.degrees(phi):g}°"
     )
-    return fig
+
+
+def draw_static_parts(ax: Axes, config: EngineConfig) -> None:
+    """Add to the empty ``ax`` the static layer of :func:`plot_mechanism`'s whole-engine
+    panel: the plate, the ground axes, the view and the axis labels."""
+    _draw(ax, sketch_dimensions(config), 0.0, detail=False, layer="static")
+
+
+def draw_moving_parts(
+    ax: Axes,
+    config: EngineConfig,
+    phi: float,
+    pressures: tuple[float, float] | None = None,
+) -> list[Artist]:
+    """Add to ``ax`` (a whole-engine panel of :func:`plot_mechanism`) what moves with the
+    block angle ``phi`` [rad]: the moving layer of the sketch and the chambers shaded by
+    ``pressures`` [Pa]; returns the new artists, in the order added (an animation draws
+    them over the static layer, :class:`rotcyl.output.animation.MechanismPanel`)."""
+    before = {id(a) for a in ax.get_children()}
+    d = sketch_dimensions(config)
+    _draw(ax, d, phi, detail=False, layer="moving")
+    if pressures is not None:
+        _shade_chambers(ax, config, d, phi, pressures)
+    return [a for a in ax.get_children() if id(a) not in before]
 
 
 def _shade_chambers(
@@ -323,8 +354,67 @@ def _shade_chambers(
         )
 
 
-def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
-    """Draw the sketch in ``ax``: the whole engine, or (``detail``) its central part."""
+def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool, layer: str = "all") -> None:
+    """Draw the sketch in ``ax``: the whole engine, or (``detail``) its central part.
+
+    ``layer`` "static" draws only what does not move with phi (the plate, a circle
+    about O, the ground axes in the corner, the axis limits and labels), "moving" only
+    the rest, "all" both, in the one order (an animation draws the static layer once).
+    """
+    if layer in ("all", "static"):
+        _draw_plate(ax, d, detail)
+    if layer in ("all", "moving"):
+        _draw_moving(ax, d, phi, detail)
+    if layer in ("all", "static"):
+        _draw_ground(ax, d, detail)
+
+
+def _axes_sizes(d: SketchDimensions, detail: bool) -> tuple[float, float, float, float, float]:
+    """(reach, lim, u_len, w_len, tip_gap) of the drawn axes and the view [m]."""
+    if detail:
+        lim = d.plate_radius + 0.3 * d.bore
+        u_len = w_len = reach = d.plate_radius + 0.05 * d.bore
+        tip_gap = 0.15 * d.bore
+    else:
+        reach = d.extent + 0.9 * d.bore
+        lim = reach + 0.7 * d.bore
+        u_len, w_len = reach, d.plate_radius + 0.9 * d.bore
+        tip_gap = 0.28 * d.bore
+    return reach, lim, u_len, w_len, tip_gap
+
+
+def _draw_plate(ax: Axes, d: SketchDimensions, detail: bool) -> None:
+    """The block's plate (a circle about O: the same at every phi)."""
+    prefix = "detail:" if detail else ""
+    # --- the block: plate, grooves, cylinders
+    ax.add_patch(
+        Circle(
+            (0.0, 0.0),
+            d.plate_radius,
+            fc=_BLOCK,
+            ec=_BLOCK_EDGE,
+            lw=1.2,
+            zorder=1,
+            gid=f"{prefix}body:plate",
+        )
+    )
+
+
+def _add(ax: Axes, patch: Patch) -> None:
+    """``ax.add_patch(patch)`` without updating the data limits (the view is set by the
+    static layer): the same artist, clipped and transformed as ``add_patch`` does."""
+    ax.add_artist(patch)
+
+
+def _line(ax: Axes, x: object, y: object, **style: object) -> None:
+    """``ax.plot(x, y, **style)`` without updating the data limits (as :func:`_add`); every
+    style is explicit (no colour of the cycle is used)."""
+    ax.add_artist(Line2D(x, y, **style))
+
+
+def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
+    """Everything of the sketch that moves with phi (see :func:`_draw`)."""
+    first_text = len(ax.texts)
     prefix = "detail:" if detail else ""
     r = d.crank_radius
     zero = 0.0
@@ -339,28 +429,16 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
     a = np.array([float(pin_a.x), float(pin_a.z)])
     b = np.array([float(pin_b.x), float(pin_b.z)])
 
-    # --- the block: plate, grooves, cylinders
-    ax.add_patch(
-        Circle(
-            (0.0, 0.0),
-            d.plate_radius,
-            fc=_BLOCK,
-            ec=_BLOCK_EDGE,
-            lw=1.2,
-            zorder=1,
-            gid=f"{prefix}body:plate",
-        )
-    )
     g, half = d.groove_half_length, 0.5 * d.stone_width
     groove_style = {"fc": "white", "ec": _BLOCK_EDGE, "lw": 0.8, "zorder": 2}
-    ax.add_patch(_box(u, w, -g, g, -half, half, **groove_style))
-    ax.add_patch(_box(w, -u, -g, g, -half, half, **groove_style))
+    _add(ax, _box(u, w, -g, g, -half, half, **groove_style))
+    _add(ax, _box(w, -u, -g, g, -half, half, **groove_style))
     bore_half, wall = 0.5 * d.bore, d.cylinder_wall
     outer_half = bore_half + wall
     foot = math.sqrt(max(d.plate_radius**2 - outer_half**2, 0.0))  # cylinder meets the plate
     for side in (1.0, -1.0):
         su = side * u
-        ax.add_patch(
+        _add(ax,
             _box(
                 su,
                 w,
@@ -374,7 +452,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
                 zorder=1,
             )
         )
-        ax.add_patch(
+        _add(ax,
             _box(
                 su,
                 w,
@@ -407,10 +485,10 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
 
     # --- the piston unit: rod, two pistons, rod stone at A
     rod = np.array([(s - d.rod_half_length) * u, (s + d.rod_half_length) * u])
-    ax.plot(*rod.T, color=_PISTON, lw=3.0, solid_capstyle="butt", zorder=3)
+    _line(ax, *rod.T, color=_PISTON, lw=3.0, solid_capstyle="butt", zorder=3)
     t_half = 0.5 * d.piston_thickness
     for number, centre in ((1, s + d.rod_half_length), (2, s - d.rod_half_length)):
-        ax.add_patch(
+        _add(ax,
             _box(
                 u,
                 w,
@@ -426,7 +504,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
             )
         )
     sl = 0.5 * d.stone_length
-    ax.add_patch(
+    _add(ax,
         _box(
             u,
             w,
@@ -442,7 +520,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
         )
     )
     # --- the auxiliary stone at B, in its groove along w
-    ax.add_patch(
+    _add(ax,
         _box(
             w,
             -u,
@@ -459,7 +537,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
     )
 
     # --- the crankshaft: crank circle about E, the bar from pin A through E to pin B
-    ax.add_patch(
+    _add(ax,
         Circle(
             tuple(e),
             r,
@@ -471,21 +549,14 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
             gid=f"{prefix}body:crank_circle",
         )
     )
-    ax.plot(*np.array([a, b]).T, color=_CRANK, lw=4.0, alpha=0.85, solid_capstyle="round", zorder=5)
+    _line(ax, *np.array([a, b]).T, color=_CRANK, lw=4.0, alpha=0.85, solid_capstyle="round",
+          zorder=5)
 
     # --- axes: ground x reference from O (phi = 0), block axes u and w from O
-    if detail:
-        lim = d.plate_radius + 0.3 * d.bore
-        u_len = w_len = reach = d.plate_radius + 0.05 * d.bore
-        tip_gap = 0.15 * d.bore
-    else:
-        reach = d.extent + 0.9 * d.bore
-        lim = reach + 0.7 * d.bore
-        u_len, w_len = reach, d.plate_radius + 0.9 * d.bore
-        tip_gap = 0.28 * d.bore
-    ax.plot([0.0, reach], [0.0, 0.0], color="0.45", lw=0.8, ls=(0, (6, 3)), zorder=5)
+    reach, lim, u_len, w_len, tip_gap = _axes_sizes(d, detail)
+    _line(ax, [0.0, reach], [0.0, 0.0], color="0.45", lw=0.8, ls=(0, (6, 3)), zorder=5)
     for vec, name, length in ((u, "u", u_len), (w, "w", w_len)):
-        ax.add_patch(
+        _add(ax,
             FancyArrowPatch(
                 (0.0, 0.0),
                 tuple(length * vec),
@@ -511,7 +582,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
     # --- the angle phi, from +x (phi = 0) in the +phi sense
     sweep = math.degrees(phi) % 360.0
     arc_radius = (0.8 * d.plate_radius) if detail else (d.extent + 0.45 * d.bore)
-    ax.add_patch(
+    _add(ax,
         Arc(
             (0.0, 0.0),
             2.0 * arc_radius,
@@ -550,10 +621,12 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
         ("A", a, "black"),
         ("B", b, "black"),
     ):
-        ax.plot(
+        _line(
+            ax,
             [point[0]],
             [point[1]],
-            "o",
+            marker="o",
+            linestyle="None",
             ms=5.5,
             mfc="white" if name in "AB" else colour,
             mec=colour,
@@ -575,6 +648,15 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
             bbox={"boxstyle": "round,pad=0.12", "fc": "white", "ec": "none", "alpha": 0.8},
         )
 
+    for text in ax.texts[first_text:]:
+        text.set_clip_on(True)
+
+
+def _draw_ground(ax: Axes, d: SketchDimensions, detail: bool) -> None:
+    """The ground axes in the corner, the view and the axis labels (see :func:`_draw`)."""
+    r = d.crank_radius
+    reach, lim, _, _, _ = _axes_sizes(d, detail)
+    first_text = len(ax.texts)
     if not detail:
         # --- ground axes x, z (y out of the drawing) in a corner
         corner = np.array([-reach, -reach]) * 0.97
@@ -615,7 +697,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
             zorder=7,
         )
 
-    for text in ax.texts:
+    for text in ax.texts[first_text:]:
         text.set_clip_on(True)
     ax.set_xlim(-lim, lim)
     ax.set_ylim(-lim, lim)

@@ -7,7 +7,7 @@ import errno
 from pathlib import Path
 from typing import Any
 
-from rotcyl.cli.arguments import arg, bounded_float, positive_int
+from rotcyl.cli.arguments import PROGRESS, arg, bounded_float, positive_int, progress
 from rotcyl.cli.command import Command, config_of
 from rotcyl.cli.library import ConfigError, OutputError, animation_files, api, quote
 
@@ -39,7 +39,7 @@ def animate(args: argparse.Namespace) -> int:
         frames_per_period=args.frames_per_period,
     )
     try:
-        movie.save(args.out, overwrite=args.overwrite, dpi=args.dpi)
+        movie.save(args.out, overwrite=args.overwrite, dpi=args.dpi, progress=progress(args))
     except OSError as exc:
         if isinstance(exc, OutputError) or exc.errno not in WRITE_ERRORS:
             raise
@@ -118,6 +118,7 @@ COMMANDS = (
                 default=80,
                 help="pixels per inch of the frames (default 80: 960 x 496 for a run)",
             ),
+            PROGRESS,
         ),
         action=animate,
         flags=("speed", "fps", "start", "end", "max_frames", "frames_per_period"),
