@@ -1,11 +1,11 @@
-# rotcyl: the two README commands, plus the benchmarks.
+# rotcyl: the two README commands, plus the fast tests and the benchmarks.
 PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 TSTAMP := $(VENV)/.installed-test
 
-.PHONY: paper test bench lint clean
+.PHONY: paper test test-fast bench lint clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,10 @@ paper: $(STAMP)
 
 test: $(TSTAMP)
 	$(PY) -m pytest
+
+# the edit loop: every test not marked slow (pyproject.toml, [tool.pytest.ini_options])
+test-fast: $(TSTAMP)
+	$(PY) -m pytest -m "not slow"
 
 bench: $(TSTAMP)
 	$(PY) benchmarks/run.py $(BENCH_ARGS)

@@ -343,6 +343,8 @@ SECTIONS = {
     "presets": "sections.presets",
     "memory": "sections.memory",
     "helmholtz": "sections.helmholtz",
+    "app": "sections.app",
+    "animate": "sections.animate",
 }
 #: Not in the default run: ``legacy``, the earlier single-figure printout (:func:`main`).
 NOT_DEFAULT = ("legacy",)

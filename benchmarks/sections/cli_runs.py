@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from timing import Row, finish, print_row, run_command
+from timing import Row, finish, interleave, print_row, run_command
 
 from sections.common import Context, kernel_rows, kernel_set
 
@@ -25,21 +25,39 @@ def _cli(ctx: Context, command: list[str], kernel: str, out: str) -> Callable[[]
 
 
 def run_map(ctx: Context) -> None:
-    """The 10 x 10 map (speeds 20..200 rad/s, 0.4..1 MPa) on 2 workers."""
-    print("map: rotcyl map shop-air 10 x 10, 2 workers, kernel compiled vs numpy", flush=True)
-    row = Row("map", "rotcyl map shop-air 10x10, 2 workers (end to end)", "", "",
-              timing="end to end", target="<= 8 s")
+    """The 10 x 10 map (speeds 20..200 rad/s, 0.4..1 MPa) on 2 workers: with and without
+    figures (kernel auto), then kernel compiled against numpy (with figures)."""
+    print("map: rotcyl map shop-air 10 x 10, 2 workers", flush=True)
+    warm = ctx.rotcyl("map", "shop-air", *MAP_WARM, "--out", str(ctx.work / "map-warm"),
+                      "--overwrite", "--no-progress")
+    run_command(warm, ctx.env)  # the disk caches (derivation, compiled code)
+    sides = {}
+    for flags, label in (((), "with figures"), (("--no-figures",), "--no-figures")):
+        args = ctx.rotcyl("map", "shop-air", *MAP, *flags, "--out", str(ctx.work / "map"),
+                          "--overwrite", "--no-progress")
+        sides[label] = lambda args=args: run_command(args, ctx.env)
+    timings = interleave(sides["with figures"], sides["--no-figures"], ctx.repeats,
+                         warmup=False)
+    for label, times, target in (("with figures", timings.a, 2.5),
+                                 ("--no-figures", timings.b, 1.5)):
+        row = Row("map", f"rotcyl map shop-air 10x10, 2 workers, {label} (end to end)",
+                  f"rotcyl map {label}", timing="end to end", target=f"<= {target} s")
+        row.a_times = times
+        row.met = row.a_median <= target
+        row.note = "a fresh process each: start-up, imports, 100 steady cycles, files"
+        print_row(finish(row))
+        ctx.rows.append(row)
+    row = Row("map", "rotcyl map shop-air 10x10, 2 workers, kernel compiled vs numpy (end to end)",
+              "", "", timing="end to end", target="-")
     timings = kernel_rows(
         ctx, row,
         lambda k: _cli(ctx, ["map", "shop-air", *MAP], k, f"map-{k}"),
         warm=lambda k: _cli(ctx, ["map", "shop-air", *MAP_WARM], k, f"map-warm-{k}"),
     )
     if timings is not None:
-        row.met = row.a_median <= 8.0
         row.note = "ratio = numpy / compiled"
     else:
         row.this_run = f"numpy {row.b_median:.1f} s"
-        row.met = row.b_median <= 8.0
     print_row(finish(row))
     ctx.rows.append(row)
 

@@ -347,3 +347,24 @@ def _check_report(browser, report: Path, figure_count: int | None) -> None:
     if figure_count is not None:
         assert shown >= figure_count, (shown, figure_count)
     assert errors == [] and outside == [] and broken == []
+
+
+def test_slider_moves_are_answered_and_the_times_printed(tab: Page, capsys) -> None:
+    """One-step moves of a slider on the paper preset and on shop-air, each timed from the
+    key press to the page showing its answer (benchmarks/sections/app.py, which ``make
+    bench`` records against its targets); printed, never asserted (speed is a benchmark)."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from sections.app import CASES, answer_times, choose_base
+
+    lines = []
+    for base, slider, number, _ in CASES:
+        choose_base(tab.page, base, number)
+        times = answer_times(tab.page, slider, number, 3)
+        assert tab.text("error") == ""
+        assert tab.text(number) != ""
+        lines.append(f"{base}: slider move answered in {np.median(times) * 1e3:.0f} ms "
+                     f"(median of {len(times)}: {', '.join(f'{t * 1e3:.0f}' for t in times)} ms)")
+    with capsys.disabled():
+        print("\n" + "\n".join(lines))

@@ -85,7 +85,7 @@ def _shaking(result: SimulationResult) -> dict[str, Any]:
     return shaking_orders(result)
 
 
-def _pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
+def pneumatic_cycle(result: SimulationResult, config: EngineConfig) -> dict[str, Any]:
     """summary.json's ``cycle``: the metrics of the last complete revolution, or why none."""
     from rotcyl.coupled.cycle import cycle_metrics
 
@@ -167,7 +167,7 @@ def run_summary(result: SimulationResult, outcome: Outcome) -> dict[str, Any]:
         return summary(result, {"shaking": _shaking(result)})
     from rotcyl.coupled.run import forward_part
 
-    cycle = _pneumatic_cycle(forward_part(result), config)
+    cycle = pneumatic_cycle(forward_part(result), config)
     extra: dict[str, Any] = {"stalled": outcome.stalled, "cycle": cycle}
     extra["shaking"] = _shaking(result)
     if config.tank is not None:

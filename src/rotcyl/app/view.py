@@ -75,7 +75,22 @@ class AppView:
         return np.asarray(self.run[name], dtype=float)
 
 
-def _numbers(run: Run) -> dict[str, float]:
+def run_cycle(run: Run) -> dict[str, object] | None:
+    """The run's ``summary["cycle"]`` (its last revolution's metrics, or why none), without
+    the rest of the summary (the spectra of every column) when that is not computed yet;
+    None for a run without ``[pneumatics]``."""
+    if run.config.pneumatics is None:
+        return None
+    held = run.__dict__.get("_summary")
+    if held is not None:
+        return held.get("cycle")
+    from rotcyl.api.runs import pneumatic_cycle
+    from rotcyl.coupled.run import forward_part
+
+    return pneumatic_cycle(forward_part(run.result), run.config)
+
+
+def _numbers(run: Run, cycle: dict[str, object] | None) -> dict[str, float]:
     omega = np.asarray(run["omega_block"], dtype=float)
     speed = np.hypot(run["piston_vx"], run["piston_vz"])
     found = {
@@ -90,19 +105,17 @@ def _numbers(run: Run) -> dict[str, float]:
         inertia = np.asarray(run["reduced_inertia"], dtype=float)
         found["inertia_min"] = float(np.min(inertia))
         found["inertia_max"] = float(np.max(inertia))
-    cycle = run.summary.get("cycle")
     if cycle and cycle.get("complete"):
         for name in ("mean_torque", "shaft_power", "indicated_work", "free_air_consumption"):
-            found[name] = float(cycle[name])
+            found[name] = float(cycle[name])  # type: ignore[arg-type]
     return found
 
 
-def _notes(run: Run) -> list[str]:
+def _notes(run: Run, cycle: dict[str, object] | None) -> list[str]:
     notes = []
     if run.outcome.stalled:
         reason = run.outcome.stall_reason or "the block speed fell to zero"
         notes.append(f"stalled at t = {run.outcome.stall_time:.4g} s: {reason}")
-    cycle = run.summary.get("cycle")
     if cycle is not None and not cycle.get("complete"):
         notes.append(cycle.get("reason", "no complete revolution: no cycle metrics"))
     elif cycle is not None and not cycle.get("steady", True):
@@ -126,4 +139,5 @@ def compute_view(config: EngineConfig) -> AppView:
         The solver failed.
     """
     run = api.simulate(config)
-    return AppView(config=config, run=run, numbers=_numbers(run), notes=_notes(run))
+    cycle = run_cycle(run)  # the page shows the cycle, not the summary's spectra
+    return AppView(config=config, run=run, numbers=_numbers(run, cycle), notes=_notes(run, cycle))

@@ -180,12 +180,20 @@ class CompiledAir:
         start = time.perf_counter()
         from rotcyl.coupled import compiled_air as ca
         from rotcyl.coupled.air_module import air_module
-        from rotcyl.rigid.compiled_terms import parameters, unbalance_vector
+        from rotcyl.rigid.cache_lock import cache_lock
         from rotcyl.rigid.numeric import load_derivation
 
         self._ca = ca
         data = getattr(engine.rigid, "_data", None)
-        module = air_module(data if data is not None else load_derivation())
+        with cache_lock("air-kernel"):  # one process compiles; another waits, then loads
+            self._load(engine, air_module(data if data is not None else load_derivation()))
+        self.compile_seconds = time.perf_counter() - start
+
+    def _load(self, engine: Any, module: Any) -> None:
+        """Bind the generated module's kernels to ``engine`` and call each once (compile
+        or load them now, not inside a solve)."""
+        from rotcyl.rigid.compiled_terms import parameters, unbalance_vector
+
         self._rhs, self._aux, self._jac = module.rhs, module.aux, module.jac
         self._rhs_t, self._jac_t = module.rhs_t, module.jac_t
         self._diagnostics = module.diagnostics
@@ -204,7 +212,6 @@ class CompiledAir:
             self._rhs_t(0.0, z, self.scale, mode, every, *self._tail)
             self._jac_t(0.0, z, self.scale, mode, every, *self._tail)
         self._diagnostics(np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail)
-        self.compile_seconds = time.perf_counter() - start
 
     def solver_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any]:
         """``fun(t, z)`` and ``jac(t, z)`` in ``mode`` for scipy's solvers.

@@ -47,6 +47,7 @@ tabled above, which is defined once, here.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -289,13 +290,20 @@ class CoupledEngine:
         # checked at every accepted step; CoolProp would go on with two-phase states)
         names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
         funcs = [self._event(name, mode, aux) for name in names]
-        if not funcs and progress is None and method == "LSODA" and set(options) <= LSODA_OPTIONS:
-            # nothing to locate: LSODA's own step loop (rotcyl.coupled.lsoda_loop), calling
-            # the compiled kernel itself where there is one
+        loop = method == "LSODA" and set(options) <= LSODA_OPTIONS
+        if loop and names in ((), ("stall",)):
+            # LSODA's own step loop (rotcyl.coupled.lsoda_loop), calling the compiled
+            # kernel itself where there is one; a stall to locate: only if none happens
             fun, dfun, args = self.lsoda_functions(mode) or (rhs, jac, ())
-            t, z = lsoda_segment(fun, dfun, t_span, y0 / scale, t_eval, rtol, atol, args,
-                                 **options)
-            return self._segment(t, z, mode, method), None, float(t_span[1])
+            fun = timed_rhs(fun, float(t_span[1]), progress)
+            if not names:
+                t, z = lsoda_segment(fun, dfun, t_span, y0 / scale, t_eval, rtol, atol, args,
+                                     **options)
+                return self._segment(t, z, mode, method), None, float(t_span[1])
+            found = self._without_a_stall(fun, dfun, args, t_span, y0 / scale, t_eval, rtol,
+                                          atol, options)
+            if found is not None:
+                return self._segment(*found, mode, method), None, float(t_span[1])
         try:
             sol = solve_ivp(
                 timed_rhs(rhs, float(t_span[1]), progress),
@@ -326,6 +334,37 @@ class CoupledEngine:
                         z = np.column_stack([z, ye[0]])
                     break
         return self._segment(t, z, mode, method), event, t_stop
+
+    def _without_a_stall(
+        self,
+        fun: Any,
+        dfun: Any,
+        args: tuple[Any, ...],
+        t_span: tuple[float, float],
+        z0: FloatArray,
+        t_eval: FloatArray,
+        rtol: float,
+        atol: float,
+        options: dict[str, Any],
+    ) -> tuple[FloatArray, FloatArray] | None:
+        """The segment by LSODA's own loop if the stall speed stays > 0 at every state the
+        right-hand side is evaluated at after the start (a superset of the solver's step
+        ends, where ``solve_ivp`` looks for the stall event): ``(t, z)``; None when it
+        does not (then ``solve_ivp`` locates the stall, from the segment's start)."""
+        scale = self.scale
+        t0 = float(t_span[0])
+        lowest = [math.inf]
+
+        def watched(t: float, z: FloatArray, *rest: Any) -> FloatArray:
+            if t > t0:
+                lowest[0] = min(lowest[0], self.stall_speed(z * scale))
+            return fun(t, z, *rest)
+
+        try:
+            t, z = lsoda_segment(watched, dfun, t_span, z0, t_eval, rtol, atol, args, **options)
+        except SolverError:
+            return None  # solve_ivp then says what fails, as without this path
+        return (t, z) if lowest[0] > 0.0 else None
 
     def _segment(self, t: FloatArray, z: FloatArray, mode: Mode, method: str) -> Segment:
         """The samples ``z`` (scaled state) at ``t`` as a segment, checked: finite, and

@@ -41,6 +41,7 @@ from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import ELASTIC_SYMBOL_TABLE, SYMBOL_TABLE
 from rotcyl.elastic.numeric import ElasticModel, derivation_key, load_deflection
 from rotcyl.rigid import explicit_rk
+from rotcyl.rigid.cache_lock import cache_lock
 from rotcyl.rigid.compiled_solve import kernel_source, load_module, njit_lines, warm_up
 from rotcyl.rigid.compiled_terms import module_text as rigid_terms_text
 from rotcyl.rigid.compiled_terms import unbalance_vector
@@ -216,17 +217,18 @@ def compiled_elastic(
     n = len(entry_field(deflection, "names", list, "entry"))
     text = elastic_module_text(deflection, load_rigid_derivation(), n)
     file_name = f"elastic_{variant_name(tuple(variant)).replace('-', '_')}_{derivation_key()}_rk.py"
-    module, path = load_module(file_name, text)
-    size = 2 * n + 2
-    warm = False
-    if not getattr(module, "_rotcyl_warm", False):
-        y = np.zeros(size)
-        module.rhs(0.0, y, args, np.zeros(size))
-        module.jacobian(0.0, y, args, np.zeros((size, size)))
-        module._rotcyl_warm = warm = True  # type: ignore[attr-defined]
-    if stepper and not getattr(module, "_rotcyl_warm_stepper", False):
-        warm_up(module, size, args)
-        module._rotcyl_warm_stepper = warm = True  # type: ignore[attr-defined]
+    with cache_lock(file_name):  # one process compiles; another waits, then loads
+        module, path = load_module(file_name, text)
+        size = 2 * n + 2
+        warm = False
+        if not getattr(module, "_rotcyl_warm", False):
+            y = np.zeros(size)
+            module.rhs(0.0, y, args, np.zeros(size))
+            module.jacobian(0.0, y, args, np.zeros((size, size)))
+            module._rotcyl_warm = warm = True  # type: ignore[attr-defined]
+        if stepper and not getattr(module, "_rotcyl_warm_stepper", False):
+            warm_up(module, size, args)
+            module._rotcyl_warm_stepper = warm = True  # type: ignore[attr-defined]
     seconds = time.perf_counter() - start if warm else 0.0
     return CompiledElastic(module=module, path=path, compile_seconds=seconds)
 

@@ -27,6 +27,7 @@ import numpy as np
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import SYMBOL_TABLE, EngineConfig
 from rotcyl.rigid import explicit_rk
+from rotcyl.rigid.cache_lock import cache_lock
 from rotcyl.rigid.compiled_solve import kernel_source, load_module, njit_lines, warm_up
 from rotcyl.rigid.compiled_terms import module_text, parameters, unbalance_vector
 from rotcyl.rigid.numeric import derivation_key, load_derivation
@@ -102,12 +103,13 @@ def compiled_rigid(derivation: dict[str, object] | None = None) -> CompiledRigid
     start = time.perf_counter()
     data = derivation if derivation is not None else load_derivation()
     file_name = f"rigid_{derivation_key()}_rk.py"
-    module, path = load_module(file_name, rigid_module_text(data))
-    seconds = 0.0
-    if not getattr(module, "_rotcyl_warm", False):
-        args = np.ones(len(SYMBOL_TABLE) + 5)
-        args[-1] = 0.0
-        warm_up(module, 4, args)
-        module._rotcyl_warm = True  # type: ignore[attr-defined]
-        seconds = time.perf_counter() - start
+    with cache_lock(file_name):  # one process compiles; another waits, then loads
+        module, path = load_module(file_name, rigid_module_text(data))
+        seconds = 0.0
+        if not getattr(module, "_rotcyl_warm", False):
+            args = np.ones(len(SYMBOL_TABLE) + 5)
+            args[-1] = 0.0
+            warm_up(module, 4, args)
+            module._rotcyl_warm = True  # type: ignore[attr-defined]
+            seconds = time.perf_counter() - start
     return CompiledRigid(module=module, path=path, compile_seconds=seconds)

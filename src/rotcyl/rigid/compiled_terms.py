@@ -36,6 +36,7 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import SYMBOL_TABLE, EngineConfig, parameter_vector
+from rotcyl.rigid.cache_lock import cache_lock
 from rotcyl.rigid.numeric import (
     derivation_key,
     entry_field,
@@ -142,12 +143,14 @@ def compiled_terms(derivation: dict[str, object] | None = None) -> CompiledTerms
 
     data = derivation if derivation is not None else load_derivation()
     start = time.perf_counter()
-    module, path = load_module(f"rigid_{derivation_key()}_jit.py", module_text(data))
-    p = np.zeros(len(SYMBOL_TABLE))
-    p[:] = 1.0
-    u = np.zeros(5)
-    module.terms(0.1, p, u)  # compile (or load) for float64 now, not inside a solve
-    module.unbalance(0.1, u)
+    name = f"rigid_{derivation_key()}_jit.py"
+    with cache_lock(name):  # one process compiles; another waits, then loads
+        module, path = load_module(name, module_text(data))
+        p = np.zeros(len(SYMBOL_TABLE))
+        p[:] = 1.0
+        u = np.zeros(5)
+        module.terms(0.1, p, u)  # compile (or load) for float64 now, not inside a solve
+        module.unbalance(0.1, u)
     return CompiledTerms(
         terms=module.terms,
         unbalance=module.unbalance,

@@ -401,6 +401,27 @@ def cached_json(
                 f"rotcyl: warning: derivation cache entry {path} is damaged ({why}); rebuilding",
                 file=sys.stderr,
             )
+    from rotcyl.rigid.cache_lock import cache_lock
+
+    with cache_lock(path.name):  # one process derives; another waits and reads it
+        if usable and not refresh:
+            try:
+                return _read_entry(path, model, key, validate)
+            except (OSError, CacheEntryError):
+                pass  # still missing (or damaged, said above): derive it here
+        return _generate_entry(path, generate, usable, model=model, key=key, validate=validate)
+
+
+def _generate_entry(
+    path: Path,
+    generate: Callable[[], dict[str, object]],
+    usable: bool,
+    *,
+    model: str,
+    key: str,
+    validate: Callable[[dict[str, object]], None],
+) -> dict[str, object]:
+    """The rest of :func:`cached_json` on a miss: derive, validate and write the entry."""
     payload = generate()
     try:
         clash = [name for name in ENVELOPE if name in payload]
