@@ -343,6 +343,7 @@ SECTIONS = {
     "presets": "sections.presets",
     "memory": "sections.memory",
     "helmholtz": "sections.helmholtz",
+    "identify": "sections.identify",
     "app": "sections.app",
     "animate": "sections.animate",
 }

@@ -35,26 +35,32 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         animate,
         balance,
         compare,
-        flywheel,
+        export_fmu,
+        identify,
+        linearise,
         load_config,
         losses,
+        materials,
         modes,
         operating_map,
-        optimize,
         paper,
         plot_mechanism,
-        preset,
         pv_compare,
-        sensitivity,
-        simulate,
-        simulate_many,
-        slider_crank,
+        simulate_steps,
         starting_torque,
-        sweep,
+        strength,
+        strength_envelope,
         tank_run,
+        trade,
     )
+    from rotcyl.api import range_study as range  # noqa: A004 - the study's public name
+    from rotcyl.api.design import optimize, sensitivity, sweep
+    from rotcyl.api.runs import preset, simulate, simulate_many
+    from rotcyl.api.studies import flywheel, slider_crank
     from rotcyl.app.page import AppPage, app_page
-    from rotcyl.config.parameters import EngineConfig, preset_config, preset_names
+    from rotcyl.config.parameters import preset_config
+    from rotcyl.config.sections import EngineConfig
+    from rotcyl.config.text import preset_names
     from rotcyl.errors import (
         CacheEntryError,
         ConfigError,
@@ -64,6 +70,8 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
         SolverError,
         StallError,
     )
+    from rotcyl.export.fmu import FmuExport
+    from rotcyl.export.state_space import Linearisation
     from rotcyl.output.animation_plan import Animation
     from rotcyl.output.writers import version as version
     from rotcyl.results import Outcome, Run, Saveable, SimulationResult
@@ -74,13 +82,20 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
     from rotcyl.studies.design.sensitivity import Sensitivity
     from rotcyl.studies.design.sweep_result import Sweep
     from rotcyl.studies.flywheel.study import FlywheelStudy
+    from rotcyl.studies.identify.records import Record
+    from rotcyl.studies.identify.result import Identification
     from rotcyl.studies.losses.study import LossBreakdown
     from rotcyl.studies.map.study import OperatingMap
     from rotcyl.studies.modes.study import ModesStudy
     from rotcyl.studies.paper.study import PaperCase
     from rotcyl.studies.pv_compare.study import PVComparison
+    from rotcyl.studies.range.result import RangeResult
     from rotcyl.studies.slider_crank.study import SliderCrankComparison
     from rotcyl.studies.starting.study import StartingTorque
+    from rotcyl.studies.strength.envelope import StrengthEnvelope
+    from rotcyl.studies.strength.materials import MaterialList
+    from rotcyl.studies.strength.study import StrengthReport
+    from rotcyl.studies.strength.trade import TradeStudy
     from rotcyl.studies.tank.balance import TankRun
     __version__: str
 
@@ -89,16 +104,18 @@ if TYPE_CHECKING:  # pragma: no cover - the names as a type checker sees them
 _SOURCES: dict[str, str] = {
     **dict.fromkeys(
         (
-            "animate", "balance", "compare", "flywheel", "load_config", "losses",
-            "modes", "operating_map", "optimize", "paper", "plot_mechanism", "preset",
-            "pv_compare", "sensitivity", "simulate", "simulate_many", "slider_crank",
-            "starting_torque", "sweep", "tank_run",
+            "animate", "balance", "compare", "export_fmu", "flywheel", "identify", "linearise",
+            "load_config", "losses", "materials", "modes", "operating_map", "optimize", "paper",
+            "plot_mechanism", "preset", "pv_compare", "sensitivity", "simulate",
+            "simulate_many", "simulate_steps", "slider_crank", "starting_torque", "strength",
+            "strength_envelope", "sweep", "tank_run", "trade",
         ),
         "rotcyl.api",
     ),
     "app_page": "rotcyl.app.page",
     "AppPage": "rotcyl.app.page",
     **dict.fromkeys(("EngineConfig", "preset_config", "preset_names"), "rotcyl.config.parameters"),
+    "range": "rotcyl.api:range_study",  # rotcyl.range; api.range_study (no builtin shadowed there)
     **dict.fromkeys(
         (
             "CacheEntryError", "ConfigError", "FrictionNotConverged", "MbsSolverError",
@@ -125,6 +142,15 @@ _SOURCES: dict[str, str] = {
     "SliderCrankComparison": "rotcyl.studies.slider_crank.study",
     "StartingTorque": "rotcyl.studies.starting.study",
     "TankRun": "rotcyl.studies.tank.balance",
+    "FmuExport": "rotcyl.export.fmu",
+    "Linearisation": "rotcyl.export.state_space",
+    "StrengthReport": "rotcyl.studies.strength.study",
+    "StrengthEnvelope": "rotcyl.studies.strength.envelope",
+    "TradeStudy": "rotcyl.studies.strength.trade",
+    "MaterialList": "rotcyl.studies.strength.materials",
+    "Identification": "rotcyl.studies.identify",
+    "Record": "rotcyl.studies.identify",
+    "RangeResult": "rotcyl.studies.range",
 }
 
 
@@ -136,7 +162,8 @@ def __getattr__(name: str) -> Any:
         return importlib.import_module("rotcyl.output.writers").version()
     source = _SOURCES.get(name)
     if source is not None:
-        return getattr(importlib.import_module(source), name)
+        module, _, attribute = source.partition(":")
+        return getattr(importlib.import_module(module), attribute or name)
     try:
         return importlib.import_module(f"{__name__}.{name}")
     except ModuleNotFoundError as exc:
@@ -150,6 +177,7 @@ def __dir__() -> list[str]:
 
 
 __all__ = [
+    "RangeResult",
     "Animation",
     "AppPage",
     "BalanceStudy",
@@ -158,16 +186,21 @@ __all__ = [
     "ConfigError",
     "EngineConfig",
     "FlywheelStudy",
+    "FmuExport",
     "FrictionNotConverged",
+    "Identification",
+    "Linearisation",
     "LossBreakdown",
+    "MaterialList",
     "MbsSolverError",
     "ModesStudy",
-    "Optimum",
     "OperatingMap",
+    "Optimum",
     "Outcome",
     "OutputError",
     "PVComparison",
     "PaperCase",
+    "Record",
     "RigidBatch",
     "Run",
     "Saveable",
@@ -177,15 +210,22 @@ __all__ = [
     "SolverError",
     "StallError",
     "StartingTorque",
+    "StrengthEnvelope",
+    "StrengthReport",
     "Sweep",
     "TankRun",
+    "TradeStudy",
     "animate",
     "app_page",
     "balance",
     "compare",
+    "export_fmu",
     "flywheel",
+    "identify",
+    "linearise",
     "load_config",
     "losses",
+    "materials",
     "modes",
     "operating_map",
     "optimize",
@@ -196,10 +236,15 @@ __all__ = [
     "preset_names",
     "pv_compare",
     "sensitivity",
+    "range",
     "simulate",
     "simulate_many",
+    "simulate_steps",
     "slider_crank",
     "starting_torque",
+    "strength",
+    "strength_envelope",
     "sweep",
     "tank_run",
+    "trade",
 ]

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from rotcyl.api.checks import require_drive, require_rigid
 from rotcyl.api.runs import simulate
-from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.sections import EngineConfig
 from rotcyl.errors import ConfigError
 from rotcyl.progress import progress_bar
 from rotcyl.results import Outcome, Run
@@ -33,7 +33,7 @@ def _steady_cycle_run(config: EngineConfig, speed: float) -> Run:
     """
     from rotcyl.coupled.cycle import steady_cycle
 
-    require_drive(config, "the steady-cycle study")
+    require_drive(config, "the steady-cycle study", steady=True)
     require_rigid(config, "the steady-cycle study")
     steady = steady_cycle(config.constant_supply(), speed)
     cycle = {

@@ -94,11 +94,14 @@ class Study(Command):
         read with its bore), before the output folder is planned.
     inputs : tuple of str
         The arguments that name files the study reads (refused as ``--out``); ``None``
-        values are skipped.
+        values are skipped, a list names each of its files.
     message : callable
         ``message(result, args) -> str``: the line printed once the folder is in place.
     load : callable, optional
         ``load(args) -> config``: by default :func:`load_config` (CONFIG with --set).
+    save : callable, optional
+        ``save(args) -> options``: keywords of ``result.write_into`` beyond ``figures``
+        (e.g. ``{"format": "netcdf"}`` of ``rotcyl simulate --format``).
     """
 
     call: Callable[[argparse.Namespace, EngineConfig], Any] | None = None
@@ -107,6 +110,7 @@ class Study(Command):
     inputs: tuple[str, ...] = ("config",)
     message: Callable[[Any, argparse.Namespace], str] = result_message
     load: Callable[[argparse.Namespace], EngineConfig] | None = None
+    save: Callable[[argparse.Namespace], Values] | None = None
 
     def run(self, args: argparse.Namespace) -> int:
         if self.call is None:  # pragma: no cover - a declaration without a call
@@ -116,12 +120,24 @@ class Study(Command):
         config = (self.load or load_config)(args)
         if self.prepare is not None:
             args = with_values(args, self.prepare(args, config))
-        read = [str(getattr(args, name)) for name in self.inputs if getattr(args, name) is not None]
+        read = [
+            str(path)
+            for name in self.inputs
+            for path in _paths(getattr(args, name))
+        ]
         with output_folder(args, config, read) as tmp:
             result = self.call(args, config)
-            result.write_into(tmp, figures=figures(args))
+            options = {} if self.save is None else self.save(args)
+            result.write_into(tmp, figures=figures(args), **options)
         print(self.message(result, args))
         return 0
+
+
+def _paths(value: Any) -> list[Any]:
+    """The files an argument names: none (``None``), one, or each of a list."""
+    if value is None:
+        return []
+    return list(value) if isinstance(value, list | tuple) else [value]
 
 
 def with_values(args: argparse.Namespace, values: Values) -> argparse.Namespace:

@@ -130,3 +130,35 @@ def lsoda_segment(
         raise SolverError("solve_ivp failed: non-finite solution (method LSODA)")
     z = z[1:] if lead else z
     return times, np.ascontiguousarray(z.T)
+
+
+def segment_while_positive(
+    watch: Callable[[FloatArray], float],
+    rhs: Callable[..., FloatArray],
+    jac: Callable[..., FloatArray] | None,
+    t_span: tuple[float, float],
+    z0: FloatArray,
+    t_eval: FloatArray,
+    rtol: float,
+    atol: float,
+    args: tuple[Any, ...] = (),
+    **options: Any,
+) -> tuple[FloatArray, FloatArray] | None:
+    """:func:`lsoda_segment` if ``watch(z)`` stays > 0 at every state the right-hand side
+    is evaluated at after the start (a superset of the solver's step ends, where
+    ``solve_ivp`` looks for a terminal event on that value): ``(t, z)``; None when it does
+    not, or when LSODA fails (then ``solve_ivp`` locates the event, or says what fails,
+    from the segment's start)."""
+    t0 = float(t_span[0])
+    lowest = [math.inf]
+
+    def watched(t: float, z: FloatArray, *rest: Any) -> FloatArray:
+        if t > t0:
+            lowest[0] = min(lowest[0], watch(z))
+        return rhs(t, z, *rest)
+
+    try:
+        t, z = lsoda_segment(watched, jac, t_span, z0, t_eval, rtol, atol, args, **options)
+    except SolverError:
+        return None
+    return (t, z) if lowest[0] > 0.0 else None

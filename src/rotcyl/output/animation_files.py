@@ -3,7 +3,7 @@
 GIF through Pillow (frame times in whole centiseconds, so ``fps`` must be one of
 :data:`~rotcyl.output.animation_plan.GIF_FRAME_RATES`), MP4 (H.264, yuv420p) through the ffmpeg
 binary the ``imageio-ffmpeg`` package ships, HTML as one page
-(:func:`rotcyl.output.animation.animation_html`). Every file carries :data:`MARK` (a GIF
+(:func:`rotcyl.output.animation_page.animation_html`). Every file carries :data:`MARK` (a GIF
 comment, an MP4 ``comment`` tag, an HTML ``meta``), so ``overwrite`` replaces only a file
 rotcyl wrote; the file is built as a temporary sibling and renamed into place.
 """
@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
-from rotcyl.output.animation import MARK, animation_html, frames
+from rotcyl.output.animation import frames
+from rotcyl.output.animation_page import MARK, animation_html
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
 from rotcyl.progress import ProgressFn
 

@@ -107,12 +107,12 @@ class Animation:
 
     def to_html(self, dpi: int = 80) -> str:
         """The animation as one self-contained HTML page (frames embedded as PNG)."""
-        from rotcyl.output.animation import animation_html
+        from rotcyl.output.animation_page import animation_html
 
         return animation_html(self, dpi=dpi)
 
     def _repr_html_(self) -> str:  # a notebook shows the animation inline
-        from rotcyl.output.animation import animation_player
+        from rotcyl.output.animation_page import animation_player
 
         return animation_player(self, dpi=72)
 

@@ -34,6 +34,7 @@ from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import parameter_vector
 from rotcyl.config.sections import RTOL_MIN, EngineConfig
 from rotcyl.errors import ConfigError
+from rotcyl.loads.system import refuse
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Outcome, Run, SimulationResult, sample_times
 from rotcyl.rigid.columns import rigid_columns
@@ -269,6 +270,7 @@ def simulate_batch(
     SolverError
         A design whose integration fails (its index named).
     """
+    refuse(config, "rigid", "in simulate_many()", "one rotcyl.simulate() per design")
     configs = design_configs(config, values)
     arrays, n = _check_keys(values)
     sim = config.simulation
