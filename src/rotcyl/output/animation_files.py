@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotcyl.errors import ConfigError, OutputError
+from rotcyl.extras import require
 from rotcyl.output.animation import frames
 from rotcyl.output.animation_page import MARK, animation_html
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES
@@ -59,7 +60,7 @@ def _write_gif(anim: Animation, path: Path, dpi: int, progress: ProgressFn | Non
 
 
 def _write_mp4(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
-    import imageio_ffmpeg
+    imageio_ffmpeg = require("video")  # the one-line hint without rotcyl[video]
 
     writer = None
     try:
