@@ -332,6 +332,7 @@ def bench_pneumatics() -> None:
 SECTIONS = {
     "derivation": "sections.derivation",
     "rigid": "sections.rigid",
+    "public": "sections.public",
     "mbs": "sections.mbs",
     "elastic": "sections.elastic",
     "cycle": "sections.cycle",
@@ -343,6 +344,8 @@ SECTIONS = {
     "memory": "sections.memory",
     "helmholtz": "sections.helmholtz",
     "identify": "sections.identify",
+    "app": "sections.app",
+    "animate": "sections.animate",
 }
 #: Not in the default run: ``legacy``, the earlier single-figure printout (:func:`main`).
 NOT_DEFAULT = ("legacy",)

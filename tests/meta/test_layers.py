@@ -51,6 +51,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.errors": 0,
     "rotcyl.extras": 0,
     "rotcyl.signals": 0,
+    "rotcyl.spectrum_peak": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
     "rotcyl.columns_system": 0,

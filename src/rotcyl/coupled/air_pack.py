@@ -181,15 +181,24 @@ class CompiledAir:
         start = time.perf_counter()
         from rotcyl.coupled import compiled_air as ca
         from rotcyl.coupled.air_module import air_module
-        from rotcyl.rigid.compiled_terms import parameters, unbalance_vector
-        from rotcyl.rigid.kernel_cache import seal
+        from rotcyl.rigid.cache_lock import cache_lock
         from rotcyl.rigid.numeric import load_derivation
 
         self._ca = ca
         data = getattr(engine.rigid, "_data", None)
-        module = air_module(data if data is not None else load_derivation())
+        with cache_lock("air-kernel"):  # one process compiles; another waits, then loads
+            self._load(engine, air_module(data if data is not None else load_derivation()))
+        self.compile_seconds = time.perf_counter() - start
+
+    def _load(self, engine: Any, module: Any) -> None:
+        """Bind the generated module's kernels to ``engine`` and call each once (compile
+        or load them now, not inside a solve)."""
+        from rotcyl.rigid.compiled_terms import parameters, unbalance_vector
+        from rotcyl.rigid.kernel_cache import seal
+
         self._module = module
         self._rhs, self._aux, self._jac = module.rhs, module.aux, module.jac
+        self._rhs_t, self._jac_t = module.rhs_t, module.jac_t
         self._diagnostics = module.diagnostics
         self.p, self.u = parameters(engine.config), unbalance_vector(engine.config)
         self.packed = pack(engine)
@@ -200,13 +209,15 @@ class CompiledAir:
         z = engine.initial_state(0.3, 1.0) / self.scale
         self._warm_state = z
         self._stepper_loaded = False
+        every = np.arange(z.size, dtype=np.int64)
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)
-            self.jac(z, mode, np.arange(z.size, dtype=np.int64))
+            self.jac(z, mode, every)
             self.aux(z, mode)
+            self._rhs_t(0.0, z, self.scale, mode, every, *self._tail)
+            self._jac_t(0.0, z, self.scale, mode, every, *self._tail)
         self._diagnostics(np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail)
         seal(Path(str(module.__file__)))  # the machine code numba just wrote: 0600
-        self.compile_seconds = time.perf_counter() - start
 
     def solver_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any]:
         """``fun(t, z)`` and ``jac(t, z)`` in ``mode`` for scipy's solvers.
@@ -296,6 +307,13 @@ class CompiledAir:
                           slow_event=lambda k, t, y: 1.0, dynamic=args[2])  # fmt: skip
             except RuntimeError:
                 pass  # a state the model cannot take: compiled all the same
+
+    def lsoda_functions(self, mode: int, dynamic: np.ndarray) -> tuple[Any, Any, tuple[Any, ...]]:
+        """``(fun, jac, args)`` in ``mode`` for ``odeint(fun, ..., args=args, Dfun=jac,
+        tfirst=True)``: the compiled entry points themselves, called from LSODA's loop with
+        no Python function between (:mod:`rotcyl.coupled.lsoda_loop`); the same values as
+        :meth:`solver_functions` (both take the same arguments, ``dynamic`` among them)."""
+        return self._rhs_t, self._jac_t, (self.scale, mode, dynamic, *self._tail)
 
     def rhs(self, z: FloatArray, mode: int) -> FloatArray:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""

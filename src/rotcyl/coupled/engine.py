@@ -60,6 +60,9 @@ from rotcyl.config.air import Pneumatics, Tank
 from rotcyl.config.parameters import EngineConfig
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
+from rotcyl.coupled.events import event_function
+from rotcyl.coupled.lsoda_loop import OPTIONS as LSODA_OPTIONS
+from rotcyl.coupled.lsoda_loop import lsoda_segment, segment_while_positive
 from rotcyl.coupled.samples import Diagnostics
 from rotcyl.errors import ConfigError, SolverError
 from rotcyl.loads import AppliedLoads, reaction_columns
@@ -337,7 +340,22 @@ class CoupledEngine:
                     out[:, j] = (rhs(t, zj) - f0) / step
                 return out
 
-        funcs = [self._event(name, mode, aux) for name in names]
+        funcs = [event_function(self, name, mode, aux) for name in names]
+        loop = method == "LSODA" and set(options) <= LSODA_OPTIONS
+        if loop and names in ((), ("stall",)):
+            # LSODA's own step loop (rotcyl.coupled.lsoda_loop), calling the compiled
+            # kernel itself where there is one; a stall to locate: only if none happens
+            fun, dfun, args = self.lsoda_functions(mode) or (rhs, jac, ())
+            fun = timed_rhs(fun, float(t_span[1]), progress)
+            if not names:
+                t, z = lsoda_segment(fun, dfun, t_span, y0 / scale, t_eval, rtol, atol, args,
+                                     **options)
+                return t, z, None, float(t_span[1]), None
+            found = segment_while_positive(lambda z: self.stall_speed(z * scale), fun, dfun,
+                                           t_span, y0 / scale, t_eval, rtol, atol, args,
+                                           **options)
+            if found is not None:
+                return *found, None, float(t_span[1]), None
         # the solver's and numpy's warnings (LSODA's convergence failures, an overflow) are
         # not printed: a failure reports the first of them in its one line
         with quiet_solver() as caught:
@@ -399,70 +417,11 @@ class CoupledEngine:
         """
         return None
 
-    def _event(self, name: str, mode: Mode, aux: Any = None) -> Any:
-        """The terminal event function ``name`` on the scaled state (see :meth:`integrate`).
-
-        ``aux``: the compiled kernel's (:meth:`compiled_kernel`), for the release and
-        depletion events; None evaluates them with the numpy ``evaluate``.
-        """
-        scale = self.scale
-        if name == "gas_range":
-            # with the compiled kernel, air warmer than any condensing state of CoolProp's
-            # air and at p > 0 everywhere is a gas without asking CoolProp (the same value)
-            t_gas = float("inf")
-            if aux is not None:
-                from rotcyl.air.helmholtz import max_condensing_temperature
-
-                t_gas = max_condensing_temperature("Air")
-
-            def ev(t: float, z: FloatArray) -> float:
-                if aux is not None:
-                    a = aux(z, mode, t)
-                    if a[2] > t_gas and a[3] > 0.0:
-                        return 1.0
-                return -1.0 if self.outside_gas(z * scale, mode, t)[0] else 1.0
-
-            ev.direction = -1.0  # type: ignore[attr-defined]
-        elif name == "stall":
-
-            def ev(t: float, z: FloatArray) -> float:
-                return self.stall_speed(z * scale)
-
-            ev.direction = -1.0  # type: ignore[attr-defined]
-        elif name == "release" and aux is not None:
-
-            def ev(t: float, z: FloatArray) -> float:
-                return float(aux(z, "held", t)[0]) - self.release_threshold
-
-            ev.direction = 1.0  # type: ignore[attr-defined]
-        elif name == "depleted" and aux is not None:
-
-            def ev(t: float, z: FloatArray) -> float:
-                return float(aux(z, mode, t)[1]) - self.tank.minimum_pressure  # type: ignore[union-attr]
-
-            ev.direction = -1.0  # type: ignore[attr-defined]
-        elif name == "release":
-
-            def ev(t: float, z: FloatArray) -> float:
-                _, d = self.evaluate(z * scale, "held", t=t)
-                return d["net_torque_at_rest"] - self.release_threshold
-
-            ev.direction = 1.0  # type: ignore[attr-defined]
-        elif name == "depleted":
-
-            def ev(t: float, z: FloatArray) -> float:
-                _, d = self.evaluate(z * scale, mode, t=t)
-                return d["p_tank"] - self.tank.minimum_pressure  # type: ignore[union-attr]
-
-            ev.direction = -1.0  # type: ignore[attr-defined]
-        elif name == "speed_error":
-            from rotcyl.coupled.system_engine import speed_error_event
-
-            ev = speed_error_event(self)
-        else:
-            raise ValueError(f"unknown event {name!r}")
-        ev.terminal = True  # type: ignore[attr-defined]
-        return ev
+    def lsoda_functions(self, mode: Mode) -> tuple[Any, Any, tuple[Any, ...]] | None:
+        """``(rhs, jac, args)`` of the compiled kernel for ``odeint``
+        (:meth:`rotcyl.coupled.air_pack.CompiledAir.lsoda_functions`), or None: the
+        functions of :meth:`integrate` (a subclass with a compiled kernel gives them)."""
+        return None
 
 
 def _never(t: float) -> bool:
@@ -562,6 +521,16 @@ class PneumaticEngine(CoupledEngine):
         from rotcyl.coupled.air_module import EVENT_CODES
 
         return self.kernel == "compiled" and all(name in EVENT_CODES for name in events)
+
+    def lsoda_functions(self, mode: Mode) -> tuple[Any, Any, tuple[Any, ...]] | None:
+        """The compiled kernel's ``(rhs, jac, args)`` for ``odeint`` when ``self.kernel``
+        is "compiled" and there is no system (:meth:`CoupledEngine.lsoda_functions`; a
+        system's kernel takes the time and its Jacobian alone the dynamic columns, so its
+        runs call it through :meth:`compiled_kernel`'s functions)."""
+        if self.kernel != "compiled" or self.system is not None:
+            return None
+        dynamic = np.array(self.dynamic_indices(mode), dtype=np.int64)
+        return self.compiled_air().lsoda_functions(MODES[mode], dynamic)
 
     def sampled_diagnostics(
         self, y: FloatArray, mode: Mode, t: FloatArray | None = None

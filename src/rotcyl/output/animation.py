@@ -7,29 +7,34 @@ the right the block speed against time and, for a compressed-air run, the chambe
 pressures against time and the p-V loops, each with a marker at the frame. A frame of
 the modes is one figure, a bar panel per mode, the bars at ``shape * cos(phase)``.
 
-The HTML page has every frame as a PNG ``data:`` URI and a small inline player (play,
-pause, step, a slider): no script, style or image from anywhere else. The files are
+The HTML page and its player are :mod:`rotcyl.output.animation_page`'s; the files are
 written by :mod:`rotcyl.output.animation_files`.
 """
 
 from __future__ import annotations
 
-import base64
-import io
 import math
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
 from rotcyl.output.mplconfig import matplotlib_config_dir
+from rotcyl.progress import ProgressFn, report
 
 matplotlib_config_dir()
 
 import numpy as np  # noqa: E402
+from matplotlib.artist import Artist  # noqa: E402
+from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from rotcyl.output.animation_plan import HTML_HEAD  # noqa: E402
-from rotcyl.output.mechanism import plot_mechanism  # noqa: E402
+from rotcyl.output.mechanism import (  # noqa: E402
+    draw_moving_parts,
+    draw_static_parts,
+    plot_mechanism,
+    sketch_dimensions,
+    sketch_title,
+)
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
@@ -80,6 +85,87 @@ def _pressures(anim: Animation, k: int) -> tuple[float, float] | None:
     return None
 
 
+def _sorted(artists: list[Artist]) -> list[Artist]:
+    """In the order a full draw draws them: by zorder, then as added."""
+    return sorted(artists, key=lambda a: a.get_zorder())
+
+
+class Blitter:
+    """A figure drawn once whole, then frame by frame only in its moving artists.
+
+    The first frame is a full draw (its layout is computed then and kept); the figure is
+    then drawn once more without its moving artists, and that background is kept. A
+    frame restores the background and draws the moving artists over it in the order a
+    full draw would (:func:`_sorted`): the same pixels as a full draw of the frame,
+    without redrawing the axes, ticks, labels or long curves each time.
+    """
+
+    def __init__(self, fig: Figure) -> None:
+        self.fig = fig
+        self.canvas = FigureCanvasAgg(fig)
+        self.backgrounds: dict[str, object] = {}
+        self.dpi: int | None = None
+
+    def full(self, dpi: int) -> np.ndarray:
+        """A full draw at ``dpi``; the layout is computed and then kept."""
+        self.fig.set_dpi(dpi)
+        self.canvas.draw()
+        if self.fig.get_layout_engine() is not None:
+            self.fig.set_layout_engine("none")
+        self.dpi = dpi
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+    def keep_background(self, name: str = "") -> None:
+        """Draw the figure as it now is (without its moving artists) and keep it as the
+        background ``name``."""
+        self.canvas.draw()
+        self.backgrounds[name] = self.canvas.copy_from_bbox(self.fig.bbox)
+
+    def frame(self, artists: list[tuple[Axes | Figure, Artist]], name: str = "") -> np.ndarray:
+        """The background ``name`` with ``artists`` (each with the axes or figure it is
+        in) drawn."""
+        self.canvas.restore_region(self.backgrounds[name])
+        for owner, artist in sorted(artists, key=lambda pair: pair[1].get_zorder()):
+            owner.draw_artist(artist)
+        return np.asarray(self.canvas.buffer_rgba())[..., :3].copy()
+
+
+class MechanismPanel:
+    """:func:`rotcyl.output.mechanism.plot_mechanism` (whole engine) drawn once; each frame
+    redraws the parts that move with the block over the static plate, ground axes and
+    axes frame (:class:`Blitter`)."""
+
+    def __init__(self, anim: Animation) -> None:
+        self.anim = anim
+        self.config = anim.config
+        self.blit: Blitter | None = None
+
+    def at(self, k: int, dpi: int) -> np.ndarray:
+        phi, pressures = _drawn_angle(self.anim, k), _pressures(self.anim, k)
+        if self.blit is None or self.blit.dpi != dpi:
+            fig = plot_mechanism(self.config, phi, detail=False, pressures=pressures)
+            self.blit = Blitter(fig)
+            image = self.blit.full(dpi)
+            self.ax = fig.axes[0]
+            self.title = fig.texts[0]  # the suptitle
+            for artist in self._drawn():
+                artist.remove()
+            draw_static_parts(self.ax, self.config)
+            self.title.set_text("")
+            self.blit.keep_background()
+            return image
+        moving = draw_moving_parts(self.ax, self.config, phi, pressures)
+        self.title.set_text(sketch_title(self.config, sketch_dimensions(self.config), phi))
+        image = self.blit.frame([(self.ax, a) for a in moving] + [(self.blit.fig, self.title)])
+        for artist in moving:
+            artist.remove()
+        return image
+
+    def _drawn(self) -> list[Artist]:
+        """The artists the sketch added to the axes (patches, lines, texts)."""
+        return [*self.ax.patches, *self.ax.lines, *self.ax.texts]
+
+
 class RunPanel:
     """The time and p-V panels of a run, drawn once; :meth:`at` moves the markers."""
 
@@ -96,6 +182,8 @@ class RunPanel:
         speed.grid(True, alpha=0.3)
         (self.speed_dot,) = speed.plot([], [], "o", color="C3", ms=6, gid="marker:omega_block")
         self.markers: list[tuple[object, str, str | None]] = [(self.speed_dot, "omega_block", None)]
+        self.legends: list[tuple[Axes, Artist]] = []
+        self.blit: Blitter | None = None
         if air:
             pressure, loop = axes[1], axes[2]
             for i, colour in ((1, "C0"), (2, "C1")):
@@ -108,11 +196,11 @@ class RunPanel:
                 self.markers += [(dot, f"p{i}", None), (pv, f"p{i}", f"V{i}")]
             pressure.set_xlabel("t [s]")
             pressure.set_ylabel("chamber pressure [bar abs]")
-            pressure.legend(loc="upper right", fontsize="small")
+            self.legends.append((pressure, pressure.legend(loc="upper right", fontsize="small")))
             pressure.grid(True, alpha=0.3)
             loop.set_xlabel("chamber volume [cm³]")
             loop.set_ylabel("pressure [bar abs]")
-            loop.legend(loc="upper right", fontsize="small")
+            self.legends.append((loop, loop.legend(loc="upper right", fontsize="small")))
             loop.grid(True, alpha=0.3)
         self.title = self.fig.suptitle("", fontsize=10)
 
@@ -127,7 +215,40 @@ class RunPanel:
         self.title.set_text(
             f"t = {t:.4f} s, real-time factor {self.anim.speed:g} ({self.anim.fps} fps)"
         )
-        return _render_fixed(self.fig, dpi)
+        # the markers and the title move, and a full draw draws the axes' spines (cheap
+        # lines) over a marker at an edge, and a legend over a marker that reaches it: the
+        # spines are drawn again each frame, the legends only when a marker touches one
+        # (over a background without them, "bare"); the rest is drawn once (Blitter)
+        markers: list[tuple[Axes | Figure, Artist]] = [
+            (line.axes, line) for line, _, _ in self.markers  # type: ignore[attr-defined]
+        ]
+        spines = [(ax, spine) for ax in self.fig.axes for spine in ax.spines.values()]
+        title: list[tuple[Axes | Figure, Artist]] = [(self.fig, self.title)]
+        if self.blit is None or self.blit.dpi != dpi:
+            self.blit = Blitter(self.fig)
+            image = self.blit.full(dpi)
+            for _, artist in markers + title + spines:
+                artist.set_visible(False)
+            self.blit.keep_background("spineless")
+            for _, artist in self.legends:
+                artist.set_visible(False)
+            self.blit.keep_background("bare")
+            for _, artist in markers + title + spines + self.legends:
+                artist.set_visible(True)
+            return image
+        if self._touches_a_legend(markers):
+            return self.blit.frame(markers + spines + self.legends + title, "bare")
+        return self.blit.frame(markers + spines + title, "spineless")
+
+    def _touches_a_legend(self, markers: list[tuple[Axes | Figure, Artist]]) -> bool:
+        """Whether a marker's extent overlaps a legend's (in pixels)."""
+        renderer = self.blit.canvas.get_renderer()  # type: ignore[union-attr]
+        legends = [legend.get_window_extent(renderer) for _, legend in self.legends]
+        return any(
+            marker.get_window_extent(renderer).overlaps(legend)
+            for _, marker in markers
+            for legend in legends
+        )
 
 
 class ModesPanel:
@@ -174,18 +295,21 @@ class ModesPanel:
         return _render_fixed(self.fig, dpi)
 
 
-def frames(anim: Animation, dpi: int = 80) -> Iterator[np.ndarray]:
-    """Every frame of ``anim`` in order, as RGB arrays of one size."""
+def frames(
+    anim: Animation, dpi: int = 80, progress: ProgressFn | None = None
+) -> Iterator[np.ndarray]:
+    """Every frame of ``anim`` in order, as RGB arrays of one size; ``progress`` is handed
+    the fraction of the frames drawn [-] (:mod:`rotcyl.progress`)."""
     if anim.kind == "modes":
         modes = ModesPanel(anim)
         for k in range(anim.frame_count):
             yield _join(modes.at(k, dpi), None)
+            report(progress, (k + 1) / anim.frame_count)
         return
-    panel = RunPanel(anim)
+    panel, mechanism = RunPanel(anim), MechanismPanel(anim)
     for k in range(anim.frame_count):
-        phi = _drawn_angle(anim, k)
-        mech = plot_mechanism(anim.config, phi, detail=False, pressures=_pressures(anim, k))
-        yield _join(render(mech, dpi), panel.at(k, dpi))
+        yield _join(mechanism.at(k, dpi), panel.at(k, dpi))
+        report(progress, (k + 1) / anim.frame_count)
 
 
 def render_frame(anim: Animation, index: int, dpi: int = 80) -> np.ndarray:
@@ -209,70 +333,3 @@ def frame_figure(anim: Animation, index: int = 0, dpi: int = 80) -> Figure:
     ax.set_axis_off()
     return fig
 
-
-def _png(image: np.ndarray) -> bytes:
-    from PIL import Image
-
-    buf = io.BytesIO()
-    Image.fromarray(image).save(buf, format="PNG", optimize=False)
-    return buf.getvalue()
-
-
-#: The inline player: frames from ``data-frames`` of its element, no external resource.
-_PLAYER_JS = """
-(function(){
-  var box=document.getElementById('%(id)s');
-  var frames=JSON.parse(box.getAttribute('data-frames'));
-  var img=box.querySelector('img'), slider=box.querySelector('input'),
-      label=box.querySelector('span'), button=box.querySelector('button.play');
-  var k=0, timer=null, dt=1000/%(fps)d;
-  function show(i){k=(i+frames.length)%%frames.length; img.src='data:image/png;base64,'+frames[k];
-    slider.value=k; label.textContent='frame '+(k+1)+' / '+frames.length;}
-  function play(){ if(timer){clearInterval(timer);timer=null;button.textContent='play';}
-    else{timer=setInterval(function(){show(k+1);},dt);button.textContent='pause';} }
-  button.onclick=play;
-  box.querySelector('button.prev').onclick=function(){show(k-1);};
-  box.querySelector('button.next').onclick=function(){show(k+1);};
-  slider.oninput=function(){show(parseInt(slider.value,10));};
-  show(0);
-})();
-"""
-
-
-def animation_player(anim: Animation, dpi: int = 80, element_id: str | None = None) -> str:
-    """An HTML fragment that plays ``anim`` (frames embedded as PNG, inline script); its
-    element id is ``element_id`` or a new random one (several players on one page)."""
-    import json
-    import uuid
-
-    element_id = element_id or f"rotcyl-animation-{uuid.uuid4().hex[:12]}"
-
-    encoded = [base64.b64encode(_png(f)).decode("ascii") for f in frames(anim, dpi)]
-    data = json.dumps(encoded).replace("&", "&amp;").replace("'", "&#39;")
-    first = encoded[0]
-    script = _PLAYER_JS % {"id": element_id, "fps": anim.fps}
-    return (
-        f"<div id='{element_id}' class='rotcyl-animation' data-fps='{anim.fps}' "
-        f"data-frame-count='{anim.frame_count}' data-frames='{data}'>"
-        f"<img alt='animation frame' src='data:image/png;base64,{first}' "
-        "style='max-width:100%'><br>"
-        "<button class='prev' type='button'>&lt;</button>"
-        "<button class='play' type='button'>play</button>"
-        "<button class='next' type='button'>&gt;</button> "
-        f"<input type='range' min='0' max='{anim.frame_count - 1}' value='0' "
-        "style='width:50%'> <span></span>"
-        f"<p>{_escape(anim.message)}</p></div><script>{script}</script>"
-    )
-
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-
-
-def animation_html(anim: Animation, dpi: int = 80) -> str:
-    """``anim`` as one self-contained HTML page."""
-    return (
-        HTML_HEAD + "<title>rotcyl animation</title></head>"
-        "<body style='font-family:sans-serif'>"
-        f"{animation_player(anim, dpi)}</body></html>\n"
-    )

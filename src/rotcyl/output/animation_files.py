@@ -3,7 +3,7 @@
 GIF through Pillow (frame times in whole centiseconds, so ``fps`` must be one of
 :data:`~rotcyl.output.animation_plan.GIF_FRAME_RATES`), MP4 (H.264, yuv420p) through the ffmpeg
 binary the ``imageio-ffmpeg`` package ships, HTML as one page
-(:func:`rotcyl.output.animation.animation_html`). Every file carries :data:`MARK` (a GIF
+(:func:`rotcyl.output.animation_page.animation_html`). Every file carries :data:`MARK` (a GIF
 comment, an MP4 ``comment`` tag, an HTML ``meta`` at the page's very start), so
 ``overwrite`` replaces only a file rotcyl wrote, recognised by that mark at its place in
 the format (read from a bounded part of the file, never the whole); the file is built as a
@@ -16,7 +16,7 @@ import os
 import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING, BinaryIO
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
@@ -24,17 +24,33 @@ from rotcyl.errors import ConfigError, OutputError
 from rotcyl.extras import require
 from rotcyl.output.animation_plan import FORMATS, GIF_FRAME_RATES, HTML_HEAD, MARK
 from rotcyl.output.folder import replace_hint
+from rotcyl.progress import ProgressFn
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.output.animation_plan import Animation
 
 
-def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
+#: Frames, evenly spaced, whose colours make a GIF's one palette [-].
+PALETTE_FRAMES = 6
+
+
+def gif_images(rgb: list[np.ndarray]) -> list[Any]:
+    """The frames as palette images of one palette of 256 colours: Pillow's maximum
+    coverage quantization of :data:`PALETTE_FRAMES` frames stacked, each frame then mapped
+    to its nearest colours without dithering (a plot has few colours: about 0.3 levels of
+    255 from the drawing on average; a palette per frame costs 50 ms a frame)."""
     from PIL import Image
 
-    from rotcyl.output.animation import frames
+    picks = np.unique(np.linspace(0, len(rgb) - 1, min(PALETTE_FRAMES, len(rgb))).round())
+    sample = Image.fromarray(np.concatenate([rgb[int(k)] for k in picks], axis=0))
+    palette = sample.quantize(256, method=Image.Quantize.MAXCOVERAGE)
+    return [Image.fromarray(f).quantize(palette=palette, dither=Image.Dither.NONE) for f in rgb]
 
-    images = [Image.fromarray(f) for f in frames(anim, dpi)]
+
+def _write_gif(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
+    from rotcyl.output.animation import frames  # Matplotlib, once a file is written
+
+    images = gif_images(list(frames(anim, dpi, progress)))
     images[0].save(
         path,
         format="GIF",
@@ -46,14 +62,14 @@ def _write_gif(anim: Animation, path: Path, dpi: int) -> None:
     )
 
 
-def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
+def _write_mp4(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
     imageio_ffmpeg = require("video")  # the one-line hint without rotcyl[video]
 
     from rotcyl.output.animation import frames
 
     writer = None
     try:
-        for image in frames(anim, dpi):
+        for image in frames(anim, dpi, progress):
             if writer is None:
                 writer = imageio_ffmpeg.write_frames(
                     str(path),
@@ -73,13 +89,13 @@ def _write_mp4(anim: Animation, path: Path, dpi: int) -> None:
             writer.close()
 
 
-def _write_html(anim: Animation, path: Path, dpi: int) -> None:
-    from rotcyl.output.animation import animation_html
+def _write_html(anim: Animation, path: Path, dpi: int, progress: ProgressFn | None) -> None:
+    from rotcyl.output.animation_page import animation_html
 
-    path.write_text(animation_html(anim, dpi), encoding="utf-8")
+    path.write_text(animation_html(anim, dpi, progress), encoding="utf-8")
 
 
-_WRITERS: dict[str, Callable[[Animation, Path, int], None]] = {
+_WRITERS: dict[str, Callable[[Animation, Path, int, ProgressFn | None], None]] = {
     "gif": _write_gif,
     "mp4": _write_mp4,
     "html": _write_html,
@@ -249,12 +265,17 @@ def check_target(
 
 
 def write_animation(
-    anim: Animation, path: str | os.PathLike[str], overwrite: bool = False, dpi: int = 80
+    anim: Animation,
+    path: str | os.PathLike[str],
+    overwrite: bool = False,
+    dpi: int = 80,
+    progress: ProgressFn | None = None,
 ) -> Path:
     """Write ``anim`` to ``path`` by its suffix (see the module docstring); returns it.
 
     The file is built as a temporary sibling and renamed into place; on any failure the
-    temporary is removed and ``path`` is left as it was.
+    temporary is removed and ``path`` is left as it was. ``progress`` is handed the
+    fraction of the frames drawn [-] (:mod:`rotcyl.progress`).
     """
     target = check_target(path, overwrite)
     suffix = target.suffix.lower().lstrip(".")
@@ -266,7 +287,7 @@ def write_animation(
     os.close(fd)
     tmp = Path(tmp_name)
     try:
-        _WRITERS[suffix](anim, tmp, dpi)
+        _WRITERS[suffix](anim, tmp, dpi, progress)
         mask = os.umask(0o022)
         os.umask(mask)
         os.chmod(tmp, 0o666 & ~mask)

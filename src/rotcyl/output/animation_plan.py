@@ -152,12 +152,12 @@ class Animation:
 
     def to_html(self, dpi: int = 80) -> str:
         """The animation as one self-contained HTML page (frames embedded as PNG)."""
-        from rotcyl.output.animation import animation_html
+        from rotcyl.output.animation_page import animation_html
 
         return animation_html(self, dpi=dpi)
 
     def _repr_html_(self) -> str:  # a notebook shows the animation inline
-        from rotcyl.output.animation import animation_player
+        from rotcyl.output.animation_page import animation_player
 
         return animation_player(self, dpi=72)
 
@@ -167,9 +167,16 @@ class Animation:
 
         return render_frame(self, index, dpi=dpi)
 
-    def save(self, path: str | os.PathLike[str], overwrite: bool = False, dpi: int = 80) -> Path:
+    def save(
+        self,
+        path: str | os.PathLike[str],
+        overwrite: bool = False,
+        dpi: int = 80,
+        progress: bool = False,
+    ) -> Path:
         """Write the animation to ``path``: ``.gif`` (Pillow), ``.mp4`` (H.264 through the
-        ffmpeg of imageio-ffmpeg) or ``.html`` (self-contained page).
+        ffmpeg of imageio-ffmpeg) or ``.html`` (self-contained page). ``progress`` draws
+        a bar of the frames drawn on stderr, only when stderr is a terminal.
 
         An existing file is replaced only with ``overwrite`` and only when rotcyl wrote
         it; the file is written to a temporary sibling and renamed into place.
@@ -182,8 +189,10 @@ class Animation:
             A path rotcyl may not write (one line).
         """
         from rotcyl.output.animation_files import write_animation
+        from rotcyl.progress import progress_bar
 
-        return write_animation(self, path, overwrite=overwrite, dpi=dpi)
+        with progress_bar("animate", float(self.frame_count), "frames", progress) as bar:
+            return write_animation(self, path, overwrite=overwrite, dpi=dpi, progress=bar)
 
 
 def _check_rate(fps: int) -> int:
