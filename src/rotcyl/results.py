@@ -31,24 +31,10 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: Columns every timeseries.csv starts with, in this order (docs/conventions.md, section 7).
 BASE_COLUMNS: tuple[str, ...] = (
-    "t",
-    "phi_block",
-    "omega_block",
-    "alpha_block",
-    "phi_crank",
-    "omega_crank",
-    "omega_out1",
-    "omega_out2",
-    "piston_s",
-    "piston_x",
-    "piston_z",
-    "piston_vx",
-    "piston_vz",
-    "energy_kinetic",
-    "energy_potential",
-    "energy_dissipated",
-    "work_external",
-)
+    "t", "phi_block", "omega_block", "alpha_block", "phi_crank", "omega_crank", "omega_out1",
+    "omega_out2", "piston_s", "piston_x", "piston_z", "piston_vx", "piston_vz",
+    "energy_kinetic", "energy_potential", "energy_dissipated", "work_external",
+)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -126,7 +126,10 @@ def test_a_boolean_bore_is_not_a_one_millimetre_bore(page: Any, client: Any) -> 
 )
 def test_malformed_requests_are_400(page: Any, client: Any, mangle: Any, says: str) -> None:
     for output in page.dash.callback_map:
-        response = post(client, mangle(request(page, output)))
+        doc = request(page, output)
+        if says == "outputs has 1 items" and len(doc["outputs"]) == 1:
+            continue  # a download's one output: the request is whole
+        response = post(client, mangle(doc))
         assert response.status_code == 400, response.data[:200]
         text = response.data.decode()
         assert says in text and text.count("\n") == 1, text

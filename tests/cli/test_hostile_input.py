@@ -282,18 +282,9 @@ def text_flags() -> list[tuple[str, str]]:
     return found
 
 
-#: Text flags whose parsing is another change's (the objective's form is checked there).
-PARSED_ELSEWHERE = {("optimize", "--objective")}
-
-
 @pytest.mark.parametrize(
     ("name", "flag"),
-    [
-        pytest.param(c, f, marks=pytest.mark.xfail(reason="the objective's form is checked by optimize"))
-        if (c, f) in PARSED_ELSEWHERE
-        else (c, f)
-        for c, f in text_flags()
-    ],
+    list(text_flags()),
     ids=[f"{c}{f}" for c, f in text_flags()],
 )
 def test_every_text_flag_cuts_a_long_value(

@@ -83,7 +83,10 @@ class AppPage:
         self._lock = threading.Lock()
         self.dash = dash.Dash(__name__, title="rotcyl", update_title=None)
         self.dash.layout = self._layout()
-        self.checks = ValueChecks(self.dash.layout)
+        # a slider is named as its entry's label names both ("bore [mm]")
+        self.checks = ValueChecks(
+            self.dash.layout, {c.dom_id: f"{c.label} [{c.unit}]" for c in CONTROLS}
+        )
         self._callbacks()
         server = self.dash.server
         server.config["MAX_CONTENT_LENGTH"] = MAX_REQUEST_BYTES
@@ -314,15 +317,16 @@ class AppPage:
             *(State(s, "value") for s in sliders),
         ]
 
-        @self.dash.callback(Output(target, "data"), *dependencies, prevent_initial_call=True)
-        @checked_callback(self.checks, dependencies, lambda _: dash.no_update)
+        # outputs as a list, as every callback of the page declares them (the request gate)
+        @self.dash.callback([Output(target, "data")], *dependencies, prevent_initial_call=True)
+        @checked_callback(self.checks, dependencies, lambda _: [dash.no_update])
         def download(_clicks: int, base: str, *values: Any) -> Any:
             moved = {c.key: v for c, v in zip(CONTROLS, values, strict=True)}
             try:
                 name, text = self.download(what, base, moved)
             except (ConfigError, RuntimeError, ValueError):
-                return dash.no_update  # a refused combination: its message is shown already
-            return dcc.send_string(text, name)
+                return [dash.no_update]  # a refused combination: its message is shown already
+            return [dcc.send_string(text, name)]
 
     # ----------------------------------------------------------------- serving
 

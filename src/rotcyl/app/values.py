@@ -141,15 +141,18 @@ class ValueChecks:
         (between its ``min`` and ``max``, if any), another ``Input`` a short text; every
         component its ``style`` and ``n_clicks``. A control is named by its label
         (``html.Label(htmlFor=id)``).
+    names : mapping of str to str, optional
+        Names of controls whose label is another's (a slider beside its number entry).
     """
 
-    def __init__(self, layout: Any) -> None:
+    def __init__(self, layout: Any, names: Mapping[str, str] | None = None) -> None:
         parts = list(_walk(layout))
         labels = {
             getattr(c, "htmlFor", None): c.children
             for c in parts
             if type(c).__name__ == "Label" and isinstance(getattr(c, "children", None), str)
         }
+        labels.update(names or {})
         self.checks: dict[tuple[str, str], Check] = {}
         for part in parts:
             ident = getattr(part, "id", None)

@@ -102,12 +102,7 @@ DIAGNOSTICS = (
     ("dV", D_DV, 2),
 )
 #: the tank's quantities (with a tank)
-TANK_DIAGNOSTICS = (
-    ("p_tank", D_PT, 1),
-    ("T_tank", D_TT, 1),
-    ("m_tank", D_MT, 1),
-    ("u_tank", D_UT, 1),
-)
+TANK_DIAGNOSTICS = (("p_tank", D_PT, 1), ("T_tank", D_TT, 1), ("m_tank", D_MT, 1), ("u_tank", D_UT, 1))
 #: the air path's (with one): always, with an exhaust line, with a supply line
 PATH_DIAGNOSTICS = (
     ("p_exhaust", D_PEXH, 1),
@@ -117,18 +112,13 @@ PATH_DIAGNOSTICS = (
     ("heat_coefficient", D_HCOEF, 2),
 )
 EXHAUST_LINE_DIAGNOSTICS = (
-    ("mdot_muffler", D_MMUF, 1),
-    ("m_exhaust_line", D_MEL, 1),
-    ("T_exhaust_line", D_TEL, 1),
+    ("mdot_muffler", D_MMUF, 1), ("m_exhaust_line", D_MEL, 1), ("T_exhaust_line", D_TEL, 1),
     ("u_exhaust_line", D_UEL, 1),
-)
+)  # fmt: skip
 SUPPLY_LINE_DIAGNOSTICS = (
-    ("mdot_regulator", D_MREG, 1),
-    ("p_regulator", D_PREG, 1),
-    ("m_supply_line", D_MSL, 1),
-    ("T_supply_line", D_TSL, 1),
-    ("u_supply_line", D_USL, 1),
-)
+    ("mdot_regulator", D_MREG, 1), ("p_regulator", D_PREG, 1), ("m_supply_line", D_MSL, 1),
+    ("T_supply_line", D_TSL, 1), ("u_supply_line", D_USL, 1),
+)  # fmt: skip
 
 _TWO_PI = 2.0 * math.pi
 _T_SUTH = 273.15

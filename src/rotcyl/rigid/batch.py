@@ -237,10 +237,8 @@ class RigidBatch(Saveable):
 
     def __getitem__(self, i: int) -> Run:
         """The i-th design's run: the columns, summary and methods of ``rotcyl.simulate``."""
-        import functools
-
         result = self.result(i)
-        return Run(result, functools.partial(summary, result), Outcome())
+        return Run(result, lambda: summary(result), Outcome())  # the summary when read
 
     def result(self, i: int) -> SimulationResult:
         """The i-th design's sampled columns (what :meth:`__getitem__` wraps)."""

@@ -107,7 +107,7 @@ def journal_rows(
         or a damaged line (naming it; the journal is kept).
     """
     label = f"sweep journal {quote(str(path), 120)}"
-    fd = open_input(path, label, "allowed is the journal file rotcyl wrote beside --out")
+    fd = open_input(path, label, "allowed is the journal file rotcyl wrote beside the output folder")
     with os.fdopen(fd, "rb") as fh:
         first = fh.readline(MAX_ROW_BYTES)
         if not first.startswith(JOURNAL_MAGIC.encode()):

@@ -33,11 +33,14 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import EngineConfig
+from rotcyl.config.text import quote
 from rotcyl.errors import ConfigError
+from rotcyl.metrics import metric_info
 from rotcyl.progress import ProgressFn
 from rotcyl.results import Saveable
 from rotcyl.studies.design.space import check_range, from_table
-from rotcyl.studies.design.sweep import DesignFailed, RunFn, Sweep, batchable, run_sweep
+from rotcyl.studies.design.sweep import RunFn, Sweep, batchable, run_sweep
+from rotcyl.studies.design.sweep_result import DesignFailed
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -285,7 +288,8 @@ def run_sensitivity(
     space = from_table({k: x[:, j] for j, k in enumerate(bounds)})
     count = len(space)
     keys = f"{len(bounds)} key{'s' if len(bounds) != 1 else ''}"
-    runs = f"{method} sensitivity of {metric}: {count} model runs (N = {n}, {keys})"
+    shown = metric if len(metric) <= 60 else quote(metric)  # a long name cut, as in errors
+    runs = f"{method} sensitivity of {shown}: {count} model runs (N = {n}, {keys})"
 
     def estimate(seconds: float) -> None:
         if announce is not None:
@@ -296,7 +300,8 @@ def run_sensitivity(
                 f"on {workers} worker{'s' if workers != 1 else ''}"
             )
 
-    if announce is not None and batchable(config, bounds):
+    # a metric the registry does not know is announced by its error alone (one line)
+    if announce is not None and batchable(config, bounds) and metric_info(metric) is not None:
         announce(f"{runs}, integrated together (batched rigid kernel)")
     try:
         sweep = run_sweep(

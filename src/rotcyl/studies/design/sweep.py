@@ -41,21 +41,10 @@ from rotcyl.rigid.batch import CHUNK, VARIABLE_INITIAL, VARIABLE_SECTIONS, simul
 from rotcyl.studies.design.journal import Journal, fingerprint, journal_rows, row_text
 from rotcyl.studies.design.metrics import DesignMetrics, design_metrics
 from rotcyl.studies.design.space import DesignSpace
-from rotcyl.studies.design.sweep_result import TAIL, Sweep
+from rotcyl.studies.design.sweep_result import TAIL, Rows, Sweep
 
 RunFn = Callable[[EngineConfig], Run]
 Row = tuple[list[float], str, str]
-
-
-class DesignFailed(RuntimeError):
-    """A design failed in a sweep that needs every design (``require_all``).
-
-    Attributes ``index`` (the design's number) and ``reason`` (its one-line reason).
-    """
-
-    def __init__(self, index: int, reason: str) -> None:
-        super().__init__(f"design {index} failed: {reason}")
-        self.index, self.reason = index, reason
 
 
 # --------------------------------------------------------------------------- running
@@ -205,52 +194,6 @@ def run_sweep(
         resumed=n - int(todo.size),
         pareto=tuple(pareto),
     )
-
-
-class Rows:
-    """The rows of a sweep as they finish, in arrays (a sweep of millions of designs
-    holds one float per metric and one flag per design, not a Python object per row).
-
-    Parameters
-    ----------
-    n, m : int
-        Designs and metrics [-].
-    require_all : bool
-        A failed row stops the sweep (:class:`DesignFailed`).
-    """
-
-    def __init__(self, n: int, m: int, require_all: bool = False) -> None:
-        self.values = np.full((n, m), math.nan)
-        self.have = np.zeros(n, dtype=bool)
-        self.failed: dict[int, str] = {}
-        self.require_all = require_all
-
-    def put(self, i: int, vals: Sequence[float], status: str, reason: str) -> None:
-        """Record design ``i``'s row (a later row of a design replaces an earlier one)."""
-        self.values[i] = vals
-        self.have[i] = True
-        if status == "ok":
-            self.failed.pop(i, None)
-        else:
-            self.failed[i] = reason
-            if self.require_all:
-                raise DesignFailed(i, reason)
-
-    def row(self, i: int) -> tuple[list[float], str, str]:
-        """``(metrics, status, reason)`` of design ``i``."""
-        if i in self.failed:
-            return self.values[i].tolist(), "failed", self.failed[i]
-        return self.values[i].tolist(), "ok", ""
-
-    def missing(self) -> np.ndarray:
-        """The designs without a row, in order."""
-        return np.flatnonzero(~self.have)
-
-    def statuses(self) -> tuple[str, ...]:
-        return tuple("failed" if i in self.failed else "ok" for i in range(self.have.size))
-
-    def reasons(self) -> tuple[str, ...]:
-        return tuple(self.failed.get(i, "") for i in range(self.have.size))
 
 
 def _run_batches(

@@ -1,9 +1,11 @@
-"""The result of a sweep: :class:`Sweep`, one row per design, and its table's text."""
+"""The result of a sweep: :class:`Sweep`, one row per design, and its table's text; the
+rows as they finish (:class:`Rows`) and the failure that stops a sweep needing them all."""
 
 from __future__ import annotations
 
+import math
 import os
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -20,6 +22,63 @@ if TYPE_CHECKING:  # pragma: no cover
 
 #: Columns after the keys and the metrics in every row.
 TAIL = ("status", "reason")
+
+
+class DesignFailed(RuntimeError):
+    """A design failed in a sweep that needs every design (``require_all``).
+
+    Attributes ``index`` (the design's number) and ``reason`` (its one-line reason).
+    """
+
+    def __init__(self, index: int, reason: str) -> None:
+        super().__init__(f"design {index} failed: {reason}")
+        self.index, self.reason = index, reason
+
+
+class Rows:
+    """The rows of a sweep as they finish, in arrays (a sweep of millions of designs
+    holds one float per metric and one flag per design, not a Python object per row).
+
+    Parameters
+    ----------
+    n, m : int
+        Designs and metrics [-].
+    require_all : bool
+        A failed row stops the sweep (:class:`DesignFailed`).
+    """
+
+    def __init__(self, n: int, m: int, require_all: bool = False) -> None:
+        self.values = np.full((n, m), math.nan)
+        self.have = np.zeros(n, dtype=bool)
+        self.failed: dict[int, str] = {}
+        self.require_all = require_all
+
+    def put(self, i: int, vals: Sequence[float], status: str, reason: str) -> None:
+        """Record design ``i``'s row (a later row of a design replaces an earlier one)."""
+        self.values[i] = vals
+        self.have[i] = True
+        if status == "ok":
+            self.failed.pop(i, None)
+        else:
+            self.failed[i] = reason
+            if self.require_all:
+                raise DesignFailed(i, reason)
+
+    def row(self, i: int) -> tuple[list[float], str, str]:
+        """``(metrics, status, reason)`` of design ``i``."""
+        if i in self.failed:
+            return self.values[i].tolist(), "failed", self.failed[i]
+        return self.values[i].tolist(), "ok", ""
+
+    def missing(self) -> np.ndarray:
+        """The designs without a row, in order."""
+        return np.flatnonzero(~self.have)
+
+    def statuses(self) -> tuple[str, ...]:
+        return tuple("failed" if i in self.failed else "ok" for i in range(self.have.size))
+
+    def reasons(self) -> tuple[str, ...]:
+        return tuple(self.failed.get(i, "") for i in range(self.have.size))
 
 
 @dataclass(frozen=True)
