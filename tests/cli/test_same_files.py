@@ -9,7 +9,12 @@ hashes; the Markdown rows of wall times). Figures and report.html are listed, no
 The keys added since (the config's load laws, ``[vehicle]`` and ``[control]``, all at
 their defaults in these runs, and the solver record's ``event``) are left out of the TOML and JSON documents, so that every number
 the earlier layout wrote is still compared; the reference was recorded by the layout that
-matched fb9c0a0 file for file, with these keys left out the same way.
+matched fb9c0a0 file for file, with these keys left out the same way. It is re-recorded
+only where a later change moved numbers on purpose: the shaking-force sign, the balance
+and map summaries (issue 20); the spectrum's peak refined to rounding (summary.json's
+``frequency_hz``, within 4e-9 relative of the zero-padded peak) and LSODA's own step loop
+for the air runs (timeseries.csv and map.csv within 2e-10 of each column's scale on the
+shop-air run; flows through zero within 2e-7), both inside the solvers' tolerances.
 """
 
 from __future__ import annotations

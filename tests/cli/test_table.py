@@ -34,7 +34,7 @@ _STUDY = ("--study", "--speed", "--no-progress")
 #: The flags and positionals of each command, recorded from the parser before the table.
 FLAGS: dict[str, set[str]] = {
     "animate": {"--dpi", "--fps", "--frames-per-period", "--from", "--max-frames", "--modes",
-                "--out", "--overwrite", "--set", "--speed", "--to", "source"},
+                "--no-progress", "--out", "--overwrite", "--set", "--speed", "--to", "source"},
     "app": {"--host", "--port", "--set", "config"},
     "balance": {"--counterweight-radius", "--crank-only", *_RUN},
     "compare": {"--no-progress", *_RUN},

@@ -253,7 +253,10 @@ def test_folder_is_created_private_and_entries_0600(cache, good_rigid, monkeypat
     numeric.load_derivation()
     assert stat.S_IMODE(numeric.cache_dir().stat().st_mode) == 0o700
     assert stat.S_IMODE(rigid_path().stat().st_mode) == 0o600
-    assert [p.name for p in numeric.cache_dir().iterdir()] == [rigid_path().name]  # no temp
+    names = sorted(p.name for p in numeric.cache_dir().iterdir())
+    lock = f"{rigid_path().name}.lock"  # the build's lock (rigid/cache_lock.py), private too
+    assert names == sorted([rigid_path().name, lock])  # no temporary file left
+    assert stat.S_IMODE((numeric.cache_dir() / lock).stat().st_mode) == 0o600
 
 
 def test_default_folder_under_xdg_cache_home(tmp_path, good_rigid, monkeypatch):

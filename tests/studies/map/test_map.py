@@ -181,7 +181,7 @@ def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
     assert doc["counts"] == {"ok": 2, "not_converged": 0, "failed": 0}
     peak = doc["peak_power"][0]["peak"]
     assert peak["shaft_power_w"] == max(float(r["shaft_power_w"]) for r in rows)
-    assert doc["message"] == stdout.strip()
+    assert stdout.strip() == f"{doc['message']}; written to {out}"  # the file's says no files
     for name in ("torque_speed.png", "power_speed.png", "efficiency_map.png"):
         assert (out / "figures" / name).stat().st_size > 0, name
 

@@ -17,7 +17,8 @@ EXAMPLE = "docs/examples/strength-shop-air.toml"
     "override, words",
     [
         ("parts.rod_diameter=-0.01", "parts.rod_diameter = -0.01 is out of range"),
-        ("parts.pin_diameter='8 mm'", "parts.pin_diameter has the wrong type"),
+        ("parts.pin_diameter='eight'", "parts.pin_diameter has the wrong type"),
+        ("parts.pin_diameter='8 kg'", "parts.pin_diameter = '8 kg' has the wrong dimension"),
         ("parts.crank_bearing_dynamic_rating=true", "parts.crank_bearing_dynamic_rating has the wrong type"),
         ("parts.rod_material='unobtainium'", "parts.rod_material = 'unobtainium' is unknown"),
         ("parts.block_bearing_width=0.01", "parts.block_bearing_width is invalid with parts.block_bearing = 'rolling'"),
@@ -98,3 +99,10 @@ def test_user_material_errors_name_the_key() -> None:
         "ultimate_strength": 2e6}}
     with pytest.raises(rotcyl.ConfigError, match="yield_strength = 3e\\+06 Pa exceeds"):
         build_config(doc)
+
+
+def test_a_part_dimension_with_its_unit_is_the_number_in_si() -> None:
+    # "8 mm" is read by the one quantity reader of every number key: 0.008 m, bit for bit
+    with_unit = load_config(EXAMPLE, ["parts.pin_diameter='8 mm'"])
+    plain = load_config(EXAMPLE, ["parts.pin_diameter=0.008"])
+    assert with_unit.parts.pin_diameter == plain.parts.pin_diameter == 0.008
