@@ -11,8 +11,9 @@ $(PY):
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
+# `rotcyl paper` runs the multibody model too: the base install and the mbs extra
 $(STAMP): pyproject.toml | $(PY)
-	$(PY) -m pip install --quiet -e .
+	$(PY) -m pip install --quiet -e '.[mbs]'
 	touch $@
 
 $(TSTAMP): pyproject.toml | $(PY)

@@ -96,3 +96,14 @@ def test_the_extras_are_declared() -> None:
         assert heavy not in base, heavy
     assert project["license"] == "MIT"
     assert (ROOT / "LICENSE").read_text(encoding="utf-8").startswith("MIT License")
+
+
+def test_make_paper_installs_the_extras_the_paper_case_needs() -> None:
+    # `make paper` on a fresh clone: the paper case runs the multibody model (exudyn),
+    # which the base install leaves out; the target's install must bring its extra
+    text = (ROOT / "Makefile").read_text(encoding="utf-8")
+    lines = text.splitlines()
+    at = lines.index("$(STAMP): pyproject.toml | $(PY)")
+    install = lines[at + 1]
+    assert "pip install" in install and "[mbs" in install, install
+    assert "paper: $(STAMP)" in text
