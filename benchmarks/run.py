@@ -336,6 +336,7 @@ SECTIONS = {
     "mbs": "sections.mbs",
     "elastic": "sections.elastic",
     "cycle": "sections.cycle",
+    "peer": "sections.peer",
     "map": "sections.cli_runs",
     "startup": "sections.cli_runs",
     "tank": "sections.tank",
