@@ -35,16 +35,13 @@ def relative(value: float, reference: float) -> float:
     return abs(value - reference) / abs(reference)
 
 
-def rotcyl_sides() -> tuple[Any, Any, Any]:
-    """(single-acting call, two-chamber compiled call, their engines' config) for timing."""
+def rotcyl_side(chambers: int) -> Any:
+    """``() -> SteadyCycle`` of the chamber, one or both chambers working, the engine built."""
     from rotcyl.coupled.engine import PneumaticEngine
 
-    single = pc.chamber_config()
-    pair = pc.chamber_config(("pneumatics.active_chambers=2",))
-    single_engine = PneumaticEngine(single.constant_supply())
-    pair_engine = PneumaticEngine(pair.constant_supply())
-    return (lambda: pc.solve_rotcyl(single, single_engine),
-            lambda: pc.solve_rotcyl(pair, pair_engine), single_engine)
+    config = pc.chamber_config((f"pneumatics.active_chambers={chambers}",))
+    engine = PneumaticEngine(config.constant_supply())
+    return lambda: pc.solve_rotcyl(config, engine)
 
 
 def choose_eps(chamber: pc.Chamber, reference: tuple[float, float], quadrature: str) -> pc.PeerCycle:
@@ -103,7 +100,7 @@ def pdsim_row(ctx: Context, name: str, label: str, rotcyl_call: Any, rotcyl_labe
 def run(ctx: Context) -> None:
     """The rows of the peer comparison (rotcyl alone when PDSim is missing)."""
     print(f"peer: {TITLE}, rotcyl vs PDSim", flush=True)
-    single, pair, single_engine = rotcyl_sides()
+    single = rotcyl_side(1)
     missing = pc.pdsim_missing()
     if missing:
         row = Row("peer", f"{TITLE}: rotcyl steady_cycle (warm)", "rotcyl steady_cycle",
@@ -115,7 +112,7 @@ def run(ctx: Context) -> None:
         print_row(finish(row))
         ctx.rows.append(row)
         return
-    ref = pc.solve_rotcyl(pc.chamber_config(), single_engine, **REFERENCE)
+    ref = pc.solve_rotcyl(pc.chamber_config(), **REFERENCE)
     reference = ref.metrics.indicated_work
     air = (reference, ref.metrics.air_mass)
     print(f"    reference W_ind {reference:.7f} J (rotcyl, rtol 1e-10, {ref.cycles} revolutions)")
@@ -132,6 +129,10 @@ def run(ctx: Context) -> None:
     pdsim_row(ctx, "rotcyl single-acting vs PDSim's samples by spline quadrature",
               f"PDSim solve, RK45_eps {spline.eps:.0e} + spline", single, "rotcyl steady_cycle",
               chamber, spline, "spline", reference)
+    pair = rotcyl_side(2)
     pdsim_row(ctx, "rotcyl both chambers (compiled kernel, chamber 1 compared) vs PDSim's own",
               f"PDSim solve, RK45_eps {own.eps:.0e}", pair, "rotcyl steady_cycle, 2 chambers",
               chamber, own, "trapezoid", reference, chambers=2)
+    pdsim_row(ctx, "rotcyl both chambers (compiled) vs PDSim's samples by spline quadrature",
+              f"PDSim solve, RK45_eps {spline.eps:.0e} + spline", pair,
+              "rotcyl steady_cycle, 2 chambers", chamber, spline, "spline", reference, chambers=2)
