@@ -241,6 +241,7 @@ class CompiledAir:
         dynamic: np.ndarray,
         events: tuple[str, ...],
         limits: tuple[float, float],
+        extra: tuple[float, ...] = (),
     ) -> tuple[Any, tuple[Any, ...], FloatArray]:
         """The compiled BDF stepper's module, its hooks' arguments and the events' directions.
 
@@ -251,34 +252,55 @@ class CompiledAir:
         dynamic : ndarray
             The Jacobian's non-zero columns.
         events : tuple of str
-            Names of :data:`rotcyl.coupled.air_module.EVENT_CODES`, in order.
+            Names of :meth:`event_table`, in order.
         limits : (float, float)
             Release threshold [N m] and minimum tank pressure [Pa].
+        extra : tuple of float
+            Further limits after the condensing temperature (a system's speed error:
+            :data:`rotcyl.coupled.system_engine.STEPPER_HOOKS`).
 
         The first call in a process loads (or compiles) the stepper, timed into
         :attr:`compile_seconds`.
+
+        Raises
+        ------
+        ValueError
+            An event the hooks do not know, named with those they know.
         """
         from rotcyl.air.helmholtz import max_condensing_temperature
-        from rotcyl.coupled.air_module import EVENT_CODES, EVENT_DIRECTIONS
 
+        table, signs = self.event_table()
+        unknown = [name for name in events if name not in table]
+        if unknown:
+            raise ValueError(
+                f"event {unknown[0]!r} is invalid on this engine's compiled stepper: allowed "
+                f"are {', '.join(table)}"
+            )
         t_gas = max_condensing_temperature("Air") if self.packed.gp.size else np.inf
-        codes = np.array([EVENT_CODES[name] for name in events], dtype=np.int64)
+        codes = np.array([table[name] for name in events], dtype=np.int64)
         args = (
             self.scale,
             int(mode),
             np.ascontiguousarray(dynamic, dtype=np.int64),
             codes,
-            np.array([*limits, t_gas], dtype=float),
+            np.array([*limits, t_gas, *extra], dtype=float),
             *self._tail,
             *self.stepper_scratch(),
         )
-        directions = np.array([EVENT_DIRECTIONS[name] for name in events], dtype=float)
+        directions = np.array([signs[name] for name in events], dtype=float)
         if not self._stepper_loaded:
             start = time.perf_counter()
             self._warm_stepper(args)
             self.compile_seconds += time.perf_counter() - start
             self._stepper_loaded = True
         return self._module, args, directions
+
+    def event_table(self) -> tuple[dict[str, int], dict[str, float]]:
+        """The events the stepper's hooks evaluate: their codes and directions by name
+        (:data:`rotcyl.coupled.air_module.EVENT_CODES`)."""
+        from rotcyl.coupled.air_module import EVENT_CODES, EVENT_DIRECTIONS
+
+        return EVENT_CODES, EVENT_DIRECTIONS
 
     def stepper_scratch(self) -> tuple[FloatArray, ...]:
         """The hooks' scratch after the kernel's arguments (:data:`~rotcyl.coupled.air_module.STEPPER_HOOKS`)."""

@@ -48,6 +48,8 @@ PROGRESS_PIECES = 50
 #: 2.7e-6 against scipy's 3.4e-6 at 1e-7) with 1.7 right-hand sides a step instead of
 #: 2.7 (``tests/coupled/test_bdf_stepper.py``).
 NEWTON_TOL = 0.03
+#: How a failure's message starts (solve_ivp does not run here).
+FAILED = "the compiled BDF stepper failed"
 #: The smallest rtol scipy accepts (``validate_tol``: 100 machine epsilons) [-].
 RTOL_FLOOR = 100.0 * float(np.finfo(float).eps)
 
@@ -189,7 +191,7 @@ def solve_bdf(
     if first_step is not None and not 0.0 < first_step <= t_bound - t0:
         raise ValueError("`first_step` must be positive and not exceed the interval.")
     if not np.all(np.isfinite(z0)):
-        raise SolverError(f"solve_ivp failed: non-finite initial state {_state(z0)} (method BDF)")
+        raise SolverError(f"{FAILED}: non-finite initial state {_state(z0)} (method BDF)")
     run = _Run(module, z0.size, directions.size, t_eval.size)
     n = z0.size
     dyn = np.arange(n, dtype=np.int64) if dynamic is None else np.asarray(dynamic, dtype=np.int64)
@@ -229,15 +231,14 @@ def solve_bdf(
     info = run.info
     if status == bdf.STEP_TOO_SMALL:
         raise SolverError(
-            "solve_ivp failed: Required step size is less than spacing between numbers "
-            f"at t = {info[bdf.T_NOW]:.9g} s, state {_state(run.d[0])} (method BDF, compiled "
-            "stepper)"
+            f"{FAILED}: Required step size is less than spacing between numbers at t = "
+            f"{info[bdf.T_NOW]:.9g} s, state {_state(run.d[0])} (method BDF)"
         )
     if status == bdf.ROOT_FAILED:
         raise SolverError(
-            f"solve_ivp failed: event {int(info[bdf.I_EVENT])} changed sign between the "
-            f"steps at t = {info[bdf.T_OLD]:.9g} and {info[bdf.T_NOW]:.9g} s but not on the "
-            "dense output (method BDF, compiled stepper)"
+            f"{FAILED}: event {int(info[bdf.I_EVENT])} changed sign between the steps at "
+            f"t = {info[bdf.T_OLD]:.9g} and {info[bdf.T_NOW]:.9g} s but not on the dense "
+            "output (method BDF)"
         )
     k = int(info[bdf.I_OUT])
     event = int(info[bdf.I_EVENT]) if status == bdf.EVENT else -1
@@ -261,8 +262,7 @@ def _filled(g: FloatArray, t: float, z: FloatArray, slow_event: SlowEvent | None
     for k in np.flatnonzero(np.isnan(g)):
         if slow_event is None:
             raise SolverError(
-                f"solve_ivp failed: event {k} has no value at t = {t:.9g} s (method BDF, "
-                "compiled stepper)"
+                f"{FAILED}: event {k} has no value at t = {t:.9g} s (method BDF)"
             )
         out[k] = float(slow_event(int(k), t, z))
     return out
@@ -313,9 +313,9 @@ def _after_slow_step(
                                 xtol=bdf.ROOT_TOL, rtol=bdf.ROOT_TOL))  # fmt: skip
         except ValueError as exc:
             raise SolverError(
-                f"solve_ivp failed: event {int(k)} changed sign between the steps at t = "
+                f"{FAILED}: event {int(k)} changed sign between the steps at t = "
                 f"{t_old:.9g} and {t_new:.9g} s but not on the dense output ({exc}; method "
-                "BDF, compiled stepper)"
+                "BDF)"
             ) from exc
     run.g[:] = run.g_new
     first = int(np.argmin(roots))
@@ -348,11 +348,23 @@ def integrate_engine(
     The samples, scaled states, the event, its time and state (or None), as the engine's
     ``_integrate_scipy``; the stepper's counters added to ``engine.stepper_counts``.
 
-    The events are the compiled hooks' (:data:`rotcyl.coupled.air_module.EVENT_CODES`);
-    the gas-range check asks CoolProp (the engine's ``outside_gas``) only where the kernel
-    finds air colder than the highest condensing temperature.
+    The events are the compiled hooks' (:meth:`rotcyl.coupled.air_pack.CompiledAir.event_table`:
+    stall, release, depleted, gas range, and on a system the range run's speed error, with
+    ``engine.speed_tolerance`` and ``engine.speed_grace``); the gas-range check asks
+    CoolProp (the engine's ``outside_gas``) only where the kernel finds air colder than
+    the highest condensing temperature.
+
+    Raises
+    ------
+    ValueError
+        A solver option other than ``max_step`` and ``first_step``, or an event the hooks
+        do not know (the speed error without a system).
+    TypeError
+        ``engine.speed_grace`` not a :class:`~rotcyl.coupled.events.SpeedGrace` (a
+        Python function cannot be called from the compiled loop).
     """
     from rotcyl.coupled.air_pack import MODES
+    from rotcyl.coupled.events import SpeedGrace
 
     unknown = sorted(set(options) - {"max_step", "first_step"})
     if unknown:
@@ -365,8 +377,17 @@ def integrate_engine(
         engine.release_threshold,
         engine.tank.minimum_pressure if engine.tank is not None else 0.0,
     )
+    extra: tuple[float, ...] = ()
+    if "speed_error" in names:
+        grace = engine.speed_grace
+        if not isinstance(grace, SpeedGrace):
+            raise TypeError(
+                f"engine.speed_grace = {grace!r} is invalid for the compiled BDF stepper: "
+                "allowed is a rotcyl.coupled.events.SpeedGrace"
+            )
+        extra = (float(engine.speed_tolerance), *grace.values())
     dynamic = np.array(engine.dynamic_indices(mode), dtype=np.int64)
-    module, args, directions = air.stepper(MODES[mode], dynamic, names, limits)
+    module, args, directions = air.stepper(MODES[mode], dynamic, names, limits, extra)
     scale = engine.scale
 
     def gas_value(k: int, t: float, z: FloatArray) -> float:

@@ -60,7 +60,7 @@ from rotcyl.config.air import Pneumatics, Tank
 from rotcyl.config.parameters import EngineConfig
 from rotcyl.coupled.air_pack import MODES, CompiledAir, choose_kernel
 from rotcyl.coupled.drive import AirDrive, AirLayout
-from rotcyl.coupled.events import event_function
+from rotcyl.coupled.events import NO_GRACE, SpeedGrace, event_function
 from rotcyl.coupled.lsoda_loop import OPTIONS as LSODA_OPTIONS
 from rotcyl.coupled.lsoda_loop import lsoda_segment, segment_while_positive
 from rotcyl.coupled.samples import Diagnostics
@@ -275,9 +275,11 @@ class CoupledEngine:
         # CoolProp air: stop where a state leaves the single-phase gas region (an event
         # checked at every accepted step; CoolProp would go on with two-phase states)
         names = (*events, "gas_range") if isinstance(self.gas, CoolPropAir) else events
+        integrator = "solve_ivp"
         if method == "BDF" and self.compiled_stepper_ready(names):
             from rotcyl.coupled.bdf_solve import integrate_engine
 
+            integrator = "the compiled BDF stepper"
             t, z, event, t_stop, z_event = integrate_engine(
                 self, y0, t_span, t_eval, mode, names, rtol, atol, progress, options
             )
@@ -295,11 +297,12 @@ class CoupledEngine:
             t_stop = float(t_span[1])
         y = z * scale[:, None]
         if not np.all(np.isfinite(y)):
-            raise SolverError(f"solve_ivp failed: non-finite solution (method {method})")
+            raise SolverError(f"{integrator} failed: non-finite solution (method {method})")
         lay = self.layout
         if t.size and (np.any(y[lay.mass] <= 0.0) or np.any(y[lay.temp] <= 0.0)):
             raise SolverError(
-                f"solve_ivp failed: non-physical chamber state (mass or temperature <= 0, method {method})"
+                f"{integrator} failed: non-physical chamber state (mass or temperature <= 0, "
+                f"method {method})"
             )
         return Segment(t=t, y=y, mode=mode), event, t_stop
 
@@ -424,10 +427,6 @@ class CoupledEngine:
         return None
 
 
-def _never(t: float) -> bool:
-    """No grace: the speed error is judged at every time."""
-    return False
-
 
 class PneumaticEngine(CoupledEngine):
     """Right-hand side and bookkeeping of the coupled rigid engine.
@@ -470,7 +469,7 @@ class PneumaticEngine(CoupledEngine):
         #: the band [m/s or rad/s] and grace (a function of time) of the ``speed_error``
         #: event (a range run sets them; rotcyl.coupled.system_engine.speed_error_event)
         self.speed_tolerance = float("inf")
-        self.speed_grace: Any = _never
+        self.speed_grace: SpeedGrace = NO_GRACE
         if self.system is not None:
             from rotcyl.coupled.system_engine import system_scale
 
@@ -515,12 +514,10 @@ class PneumaticEngine(CoupledEngine):
 
     def compiled_stepper_ready(self, events: tuple[str, ...]) -> bool:
         """Whether ``method = "BDF"`` with ``events`` runs in the compiled stepper: on the
-        compiled kernel, with the events its hooks know
-        (:data:`rotcyl.coupled.air_module.EVENT_CODES`; a range run's speed error is
-        solve_ivp's)."""
-        from rotcyl.coupled.air_module import EVENT_CODES
-
-        return self.kernel == "compiled" and all(name in EVENT_CODES for name in events)
+        compiled kernel, whose hooks know every event
+        (:meth:`rotcyl.coupled.air_pack.CompiledAir.event_table`; one they cannot evaluate
+        is an error there, :func:`rotcyl.coupled.bdf_solve.integrate_engine`)."""
+        return self.kernel == "compiled"
 
     def lsoda_functions(self, mode: Mode) -> tuple[Any, Any, tuple[Any, ...]] | None:
         """The compiled kernel's ``(rhs, jac, args)`` for ``odeint`` when ``self.kernel``
@@ -758,4 +755,3 @@ class PneumaticEngine(CoupledEngine):
         for couple in COUPLES:
             columns[f"power_loss_{couple}"] = np.array([float(st.losses[couple]) for st in states])
         return columns
-

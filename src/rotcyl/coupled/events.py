@@ -4,14 +4,54 @@ Each is a function of time [s] and the scaled state with ``terminal`` set and th
 ``direction`` of its crossing: ``stall`` (the stall speed falls through 0), ``release``
 (the net torque on the held shaft exceeds the threshold), ``depleted`` (the tank reaches
 its minimum pressure), ``gas_range`` (CoolProp air leaves its single-phase gas region) and
-``speed_error`` (a system run's speed error beyond its tolerance).
+``speed_error`` (a system run's speed error beyond its tolerance, judged outside the
+:class:`SpeedGrace`). The compiled BDF stepper evaluates the same events in its hooks
+(:data:`rotcyl.coupled.air_module.STEPPER_HOOKS`,
+:data:`rotcyl.coupled.system_engine.STEPPER_HOOKS`).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from rotcyl.arrays import FloatArray
+
+
+@dataclass(frozen=True)
+class SpeedGrace:
+    """When a range run's speed error is not judged: the start and the settling after steps.
+
+    Attributes
+    ----------
+    grace : float
+        Time after the start and after each step of the profile [s].
+    step_times : tuple of float
+        Times the profile steps [s] (within one period when ``period`` > 0).
+    period : float
+        Period of a repeated profile [s] (0: not repeated).
+    """
+
+    grace: float
+    step_times: tuple[float, ...] = ()
+    period: float = 0.0
+
+    def __call__(self, t: float) -> bool:
+        """True while the speed error is not judged at time ``t`` [s]."""
+        if t < self.grace:
+            return True
+        local = t if self.period <= 0.0 else (t % self.period)
+        return any(0.0 <= local - s < self.grace for s in self.step_times)
+
+    def values(self) -> tuple[float, ...]:
+        """The grace, the period, the step count and the step times, for the compiled
+        stepper's hook (the same test, :data:`rotcyl.coupled.system_engine.STEPPER_HOOKS`)."""
+        return (float(self.grace), float(self.period), float(len(self.step_times)),
+                *(float(s) for s in self.step_times))  # fmt: skip
+
+
+#: No grace: the speed error is judged at every time.
+NO_GRACE = SpeedGrace(0.0)
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.coupled.engine import Mode

@@ -210,9 +210,25 @@ def _near_last(t, z, dynamic, last_z, last_t):
 
 
 @numba.njit(cache=True)
+def _in_grace(t, limits):
+    \"\"\"Whether the speed error is not judged at t (rotcyl.coupled.events.SpeedGrace):
+    limits[4:] are the grace [s], the period [s], the step count and the step times [s].\"\"\"
+    grace, period = limits[4], limits[5]
+    if t < grace:
+        return True
+    local = t if period <= 0.0 else t % period
+    for i in range(int(limits[6])):
+        if 0.0 <= local - limits[7 + i] < grace:
+            return True
+    return False
+
+
+@numba.njit(cache=True)
 def ode_events(t, z, args, g):
     \"\"\"The events at (t, z) into g, as rotcyl.coupled.air_module.STEPPER_HOOKS's: 0 stall,
-    1 release, 2 depleted, 3 gas range (NaN: CoolProp's phase test, in Python).\"\"\"
+    1 release, 2 depleted, 3 gas range (NaN: CoolProp's phase test, in Python), and 4 the
+    speed error of a range run (rotcyl.coupled.system_engine.speed_error_event's value:
+    the band limits[3] less |set - measured speed|, the band itself in the grace).\"\"\"
     scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
     sp, base = args[14], args[15]
     last_aux, last_z, last_t = args[19], args[20], args[23]
@@ -223,6 +239,12 @@ def ode_events(t, z, args, g):
         elif code == 1:
             a = sys_aux(t, z, scale, 1, p, u, fp, ip, elem, enodes, gapf, gapi, gp, sp, base)
             g[k] = a[0] - limits[0]
+        elif code == 4:
+            if _in_grace(t, limits):
+                g[k] = limits[3]
+            else:
+                omega = z[1] * scale[1]
+                g[k] = limits[3] - abs(set_speed(t, sp) - measured_speed(omega, omega, sp))
         elif code == 2:
             # the tank pressure is the tank state's alone (at any time): the latest
             # right-hand side's where its sign is certain, else the pressure at z
@@ -298,6 +320,11 @@ class SystemAir(CompiledAir):
         )
         self.compile_seconds = time.perf_counter() - start
 
+    def event_table(self) -> tuple[dict[str, int], dict[str, float]]:
+        """The air kernel's events and a range run's speed error (code 4, falling)."""
+        codes, signs = super().event_table()
+        return {**codes, "speed_error": 4}, {**signs, "speed_error": -1.0}
+
     def stepper_scratch(self) -> tuple[FloatArray, ...]:
         """The hooks' scratch (:data:`STEPPER_HOOKS`): the air kernel's, the system's
         diagnostics and the time of the latest right-hand side."""
@@ -358,6 +385,11 @@ def speed_error_event(engine: Any) -> Any:
     settling after a step of the profile); the event function is then the tolerance
     itself, so a run that is still outside the band when the grace ends stops there.
     """
+    if engine.system is None:
+        raise ValueError(
+            "event 'speed_error' is invalid without a set speed: allowed with [vehicle] or "
+            "load laws and [control]"
+        )
     sp, scale = engine.system.sp, engine.scale
     tol = float(engine.speed_tolerance)
     grace = engine.speed_grace

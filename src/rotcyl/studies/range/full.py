@@ -43,7 +43,7 @@ def full_range(setup: RangeSetup, progress: ProgressFn | None = None) -> RangeRe
     assert tank is not None and pn is not None and cfg.control is not None
     engine = PneumaticEngine(cfg)
     engine.speed_tolerance = setup.tolerance
-    engine.speed_grace = setup.in_grace
+    engine.speed_grace = setup.speed_grace
     run = simulate_pneumatic(
         cfg, engine=engine, events=("speed_error",), last_revolution_samples=0, progress=progress
     )

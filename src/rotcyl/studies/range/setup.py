@@ -28,6 +28,7 @@ import numpy as np
 from rotcyl.config.control import Control
 from rotcyl.config.sections import EngineConfig
 from rotcyl.config.text import quote
+from rotcyl.coupled.events import SpeedGrace
 from rotcyl.errors import ConfigError
 from rotcyl.loads import system_kernel as sk
 from rotcyl.loads.control import pi_gains, pi_settling_time
@@ -91,12 +92,14 @@ class RangeSetup:
     method_reason: str
     tuned: dict[str, Any]
 
+    @property
+    def speed_grace(self) -> SpeedGrace:
+        """When the speed error is not judged (the speed-error event's, compiled too)."""
+        return SpeedGrace(self.grace, self.step_times, self.period)
+
     def in_grace(self, t: float) -> bool:
         """True while the speed error is not judged at time ``t`` [s]."""
-        if t < self.grace:
-            return True
-        local = t if self.period <= 0.0 else (t % self.period)
-        return any(0.0 <= local - s < self.grace for s in self.step_times)
+        return self.speed_grace(t)
 
 
 def _positive(name: str, value: Any, unit: str) -> float:
