@@ -184,9 +184,29 @@ def _summary_section(doc: dict[str, Any]) -> str:
     return "".join(parts)
 
 
+#: Bytes read at a time when counting a CSV file's lines [-].
+_CHUNK = 1 << 20
+
+
+def _plain_lines(path: Path) -> int | None:
+    """The lines of a CSV file that has no quote, carriage return or NUL (each line then
+    one of ``csv.reader``'s rows, a last one without its newline counted), else None."""
+    lines, last = 0, b"\n"
+    with open(path, "rb") as fh:
+        while chunk := fh.read(_CHUNK):
+            if b'"' in chunk or b"\r" in chunk or b"\0" in chunk:
+                return None
+            lines += chunk.count(b"\n")
+            last = chunk[-1:]
+    return lines + (last != b"\n")
+
+
 def _csv_shape(path: Path) -> tuple[list[str], int]:
     """The header and the number of data rows of a CSV file (streamed)."""
+    lines = _plain_lines(path)
     with open(path, encoding="utf-8", errors="replace", newline="") as fh:
+        if lines is not None:  # one row a line: only the header is split
+            return next(csv.reader([fh.readline()]), []), max(lines - 1, 0)
         reader = csv.reader(fh)
         header = next(reader, [])
         return header, sum(1 for _ in reader)
@@ -196,24 +216,29 @@ def _picked_rows(path: Path) -> tuple[list[str], list[list[str]], int, int]:
     """Header, every ``step``-th row (and the last), the row count and ``step``.
 
     Two passes over the file, holding only the rows kept: a 600k-sample run's table is
-    never in memory as a whole.
+    never in memory as a whole. A file of one row a line (:func:`_plain_lines`) is split
+    only where a row is kept.
     """
-    with open(path, encoding="utf-8", errors="replace", newline="") as fh:
-        reader = csv.reader(fh)
-        header = next(reader, [])
-        count = sum(1 for _ in reader)
+    header, count = _csv_shape(path)
     step = max(1, math.ceil(count / WAVEFORM_POINTS))
-    picked: list[list[str]] = []
-    last: list[str] = []
-    with open(path, encoding="utf-8", errors="replace", newline="") as fh:
-        reader = csv.reader(fh)
-        next(reader, [])
-        for k, row in enumerate(reader):
+    plain = _plain_lines(path) is not None
+    picked: list[Any] = []
+    last: Any = []
+    # one row a line: the lines' bytes, decoded (each alone: a newline ends no character
+    # of UTF-8) and split where kept
+    with (
+        open(path, "rb") if plain else open(path, encoding="utf-8", errors="replace", newline="")
+    ) as fh:
+        rows: Any = fh if plain else csv.reader(fh)
+        next(rows, None)
+        for k, row in enumerate(rows):
             if k % step == 0:
                 picked.append(row)
             last = row
     if count and (count - 1) % step:
         picked.append(last)
+    if plain:
+        picked = list(csv.reader(line.decode("utf-8", errors="replace") for line in picked))
     return header, picked, count, step
 
 
