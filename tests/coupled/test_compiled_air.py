@@ -141,7 +141,9 @@ def test_free_start_compiled_equals_numpy(gas: list[str]) -> None:
     runs = {}
     for kernel in ("numpy", "compiled"):
         cfg = rotcyl.preset(
-            "pneumobil", [*gas, "simulation.t_end=0.08", f"simulation.kernel='{kernel}'"]
+            "pneumobil",
+            [*gas, "simulation.t_end=0.08", f"simulation.kernel='{kernel}'",
+             "simulation.method='LSODA'"],  # the kernels alone: one integrator
         )
         runs[kernel] = simulate_pneumatic(cfg, last_revolution_samples=0)
     a, b = runs["numpy"], runs["compiled"]

@@ -79,14 +79,16 @@ CSV_ROWS_PER_PIECE = 4096
 def timeseries_pieces(result: Sampled) -> Iterator[str]:
     """The timeseries.csv text in pieces: the header row, then blocks of sample rows.
 
-    Every value is ``repr(float)``: the shortest text that reads back to the same double.
+    Every value is ``repr(float)``: the shortest text that reads back to the same double
+    (formatted in compiled code, :func:`rotcyl.output.float_text.csv_rows`).
     """
+    from rotcyl.output.float_text import csv_rows
+
     names = result.column_names
     yield ",".join(names) + "\n"
     # lazy columns: every column computed a piece at a time, never held whole
     for piece in column_blocks(result.columns, names, CSV_ROWS_PER_PIECE):
-        block = np.column_stack([piece[n] for n in names])
-        yield "".join(",".join(map(repr, row)) + "\n" for row in block.tolist())
+        yield csv_rows(np.column_stack([np.asarray(piece[n], dtype=float) for n in names]))
 
 
 def timeseries_csv(result: Sampled) -> str:

@@ -270,9 +270,10 @@ class TankRun(Saveable):
 
 def tank_csv(series: TankSeries) -> str:
     """The ``tank.csv`` text: a header row (:data:`SERIES_COLUMNS`), then one row per sample."""
-    data = np.column_stack(list(series.columns().values())).tolist()
-    rows = (",".join(map(repr, row)) for row in data)  # repr: reads back to the same double
-    return ",".join(SERIES_COLUMNS) + "\n" + "".join(row + "\n" for row in rows)
+    from rotcyl.output.float_text import csv_rows
+
+    data = np.column_stack([np.asarray(c, dtype=float) for c in series.columns().values()])
+    return ",".join(SERIES_COLUMNS) + "\n" + csv_rows(data)  # repr: the same double back
 
 
 def tank_message(run: TankRun) -> str:
