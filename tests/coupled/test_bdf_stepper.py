@@ -163,9 +163,51 @@ def test_unknown_solver_option_names_it() -> None:
                          vectorized=True)  # fmt: skip
 
 
-def test_events_the_hooks_do_not_know_run_on_solve_ivp() -> None:
+def test_every_event_runs_in_the_compiled_stepper() -> None:
+    """The hooks know every event; the speed error needs a set speed: refused in both paths."""
     engine = PneumaticEngine(shop_air()[0].with_values({"simulation.method": "BDF"}))
     assert engine.compiled_stepper_ready(("stall", "depleted", "gas_range", "release"))
-    assert not engine.compiled_stepper_ready(("speed_error",))
     numpy = PneumaticEngine(shop_air()[0].with_values({"simulation.kernel": "numpy"}))
     assert not numpy.compiled_stepper_ready(("stall",))
+    system = PneumaticEngine(_pneumobil("BDF", 1.0))
+    assert system.compiled_stepper_ready(("stall", "depleted", "speed_error", "gas_range"))
+    y0 = engine.initial_state(0.5, 60.0)
+    for eng in (engine, numpy):
+        with pytest.raises(ValueError, match="'speed_error' is invalid"):
+            eng.integrate(y0, (0.0, 0.01), np.array([0.01]), "free", method="BDF",
+                          events=("speed_error",))  # fmt: skip
+
+
+def test_a_grace_the_stepper_cannot_call_is_refused() -> None:
+    engine = PneumaticEngine(_pneumobil("BDF", 1.0))
+    engine.speed_grace = lambda t: t < 1.0  # type: ignore[assignment]
+    y0 = engine.initial_state(0.5, 20.0)
+    with pytest.raises(TypeError, match="speed_grace = .* is invalid"):
+        engine.integrate(y0, (0.0, 0.01), np.array([0.01]), "free", method="BDF",
+                         events=("speed_error",))  # fmt: skip
+
+
+def test_pneumobil_tank_run_agrees_with_lsoda() -> None:
+    """``tank_run(method="full")`` of the pneumobil (CoolProp air, vehicle) on a 0.2 L tank,
+    from rest to depletion: the compiled stepper against solve_ivp's LSODA.
+
+    The same run time, shaft work and air to 1e-5 (the global error of rtol = 1e-7, as the
+    small tank's test says), and for each its tank's mass balance to rounding: the mass
+    lost is the supply counter's (two integrated states).
+    """
+    from rotcyl.studies.tank.run import tank_run
+
+    runs = {}
+    for method in ("BDF", "LSODA"):
+        cfg = _pneumobil(method, 30.0, **{"tank.volume": 2e-4})
+        runs[method] = tank_run(cfg, method="full")
+    bdf, lsoda = runs["BDF"], runs["LSODA"]
+    assert bdf.details["solver"]["integrator"] == "compiled BDF"
+    assert "integrator" not in lsoda.details["solver"]
+    assert bdf.depleted and lsoda.depleted
+    assert bdf.run_time == pytest.approx(lsoda.run_time, rel=1e-5)
+    assert bdf.shaft_work == pytest.approx(lsoda.shaft_work, rel=1e-5)
+    assert bdf.air_used == pytest.approx(lsoda.air_used, rel=1e-5)
+    for run in (bdf, lsoda):
+        drawn = run.details["air_drawn_counter"]
+        assert abs(run.air_used - drawn) < 1e-10 * run.initial_mass

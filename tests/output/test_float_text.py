@@ -47,7 +47,7 @@ def test_integers_short_decimals_and_scaled_values_are_repr() -> None:
     cases) and over the decimal exponents of the layout (fixed from 1e-4 to below 1e16)."""
     rng = np.random.default_rng(5)
     n = 30000
-    rounded = [round(v, int(d)) for v, d in zip(rng.standard_normal(n), rng.integers(0, 17, n))]
+    rounded = [round(v, int(d)) for v, d in zip(rng.standard_normal(n), rng.integers(0, 17, n), strict=True)]
     block = np.column_stack([
         rng.integers(-(10**6), 10**6, n).astype(float),
         np.array(rounded),

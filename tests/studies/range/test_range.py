@@ -94,6 +94,34 @@ def test_a_tank_that_cannot_hold_the_set_pressure_stops_on_the_speed_band() -> N
     assert math.isclose(runs[0].distance, runs[1].distance, rel_tol=0.01)
 
 
+def test_speed_band_stop_on_the_compiled_stepper_agrees_with_lsoda() -> None:
+    """The preset's compiled BDF stepper locates the speed-error event in its own hooks;
+    solve_ivp's LSODA (the reference) evaluates the Python event function.
+
+    The same stop to the global error of rtol = 1e-7 (measured 5e-7 apart in time,
+    distance and work; 1e-5 would catch a wrong grace, sign or root), each run's tank
+    balance closing, and the root on the band: |set - measured| = tolerance at the stop to
+    the dense output's error.
+    """
+    cfg = rotcyl.preset("pneumobil", ["tank.volume=2e-3", "tank.initial_pressure=1e6",
+                                      "pneumatics.gas='ideal'", "tank.minimum_pressure=1.5e5"])
+    runs = {
+        m: rotcyl.range(cfg.with_values({"simulation.method": m}), speed=10.0, method="full",
+                        tolerance=0.1, output_dt=0.005, grace=1.0)
+        for m in ("BDF", "LSODA")
+    }  # fmt: skip
+    bdf, lsoda = runs["BDF"], runs["LSODA"]
+    assert bdf.details["solver"]["integrator"] == "compiled BDF"
+    assert "integrator" not in lsoda.details["solver"]
+    assert bdf.stop == lsoda.stop == "speed"
+    for key in ("run_time", "distance", "traction_work", "air_used"):
+        assert getattr(bdf, key) == pytest.approx(getattr(lsoda, key), rel=1e-5), key
+    for run in (bdf, lsoda):
+        assert abs(run.tank_mass_residual) < 1e-9
+        s = run.series
+        assert abs(s["set_vehicle_speed"][-1] - s["vehicle_speed"][-1]) == pytest.approx(0.1, rel=1e-6)
+
+
 def test_range_result_views_and_files(full, tmp_path) -> None:
     frame = full.to_pandas()
     assert frame.index.name == "t" and frame.attrs["units"]["vehicle_speed"] == "m/s"

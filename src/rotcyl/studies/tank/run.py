@@ -6,8 +6,9 @@
 
 * ``"full"`` (:func:`tank_full`): the coupled simulation of engine and tank
   (:func:`rotcyl.coupled.run.simulate_pneumatic`), every revolution resolved
-  (about 25 ms of computing per revolution on the compiled kernel, 0.2–0.4 s on the
-  numpy one; the pneumobil preset to depletion in about 2.3 minutes): to check the other,
+  (about 4 ms of computing per revolution on the compiled kernel and its BDF stepper,
+  25 ms on LSODA, 0.2–0.4 s on the numpy kernel; the pneumobil preset to depletion in
+  about 21 s of integration): to check the other,
   and for the start-up and the speed's lag that the averaged method leaves out.
 * ``"averaged"`` (:func:`rotcyl.studies.tank.averaged.tank_averaged`, default): the
   tank's balance with the engine's cycle-averaged response; the pneumobil preset's
@@ -199,23 +200,26 @@ def _system_power(c: Any) -> Any:
 
 def plot_tank_run(run: TankRun) -> Figure:
     """Tank pressure and temperature, speed and power against time (``figures/tank_run.png``)."""
+    from rotcyl.output.decimate import plot_line
     from rotcyl.output.plotting import Figure  # sets Matplotlib's config folder first
 
     s = run.series
     fig = Figure(figsize=(7.0, 7.6), layout="constrained")
     ax_p, ax_w, ax_pow = fig.subplots(3, 1, sharex=True)
-    ax_p.plot(s.t, 1e-6 * s.p_tank, color="C0", label="tank pressure")
+    # each line reduced to the pixel columns it is drawn in (the same drawn line; a full
+    # run has ~145,000 samples)
+    plot_line(ax_p, s.t, 1e-6 * s.p_tank, color="C0", label="tank pressure")
     ax_p.set_ylabel("tank pressure [MPa]", color="C0")
     ax_t = ax_p.twinx()
-    ax_t.plot(s.t, s.T_tank, color="C3", label="tank temperature")
-    ax_t.plot(s.t, s.T_supply, color="C3", ls="--", label="supply temperature")
+    plot_line(ax_t, s.t, s.T_tank, color="C3", label="tank temperature")
+    plot_line(ax_t, s.t, s.T_supply, color="C3", ls="--", label="supply temperature")
     ax_t.set_ylabel("temperature [K]", color="C3")
     ax_t.legend(loc="upper right", fontsize="small")
     ending = "the stall" if run.stalled else "depletion"
     ax_p.set_title(f"Tank run ({run.method}): {run.run_time:.4g} s to {ending}")
-    ax_w.plot(s.t, s.speed, color="C2", lw=0.8)
+    plot_line(ax_w, s.t, s.speed, color="C2", lw=0.8)
     ax_w.set_ylabel("block speed [rad/s]")
-    ax_pow.plot(s.t, s.power, color="C1", lw=0.8)
+    plot_line(ax_pow, s.t, s.power, color="C1", lw=0.8)
     ax_pow.axhline(run.mean_power, color="k", lw=0.6, ls=":", label="mean")
     ax_pow.set_ylabel("power to the load [W]")
     ax_pow.set_xlabel("time [s]")
