@@ -6,9 +6,9 @@
 
 * ``"full"`` (:func:`tank_full`): the coupled simulation of engine and tank
   (:func:`rotcyl.coupled.run.simulate_pneumatic`), every revolution resolved
-  (about 4 ms of computing per revolution on the compiled kernel and its BDF stepper,
-  25 ms on LSODA, 0.2–0.4 s on the numpy kernel; the pneumobil preset to depletion in
-  about 21 s of integration): to check the other,
+  (about 5 ms of computing per revolution on the compiled kernel and its BDF stepper,
+  7 times that on LSODA, 0.2–0.4 s on the numpy kernel; the pneumobil preset, about
+  3,900 revolutions to depletion, in about 21 s of integration): to check the other,
   and for the start-up and the speed's lag that the averaged method leaves out.
 * ``"averaged"`` (:func:`rotcyl.studies.tank.averaged.tank_averaged`, default): the
   tank's balance with the engine's cycle-averaged response; the pneumobil preset's
