@@ -27,9 +27,11 @@ SLICE = 2.0
 
 
 def _slice(ctx: Context, kernel: str, t_end: float) -> Callable[[], float]:
+    # the kernels alone, on one integrator (the preset's BDF would be solve_ivp's on numpy)
     args = ctx.rotcyl("simulate", "pneumobil", "--set", f"simulation.t_end={t_end}",
-                      "--set", kernel_set(kernel), "--out", str(ctx.work / f"tank-{kernel}"),
-                      "--overwrite", "--no-progress", "--no-figures")
+                      "--set", kernel_set(kernel), "--set", "simulation.method=LSODA",
+                      "--out", str(ctx.work / f"tank-{kernel}"), "--overwrite",
+                      "--no-progress", "--no-figures")  # fmt: skip
     return lambda: run_command(args, ctx.env)
 
 
@@ -49,7 +51,8 @@ def run(ctx: Context) -> None:
 
 
 def _full(ctx: Context) -> None:
-    """The full run on the compiled BDF stepper against solve_ivp's LSODA, one run each.
+    """The full run as a user runs it (the preset's compiled BDF stepper) against
+    solve_ivp's LSODA, one run each.
 
     Both on the compiled kernel, in fresh processes after a short warm-up run of each (the
     disk caches filled), the new side first; both results printed (run time, shaft work,
@@ -58,7 +61,7 @@ def _full(ctx: Context) -> None:
     print(f"tank: rotcyl tank pneumobil --method full, compiled BDF stepper vs solve_ivp "
           f"LSODA (one run each, timeout {TIMEOUT / 60:.0f} min)", flush=True)
     row = Row("tank", "rotcyl tank pneumobil --method full, to depletion (end to end)",
-              "method BDF (compiled stepper)", "method LSODA (solve_ivp)",
+              "the preset: method BDF (compiled stepper)", "method LSODA (solve_ivp)",
               timing="end to end", target="<= 30 s")
     results = {}
     for side, method in (("a", "BDF"), ("b", "LSODA")):
@@ -67,9 +70,11 @@ def _full(ctx: Context) -> None:
                           f"simulation.method={method}", "--out", str(out), "--overwrite",
                           "--no-progress", "--no-figures")
         run_command(warm, ctx.env)
+        # the preset's own method (BDF) as a user runs it; LSODA set
+        chosen = () if method == "BDF" else ("--set", f"simulation.method={method}")
         args = ctx.rotcyl("tank", "pneumobil", "--method", "full", "--set",
-                          f"simulation.t_end={T_END}", "--set", f"simulation.method={method}",
-                          "--out", str(out), "--overwrite", "--no-progress")
+                          f"simulation.t_end={T_END}", *chosen, "--out", str(out),
+                          "--overwrite", "--no-progress")  # fmt: skip
         try:
             setattr(row, f"{side}_times", [run_command(args, ctx.env, timeout=TIMEOUT)])
         except subprocess.TimeoutExpired:
