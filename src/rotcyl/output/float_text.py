@@ -34,6 +34,9 @@ MAX_VALUE_CHARS = 25
 
 _MASK32 = np.uint64(0xFFFFFFFF)
 _U32 = np.uint64(32)
+_ZERO = np.uint64(0)
+_FIVE = np.uint64(5)
+_TEN = np.uint64(10)
 
 
 @functools.lru_cache(maxsize=1)
@@ -52,6 +55,9 @@ def tables() -> tuple[np.ndarray, np.ndarray]:
         value = (1 << j) // pow5 + 1
         inv[i] = (value & (2**64 - 1), value >> 64)
     return split, inv
+
+
+_SPLIT, _INV = tables()
 
 
 @numba.njit(cache=True)
@@ -100,9 +106,11 @@ def _pow5_bits(e):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def shortest(mantissa, exponent, split, inv):  # pragma: no cover - compiled
+def shortest(mantissa, exponent):  # pragma: no cover - compiled
     """The shortest decimal (digits, decimal exponent) of the finite positive double of
-    IEEE fields ``mantissa`` and ``exponent`` (Ryu's ``d2d``)."""
+    IEEE fields ``mantissa`` and ``exponent`` (Ryu's ``d2d``; the tables are compiled in
+    as constants, so a call passes no array)."""
+    split, inv = _SPLIT, _INV
     if exponent == 0:
         e2 = 1 - 1023 - 52 - 2
         m2 = mantissa
@@ -148,47 +156,41 @@ def shortest(mantissa, exponent, split, inv):  # pragma: no cover - compiled
                 vp -= 1
         elif q < 63:
             vr_trailing = (mv & ((np.int64(1) << q) - 1)) == 0
+    # the digits removed in unsigned arithmetic (a division by 10 is then a multiplication)
+    ur, up, um = np.uint64(vr), np.uint64(vp), np.uint64(vm)
     removed = 0
-    last = 0
+    last = _ZERO
     if vm_trailing or vr_trailing:
-        while vp // 10 > vm // 10:
-            vm_trailing = vm_trailing and vm % 10 == 0
-            vr_trailing = vr_trailing and last == 0
-            last = vr % 10
-            vr //= 10
-            vp //= 10
-            vm //= 10
+        while up // _TEN > um // _TEN:
+            vm_trailing = vm_trailing and um % _TEN == _ZERO
+            vr_trailing = vr_trailing and last == _ZERO
+            last = ur % _TEN
+            ur //= _TEN
+            up //= _TEN
+            um //= _TEN
             removed += 1
         if vm_trailing:
-            while vm % 10 == 0:
-                vr_trailing = vr_trailing and last == 0
-                last = vr % 10
-                vr //= 10
-                vp //= 10
-                vm //= 10
+            while um % _TEN == _ZERO:
+                vr_trailing = vr_trailing and last == _ZERO
+                last = ur % _TEN
+                ur //= _TEN
+                up //= _TEN
+                um //= _TEN
                 removed += 1
-        if vr_trailing and last == 5 and vr % 2 == 0:
-            last = 4  # an exact tie: to the even digit
-        up = (vr == vm and (not accept_bounds or not vm_trailing)) or last >= 5
-        output = vr + (1 if up else 0)
+        if vr_trailing and last == _FIVE and ur % np.uint64(2) == _ZERO:
+            last = np.uint64(4)  # an exact tie: to the even digit
+        round_up = (ur == um and (not accept_bounds or not vm_trailing)) or last >= _FIVE
     else:
         round_up = False
-        while vp // 10 > vm // 10:
-            round_up = vr % 10 >= 5
-            vr //= 10
-            vp //= 10
-            vm //= 10
+        while up // _TEN > um // _TEN:
+            round_up = ur % _TEN >= _FIVE
+            ur //= _TEN
+            up //= _TEN
+            um //= _TEN
             removed += 1
-        output = vr + (1 if (vr == vm or round_up) else 0)
+        round_up = ur == um or round_up
+    output = np.int64(ur) + (1 if round_up else 0)
     return output, e10 + removed
-
-
-@numba.njit(cache=True)
-def _put(buf, pos, text):  # pragma: no cover - compiled
-    for c in text:
-        buf[pos] = c
-        pos += 1
-    return pos
 
 
 _NAN = np.frombuffer(b"nan", dtype=np.uint8).copy()
@@ -196,90 +198,94 @@ _INF = np.frombuffer(b"inf", dtype=np.uint8).copy()
 
 
 @numba.njit(cache=True)
-def _write_value(x, bits, buf, pos, split, inv, digits):  # pragma: no cover - compiled
-    """``repr(x)`` into ``buf`` from ``pos`` (``bits``: the double's 64 bits); the position
-    after it."""
-    if x != x:
-        return _put(buf, pos, _NAN)
-    if bits < 0:
-        buf[pos] = 45  # "-"
-        pos += 1
-    if x == np.inf or x == -np.inf:
-        return _put(buf, pos, _INF)
-    mantissa = bits & ((np.int64(1) << 52) - 1)
-    exponent = (bits >> 52) & 0x7FF
-    if mantissa == 0 and exponent == 0:
-        buf[pos] = 48
-        buf[pos + 1] = 46
-        buf[pos + 2] = 48
-        return pos + 3  # "0.0"
-    value, e10 = shortest(mantissa, exponent, split, inv)
-    n = 0
-    while value > 0:
-        digits[n] = 48 + value % 10
-        value //= 10
-        n += 1
-    # digits[n - 1] is the first; the value is 0.d1d2... x 10^point
-    point = e10 + n
-    if point <= -4 or point > 16:
-        buf[pos] = digits[n - 1]
-        pos += 1
-        if n > 1:
-            buf[pos] = 46
-            pos += 1
-            for k in range(n - 2, -1, -1):
-                buf[pos] = digits[k]
-                pos += 1
-        buf[pos] = 101  # "e"
-        e = point - 1
-        buf[pos + 1] = 45 if e < 0 else 43
-        pos += 2
-        e = abs(e)
-        if e >= 100:
-            buf[pos] = 48 + e // 100
-            pos += 1
-        buf[pos] = 48 + (e // 10) % 10
-        buf[pos + 1] = 48 + e % 10
-        return pos + 2
-    if point <= 0:
-        buf[pos] = 48
-        buf[pos + 1] = 46
-        pos += 2
-        for _ in range(-point):
-            buf[pos] = 48
-            pos += 1
-        for k in range(n - 1, -1, -1):
-            buf[pos] = digits[k]
-            pos += 1
-        return pos
-    for k in range(n - 1, -1, -1):
-        if n - 1 - k == point:
-            buf[pos] = 46
-            pos += 1
-        buf[pos] = digits[k]
-        pos += 1
-    if point >= n:
-        for _ in range(point - n):
-            buf[pos] = 48
-            pos += 1
-        buf[pos] = 46
-        buf[pos + 1] = 48
-        pos += 2
-    return pos
-
-
-@numba.njit(cache=True)
-def _rows(block, bits, split, inv):  # pragma: no cover - compiled
+def _rows(block, bits):  # pragma: no cover - compiled
+    """The rows' text as bytes (``bits``: the doubles' 64 bits). One loop with no call
+    that takes an array: each value's text is written here."""
     rows, cols = block.shape
     buf = np.empty(rows * (cols * (MAX_VALUE_CHARS + 1) + 1), dtype=np.uint8)
-    digits = np.empty(20, dtype=np.int64)
+    digits = np.empty(20, dtype=np.uint8)
     pos = 0
     for r in range(rows):
         for c in range(cols):
             if c:
                 buf[pos] = 44  # ","
                 pos += 1
-            pos = _write_value(block[r, c], bits[r, c], buf, pos, split, inv, digits)
+            x = block[r, c]
+            b = bits[r, c]
+            if x != x:
+                for ch in _NAN:
+                    buf[pos] = ch
+                    pos += 1
+                continue
+            if b < 0:
+                buf[pos] = 45  # "-"
+                pos += 1
+            if x == np.inf or x == -np.inf:
+                for ch in _INF:
+                    buf[pos] = ch
+                    pos += 1
+                continue
+            mantissa = b & ((np.int64(1) << 52) - 1)
+            exponent = (b >> 52) & 0x7FF
+            if mantissa == 0 and exponent == 0:
+                buf[pos] = 48
+                buf[pos + 1] = 46
+                buf[pos + 2] = 48
+                pos += 3  # "0.0"
+                continue
+            value, e10 = shortest(mantissa, exponent)
+            rest = np.uint64(value)
+            n = 0
+            while rest > _ZERO:
+                digits[n] = 48 + np.uint8(rest % _TEN)
+                rest //= _TEN
+                n += 1
+            # digits[n - 1] is the first; the value is 0.d1d2... x 10^point
+            point = e10 + n
+            if point <= -4 or point > 16:
+                buf[pos] = digits[n - 1]
+                pos += 1
+                if n > 1:
+                    buf[pos] = 46
+                    pos += 1
+                    for k in range(n - 2, -1, -1):
+                        buf[pos] = digits[k]
+                        pos += 1
+                buf[pos] = 101  # "e"
+                e = point - 1
+                buf[pos + 1] = 45 if e < 0 else 43
+                pos += 2
+                e = abs(e)
+                if e >= 100:
+                    buf[pos] = 48 + e // 100
+                    pos += 1
+                buf[pos] = 48 + (e // 10) % 10
+                buf[pos + 1] = 48 + e % 10
+                pos += 2
+            elif point <= 0:
+                buf[pos] = 48
+                buf[pos + 1] = 46
+                pos += 2
+                for _ in range(-point):
+                    buf[pos] = 48
+                    pos += 1
+                for k in range(n - 1, -1, -1):
+                    buf[pos] = digits[k]
+                    pos += 1
+            else:
+                for k in range(n - 1, -1, -1):
+                    if n - 1 - k == point:
+                        buf[pos] = 46
+                        pos += 1
+                    buf[pos] = digits[k]
+                    pos += 1
+                if point >= n:
+                    for _ in range(point - n):
+                        buf[pos] = 48
+                        pos += 1
+                    buf[pos] = 46
+                    buf[pos + 1] = 48
+                    pos += 2
         buf[pos] = 10
         pos += 1
     return buf[:pos]
@@ -296,5 +302,4 @@ def csv_rows(block: np.ndarray) -> str:
         return ""
     if data.shape[1] == 0:
         return "\n" * data.shape[0]
-    split, inv = tables()
-    return _rows(data, data.view(np.int64), split, inv).tobytes().decode("ascii")
+    return _rows(data, data.view(np.int64)).tobytes().decode("ascii")
