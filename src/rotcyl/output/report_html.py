@@ -201,9 +201,10 @@ def _plain_lines(path: Path) -> int | None:
     return lines + (last != b"\n")
 
 
-def _csv_shape(path: Path) -> tuple[list[str], int]:
-    """The header and the number of data rows of a CSV file (streamed)."""
-    lines = _plain_lines(path)
+def _csv_shape(path: Path, lines: int | None = -1) -> tuple[list[str], int]:
+    """The header and the number of data rows of a CSV file (streamed); ``lines`` its
+    :func:`_plain_lines` where known (-1: not yet)."""
+    lines = _plain_lines(path) if lines == -1 else lines
     with open(path, encoding="utf-8", errors="replace", newline="") as fh:
         if lines is not None:  # one row a line: only the header is split
             return next(csv.reader([fh.readline()]), []), max(lines - 1, 0)
@@ -219,9 +220,10 @@ def _picked_rows(path: Path) -> tuple[list[str], list[list[str]], int, int]:
     never in memory as a whole. A file of one row a line (:func:`_plain_lines`) is split
     only where a row is kept.
     """
-    header, count = _csv_shape(path)
+    lines = _plain_lines(path)
+    header, count = _csv_shape(path, lines)
     step = max(1, math.ceil(count / WAVEFORM_POINTS))
-    plain = _plain_lines(path) is not None
+    plain = lines is not None
     picked: list[Any] = []
     last: Any = []
     # one row a line: the lines' bytes, decoded (each alone: a newline ends no character
