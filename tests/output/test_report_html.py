@@ -175,3 +175,37 @@ def test_the_waveform_says_in_words_what_it_shows() -> None:
     assert sampled_text(11, 22001, 2001).startswith("Every 11th sample")
     assert sampled_text(21, 42001, 2001).startswith("Every 21st sample")
     assert sampled_text(112, 200001, 1787).startswith("Every 112th sample")
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "",
+        "t,x\n",
+        "t,x",
+        "t,x\n0.0,1.5\n1.0,2.5",
+        "t,x\n0.0,1.5\n\n1.0,2.5\n",
+        't,x\n0.0,"a,b"\n1.0,2.5\n',  # a quoted cell: csv.reader's rows, not lines
+        "t,x\r\n0.0,1.5\r\n",
+        "t,é\n" + "".join(f"{k * 0.5!r},{k}é\n" for k in range(4 * 2000 + 3)),
+    ],
+    ids=["empty", "header", "header-no-newline", "no-last-newline", "blank-row", "quoted",
+         "crlf", "many-rows"],
+)  # fmt: skip
+def test_the_waveform_rows_are_csv_reader_s(tmp_path, text: str) -> None:
+    """The rows the report shows, counted from the bytes and split only where kept, are
+    those of ``csv.reader`` over the whole file (every row counted, each step-th kept)."""
+    import csv
+    import math
+
+    from rotcyl.output.report_html import WAVEFORM_POINTS, _csv_shape, _picked_rows
+
+    path = tmp_path / "x.csv"
+    path.write_text(text, encoding="utf-8", newline="")
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = list(csv.reader(fh))
+    header, data = (rows[0], rows[1:]) if rows else ([], [])
+    step = max(1, math.ceil(len(data) / WAVEFORM_POINTS))
+    kept = data[::step] + ([data[-1]] if data and (len(data) - 1) % step else [])
+    assert _csv_shape(path) == (header, len(data))
+    assert _picked_rows(path) == (header, kept, len(data), step)
