@@ -106,6 +106,12 @@ def _pow5_bits(e):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
+def _drop_digit(ur, up, um):  # pragma: no cover - compiled
+    """The three bounds with their last digit removed, and the digit removed from ``ur``."""
+    return ur // _TEN, up // _TEN, um // _TEN, ur % _TEN
+
+
+@numba.njit(cache=True)
 def shortest(mantissa, exponent):  # pragma: no cover - compiled
     """The shortest decimal (digits, decimal exponent) of the finite positive double of
     IEEE fields ``mantissa`` and ``exponent`` (Ryu's ``d2d``; the tables are compiled in
@@ -164,18 +170,12 @@ def shortest(mantissa, exponent):  # pragma: no cover - compiled
         while up // _TEN > um // _TEN:
             vm_trailing = vm_trailing and um % _TEN == _ZERO
             vr_trailing = vr_trailing and last == _ZERO
-            last = ur % _TEN
-            ur //= _TEN
-            up //= _TEN
-            um //= _TEN
+            ur, up, um, last = _drop_digit(ur, up, um)
             removed += 1
         if vm_trailing:
             while um % _TEN == _ZERO:
                 vr_trailing = vr_trailing and last == _ZERO
-                last = ur % _TEN
-                ur //= _TEN
-                up //= _TEN
-                um //= _TEN
+                ur, up, um, last = _drop_digit(ur, up, um)
                 removed += 1
         if vr_trailing and last == _FIVE and ur % np.uint64(2) == _ZERO:
             last = np.uint64(4)  # an exact tie: to the even digit
@@ -183,10 +183,8 @@ def shortest(mantissa, exponent):  # pragma: no cover - compiled
     else:
         round_up = False
         while up // _TEN > um // _TEN:
-            round_up = ur % _TEN >= _FIVE
-            ur //= _TEN
-            up //= _TEN
-            um //= _TEN
+            ur, up, um, last = _drop_digit(ur, up, um)
+            round_up = last >= _FIVE
             removed += 1
         round_up = ur == um or round_up
     output = np.int64(ur) + (1 if round_up else 0)
