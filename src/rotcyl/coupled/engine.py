@@ -427,7 +427,6 @@ class CoupledEngine:
         return None
 
 
-
 class PneumaticEngine(CoupledEngine):
     """Right-hand side and bookkeeping of the coupled rigid engine.
 
@@ -466,7 +465,7 @@ class PneumaticEngine(CoupledEngine):
         #: follow the engine's, from ``sys_base``
         self.system = system_of(config)
         self.sys_base = self.n_states
-        #: the band [m/s or rad/s] and grace (a function of time) of the ``speed_error``
+        #: the band [m/s or rad/s] and grace (when it is not judged) of the ``speed_error``
         #: event (a range run sets them; rotcyl.coupled.system_engine.speed_error_event)
         self.speed_tolerance = float("inf")
         self.speed_grace: SpeedGrace = NO_GRACE

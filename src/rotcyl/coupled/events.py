@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING, Any
 
 from rotcyl.arrays import FloatArray
 
+if TYPE_CHECKING:  # pragma: no cover
+    from rotcyl.coupled.engine import Mode
+
 
 @dataclass(frozen=True)
 class SpeedGrace:
@@ -52,9 +55,6 @@ class SpeedGrace:
 
 #: No grace: the speed error is judged at every time.
 NO_GRACE = SpeedGrace(0.0)
-
-if TYPE_CHECKING:  # pragma: no cover
-    from rotcyl.coupled.engine import Mode
 
 
 def event_function(engine: Any, name: str, mode: Mode, aux: Any = None) -> Any:
