@@ -48,8 +48,7 @@ PROGRESS_PIECES = 50
 #: 2.7e-6 against scipy's 3.4e-6 at 1e-7) with 1.7 right-hand sides a step instead of
 #: 2.7 (``tests/coupled/test_bdf_stepper.py``).
 NEWTON_TOL = 0.03
-#: How a failure's message starts (solve_ivp does not run here).
-FAILED = "the compiled BDF stepper failed"
+FAILED = "the compiled BDF stepper failed"  #: how a failure's message starts (not solve_ivp)
 #: The smallest rtol scipy accepts (``validate_tol``: 100 machine epsilons) [-].
 RTOL_FLOOR = 100.0 * float(np.finfo(float).eps)
 
@@ -348,23 +347,14 @@ def integrate_engine(
     The samples, scaled states, the event, its time and state (or None), as the engine's
     ``_integrate_scipy``; the stepper's counters added to ``engine.stepper_counts``.
 
-    The events are the compiled hooks' (:meth:`rotcyl.coupled.air_pack.CompiledAir.event_table`:
-    stall, release, depleted, gas range, and on a system the range run's speed error, with
-    ``engine.speed_tolerance`` and ``engine.speed_grace``); the gas-range check asks
-    CoolProp (the engine's ``outside_gas``) only where the kernel finds air colder than
-    the highest condensing temperature.
-
-    Raises
-    ------
-    ValueError
-        A solver option other than ``max_step`` and ``first_step``, or an event the hooks
-        do not know (the speed error without a system).
-    TypeError
-        ``engine.speed_grace`` not a :class:`~rotcyl.coupled.events.SpeedGrace` (a
-        Python function cannot be called from the compiled loop).
+    The events are the compiled hooks' (:meth:`rotcyl.coupled.air_pack.CompiledAir.event_table`;
+    a system's speed error with :func:`rotcyl.coupled.events.speed_error_limits`); the
+    gas-range check asks CoolProp (the engine's ``outside_gas``) only where the kernel
+    finds air colder than the highest condensing temperature. A solver option other than
+    ``max_step`` and ``first_step`` or an event the hooks do not know is a ValueError.
     """
     from rotcyl.coupled.air_pack import MODES
-    from rotcyl.coupled.events import SpeedGrace
+    from rotcyl.coupled.events import speed_error_limits
 
     unknown = sorted(set(options) - {"max_step", "first_step"})
     if unknown:
@@ -377,15 +367,7 @@ def integrate_engine(
         engine.release_threshold,
         engine.tank.minimum_pressure if engine.tank is not None else 0.0,
     )
-    extra: tuple[float, ...] = ()
-    if "speed_error" in names:
-        grace = engine.speed_grace
-        if not isinstance(grace, SpeedGrace):
-            raise TypeError(
-                f"engine.speed_grace = {grace!r} is invalid for the compiled BDF stepper: "
-                "allowed is a rotcyl.coupled.events.SpeedGrace"
-            )
-        extra = (float(engine.speed_tolerance), *grace.values())
+    extra = speed_error_limits(engine) if "speed_error" in names else ()
     dynamic = np.array(engine.dynamic_indices(mode), dtype=np.int64)
     module, args, directions = air.stepper(MODES[mode], dynamic, names, limits, extra)
     scale = engine.scale

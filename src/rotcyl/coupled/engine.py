@@ -466,7 +466,7 @@ class PneumaticEngine(CoupledEngine):
         self.system = system_of(config)
         self.sys_base = self.n_states
         #: the band [m/s or rad/s] and grace (when it is not judged) of the ``speed_error``
-        #: event (a range run sets them; rotcyl.coupled.system_engine.speed_error_event)
+        #: event (a range run sets them; rotcyl.coupled.events.speed_error_event)
         self.speed_tolerance = float("inf")
         self.speed_grace: SpeedGrace = NO_GRACE
         if self.system is not None:

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 from rotcyl.arrays import FloatArray
+from rotcyl.loads import system_kernel as sk
 
 if TYPE_CHECKING:  # pragma: no cover
     from rotcyl.coupled.engine import Mode
@@ -116,10 +117,54 @@ def event_function(engine: Any, name: str, mode: Mode, aux: Any = None) -> Any:
 
         ev.direction = -1.0  # type: ignore[attr-defined]
     elif name == "speed_error":
-        from rotcyl.coupled.system_engine import speed_error_event
-
         ev = speed_error_event(engine)
     else:
         raise ValueError(f"unknown event {name!r}")
     ev.terminal = True  # type: ignore[attr-defined]
     return ev
+
+
+def speed_error_event(engine: Any) -> Any:
+    """The terminal event: |set speed - measured speed| reaches ``engine.speed_tolerance``.
+
+    ``engine.speed_grace(t)`` is True while the error is not judged (the start, and the
+    settling after a step of the profile); the event function is then the tolerance
+    itself, so a run that is still outside the band when the grace ends stops there.
+    """
+    if engine.system is None:
+        raise ValueError(
+            "event 'speed_error' is invalid without a set speed: allowed with [vehicle] or "
+            "load laws and [control]"
+        )
+    sp, scale = engine.system.sp, engine.scale
+    tol = float(engine.speed_tolerance)
+    grace = engine.speed_grace
+
+    def ev(t: float, z: FloatArray) -> float:
+        if grace(t):
+            return tol
+        omega = float(z[1] * scale[1])
+        error = sk.set_speed(t, sp) - sk.measured_speed(omega, omega, sp)
+        return tol - abs(error)
+
+    ev.direction = -1.0  # type: ignore[attr-defined]
+    return ev
+
+
+def speed_error_limits(engine: Any) -> tuple[float, ...]:
+    """The band [m/s or rad/s] and the grace's :meth:`SpeedGrace.values` for the compiled
+    hook of the speed error (:data:`rotcyl.coupled.system_engine.STEPPER_HOOKS`).
+
+    Raises
+    ------
+    TypeError
+        ``engine.speed_grace`` not a :class:`SpeedGrace` (a Python function cannot be
+        called from the compiled loop).
+    """
+    grace = engine.speed_grace
+    if not isinstance(grace, SpeedGrace):
+        raise TypeError(
+            f"engine.speed_grace = {grace!r} is invalid for the compiled BDF stepper: "
+            "allowed is a rotcyl.coupled.events.SpeedGrace"
+        )
+    return (float(engine.speed_tolerance), *grace.values())

@@ -15,8 +15,8 @@ numpy ``evaluate``; this module holds the rest:
   (:func:`~rotcyl.loads.system_kernel.shaft_1dof` in the free mode,
   :func:`~rotcyl.loads.system_kernel.force_1dof` held or prescribed), so the two kernels
   agree to rounding;
-* :func:`speed_error_event`, the terminal event of a range run (the measured speed
-  further from its set point than the tolerance, once a grace time has passed).
+* the compiled hooks of the events (:data:`STEPPER_HOOKS`), a range run's speed error
+  among them (:func:`rotcyl.coupled.events.speed_error_event` in Python).
 """
 
 from __future__ import annotations
@@ -227,7 +227,7 @@ def _in_grace(t, limits):
 def ode_events(t, z, args, g):
     \"\"\"The events at (t, z) into g, as rotcyl.coupled.air_module.STEPPER_HOOKS's: 0 stall,
     1 release, 2 depleted, 3 gas range (NaN: CoolProp's phase test, in Python), and 4 the
-    speed error of a range run (rotcyl.coupled.system_engine.speed_error_event's value:
+    speed error of a range run (rotcyl.coupled.events.speed_error_event's value:
     the band limits[3] less |set - measured speed|, the band itself in the grace).\"\"\"
     scale, mode, dynamic, codes, limits, p, u, fp, ip, elem, enodes, gapf, gapi, gp = args[:14]
     sp, base = args[14], args[15]
@@ -376,30 +376,3 @@ def system_scale(engine: Any) -> FloatArray:
     ctl = engine.config.control
     span = 1.0 if ctl is None else ctl.actuator_max - ctl.actuator_min
     return np.array([span] + [engine.drive.e_ref] * (sk.N_STATES - 1))
-
-
-def speed_error_event(engine: Any) -> Any:
-    """The terminal event: |set speed - measured speed| reaches ``engine.speed_tolerance``.
-
-    ``engine.speed_grace(t)`` is True while the error is not judged (the start, and the
-    settling after a step of the profile); the event function is then the tolerance
-    itself, so a run that is still outside the band when the grace ends stops there.
-    """
-    if engine.system is None:
-        raise ValueError(
-            "event 'speed_error' is invalid without a set speed: allowed with [vehicle] or "
-            "load laws and [control]"
-        )
-    sp, scale = engine.system.sp, engine.scale
-    tol = float(engine.speed_tolerance)
-    grace = engine.speed_grace
-
-    def ev(t: float, z: FloatArray) -> float:
-        if grace(t):
-            return tol
-        omega = float(z[1] * scale[1])
-        error = sk.set_speed(t, sp) - sk.measured_speed(omega, omega, sp)
-        return tol - abs(error)
-
-    ev.direction = -1.0  # type: ignore[attr-defined]
-    return ev

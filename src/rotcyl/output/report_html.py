@@ -184,13 +184,11 @@ def _summary_section(doc: dict[str, Any]) -> str:
     return "".join(parts)
 
 
-#: Bytes read at a time when counting a CSV file's lines [-].
-_CHUNK = 1 << 20
+_CHUNK = 1 << 20  #: bytes read at a time when counting a CSV file's lines [-]
 
 
 def _plain_lines(path: Path) -> int | None:
-    """The lines of a CSV file that has no quote, carriage return or NUL (each line then
-    one of ``csv.reader``'s rows, a last one without its newline counted), else None."""
+    """Lines of a CSV file with no quote, CR or NUL (each a csv.reader row), else None."""
     lines, last = 0, b"\n"
     with open(path, "rb") as fh:
         while chunk := fh.read(_CHUNK):

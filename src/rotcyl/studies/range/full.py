@@ -4,7 +4,7 @@ The coupled simulation (:func:`rotcyl.coupled.run.simulate_pneumatic`) of the en
 its tank with ``[vehicle]`` and ``[control]`` (:mod:`rotcyl.loads.system`), stopped by the
 first terminal event: the tank at ``tank.minimum_pressure`` (``"pressure"``), the vehicle
 speed outside the tolerance band once the grace has passed
-(:func:`rotcyl.coupled.system_engine.speed_error_event`, ``"speed"``), a stall, or the end
+(:func:`rotcyl.coupled.events.speed_error_event`, ``"speed"``), a stall, or the end
 of the profile or of ``max_time``.
 
 The tank's balances are checked on the run's samples: the mass it lost against the air
