@@ -4,7 +4,7 @@ The coupled simulation (:func:`rotcyl.coupled.run.simulate_pneumatic`) of the en
 its tank with ``[vehicle]`` and ``[control]`` (:mod:`rotcyl.loads.system`), stopped by the
 first terminal event: the tank at ``tank.minimum_pressure`` (``"pressure"``), the vehicle
 speed outside the tolerance band once the grace has passed
-(:func:`rotcyl.coupled.system_engine.speed_error_event`, ``"speed"``), a stall, or the end
+(:func:`rotcyl.coupled.events.speed_error_event`, ``"speed"``), a stall, or the end
 of the profile or of ``max_time``.
 
 The tank's balances are checked on the run's samples: the mass it lost against the air
@@ -43,7 +43,7 @@ def full_range(setup: RangeSetup, progress: ProgressFn | None = None) -> RangeRe
     assert tank is not None and pn is not None and cfg.control is not None
     engine = PneumaticEngine(cfg)
     engine.speed_tolerance = setup.tolerance
-    engine.speed_grace = setup.in_grace
+    engine.speed_grace = setup.speed_grace
     run = simulate_pneumatic(
         cfg, engine=engine, events=("speed_error",), last_revolution_samples=0, progress=progress
     )
