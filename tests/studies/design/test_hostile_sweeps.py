@@ -208,3 +208,30 @@ def test_ctrl_c_on_a_local_dask_cluster_prints_one_line(tmp_path: Path) -> None:
     assert proc.returncode == 130, stderr[-2000:]
     assert stderr.strip() == "rotcyl: interrupted by SIGINT", stderr[-2000:]
     assert stdout == "" and not out.exists()
+
+
+def test_a_local_cluster_beside_another_prints_no_warning(recwarn) -> None:
+    """Dask's scheduler serves its health routes on port 8787 unless told otherwise, and
+    warns in three lines when another process (another cluster) holds it: the sweep's
+    local cluster asks for a free loopback port, so it warns of nothing."""
+    import socket
+
+    pytest.importorskip("distributed")
+    from distributed import LocalCluster
+
+    from rotcyl.studies.design.sweep_dask import LOCAL_SCHEDULER
+
+    holder = socket.socket()
+    try:
+        holder.bind(("0.0.0.0", 8787))
+        holder.listen()
+    except OSError:  # already held: the case itself
+        pass
+    try:
+        with LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
+                          dashboard_address=None, scheduler_kwargs=LOCAL_SCHEDULER) as cluster:
+            assert cluster.scheduler.http_server.port != 8787
+            assert cluster.scheduler.http_server.address == "127.0.0.1"
+    finally:
+        holder.close()
+    assert not [w for w in recwarn if "already in use" in str(w.message)]

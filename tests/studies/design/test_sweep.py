@@ -194,8 +194,11 @@ def test_dask_cluster_gives_the_local_table() -> None:
     rigid = rotcyl.preset("paper", RIGID)
     elastic = rotcyl.preset("paper", ["simulation.t_end=0.1", 'simulation.model="elastic"'])
     vary = {"load.block_drive_torque": (0.0, 1.0, 5)}
+    from rotcyl.studies.design.sweep_dask import LOCAL_SCHEDULER
+
     with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+        scheduler_kwargs=LOCAL_SCHEDULER,
     ) as cluster:
         for cfg in (rigid, elastic):
             local = rotcyl.sweep(cfg, vary, metrics=METRICS[:2])

@@ -143,6 +143,13 @@ def _quiet_workers() -> Iterator[None]:
                 os.environ[name] = value
 
 
+#: The local scheduler's options: no dashboard, and its HTTP server (Dask starts one for
+#: its health routes even without a dashboard, on port 8787 by default, and prints three
+#: lines of warning when that port is taken, as by another cluster) on a free port of the
+#: loopback interface.
+LOCAL_SCHEDULER = {"dashboard_address": "127.0.0.1:0"}
+
+
 def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     """A Dask client, and the LocalCluster this sweep started (None for an address)."""
     address = check_scheduler(scheduler)
@@ -151,7 +158,8 @@ def _client(scheduler: str, workers: int) -> tuple[Any, Any]:
     if address is None:
         with _quiet_workers():
             cluster = LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                scheduler_kwargs=LOCAL_SCHEDULER,
             )
         return Client(cluster), cluster
     _check_reachable(scheduler, *address)
