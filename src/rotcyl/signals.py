@@ -75,18 +75,29 @@ def _range_metrics(x: FloatArray) -> dict[str, float]:
 
 
 def _hann_in_place(y: FloatArray) -> None:
-    """``y *= np.hanning(y.size)`` in blocks: numpy's formula 0.5 + 0.5 cos(pi k / (M - 1)),
-    k = 1 - M, 3 - M, ..., M - 1 (exact integers), sample by sample, so equal bit for bit
-    without the window's whole-length temporaries."""
-    n = y.size
+    """``y *= np.hanning(y.size)`` (:func:`_hann_in_place_all` of one signal)."""
+    _hann_in_place_all([y])
+
+
+def _hann_in_place_all(signals: Sequence[FloatArray]) -> None:
+    """``y *= np.hanning(n)`` for every signal y of one length n, in blocks: numpy's formula
+    0.5 + 0.5 cos(pi k / (M - 1)), k = 1 - M, 3 - M, ..., M - 1 (exact integers), sample by
+    sample, so equal bit for bit without the window's whole-length temporaries; each block
+    of the window computed once for all the signals."""
+    if not signals:
+        return
+    n = signals[0].size
     if n < 2:
-        y *= 1.0
+        for y in signals:
+            y *= 1.0
         return
     big_m = float(n)
     for s in range(0, n, SPECTRUM_BLOCK):
         e = min(s + SPECTRUM_BLOCK, n)
         k = (1.0 - big_m) + 2.0 * np.arange(s, e, dtype=float)
-        y[s:e] *= 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
+        window = 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
+        for y in signals:
+            y[s:e] *= window
 
 
 def _fft_length(n: int) -> int:
@@ -236,9 +247,9 @@ def metrics_of(
             y -= out[i]["mean"]
         else:
             y = arrays[i] - out[i]["mean"]
-        _hann_in_place(y)
         windowed.append(y)
     del arrays
+    _hann_in_place_all(windowed)
     freqs = dominant_frequencies(windowed, float(t[1] - t[0]))
     for row, i in enumerate(moving):
         out[i]["frequency_hz"] = float(freqs[row])

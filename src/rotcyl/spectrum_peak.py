@@ -5,7 +5,8 @@ About a candidate bin k of a spectrum of N points, with f = (k + d) / (N dt) and
 the terms summed until they fall below 1e-17 of their first): the transform Y is then a
 polynomial in d whose coefficients are the moments sum_j z_j ((j - c) / c)^m of the
 modulated signal z_j = y_j w_j exp(-2 pi i k j / N), computed for every candidate in one
-matrix product per block of samples (:func:`refine`). Its squared magnitude is maximised
+compiled pass over the samples (:mod:`rotcyl.spectrum_moments`; :func:`moments_numpy`, one
+matrix product per block of samples, is its reference). Its squared magnitude is maximised
 on the candidate's bracket by a grid of :data:`REFINE_GRID` points and a safeguarded
 Newton iteration on its derivative to :data:`REFINE_TOLERANCE` of a bin.
 
@@ -63,12 +64,13 @@ def _unit_phases(bins: np.ndarray, start: int, length: int, size: int) -> np.nda
     return both.reshape(bins.size, rows * side)[:, :length]
 
 
-def _moments(
+def moments_numpy(
     windowed: Sequence[FloatArray], rows: np.ndarray, bins: np.ndarray, size: int, terms: int
 ) -> np.ndarray:
     """sum_j z_j v_j^m, m < ``terms``, of every candidate (the module docstring):
     shape (candidates, terms), complex, z_j the candidate's signal modulated to its bin and
-    v_j = (j - c) / c.
+    v_j = (j - c) / c. The reference of the compiled moments that :func:`refine` uses
+    (:func:`rotcyl.spectrum_moments.moments`, equal to rounding).
 
     The sums are matrix products over pieces of :data:`SINGLE_THREAD_PRODUCT` multiply-adds
     at most (one batched ``matmul`` call per block of samples): OpenBLAS runs a larger
@@ -178,10 +180,12 @@ def refine(
     """(d, |Y|^2) of the largest |Y((centre + d) / (size dt))| for d in [low, high] within
     [-1, 1], for every candidate (its signal ``rows``, its bin ``centres`` of a spectrum of
     ``size`` points; the module docstring)."""
+    from rotcyl.spectrum_moments import moments as compiled_moments  # lazy: numba
+
     n = windowed[0].size
     scale = 2.0 * math.pi * 0.5 * (n - 1) / size  # |2 pi d c / size| for |d| <= 1
     terms = _taylor_terms(scale)
-    moments = _moments(windowed, rows, centres, size, terms)
+    moments = compiled_moments(windowed, rows, centres, size, terms)
     m = np.arange(terms)
     factorial = np.cumprod(np.concatenate([[1.0], np.arange(1.0, terms)]))
     coef = moments * ((-1j * scale) ** m / factorial)[None, :]

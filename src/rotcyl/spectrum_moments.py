@@ -1,0 +1,144 @@
+"""The refinement's moments, compiled: sum_j z_j v_j^m of every candidate bin.
+
+:func:`rotcyl.spectrum_peak.refine` needs, for each candidate bin k of a spectrum of N
+points, the moments
+
+    M_m = sum_j y_j exp(-2 pi i k j / N) v_j^m,   v_j = (j - c) / c,  c = (n - 1) / 2,
+
+m < terms (at most about 16), of a windowed signal y of n samples. :func:`moments` computes
+them with two compiled loops per candidate over :data:`CHUNK` samples at a time:
+
+* the modulation z_j = y_j exp(-2 pi i k j / N), the unit phase the product of two short
+  tables (j = side r + b, side about sqrt(n)), each exponent's integer k j reduced modulo
+  N first (exact), so every phase is within a few roundings of the exponential;
+* the sums of z_j v_j^m over the chunk, four powers at a time in eight running sums that
+  the compiler lays out in vector registers (numba's ``fastmath`` reassociation and fused
+  multiply-adds: the order of the additions is the compiler's, fixed for one machine),
+  the chunks' sums then added in order.
+
+The powers v_j^m are one table per call, shared by every signal and candidate. About 10 ns
+per sample and candidate for 16 terms, against ~30 ns for the numpy reference
+(:func:`rotcyl.spectrum_peak.moments_numpy`: one matrix product per block of samples);
+the two agree to rounding (tests/test_spectrum_moments.py).
+
+This module imports numba: :mod:`rotcyl.spectrum_peak` imports it when a refinement runs,
+so that ``import rotcyl`` stays light.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+
+from rotcyl.arrays import FloatArray
+
+#: Samples per chunk of the compiled sums [-]: the chunk's modulated signal and its 16
+#: powers (288 kB) stay in the core's cache.
+CHUNK = 2048
+#: Powers of v summed per pass over a chunk [-] (eight running sums with the real and the
+#: imaginary part: eight vector registers).
+POWERS_PER_PASS = 4
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _modulate(y: FloatArray, start: int, k: int, size: int, zr: FloatArray, zi: FloatArray,
+              side: int) -> None:
+    """zr + i zi = y exp(-2 pi i k (start + q) / size), q < y.size, the phase from two
+    tables of about ``side`` entries (the module docstring)."""
+    length = y.size
+    scale = -2.0 * math.pi / size
+    fine_r = np.empty(side)
+    fine_i = np.empty(side)
+    for b in range(side):
+        a = scale * float((k * b) % size)
+        fine_r[b] = math.cos(a)
+        fine_i[b] = math.sin(a)
+    for q0 in range(0, length, side):
+        a = scale * float((k * (start + q0)) % size)
+        cr = math.cos(a)
+        ci = math.sin(a)
+        for b in range(min(side, length - q0)):
+            yq = y[q0 + b]
+            zr[q0 + b] = yq * (cr * fine_r[b] - ci * fine_i[b])
+            zi[q0 + b] = yq * (cr * fine_i[b] + ci * fine_r[b])
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
+def _accumulate(zr: FloatArray, zi: FloatArray, powers: np.ndarray, start: int, length: int,
+                out_r: FloatArray, out_i: FloatArray) -> None:
+    """out_r[m] + i out_i[m] += sum_q (zr + i zi)[q] powers[m, start + q], q < ``length``,
+    for every row m of ``powers`` (a multiple of :data:`POWERS_PER_PASS` rows)."""
+    for m in range(0, powers.shape[0], POWERS_PER_PASS):
+        p0 = powers[m, start : start + length]
+        p1 = powers[m + 1, start : start + length]
+        p2 = powers[m + 2, start : start + length]
+        p3 = powers[m + 3, start : start + length]
+        a0 = a1 = a2 = a3 = 0.0
+        b0 = b1 = b2 = b3 = 0.0
+        for q in range(length):
+            x = zr[q]
+            w = zi[q]
+            a0 += x * p0[q]
+            a1 += x * p1[q]
+            a2 += x * p2[q]
+            a3 += x * p3[q]
+            b0 += w * p0[q]
+            b1 += w * p1[q]
+            b2 += w * p2[q]
+            b3 += w * p3[q]
+        out_r[m] += a0
+        out_r[m + 1] += a1
+        out_r[m + 2] += a2
+        out_r[m + 3] += a3
+        out_i[m] += b0
+        out_i[m + 1] += b1
+        out_i[m + 2] += b2
+        out_i[m + 3] += b3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _signal_moments(y: FloatArray, bins: np.ndarray, size: int, powers: np.ndarray,
+                    out_r: np.ndarray, out_i: np.ndarray) -> None:
+    """The moments of one signal's candidates ``bins`` into rows of ``out_r``, ``out_i``
+    (shape (bins, rows of ``powers``)); ``powers`` of shape (rows, y.size)."""
+    n = y.size
+    side = max(1, int(math.sqrt(min(n, CHUNK))))
+    zr = np.empty(CHUNK)
+    zi = np.empty(CHUNK)
+    for c in range(bins.size):
+        k = int(bins[c])
+        for s in range(0, n, CHUNK):
+            length = min(CHUNK, n - s)
+            _modulate(y[s : s + length], s, k, size, zr, zi, side)
+            _accumulate(zr, zi, powers, s, length, out_r[c], out_i[c])
+
+
+def moments(
+    windowed: Sequence[FloatArray], rows: np.ndarray, bins: np.ndarray, size: int, terms: int
+) -> np.ndarray:
+    """sum_j z_j v_j^m, m < ``terms``, of every candidate (the module docstring): shape
+    (candidates, terms), complex; candidate i is bin ``bins[i]`` of the spectrum of ``size``
+    points of the signal ``windowed[rows[i]]``, all of one length n."""
+    n = windowed[0].size
+    centre = 0.5 * (n - 1)
+    count = rows.size
+    padded = -(-terms // POWERS_PER_PASS) * POWERS_PER_PASS
+    powers = np.empty((padded, n))
+    powers[0] = 1.0
+    if padded > 1:
+        powers[1] = (np.arange(n, dtype=float) - centre) / centre
+    for m in range(2, padded):
+        np.multiply(powers[m - 1], powers[1], out=powers[m])
+    out_r = np.zeros((count, padded))
+    out_i = np.zeros((count, padded))
+    bins = np.asarray(bins, dtype=np.int64)
+    for r in np.unique(rows):
+        mine = np.flatnonzero(rows == r)
+        y = np.ascontiguousarray(windowed[int(r)], dtype=float)
+        got_r, got_i = np.zeros((mine.size, padded)), np.zeros((mine.size, padded))
+        _signal_moments(y, bins[mine], int(size), powers, got_r, got_i)
+        out_r[mine], out_i[mine] = got_r, got_i
+    return (out_r + 1j * out_i)[:, :terms]
