@@ -5,7 +5,7 @@ About a candidate bin k of a spectrum of N points, with f = (k + d) / (N dt) and
 the terms summed until they fall below 1e-17 of their first): the transform Y is then a
 polynomial in d whose coefficients are the moments sum_j z_j ((j - c) / c)^m of the
 modulated signal z_j = y_j w_j exp(-2 pi i k j / N), computed for every candidate in one
-compiled pass over the samples (:mod:`rotcyl.spectrum_moments`; :func:`moments_numpy`, one
+compiled pass over the samples (:mod:`rotcyl.spectrum_kernels`; :func:`moments_numpy`, one
 matrix product per block of samples, is its reference). Its squared magnitude is maximised
 on the candidate's bracket by a grid of :data:`REFINE_GRID` points and a safeguarded
 Newton iteration on its derivative to :data:`REFINE_TOLERANCE` of a bin.
@@ -70,7 +70,7 @@ def moments_numpy(
     """sum_j z_j v_j^m, m < ``terms``, of every candidate (the module docstring):
     shape (candidates, terms), complex, z_j the candidate's signal modulated to its bin and
     v_j = (j - c) / c. The reference of the compiled moments that :func:`refine` uses
-    (:func:`rotcyl.spectrum_moments.moments`, equal to rounding).
+    (:func:`rotcyl.spectrum_kernels.moments`, equal to rounding).
 
     The sums are matrix products over pieces of :data:`SINGLE_THREAD_PRODUCT` multiply-adds
     at most (one batched ``matmul`` call per block of samples): OpenBLAS runs a larger
@@ -132,10 +132,12 @@ def _slope(coef: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.
     return value, first, second
 
 
-def _maximise(
+def maximise_numpy(
     coef: np.ndarray, low: np.ndarray, high: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """(d, |q(d)|^2) of the largest |q| on [low, high] for every row (the module docstring)."""
+    """(d, |q(d)|^2) of the largest |q| on [low, high] for every row (the module docstring):
+    the reference of the compiled :func:`rotcyl.spectrum_kernels.maximise` that
+    :func:`refine` uses (the same operations row by row, equal bit for bit)."""
     count = coef.shape[0]
     span = np.linspace(0.0, 1.0, REFINE_GRID)[None, :]
     grid = low[:, None] + (high - low)[:, None] * span
@@ -180,7 +182,8 @@ def refine(
     """(d, |Y|^2) of the largest |Y((centre + d) / (size dt))| for d in [low, high] within
     [-1, 1], for every candidate (its signal ``rows``, its bin ``centres`` of a spectrum of
     ``size`` points; the module docstring)."""
-    from rotcyl.spectrum_moments import moments as compiled_moments  # lazy: numba
+    from rotcyl.spectrum_kernels import maximise  # lazy: numba
+    from rotcyl.spectrum_kernels import moments as compiled_moments
 
     n = windowed[0].size
     scale = 2.0 * math.pi * 0.5 * (n - 1) / size  # |2 pi d c / size| for |d| <= 1
@@ -189,4 +192,6 @@ def refine(
     m = np.arange(terms)
     factorial = np.cumprod(np.concatenate([[1.0], np.arange(1.0, terms)]))
     coef = moments * ((-1j * scale) ** m / factorial)[None, :]
-    return _maximise(coef, low, high)
+    span = np.linspace(0.0, 1.0, REFINE_GRID)
+    return maximise(np.ascontiguousarray(coef), np.asarray(low, dtype=float),
+                    np.asarray(high, dtype=float), span, REFINE_TOLERANCE, REFINE_ITERATIONS)

@@ -52,7 +52,7 @@ LAYERS: dict[str, int] = {
     "rotcyl.extras": 0,
     "rotcyl.signals": 0,
     "rotcyl.spectrum_peak": 0,
-    "rotcyl.spectrum_moments": 0,
+    "rotcyl.spectrum_kernels": 0,
     "rotcyl.lazy_columns": 0,
     "rotcyl.air": 0,
     "rotcyl.columns_system": 0,

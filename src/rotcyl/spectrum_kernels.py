@@ -44,18 +44,15 @@ POWERS_PER_PASS = 4
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _modulate(y: FloatArray, start: int, k: int, size: int, zr: FloatArray, zi: FloatArray,
-              side: int) -> None:
-    """zr + i zi = y exp(-2 pi i k (start + q) / size), q < y.size, the phase from two
-    tables of about ``side`` entries (the module docstring)."""
+def _modulate(y: FloatArray, start: int, k: int, size: int, fine_r: FloatArray,
+              fine_i: FloatArray, zr: FloatArray, zi: FloatArray) -> None:
+    """zr + i zi = y exp(-2 pi i k (start + q) / size), q < y.size, the phase of sample
+    start + side r + b the product of exp(-2 pi i k (start + side r) / size) and the table
+    ``fine_r + i fine_i`` = exp(-2 pi i k b / size), b < side (the module docstring);
+    ``start`` a multiple of side."""
     length = y.size
+    side = fine_r.size
     scale = -2.0 * math.pi / size
-    fine_r = np.empty(side)
-    fine_i = np.empty(side)
-    for b in range(side):
-        a = scale * float((k * b) % size)
-        fine_r[b] = math.cos(a)
-        fine_i[b] = math.sin(a)
     for q0 in range(0, length, side):
         a = scale * float((k * (start + q0)) % size)
         cr = math.cos(a)
@@ -105,14 +102,22 @@ def _signal_moments(y: FloatArray, bins: np.ndarray, size: int, powers: np.ndarr
     """The moments of one signal's candidates ``bins`` into rows of ``out_r``, ``out_i``
     (shape (bins, rows of ``powers``)); ``powers`` of shape (rows, y.size)."""
     n = y.size
-    side = max(1, int(math.sqrt(min(n, CHUNK))))
-    zr = np.empty(CHUNK)
-    zi = np.empty(CHUNK)
+    side = max(1, int(math.sqrt(n)))
+    chunk = side * max(1, CHUNK // side)  # whole rows of the phase tables
+    scale = -2.0 * math.pi / size
+    zr = np.empty(chunk)
+    zi = np.empty(chunk)
+    fine_r = np.empty(side)
+    fine_i = np.empty(side)
     for c in range(bins.size):
         k = int(bins[c])
-        for s in range(0, n, CHUNK):
-            length = min(CHUNK, n - s)
-            _modulate(y[s : s + length], s, k, size, zr, zi, side)
+        for b in range(side):
+            a = scale * float((k * b) % size)
+            fine_r[b] = math.cos(a)
+            fine_i[b] = math.sin(a)
+        for s in range(0, n, chunk):
+            length = min(chunk, n - s)
+            _modulate(y[s : s + length], s, k, size, fine_r, fine_i, zr, zi)
             _accumulate(zr, zi, powers, s, length, out_r[c], out_i[c])
 
 
@@ -142,3 +147,70 @@ def moments(
         _signal_moments(y, bins[mine], int(size), powers, got_r, got_i)
         out_r[mine], out_i[mine] = got_r, got_i
     return (out_r + 1j * out_i)[:, :terms]
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _slope_at(coef: np.ndarray, d: float) -> tuple[float, float, float]:
+    """|q(d)|^2 and its first two derivatives in d, q(d) = sum_m coef[m] d^m (Horner): the
+    operations of :func:`rotcyl.spectrum_peak.maximise_numpy`'s, one point."""
+    q = 0j
+    dq = 0j
+    ddq = 0j
+    for m in range(coef.size - 1, -1, -1):
+        ddq = complex(ddq.real * d, ddq.imag * d) + 2.0 * dq
+        dq = complex(dq.real * d, dq.imag * d) + q
+        q = complex(q.real * d, q.imag * d) + coef[m]
+    value = q.real**2 + q.imag**2
+    first = 2.0 * (dq.real * q.real + dq.imag * q.imag)
+    second = 2.0 * (dq.real**2 + dq.imag**2 + ddq.real * q.real + ddq.imag * q.imag)
+    return value, first, second
+
+
+@numba.njit(cache=True, error_model="numpy")
+def maximise(coef: np.ndarray, low: FloatArray, high: FloatArray, span: FloatArray,
+             tolerance: float, iterations: int) -> tuple[FloatArray, FloatArray]:
+    """(d, |q(d)|^2) of the largest |q| on [low, high] for every row of ``coef``: the
+    largest of the grid ``low + (high - low) span``, then a safeguarded Newton iteration
+    on the slope inside the bracket of the grid's neighbours (bisection where a Newton
+    step leaves it), to a step or a bracket of ``tolerance``; the arithmetic of
+    :func:`rotcyl.spectrum_peak.maximise_numpy` row by row (equal bit for bit)."""
+    count = coef.shape[0]
+    points = span.size
+    best_d = np.empty(count)
+    best_value = np.empty(count)
+    for i in range(count):
+        row = coef[i]
+        width = high[i] - low[i]
+        best = 0
+        top = -1.0
+        slope_best = 0.0
+        for g in range(points):
+            d = low[i] + width * span[g]
+            value, first, _ = _slope_at(row, d)
+            if value > top or g == 0:
+                top, best, slope_best = value, g, first
+        x = low[i] + width * span[best]
+        a = low[i] + width * span[max(best - 1, 0)]
+        b = low[i] + width * span[min(best + 1, points - 1)]
+        done = (best == 0 and slope_best <= 0.0) or (best == points - 1 and slope_best >= 0.0)
+        if best == 0:
+            a = x
+        if best == points - 1:
+            b = x
+        for _ in range(iterations):
+            if done:
+                break
+            _, first, second = _slope_at(row, x)
+            if first > 0.0:
+                a = max(a, x)
+            if first < 0.0:
+                b = min(b, x)
+            newton = x - first / second
+            ok = second < 0.0 and newton >= a and newton <= b
+            step = newton if ok else 0.5 * (a + b)
+            converged = (ok and abs(newton - x) <= tolerance) or (b - a <= tolerance)
+            x = step
+            done = converged or first == 0.0
+        best_d[i] = x
+        best_value[i] = _slope_at(row, x)[0]
+    return best_d, best_value
