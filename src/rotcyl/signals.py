@@ -44,8 +44,9 @@ SPECTRUM_PADDING = 1
 CANDIDATE_SHARE = 0.7
 #: Candidates refined per signal at most (the loudest ones) [-].
 MAX_CANDIDATES = 8
-#: Values of the zero-padded signals of one FFT call at most [-] (4 MB).
-FFT_VALUES = 1 << 19
+#: Values of the zero-padded signals of one FFT call at most [-] (1 MB: 20 001 samples,
+#: six signals a call; the FFT's arrays stay in the cache).
+FFT_VALUES = 1 << 17
 #: The refinement's series is taken about the bin nearest the interpolated peak on a grid
 #: this many times finer than the coarse spectrum's, over one fine bin each side [-] ...
 REFINE_FINENESS = 8
@@ -155,6 +156,8 @@ def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArra
     """
     from scipy import fft  # lazy: keeps `import rotcyl` light
 
+    from rotcyl.spectrum_kernels import squared_magnitude  # lazy: numba
+
     count = len(windowed)
     if count == 0:
         return np.zeros(0)
@@ -163,21 +166,23 @@ def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArra
     found, starts = [], []
     # a few signals' spectra at a time (one FFT call over a zero-padded block of them):
     # about one column of memory per signal
-    per_call = max(1, FFT_VALUES // size)
+    # (the zero-padded block and its |Y|^2 reused from call to call: fresh arrays of a few
+    # MB cost the kernel's page faults, more than the FFT itself)
+    per_call = min(count, max(1, FFT_VALUES // size))
+    padded = np.zeros((per_call, size))
+    power = np.empty((per_call, size // 2 + 1))
     for first in range(0, count, per_call):
         part = windowed[first : first + per_call]
-        padded = np.zeros((len(part), size))
         for row, y in enumerate(part):
-            padded[row, :n] = y
-        spectrum = fft.rfft(padded, axis=-1, overwrite_x=True)
-        del padded
-        power = spectrum.real**2 + spectrum.imag**2  # |Y|^2: the same maxima, no roots
+            padded[row, :n] = y  # the padding stays zero
+        spectrum = fft.rfft(padded[: len(part)], axis=-1)
+        squared_magnitude(spectrum, power)  # |Y|^2: the same maxima, no roots
         del spectrum
         for row in range(len(part)):
             bins = _candidates(power[row])
             found.append(bins)
             starts.append(_interpolated(power[row], bins))
-        del power
+    del padded, power
     rows = np.concatenate([np.full(b.size, r) for r, b in enumerate(found)])
     bins = np.concatenate(found).astype(np.int64)
     # on the grid REFINE_FINENESS times finer: the bracket of each candidate, and the fine

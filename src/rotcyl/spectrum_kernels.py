@@ -35,8 +35,11 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 
-#: Samples per chunk of the compiled sums [-]: the chunk's modulated signal and its 16
-#: powers (288 kB) stay in the core's cache.
+#: Samples whose powers of v one table holds [-] (16 powers: 2 MB), shared by every
+#: signal and candidate of a call ...
+POWER_BLOCK = 1 << 14
+#: ... and samples per chunk of the compiled sums [-]: the chunk's modulated signal and its
+#: 16 powers (288 kB) stay in the core's cache.
 CHUNK = 2048
 #: Powers of v summed per pass over a chunk [-] (eight running sums with the real and the
 #: imaginary part: eight vector registers).
@@ -46,7 +49,7 @@ POWERS_PER_PASS = 4
 @numba.njit(cache=True, error_model="numpy")
 def _modulate(y: FloatArray, start: int, k: int, size: int, fine_r: FloatArray,
               fine_i: FloatArray, zr: FloatArray, zi: FloatArray) -> None:
-    """zr + i zi = y exp(-2 pi i k (start + q) / size), q < y.size, the phase of sample
+    """zr + i zi = y exp(-2 pi i k (start + q) / size), q < y.size: the phase of sample
     start + side r + b the product of exp(-2 pi i k (start + side r) / size) and the table
     ``fine_r + i fine_i`` = exp(-2 pi i k b / size), b < side (the module docstring);
     ``start`` a multiple of side."""
@@ -64,15 +67,15 @@ def _modulate(y: FloatArray, start: int, k: int, size: int, fine_r: FloatArray,
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract"})
-def _accumulate(zr: FloatArray, zi: FloatArray, powers: np.ndarray, start: int, length: int,
+def _accumulate(zr: FloatArray, zi: FloatArray, powers: np.ndarray, offset: int, length: int,
                 out_r: FloatArray, out_i: FloatArray) -> None:
-    """out_r[m] + i out_i[m] += sum_q (zr + i zi)[q] powers[m, start + q], q < ``length``,
+    """out_r[m] + i out_i[m] += sum_q (zr + i zi)[q] powers[m, offset + q], q < ``length``,
     for every row m of ``powers`` (a multiple of :data:`POWERS_PER_PASS` rows)."""
     for m in range(0, powers.shape[0], POWERS_PER_PASS):
-        p0 = powers[m, start : start + length]
-        p1 = powers[m + 1, start : start + length]
-        p2 = powers[m + 2, start : start + length]
-        p3 = powers[m + 3, start : start + length]
+        p0 = powers[m, offset : offset + length]
+        p1 = powers[m + 1, offset : offset + length]
+        p2 = powers[m + 2, offset : offset + length]
+        p3 = powers[m + 3, offset : offset + length]
         a0 = a1 = a2 = a3 = 0.0
         b0 = b1 = b2 = b3 = 0.0
         for q in range(length):
@@ -97,28 +100,22 @@ def _accumulate(zr: FloatArray, zi: FloatArray, powers: np.ndarray, start: int, 
 
 
 @numba.njit(cache=True, error_model="numpy")
-def _signal_moments(y: FloatArray, bins: np.ndarray, size: int, powers: np.ndarray,
-                    out_r: np.ndarray, out_i: np.ndarray) -> None:
-    """The moments of one signal's candidates ``bins`` into rows of ``out_r``, ``out_i``
-    (shape (bins, rows of ``powers``)); ``powers`` of shape (rows, y.size)."""
-    n = y.size
-    side = max(1, int(math.sqrt(n)))
+def _block_moments(y: FloatArray, start: int, chosen: np.ndarray, bins: np.ndarray, size: int,
+                   fine_r: np.ndarray, fine_i: np.ndarray, powers: np.ndarray,
+                   out_r: np.ndarray, out_i: np.ndarray) -> None:
+    """Add the sums over the block ``y`` of one signal (its samples ``start`` ..., a multiple
+    of the tables' side) to the moments of its candidates ``chosen`` (rows of ``bins``,
+    ``fine_r``, ``fine_i``, ``out_r`` and ``out_i``); ``powers[m, q]`` is v^m of the block's
+    sample q."""
+    side = fine_r.shape[1]
     chunk = side * max(1, CHUNK // side)  # whole rows of the phase tables
-    scale = -2.0 * math.pi / size
     zr = np.empty(chunk)
     zi = np.empty(chunk)
-    fine_r = np.empty(side)
-    fine_i = np.empty(side)
-    for c in range(bins.size):
-        k = int(bins[c])
-        for b in range(side):
-            a = scale * float((k * b) % size)
-            fine_r[b] = math.cos(a)
-            fine_i[b] = math.sin(a)
-        for s in range(0, n, chunk):
-            length = min(chunk, n - s)
-            _modulate(y[s : s + length], s, k, size, fine_r, fine_i, zr, zi)
-            _accumulate(zr, zi, powers, s, length, out_r[c], out_i[c])
+    for q0 in range(0, y.size, chunk):
+        q1 = min(q0 + chunk, y.size)
+        for c in chosen:
+            _modulate(y[q0:q1], start + q0, int(bins[c]), size, fine_r[c], fine_i[c], zr, zi)
+            _accumulate(zr, zi, powers, q0, q1 - q0, out_r[c], out_i[c])
 
 
 def moments(
@@ -130,22 +127,28 @@ def moments(
     n = windowed[0].size
     centre = 0.5 * (n - 1)
     count = rows.size
-    padded = -(-terms // POWERS_PER_PASS) * POWERS_PER_PASS
-    powers = np.empty((padded, n))
-    powers[0] = 1.0
-    if padded > 1:
-        powers[1] = (np.arange(n, dtype=float) - centre) / centre
-    for m in range(2, padded):
-        np.multiply(powers[m - 1], powers[1], out=powers[m])
+    padded = max(2, -(-terms // POWERS_PER_PASS)) * POWERS_PER_PASS
+    bins = np.asarray(bins, dtype=np.int64)
+    side = max(1, math.isqrt(n))
+    angle = (-2.0 * math.pi / size) * ((bins[:, None] * np.arange(side)) % size)
+    fine_r, fine_i = np.cos(angle), np.sin(angle)
+    del angle
+    block = side * max(1, POWER_BLOCK // side)
+    powers = np.empty((padded, min(block, n)))
     out_r = np.zeros((count, padded))
     out_i = np.zeros((count, padded))
-    bins = np.asarray(bins, dtype=np.int64)
-    for r in np.unique(rows):
-        mine = np.flatnonzero(rows == r)
-        y = np.ascontiguousarray(windowed[int(r)], dtype=float)
-        got_r, got_i = np.zeros((mine.size, padded)), np.zeros((mine.size, padded))
-        _signal_moments(y, bins[mine], int(size), powers, got_r, got_i)
-        out_r[mine], out_i[mine] = got_r, got_i
+    signals = [(windowed[int(r)], np.flatnonzero(rows == r)) for r in np.unique(rows)]
+    for s in range(0, n, block):
+        e = min(s + block, n)
+        length = e - s
+        powers[0, :length] = 1.0
+        powers[1, :length] = (np.arange(s, e, dtype=float) - centre) / centre
+        for m in range(2, padded):
+            np.multiply(powers[m - 1, :length], powers[1, :length], out=powers[m, :length])
+        for y, chosen in signals:
+            part = np.ascontiguousarray(y[s:e], dtype=float)
+            _block_moments(part, s, chosen, bins, int(size), fine_r, fine_i, powers, out_r,
+                           out_i)
     return (out_r + 1j * out_i)[:, :terms]
 
 
@@ -214,3 +217,13 @@ def maximise(coef: np.ndarray, low: FloatArray, high: FloatArray, span: FloatArr
         best_d[i] = x
         best_value[i] = _slope_at(row, x)[0]
     return best_d, best_value
+
+
+@numba.njit(cache=True, error_model="numpy")
+def squared_magnitude(spectrum: np.ndarray, out: np.ndarray) -> None:
+    """out[i, j] = re^2 + im^2 of ``spectrum[i, j]`` for the rows of ``spectrum`` (``out``
+    may have more rows): numpy's ``spectrum.real**2 + spectrum.imag**2``, no temporaries."""
+    for i in range(spectrum.shape[0]):
+        for j in range(spectrum.shape[1]):
+            value = spectrum[i, j]
+            out[i, j] = value.real**2 + value.imag**2
