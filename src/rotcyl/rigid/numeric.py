@@ -206,7 +206,7 @@ def compile_code(
         if value is not None:
             namespace[name] = value
     try:
-        exec(compile(source, filename, "exec"), namespace)  # noqa: S102
+        exec(_code_object(source, filename), namespace)  # noqa: S102
     except Exception as exc:  # any defect of the cached source is a damaged entry
         raise CacheEntryError(
             f"{where} does not compile ({type(exc).__name__}: {_clip(str(exc))})"
@@ -220,6 +220,15 @@ def compile_code(
             f"{where}: {function}() takes {code.co_argcount} arguments, not {arity}"
         )
     return fn  # type: ignore[return-value]
+
+
+@functools.lru_cache(maxsize=64)
+def _code_object(source: str, filename: str) -> types.CodeType:
+    """``compile(source, filename, "exec")``, memoised per process: a code object is
+    immutable and a function of its text, and every run compiles the same few sources
+    (the model's terms, acceleration and unbalance: ~0.5 ms each). A source that does not
+    compile raises each time (an exception is not memoised)."""
+    return compile(source, filename, "exec")
 
 
 def _prepare_folder(folder: Path) -> bool:
