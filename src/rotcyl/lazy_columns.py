@@ -42,6 +42,11 @@ from rotcyl.arrays import FloatArray
 #: Values (samples x columns) of a short run at most [-] (32 MB): one whose columns are
 #: all computed together on first need and kept (:class:`LazyColumns`, ``keep_values``).
 SHORT_RUN_VALUES = 1 << 22
+#: Samples a short run's columns are computed in as one block at most [-]: its formulas'
+#: ~110 temporaries of 32 768 samples are 29 MB for an instant, and one block instead of
+#: a few saves their per-call overhead and the copies into the columns (20 001 samples:
+#: ~2 ms of the ~10 ms). Longer runs and the other reads use the ``chunk`` of the columns.
+SHORT_RUN_BLOCK = 1 << 15
 
 #: A group's formulas: block inputs by name -> columns by name (sample by sample).
 GroupFn = Callable[..., Mapping[str, FloatArray]]
@@ -180,9 +185,10 @@ class LazyColumns(Mapping[str, FloatArray]):
     def fill(self) -> dict[str, FloatArray]:
         """Compute and keep every missing column; all columns by name, in order."""
         missing = [c for c in self._order if self.held(c) is None]
+        chunk = max(self._chunk, SHORT_RUN_BLOCK) if self._short else self._chunk
         if missing and self._together is not None:
             every = ColumnGroup(tuple(missing), self._together)
-            self._cache.update(self._pass(every, tuple(missing), 0, self._n))
+            self._cache.update(self._pass(every, tuple(missing), 0, self._n, chunk))
         elif missing:
             self._cache.update(self._compute(missing, 0, self._n))
         return {c: self._stored[c] if c in self._stored else self._cache[c] for c in self._order}
@@ -266,11 +272,27 @@ class LazyColumns(Mapping[str, FloatArray]):
         return out
 
     def _pass(
-        self, group: ColumnGroup, names: tuple[str, ...], start: int, stop: int
+        self, group: ColumnGroup, names: tuple[str, ...], start: int, stop: int,
+        chunk: int | None = None,
     ) -> dict[str, FloatArray]:
+        chunk = self._chunk if chunk is None else chunk
         out: dict[str, FloatArray] = {}
-        for s in range(start, stop, self._chunk):
-            e = min(s + self._chunk, stop)
+        if stop - start <= chunk:  # one block: its own fresh columns kept, not copied
+            result = group.fn(**{k: a[start:stop] for k, a in self._inputs.items()})
+            taken: set[int] = {id(a) for a in self._inputs.values()}
+            for name in names:
+                value = result[name]
+                if (isinstance(value, np.ndarray) and value.base is None
+                        and value.shape == (stop - start,) and value.dtype == np.float64
+                        and id(value) not in taken):
+                    out[name] = value
+                    taken.add(id(value))
+                else:
+                    out[name] = np.empty(stop - start, dtype=np.result_type(value, np.float64))
+                    out[name][:] = value
+            return out
+        for s in range(start, stop, chunk):
+            e = min(s + chunk, stop)
             result = group.fn(**{k: a[s:e] for k, a in self._inputs.items()})
             for name in names:
                 value = result[name]

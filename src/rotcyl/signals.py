@@ -167,22 +167,27 @@ def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArra
     # a few signals' spectra at a time (one FFT call over a zero-padded block of them):
     # about one column of memory per signal
     # (the zero-padded block and its |Y|^2 reused from call to call: fresh arrays of a few
-    # MB cost the kernel's page faults, more than the FFT itself)
+    # MB cost the kernel's page faults, more than the FFT itself; the block is let go
+    # before the last |Y|^2 is made, so a long signal's peak is its input and spectrum)
     per_call = min(count, max(1, FFT_VALUES // size))
     padded = np.zeros((per_call, size))
-    power = np.empty((per_call, size // 2 + 1))
+    power: FloatArray | None = None
     for first in range(0, count, per_call):
         part = windowed[first : first + per_call]
         for row, y in enumerate(part):
             padded[row, :n] = y  # the padding stays zero
         spectrum = fft.rfft(padded[: len(part)], axis=-1)
+        if first + per_call >= count:  # the last call
+            del padded
+        if power is None:
+            power = np.empty((per_call, size // 2 + 1))
         squared_magnitude(spectrum, power)  # |Y|^2: the same maxima, no roots
         del spectrum
         for row in range(len(part)):
             bins = _candidates(power[row])
             found.append(bins)
             starts.append(_interpolated(power[row], bins))
-    del padded, power
+    del power
     rows = np.concatenate([np.full(b.size, r) for r, b in enumerate(found)])
     bins = np.concatenate(found).astype(np.int64)
     # on the grid REFINE_FINENESS times finer: the bracket of each candidate, and the fine

@@ -42,8 +42,11 @@ def summary(result: SimulationResult, extra: Mapping[str, Any] | None = None) ->
 
 #: Values of the columns a summary windows at once [-] (4 MB): a short run's columns go
 #: through one spectrum together (20 001 samples: 26 columns a batch), a long run's a
-#: few at a time (never fewer than :data:`SUMMARY_COLUMNS_PER_PASS`).
+#: few at a time (never fewer than :data:`SUMMARY_COLUMNS_PER_PASS`) ...
 SUMMARY_BATCH_VALUES = 1 << 19
+#: ... and all the columns of a run at once if they hold this many values at most [-]
+#: (8 MB: a rigid run of 20 001 samples, 34 columns, in one batch).
+SUMMARY_ONE_BATCH_VALUES = 1 << 20
 #: Lazy columns computed per pass of their group at least [-]: each is a column of memory
 #: while it waits for its metrics; fewer passes cost more time.
 SUMMARY_COLUMNS_PER_PASS = 2
@@ -62,6 +65,8 @@ def signals(result: SimulationResult) -> dict[str, dict[str, float]]:
     columns = result.columns
     n = len(result.t)
     per_batch = max(SUMMARY_COLUMNS_PER_PASS, SUMMARY_BATCH_VALUES // max(n, 1))
+    if len(names) * n <= SUMMARY_ONE_BATCH_VALUES:
+        per_batch = max(per_batch, len(names))
     lazy = isinstance(columns, LazyColumns)
     order = [n for group in columns.groups_of(names) for n in group] if lazy else names
     out: dict[str, dict[str, float]] = {}

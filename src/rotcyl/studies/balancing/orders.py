@@ -81,17 +81,27 @@ def fourier_orders(
     coefficients : ndarray of complex
         c_k with F = F_0 + sum_k 2 Re(c_k exp(i k phi)), so a_k = 2 Re c_k, b_k = -2 Im c_k.
     """
+    return fourier_orders_of(phi, [values], max_order)[0]
+
+
+def fourier_orders_of(
+    phi: FloatArray, signals: list[FloatArray], max_order: int = MAX_ORDER
+) -> list[tuple[complex, np.ndarray]]:
+    """:func:`fourier_orders` of several signals at the same angles (the resampling grid
+    and the Fourier basis computed once; the same numbers as one at a time)."""
     order = np.argsort(phi)
-    spline = CubicSpline(phi[order], values[order])
     start = float(phi[-1]) - 2.0 * math.pi if phi[-1] > phi[0] else float(phi[-1])
     grid = start + 2.0 * math.pi * np.arange(POINTS) / POINTS
-    samples = spline(grid)
     k = np.arange(1, max_order + 1)
     basis = np.exp(-1j * np.outer(k, grid))  # absolute phase: measured from phi = 0
-    # two real products, not complex @ real: that mixed product goes through a complex BLAS
-    # call that takes ~20 ms on a busy machine instead of ~10 us (the same sums)
-    coefficients = (np.dot(basis.real, samples) + 1j * np.dot(basis.imag, samples)) / POINTS
-    return float(np.mean(samples)), coefficients
+    out = []
+    for values in signals:
+        samples = CubicSpline(phi[order], values[order])(grid)
+        # two real products, not complex @ real: that mixed product goes through a complex
+        # BLAS call that takes ~20 ms on a busy machine instead of ~10 us (the same sums)
+        coefficients = (np.dot(basis.real, samples) + 1j * np.dot(basis.imag, samples)) / POINTS
+        out.append((float(np.mean(samples)), coefficients))
+    return out
 
 
 def shaking_orders(result: SimulationResult, max_order: int = MAX_ORDER) -> dict[str, Any]:
@@ -119,9 +129,7 @@ def shaking_orders(result: SimulationResult, max_order: int = MAX_ORDER) -> dict
         for name in ("shaking_force_x", "shaking_force_z", "shaking_moment")
     )
     omega = np.asarray(result["omega_block"], dtype=float)[k0:]
-    mean_x, cx = fourier_orders(phi, fx, max_order)
-    mean_z, cz = fourier_orders(phi, fz, max_order)
-    mean_m, cm = fourier_orders(phi, mo, max_order)
+    (mean_x, cx), (mean_z, cz), (mean_m, cm) = fourier_orders_of(phi, [fx, fz, mo], max_order)
     # exp(i k phi) turns with the block whichever way it turns: forward stays forward
     orders = [
         {
