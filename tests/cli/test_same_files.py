@@ -14,7 +14,10 @@ only where a later change moved numbers on purpose: the shaking-force sign, the 
 and map summaries (issue 20); the spectrum's peak refined to rounding (summary.json's
 ``frequency_hz``, within 4e-9 relative of the zero-padded peak) and LSODA's own step loop
 for the air runs (timeseries.csv and map.csv within 2e-10 of each column's scale on the
-shop-air run; flows through zero within 2e-7), both inside the solvers' tolerances.
+shop-air run; flows through zero within 2e-7), both inside the solvers' tolerances;
+and the spectrum's moments summed by a compiled loop instead of matrix products (the
+three ``simulate`` runs' ``frequency_hz``, 1 to 15 units in the last place, at most 3e-15
+relative: the refinement's own tolerance is 1e-13 of a bin).
 """
 
 from __future__ import annotations
