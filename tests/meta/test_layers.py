@@ -23,7 +23,7 @@ at module level and inside functions alike (only imports for a type checker, und
     11  cli, app (the interactive page), the package's face (rotcyl/__init__)
 
 Also: Matplotlib is imported only by figure modules (the ``figures`` and ``*_figures``
-modules, and output's plotting, mechanism, animation and animation_files), never as a side effect of
+modules, and output's plotting, mechanism, sketch_layer, animation and animation_files), never as a side effect of
 importing another module (checked in a fresh interpreter); command-line flags
 (``"--x"``) appear only under ``cli/``; no import circle spans two packages but at most
 one; no module is over 800 lines; the layout page (docs/layout.md) names the tree as it is.
@@ -87,6 +87,7 @@ FIGURE_MODULES = (
     "rotcyl.output.mechanism",
     "rotcyl.output.animation",
     "rotcyl.output.animation_files",  # writes the drawn frames
+    "rotcyl.output.sketch_layer",  # the mechanism's moving parts, made or moved
 )
 #: The longest a module may be [lines]; over 400 it says why at its top.
 MAX_LINES = 800

@@ -34,6 +34,7 @@ from rotcyl.output.mechanism import (  # noqa: E402
     plot_mechanism,
     sketch_dimensions,
     sketch_title,
+    update_moving_parts,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -133,12 +134,15 @@ class Blitter:
 class MechanismPanel:
     """:func:`rotcyl.output.mechanism.plot_mechanism` (whole engine) drawn once; each frame
     redraws the parts that move with the block over the static plate, ground axes and
-    axes frame (:class:`Blitter`)."""
+    axes frame (:class:`Blitter`). The moving parts are made once (on the second frame)
+    and then moved to each frame's angle (:func:`~rotcyl.output.mechanism.update_moving_parts`),
+    not made again."""
 
     def __init__(self, anim: Animation) -> None:
         self.anim = anim
         self.config = anim.config
         self.blit: Blitter | None = None
+        self.moving: list[Artist] | None = None
 
     def at(self, k: int, dpi: int) -> np.ndarray:
         phi, pressures = _drawn_angle(self.anim, k), _pressures(self.anim, k)
@@ -153,13 +157,14 @@ class MechanismPanel:
             draw_static_parts(self.ax, self.config)
             self.title.set_text("")
             self.blit.keep_background()
+            self.moving = None
             return image
-        moving = draw_moving_parts(self.ax, self.config, phi, pressures)
+        if self.moving is None:
+            self.moving = draw_moving_parts(self.ax, self.config, phi, pressures)
+        else:
+            update_moving_parts(self.moving, self.config, phi, pressures)
         self.title.set_text(sketch_title(self.config, sketch_dimensions(self.config), phi))
-        image = self.blit.frame([(self.ax, a) for a in moving] + [(self.blit.fig, self.title)])
-        for artist in moving:
-            artist.remove()
-        return image
+        return self.blit.frame([(self.ax, a) for a in self.moving] + [(self.blit.fig, self.title)])
 
     def _drawn(self) -> list[Artist]:
         """The artists the sketch added to the axes (patches, lines, texts)."""

@@ -41,11 +41,11 @@ import numpy as np  # noqa: E402
 from matplotlib.artist import Artist  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Arc, Circle, FancyArrowPatch, Patch, Polygon  # noqa: E402
+from matplotlib.patches import Arc, Circle, FancyArrowPatch  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
 from rotcyl import kinematics  # noqa: E402
+from rotcyl.output.sketch_layer import MovedArtists, NewArtists  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.config.parameters import EngineConfig
@@ -152,19 +152,6 @@ def sketch_dimensions(config: EngineConfig) -> SketchDimensions:
     )
 
 
-def _in_block(u: np.ndarray, w: np.ndarray, along: float, across: float) -> np.ndarray:
-    """Ground point at ``along`` u + ``across`` w [m]."""
-    return along * u + across * w
-
-
-def _box(
-    u: np.ndarray, w: np.ndarray, u0: float, u1: float, w0: float, w1: float, **style: object
-) -> Polygon:
-    """A rectangle of the block frame, u in [u0, u1], w in [w0, w1], as a ground patch."""
-    corners = [_in_block(u, w, a, b) for a, b in ((u0, w0), (u1, w0), (u1, w1), (u0, w1))]
-    return Polygon(np.array(corners), closed=True, **style)
-
-
 def _label_spot(
     point: np.ndarray,
     distance: float,
@@ -258,7 +245,7 @@ def plot_mechanism(
         whole, zoom = fig.subplots(), None
     _draw(whole, d, phi, detail=False)
     if pressures is not None:
-        _shade_chambers(whole, config, d, phi, pressures)
+        _shade_chambers(NewArtists(whole), config, d, phi, pressures)
     whole.set_title("the engine, to scale", fontsize=10)
     if zoom is not None:
         _draw(zoom, d, phi, detail=True)
@@ -296,12 +283,29 @@ def draw_moving_parts(
     d = sketch_dimensions(config)
     _draw(ax, d, phi, detail=False, layer="moving")
     if pressures is not None:
-        _shade_chambers(ax, config, d, phi, pressures)
+        _shade_chambers(NewArtists(ax), config, d, phi, pressures)
     return [a for a in ax.get_children() if id(a) not in before]
 
 
+def update_moving_parts(
+    artists: list[Artist],
+    config: EngineConfig,
+    phi: float,
+    pressures: tuple[float, float] | None = None,
+) -> None:
+    """Move the ``artists`` of an earlier :func:`draw_moving_parts` (of the same config and
+    kind of ``pressures``) to the block angle ``phi`` [rad] and ``pressures`` [Pa]: the same
+    artists a new draw would make, without making them (:mod:`rotcyl.output.sketch_layer`)."""
+    d = sketch_dimensions(config)
+    kept = MovedArtists(artists)
+    _draw_moving(kept, d, phi, detail=False)
+    if pressures is not None:
+        _shade_chambers(kept, config, d, phi, pressures)
+    kept.check_used()
+
+
 def _shade_chambers(
-    ax: Axes,
+    ax: NewArtists | MovedArtists,
     config: EngineConfig,
     d: SketchDimensions,
     phi: float,
@@ -324,19 +328,19 @@ def _shade_chambers(
     for number, side in ((1, 1.0), (2, -1.0)):
         piston_face = side * s + face  # distance of the piston's outer face from O along side*u
         level = min(max((pressures[number - 1] - ambient) / span, 0.0), 1.0)
-        ax.add_patch(
-            _box(
-                side * u,
-                w,
-                piston_face,
-                d.head_inner,
-                -half,
-                half,
-                fc=blues(0.1 + 0.85 * level),
-                ec="none",
-                zorder=2.5,
-                gid=f"body:chamber{number}",
-            )
+        ax.box(
+            side * u,
+            w,
+            piston_face,
+            d.head_inner,
+            -half,
+            half,
+            limits=True,
+            shade=True,
+            fc=blues(0.1 + 0.85 * level),
+            ec="none",
+            zorder=2.5,
+            gid=f"body:chamber{number}",
         )
         spot = side * 0.5 * (d.plate_radius + d.extent) * u - (
             half + d.cylinder_wall + 0.25 * d.bore
@@ -364,7 +368,7 @@ def _draw(ax: Axes, d: SketchDimensions, phi: float, detail: bool, layer: str = 
     if layer in ("all", "static"):
         _draw_plate(ax, d, detail)
     if layer in ("all", "moving"):
-        _draw_moving(ax, d, phi, detail)
+        _draw_moving(NewArtists(ax), d, phi, detail)
     if layer in ("all", "static"):
         _draw_ground(ax, d, detail)
 
@@ -400,21 +404,11 @@ def _draw_plate(ax: Axes, d: SketchDimensions, detail: bool) -> None:
     )
 
 
-def _add(ax: Axes, patch: Patch) -> None:
-    """``ax.add_patch(patch)`` without updating the data limits (the view is set by the
-    static layer): the same artist, clipped and transformed as ``add_patch`` does."""
-    ax.add_artist(patch)
-
-
-def _line(ax: Axes, x: object, y: object, **style: object) -> None:
-    """``ax.plot(x, y, **style)`` without updating the data limits (as :func:`_add`); every
-    style is explicit (no colour of the cycle is used)."""
-    ax.add_artist(Line2D(x, y, **style))
-
-
-def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> None:
-    """Everything of the sketch that moves with phi (see :func:`_draw`)."""
-    first_text = len(ax.texts)
+def _draw_moving(
+    ax: NewArtists | MovedArtists, d: SketchDimensions, phi: float, detail: bool
+) -> None:
+    """Everything of the sketch that moves with phi (see :func:`_draw`), through ``ax``:
+    new artists, or moved ones (:mod:`rotcyl.output.sketch_layer`)."""
     prefix = "detail:" if detail else ""
     r = d.crank_radius
     zero = 0.0
@@ -431,40 +425,36 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
 
     g, half = d.groove_half_length, 0.5 * d.stone_width
     groove_style = {"fc": "white", "ec": _BLOCK_EDGE, "lw": 0.8, "zorder": 2}
-    _add(ax, _box(u, w, -g, g, -half, half, **groove_style))
-    _add(ax, _box(w, -u, -g, g, -half, half, **groove_style))
+    ax.box(u, w, -g, g, -half, half, **groove_style)
+    ax.box(w, -u, -g, g, -half, half, **groove_style)
     bore_half, wall = 0.5 * d.bore, d.cylinder_wall
     outer_half = bore_half + wall
     foot = math.sqrt(max(d.plate_radius**2 - outer_half**2, 0.0))  # cylinder meets the plate
     for side in (1.0, -1.0):
         su = side * u
-        _add(ax,
-            _box(
-                su,
-                w,
-                foot,
-                d.extent,
-                -outer_half,
-                outer_half,
-                fc=_BLOCK,
-                ec=_BLOCK_EDGE,
-                lw=1.2,
-                zorder=1,
-            )
+        ax.box(
+            su,
+            w,
+            foot,
+            d.extent,
+            -outer_half,
+            outer_half,
+            fc=_BLOCK,
+            ec=_BLOCK_EDGE,
+            lw=1.2,
+            zorder=1,
         )
-        _add(ax,
-            _box(
-                su,
-                w,
-                d.plate_radius,
-                d.head_inner,
-                -bore_half,
-                bore_half,
-                fc="white",
-                ec=_BLOCK_EDGE,
-                lw=0.8,
-                zorder=2,
-            )
+        ax.box(
+            su,
+            w,
+            d.plate_radius,
+            d.head_inner,
+            -bore_half,
+            bore_half,
+            fc="white",
+            ec=_BLOCK_EDGE,
+            lw=0.8,
+            zorder=2,
         )
     if not detail:
         upright = math.degrees(phi) % 180.0
@@ -485,60 +475,54 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
 
     # --- the piston unit: rod, two pistons, rod stone at A
     rod = np.array([(s - d.rod_half_length) * u, (s + d.rod_half_length) * u])
-    _line(ax, *rod.T, color=_PISTON, lw=3.0, solid_capstyle="butt", zorder=3)
+    ax.line(*rod.T, color=_PISTON, lw=3.0, solid_capstyle="butt", zorder=3)
     t_half = 0.5 * d.piston_thickness
     for number, centre in ((1, s + d.rod_half_length), (2, s - d.rod_half_length)):
-        _add(ax,
-            _box(
-                u,
-                w,
-                centre - t_half,
-                centre + t_half,
-                -bore_half,
-                bore_half,
-                fc=_PISTON,
-                ec="#7a4f10",
-                lw=0.8,
-                zorder=3,
-                gid=f"{prefix}body:piston{number}",
-            )
-        )
-    sl = 0.5 * d.stone_length
-    _add(ax,
-        _box(
+        ax.box(
             u,
             w,
-            s - sl,
-            s + sl,
-            -half,
-            half,
+            centre - t_half,
+            centre + t_half,
+            -bore_half,
+            bore_half,
             fc=_PISTON,
             ec="#7a4f10",
             lw=0.8,
-            zorder=4,
-            gid=f"{prefix}body:rod_stone",
+            zorder=3,
+            gid=f"{prefix}body:piston{number}",
         )
+    sl = 0.5 * d.stone_length
+    ax.box(
+        u,
+        w,
+        s - sl,
+        s + sl,
+        -half,
+        half,
+        fc=_PISTON,
+        ec="#7a4f10",
+        lw=0.8,
+        zorder=4,
+        gid=f"{prefix}body:rod_stone",
     )
     # --- the auxiliary stone at B, in its groove along w
-    _add(ax,
-        _box(
-            w,
-            -u,
-            q - sl,
-            q + sl,
-            -half,
-            half,
-            fc=_STONE,
-            ec="#173d27",
-            lw=0.8,
-            zorder=4,
-            gid=f"{prefix}body:aux_stone",
-        )
+    ax.box(
+        w,
+        -u,
+        q - sl,
+        q + sl,
+        -half,
+        half,
+        fc=_STONE,
+        ec="#173d27",
+        lw=0.8,
+        zorder=4,
+        gid=f"{prefix}body:aux_stone",
     )
 
     # --- the crankshaft: crank circle about E, the bar from pin A through E to pin B
-    _add(ax,
-        Circle(
+    ax.patch(  # about E, which the block's turning does not move
+        lambda: Circle(
             tuple(e),
             r,
             fill=False,
@@ -549,23 +533,25 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
             gid=f"{prefix}body:crank_circle",
         )
     )
-    _line(ax, *np.array([a, b]).T, color=_CRANK, lw=4.0, alpha=0.85, solid_capstyle="round",
-          zorder=5)
+    ax.line(*np.array([a, b]).T, color=_CRANK, lw=4.0, alpha=0.85, solid_capstyle="round",
+            zorder=5)
 
     # --- axes: ground x reference from O (phi = 0), block axes u and w from O
     reach, lim, u_len, w_len, tip_gap = _axes_sizes(d, detail)
-    _line(ax, [0.0, reach], [0.0, 0.0], color="0.45", lw=0.8, ls=(0, (6, 3)), zorder=5)
+    ax.line([0.0, reach], [0.0, 0.0], color="0.45", lw=0.8, ls=(0, (6, 3)), zorder=5)
     for vec, name, length in ((u, "u", u_len), (w, "w", w_len)):
-        _add(ax,
-            FancyArrowPatch(
+        tip = tuple(length * vec)
+        ax.patch(
+            lambda tip=tip: FancyArrowPatch(
                 (0.0, 0.0),
-                tuple(length * vec),
+                tip,
                 arrowstyle="-|>",
                 mutation_scale=14,
                 color=_AXIS,
                 lw=1.2,
                 zorder=6,
-            )
+            ),
+            lambda arrow, tip=tip: arrow.set_positions((0.0, 0.0), tip),
         )
         ax.text(
             *((length + tip_gap) * vec),
@@ -582,8 +568,8 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
     # --- the angle phi, from +x (phi = 0) in the +phi sense
     sweep = math.degrees(phi) % 360.0
     arc_radius = (0.8 * d.plate_radius) if detail else (d.extent + 0.45 * d.bore)
-    _add(ax,
-        Arc(
+    ax.patch(
+        lambda: Arc(
             (0.0, 0.0),
             2.0 * arc_radius,
             2.0 * arc_radius,
@@ -592,7 +578,8 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
             color=_AXIS,
             lw=1.0,
             zorder=6,
-        )
+        ),
+        lambda arc: setattr(arc, "theta2", sweep),
     )
     mid = math.radians(0.5 * sweep)
     label_radius = arc_radius + (0.12 if detail else 0.3) * d.bore
@@ -621,8 +608,7 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
         ("A", a, "black"),
         ("B", b, "black"),
     ):
-        _line(
-            ax,
+        ax.line(
             [point[0]],
             [point[1]],
             marker="o",
@@ -648,8 +634,7 @@ def _draw_moving(ax: Axes, d: SketchDimensions, phi: float, detail: bool) -> Non
             bbox={"boxstyle": "round,pad=0.12", "fc": "white", "ec": "none", "alpha": 0.8},
         )
 
-    for text in ax.texts[first_text:]:
-        text.set_clip_on(True)
+    ax.clip_texts()
 
 
 def _draw_ground(ax: Axes, d: SketchDimensions, detail: bool) -> None:
