@@ -1,4 +1,5 @@
-"""The refinement's moments, compiled: sum_j z_j v_j^m of every candidate bin.
+"""The refinement's loops, compiled: the moments of every candidate bin, the search on
+them, and |Y|^2 of the coarse spectrum.
 
 :func:`rotcyl.spectrum_peak.refine` needs, for each candidate bin k of a spectrum of N
 points, the moments
@@ -16,13 +17,17 @@ them with two compiled loops per candidate over :data:`CHUNK` samples at a time:
   multiply-adds: the order of the additions is the compiler's, fixed for one machine),
   the chunks' sums then added in order.
 
-The powers v_j^m are one table per call, shared by every signal and candidate. About 10 ns
-per sample and candidate for 16 terms, against ~30 ns for the numpy reference
-(:func:`rotcyl.spectrum_peak.moments_numpy`: one matrix product per block of samples);
-the two agree to rounding (tests/test_spectrum_moments.py).
+The powers v_j^m are a table of :data:`POWER_BLOCK` samples at a time, shared by every
+signal and candidate of the call. Each candidate is summed alone, so its moments do not
+depend on the others. About 6 ns per sample and candidate for 16 terms, against ~20 ns
+for the numpy reference (:func:`rotcyl.spectrum_peak.moments_numpy`: one matrix product
+per block of samples); both agree with extended-precision sums to rounding
+(tests/test_spectrum_kernels.py). :func:`maximise` is
+:func:`rotcyl.spectrum_peak.maximise_numpy` row by row (equal bit for bit), and
+:func:`squared_magnitude` numpy's ``re**2 + im**2`` without its temporaries.
 
-This module imports numba: :mod:`rotcyl.spectrum_peak` imports it when a refinement runs,
-so that ``import rotcyl`` stays light.
+This module imports numba: :mod:`rotcyl.spectrum_peak` and :mod:`rotcyl.signals` import
+it when a spectrum is computed, so that ``import rotcyl`` stays light.
 """
 
 from __future__ import annotations
