@@ -44,8 +44,9 @@ SPECTRUM_PADDING = 1
 CANDIDATE_SHARE = 0.7
 #: Candidates refined per signal at most (the loudest ones) [-].
 MAX_CANDIDATES = 8
-#: Values of the zero-padded signals of one FFT call at most [-] (4 MB).
-FFT_VALUES = 1 << 19
+#: Values of the zero-padded signals of one FFT call at most [-] (1 MB: 20 001 samples,
+#: six signals a call; the FFT's arrays stay in the cache).
+FFT_VALUES = 1 << 17
 #: The refinement's series is taken about the bin nearest the interpolated peak on a grid
 #: this many times finer than the coarse spectrum's, over one fine bin each side [-] ...
 REFINE_FINENESS = 8
@@ -75,18 +76,29 @@ def _range_metrics(x: FloatArray) -> dict[str, float]:
 
 
 def _hann_in_place(y: FloatArray) -> None:
-    """``y *= np.hanning(y.size)`` in blocks: numpy's formula 0.5 + 0.5 cos(pi k / (M - 1)),
-    k = 1 - M, 3 - M, ..., M - 1 (exact integers), sample by sample, so equal bit for bit
-    without the window's whole-length temporaries."""
-    n = y.size
+    """``y *= np.hanning(y.size)`` (:func:`_hann_in_place_all` of one signal)."""
+    _hann_in_place_all([y])
+
+
+def _hann_in_place_all(signals: Sequence[FloatArray]) -> None:
+    """``y *= np.hanning(n)`` for every signal y of one length n, in blocks: numpy's formula
+    0.5 + 0.5 cos(pi k / (M - 1)), k = 1 - M, 3 - M, ..., M - 1 (exact integers), sample by
+    sample, so equal bit for bit without the window's whole-length temporaries; each block
+    of the window computed once for all the signals."""
+    if not signals:
+        return
+    n = signals[0].size
     if n < 2:
-        y *= 1.0
+        for y in signals:
+            y *= 1.0
         return
     big_m = float(n)
     for s in range(0, n, SPECTRUM_BLOCK):
         e = min(s + SPECTRUM_BLOCK, n)
         k = (1.0 - big_m) + 2.0 * np.arange(s, e, dtype=float)
-        y[s:e] *= 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
+        window = 0.5 + 0.5 * np.cos(np.pi * k / (big_m - 1.0))
+        for y in signals:
+            y[s:e] *= window
 
 
 def _fft_length(n: int) -> int:
@@ -144,6 +156,8 @@ def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArra
     """
     from scipy import fft  # lazy: keeps `import rotcyl` light
 
+    from rotcyl.spectrum_kernels import squared_magnitude  # lazy: numba
+
     count = len(windowed)
     if count == 0:
         return np.zeros(0)
@@ -152,21 +166,28 @@ def dominant_frequencies(windowed: Sequence[FloatArray], dt: float) -> FloatArra
     found, starts = [], []
     # a few signals' spectra at a time (one FFT call over a zero-padded block of them):
     # about one column of memory per signal
-    per_call = max(1, FFT_VALUES // size)
+    # (the zero-padded block and its |Y|^2 reused from call to call: fresh arrays of a few
+    # MB cost the kernel's page faults, more than the FFT itself; the block is let go
+    # before the last |Y|^2 is made, so a long signal's peak is its input and spectrum)
+    per_call = min(count, max(1, FFT_VALUES // size))
+    padded = np.zeros((per_call, size))
+    power: FloatArray | None = None
     for first in range(0, count, per_call):
         part = windowed[first : first + per_call]
-        padded = np.zeros((len(part), size))
         for row, y in enumerate(part):
-            padded[row, :n] = y
-        spectrum = fft.rfft(padded, axis=-1, overwrite_x=True)
-        del padded
-        power = spectrum.real**2 + spectrum.imag**2  # |Y|^2: the same maxima, no roots
+            padded[row, :n] = y  # the padding stays zero
+        spectrum = fft.rfft(padded[: len(part)], axis=-1)
+        if first + per_call >= count:  # the last call
+            del padded
+        if power is None:
+            power = np.empty((per_call, size // 2 + 1))
+        squared_magnitude(spectrum, power)  # |Y|^2: the same maxima, no roots
         del spectrum
         for row in range(len(part)):
             bins = _candidates(power[row])
             found.append(bins)
             starts.append(_interpolated(power[row], bins))
-        del power
+    del power
     rows = np.concatenate([np.full(b.size, r) for r, b in enumerate(found)])
     bins = np.concatenate(found).astype(np.int64)
     # on the grid REFINE_FINENESS times finer: the bracket of each candidate, and the fine
@@ -236,9 +257,9 @@ def metrics_of(
             y -= out[i]["mean"]
         else:
             y = arrays[i] - out[i]["mean"]
-        _hann_in_place(y)
         windowed.append(y)
     del arrays
+    _hann_in_place_all(windowed)
     freqs = dominant_frequencies(windowed, float(t[1] - t[0]))
     for row, i in enumerate(moving):
         out[i]["frequency_hz"] = float(freqs[row])
