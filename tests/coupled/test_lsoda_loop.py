@@ -14,7 +14,7 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from rotcyl.coupled.lsoda_loop import lsoda_segment
+from rotcyl.coupled.lsoda_loop import lsoda_segment, segment_while_positive
 from rotcyl.errors import SolverError
 
 A = np.array([[0.0, 1.0, 0.0], [-40.0, -0.3, 2.0], [0.0, 0.0, -150.0]])  # stiff third mode
@@ -71,3 +71,25 @@ def test_a_failed_integration_is_a_solver_error() -> None:
         lsoda_segment(blows_up, None, (0.0, 1.0), np.zeros(1), np.array([0.0, 1.0]), 1e-8, 1e-10)
     with pytest.raises(SolverError, match="solve_ivp failed"):  # LSODA refuses its input
         lsoda_segment(rhs, jac, (0.0, 1.0), Y0, np.array([0.0, 1.0]), -1.0, 1e-10)
+
+
+def test_a_watched_crossing_stops_lsoda_at_once() -> None:
+    """z' = -1 from z = 1 over 100 s: the watched z crosses 0 at t = 1, and LSODA takes no
+    step after the first state it meets with z <= 0 (the run is given to solve_ivp from
+    the start, so everything past the crossing would be thrown away): the right-hand side
+    is never evaluated there. Integrated past it, the span would cost LSODA steps to its
+    end (7 of 11 evaluations beyond the crossing here)."""
+    calls: list[float] = []
+
+    def rhs(t: float, z: np.ndarray) -> np.ndarray:
+        calls.append(float(z[0]))
+        return np.array([-1.0])
+
+    found = segment_while_positive(lambda z: float(z[0]), rhs, None, (0.0, 100.0),
+                                   np.array([1.0]), np.array([0.0, 50.0, 100.0]), 1e-8, 1e-10)
+    assert found is None
+    assert calls and min(calls) > 0.0
+    # a span that never crosses runs to its end as lsoda_segment does
+    t, z = segment_while_positive(lambda z: float(z[0]), lambda t, z: -z, None, (0.0, 5.0),
+                                  np.array([1.0]), np.array([0.0, 5.0]), 1e-10, 1e-12)
+    np.testing.assert_allclose(z[0], np.exp(-t), rtol=1e-8)

@@ -148,17 +148,25 @@ def segment_while_positive(
     is evaluated at after the start (a superset of the solver's step ends, where
     ``solve_ivp`` looks for a terminal event on that value): ``(t, z)``; None when it does
     not, or when LSODA fails (then ``solve_ivp`` locates the event, or says what fails,
-    from the segment's start)."""
+    from the segment's start).
+
+    LSODA stops at the first state whose watched value is not positive: the right-hand
+    side raises, ``odeint`` passes the exception on at once, and no step is taken beyond
+    the event (a stall early in a long span would otherwise be integrated past, through
+    a motion the run never has, before ``solve_ivp`` starts again).
+    """
     t0 = float(t_span[0])
-    lowest = [math.inf]
 
     def watched(t: float, z: FloatArray, *rest: Any) -> FloatArray:
-        if t > t0:
-            lowest[0] = min(lowest[0], watch(z))
+        if t > t0 and not watch(z) > 0.0:
+            raise _Crossed
         return rhs(t, z, *rest)
 
     try:
-        t, z = lsoda_segment(watched, jac, t_span, z0, t_eval, rtol, atol, args, **options)
-    except SolverError:
+        return lsoda_segment(watched, jac, t_span, z0, t_eval, rtol, atol, args, **options)
+    except (SolverError, _Crossed):
         return None
-    return (t, z) if lowest[0] > 0.0 else None
+
+
+class _Crossed(Exception):
+    """The watched value of :func:`segment_while_positive` is not positive."""
