@@ -1,5 +1,10 @@
 # rotcyl: the two README commands (paper, test), plus test-fast, docs, the benchmarks and lint.
 PYTHON ?= python3
+# Every process these targets start keeps its compiled bytecode (git-ignored __pycache__/,
+# pytest's rewritten test modules too): where the environment sets PYTHONDONTWRITEBYTECODE,
+# each process (a test worker, a map's worker, a command run by a test) would compile
+# every module of rotcyl and of the tests again.
+unexport PYTHONDONTWRITEBYTECODE
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed

@@ -118,6 +118,7 @@ def test_simulate_with_progress_reaches_100_percent_and_equals_the_run_without(
     _same_run(quiet, shown)
 
 
+@pytest.mark.slow
 def test_studies_with_progress_reach_100_percent_and_equal_the_runs_without(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
@@ -185,6 +186,7 @@ def test_every_long_command_accepts_no_progress() -> None:
     ],
     ids=lambda argv: argv[0],
 )
+@pytest.mark.slow
 def test_cli_runs_with_no_progress_and_draws_nothing(argv, tmp_path, capsys, monkeypatch) -> None:
     tty = _with_tty(monkeypatch)  # even on a terminal --no-progress draws nothing
     code, stdout, _ = run(capsys, *argv, "--out", str(tmp_path / "out"), "--no-progress")

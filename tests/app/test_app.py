@@ -220,6 +220,7 @@ def test_bad_arguments_are_one_line_exit_2(args: list[str], says: str) -> None:
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_a_port_in_use_is_one_line_exit_2() -> None:
     import socket
 

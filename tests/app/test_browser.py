@@ -210,6 +210,7 @@ def api_numbers(preset: str, values: dict[str, float]) -> dict[str, str]:
     }
 
 
+@pytest.mark.slow
 def test_a_slider_redraws_the_plots_and_the_numbers_equal_the_api(tab: Page) -> None:
     before = {g: tab.figure_data(g) for g in ("graph-speed", "graph-piston", "graph-inertia")}
     mechanism = tab.figure_data("graph-mechanism")
@@ -236,6 +237,7 @@ def test_a_slider_redraws_the_plots_and_the_numbers_equal_the_api(tab: Page) -> 
     assert tab.figure_data("graph-mechanism") != mechanism
 
 
+@pytest.mark.slow
 def test_the_mechanism_plays_in_the_browser(tab: Page) -> None:
     """The play button moves the drawing through the frames without asking the server."""
     from rotcyl.app.sketch import PARTS
@@ -258,6 +260,7 @@ def test_the_mechanism_plays_in_the_browser(tab: Page) -> None:
     assert requests == []
 
 
+@pytest.mark.slow
 def test_a_hundred_rapid_slider_changes(tab: Page) -> None:
     """100 key presses as fast as the browser sends them: 60 up, 40 down, from 75 mm."""
     tab.press("ArrowRight", "slider-geometry-stroke", 60)
@@ -271,6 +274,7 @@ def test_a_hundred_rapid_slider_changes(tab: Page) -> None:
         assert tab.text(f"number-{name}") == value, name
 
 
+@pytest.mark.slow
 def test_an_invalid_combination_shows_the_config_error(tab: Page) -> None:
     tab.page.click("#base")
     tab.page.get_by_role("option", name="shop-air").click()
@@ -297,6 +301,7 @@ def entry_value(tab: Page, slider: str) -> str:
     return tab.page.input_value(f"#{slider}-entry")
 
 
+@pytest.mark.slow
 def test_a_typed_number_sets_its_slider_and_the_numbers_equal_the_api(tab: Page) -> None:
     """The entry beside the stroke slider takes 80.5 mm (between the slider's 1 mm steps):
     the slider moves there and the run is the API's for 0.0805 m exactly."""
@@ -332,6 +337,7 @@ def test_a_typed_number_sets_its_slider_and_the_numbers_equal_the_api(tab: Page)
     tab.settled()
 
 
+@pytest.mark.slow
 def test_a_slider_value_is_readable_without_focus_and_covers_no_label(tab: Page) -> None:
     """Moved by the keyboard, then left: the entry beside it shows the value; nothing
     drawn over the slider's marks (no tooltip)."""
@@ -358,6 +364,7 @@ def test_a_slider_value_is_readable_without_focus_and_covers_no_label(tab: Page)
 
 
 @pytest.mark.parametrize("what", ["config.toml", "timeseries.csv"])
+@pytest.mark.slow
 def test_the_run_shown_downloads(tab: Page, tmp_path: Path, what: str) -> None:
     """The buttons save the run on the page: its config (which simulate runs again to the
     same numbers) and its time series (the same samples)."""
@@ -412,6 +419,7 @@ def report_files(tmp: Path) -> list[Path]:
 
 
 @pytest.mark.parametrize("name", [*REPORTS, "listed"])
+@pytest.mark.slow
 def test_a_report_opens_offline_with_every_figure(browser, tmp_path: Path, name: str) -> None:
     if name == "listed":
         reports = report_files(tmp_path)
@@ -449,6 +457,7 @@ def _check_report(browser, report: Path, figure_count: int | None) -> None:
     assert errors == [] and outside == [] and broken == []
 
 
+@pytest.mark.slow
 def test_slider_moves_are_answered_and_the_times_printed(tab: Page, capsys) -> None:
     """One-step moves of a slider on the paper preset and on shop-air, each timed from the
     key press to the page showing its answer (benchmarks/sections/app.py, which ``make

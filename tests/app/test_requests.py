@@ -87,6 +87,7 @@ def test_every_callback_is_a_checked_one(page: Any) -> None:
         ), f"the callback of {output[:60]} is not made by checked_callback"
 
 
+@pytest.mark.slow
 def test_hostile_values_of_every_input_are_refused_in_one_line(page: Any, client: Any) -> None:
     for output, ident, prop in dependencies(page):
         for value in HOSTILE:

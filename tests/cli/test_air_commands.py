@@ -45,6 +45,7 @@ def shop_run(tmp_path_factory):
     return folder / "run"
 
 
+@pytest.mark.slow
 def test_simulate_writes_contract_and_pneumatic_columns(shop_run):
     cols = read_timeseries(shop_run / "timeseries.csv")
     names = list(cols)
@@ -83,6 +84,7 @@ def test_summary_has_cycle_metrics_and_small_residual(shop_run):
     assert doc["parameters"]["tank"] is None
 
 
+@pytest.mark.slow
 def test_stall_at_a_dead_centre_is_not_an_error(tmp_path, capsys):
     cfg = write_config(tmp_path, 'preset = "shop-air"\n[simulation]\nt_end = 0.05\n')
     code, out, _ = run(

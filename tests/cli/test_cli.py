@@ -17,6 +17,7 @@ from rotcyl.output.writers import read_timeseries
 from rotcyl.results import BASE_COLUMNS
 
 
+@pytest.mark.slow
 def test_simulate_writes_the_contract(tmp_path, capsys):
     cfg = write_config(
         tmp_path,
@@ -51,6 +52,7 @@ def test_simulate_writes_the_contract(tmp_path, capsys):
         assert (tmp_path / "run" / "figures" / f"{fig}.png").is_file()
 
 
+@pytest.mark.slow
 def test_simulate_mbs_model(tmp_path, capsys):
     cfg = write_config(tmp_path, 'preset = "paper"\n[simulation]\nt_end = 0.2\nmodel = "mbs"\n')
     code, _, _ = run(capsys, "simulate", str(cfg), "--out", str(tmp_path / "m"))
@@ -124,6 +126,7 @@ def test_console_script_exit_code_and_no_traceback(tmp_path):
     assert "Traceback" not in proc.stderr
 
 
+@pytest.mark.slow
 def test_paper_command(tmp_path, capsys):
     code, out, _ = run(capsys, "paper", "--out", str(tmp_path / "paper"))
     assert code == 0
@@ -148,6 +151,7 @@ def test_presets_and_show_config_round_trip(capsys):
     assert build_config(tomllib.loads(out)).initial.omega_block == 20.0
 
 
+@pytest.mark.slow
 def test_compare_command(tmp_path, capsys):
     cfg = write_config(
         tmp_path,
@@ -173,6 +177,7 @@ def test_version_flag(capsys):
     assert capsys.readouterr().out.strip() == f"rotcyl {version()}"
 
 
+@pytest.mark.slow
 def test_simulate_takes_a_preset_name(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code = main(["simulate", "paper", "--out", "run", "--set", "simulation.t_end=0.05"])

@@ -53,6 +53,7 @@ def test_bad_elastic_config_is_one_line(overrides, needles):
         assert needle in message, (needle, message)
 
 
+@pytest.mark.slow
 def test_simulate_elastic_writes_the_contract(tmp_path, capsys):
     cfg = write(tmp_path, 'preset = "steel"\n[simulation]\nt_end = 0.25\n')
     code, out, _ = run(capsys, "simulate", str(cfg), "--out", str(tmp_path / "run"))
@@ -69,6 +70,7 @@ def test_simulate_elastic_writes_the_contract(tmp_path, capsys):
     assert (tmp_path / "run" / "figures" / "energy.png").is_file()
 
 
+@pytest.mark.slow
 def test_modes_command(tmp_path, capsys):
     cfg = write(tmp_path, 'preset = "steel"\n')
     out_dir = tmp_path / "modes"

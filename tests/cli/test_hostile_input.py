@@ -181,6 +181,7 @@ def test_every_command_can_be_called() -> None:
 
 @pytest.mark.parametrize("kind", KINDS)
 @pytest.mark.parametrize(("name", "dest"), file_arguments(), ids=[f"{c}-{d}" for c, d in file_arguments()])
+@pytest.mark.slow
 def test_every_file_argument_refuses_a_hostile_file(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, name: str, dest: str, kind: str
 ) -> None:
@@ -225,6 +226,7 @@ def bad_values(kind: object) -> list[str]:
 @pytest.mark.parametrize(
     ("name", "flag", "kind"), numeric_flags(), ids=[f"{c}{f}" for c, f, _ in numeric_flags()]
 )
+@pytest.mark.slow
 def test_every_numeric_flag_refuses_out_of_range(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, run_dir: Path, name: str, flag: str, kind: object
 ) -> None:
@@ -287,6 +289,7 @@ def text_flags() -> list[tuple[str, str]]:
     list(text_flags()),
     ids=[f"{c}{f}" for c, f in text_flags()],
 )
+@pytest.mark.slow
 def test_every_text_flag_cuts_a_long_value(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, run_dir: Path, name: str, flag: str
 ) -> None:

@@ -61,6 +61,7 @@ def _assert_same_data(drawn: Path, bare: Path) -> None:
     assert "figures" not in json.loads((drawn / MANIFEST_NAME).read_text(encoding="utf-8"))
 
 
+@pytest.mark.slow
 def test_api_run_save_without_figures(tmp_path):
     result = rotcyl.simulate(preset_config("paper", ["simulation.t_end=0.2"]))
     result.save(tmp_path / "drawn")
@@ -85,6 +86,7 @@ def test_api_study_save_without_figures(tmp_path):
     ],
     ids=lambda argv: argv[0],
 )
+@pytest.mark.slow
 def test_cli_no_figures(tmp_path, capsys, argv):
     code, out, err = run(capsys, *argv, "--out", str(tmp_path / "drawn"))
     assert code == 0, err

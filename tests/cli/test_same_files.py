@@ -141,6 +141,7 @@ def fingerprints(folder: Path) -> dict[str, str]:
 
 
 @pytest.mark.parametrize("name, argv", COMMANDS, ids=[c[0] for c in COMMANDS])
+@pytest.mark.slow
 def test_the_command_writes_the_same_files(name: str, argv: list[str], tmp_path: Path) -> None:
     with contextlib.redirect_stdout(io.StringIO()):
         code = main([*argv, "--out", str(tmp_path / name)])

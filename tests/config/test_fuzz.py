@@ -18,6 +18,7 @@ import math
 import tomllib
 from typing import Any
 
+import pytest
 import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -252,6 +253,7 @@ def _check(path: Any, sets: list[str]) -> None:
 
 @FUZZ
 @given(doc=documents(), sets=overrides())
+@pytest.mark.slow
 def test_fuzzed_documents_are_a_config_or_one_safe_line(tmp_path, doc, sets):
     path = tmp_path / "fuzz.toml"
     path.write_text(tomli_w.dumps(doc), encoding="utf-8")
@@ -260,6 +262,7 @@ def test_fuzzed_documents_are_a_config_or_one_safe_line(tmp_path, doc, sets):
 
 @FUZZ
 @given(data=soups, sets=overrides())
+@pytest.mark.slow
 def test_fuzzed_bytes_are_a_config_or_one_safe_line(tmp_path, data, sets):
     path = tmp_path / "soup.toml"
     path.write_bytes(data)

@@ -66,6 +66,7 @@ def _one_line(exc: rotcyl.ConfigError, section: str, key: str, says: str) -> Non
 
 
 @pytest.mark.parametrize(("section", "key"), KEYS, ids=[f"{s}.{k}" for s, k in KEYS])
+@pytest.mark.slow
 def test_every_bad_value_of_every_number_key_is_one_line(section: str, key: str, tmp_path) -> None:
     base = rotcyl.preset(BASE.get(section, "paper"))
     path = tmp_path / "c.toml"

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from rotcyl.coupled.air_module import air_module_text, kernel_digest
 from rotcyl.rigid.numeric import cache_dir, derivation_key, load_derivation
@@ -78,6 +79,7 @@ def _run(folder: Path, which: str) -> dict[str, float]:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+@pytest.mark.slow
 def test_changed_derivation_compiles_again(tmp_path: Path) -> None:
     """Same file name, new derivation: numba compiles it (J moves by 1), no stale code.
 

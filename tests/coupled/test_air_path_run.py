@@ -26,6 +26,7 @@ LEAKS_ONLY = [item for item in EVERY_LOSS if item.startswith("leakage.")]
         ("pneumobil", [*EVERY_LOSS, "pneumatics.gas='ideal'"], 0.04, False),
     ],
 )
+@pytest.mark.slow
 def test_balances_close_with_every_loss_on(
     preset: str, losses: list[str], t_end: float, refine: bool
 ) -> None:
@@ -90,6 +91,7 @@ def test_path_without_losses_reproduces_the_plain_drive() -> None:
     np.testing.assert_allclose(path["mass_to_ambient"], path["mass_exhaust"], rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_elastic_engine_runs_the_air_path() -> None:
     """The same path on the elastic mechanism (its block speed drives Annand's h)."""
     cfg = rotcyl.preset("shop-air", [*EVERY_LOSS, "simulation.model=elastic", "stiffness.rod=1e7"])

@@ -24,6 +24,7 @@ from rotcyl.errors import ConfigError
 
 
 @pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.slow
 def test_compiled_rhs_equals_numpy_evaluate(case: str) -> None:
     """dy/dt, the event quantities and the Jacobian of the kernel against numpy's.
 
@@ -104,6 +105,7 @@ def _metric_values(metrics: object) -> dict[str, float]:
 
 
 @pytest.mark.parametrize("losses", [[], EVERY_LOSS], ids=["plain", "every-loss"])
+@pytest.mark.slow
 def test_steady_cycle_compiled_equals_numpy(losses: list[str]) -> None:
     """A steady cycle at 100 rad/s with either kernel: the same metrics and columns.
 

@@ -42,6 +42,7 @@ def _assert_columns_equal(got: dict[str, np.ndarray], ref: dict[str, np.ndarray]
 
 
 @pytest.mark.parametrize("case", list(CASES))
+@pytest.mark.slow
 def test_compiled_diagnostics_equal_numpy_on_random_states(case: str) -> None:
     """Every diagnostic key and every column, all modes, on random states of the whole range."""
     comp, ref_eng = _pair(case)

@@ -58,6 +58,7 @@ KERNELS = pytest.mark.parametrize("kernel", ["compiled", "numpy"])
 
 @KERNELS
 @pytest.mark.parametrize("h", [0.0, 1.0e5])
+@pytest.mark.slow
 def test_full_admission(paper_config, swept: float, h: float, kernel: str) -> None:
     """W = (p_s - p_a) V_s per chamber and cycle: the reservoirs fix p, so any h."""
     m = _cycle(paper_config, _drive(swept, math.pi, h), kernel).metrics
@@ -67,6 +68,7 @@ def test_full_admission(paper_config, swept: float, h: float, kernel: str) -> No
 
 
 @KERNELS
+@pytest.mark.slow
 def test_cut_off_isothermal(paper_config, swept: float, kernel: str) -> None:
     """W = p_s V_c (1 + ln(V_e/V_c)) - p_a V_e with V_e = V_s."""
     theta = 2.0 * math.pi / 3.0
@@ -78,6 +80,7 @@ def test_cut_off_isothermal(paper_config, swept: float, kernel: str) -> None:
 
 
 @KERNELS
+@pytest.mark.slow
 def test_cut_off_adiabatic(paper_config, swept: float, kernel: str) -> None:
     """Ideal-gas closed form of the adiabatic cut-off cycle.
 
@@ -132,6 +135,7 @@ def test_cycle_metrics_consistent(paper_config, swept: float) -> None:
     assert m.mechanical_efficiency == pytest.approx(1.0, rel=1e-9)  # nothing lost
 
 
+@pytest.mark.slow
 def test_mechanical_efficiency_with_a_drag(paper_config, swept: float) -> None:
     # a 0.5 N m drag on the block (tanh(r omega / v_s) = tanh(18.75) = 1 at this speed) takes
     # 2 pi 0.5 J of the indicated work every revolution

@@ -62,6 +62,7 @@ def _all_sampled(cfg, omega: float, tol: float, max_cycles: int, samples: int = 
         ("numpy", 100.0, 1e-4, 40),
     ],
 )
+@pytest.mark.slow
 def test_steady_cycle_equals_every_revolution_sampled(
     kernel: str, omega: float, tol: float, max_cycles: int
 ) -> None:

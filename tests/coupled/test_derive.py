@@ -17,6 +17,7 @@ def derivation():
     return derive_pneumatic()
 
 
+@pytest.mark.slow
 def test_volumes_and_torque_match_the_numeric_code(derivation) -> None:
     d, s = derivation, derivation.symbols
     geo = ChamberGeometry(bore=0.04, crank_radius=0.02, dead_volume=4e-6)
@@ -84,6 +85,7 @@ def test_temperature_rate_matches_the_numeric_chamber(derivation) -> None:
         assert float(sp.sympify(d.mass_rate).subs(at)) == pytest.approx(float(rates.dm[0]))
 
 
+@pytest.mark.slow
 def test_cli_prints_the_pneumatic_equations(capsys, derivation) -> None:
     code, out, _ = run(capsys, "derive", "--model", "pneumatic")
     assert code == 0

@@ -29,6 +29,7 @@ def run(shop, request):
     return res
 
 
+@pytest.mark.slow
 def test_start_from_rest_runs_up(run) -> None:
     assert not run.solver["stalled"]
     assert 0.0 < run.solver["release_time"] < 0.01
@@ -109,6 +110,7 @@ def test_dead_centre_start_stalls_honestly(shop) -> None:
 
 
 @pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+@pytest.mark.slow
 def test_overload_stalls_cleanly(shop, kernel: str) -> None:
     config, _ = shop
     config = config.with_values({"simulation.kernel": kernel})
@@ -126,6 +128,7 @@ def test_overload_stalls_cleanly(shop, kernel: str) -> None:
 
 
 @pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+@pytest.mark.slow
 def test_prescribed_speed_energy_balance(shop, kernel: str) -> None:
     config, _ = shop
     config = config.with_values({"simulation.kernel": kernel})

@@ -92,6 +92,7 @@ def test_huang_example_sweeps_the_papers_displacement() -> None:
     assert cfg.pneumatics.dead_volume == pytest.approx(closed_form / 8.0, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_imposed_back_pressure_is_the_exhaust_pressure() -> None:
     p_e = 1.5e5
     base = ["pneumatics.exhaust_pressure=1.5e5"]

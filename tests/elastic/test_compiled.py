@@ -89,6 +89,7 @@ def test_compiled_rhs_and_jacobian_match_numpy(unbalance):
     assert worst_jac <= RHS_RTOL
 
 
+@pytest.mark.slow
 def test_steel_run_compiled_matches_numpy():
     """The stiff steel preset (Radau, the compiled Jacobian) and the same run forced to
     DOP853 (the compiled stepper) agree with the numpy kernel within the run's tolerance

@@ -179,6 +179,7 @@ def test_two_formulations_are_covariant():
         np.testing.assert_allclose(e_p, H.T @ e_q, atol=1e-12 * scale.max())
 
 
+@pytest.mark.slow
 def test_numeric_layer_matches_sympy(full):
     """The generated accelerations solve the sympy Lagrange expression."""
     c = _random_params()
@@ -220,6 +221,7 @@ def test_rigid_reactions_are_newton_euler():
     np.testing.assert_allclose(obs["rod_force"], tension, rtol=1e-12, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_cache_per_variant_and_warm_start_without_sympy(tmp_path, monkeypatch):
     import json
     import os

@@ -135,6 +135,7 @@ def test_rigid_limit_unstretched_start_rings_as_one_over_sqrt_k():
 
 @pytest.mark.parametrize("kernel", ["numpy", "compiled"])
 @pytest.mark.parametrize("start", ["unstretched", "quasi_static"])
+@pytest.mark.slow
 def test_free_undamped_run_conserves_energy_with_the_elastic_energy(start, kernel):
     """No damping, no load: E_kin + E_gravity + E_elastic is constant. Unstretched, the
     springs ring and their energy swings; the offset and unequal masses make gravity work."""

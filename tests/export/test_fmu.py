@@ -99,6 +99,7 @@ def tank_case(tmp_path_factory: pytest.TempPathFactory) -> tuple:
 
 
 @pytest.mark.parametrize("case", ["rigid_case", "tank_case"])
+@pytest.mark.slow
 def test_fmu_passes_fmpy_validation(case: str, request: pytest.FixtureRequest) -> None:
     _, fmu = request.getfixturevalue(case)
     assert validate_fmu(str(fmu.path)) == []
@@ -121,6 +122,7 @@ def test_fmu_passes_fmpy_validation(case: str, request: pytest.FixtureRequest) -
     assert variables["geometry.bore"].get("variability") == "tunable"
 
 
+@pytest.mark.slow
 def test_rigid_load_step_matches_the_native_run(rigid_case: tuple, tmp_path: Path) -> None:
     cfg, fmu = rigid_case
     t_step, t_end, load = 0.2, 0.4, 1.5
@@ -151,6 +153,7 @@ def test_rigid_load_step_matches_the_native_run(rigid_case: tuple, tmp_path: Pat
     assert res["omega_block"][-1] < res["omega_block"][20] - 0.01  # the load slowed it
 
 
+@pytest.mark.slow
 def test_constant_inertia_load_step_is_the_closed_form(tmp_path: Path) -> None:
     # e = 0 (the Tusi couple moves the piston's centre at constant speed 2 r omega), no
     # gravity, no damping: J is constant and J omega' = -T, so omega falls linearly
@@ -183,6 +186,7 @@ def test_constant_inertia_load_step_is_the_closed_form(tmp_path: Path) -> None:
     np.testing.assert_allclose(res["omega_block"], expected, rtol=1e-9)
 
 
+@pytest.mark.slow
 def test_tank_engine_load_step_matches_the_native_run(tank_case: tuple, tmp_path: Path) -> None:
     cfg, fmu = tank_case
     t_step, t_end = 0.15, 0.3
@@ -216,6 +220,7 @@ def test_tank_engine_load_step_matches_the_native_run(tank_case: tuple, tmp_path
     assert _scale_relative(res["omega_block"][head], plain["omega_block"][grid]) < 1e-6
 
 
+@pytest.mark.slow
 def test_supply_pressure_is_an_input(tmp_path: Path) -> None:
     cfg = rotcyl.preset(
         "shop-air",
@@ -254,6 +259,7 @@ def test_supply_pressure_is_an_input(tmp_path: Path) -> None:
     assert res["p_supply"][-1] == pytest.approx(8e5)
 
 
+@pytest.mark.slow
 def test_a_tunable_parameter_set_by_the_master(rigid_case: tuple, tmp_path: Path) -> None:
     cfg, fmu = rigid_case
     res = _simulate(
@@ -301,6 +307,7 @@ def test_an_earlier_fmu_is_replaced_only_when_asked(tmp_path: Path) -> None:
     assert "FMI 2.0 co-simulation" in again.message
 
 
+@pytest.mark.slow
 def test_several_runs_in_one_process_then_garbage_collected(rigid_case, tmp_path: Path) -> None:
     """pythonfmu's loader releases a borrowed reference to the script's namespace at each
     instantiation; the script holds one more (``hold_globals``), so runs one after another

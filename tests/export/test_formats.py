@@ -31,6 +31,7 @@ def run(request: pytest.FixtureRequest) -> rotcyl.Run:
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
+@pytest.mark.slow
 def test_each_format_reads_back_the_same_arrays_and_units(
     fmt: str, run: rotcyl.Run, tmp_path: Path
 ) -> None:

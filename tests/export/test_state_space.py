@@ -58,6 +58,7 @@ CASES = {
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.slow
 def test_matrices_are_the_nonlinear_models_jacobian(case: str) -> None:
     cfg = rotcyl.preset("steel", CASES[case])
     speed = 50.0
@@ -114,6 +115,7 @@ def test_rigid_engine_is_the_closed_form() -> None:
     )
 
 
+@pytest.mark.slow
 def test_python_control_system_and_files(tmp_path: Path) -> None:
     control = pytest.importorskip("control")
     lin = rotcyl.linearise(rotcyl.preset("steel"), 50.0)

@@ -151,6 +151,7 @@ def test_a_profile_file_in_km_per_hour_drives_the_vehicle(tmp_path, plant: list[
 
 
 @pytest.mark.parametrize("actuator", ["supply_pressure", "cutoff"])
+@pytest.mark.slow
 def test_air_engine_holds_a_block_speed_on_either_kernel(actuator: str) -> None:
     gains = {
         "supply_pressure": ("1.1e5", "5.5e5", "2e5", "6e5", "4e5"),

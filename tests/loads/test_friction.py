@@ -90,6 +90,7 @@ def test_bearing_only_loss_is_mu_r_force_speed() -> None:
     assert _balance(res) < 1e-8
 
 
+@pytest.mark.slow
 def test_energy_balance_closes_with_every_couple() -> None:
     res = simulate_rigid(preset_config("paper", ["simulation.t_end=0.08", *ALL]))
     for couple in COUPLES:
@@ -198,6 +199,7 @@ def _air_run(extra: list[str]):  # type: ignore[no-untyped-def]
     return simulate_pneumatic(preset_config("shop-air", ["simulation.t_end=0.1", *extra]))
 
 
+@pytest.mark.slow
 def test_air_run_with_seal_friction() -> None:
     seal = ["friction.piston_seal_force=3", "friction.piston_seal_pressure=0.02"]
     plain = _air_run([])
@@ -228,6 +230,7 @@ def test_air_run_with_seal_friction() -> None:
     assert float(res["omega_block"][-1]) < float(plain["omega_block"][-1])
 
 
+@pytest.mark.slow
 def test_breakaway_delays_the_release_of_a_held_start() -> None:
     base = ["friction.block_bearing=0.005", "friction.block_bearing_radius=0.01"]
     kinetic = _air_run(base)

@@ -180,6 +180,7 @@ def test_the_vehicle_energy_closes_and_the_traction_work_is_the_vehicle_energy(
     assert np.max(np.abs(lhs - rhs)) < 1e-5 * np.max(np.abs(lhs))
 
 
+@pytest.mark.slow
 def test_elastic_model_with_stiff_shafts_follows_the_rigid_one() -> None:
     common = [
         *VEHICLE,

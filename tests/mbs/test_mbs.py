@@ -169,6 +169,7 @@ def runs() -> dict[str, SimulationResult]:
 # --------------------------------------------------------------------------- result shape
 
 
+@pytest.mark.slow
 def test_result_contract(runs: dict[str, SimulationResult]) -> None:
     res = runs["paper"]
     assert isinstance(res, SimulationResult)
@@ -238,6 +239,7 @@ def test_paper_case_speed_is_constant(runs: dict[str, SimulationResult]) -> None
     ],
     ids=["loaded", "from_rest", "backwards"],
 )
+@pytest.mark.slow
 def test_run_matches_reference(runs: dict[str, SimulationResult], case: str | list[str]) -> None:
     res = runs["loaded"] if case == "loaded" else simulate_mbs(config([*OFFSET, *case]))
     ig = res.config.transmission.gear_ratio

@@ -48,6 +48,7 @@ def rel(a, b):
     ],
     ids=["loaded", "slow-geared"],
 )
+@pytest.mark.slow
 def test_mbs_agrees_with_lagrange(overrides):
     config = preset_config("paper", overrides)
     rigid, mbs = simulate_rigid(config), simulate_mbs(config)

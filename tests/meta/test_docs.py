@@ -107,6 +107,7 @@ def _summary_paths(doc: dict, prefix: str = "") -> list[str]:
     return [p for p in _numeric_paths(doc, prefix) if not p.startswith("signals.")]
 
 
+@pytest.mark.slow
 def test_every_number_a_metric_can_name_has_a_unit_and_meaning() -> None:
     """Each number of the summaries of the models, the drive, the air path, a tank, friction,
     the steady cycle and a system (vehicle, load law, controller) (what ``sweep``, ``sensitivity`` and ``optimize`` accept) is in

@@ -135,6 +135,7 @@ def test_with_values_has_an_example() -> None:
 
 
 @pytest.mark.parametrize("test", DOCTESTS, ids=[t.name for t in DOCTESTS])
+@pytest.mark.slow
 def test_example_passes(test: doctest.DocTest) -> None:
     out = io.StringIO()
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)

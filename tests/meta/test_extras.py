@@ -41,6 +41,7 @@ def _without(modules: list[str], argv: list[str], cwd: Path) -> subprocess.Compl
                            "--out", "o"], "dask"),
     ],
 )
+@pytest.mark.slow
 def test_a_missing_extra_is_one_line_with_the_install(
     tmp_path: Path, modules: list[str], argv: list[str], extra: str
 ) -> None:
@@ -53,6 +54,7 @@ def test_a_missing_extra_is_one_line_with_the_install(
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_the_base_install_runs_a_rigid_and_an_air_model_without_the_extras(tmp_path: Path) -> None:
     """With none of the extras importable, rigid and compressed-air runs still work."""
     blocked = ["exudyn", "dash", "plotly", "distributed", "imageio_ffmpeg"]

@@ -81,6 +81,7 @@ def library_texts() -> list[tuple[str, int, str]]:
     return found
 
 
+@pytest.mark.slow
 def test_no_library_text_names_a_flag() -> None:
     named = [
         f"{rel}:{line}: {text!r}"
@@ -90,6 +91,7 @@ def test_no_library_text_names_a_flag() -> None:
     assert named == []
 
 
+@pytest.mark.slow
 def test_the_texts_for_both_interfaces_are_still_there() -> None:
     texts = {(rel, text) for rel, _, text in library_texts()}
     assert set(BOTH_INTERFACES) <= texts
@@ -143,6 +145,7 @@ def _animate_twice(tmp: Path) -> Any:
 @pytest.mark.parametrize(
     ("name", "call", "kind", "piece"), LIBRARY_CASES, ids=[c[0] for c in LIBRARY_CASES]
 )
+@pytest.mark.slow
 def test_library_errors_name_python_parameters(tmp_path, name, call, kind, piece) -> None:
     with pytest.raises(kind) as info:
         call(tmp_path)
@@ -185,6 +188,7 @@ def earlier(tmp_path_factory) -> Path:
 @pytest.mark.parametrize(
     ("name", "argv", "code", "piece"), CLI_CASES, ids=[c[0] for c in CLI_CASES]
 )
+@pytest.mark.slow
 def test_cli_errors_name_flags(earlier, capsys, name, argv, code, piece) -> None:
     capsys.readouterr()
     try:

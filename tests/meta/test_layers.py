@@ -263,6 +263,7 @@ def test_circle_finder_finds_a_circle() -> None:
     assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
+@pytest.mark.slow
 def test_importing_a_module_loads_neither_matplotlib_nor_the_cli() -> None:
     """Import every module but the figure modules, the command line and the page in a fresh
     interpreter: neither Matplotlib nor ``rotcyl.cli`` may be loaded as a side effect.

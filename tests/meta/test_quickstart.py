@@ -49,6 +49,7 @@ def test_script_is_percent_format() -> None:
     assert all("rotcyl." not in ln for ln in imports), imports
 
 
+@pytest.mark.slow
 def test_writes_into_the_folder_it_was_given(quickstart: dict[str, Any]) -> None:
     out = quickstart["OUT"]
     assert out == quickstart["_work"] / "out"

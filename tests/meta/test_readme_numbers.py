@@ -49,5 +49,6 @@ def test_every_tagged_number_is_printed_before_its_tag() -> None:
 
 
 @pytest.mark.parametrize("group", ["fast"])
+@pytest.mark.slow
 def test_the_quoted_numbers_are_computed_again(group: str) -> None:
     run_checks(group)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import pytest
+
 from readme_numbers import run_checks
 
 
+@pytest.mark.slow
 def test_the_quoted_air_numbers_are_computed_again() -> None:
     run_checks("air")

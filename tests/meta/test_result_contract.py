@@ -185,6 +185,7 @@ def _jsonable(doc: Any) -> None:
 
 
 @pytest.mark.parametrize("name", sorted(BUILDERS))
+@pytest.mark.slow
 def test_result_honours_the_contract(name: str, tmp_path: Path) -> None:
     import pandas as pd
     from matplotlib.figure import Figure
@@ -212,6 +213,7 @@ def test_result_honours_the_contract(name: str, tmp_path: Path) -> None:
     assert any(f.startswith("figures/") and f.endswith(".png") for f in files), files
 
 
+@pytest.mark.slow
 def test_run_message_is_the_simulate_line_without_the_folder(tmp_path: Path) -> None:
     """``Run.message`` is what ``rotcyl simulate`` prints, the folder left out."""
     import contextlib

@@ -141,6 +141,7 @@ def test_gif_frames_duration_and_first_frame(paper_run, tmp_path) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.gif", "run.gif"]
 
 
+@pytest.mark.slow
 def test_html_is_self_contained_and_its_first_frame_is_the_mechanism(air_run, tmp_path) -> None:
     anim = rotcyl.animate(air_run, speed=0.5, fps=25)
     path = anim.save(tmp_path / "run.html", dpi=DPI)
@@ -158,6 +159,7 @@ def test_html_is_self_contained_and_its_first_frame_is_the_mechanism(air_run, tm
     assert anim._repr_html_().count("data:image/png;base64,") >= 1
 
 
+@pytest.mark.slow
 def test_mp4_frames_and_duration(paper_run, tmp_path) -> None:
     imageio_ffmpeg = pytest.importorskip("imageio_ffmpeg")
     anim = rotcyl.animate(paper_run, speed=0.4, fps=20)  # floor(0.2 * 20 / 0.4) + 1 = 11
@@ -181,6 +183,7 @@ def test_mp4_frames_and_duration(paper_run, tmp_path) -> None:
     )
 
 
+@pytest.mark.slow
 def test_mode_shapes_oscillate(tmp_path) -> None:
     doc = {
         "speed_rad_s": 20.0,
@@ -217,6 +220,7 @@ def test_mode_shapes_oscillate(tmp_path) -> None:
         assert gif.n_frames == 8
 
 
+@pytest.mark.slow
 def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
     folder = tmp_path / "run"
     code, _, err = run_cli(
@@ -265,6 +269,7 @@ def test_command_line_from_a_run_folder(capsys, tmp_path) -> None:
     assert not (tmp_path / "b.gif").exists() and not (tmp_path / "c.gif").exists()
 
 
+@pytest.mark.slow
 def test_command_line_mode_shapes(capsys, tmp_path) -> None:
     out = tmp_path / "modes.gif"
     code, line, err = run_cli(
@@ -311,6 +316,7 @@ def test_command_line_mode_shapes(capsys, tmp_path) -> None:
     assert again.replace("again.gif", "modes.gif") == line
 
 
+@pytest.mark.slow
 def test_command_line_from_a_config(capsys, tmp_path) -> None:
     out = tmp_path / "paper.html"
     code, line, err = run_cli(
@@ -339,6 +345,7 @@ def test_command_line_from_a_config(capsys, tmp_path) -> None:
     assert code == 2 and "--set is invalid with a folder" in err
 
 
+@pytest.mark.slow
 def test_every_frame_equals_a_full_draw_of_its_state(air_run) -> None:
     """Frames after the first redraw only what moves over a kept background (blitting):
     the mechanism equals plot_mechanism drawn afresh at the frame's angle and pressures,
@@ -370,6 +377,7 @@ def test_every_frame_equals_a_full_draw_of_its_state(air_run) -> None:
     assert np.array_equal(panel.at(0, DPI), left(drawn[0], mechanism))
 
 
+@pytest.mark.slow
 def test_frames_report_their_progress(paper_run) -> None:
     from rotcyl.output.animation import frames
 

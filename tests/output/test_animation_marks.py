@@ -26,6 +26,7 @@ def movie() -> object:
 
 
 @pytest.mark.parametrize("suffix", ["html", "gif", "mp4"])
+@pytest.mark.slow
 def test_rotcyl_files_are_recognised_and_replaced(movie, tmp_path: Path, suffix: str) -> None:
     path = tmp_path / f"a.{suffix}"
     movie.save(path, dpi=DPI)  # type: ignore[attr-defined]
@@ -56,6 +57,7 @@ def test_a_file_that_merely_quotes_the_mark_is_kept(tmp_path: Path, name: str, c
 
 
 @pytest.mark.parametrize("suffix", ["html", "gif", "mp4"])
+@pytest.mark.slow
 def test_a_huge_file_is_not_read_whole(tmp_path: Path, suffix: str) -> None:
     """Issue 21 item 13: a 4 GB file was read whole (MemoryError). Under a 1 GB address
     space limit in a child process, a sparse 4 GB file is checked and refused."""

@@ -163,6 +163,7 @@ def _check(name: str, argv: list[str], tmp_path: Path, capsys, measured) -> None
 
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
+@pytest.mark.slow
 def test_every_column_documented_and_every_text_inside(
     name: str, tmp_path: Path, capsys, measured
 ) -> None:
@@ -187,6 +188,7 @@ def test_the_measure_finds_a_title_off_the_figure() -> None:
     assert _text_off_figure(fig) == []
 
 
+@pytest.mark.slow
 def test_figure_formats(tmp_path: Path, capsys) -> None:
     """``--figure-format svg`` and ``pdf`` write those files (the same names), ``--dpi``
     sets a PNG's resolution; a bad style is refused before any work (exit 2)."""

@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from rotcyl.config.parameters import EngineConfig
 from rotcyl.output import plotting
@@ -54,6 +55,7 @@ def ylim_half(axis) -> float:
 # --------------------------------------------------------------------------- 4: read-only HOME
 
 
+@pytest.mark.slow
 def test_read_only_home_prints_no_matplotlib_warning(tmp_path: Path) -> None:
     """Before: 'mkdir -p failed for path .../.config/matplotlib' and 'Matplotlib created a
     temporary cache directory ...' on stderr of every run."""
@@ -89,6 +91,7 @@ def test_read_only_home_prints_no_matplotlib_warning(tmp_path: Path) -> None:
     assert folder.parent == tmp and folder.is_dir()
 
 
+@pytest.mark.slow
 def test_read_only_home_no_warning_from_any_command_figures(tmp_path: Path) -> None:
     """The map, flywheel and tank figure modules import Matplotlib themselves: the command
     line sets the folder before any command, so their import is quiet too."""
@@ -116,6 +119,7 @@ def test_read_only_home_no_warning_from_any_command_figures(tmp_path: Path) -> N
     assert proc.stderr == ""
 
 
+@pytest.mark.slow
 def test_config_dir_left_alone_when_set_or_writable(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("XDG_CONFIG_HOME", "XDG_CACHE_HOME")}
     code = "import os, rotcyl.output.plotting; print(os.environ.get('MPLCONFIGDIR', '-'))"

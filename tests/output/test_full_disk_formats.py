@@ -26,6 +26,7 @@ def _limited() -> None:  # pragma: no cover - runs in the child
 
 
 @pytest.mark.parametrize("fmt", FORMATS)
+@pytest.mark.slow
 def test_a_full_disk_is_one_line_for_every_format(fmt: str, tmp_path: Path) -> None:
     if fmt == "parquet":
         pytest.importorskip("pyarrow")

@@ -128,6 +128,7 @@ def test_every_command_leaves_a_users_folder_untouched(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["cfg", "mine"]  # no temporaries
 
 
+@pytest.mark.slow
 def test_new_folder_gets_manifest_and_resolved_config(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "a" / "b" / "run"
@@ -153,6 +154,7 @@ def test_new_folder_gets_manifest_and_resolved_config(tmp_path: Path, capsys) ->
     assert (again / "timeseries.csv").read_bytes() == (out / "timeseries.csv").read_bytes()
 
 
+@pytest.mark.slow
 def test_empty_folder_is_filled(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "empty"
@@ -162,6 +164,7 @@ def test_empty_folder_is_filled(tmp_path: Path, capsys) -> None:
     assert (out / "timeseries.csv").is_file()
 
 
+@pytest.mark.slow
 def test_earlier_output_needs_overwrite(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
@@ -178,6 +181,7 @@ def test_earlier_output_needs_overwrite(tmp_path: Path, capsys) -> None:
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "run"]
 
 
+@pytest.mark.slow
 def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monkeypatch) -> None:
     import rotcyl.api
 
@@ -196,6 +200,7 @@ def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monke
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "run"]
 
 
+@pytest.mark.slow
 def test_earlier_output_with_a_users_file_is_refused_whatever_the_flags(
     tmp_path: Path, capsys
 ) -> None:
@@ -209,6 +214,7 @@ def test_earlier_output_with_a_users_file_is_refused_whatever_the_flags(
     assert snapshot(out) == before
 
 
+@pytest.mark.slow
 def test_earlier_output_edited_by_the_user_is_refused(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
@@ -258,6 +264,7 @@ def test_refused_paths(
     assert snapshot(tmp_path) == before
 
 
+@pytest.mark.slow
 def test_longest_legal_name_is_accepted(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / ("r" * 250)
@@ -327,6 +334,7 @@ def test_full_disk_is_one_line_and_leaves_nothing(tmp_path: Path, capsys, monkey
 
 
 @pytest.mark.parametrize("mask", [0o022, 0o077, 0o002])
+@pytest.mark.slow
 def test_modes_follow_the_umask(mask: int, tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     old = os.umask(mask)
@@ -397,6 +405,7 @@ def _alive(pid: int) -> bool:
 @pytest.mark.parametrize(
     ("sig", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143), (signal.SIGHUP, 129)]
 )
+@pytest.mark.slow
 def test_signals_end_a_map_cleanly(sig: int, code: int, tmp_path: Path) -> None:
     # the numpy kernel: on a warm cache the compiled one can end the map before the signal
     cfg = write_config(tmp_path, 'preset = "shop-air"\n[simulation]\nkernel = "numpy"\n')

@@ -108,6 +108,7 @@ def run_folder(tmp_path_factory) -> tuple[rotcyl.Run, Path]:
     return run, run.save(tmp_path_factory.mktemp("report") / "run")
 
 
+@pytest.mark.slow
 def test_run_report_is_self_contained(run_folder) -> None:
     run, folder = run_folder
     page = assert_self_contained(folder)

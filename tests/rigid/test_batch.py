@@ -113,6 +113,7 @@ def test_chunks_do_not_change_the_designs() -> None:
     assert np.max(np.abs(whole.states - chunked.states)[:, 0, :]) <= 1e-9 * phi_scale
 
 
+@pytest.mark.slow
 def test_a_design_is_a_full_run(tmp_path) -> None:
     cfg = rotcyl.preset("paper", ["simulation.t_end=0.1"])
     batch = rotcyl.simulate_many(cfg, {"mass.piston_mass": [1.0, 2.0]})

@@ -199,6 +199,7 @@ def test_damaged_rigid_entry_is_rebuilt_once(
     assert json.loads(path.read_bytes()) == doc
 
 
+@pytest.mark.slow
 def test_real_rebuild_matches_the_good_derivation(cache, good_rigid, capsys):
     """One rebuild through sympy (seconds): a `{}` entry is replaced by a fresh derivation
     whose J equals the good one (the same generated code, so to rounding)."""
@@ -380,6 +381,7 @@ def test_damaged_elastic_entry_is_rebuilt_once(
     assert generate.calls == 1 and capsys.readouterr().err == ""
 
 
+@pytest.mark.slow
 def test_damaged_deflection_entry_is_rebuilt(cache, monkeypatch, capsys):
     """A real rebuild of the rod deflection entry (about a second of sympy)."""
     cache.mkdir(mode=0o700)

@@ -40,6 +40,7 @@ def _model(rng: np.random.Generator, unbalance: bool) -> tuple[RigidModel, np.nd
 
 
 @pytest.mark.parametrize("unbalance", [False, True])
+@pytest.mark.slow
 def test_compiled_terms_equal_the_numpy_reference(compiled, unbalance: bool) -> None:
     """Same expressions, so the same numbers to rounding: <= 1e-12 of each term's scale."""
     rng = np.random.default_rng(7 + unbalance)

@@ -43,6 +43,7 @@ def sym(model, name):
     return next(p for p in model.params if p.name == name)
 
 
+@pytest.mark.slow
 def test_only_the_block(model):
     sub = _only(model, {"I_b"})
     I_b = sym(model, "I_b")
@@ -108,6 +109,7 @@ def test_piston_damper_acts_on_the_sliding_speed(model):
     )
 
 
+@pytest.mark.slow
 def test_agrees_with_sympy_mechanics_trammel_model(model):
     """Second formulation: frames and points of sympy.physics.mechanics, pins placed from the
     crank (A = E + r e(2 phi), B = E - r e(2 phi)) instead of from the block's slots."""

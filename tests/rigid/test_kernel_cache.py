@@ -59,6 +59,7 @@ def mode(path: Path) -> int:
     return stat.S_IMODE(os.lstat(path).st_mode)
 
 
+@pytest.mark.slow
 def test_private_under_any_umask_and_damage_costs_a_compilation(cache: Path) -> None:
     """Issues 21 items 21 and 14: under umask 000 the __pycache__ was world-writable; a
     truncated .nbi or a garbage .nbc made every later run fail with UnpicklingError."""
@@ -83,6 +84,7 @@ def test_private_under_any_umask_and_damage_costs_a_compilation(cache: Path) -> 
     assert third.returncode == 0 and third.stderr.strip() == "", third.stderr
 
 
+@pytest.mark.slow
 def test_a_pycache_others_could_write_is_cleared(cache: Path) -> None:
     """A planted file in a group- or world-writable __pycache__ is never loaded."""
     assert kernel(cache).returncode == 0
@@ -95,6 +97,7 @@ def test_a_pycache_others_could_write_is_cleared(cache: Path) -> None:
     assert mode(pycache) == 0o700 and not planted.exists()
 
 
+@pytest.mark.slow
 def test_no_temporary_folder_is_left_without_a_cache(cache: Path, tmp_path: Path) -> None:
     """Issue 21 item 22: with a cache it cannot write, each run left a rotcyl-jit-* folder
     in TMPDIR. (A read-only folder cannot be made for root, who runs the CI: the cache's

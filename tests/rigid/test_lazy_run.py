@@ -60,6 +60,7 @@ def _eager(run: SimulationResult) -> SimulationResult:
         ("tribo-steel", ["simulation.t_end=0.3"]),  # phi'' and reactions stored
     ],
 )
+@pytest.mark.slow
 def test_lazy_columns_equal_the_eager_columns(preset, overrides):
     run = simulate_rigid(preset_config(preset, overrides))
     assert isinstance(run.columns, LazyColumns)
@@ -153,6 +154,7 @@ def test_window_in_blocks_is_numpys_hanning():
         assert np.array_equal(y, expect), n
 
 
+@pytest.mark.slow
 def test_saving_a_run_with_figures_keeps_no_derived_column(tmp_path, long_run):
     run = rotcyl.simulate(preset_config("paper", OFFSET_GRAVITY))
     x = run["piston_x"]  # read before: stays held

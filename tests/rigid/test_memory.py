@@ -71,6 +71,7 @@ def _long_states(n: int) -> tuple[np.ndarray, ...]:
     return t, phi, omega, 1e-3 * t, 2e-3 * t
 
 
+@pytest.mark.slow
 def test_rigid_columns_hold_only_blocks_of_temporaries():
     config = preset_config("paper")
     model = RigidModel(config)
@@ -97,6 +98,7 @@ def test_rigid_columns_hold_only_blocks_of_temporaries():
         ("tribo-steel", ["simulation.t_end=0.3"]),  # alpha and reactions passed in
     ],
 )
+@pytest.mark.slow
 def test_columns_in_blocks_equal_the_columns_at_once(monkeypatch, preset, overrides):
     config = preset_config(preset, overrides)
     monkeypatch.setattr(pointwise, "CHUNK_SAMPLES", 10**9)
@@ -137,6 +139,7 @@ def test_consuming_metrics_hold_two_columns_and_the_spectrum_parts():
     assert metrics == expect  # bit for bit
 
 
+@pytest.mark.slow
 def test_a_lazy_rigid_run_keeps_its_states_only():
     config = preset_config("paper", ["geometry.piston_com_offset=0.05"])
     model = RigidModel(config)

@@ -14,6 +14,7 @@ from rotcyl.config.parameters import SYMBOL_TABLE, preset_config
 from rotcyl.rigid.numeric import RigidModel, cache_dir, derivation_key, load_derivation
 
 
+@pytest.mark.slow
 def test_numeric_terms_match_sympy_at_random_parameters():
     from rotcyl.rigid.derive import derive_rigid
 
@@ -77,6 +78,7 @@ def test_cache_file_is_keyed_and_reused():
     assert data["parameters"] == [row[0] for row in SYMBOL_TABLE]
 
 
+@pytest.mark.slow
 def test_warm_start_does_not_import_sympy():
     load_derivation()  # make sure the cache is warm
     code = (
@@ -90,6 +92,7 @@ def test_warm_start_does_not_import_sympy():
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
 
 
+@pytest.mark.slow
 def test_damaged_cache_is_rebuilt(tmp_path, monkeypatch):
     monkeypatch.setenv("ROTCYL_CACHE_DIR", str(tmp_path))
     (tmp_path / f"rigid-{derivation_key()}.json").write_text("{not json")

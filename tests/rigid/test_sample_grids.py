@@ -60,6 +60,7 @@ def rigid_module():
 @example(grid=(0.3, 0.1))
 @example(grid=(1e-4, 1e-4))
 @given(grid=grids(longest=2.0))
+@pytest.mark.slow
 def test_compiled_stepper_fills_every_sample(rigid_module, method: str, grid) -> None:
     """The stepper alone: every sample filled, the last one at t_end, phi = 20 t.
 
@@ -117,6 +118,7 @@ CASES = [
 @grid_settings(4)
 @example(grid=(0.105, 0.005))
 @given(grid=grids(longest=0.12))
+@pytest.mark.slow
 def test_every_model_and_kernel_runs_any_grid(name: str, preset: str, overrides, grid) -> None:
     """Through ``rotcyl.simulate``: the grid, finite columns, and phi = 20 t where it holds.
 

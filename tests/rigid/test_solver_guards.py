@@ -186,6 +186,7 @@ def test_mbs_from_rest_without_loads() -> None:
     assert res.solver["attempts"] == [default_step(cfg)]
 
 
+@pytest.mark.slow
 def test_mbs_run_up_from_rest_agrees_with_rigid() -> None:
     """From rest under 40 N m to ~120 rad/s in 0.5 s (5 revolutions).
 

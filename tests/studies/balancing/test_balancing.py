@@ -226,6 +226,7 @@ def test_elastic_counterweights_converge_to_the_rigid_engine_at_rate_one_over_k(
     assert np.all(np.abs(slopes + 1.0) < 0.02), errors
 
 
+@pytest.mark.slow
 def test_elastic_coordinate_sets_agree_with_counterweights() -> None:
     from rotcyl.elastic.simulate import simulate_elastic
 
@@ -242,6 +243,7 @@ def test_elastic_coordinate_sets_agree_with_counterweights() -> None:
     assert deflection.energy_balance_residual() < 1e-9
 
 
+@pytest.mark.slow
 def test_balance_cli_writes_a_balanced_config_that_simulate_runs(tmp_path: Path, capsys) -> None:
     out = tmp_path / "bal"
     code, stdout, err = run(
@@ -336,6 +338,7 @@ def test_compressed_air_run_shaking_is_the_rate_of_its_momentum() -> None:
         assert np.max(np.abs(got - expected)[after_release]) < 1e-5 * scale, comp
 
 
+@pytest.mark.slow
 def test_balance_on_the_multibody_model_leaves_only_reaction_noise() -> None:
     # the multibody model knows nothing of the first-moment formula: its frame reactions
     # with the two pinned counterweights must sum to the weight alone

@@ -239,6 +239,7 @@ def compared(tmp_path_factory: pytest.TempPathFactory):
     return config, folder, run_compare(config, folder)
 
 
+@pytest.mark.slow
 def test_run_compare_files(compared) -> None:
     config, folder, result = compared
     names = sorted(p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file())

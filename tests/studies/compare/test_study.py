@@ -47,6 +47,7 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Comparison, Path, P
     return result, cli_out, saved, printed.getvalue().strip()
 
 
+@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved, _ = study
     names = files_under(cli_out)

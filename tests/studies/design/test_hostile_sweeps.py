@@ -181,6 +181,7 @@ def test_a_key_twice_in_a_designs_header_is_refused(cfg: rotcyl.EngineConfig, tm
     assert len(str(raised.value)) < 300
 
 
+@pytest.mark.slow
 def test_ctrl_c_on_a_local_dask_cluster_prints_one_line(tmp_path: Path) -> None:
     """Issue 21 item 16: Dask's WARNING lines (once two tracebacks) came before rotcyl's.
     Ctrl-C reaches the whole process group, as from a terminal."""

@@ -86,6 +86,7 @@ def _constant_j_case() -> tuple[rotcyl.EngineConfig, float]:
     return cfg, 2.0 * 1.0 / (20.2 - 20.0) - j_rest
 
 
+@pytest.mark.slow
 def test_optimum_of_a_closed_form(tmp_path: Path) -> None:
     cfg, i_star = _constant_j_case()
     opt = rotcyl.optimize(

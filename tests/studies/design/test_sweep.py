@@ -43,6 +43,7 @@ def test_batched_rows_equal_single_runs() -> None:
         assert table.loc[i, METRICS[1]] == pytest.approx(single["mean"], rel=1e-9)
 
 
+@pytest.mark.slow
 def test_pool_rows_equal_single_runs_exactly() -> None:
     """Pool path (the elastic model is not batched): the same code path, so to 1e-12."""
     cfg = rotcyl.preset("steel", ["simulation.t_end=0.05", 'simulation.model="elastic"'])
@@ -94,6 +95,7 @@ def test_pareto_front_against_brute_force() -> None:
     assert set(pareto_front(a, b).tolist()) == set(range(300)) - dominated
 
 
+@pytest.mark.slow
 def test_journal_resume_equals_uninterrupted(tmp_path: Path) -> None:
     """A journal cut after three rows (and half a fourth) resumes to the same table."""
     cfg = rotcyl.preset("paper", ["simulation.t_end=0.1", 'simulation.model="elastic"'])
@@ -118,6 +120,7 @@ def test_journal_resume_equals_uninterrupted(tmp_path: Path) -> None:
     assert other.read_text() == "a,b\n1,2\n"
 
 
+@pytest.mark.slow
 def test_sigint_then_resume_in_the_cli(tmp_path: Path) -> None:
     """Ctrl-C mid-sweep, then --resume: the final sweep.csv equals an uninterrupted one."""
     args = [
@@ -170,6 +173,7 @@ def test_cli_errors_are_one_line(
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow
 def test_cli_writes_the_table_and_figures(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code, out, _ = run_cli(
         capsys, "sweep", "paper", "--set", "simulation.t_end=0.2",
@@ -188,6 +192,7 @@ def test_cli_writes_the_table_and_figures(tmp_path: Path, capsys: pytest.Capture
         assert (folder / "figures" / name).stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_local_table() -> None:
     """A LocalCluster of 2 worker processes, reached by its address, for both paths."""
     distributed = pytest.importorskip("distributed")

@@ -170,6 +170,7 @@ def test_existing_inertia_suffices_at_the_running_speed(bare) -> None:
     assert "suffices" in doc["message"] and "\n" not in doc["message"]
 
 
+@pytest.mark.slow
 def test_cli_writes_the_outputs(capsys, tmp_path) -> None:
     """``rotcyl flywheel`` at a given speed on the bare engine with heavy block damping.
 

@@ -54,6 +54,7 @@ def cli_and_api(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Flywhee
     return out, study, tmp, stdout.getvalue().strip()
 
 
+@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     out, study, tmp, line = cli_and_api
     folder = study.save(tmp / "x")

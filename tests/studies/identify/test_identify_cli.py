@@ -33,6 +33,7 @@ def bench(tmp_path_factory, truth):
     return folder, config, free, fly
 
 
+@pytest.mark.slow
 def test_cli_and_api_write_identical_fit_csv(bench, tmp_path, capsys) -> None:
     folder, config, free, fly = bench
     out = tmp_path / "cli"

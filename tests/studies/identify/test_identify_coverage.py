@@ -11,6 +11,7 @@ scatters by 1/sqrt(2 * 19) = 16 % itself).
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 import rotcyl
 from identify_helpers import FLYWHEEL, TRUE, coastdown_csv
@@ -21,6 +22,7 @@ KEYS = ("mass.block_inertia", "damping.block")
 TRUTH = (1.0, 2.0)
 
 
+@pytest.mark.slow
 def test_intervals_cover_the_truth_and_errors_match_the_scatter(tmp_path) -> None:
     # 3 s records (61 samples) suffice for two keys: their correlation is about 0.9
     truth = rotcyl.preset("paper", ["simulation.t_end=3", "simulation.output_dt=0.05"]).with_values(

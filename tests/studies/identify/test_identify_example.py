@@ -5,6 +5,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
+
 import rotcyl
 from rotcyl.cli.main import build_parser
 from rotcyl.studies.identify.records import read_record
@@ -24,6 +26,7 @@ def test_the_bench_records_read_as_the_manual_says() -> None:
     assert ind.channels[0].values.min() > 0.9e5  # gauge bar read as absolute pascals
 
 
+@pytest.mark.slow
 def test_the_free_coastdown_alone_is_refused_as_the_manual_shows() -> None:
     config = rotcyl.load_config(EXAMPLES / "identify-bench.toml")
     ident = rotcyl.identify(

@@ -40,6 +40,7 @@ def test_free_coastdown_alone_is_flagged(tmp_path, truth) -> None:
     assert ratio == pytest.approx(2.0 / 8.2528125, rel=5e-3)
 
 
+@pytest.mark.slow
 def test_with_the_added_inertia_record_it_is_identified(tmp_path, truth) -> None:
     records = [
         coastdown_csv(tmp_path / "free.csv", truth, noise=0.01, seed=1),

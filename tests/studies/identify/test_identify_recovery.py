@@ -40,6 +40,7 @@ def test_three_parameters_from_two_coastdowns(records, truth) -> None:
     assert ident.identified.initial.omega_block == truth.initial.omega_block  # scoped keys stay out
 
 
+@pytest.mark.slow
 def test_the_pool_route_agrees_with_the_batch(records, truth) -> None:
     """The same fit with every run one by one (compiled kernel: no batch) in 2 processes."""
     cfg = truth.with_values({**OFF, "simulation.kernel": "compiled"})
@@ -49,6 +50,7 @@ def test_the_pool_route_agrees_with_the_batch(records, truth) -> None:
         assert ident.values[key] == pytest.approx(value, rel=1e-6), key
 
 
+@pytest.mark.slow
 def test_multi_start_reaches_the_same_optimum(tmp_path, truth) -> None:
     """Noisy records (a noise-free optimum has a cost at the solver's noise, where two
     starts cannot be told apart by their costs): every Latin-hypercube start in the
@@ -73,6 +75,7 @@ def test_multi_start_reaches_the_same_optimum(tmp_path, truth) -> None:
     assert max(spread["max_relative_deviation_at_best"].values()) < 1e-5
 
 
+@pytest.mark.slow
 def test_indicator_record_of_the_air_drive(tmp_path) -> None:
     """A p(angle) record of the steady cycle at 100 rad/s (as pv-compare simulates it):
     the dead volume from 30 % off. The steady cycle is converged to 1e-6 between

@@ -118,6 +118,7 @@ def test_check_pressures_names_the_parameter_and_the_bound(shop):
     np.testing.assert_array_equal(check_pressures(pn, [2e5, 1e8]), [2e5, 1e8])
 
 
+@pytest.mark.slow
 def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch):
     config, _ = shop
     real = map_point.steady_cycle
@@ -143,12 +144,14 @@ def test_failed_and_not_converged_points_are_flagged(shop, tmp_path, monkeypatch
         operating_map(config, [100.0, 120.0], [8e5], workers=1)
 
 
+@pytest.mark.slow
 def test_contour_figures_from_a_grid(parallel_map, tmp_path):
     paths = write_map_figures(parallel_map, tmp_path)
     assert [p.name for p in paths] == ["torque_speed.png", "power_speed.png", "efficiency_map.png"]
     assert all(p.stat().st_size > 0 for p in paths)
 
 
+@pytest.mark.slow
 def test_cli_map_writes_csv_summary_and_figures(tmp_path, capsys):
     cfg = write_config(tmp_path, 'preset = "shop-air"\n')
     out = tmp_path / "map"

@@ -60,6 +60,7 @@ def cli_and_api(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Operati
     return out, result, tmp, stdout.getvalue().strip()
 
 
+@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     out, result, tmp, line = cli_and_api
     folder = result.save(tmp / "x")
@@ -188,6 +189,7 @@ def test_bad_plot_kind_names_the_parameter(cli_and_api) -> None:
         result.plot("heat")
 
 
+@pytest.mark.slow
 def test_figure_modules_quiet_without_the_command_line(tmp_path: Path) -> None:
     """plot() imports the figure modules without the CLI having set MPLCONFIGDIR: they set
     it themselves before importing Matplotlib (before: two warnings on a read-only HOME)."""

@@ -146,6 +146,7 @@ def _ringing(block_inertia: float, rod_damping: float):
 
 
 @pytest.mark.parametrize("block_inertia", [0.1, 0.8])
+@pytest.mark.slow
 def test_rod_ringing_of_the_nonlinear_model_light_block(block_inertia):
     """The frequency and decay of the rod's ringing in the nonlinear simulation are the
     Floquet values; the averaged frequency is off by ~9x the tolerance.
@@ -245,6 +246,7 @@ def test_reference_is_a_periodic_solution_and_the_rotation_has_multiplier_one():
     assert abs(lam.real) <= 1e-8 * abs(lam)
 
 
+@pytest.mark.slow
 def test_branch_followed_across_many_rotation_frequencies():
     """Steel rod (3.5 kHz) at 20 rad/s (3.2 Hz) with a light block: the parametric shift is
     12 Hz, ~4 rotation frequencies, so the nearest-branch choice would be wrong. A mode this

@@ -85,6 +85,7 @@ def paper_run(tmp_path_factory):
     return folder, doc, (folder / "report.md").read_text()
 
 
+@pytest.mark.slow
 def test_paper_report_key_numbers(paper_run):
     tmp_path, doc, report = paper_run
     on_disk = json.loads((tmp_path / "summary.json").read_text())

@@ -38,6 +38,7 @@ def averaged() -> rotcyl.studies.range.RangeResult:
     )
 
 
+@pytest.mark.slow
 def test_full_range_closes_the_tank_and_integrates_the_speed(full) -> None:
     assert full.method == "full" and full.stop == "pressure"
     # the tank's lost mass is the air drawn (two integrated states): solver tolerance
@@ -55,6 +56,7 @@ def test_full_range_closes_the_tank_and_integrates_the_speed(full) -> None:
     assert 0.0 < full.exergy_share < 1.0 and full.exergy_per_km > 0.0
 
 
+@pytest.mark.slow
 def test_averaged_range_agrees_with_the_full_run(full, averaged) -> None:
     assert averaged.method == "averaged" and averaged.stop == "pressure"
     assert "holds" in averaged.method_reason
@@ -68,6 +70,7 @@ def test_averaged_range_agrees_with_the_full_run(full, averaged) -> None:
     assert averaged.details["not_converged"] == 0
 
 
+@pytest.mark.slow
 def test_a_tank_that_cannot_hold_the_set_pressure_stops_on_the_speed_band() -> None:
     # a 10 bar tank drained to 1.5 bar: below the ~4 bar that 36 km/h takes, the vehicle
     # slows until it leaves the band, with the tank still above its minimum pressure
@@ -94,6 +97,7 @@ def test_a_tank_that_cannot_hold_the_set_pressure_stops_on_the_speed_band() -> N
     assert math.isclose(runs[0].distance, runs[1].distance, rel_tol=0.01)
 
 
+@pytest.mark.slow
 def test_range_result_views_and_files(full, tmp_path) -> None:
     frame = full.to_pandas()
     assert frame.index.name == "t" and frame.attrs["units"]["vehicle_speed"] == "m/s"
@@ -148,6 +152,7 @@ def test_range_needs_a_tank_and_a_vehicle() -> None:
         rotcyl.range(no_vehicle, speed=5.0)
 
 
+@pytest.mark.slow
 def test_command_line_writes_the_folder_and_prints_one_line(tmp_path, capsys) -> None:
     out = tmp_path / "range"
     argv = [

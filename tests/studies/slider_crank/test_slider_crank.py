@@ -374,6 +374,7 @@ def test_without_air_the_engines_run_on_their_inertia_alone() -> None:
     assert cmp.message.endswith("torque fluctuation none (no mean torque) vs none (no mean torque)")
 
 
+@pytest.mark.slow
 def test_command_line(tmp_path: Path, capsys) -> None:
     out = tmp_path / "sc"
     code, stdout, err = run(
@@ -459,6 +460,7 @@ def test_command_line(tmp_path: Path, capsys) -> None:
     assert exc.value.code == 2 and "--rod-ratio" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_warm_start_compiles_the_cached_derivation_without_sympy(tmp_path: Path) -> None:
     import subprocess
     import sys

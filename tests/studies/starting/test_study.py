@@ -50,6 +50,7 @@ def cli_and_api(
     return out, study, tmp, stdout.getvalue().strip()
 
 
+@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(cli_and_api) -> None:
     out, study, tmp, line = cli_and_api
     folder = study.save(tmp / "x")

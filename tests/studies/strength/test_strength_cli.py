@@ -34,6 +34,7 @@ def _documented(folder: Path) -> None:
         assert list(doc) == header
 
 
+@pytest.mark.slow
 def test_strength_writes_its_folder(tmp_path: Path, capsys) -> None:
     out = tmp_path / "s"
     code, text, err = run(capsys, "strength", SETS, "--out", str(out), "--speed", "60")
@@ -86,6 +87,7 @@ def test_an_argument_out_of_range_is_refused_by_the_parser(capsys) -> None:
     assert code == 2 and "--speed '0' is invalid" in err and err.count("\n") <= 2
 
 
+@pytest.mark.slow
 def test_envelope_over_speed_without_an_air_drive(tmp_path: Path, capsys) -> None:
     out = tmp_path / "e"
     code, text, err = run(capsys, "strength", SETS, "--out", str(out), "--speeds", "20:80:4",

@@ -79,6 +79,7 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
 
 
 @pytest.mark.parametrize("method", ["averaged", "full"])
+@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(runs: dict[str, Any], method: str) -> None:
     run, cli_out, line = runs[method]
     folder = run.save(runs["tmp"] / f"api-{method}")
@@ -123,6 +124,7 @@ def test_plot_is_the_tank_figure(runs: dict[str, Any]) -> None:
     np.testing.assert_array_equal(axes[0].lines[0].get_xdata(), run.series.t)
 
 
+@pytest.mark.slow
 def test_module_does_not_import_matplotlib() -> None:
     import subprocess
 

@@ -308,6 +308,7 @@ def small_runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
     return {"folder": folder, "avg": avg, "full": full, "lines": (line_avg, line_full)}
 
 
+@pytest.mark.slow
 def test_cli_writes_the_tank_outputs(small_runs: dict) -> None:
     folder: Path = small_runs["folder"]
     for name, doc, line in zip(("avg", "full"), (small_runs["avg"], small_runs["full"]),
