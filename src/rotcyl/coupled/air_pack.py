@@ -209,6 +209,11 @@ class CompiledAir:
         z = engine.initial_state(0.3, 1.0) / self.scale
         self._warm_state = z
         self._stepper_loaded = False
+        entries = (self._rhs, self._jac, self._aux, self._rhs_t, self._jac_t, self._diagnostics)
+        if all(entry.signatures for entry in entries):
+            # loaded in this process already (another engine of a map or a sweep): the
+            # calls below would change nothing, and the seal was done then
+            return
         every = np.arange(z.size, dtype=np.int64)
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)

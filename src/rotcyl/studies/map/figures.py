@@ -3,10 +3,17 @@
 Built with the object-oriented Matplotlib API on the Agg canvas, as
 :mod:`rotcyl.output.plotting`. Pressures are labelled in bar absolute. A failed point is a gap
 in its curve; a point that did not reach cyclic steady state is circled in red.
+
+:func:`write_map_figures` draws the figures at once in as many processes as the map had
+workers (this one among them), forked where the platform can: a forked process has
+Matplotlib imported already, with the figure options of the ``with`` block it was forked
+in, so each file is the one this process would have written. Elsewhere, and for a map of
+one worker, they are drawn one after the other here.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -19,7 +26,8 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from rotcyl.output.plotting import save_all  # noqa: E402
+from rotcyl.output.plotting import save  # noqa: E402
+from rotcyl.studies.map.point import START_METHOD, quiet_worker  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.map.study import OperatingMap
@@ -124,11 +132,49 @@ def plot_efficiency_map(opmap: OperatingMap) -> Figure:
     return fig
 
 
+#: The files of a map's figures and the :meth:`OperatingMap.plot` kind each shows.
+FIGURES: dict[str, str] = {
+    "torque_speed.png": "torque",
+    "power_speed.png": "power",
+    "efficiency_map.png": "efficiency",
+}
+
+
+def _save_share(task: tuple[OperatingMap, Path, list[str]]) -> list[Path]:
+    """Draw and save the figures ``names`` of ``opmap`` into ``folder``, one at a time."""
+    opmap, folder, names = task
+    return [save(opmap.plot(FIGURES[name]), folder / name) for name in names]
+
+
 def write_map_figures(opmap: OperatingMap, folder: Path) -> list[Path]:
-    """``torque_speed.png``, ``power_speed.png`` and ``efficiency_map.png`` into ``folder``."""
-    figures = {
-        "torque_speed.png": plot_torque_speed(opmap),
-        "power_speed.png": plot_power_speed(opmap),
-        "efficiency_map.png": plot_efficiency_map(opmap),
-    }
-    return save_all(figures, folder)
+    """``torque_speed.png``, ``power_speed.png`` and ``efficiency_map.png`` into ``folder``.
+
+    Drawn at once by up to ``opmap.workers`` processes, this one among them (see the
+    module docstring). Any failure, an interruption included, terminates the other
+    processes and waits for them.
+
+    Returns
+    -------
+    list of Path
+        The files written, in the order above.
+    """
+    names = list(FIGURES)
+    shares = min(len(names), opmap.workers) if START_METHOD == "fork" else 1
+    groups = [names[i::shares] for i in range(shares)]
+    if shares == 1:
+        return _save_share((opmap, folder, names))
+    pool = multiprocessing.get_context(START_METHOD).Pool(
+        processes=shares - 1, initializer=quiet_worker
+    )
+    try:
+        theirs = pool.map_async(_save_share, [(opmap, folder, group) for group in groups[1:]])
+        done = dict(zip(groups[0], _save_share((opmap, folder, groups[0])), strict=True))
+        for group, paths in zip(groups[1:], theirs.get(), strict=True):
+            done.update(zip(group, paths, strict=True))
+        pool.close()
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
+    return [done[name] for name in names]
