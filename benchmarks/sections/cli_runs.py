@@ -8,7 +8,10 @@ one untimed smaller run of each kernel first; the derivation cache is this bench
 
 from __future__ import annotations
 
+import json
+import statistics
 from collections.abc import Callable
+from pathlib import Path
 
 from timing import Row, finish, interleave, print_row, run_command
 
@@ -24,27 +27,53 @@ def _cli(ctx: Context, command: list[str], kernel: str, out: str) -> Callable[[]
     return lambda: run_command(args, ctx.env)
 
 
+def _map_run(args: list[str], env: dict[str, str], summary: Path, computes: list[float]
+             ) -> Callable[[], float]:
+    """One ``rotcyl map`` process: its wall time [s]; the map's own wall time (the
+    computation, ``wall_time_s`` of its summary.json) appended to ``computes``."""
+
+    def run() -> float:
+        elapsed = run_command(args, env)
+        computes.append(float(json.loads(summary.read_text())["wall_time_s"]))
+        return elapsed
+
+    return run
+
+
 def run_map(ctx: Context) -> None:
     """The 10 x 10 map (speeds 20..200 rad/s, 0.4..1 MPa) on 2 workers: with and without
-    figures (kernel auto), then kernel compiled against numpy (with figures)."""
+    figures (kernel auto), then kernel compiled against numpy (with figures).
+
+    The rows print the parts of the run (medians): the computation (the map's own wall
+    time, loading the compiled kernel included), the start and the files (the run without
+    figures less its computation: interpreter, imports, config, map.csv, summary.json) and
+    the figures (the run with figures less the run without).
+    """
     print("map: rotcyl map shop-air 10 x 10, 2 workers", flush=True)
     warm = ctx.rotcyl("map", "shop-air", *MAP_WARM, "--out", str(ctx.work / "map-warm"),
                       "--overwrite", "--no-progress")
     run_command(warm, ctx.env)  # the disk caches (derivation, compiled code)
-    sides = {}
+    sides, computes = {}, {}
     for flags, label in (((), "with figures"), (("--no-figures",), "--no-figures")):
-        args = ctx.rotcyl("map", "shop-air", *MAP, *flags, "--out", str(ctx.work / "map"),
+        out = ctx.work / "map"
+        args = ctx.rotcyl("map", "shop-air", *MAP, *flags, "--out", str(out),
                           "--overwrite", "--no-progress")
-        sides[label] = lambda args=args: run_command(args, ctx.env)
+        computes[label] = []
+        sides[label] = _map_run(args, ctx.env, out / "summary.json", computes[label])
     timings = interleave(sides["with figures"], sides["--no-figures"], ctx.repeats,
                          warmup=False)
+    compute = statistics.median(computes["--no-figures"] + computes["with figures"])
+    bare = statistics.median(timings.b)
+    parts = (f"parts: compute {compute:.2f} s, start and files {bare - compute:.2f} s, "
+             f"figures {statistics.median(timings.a) - bare:.2f} s")
+    print(f"   {parts}")
     for label, times, target in (("with figures", timings.a, 2.5),
                                  ("--no-figures", timings.b, 1.5)):
         row = Row("map", f"rotcyl map shop-air 10x10, 2 workers, {label} (end to end)",
                   f"rotcyl map {label}", timing="end to end", target=f"<= {target} s")
         row.a_times = times
         row.met = row.a_median <= target
-        row.note = "a fresh process each: start-up, imports, 100 steady cycles, files"
+        row.note = f"a fresh process each: start-up, imports, 100 steady cycles, files; {parts}"
         print_row(finish(row))
         ctx.rows.append(row)
     row = Row("map", "rotcyl map shop-air 10x10, 2 workers, kernel compiled vs numpy (end to end)",

@@ -67,8 +67,28 @@ def rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
 
 
 @numba.njit(cache=True)
-def rhs_t(t, z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
-    """rhs with the time first and jac_t's arguments (odeint passes both the same)."""
+def unpack(fb, ib):
+    """The kernel's arguments from the two flat buffers of rhs_t and jac_t, as views
+    (rotcyl.coupled.air_pack.flat_arguments lays them out)."""
+    scale = fb[ib[1]:ib[2]]
+    p = fb[ib[2]:ib[3]]
+    u = fb[ib[3]:ib[4]]
+    fp = fb[ib[4]:ib[5]]
+    elem = fb[ib[5]:ib[6]].reshape((ib[9], ib[10]))
+    gapf = fb[ib[6]:ib[7]].reshape((ib[11], ib[12]))
+    gp = fb[ib[7]:ib[8]]
+    dynamic = ib[ib[13]:ib[14]]
+    ip = ib[ib[14]:ib[15]]
+    enodes = ib[ib[15]:ib[16]].reshape((ib[18], ib[19]))
+    gapi = ib[ib[16]:ib[17]].reshape((ib[20], ib[21]))
+    return scale, ib[0], dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp
+
+
+@numba.njit(cache=True)
+def rhs_t(t, z, fb, ib):
+    """rhs with the time first and its arguments in two flat buffers (odeint's call: a
+    Python call unboxes each array argument, so two cost less than twelve)."""
+    scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp = unpack(fb, ib)
     return rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
@@ -89,8 +109,9 @@ def jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
 
 
 @numba.njit(cache=True)
-def jac_t(t, z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
-    """jac with the time first (odeint's call with its extra arguments)."""
+def jac_t(t, z, fb, ib):
+    """jac with the time first and the flat buffers of rhs_t (odeint's call)."""
+    scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp = unpack(fb, ib)
     return jac(z, scale, mode, dynamic, p, u, fp, ip, elem, enodes, gapf, gapi, gp)
 
 
@@ -215,6 +236,21 @@ def kernel_digest() -> str:
     return digest.hexdigest()
 
 
+@functools.lru_cache(maxsize=1)
+def module_digest() -> str:
+    """sha256 (hex) of :func:`kernel_digest` with this module's entry points and hooks
+    (:data:`ENTRY_SOURCE`, :data:`STEPPER_HOOKS`): the generated file's name."""
+    text = "\n".join([kernel_digest(), ENTRY_SOURCE, STEPPER_HOOKS])
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def stepper_source() -> str:
+    """The text of :mod:`rotcyl.coupled.implicit_bdf`, memoised per process as
+    :func:`kernel_digest` (an operating map builds an engine, and reads it, per point)."""
+    return inspect.getsource(implicit_bdf)
+
+
 def air_module_text(
     derivation: dict[str, object], digest: str | None = None, hooks: str = STEPPER_HOOKS
 ) -> str:
@@ -236,7 +272,7 @@ def air_module_text(
             module_text(derivation),
             f"# rotcyl.coupled.compiled_air + implicit_bdf sha256: {digest}",
             ENTRY_SOURCE,
-            inspect.getsource(implicit_bdf),
+            stepper_source(),
             hooks,
             njit_lines(implicit_bdf.KERNEL),
             "",
@@ -263,7 +299,8 @@ def air_module(derivation: dict[str, object], key: str | None = None) -> ModuleT
         cache).
     """
     key = derivation_key() if key is None else key
-    # the kernel's digest in the name too: checkouts with different kernels sharing one
-    # cache folder keep one file each instead of rewriting (and recompiling) each other's
-    module, _ = load_module(f"air_{key}_{kernel_digest()[:12]}_jit.py", air_module_text(derivation))
+    # the kernel's digest in the name too: checkouts with different kernels (or entry
+    # points) sharing one cache folder keep one file each instead of rewriting (and
+    # recompiling) each other's
+    module, _ = load_module(f"air_{key}_{module_digest()[:12]}_jit.py", air_module_text(derivation))
     return module

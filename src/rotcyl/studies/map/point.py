@@ -228,6 +228,13 @@ class PointSolver:
         self.pneumatics: Pneumatics = config.pneumatics
         self.rigid = rigid if rigid is not None else RigidModel(config)
 
+    def prepare(self) -> None:
+        """Load the compiled air kernel into this process now, if the config's runs use it
+        (``simulation.kernel``); processes forked from this one then have it loaded."""
+        engine = PneumaticEngine(self.config.constant_supply(), rigid=self.rigid)
+        if engine.kernel == "compiled":
+            engine.compiled_air()
+
     def solve(self, speed: float, supply_pressure: float, tol: float, max_cycles: int) -> MapPoint:
         """The cyclic steady state at one point (a failed solve becomes a failed point).
 

@@ -24,8 +24,10 @@ on the supply pressure; CoolProp states do not pickle, so engines never cross pr
 Processes are forked where the platform can (Linux): a forked worker starts in ~0.3 s
 against ~1.5 s for a spawned one (a fresh interpreter importing NumPy and SciPy), and it
 does not re-import the caller's ``__main__``, so a script without an
-``if __name__ == "__main__":`` guard works too. A worker uses nothing of the parent but
-the config it is handed. Elsewhere they are spawned. The points are computed by the same
+``if __name__ == "__main__":`` guard works too. Before forking, the compiled kernel is
+loaded once in this process, so that the workers inherit it instead of each loading it
+again (about 0.5 s of CPU a worker); a worker uses nothing else of the parent but the
+config it is handed. Elsewhere they are spawned. The points are computed by the same
 code in whichever process, so a parallel map equals the sequential one (``workers=1``:
 in this process, no pool) to the last bit.
 
@@ -323,6 +325,10 @@ def _run_pool(
     hold no state worth keeping) and waits for them, so none is left behind.
     """
     results: list[MapPoint | None] = [None] * len(tasks)
+    if START_METHOD == "fork":
+        # the compiled kernel loaded once, here, not once per worker: the forked workers
+        # inherit it (numba's machine code, loaded or compiled, in this process's memory)
+        PointSolver(config).prepare()
     pool = multiprocessing.get_context(START_METHOD).Pool(
         processes=workers, initializer=_start_worker, initargs=(config,)
     )
