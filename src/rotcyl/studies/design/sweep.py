@@ -26,7 +26,6 @@ failure stops the sweep.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
@@ -313,26 +312,15 @@ def _run_pool(
             if progress is not None:
                 progress(k / len(todo))
         return
-    from rotcyl.studies.map.point import START_METHOD, _die_with_parent
+    from rotcyl.studies.map.point import _die_with_parent, worker_pool
 
-    pool = multiprocessing.get_context(START_METHOD).Pool(
-        processes=min(workers, int(todo.size) - 1),
-        initializer=_quiet_worker,
-        initargs=(_die_with_parent,),
-    )
-    try:
+    with worker_pool(min(workers, int(todo.size) - 1), _quiet_worker, (_die_with_parent,)) as pool:
         # the pool takes the tasks from the generator as its pipe to the workers has room,
         # so a sweep of millions of designs never holds them all
         for k, row in enumerate(pool.imap_unordered(_design_row, rest), start=2):
             _record(row, space, rows, book)
             if progress is not None:
                 progress(k / len(todo))
-        pool.close()
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
 
 
 def _quiet_worker(die_with_parent: Callable[[], None]) -> None:

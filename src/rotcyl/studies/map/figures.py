@@ -13,7 +13,6 @@ one worker, they are drawn one after the other here.
 
 from __future__ import annotations
 
-import multiprocessing
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -27,7 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
 from rotcyl.output.plotting import save  # noqa: E402
-from rotcyl.studies.map.point import START_METHOD, quiet_worker  # noqa: E402
+from rotcyl.studies.map.point import START_METHOD, quiet_worker, worker_pool  # noqa: E402
 
 if TYPE_CHECKING:
     from rotcyl.studies.map.study import OperatingMap
@@ -163,18 +162,9 @@ def write_map_figures(opmap: OperatingMap, folder: Path) -> list[Path]:
     groups = [names[i::shares] for i in range(shares)]
     if shares == 1:
         return _save_share((opmap, folder, names))
-    pool = multiprocessing.get_context(START_METHOD).Pool(
-        processes=shares - 1, initializer=quiet_worker
-    )
-    try:
+    with worker_pool(shares - 1, quiet_worker) as pool:
         theirs = pool.map_async(_save_share, [(opmap, folder, group) for group in groups[1:]])
         done = dict(zip(groups[0], _save_share((opmap, folder, groups[0])), strict=True))
         for group, paths in zip(groups[1:], theirs.get(), strict=True):
             done.update(zip(group, paths, strict=True))
-        pool.close()
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
     return [done[name] for name in names]

@@ -9,15 +9,18 @@ each the cyclic steady state at a constant block speed and supply pressure (see
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
 import math
 import multiprocessing
+import multiprocessing.pool
 import os
 import signal
 import sys
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -327,6 +330,29 @@ def _die_with_parent() -> None:
         return
     if os.getppid() == 1:  # the parent died before the request took hold
         os._exit(1)
+
+
+@contextlib.contextmanager
+def worker_pool(
+    processes: int, initializer: Callable[..., None], initargs: tuple[Any, ...] = ()
+) -> Iterator[multiprocessing.pool.Pool]:
+    """A process pool (:data:`START_METHOD`), closed when the block ends.
+
+    Any exception in the block, an interruption included, terminates the workers at once
+    (they hold no state worth keeping); in either case they are waited for, so none is
+    left behind.
+    """
+    pool = multiprocessing.get_context(START_METHOD).Pool(
+        processes=processes, initializer=initializer, initargs=initargs
+    )
+    try:
+        yield pool
+        pool.close()
+    except BaseException:
+        pool.terminate()
+        raise
+    finally:
+        pool.join()
 
 
 def _solve_task(task: tuple[EngineConfig, int, float, float, float, int]) -> tuple[int, MapPoint]:

@@ -42,7 +42,6 @@ in this process, no pool) to the last bit.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 import time
 from collections.abc import Sequence
@@ -72,6 +71,7 @@ from rotcyl.studies.map.point import (
     _start_worker,
     check_pressures,
     check_speeds,
+    worker_pool,
 )
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -321,27 +321,18 @@ def _run_pool(
 ) -> list[MapPoint]:
     """The points of ``tasks`` in a process pool, in the order of ``tasks``.
 
-    Any exception here, an interruption included, terminates the workers at once (they
-    hold no state worth keeping) and waits for them, so none is left behind.
+    Any exception here, an interruption included, terminates the workers at once and
+    waits for them (:func:`~rotcyl.studies.map.point.worker_pool`).
     """
     results: list[MapPoint | None] = [None] * len(tasks)
     if START_METHOD == "fork":
         # the compiled kernel loaded once, here, not once per worker: the forked workers
         # inherit it (numba's machine code, loaded or compiled, in this process's memory)
         PointSolver(config).prepare()
-    pool = multiprocessing.get_context(START_METHOD).Pool(
-        processes=workers, initializer=_start_worker, initargs=(config,)
-    )
-    try:
+    with worker_pool(workers, _start_worker, (config,)) as pool:
         jobs = [(config, k, w, p, tol, max_cycles) for k, (w, p) in enumerate(tasks)]
         for done, (k, point) in enumerate(pool.imap_unordered(_solve_task, jobs), start=1):
             results[k] = point
             if progress is not None:
                 progress(done / len(tasks))
-        pool.close()
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
     return [r for r in results if r is not None]

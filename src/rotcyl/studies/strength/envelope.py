@@ -17,7 +17,6 @@ in this process, with the same numbers.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 import time
 from collections.abc import Sequence
@@ -322,20 +321,11 @@ def _pool(
     config: EngineConfig, tasks: Sequence[tuple[float, float | None]], workers: int
 ) -> list[EnvelopePoint]:
     """The points in a process pool (the map's start method and worker set-up)."""
-    from rotcyl.studies.map.point import START_METHOD, _start_worker
+    from rotcyl.studies.map.point import _start_worker, worker_pool
 
     results: list[EnvelopePoint | None] = [None] * len(tasks)
-    pool = multiprocessing.get_context(START_METHOD).Pool(
-        processes=workers, initializer=_start_worker, initargs=(config,)
-    )
-    try:
+    with worker_pool(workers, _start_worker, (config,)) as pool:
         jobs = [(config, k, w, p) for k, (w, p) in enumerate(tasks)]
         for k, point in pool.imap_unordered(_task, jobs):
             results[k] = point
-        pool.close()
-    except BaseException:
-        pool.terminate()
-        raise
-    finally:
-        pool.join()
     return [r for r in results if r is not None]
