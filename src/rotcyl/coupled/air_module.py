@@ -34,6 +34,9 @@ import hashlib
 import inspect
 from pathlib import Path
 from types import ModuleType
+from typing import Any
+
+import numpy as np
 
 from rotcyl.coupled import implicit_bdf
 from rotcyl.rigid.compiled_solve import load_module, njit_lines
@@ -69,7 +72,7 @@ def rhs(z, scale, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
 @numba.njit(cache=True)
 def unpack(fb, ib):
     """The kernel's arguments from the two flat buffers of rhs_t and jac_t, as views
-    (rotcyl.coupled.air_pack.flat_arguments lays them out)."""
+    (rotcyl.coupled.air_module.flat_arguments lays them out)."""
     scale = fb[ib[1]:ib[2]]
     p = fb[ib[2]:ib[3]]
     u = fb[ib[3]:ib[4]]
@@ -124,6 +127,9 @@ def diagnostics(ys, mode, p, u, fp, ip, elem, enodes, gapf, gapi, gp):
         rigs[k] = rig(ys[k, 0], p, u)
     return _diagnostics_table(ys, mode, rigs, fp, ip, elem, enodes, gapf, gapi, gp)
 '''
+
+#: Numbers before the arrays in the integer buffer of :func:`flat_arguments` [-].
+FLAT_HEADER = 22
 
 #: The stepper's hooks (:mod:`rotcyl.coupled.implicit_bdf`) on the air kernel, after the
 #: stepper's source (they replace its placeholders). ``args`` is the tuple ``(scale, mode,
@@ -304,3 +310,50 @@ def air_module(derivation: dict[str, object], key: str | None = None) -> ModuleT
     # recompiling) each other's
     module, _ = load_module(f"air_{key}_{module_digest()[:12]}_jit.py", air_module_text(derivation))
     return module
+
+
+def flat_arguments(
+    mode: int, dynamic: np.ndarray, scale: np.ndarray, p: np.ndarray, u: np.ndarray,
+    packed: tuple[Any, ...],
+) -> tuple[np.ndarray, np.ndarray]:
+    """The arguments of the generated ``rhs_t`` and ``jac_t`` in two flat buffers.
+
+    A Python call of a compiled function unboxes each array argument (about half a
+    microsecond each), and LSODA calls the right-hand side from Python thousands of times
+    a revolution: the twelve arguments of the kernel travel as one float and one integer
+    buffer, which the generated ``unpack`` (:data:`ENTRY_SOURCE`) slices back into the
+    same arrays (views, the same values: the same right-hand side to the bit).
+
+    Parameters
+    ----------
+    mode : int
+        0 free, 1 held, 2 prescribed.
+    dynamic : ndarray
+        The Jacobian's non-zero columns.
+    scale, p, u : ndarray
+        The state scales and the rigid parameter and unbalance vectors.
+    packed : tuple
+        ``fp, ip, elem, enodes, gapf, gapi, gp`` (:meth:`rotcyl.coupled.air_pack.Packed.args`).
+
+    Returns
+    -------
+    fb : ndarray
+        ``scale``, ``p``, ``u``, ``fp``, ``elem``, ``gapf``, ``gp``, flattened in turn.
+    ib : ndarray of int64
+        A header of 22 numbers (``mode``; the 8 bounds of the float parts in ``fb``; the
+        shapes of ``elem`` and ``gapf``; the 5 bounds of the integer parts in ``ib``; the
+        shapes of ``enodes`` and ``gapi``), then ``dynamic``, ``ip``, ``enodes``, ``gapi``
+        flattened in turn.
+    """
+    fp, ip, elem, enodes, gapf, gapi, gp = packed
+    floats = [scale, p, u, fp, elem, gapf, gp]
+    ints = [np.asarray(dynamic, dtype=np.int64), ip, enodes, gapi]
+    float_bounds = np.cumsum([0, *(a.size for a in floats)])
+    int_bounds = FLAT_HEADER + np.cumsum([0, *(a.size for a in ints)])
+    head = [int(mode), *float_bounds, *elem.shape, *gapf.shape, *int_bounds, *enodes.shape,
+            *gapi.shape]  # fmt: skip
+    fb = np.concatenate([np.ravel(a).astype(float, copy=False) for a in floats])
+    ib = np.concatenate(
+        [np.array(head, dtype=np.int64), *(np.ravel(a).astype(np.int64) for a in ints)]
+    )
+    return np.ascontiguousarray(fb), np.ascontiguousarray(ib)

@@ -322,40 +322,11 @@ class CompiledAir:
         return self._rhs_t, self._jac_t, self.flat_arguments(mode, dynamic)
 
     def flat_arguments(self, mode: int, dynamic: np.ndarray) -> tuple[FloatArray, np.ndarray]:
-        """The arguments of the generated ``rhs_t`` and ``jac_t`` in two flat buffers.
+        """The arguments of the generated ``rhs_t`` and ``jac_t`` in ``mode``, in two flat
+        buffers (:func:`rotcyl.coupled.air_module.flat_arguments`)."""
+        from rotcyl.coupled.air_module import flat_arguments
 
-        A Python call of a compiled function unboxes each array argument (about half a
-        microsecond each), and LSODA calls the right-hand side from Python thousands of
-        times a revolution: the twelve arguments of the kernel travel as one float and
-        one integer buffer, which the generated ``unpack`` slices back into the same
-        arrays (views, the same values: the same right-hand side to the bit).
-
-        Returns
-        -------
-        fb : ndarray
-            ``scale``, ``p``, ``u``, ``fp``, ``elem``, ``gapf``, ``gp``, flattened in turn.
-        ib : ndarray of int64
-            A header of 22 numbers (``mode``; the 8 bounds of the float parts in ``fb``;
-            the shapes of ``elem`` and ``gapf``; the 5 bounds of the integer parts in
-            ``ib``; the shapes of ``enodes`` and ``gapi``), then ``dynamic``, ``ip``,
-            ``enodes``, ``gapi`` flattened in turn.
-        """
-        fp, ip, elem, enodes, gapf, gapi, gp = self._args
-        floats = [self.scale, self.p, self.u, fp, elem, gapf, gp]
-        ints = [np.asarray(dynamic, dtype=np.int64), ip, enodes, gapi]
-        float_bounds = np.cumsum([0, *(a.size for a in floats)])
-        header = 22
-        int_bounds = header + np.cumsum([0, *(a.size for a in ints)])
-        head = [
-            int(mode), *float_bounds, *elem.shape, *gapf.shape, *int_bounds,
-            *enodes.shape, *gapi.shape,
-        ]  # fmt: skip
-        assert len(head) == header
-        fb = np.concatenate([np.ravel(a).astype(float, copy=False) for a in floats])
-        ib = np.concatenate(
-            [np.array(head, dtype=np.int64), *(np.ravel(a).astype(np.int64) for a in ints)]
-        )
-        return np.ascontiguousarray(fb), np.ascontiguousarray(ib)
+        return flat_arguments(mode, dynamic, self.scale, self.p, self.u, self._args)
 
     def rhs(self, z: FloatArray, mode: int) -> FloatArray:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""

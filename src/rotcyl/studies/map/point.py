@@ -233,10 +233,17 @@ class PointSolver:
 
     def prepare(self) -> None:
         """Load the compiled air kernel into this process now, if the config's runs use it
-        (``simulation.kernel``); processes forked from this one then have it loaded."""
-        engine = PneumaticEngine(self.config.constant_supply(), rigid=self.rigid)
-        if engine.kernel == "compiled":
-            engine.compiled_air()
+        (``simulation.kernel``); processes forked from this one then have it loaded.
+
+        What fails here is left to the points, which fail with their reason as in
+        :meth:`solve` (a process that could not load it loads it again in its first point).
+        """
+        try:
+            engine = PneumaticEngine(self.config.constant_supply(), rigid=self.rigid)
+            if engine.kernel == "compiled":
+                engine.compiled_air()
+        except RuntimeError:
+            return
 
     def solve(self, speed: float, supply_pressure: float, tol: float, max_cycles: int) -> MapPoint:
         """The cyclic steady state at one point (a failed solve becomes a failed point).
