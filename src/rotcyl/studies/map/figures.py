@@ -25,7 +25,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.ticker import MaxNLocator  # noqa: E402
 
-from rotcyl.output.plotting import save  # noqa: E402
+from rotcyl.output import plotting  # noqa: E402
 from rotcyl.studies.map.point import START_METHOD, quiet_worker, worker_pool  # noqa: E402
 
 if TYPE_CHECKING:
@@ -142,7 +142,7 @@ FIGURES: dict[str, str] = {
 def _save_share(task: tuple[OperatingMap, Path, list[str]]) -> list[Path]:
     """Draw and save the figures ``names`` of ``opmap`` into ``folder``, one at a time."""
     opmap, folder, names = task
-    return [save(opmap.plot(FIGURES[name]), folder / name) for name in names]
+    return [plotting.save(opmap.plot(FIGURES[name]), folder / name) for name in names]
 
 
 def write_map_figures(opmap: OperatingMap, folder: Path) -> list[Path]:
