@@ -209,13 +209,19 @@ class CompiledAir:
         z = engine.initial_state(0.3, 1.0) / self.scale
         self._warm_state = z
         self._stepper_loaded = False
+        entries = (self._rhs, self._jac, self._aux, self._rhs_t, self._jac_t, self._diagnostics)
+        if all(entry.signatures for entry in entries):
+            # loaded in this process already (another engine of a map or a sweep): the
+            # calls below would change nothing, and the seal was done then
+            return
         every = np.arange(z.size, dtype=np.int64)
         for mode in range(3):  # compile (or load) now, not inside a solve
             self.rhs(z, mode)
             self.jac(z, mode, every)
             self.aux(z, mode)
-            self._rhs_t(0.0, z, self.scale, mode, every, *self._tail)
-            self._jac_t(0.0, z, self.scale, mode, every, *self._tail)
+            flat = self.flat_arguments(mode, every)
+            self._rhs_t(0.0, z, *flat)
+            self._jac_t(0.0, z, *flat)
         self._diagnostics(np.ascontiguousarray(z[None, :] * self.scale), 0, *self._tail)
         seal(Path(str(module.__file__)))  # the machine code numba just wrote: 0600
 
@@ -335,7 +341,14 @@ class CompiledAir:
         tfirst=True)``: the compiled entry points themselves, called from LSODA's loop with
         no Python function between (:mod:`rotcyl.coupled.lsoda_loop`); the same values as
         :meth:`solver_functions` (both take the same arguments, ``dynamic`` among them)."""
-        return self._rhs_t, self._jac_t, (self.scale, mode, dynamic, *self._tail)
+        return self._rhs_t, self._jac_t, self.flat_arguments(mode, dynamic)
+
+    def flat_arguments(self, mode: int, dynamic: np.ndarray) -> tuple[FloatArray, np.ndarray]:
+        """The arguments of the generated ``rhs_t`` and ``jac_t`` in ``mode``, in two flat
+        buffers (:func:`rotcyl.coupled.air_module.flat_arguments`)."""
+        from rotcyl.coupled.air_module import flat_arguments
+
+        return flat_arguments(mode, dynamic, self.scale, self.p, self.u, self._args)
 
     def rhs(self, z: FloatArray, mode: int) -> FloatArray:
         """dz/dt of the scaled state ``z`` in ``mode`` (0 free, 1 held, 2 prescribed)."""
