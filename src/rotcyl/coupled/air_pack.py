@@ -13,6 +13,10 @@ kernel reads (their layout: the ``F_*``/``I_*`` indices of :mod:`rotcyl.coupled.
 once per engine; :class:`CompiledAir` calls the kernel from the solver, through the
 generated module of :mod:`rotcyl.coupled.air_module`, which evaluates the rigid terms inside
 compiled code.
+
+Longer than 400 lines: the packing and the one object that calls every compiled entry point
+(the solver's, LSODA's flat-buffer and the stepper's) belong together; split, each half
+would import the other's layout.
 """
 
 from __future__ import annotations
