@@ -58,6 +58,7 @@ def test_simulate_writes_contract_and_pneumatic_columns(shop_run):
         assert (shop_run / "figures" / name).stat().st_size > 0, name
 
 
+@pytest.mark.slow
 def test_summary_has_cycle_metrics_and_small_residual(shop_run):
     doc = json.loads((shop_run / "summary.json").read_text())
     assert doc["model"] == "rigid-pneumatic"

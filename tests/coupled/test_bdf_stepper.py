@@ -187,6 +187,7 @@ def test_a_grace_the_stepper_cannot_call_is_refused() -> None:
                          events=("speed_error",))  # fmt: skip
 
 
+@pytest.mark.slow
 def test_pneumobil_tank_run_agrees_with_lsoda() -> None:
     """``tank_run(method="full")`` of the pneumobil (CoolProp air, vehicle) on a 0.2 L tank,
     from rest to depletion: the compiled stepper against solve_ivp's LSODA.

@@ -37,6 +37,7 @@ def test_volumes_and_torque_match_the_numeric_code(derivation) -> None:
         assert float(torque) == pytest.approx(expected, rel=1e-12, abs=1e-12)
 
 
+@pytest.mark.slow
 def test_temperature_rate_matches_the_numeric_chamber(derivation) -> None:
     """The sympy-solved first law against chamber_rates for the ideal gas."""
     d, s = derivation, derivation.symbols

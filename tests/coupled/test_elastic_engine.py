@@ -20,6 +20,10 @@ from rotcyl.coupled.run import forward_part, simulate_pneumatic
 from rotcyl.output.writers import read_timeseries
 from rotcyl.results import BASE_COLUMNS, SimulationResult
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 STEEL = preset_config("steel").stiffness
 STEEL_SPRINGS = [
     f"stiffness.rod={STEEL.rod}",
@@ -128,7 +132,6 @@ def test_generalised_force_is_the_virtual_work_of_the_pressures(springs):
 # --------------------------------------------------------------------------- rigid model
 
 
-@pytest.mark.slow
 def test_all_springs_rigid_reproduce_the_rigid_pneumatic_run():
     """Every spring inf: the elastic engine has the block angle alone and must give the
     rigid-pneumatic run, start from rest (fill, release) and first revolution included.
@@ -184,7 +187,6 @@ def _elastic_run(overrides, chambers):
 @pytest.mark.parametrize(
     "springs", [("rod",), ("output1_shaft", "output2_shaft")], ids=["rod", "shafts"]
 )
-@pytest.mark.slow
 def test_rigid_limit_converges_as_one_over_k(running_start, springs):
     """Theory: started on the slow motion (the chambers in a state of the running engine,
     the springs at their quasi-static deflections and rates, the air's force included),
@@ -224,7 +226,6 @@ def test_rigid_limit_converges_as_one_over_k(running_start, springs):
 
 
 @pytest.mark.parametrize("springs", [STEEL_SPRINGS, STEEL_SPRINGS[1:]], ids=["all", "rigid-rod"])
-@pytest.mark.slow
 def test_held_filled_state_is_in_static_equilibrium(springs):
     """Oracle by hand: a load too large for the air (100 N m on output 2, 3 N m on output 1)
     keeps the block held; after 30 ms the chambers are full (p1 = p_s) and empty (p2 = p_a)
@@ -263,7 +264,6 @@ def test_held_filled_state_is_in_static_equilibrium(springs):
     assert res.energy_balance_residual() < 1e-9
 
 
-@pytest.mark.slow
 def test_overload_at_speed_stalls():
     """A running engine under a load the air cannot carry stops: the rigid-mode speed falls
     through 0 and ends the run, as in the rigid engine."""
@@ -293,7 +293,6 @@ def steel_run(tmp_path_factory):
     return folder / "run"
 
 
-@pytest.mark.slow
 def test_cli_writes_the_elastic_pneumatic_run(steel_run):
     cols = read_timeseries(steel_run / "timeseries.csv")
     names = list(cols)

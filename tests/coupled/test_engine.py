@@ -48,6 +48,7 @@ def test_start_from_rest_runs_up(run) -> None:
         assert np.all(np.isfinite(run[name]))
 
 
+@pytest.mark.slow
 def test_mass_conservation(run) -> None:
     m = run["m1"] + run["m2"]
     residual = run["mass_supply"] - run["mass_exhaust"] - (m - m[0])

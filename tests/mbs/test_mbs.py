@@ -28,6 +28,10 @@ from rotcyl.mbs import REACTION_COLUMNS, build_mbs, constraint_analysis, simulat
 from rotcyl.mbs.analysis import constraint_jacobian
 from rotcyl.results import BASE_COLUMNS, SimulationResult
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 TOL = 1e-6  # relative accuracy of speeds and piston velocity at the default step
 #: relative accuracy of the reactions (Lagrange multipliers are second order like the
 #: states, with a larger error constant: ~1.5e-6 of the largest reaction at the default step)
@@ -169,7 +173,6 @@ def runs() -> dict[str, SimulationResult]:
 # --------------------------------------------------------------------------- result shape
 
 
-@pytest.mark.slow
 def test_result_contract(runs: dict[str, SimulationResult]) -> None:
     res = runs["paper"]
     assert isinstance(res, SimulationResult)
@@ -239,7 +242,6 @@ def test_paper_case_speed_is_constant(runs: dict[str, SimulationResult]) -> None
     ],
     ids=["loaded", "from_rest", "backwards"],
 )
-@pytest.mark.slow
 def test_run_matches_reference(runs: dict[str, SimulationResult], case: str | list[str]) -> None:
     res = runs["loaded"] if case == "loaded" else simulate_mbs(config([*OFFSET, *case]))
     ig = res.config.transmission.gear_ratio

@@ -67,6 +67,7 @@ def test_writes_into_the_folder_it_was_given(quickstart: dict[str, Any]) -> None
     assert sorted(p.name for p in quickstart["_work"].iterdir()) == ["out"]
 
 
+@pytest.mark.slow
 def test_the_run_and_its_frame(quickstart: dict[str, Any]) -> None:
     run, frame = quickstart["run"], quickstart["frame"]
     assert run.config.geometry.bore == 0.029

@@ -9,6 +9,10 @@ from sympy.physics import mechanics as me
 
 from rotcyl.rigid.derive import derive_rigid, equation_text
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def model():
@@ -43,7 +47,6 @@ def sym(model, name):
     return next(p for p in model.params if p.name == name)
 
 
-@pytest.mark.slow
 def test_only_the_block(model):
     sub = _only(model, {"I_b"})
     I_b = sym(model, "I_b")
@@ -109,7 +112,6 @@ def test_piston_damper_acts_on_the_sliding_speed(model):
     )
 
 
-@pytest.mark.slow
 def test_agrees_with_sympy_mechanics_trammel_model(model):
     """Second formulation: frames and points of sympy.physics.mechanics, pins placed from the
     crank (A = E + r e(2 phi), B = E - r e(2 phi)) instead of from the block's slots."""

@@ -266,6 +266,7 @@ def test_run_compare_files(compared) -> None:
     assert "| `omega_block` |" in text and "total wall time" in text
 
 
+@pytest.mark.slow
 def test_run_compare_json(compared) -> None:
     config, folder, result = compared
     doc = json.loads((folder / "comparison.json").read_text(encoding="utf-8"))

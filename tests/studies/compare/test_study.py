@@ -18,6 +18,10 @@ from rotcyl.config.parameters import preset_config
 from rotcyl.errors import ConfigError
 from rotcyl.studies.compare.study import Comparison, compare
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 #: Short, asymmetric and damped: the block speed varies and both models take < 1 s.
 OVERRIDES = [
     "simulation.t_end=0.2",
@@ -47,7 +51,6 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[Comparison, Path, P
     return result, cli_out, saved, printed.getvalue().strip()
 
 
-@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved, _ = study
     names = files_under(cli_out)

@@ -20,6 +20,10 @@ from rotcyl.errors import ConfigError
 from rotcyl.studies.modes.modal import modes
 from rotcyl.studies.modes.study import ModesStudy
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 SPEEDS = "0:150:31"
 
 
@@ -40,7 +44,6 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[ModesStudy, Path, P
     return result, cli_out, saved, printed.getvalue().strip()
 
 
-@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved, _ = study
     names = files_under(cli_out)

@@ -137,6 +137,7 @@ def test_paper_report_key_numbers(paper_run):
         assert (tmp_path / "figures" / f"{fig}.png").stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_report_says_what_is_by_construction_and_what_no_set_up_fits(paper_run):
     _, doc, report = paper_run
     # the stroke is chosen for the paper's piston speed: 2 r omega0 = 0.75 m/s exactly

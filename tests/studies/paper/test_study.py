@@ -18,6 +18,10 @@ from rotcyl.errors import ConfigError
 from rotcyl.studies.paper.data import PAPER_ROWS
 from rotcyl.studies.paper.study import PaperCase, paper
 
+#: Module fixtures of whole runs (or derivations) that every test here shares: the
+#: module runs in make test, not in make test-fast.
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[PaperCase, Path, Path]:
@@ -30,7 +34,6 @@ def study(tmp_path_factory: pytest.TempPathFactory) -> tuple[PaperCase, Path, Pa
     return result, cli_out, result.save(root / "x")
 
 
-@pytest.mark.slow
 def test_save_writes_the_files_of_the_command(study) -> None:
     result, cli_out, saved = study
     names = files_under(cli_out)
@@ -79,7 +82,6 @@ def test_bad_with_multibody_names_the_parameter() -> None:
     assert text.startswith("with_multibody = ") and "--" not in text
 
 
-@pytest.mark.slow
 def test_compute_modules_do_not_import_matplotlib() -> None:
     """report.py imported rotcyl.output.plotting (and with it Matplotlib) at module level."""
     import subprocess
