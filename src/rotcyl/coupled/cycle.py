@@ -68,7 +68,6 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.air import flow
 from rotcyl.air.chamber import ChamberGeometry
@@ -77,6 +76,7 @@ from rotcyl.air.gas import R_AIR, make_gas
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import EngineConfig
 from rotcyl.coupled.engine import M_SUPPLY, WORK, PneumaticEngine, Segment
+from rotcyl.coupled.hermite import hermite_crossings, hermite_value
 from rotcyl.coupled.run import assemble_result, solver_settings
 from rotcyl.results import SimulationResult
 
@@ -187,8 +187,9 @@ def _phi_at(result: SimulationResult, t: float) -> float:
     if 0 <= i < times.size and times[i] == t:
         return float(phi[i])
     i = min(max(i, 0), times.size - 2)
-    pair = slice(i, i + 2)
-    return float(CubicHermiteSpline(times[pair], phi[pair], result["omega_block"][pair])(t))
+    omega = result["omega_block"]
+    return hermite_value(float(times[i]), float(times[i + 1]), float(phi[i]), float(phi[i + 1]),
+                         float(omega[i]), float(omega[i + 1]), t)
 
 
 def _time_at_angle(result: SimulationResult, angle: float) -> float:
@@ -202,9 +203,9 @@ def _time_at_angle(result: SimulationResult, angle: float) -> float:
     if j < phi.size and phi[j] == angle:
         return float(t[j])
     j = min(max(j, 1), phi.size - 1)
-    omega = result["omega_block"][j - 1 : j + 1]
-    spline = CubicHermiteSpline(t[j - 1 : j + 1], phi[j - 1 : j + 1], omega)
-    roots = [r for r in spline.solve(angle, extrapolate=False) if t[j - 1] <= r <= t[j]]
+    omega = result["omega_block"]
+    roots = hermite_crossings(float(t[j - 1]), float(t[j]), float(phi[j - 1]), float(phi[j]),
+                              float(omega[j - 1]), float(omega[j]), angle)
     return float(roots[0]) if roots else float(np.interp(angle, phi, t))
 
 

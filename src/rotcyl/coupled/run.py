@@ -20,7 +20,6 @@ import time
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicHermiteSpline
 
 from rotcyl.arrays import FloatArray
 from rotcyl.config.parameters import EngineConfig
@@ -31,6 +30,7 @@ from rotcyl.coupled.engine import (
     PneumaticEngine,
     Segment,
 )
+from rotcyl.coupled.hermite import hermite_crossings
 from rotcyl.coupled.path_columns import path_columns
 from rotcyl.coupled.samples import Diagnostics, StackedDiagnostics, concatenate
 from rotcyl.errors import ConfigError, SolverError
@@ -244,8 +244,8 @@ def dense_last_revolution(
     # (linear interpolation would miss it by ~1e-5 rad at a 1 ms grid while speeding up)
     j = k + 1
     omega = np.interp(segment.t[k : j + 1], result.t, result["omega_block"])
-    hermite = CubicHermiteSpline(segment.t[k : j + 1], phi[k : j + 1], omega)
-    roots = [r for r in hermite.solve(target) if segment.t[k] <= r <= segment.t[j]]
+    roots = hermite_crossings(float(segment.t[k]), float(segment.t[j]), float(phi[k]),
+                              float(phi[j]), float(omega[0]), float(omega[1]), target)
     t_a = float(roots[0]) if roots else float(np.interp(target, phi[k:], segment.t[k:]))
     t_end = float(segment.t[-1])
     grid = np.linspace(t_a, t_end, samples + 1)
