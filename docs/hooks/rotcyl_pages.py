@@ -13,7 +13,8 @@ Nothing here is typed by hand: each table is made from the code it documents.
   name of ``rotcyl`` (a name without a docstring fails the build);
 * the gallery (``gallery/``): each script of ``docs/examples/gallery/`` and
   ``docs/examples/quickstart.py`` is run when the site is built, and its page shows its
-  text, its code, what it printed and the figures it wrote.
+  text, its code, what it printed and the figures it wrote (``gallery_runner.py``: each
+  script in a fork of one process that has imported rotcyl, two at a time).
 
 The functions that make the markdown are plain functions of this module, so the tests
 check the pages without building the site.
@@ -22,6 +23,7 @@ check the pages without building the site.
 from __future__ import annotations
 
 import inspect
+import json
 import logging
 import os
 import re
@@ -312,35 +314,43 @@ def _script_text(path: Path) -> tuple[str, str, str]:
     return title.strip().rstrip("."), text.strip(), code
 
 
-def run_script(path: Path, out: Path) -> tuple[str, list[Path]]:
-    """Run a gallery script with its output folder ``out``; ``(printed text, figures)``.
+def run_scripts(paths: list[Path], outs: list[Path]) -> list[tuple[str, list[Path]]]:
+    """Run the gallery scripts, each with its output folder; ``(printed text, figures)`` of
+    each, in order (``gallery_runner.py``: forks of one process that has imported rotcyl,
+    two at a time).
 
     Raises
     ------
     RuntimeError
-        The script failed (its last lines of error output in the message).
+        A script failed (its last lines of error output in the message).
     """
-    out.mkdir(parents=True, exist_ok=True)
-    env = {
-        **os.environ,
-        "MPLBACKEND": "Agg",
-        "ROTCYL_GALLERY_OUT": str(out),
-        "ROTCYL_QUICKSTART_OUT": str(out),
-    }
+    logs = Path(tempfile.mkdtemp(prefix="rotcyl-gallery-logs-"))
+    _WORK.append(logs)
+    tasks = []
+    for i, (path, out) in enumerate(zip(paths, outs, strict=True)):
+        out.mkdir(parents=True, exist_ok=True)
+        (logs / str(i)).mkdir()
+        tasks.append({"script": str(path), "out": str(out), "log": str(logs / str(i))})
     proc = subprocess.run(
-        [sys.executable, str(path)],
-        cwd=out,
-        env=env,
+        [sys.executable, str(Path(__file__).with_name("gallery_runner.py"))],
+        input=json.dumps({"tasks": tasks, "timeout": SCRIPT_TIMEOUT}),
+        env={**os.environ, "MPLBACKEND": "Agg"},
         capture_output=True,
         text=True,
-        timeout=SCRIPT_TIMEOUT,
+        timeout=SCRIPT_TIMEOUT * len(tasks),
         check=False,
     )
     if proc.returncode != 0:
         tail = "\n".join(proc.stderr.strip().splitlines()[-8:])
-        raise RuntimeError(f"gallery script {path.name} failed:\n{tail}")
-    figures = sorted(p for p in out.rglob("*") if p.suffix in (".png", ".svg"))
-    return proc.stdout, figures
+        raise RuntimeError(f"the gallery runner failed:\n{tail}")
+    found = []
+    for path, out, result in zip(paths, outs, json.loads(proc.stdout), strict=True):
+        if result["code"] != 0:
+            tail = "\n".join(result["stderr"].strip().splitlines()[-8:])
+            raise RuntimeError(f"gallery script {path.name} failed:\n{tail}")
+        figures = sorted(p for p in out.rglob("*") if p.suffix in (".png", ".svg"))
+        found.append((result["stdout"], figures))
+    return found
 
 
 def gallery_page(path: Path, printed: str, figures: list[Path], out: Path, slug: str) -> str:
@@ -432,11 +442,12 @@ def on_files(files: Any, config: Any) -> Any:
     work = Path(tempfile.mkdtemp(prefix="rotcyl-gallery-"))
     _WORK.append(work)
     entries = []
-    for path in gallery_scripts():
-        slug = path.stem.replace("_", "-")
+    scripts = gallery_scripts()
+    slugs = [path.stem.replace("_", "-") for path in scripts]
+    LOG.info("rotcyl gallery: running %d scripts", len(scripts))
+    ran = run_scripts(scripts, [work / slug for slug in slugs])
+    for path, slug, (printed, figures) in zip(scripts, slugs, ran, strict=True):
         out = work / slug
-        LOG.info("rotcyl gallery: running %s", path.name)
-        printed, figures = run_script(path, out)
         page = gallery_page(path, printed, figures, out, slug)
         files.append(File.generated(config, f"gallery/{slug}.md", content=page))
         for fig in figures:

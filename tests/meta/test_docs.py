@@ -8,6 +8,7 @@ functions directly (the site build itself is the slow test at the end).
 from __future__ import annotations
 
 import importlib.util
+import json
 import re
 import shutil
 import subprocess
@@ -214,3 +215,35 @@ def test_mkdocs_builds_the_site_strictly(tmp_path: Path) -> None:
     assert "rotcyl.simulate" in html and "doc-function" in html
     assert any((site / "gallery").rglob("*.png")), "the gallery drew no figure"
     shutil.rmtree(site)
+
+
+def test_the_gallery_runner_reports_each_script_alone(tmp_path: Path) -> None:
+    """The gallery's scripts run in forks of one warm process: each in its own output
+    folder with its environment, what it prints and its exit code reported in order, a
+    failure with its traceback, and nothing one script changes seen by the next."""
+    scripts = {
+        "prints.py": "import os, pathlib\nprint('out', pathlib.Path.cwd() == pathlib.Path("
+                     "os.environ['ROTCYL_GALLERY_OUT']))\nimport matplotlib\n"
+                     "matplotlib.rcParams['lines.linewidth'] = 9.0\n",
+        "fails.py": "raise ValueError('broken on purpose')\n",
+        "exits.py": "import sys\nsys.exit(3)\n",
+        "fresh.py": "import matplotlib\nprint(matplotlib.rcParams['lines.linewidth'], "
+                    "matplotlib.get_backend().lower())\n",
+    }
+    tasks = []
+    for i, (name, text) in enumerate(scripts.items()):
+        (tmp_path / name).write_text(text)
+        for folder in (f"out{i}", f"log{i}"):
+            (tmp_path / folder).mkdir()
+        tasks.append({"script": str(tmp_path / name), "out": str(tmp_path / f"out{i}"),
+                      "log": str(tmp_path / f"log{i}")})
+    proc = subprocess.run(
+        [sys.executable, str(HOOK.with_name("gallery_runner.py"))],
+        input=json.dumps({"tasks": tasks, "timeout": 120}),
+        capture_output=True, text=True, timeout=300, check=True,
+    )
+    results = json.loads(proc.stdout)
+    assert [r["code"] for r in results] == [0, 1, 3, 0]
+    assert results[0]["stdout"] == "out True\n"
+    assert "ValueError: broken on purpose" in results[1]["stderr"]
+    assert results[3]["stdout"] == "1.5 agg\n"  # the first script's change stayed in its fork
