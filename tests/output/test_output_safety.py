@@ -2,7 +2,10 @@
 
 Every refusal is checked to happen before any computation (the model is replaced by one
 that fails the test if it is called), to print one line and exit 2, and to leave the
-folder byte-for-byte as it was.
+folder byte-for-byte as it was. The runs whose figures are not what a test is about use
+``--no-figures`` (a third of a run's time is its seven figures); the figures' folder is
+checked by the tests of a user's file among the figures, of the manifest, of the modes
+under a umask and of the longest name.
 """
 
 from __future__ import annotations
@@ -159,7 +162,7 @@ def test_empty_folder_is_filled(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "empty"
     out.mkdir()
-    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out))
+    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures")
     assert code == 0, err
     assert (out / "timeseries.csv").is_file()
 
@@ -168,13 +171,13 @@ def test_empty_folder_is_filled(tmp_path: Path, capsys) -> None:
 def test_earlier_output_needs_overwrite(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
-    assert run(capsys, "simulate", str(cfg), "--out", str(out))[0] == 0
+    assert run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures")[0] == 0
     before = snapshot(out)
-    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out), "--set", "initial.omega_block=30")
+    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures", "--set", "initial.omega_block=30")
     assert_refused(code, err, "--overwrite")
     assert snapshot(out) == before
     code, _, err = run(
-        capsys, "simulate", str(cfg), "--out", str(out), "--overwrite", "--set", "initial.omega_block=30"
+        capsys, "simulate", str(cfg), "--out", str(out), "--no-figures", "--overwrite", "--set", "initial.omega_block=30"
     )
     assert code == 0, err
     assert "omega_block = 30.0" in (out / "config.toml").read_text(encoding="utf-8")
@@ -187,14 +190,14 @@ def test_failed_overwrite_keeps_the_earlier_output(tmp_path: Path, capsys, monke
 
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
-    assert run(capsys, "simulate", str(cfg), "--out", str(out))[0] == 0
+    assert run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures")[0] == 0
     before = snapshot(out)
 
     def boom(*_a: object, **_k: object) -> None:
         raise RuntimeError("solver failed on purpose")
 
     monkeypatch.setattr(rotcyl.api, "simulate", boom)
-    code, _, _ = run(capsys, "simulate", str(cfg), "--out", str(out), "--overwrite")
+    code, _, _ = run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures", "--overwrite")
     assert code == 1
     assert snapshot(out) == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml", "run"]
@@ -218,11 +221,11 @@ def test_earlier_output_with_a_users_file_is_refused_whatever_the_flags(
 def test_earlier_output_edited_by_the_user_is_refused(tmp_path: Path, capsys) -> None:
     cfg = write_config(tmp_path, SHORT)
     out = tmp_path / "run"
-    assert run(capsys, "simulate", str(cfg), "--out", str(out))[0] == 0
+    assert run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures")[0] == 0
     with open(out / "summary.json", "a", encoding="utf-8") as fh:
         fh.write("\n")
     before = snapshot(out)
-    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out), "--overwrite")
+    code, _, err = run(capsys, "simulate", str(cfg), "--out", str(out), "--no-figures", "--overwrite")
     assert_refused(code, err, "changed since rotcyl wrote it")
     assert snapshot(out) == before
 
