@@ -76,6 +76,7 @@ def run_map(ctx: Context) -> None:
         row.note = f"a fresh process each: start-up, imports, 100 steady cycles, files; {parts}"
         print_row(finish(row))
         ctx.rows.append(row)
+    _map_methods(ctx)
     row = Row("map", "rotcyl map shop-air 10x10, 2 workers, kernel compiled vs numpy (end to end)",
               "", "", timing="end to end", target="-")
     timings = kernel_rows(
@@ -87,6 +88,28 @@ def run_map(ctx: Context) -> None:
         row.note = "ratio = numpy / compiled"
     else:
         row.this_run = f"numpy {row.b_median:.1f} s"
+    print_row(finish(row))
+    ctx.rows.append(row)
+
+
+def _map_methods(ctx: Context) -> None:
+    """The same map --no-figures with ``simulation.method = "BDF"`` (the compiled BDF
+    stepper, loaded before the workers fork) against the preset's LSODA (odeint's loop
+    around the compiled right-hand side); the two agree to about 1e-6 of each metric
+    (tests/studies/map/test_map.py)."""
+    sides = {}
+    for method in ("BDF", "LSODA"):
+        out = ctx.work / f"map-{method}"
+        args = ctx.rotcyl("map", "shop-air", *MAP, "--no-figures", "--out", str(out),
+                          "--overwrite", "--no-progress", "--set", f"simulation.method={method}")
+        run_command(args, ctx.env)  # the stepper's disk cache
+        sides[method] = (lambda a=args: run_command(a, ctx.env))
+    timings = interleave(sides["BDF"], sides["LSODA"], ctx.repeats, warmup=False)
+    row = Row("map", "rotcyl map shop-air 10x10, 2 workers, --no-figures, BDF vs LSODA (end to end)",
+              "simulation.method=BDF", "simulation.method=LSODA (the preset's)",
+              timing="end to end", target="-")
+    row.a_times, row.b_times = timings.a, timings.b
+    row.note = "ratio = LSODA / BDF; the same points to about 1e-6"
     print_row(finish(row))
     ctx.rows.append(row)
 

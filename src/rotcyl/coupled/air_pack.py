@@ -212,7 +212,8 @@ class CompiledAir:
         self._tail = (self.p, self.u, *self._args)
         z = engine.initial_state(0.3, 1.0) / self.scale
         self._warm_state = z
-        self._stepper_loaded = False
+        # loaded in this process already (by another engine, or before this one forked)
+        self._stepper_loaded = bool(module.bdf_advance.signatures)
         entries = (self._rhs, self._jac, self._aux, self._rhs_t, self._jac_t, self._diagnostics)
         if all(entry.signatures for entry in entries):
             # loaded in this process already (another engine of a map or a sweep): the
@@ -304,6 +305,11 @@ class CompiledAir:
             self.compile_seconds += time.perf_counter() - start
             self._stepper_loaded = True
         return self._module, args, directions
+
+    def load_stepper(self) -> None:
+        """Load (or compile) the compiled BDF stepper in this process now, as its first
+        :meth:`stepper` would (processes forked from this one then have it loaded)."""
+        self.stepper(0, np.arange(self.scale.size, dtype=np.int64), (), (0.0, 0.0))
 
     def event_table(self) -> tuple[dict[str, int], dict[str, float]]:
         """The events the stepper's hooks evaluate: their codes and directions by name

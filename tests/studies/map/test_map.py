@@ -13,6 +13,8 @@ import csv
 import io
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -72,6 +74,45 @@ def test_parallel_and_sequential_maps_are_identical(parallel_map, sequential_map
     assert sequential_map.workers == 1
     assert parallel_map.points == sequential_map.points  # every float to the last bit
     assert map_csv(parallel_map) == map_csv(sequential_map)
+
+
+def test_a_map_on_the_compiled_bdf_stepper_agrees_with_lsoda(shop, parallel_map):
+    """``simulation.method = "BDF"`` runs each revolution in the compiled BDF stepper
+    (loaded before the workers fork), the preset's LSODA in odeint's loop: two
+    integrators at rtol 1e-7 whose cycles agree far inside the cycle tolerance (1e-4).
+    Measured: 2.3e-6 relative at most here (air mass, exergy efficiency), 1.5e-6 on the
+    10 x 10 shop-air map; compared to 1e-5."""
+    config, _ = shop
+    bdf = operating_map(config.with_values({"simulation.method": "BDF"}), SPEEDS, PRESSURES,
+                        workers=2)
+    for name in ("mean_torque", "shaft_power", "indicated_work", "air_mass",
+                 "exergy_efficiency", "mechanical_efficiency"):
+        assert np.allclose(bdf.values(name), parallel_map.values(name), rtol=1e-5, atol=0.0), name
+    assert [p.cycles for p in bdf.points] == [p.cycles for p in parallel_map.points]
+    assert [p.status for p in bdf.points] == ["ok"] * len(bdf.points)
+
+
+def test_the_map_loads_the_bdf_stepper_before_its_workers_fork() -> None:
+    """After :meth:`PointSolver.prepare` on BDF, an engine made in the same process (as a
+    forked worker's are) finds the stepper loaded and does not warm it again; before it,
+    in a new process, it is not (a process of its own: this one may have loaded it)."""
+    script = (
+        "from rotcyl.air.shop_air import shop_air\n"
+        "from rotcyl.coupled.engine import PneumaticEngine\n"
+        "from rotcyl.studies.map.point import PointSolver\n"
+        "config = shop_air()[0].with_values({'simulation.method': 'BDF'})\n"
+        "solver = PointSolver(config)\n"
+        "def loaded():\n"
+        "    engine = PneumaticEngine(config.constant_supply(), rigid=solver.rigid)\n"
+        "    return engine.compiled_air()._stepper_loaded\n"
+        "before = loaded()\n"
+        "solver.prepare()\n"
+        "print(before, loaded())\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=600, check=False)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.split() == ["False", "True"]
 
 
 def test_torque_rises_with_supply_pressure(parallel_map):

@@ -233,7 +233,8 @@ class PointSolver:
 
     def prepare(self) -> None:
         """Load the compiled air kernel into this process now, if the config's runs use it
-        (``simulation.kernel``); processes forked from this one then have it loaded.
+        (``simulation.kernel``), and its compiled BDF stepper if they run on it
+        (``simulation.method = "BDF"``); processes forked from this one then have them loaded.
 
         What fails here is left to the points, which fail with their reason as in
         :meth:`solve` (a process that could not load it loads it again in its first point).
@@ -241,7 +242,9 @@ class PointSolver:
         try:
             engine = PneumaticEngine(self.config.constant_supply(), rigid=self.rigid)
             if engine.kernel == "compiled":
-                engine.compiled_air()
+                air = engine.compiled_air()
+                if self.config.simulation.method == "BDF":
+                    air.load_stepper()
         except RuntimeError:
             return
 
