@@ -10,8 +10,8 @@ matches both values and both slopes (O(h^4) between the samples). The block angl
 its speed (phi' = omega) is interpolated this way where a revolution starts or ends
 (:mod:`rotcyl.coupled.cycle`, :mod:`rotcyl.coupled.run`): the same interpolant as
 ``scipy.interpolate.CubicHermiteSpline`` on those two samples, without importing
-``scipy.interpolate`` (half a second of every air command's start; tested against it in
-tests/coupled/test_hermite.py).
+``scipy.interpolate`` (a quarter of a second of every air command's start, beyond what
+the rest of scipy imports; tested against it in tests/coupled/test_hermite.py).
 """
 
 from __future__ import annotations
