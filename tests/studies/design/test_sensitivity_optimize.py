@@ -167,3 +167,15 @@ def test_cli_sensitivity_writes_its_files(tmp_path: Path, capsys: pytest.Capture
     # for every design, so there is no variance to share and every index is 0
     table = (tmp_path / "s" / "sensitivity.csv").read_text().splitlines()
     assert table[1].split(",")[1:] == ["0.0"] * 4
+
+
+def test_sobol_intervals_are_reproducible_for_every_seed_zero_included() -> None:
+    """The bootstrap of the confidence intervals is seeded: the same seed gives the same
+    intervals, seed 0 (the default) too, and another seed others."""
+    bounds = {f"x{i}": (-math.pi, math.pi) for i in (1, 2, 3)}
+    first = analyse(bounds, _ishigami, "sobol", n=64, seed=0)
+    again = analyse(bounds, _ishigami, "sobol", n=64, seed=0)
+    other = analyse(bounds, _ishigami, "sobol", n=64, seed=3)
+    assert np.array_equal(first["S1_conf"], again["S1_conf"])
+    assert np.array_equal(first["ST_conf"], again["ST_conf"])
+    assert not np.array_equal(first["S1_conf"], other["S1_conf"])

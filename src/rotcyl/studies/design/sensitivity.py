@@ -85,6 +85,12 @@ def samples(bounds: Mapping[str, Sequence[float]], method: str, n: int, seed: in
     raise ConfigError(f"method {method!r} is invalid: allowed are {', '.join(METHODS)}")
 
 
+#: The seed SALib's ``sobol.analyze`` is given for ``seed = 0``: it takes a seed of 0 (a
+#: falsy one) for none and draws its bootstrap resamples unseeded, so that the confidence
+#: intervals of the default seed would differ from run to run.
+ZERO_SEED = 2**32
+
+
 def indices(
     bounds: Mapping[str, Sequence[float]],
     method: str,
@@ -101,7 +107,8 @@ def indices(
         from SALib.analyze import sobol
 
         res = sobol.analyze(
-            problem, y, calc_second_order=False, num_resamples=num_resamples, seed=seed
+            problem, y, calc_second_order=False, num_resamples=num_resamples,
+            seed=seed if seed != 0 else ZERO_SEED,
         )
     else:
         from SALib.analyze import morris
