@@ -34,35 +34,44 @@ _SCRIPT = """
 import sys
 from rotcyl.cli.main import main
 out, *names = sys.argv[1:]
-for name in names:
-    main(["simulate", name, "--set", "simulation.t_end={t_end}", "--out", f"{{out}}/{{name}}",
-          "--no-figures", "--no-progress"])
+failed = [name for name in names if main([
+    "simulate", name, "--set", "simulation.t_end={t_end}", "--out", f"{{out}}/run-{{name}}",
+    "--no-figures", "--no-progress"])]
+sys.exit(f"warm-up runs failed: {{failed}}" if failed else 0)
 """
 
 
-def warm(chains: tuple[tuple[str, ...], ...] = CHAINS) -> float:
+def warm(chains: tuple[tuple[str, ...], ...] = CHAINS) -> tuple[float, list[str]]:
     """Run the warm-up chains in parallel processes and wait for them.
 
     The processes inherit the environment (``ROTCYL_CACHE_DIR`` set by the conftest); their
-    output folders are in a temporary folder removed afterwards, and their exit codes and
-    messages are ignored: a preset that fails here fails in its own tests.
+    output folders are in a temporary folder removed afterwards. A failed run does not stop
+    the suite (the preset's own tests then fail with their message); its message is
+    returned for the session's header.
 
     Returns
     -------
-    float
+    seconds : float
         The wall time [s].
+    problems : list of str
+        The last line of the error output of each chain that failed.
     """
     start = time.perf_counter()
     script = _SCRIPT.format(t_end=T_END)
     with tempfile.TemporaryDirectory(prefix="rotcyl-warmup-") as out:
-        processes = [
-            subprocess.Popen(
-                [sys.executable, "-c", script, out, *chain],
-                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=dict(os.environ),
-                cwd=Path(out),
-            )
-            for chain in chains
-        ]
+        logs = [Path(out, f"chain-{k}.err") for k in range(len(chains))]
+        processes = []
+        for chain, log in zip(chains, logs, strict=True):
+            with log.open("w") as err:  # a file, not a pipe: no chain waits on a full pipe
+                processes.append(subprocess.Popen(
+                    [sys.executable, "-c", script, out, *chain],
+                    stdout=subprocess.DEVNULL, stderr=err, env=dict(os.environ),
+                ))
         for process in processes:
             process.wait()
-    return time.perf_counter() - start
+        problems = [
+            (log.read_text().strip().splitlines() or [f"exit code {process.returncode}"])[-1]
+            for process, log in zip(processes, logs, strict=True)
+            if process.returncode != 0
+        ]
+    return time.perf_counter() - start, problems

@@ -24,10 +24,12 @@ def pytest_sessionstart(session: pytest.Session) -> None:
         return
     from cache_warmup import warm
 
-    seconds = warm()
+    seconds, problems = warm()
     reporter = config.pluginmanager.get_plugin("terminalreporter")
     if reporter is not None:
         reporter.write_line(f"rotcyl caches warmed in {seconds:.1f} s (tests/cache_warmup.py)")
+        for line in problems:
+            reporter.write_line(f"rotcyl cache warm-up: {line}")
 
 
 @pytest.fixture(scope="session")
