@@ -38,9 +38,10 @@ PRESSURES = [6.0e5]  # [Pa], "6e5:6e5:1"
 
 
 def _read_map_csv(path: Path) -> pd.DataFrame:
-    """map.csv as written: ``nan`` is NaN, an empty field empty text (pandas 3 reads
-    floats to round-trip precision by default)."""
-    frame = pd.read_csv(path, keep_default_na=False, na_values=["nan"])
+    """map.csv as written: ``nan`` is NaN, an empty field empty text, floats to round-trip
+    precision (pandas 3's default; pandas 2 needs the option)."""
+    frame = pd.read_csv(path, keep_default_na=False, na_values=["nan"],
+                        float_precision="round_trip")
     return frame.set_index(["supply_pressure_pa", "speed_rad_s"])
 
 

@@ -85,7 +85,7 @@ def test_result_holds_the_study(cli_and_api) -> None:
 def test_to_pandas_is_the_csv(cli_and_api) -> None:
     out, study, _, _ = cli_and_api
     frame = study.to_pandas()
-    csv = pd.read_csv(out / "starting_torque.csv")
+    csv = pd.read_csv(out / "starting_torque.csv", float_precision="round_trip")
     assert frame.index.name == "phi"
     assert list(frame.columns) == [c for c in csv.columns if c != "phi_rad"]
     assert frame.shape[0] == csv.shape[0] == POINTS

@@ -104,7 +104,7 @@ def test_save_writes_the_files_of_the_command(runs: dict[str, Any], method: str)
 def test_to_pandas_is_the_tank_csv(runs: dict[str, Any], method: str) -> None:
     run, cli_out, _ = runs[method]
     frame = run.to_pandas()
-    csv = pd.read_csv(cli_out / "tank.csv", index_col="t")
+    csv = pd.read_csv(cli_out / "tank.csv", index_col="t", float_precision="round_trip")
     assert frame.index.name == "t" and list(frame.columns) == list(csv.columns)
     assert frame.shape == csv.shape and frame.shape[0] == run.series.t.size
     np.testing.assert_array_equal(frame.index.to_numpy(), csv.index.to_numpy())
