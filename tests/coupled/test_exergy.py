@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.integrate import trapezoid
 
 from helpers import quasi_static_drive
 from rotcyl.air.chamber import ChamberGeometry
@@ -336,7 +337,7 @@ def test_last_revolution_is_sampled_densely_from_the_solver() -> None:
         - np.interp(t_a, res.t, res[f"work_indicated{i}"])
         for i in (1, 2)
     )
-    area = sum(np.trapezoid(loop[f"p{i}"] - pa, loop[f"V{i}"]) for i in (1, 2))
+    area = sum(trapezoid(loop[f"p{i}"] - pa, loop[f"V{i}"]) for i in (1, 2))
     assert area == pytest.approx(work, rel=1e-4)
     assert forward_part(res).last_revolution is dense
 

@@ -67,7 +67,9 @@ def test_a_failed_integration_is_a_solver_error() -> None:
     def blows_up(t: float, y: np.ndarray) -> np.ndarray:
         return np.array([np.nan if t > 0.1 else 1.0])
 
-    with pytest.raises(SolverError, match="solve_ivp failed: non-finite"):
+    # odeint carries the NaN to the end (then rotcyl's check says so), or, with scipy 1.14,
+    # ODEPACK stops on it itself: one line either way
+    with pytest.raises(SolverError, match="solve_ivp failed: (non-finite|Excess accuracy)"):
         lsoda_segment(blows_up, None, (0.0, 1.0), np.zeros(1), np.array([0.0, 1.0]), 1e-8, 1e-10)
     with pytest.raises(SolverError, match="solve_ivp failed"):  # LSODA refuses its input
         lsoda_segment(rhs, jac, (0.0, 1.0), Y0, np.array([0.0, 1.0]), -1.0, 1e-10)

@@ -17,6 +17,7 @@ import io
 import sys
 from types import ModuleType
 
+import numpy as np
 import pytest
 
 import rotcyl
@@ -136,6 +137,8 @@ def test_with_values_has_an_example() -> None:
 
 @pytest.mark.parametrize("test", DOCTESTS, ids=[t.name for t in DOCTESTS])
 @pytest.mark.slow
+@pytest.mark.skipif(int(np.__version__.split(".")[0]) < 2,
+                    reason="the examples print numpy 2's reprs, e.g. np.float64(0.44)")
 def test_example_passes(test: doctest.DocTest) -> None:
     out = io.StringIO()
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
