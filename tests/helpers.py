@@ -70,6 +70,19 @@ def quasi_static_config(
     return config.with_drive(quasi_static_drive(swept, cut_off, wall_heat, **options))
 
 
+def read_csv_exact(path: Path, **options: Any) -> Any:
+    """``pandas.read_csv`` to round-trip precision: every float as the file writes it.
+
+    Pandas 3 reads so by default (and deprecates the option); pandas 2's default parser
+    is off by an ulp in some values, so there the option is passed.
+    """
+    import pandas as pd
+
+    if int(pd.__version__.split(".")[0]) < 3:
+        options["float_precision"] = "round_trip"
+    return pd.read_csv(path, **options)
+
+
 def files_under(folder: Path) -> set[str]:
     """The relative paths (POSIX) of every file under ``folder``."""
     return {p.relative_to(folder).as_posix() for p in folder.rglob("*") if p.is_file()}

@@ -454,3 +454,46 @@ def test_sigterm_during_simulate_removes_its_temporary(tmp_path: Path) -> None:
     assert proc.returncode == 143
     assert stderr.strip().splitlines() == ["rotcyl: interrupted by SIGTERM"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
+# A signal whose handler runs inside LLVM's ctypes callback (numba compiling a kernel):
+# Python drops an exception raised there. The script raises the signal from numba's own
+# object-code hook, the very place a cold-cache run was stopped in, and compiles a
+# one-line function under the command line's signal policy.
+_SIGNAL_IN_COMPILE = """
+import signal, sys, time
+import numba
+from numba.core import codegen
+from rotcyl.cli.main import Interrupted, _signals_raise
+
+hook = codegen.JITCodeLibrary._object_compiled_hook.__func__
+calls = []
+
+def raising_hook(cls, ll_module, buf):
+    calls.append(1)
+    if len(calls) == 1:
+        signal.raise_signal(signal.{sig})
+        sum(range(10_000))  # bytecode for the handler to run at, inside the callback
+    return hook(cls, ll_module, buf)
+
+codegen.JITCodeLibrary._object_compiled_hook = classmethod(raising_hook)
+try:
+    with _signals_raise():
+        numba.njit(lambda x: x + 1)(1)
+        time.sleep(5.0)
+except Interrupted as exc:
+    print(f"interrupted by {{signal.Signals(exc.signum).name}}", file=sys.stderr)
+    sys.exit(128 + exc.signum)
+sys.exit(f"the signal was lost ({{len(calls)}} hook calls)")
+"""
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+def test_a_signal_during_kernel_compilation_is_not_lost(sig: int) -> None:
+    name = signal.Signals(sig).name
+    proc = subprocess.run(
+        [sys.executable, "-c", _SIGNAL_IN_COMPILE.format(sig=name)],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 128 + sig, proc.stderr
+    assert proc.stderr.strip().splitlines() == [f"interrupted by {name}"]  # nothing dropped

@@ -19,7 +19,9 @@ import os
 import re
 import signal
 import sys
+import threading
 from collections.abc import Iterator, Sequence
+from types import FrameType
 from typing import Any, NoReturn
 
 from rotcyl.cli import library as lib
@@ -29,10 +31,10 @@ from rotcyl.config.text import quote
 
 
 class Interrupted(KeyboardInterrupt):
-    """A catchable termination signal (SIGTERM, SIGHUP) turned into an exception.
+    """A termination signal (Ctrl-C's SIGINT, SIGTERM, SIGHUP) turned into an exception.
 
     Raised in the main thread by the handlers :func:`main` installs, so every output
-    folder under construction is removed on the way out, as for Ctrl-C.
+    folder under construction is removed on the way out.
     """
 
     def __init__(self, signum: int) -> None:
@@ -40,19 +42,49 @@ class Interrupted(KeyboardInterrupt):
         self.signum = signum
 
 
-def _raise_interrupted(signum: int, _frame: Any) -> None:
+#: Signals that :func:`main` turns into :class:`Interrupted`.
+_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
+
+#: Seconds after which a signal that arrived inside a compiler callback is sent again.
+_RETRY_S = 0.05
+
+
+def _in_compiler_callback(frame: FrameType | None) -> bool:
+    """Whether the stack holds a frame of llvmlite, i.e. a ctypes callback of LLVM.
+
+    Python ignores (prints and drops) an exception raised in a ctypes callback, so a
+    signal raised there while numba compiles a kernel would be lost: the run went on, or
+    numba failed later with "no compiled object yet".
+    """
+    while frame is not None:
+        if str(frame.f_globals.get("__name__", "")).startswith("llvmlite."):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise_interrupted(signum: int, frame: FrameType | None) -> None:
+    if _in_compiler_callback(frame):
+        # not here: the same signal again once LLVM's callback has returned
+        timer = threading.Timer(_RETRY_S, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+        return
     raise Interrupted(signum)
 
 
 @contextlib.contextmanager
 def _signals_raise() -> Iterator[None]:
-    """SIGTERM and SIGHUP raise :class:`Interrupted` while the block runs (main thread only)."""
-    import threading
+    """SIGINT, SIGTERM and SIGHUP raise :class:`Interrupted` while the block runs.
 
+    In the main thread only (where Python runs signal handlers). A signal that arrives
+    while LLVM calls back into Python (numba compiling a kernel) is acted on within
+    :data:`_RETRY_S` of the callback's return instead of being lost in it.
+    """
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = {sig: signal.signal(sig, _raise_interrupted) for sig in (signal.SIGTERM, signal.SIGHUP)}
+    previous = {sig: signal.signal(sig, _raise_interrupted) for sig in _SIGNALS}
     try:
         yield
     finally:

@@ -14,6 +14,7 @@ import pandas as pd
 import pytest
 
 import rotcyl
+from helpers import read_csv_exact
 from helpers import run as run_cli
 from rotcyl.studies.design.journal import read_journal
 from rotcyl.studies.design.space import grid, sample
@@ -184,8 +185,7 @@ def test_cli_writes_the_table_and_figures(tmp_path: Path, capsys: pytest.Capture
     )
     assert code == 0 and "sweep of 12 designs (lhs, 2 keys)" in out
     folder = tmp_path / "s"
-    csv_table = pd.read_csv(folder / "sweep.csv", index_col="design", keep_default_na=False,
-                            float_precision="round_trip")
+    csv_table = read_csv_exact(folder / "sweep.csv", index_col="design", keep_default_na=False)
     parquet = pd.read_parquet(folder / "sweep.parquet")
     assert csv_table["status"].tolist() == ["ok"] * 12
     np.testing.assert_array_equal(csv_table["mass.piston_mass"], parquet["mass.piston_mass"])

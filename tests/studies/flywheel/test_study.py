@@ -22,7 +22,7 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
-from helpers import drop_wall_times, files_under
+from helpers import drop_wall_times, files_under, read_csv_exact
 from rotcyl.cli import main
 from rotcyl.config.parameters import load_config, preset_config
 from rotcyl.errors import ConfigError
@@ -81,7 +81,7 @@ def test_result_carries_its_config_and_design(cli_and_api) -> None:
 def test_to_pandas_is_the_turning_moment_csv(cli_and_api) -> None:
     out, study, _, _ = cli_and_api
     frame = study.to_pandas()
-    table = pd.read_csv(out / "turning_moment.csv", float_precision="round_trip").set_index("phi")
+    table = read_csv_exact(out / "turning_moment.csv").set_index("phi")
     assert frame.index.name == "phi" and frame.shape == (720, 3)
     pd.testing.assert_frame_equal(frame, table, check_exact=True)
     assert frame.attrs["units"] == {

@@ -22,7 +22,7 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
-from helpers import drop_wall_times, files_under
+from helpers import drop_wall_times, files_under, read_csv_exact
 from rotcyl.cli import main
 from rotcyl.config.parameters import load_config
 from rotcyl.errors import ConfigError, SolverError
@@ -39,9 +39,8 @@ PRESSURES = [6.0e5]  # [Pa], "6e5:6e5:1"
 
 def _read_map_csv(path: Path) -> pd.DataFrame:
     """map.csv as written: ``nan`` is NaN, an empty field empty text, floats to round-trip
-    precision (pandas 3's default; pandas 2 needs the option)."""
-    frame = pd.read_csv(path, keep_default_na=False, na_values=["nan"],
-                        float_precision="round_trip")
+    precision."""
+    frame = read_csv_exact(path, keep_default_na=False, na_values=["nan"])
     return frame.set_index(["supply_pressure_pa", "speed_rad_s"])
 
 

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 from matplotlib.figure import Figure
 
-from helpers import drop_wall_times, files_under
+from helpers import drop_wall_times, files_under, read_csv_exact
 from rotcyl.cli import main
 from rotcyl.config.parameters import preset_config
 from rotcyl.errors import ConfigError
@@ -67,7 +67,7 @@ def test_message_is_the_command_line(study) -> None:
 def test_to_pandas_is_modes_csv(study) -> None:
     result, cli_out, _, _ = study
     frame = result.to_pandas()
-    csv = pd.read_csv(cli_out / "modes.csv", index_col="mode", float_precision="round_trip")
+    csv = read_csv_exact(cli_out / "modes.csv", index_col="mode")
     assert list(frame.index) == list(csv.index) == [1, 2, 3]
     assert list(frame.columns) == list(csv.columns)
     pd.testing.assert_frame_equal(frame, csv, check_dtype=False, check_exact=True)

@@ -16,10 +16,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import pandas as pd
 import pytest
 
-from helpers import files_under
+from helpers import files_under, read_csv_exact
 from rotcyl.cli import main
 from rotcyl.config.parameters import load_config, preset_config
 from rotcyl.errors import ConfigError
@@ -85,7 +84,7 @@ def test_result_holds_the_study(cli_and_api) -> None:
 def test_to_pandas_is_the_csv(cli_and_api) -> None:
     out, study, _, _ = cli_and_api
     frame = study.to_pandas()
-    csv = pd.read_csv(out / "starting_torque.csv", float_precision="round_trip")
+    csv = read_csv_exact(out / "starting_torque.csv")
     assert frame.index.name == "phi"
     assert list(frame.columns) == [c for c in csv.columns if c != "phi_rad"]
     assert frame.shape[0] == csv.shape[0] == POINTS

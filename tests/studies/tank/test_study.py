@@ -23,11 +23,10 @@ import sys
 from typing import Any
 
 import numpy as np
-import pandas as pd
 import pytest
 
 import rotcyl.studies.tank.run as tank_module
-from helpers import drop_wall_times, files_under
+from helpers import drop_wall_times, files_under, read_csv_exact
 from rotcyl.cli import main
 from rotcyl.config.parameters import load_config
 from rotcyl.errors import ConfigError
@@ -104,7 +103,7 @@ def test_save_writes_the_files_of_the_command(runs: dict[str, Any], method: str)
 def test_to_pandas_is_the_tank_csv(runs: dict[str, Any], method: str) -> None:
     run, cli_out, _ = runs[method]
     frame = run.to_pandas()
-    csv = pd.read_csv(cli_out / "tank.csv", index_col="t", float_precision="round_trip")
+    csv = read_csv_exact(cli_out / "tank.csv", index_col="t")
     assert frame.index.name == "t" and list(frame.columns) == list(csv.columns)
     assert frame.shape == csv.shape and frame.shape[0] == run.series.t.size
     np.testing.assert_array_equal(frame.index.to_numpy(), csv.index.to_numpy())
