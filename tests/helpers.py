@@ -70,6 +70,15 @@ def quasi_static_config(
     return config.with_drive(quasi_static_drive(swept, cut_off, wall_heat, **options))
 
 
+def needs(module: str) -> pytest.MarkDecorator:
+    """Skip a test or case when an optional package is not installed (an extra left out)."""
+    import importlib.util
+
+    return pytest.mark.skipif(
+        importlib.util.find_spec(module) is None, reason=f"{module} is not installed"
+    )
+
+
 def read_csv_exact(path: Path, **options: Any) -> Any:
     """``pandas.read_csv`` to round-trip precision: every float as the file writes it.
 

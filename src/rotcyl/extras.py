@@ -12,6 +12,8 @@ extra      brings                                      for
 ``app``    Dash, plotly                                ``rotcyl app``
 ``dask``   distributed                                 ``sweep --scheduler``
 ``video``  imageio-ffmpeg                              ``animate --out FILE.mp4``
+``fmu``    pythonfmu, fmpy                             ``export_fmu``, ``rotcyl fmu``
+``netcdf`` xarray, h5netcdf                            a ``.nc`` time series
 ``docs``   mkdocs-material, mkdocstrings, nbclient     ``make docs``
 ``all``    every extra above and the export extras
 =========  ==========================================  ===================================
@@ -34,6 +36,8 @@ EXTRAS: dict[str, tuple[str, str]] = {
     "app": ("dash", "the interactive page (rotcyl app)"),
     "dask": ("distributed", "a sweep on a Dask scheduler"),
     "video": ("imageio_ffmpeg", "an .mp4 animation"),
+    "fmu": ("pythonfmu", "an FMU export (export_fmu, rotcyl fmu)"),
+    "netcdf": ("xarray", "a netCDF file (format 'netcdf')"),
 }
 
 

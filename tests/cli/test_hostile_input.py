@@ -27,7 +27,7 @@ from pathlib import Path
 
 import pytest
 
-from helpers import run
+from helpers import needs, run
 from rotcyl.cli.commands import commands
 
 #: Seconds a refusal may take before the case fails (module docstring).
@@ -286,8 +286,10 @@ def text_flags() -> list[tuple[str, str]]:
 
 @pytest.mark.parametrize(
     ("name", "flag"),
-    list(text_flags()),
-    ids=[f"{c}{f}" for c, f in text_flags()],
+    [
+        pytest.param(c, f, id=f"{c}{f}", marks=needs("pythonfmu") if c == "fmu" else ())
+        for c, f in text_flags()
+    ],
 )
 @pytest.mark.slow
 def test_every_text_flag_cuts_a_long_value(

@@ -39,6 +39,9 @@ def _without(modules: list[str], argv: list[str], cwd: Path) -> subprocess.Compl
         (["distributed"], ["sweep", "paper", "--vary", "geometry.bore=0.02:0.03:2",
                            "--metrics", "energy_balance_residual", "--scheduler", "local",
                            "--out", "o"], "dask"),
+        (["pythonfmu"], ["fmu", "paper", "--out", "o"], "fmu"),
+        (["xarray"], ["simulate", "paper", "--set", "simulation.t_end=0.05", "--format", "netcdf",
+                      "--out", "o"], "netcdf"),
     ],
 )
 @pytest.mark.slow
@@ -51,7 +54,7 @@ def test_a_missing_extra_is_one_line_with_the_install(
     assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
     assert f"pip install 'rotcyl[{extra}]'" in lines[0]
     assert "not installed" in lines[0]
-    assert not (tmp_path / "o").exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == []  # no output, no temporary
 
 
 @pytest.mark.slow
@@ -81,6 +84,16 @@ def test_the_python_error_is_an_import_and_a_config_error() -> None:
     assert "pip install 'rotcyl[mbs]'" in proc.stdout
 
 
+def _reached(extras: dict[str, list[str]], name: str) -> set[str]:
+    """The extras that ``pip install 'rotcyl[name]'`` installs, through nested ``rotcyl[...]``."""
+    found = {name}
+    for requirement in extras[name]:
+        if requirement.startswith("rotcyl["):
+            for inner in requirement[len("rotcyl["):-1].split(","):
+                found |= _reached(extras, inner.strip())
+    return found
+
+
 def test_the_extras_are_declared() -> None:
     """The extras the hints name exist in pyproject.toml, and ``test`` installs them all."""
     project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
@@ -90,9 +103,8 @@ def test_the_extras_are_declared() -> None:
     for name in [*EXTRAS, "docs", "all"]:
         assert name in extras, name
     assert "rotcyl[all]" in extras["test"]
-    everything = extras["all"][0]
-    for name in (*EXTRAS, "docs", "export"):
-        assert name in everything, name
+    for name in [*EXTRAS, "docs"]:
+        assert name in _reached(extras, "all"), name
     base = " ".join(project["dependencies"]).lower()
     for heavy in ("exudyn", "dash", "plotly", "distributed", "mkdocs"):
         assert heavy not in base, heavy

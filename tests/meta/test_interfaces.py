@@ -16,6 +16,7 @@ Three checks:
 from __future__ import annotations
 
 import ast
+import importlib.util
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -25,6 +26,7 @@ import numpy as np
 import pytest
 
 import rotcyl
+from helpers import needs
 from helpers import run as run_cli
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "rotcyl"
@@ -142,9 +144,15 @@ def _animate_twice(tmp: Path) -> Any:
     return movie.save(tmp / "m.html")
 
 
-@pytest.mark.parametrize(
-    ("name", "call", "kind", "piece"), LIBRARY_CASES, ids=[c[0] for c in LIBRARY_CASES]
-)
+def _cases(cases: list[tuple[Any, ...]]) -> list[Any]:
+    """The cases as parameters, the FMU's skipped without pythonfmu (the fmu extra)."""
+    return [
+        pytest.param(*c, id=c[0], marks=needs("pythonfmu") if "FMU" in c[0] else ())
+        for c in cases
+    ]
+
+
+@pytest.mark.parametrize(("name", "call", "kind", "piece"), _cases(LIBRARY_CASES))
 @pytest.mark.slow
 def test_library_errors_name_python_parameters(tmp_path, name, call, kind, piece) -> None:
     with pytest.raises(kind) as info:
@@ -181,13 +189,12 @@ def earlier(tmp_path_factory) -> Path:
     assert main(["simulate", "paper", "--set", "simulation.t_end=0.05", "--out", f"{tmp}/run"]) == 0
     argv = ["animate", f"{tmp}/run", "--speed", "0.1", "--fps", "10", "--out", f"{tmp}/m.html"]
     assert main(argv) == 0
-    assert main(["fmu", "paper", "--out", f"{tmp}/e.fmu"]) == 0
+    if importlib.util.find_spec("pythonfmu") is not None:
+        assert main(["fmu", "paper", "--out", f"{tmp}/e.fmu"]) == 0
     return tmp
 
 
-@pytest.mark.parametrize(
-    ("name", "argv", "code", "piece"), CLI_CASES, ids=[c[0] for c in CLI_CASES]
-)
+@pytest.mark.parametrize(("name", "argv", "code", "piece"), _cases(CLI_CASES))
 @pytest.mark.slow
 def test_cli_errors_name_flags(earlier, capsys, name, argv, code, piece) -> None:
     capsys.readouterr()

@@ -32,6 +32,7 @@ one; no module is over 800 lines; the layout page (docs/layout.md) names the tre
 from __future__ import annotations
 
 import ast
+import importlib.util
 import json
 import re
 import subprocess
@@ -265,6 +266,10 @@ def test_circle_finder_finds_a_circle() -> None:
     assert circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
 
 
+#: Modules that import an extra's package at the top: ``{module: package}``.
+NEEDS_AN_EXTRA = {"rotcyl.export.fmu_slave": "pythonfmu"}
+
+
 @pytest.mark.slow
 def test_importing_a_module_loads_neither_matplotlib_nor_the_cli() -> None:
     """Import every module but the figure modules, the command line and the page in a fresh
@@ -276,6 +281,7 @@ def test_importing_a_module_loads_neither_matplotlib_nor_the_cli() -> None:
         if not is_figure_module(m)
         and not m.startswith(("rotcyl.cli", "rotcyl.app"))
         and m != "rotcyl.cli"
+        and not (m in NEEDS_AN_EXTRA and importlib.util.find_spec(NEEDS_AN_EXTRA[m]) is None)
     ]
     code = (
         "import importlib, json, sys\n"

@@ -46,6 +46,7 @@ from rotcyl.columns import column_info
 from rotcyl.config.sections import EngineConfig
 from rotcyl.config.text import PATH_LIMIT, quote
 from rotcyl.errors import ConfigError, OutputError
+from rotcyl.extras import require
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
@@ -362,8 +363,9 @@ def export_fmu(
         models: their state cannot be continued step by step), or an unknown output.
     OutputError
         A path that may not be written.
-    ImportError
-        pythonfmu is not installed (``pip install 'rotcyl[fmu]'``).
+    MissingExtraError
+        pythonfmu is not installed (``pip install 'rotcyl[fmu]'``); an ImportError and a
+        ConfigError.
 
     Examples
     --------
@@ -379,10 +381,7 @@ def export_fmu(
     from rotcyl.export.stepper import Stepper, require_steppable
 
     require_steppable(config, "export_fmu()")
-    try:
-        from pythonfmu import FmuBuilder
-    except ImportError as exc:  # pragma: no cover - the test extra installs it
-        raise ImportError("export_fmu() needs pythonfmu: pip install 'rotcyl[fmu]'") from exc
+    FmuBuilder = require("fmu").FmuBuilder
     from rotcyl.export.fmu_slave import SPEC_FORMAT
     from rotcyl.output.writers import version
 

@@ -37,7 +37,8 @@ import numpy as np
 
 from rotcyl.arrays import FloatArray
 from rotcyl.columns import column_info
-from rotcyl.errors import ConfigError
+from rotcyl.errors import ConfigError, MissingExtraError
+from rotcyl.extras import EXTRAS, install_hint, require
 from rotcyl.output.sampled import Sampled
 from rotcyl.output.writers import version, write_timeseries
 
@@ -141,9 +142,11 @@ def _netcdf_engine() -> str:
     for engine, modules in (("h5netcdf", ("h5netcdf", "h5py")), ("netcdf4", ("netCDF4",))):
         if all(importlib.util.find_spec(m) is not None for m in modules):
             return engine
-    raise ImportError(
-        "netCDF needs h5netcdf or netCDF4: pip install 'rotcyl[netcdf]'"
-    )  # pragma: no cover
+    raise MissingExtraError(
+        f"{EXTRAS['netcdf'][1]} needs h5netcdf or netCDF4, neither of which is installed: "
+        f"{install_hint('netcdf')}",
+        "netcdf",
+    )
 
 
 def _write_parquet(path: Path, result: Sampled) -> None:
@@ -163,10 +166,7 @@ def _write_parquet(path: Path, result: Sampled) -> None:
 
 
 def _write_netcdf(path: Path, result: Sampled) -> None:
-    try:
-        import xarray as xr
-    except ImportError as exc:  # pragma: no cover - the test extra installs it
-        raise ImportError("netCDF needs xarray: pip install 'rotcyl[netcdf]'") from exc
+    xr = require("netcdf")
     units, meanings, toml = _meta(result)
     columns = _columns(result)
     t = columns.pop("t")
@@ -231,8 +231,9 @@ def write_timeseries_as(
     ------
     ConfigError
         An unknown format (one line).
-    ImportError
-        The format's optional library is missing (``rotcyl[netcdf]``).
+    MissingExtraError
+        The format's optional library is missing (``pip install 'rotcyl[netcdf]'``); an
+        ImportError and a ConfigError.
     """
     target = Path(path)
     writer = {

@@ -23,8 +23,10 @@ def plot_loss_breakdown(result: LossBreakdown) -> Figure:
     names = [k for k in energy if energy[k] > 0.0] or list(energy)
     values = [energy[k] for k in names]
     bars.barh(names, values, color="C0")
-    for k, v in zip(names, values, strict=True):
-        bars.text(v, k, f" {100 * result.shares[k]:.0f} %", va="center", fontsize="small")
+    for row, (k, v) in enumerate(zip(names, values, strict=True)):
+        # at the bar's row number: a category name as a text position is an array to
+        # Matplotlib < 3.9, which NumPy >= 1.25 warns about converting to a float
+        bars.text(v, row, f" {100 * result.shares[k]:.0f} %", va="center", fontsize="small")
     bars.invert_yaxis()
     bars.set_xlabel("loss per revolution [J]")
     eta = result.efficiency
