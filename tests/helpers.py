@@ -70,13 +70,16 @@ def quasi_static_config(
     return config.with_drive(quasi_static_drive(swept, cut_off, wall_heat, **options))
 
 
-def needs(module: str) -> pytest.MarkDecorator:
-    """Skip a test or case when an optional package is not installed (an extra left out)."""
+def installed(module: str) -> bool:
+    """Whether an optional package is importable (its extra installed), without importing it."""
     import importlib.util
 
-    return pytest.mark.skipif(
-        importlib.util.find_spec(module) is None, reason=f"{module} is not installed"
-    )
+    return importlib.util.find_spec(module) is not None
+
+
+def needs(module: str) -> pytest.MarkDecorator:
+    """Skip a test or case when an optional package is not installed (an extra left out)."""
+    return pytest.mark.skipif(not installed(module), reason=f"{module} is not installed")
 
 
 def read_csv_exact(path: Path, **options: Any) -> Any:

@@ -16,7 +16,6 @@ Three checks:
 from __future__ import annotations
 
 import ast
-import importlib.util
 import re
 from collections.abc import Callable
 from pathlib import Path
@@ -26,7 +25,7 @@ import numpy as np
 import pytest
 
 import rotcyl
-from helpers import needs
+from helpers import installed, needs
 from helpers import run as run_cli
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "rotcyl"
@@ -189,7 +188,7 @@ def earlier(tmp_path_factory) -> Path:
     assert main(["simulate", "paper", "--set", "simulation.t_end=0.05", "--out", f"{tmp}/run"]) == 0
     argv = ["animate", f"{tmp}/run", "--speed", "0.1", "--fps", "10", "--out", f"{tmp}/m.html"]
     assert main(argv) == 0
-    if importlib.util.find_spec("pythonfmu") is not None:
+    if installed("pythonfmu"):
         assert main(["fmu", "paper", "--out", f"{tmp}/e.fmu"]) == 0
     return tmp
 

@@ -32,7 +32,6 @@ one; no module is over 800 lines; the layout page (docs/layout.md) names the tre
 from __future__ import annotations
 
 import ast
-import importlib.util
 import json
 import re
 import subprocess
@@ -40,6 +39,8 @@ import sys
 from pathlib import Path
 
 import pytest
+
+from helpers import installed
 
 ROOT = Path(__file__).resolve().parents[2]
 SRC = ROOT / "src" / "rotcyl"
@@ -281,7 +282,7 @@ def test_importing_a_module_loads_neither_matplotlib_nor_the_cli() -> None:
         if not is_figure_module(m)
         and not m.startswith(("rotcyl.cli", "rotcyl.app"))
         and m != "rotcyl.cli"
-        and not (m in NEEDS_AN_EXTRA and importlib.util.find_spec(NEEDS_AN_EXTRA[m]) is None)
+        and (m not in NEEDS_AN_EXTRA or installed(NEEDS_AN_EXTRA[m]))
     ]
     code = (
         "import importlib, json, sys\n"
